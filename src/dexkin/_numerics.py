@@ -1,0 +1,53 @@
+"""Named numerical tolerances.
+
+Each tolerance is explained where it is defined.  Functions that make a decision with one of
+these take a keyword argument whose default is the constant below, so callers can change it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "CHART_SINGULAR_MARGIN",
+    "CONTACT_NEWTON_MAXITER",
+    "CONTACT_NEWTON_TOL",
+    "EPS",
+    "MONTANA_SINGULAR_TOL",
+    "POSE_CONSISTENCY_TOL",
+    "QUATERNION_NORM_TOL",
+    "ROTATION_TOL",
+    "SMALL_ANGLE",
+]
+
+#: Machine epsilon of float64.
+EPS: float = float(np.finfo(np.float64).eps)
+
+#: Below this rotation angle (rad) exp/log/Jacobians use Taylor series instead of the closed
+#: forms, whose coefficients (sin θ/θ, (1 − cos θ)/θ², ...) lose all precision to cancellation.
+#: With terms up to θ⁴ the truncation error at 1e-3 rad is below 1e-16 relative.
+SMALL_ANGLE: float = 1e-3
+
+#: Allowed deviation of ‖q‖ from 1 for a quaternion given as a rotation.  Inputs off by more
+#: are rejected (they are almost certainly not rotations); inputs within are renormalised.
+QUATERNION_NORM_TOL: float = 1e-6
+
+#: Allowed ‖RᵀR − I‖_max for a matrix given as a rotation.
+ROTATION_TOL: float = 1e-6
+
+#: Charts refuse points whose distance (in chart coordinates) to a singular curve of the chart
+#: (a pole of a sphere chart, say) is below this margin: the Gauss frame there is ill-conditioned
+#: (cond ~ 1/margin) and exactly at the pole it does not exist.
+CHART_SINGULAR_MARGIN: float = 1e-6
+
+#: |det(K_f + K̃_o)| below this (relative to the curvature scale, see contact.montana) means
+#: Montana's equations are singular: the contact point is not determined by the motion.
+MONTANA_SINGULAR_TOL: float = 1e-10
+
+#: Convergence tolerance (length units, and radians for normals) of the contact-location
+#: Newton iteration, and its iteration cap.
+CONTACT_NEWTON_TOL: float = 1e-12
+CONTACT_NEWTON_MAXITER: int = 50
+
+#: A given η is consistent with given poses when ‖log(g_fo(η)⁻¹ g_fo)‖ is below this.
+POSE_CONSISTENCY_TOL: float = 1e-8

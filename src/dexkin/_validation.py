@@ -1,0 +1,71 @@
+"""Input validation at the public boundary (shapes, finiteness)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin.exceptions import ShapeError
+
+__all__ = ["as_float_array", "broadcast_batch", "first_index"]
+
+
+def _fmt_shape(shape: tuple[int, ...]) -> str:
+    inner = ", ".join(str(s) for s in shape)
+    return f"(..., {inner})" if shape else "(...)"
+
+
+def as_float_array(
+    x: ArrayLike, trailing: tuple[int, ...], name: str, *, finite: bool = True
+) -> NDArray[np.float64]:
+    """Return ``x`` as a float64 array whose last axes are ``trailing``.
+
+    Raises:
+        ShapeError: when the trailing axes differ, naming the shape received and expected, or
+            when ``finite`` and the array holds NaN or inf.
+    """
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name} must be a numeric array of shape {_fmt_shape(trailing)}; "
+                         f"got {type(x).__name__} that cannot be converted ({exc})") from exc
+    k = len(trailing)
+    if arr.ndim < k or tuple(arr.shape[arr.ndim - k:]) != tuple(trailing):
+        raise ShapeError(
+            f"{name} must have shape {_fmt_shape(trailing)}; got shape {arr.shape}"
+        )
+    if finite and not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr.reshape(arr.shape[: arr.ndim - k] + (-1,))))
+        raise ShapeError(f"{name} must be finite; got NaN or inf at batch index "
+                         f"{tuple(int(i) for i in bad[0][:-1])}")
+    return arr
+
+
+def broadcast_batch(*pairs: tuple[NDArray[Any], int], names: tuple[str, ...]) -> tuple[int, ...]:
+    """Broadcast the leading (batch) axes of arrays whose last ``k`` axes are core axes.
+
+    Args:
+        pairs: (array, number of core trailing axes) for each argument.
+        names: argument names, for the error message.
+
+    Returns:
+        The broadcast batch shape.
+
+    Raises:
+        ShapeError: when the batch shapes do not broadcast.
+    """
+    shapes = [a.shape[: a.ndim - k] for a, k in pairs]
+    try:
+        return tuple(np.broadcast_shapes(*shapes))
+    except ValueError:
+        desc = ", ".join(f"{n} batch {s}" for n, s in zip(names, shapes, strict=True))
+        raise ShapeError(f"batch axes do not broadcast: {desc}") from None
+
+
+def first_index(mask: NDArray[np.bool_]) -> tuple[int, ...]:
+    """Batch index (a tuple, ``()`` for a scalar mask) of the first True entry of ``mask``."""
+    if mask.ndim == 0:
+        return ()
+    return tuple(int(i) for i in np.argwhere(mask)[0])

@@ -1,0 +1,78 @@
+"""Contact kinematics: η = (α_o, α_f, ψ), g_fo(η), J_c(η), Montana's equations, contact models."""
+
+from dexkin.contact.coordinates import (
+    ETA_SIZE,
+    EtaParts,
+    R_psi,
+    join_eta,
+    pose_cf_co,
+    psi_from_rotation,
+    rotation_cf_co,
+    split_eta,
+)
+from dexkin.contact.location import (
+    ConsistencyCheck,
+    ContactLocation,
+    check_consistency,
+    locate_contact,
+    rechart,
+)
+from dexkin.contact.models import (
+    CONTACT_MODELS,
+    VELOCITY_COMPONENTS,
+    ContactModel,
+    FixedContact,
+    GeneralContact,
+    PureRolling,
+    Rolling,
+    Sliding,
+    VelocityConstraintModel,
+    get_contact_model,
+    register_contact_model,
+)
+from dexkin.contact.montana import (
+    MontanaSolution,
+    contact_jacobian,
+    contact_velocity,
+    montana,
+    montana_matrix,
+    relative_velocity,
+    relative_velocity_matrix,
+)
+from dexkin.contact.pair import ContactGeometry, ContactPair
+
+__all__ = [
+    "CONTACT_MODELS",
+    "ETA_SIZE",
+    "VELOCITY_COMPONENTS",
+    "ConsistencyCheck",
+    "ContactGeometry",
+    "ContactLocation",
+    "ContactModel",
+    "ContactPair",
+    "EtaParts",
+    "FixedContact",
+    "GeneralContact",
+    "MontanaSolution",
+    "PureRolling",
+    "R_psi",
+    "Rolling",
+    "Sliding",
+    "VelocityConstraintModel",
+    "check_consistency",
+    "contact_jacobian",
+    "contact_velocity",
+    "get_contact_model",
+    "join_eta",
+    "locate_contact",
+    "montana",
+    "montana_matrix",
+    "pose_cf_co",
+    "psi_from_rotation",
+    "rechart",
+    "register_contact_model",
+    "relative_velocity",
+    "relative_velocity_matrix",
+    "rotation_cf_co",
+    "split_eta",
+]

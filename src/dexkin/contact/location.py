@@ -1,0 +1,270 @@
+"""Contact location: from two surfaces and their relative pose to η, and consistency checks.
+
+:func:`locate_contact` finds the pair of points (α_o, α_f) where the surfaces' normals are
+opposite and the segment between the points is normal to both — the closest points of two
+separated convex bodies, the deepest points of two slightly interpenetrating ones — and returns
+η with the signed separation ``s = z_o · (p_f − p_o)`` (positive apart, negative penetrating).
+Closed forms are used for sphere–sphere, sphere–plane and plane–sphere; otherwise damped Newton
+on the four conditions ``[x_o y_o]ᵀ (p_f − p_o) = 0``, ``[x_o y_o]ᵀ z_f = 0`` (object frame).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin._numerics import CONTACT_NEWTON_MAXITER, CONTACT_NEWTON_TOL, POSE_CONSISTENCY_TOL
+from dexkin._validation import as_float_array, broadcast_batch, first_index
+from dexkin.contact.coordinates import join_eta, psi_from_rotation
+from dexkin.contact.pair import ContactPair
+from dexkin.exceptions import ChartDomainError, ContactLocationError
+from dexkin.lie import se3
+from dexkin.surfaces.base import Surface
+from dexkin.surfaces.plane import Plane
+from dexkin.surfaces.sphere import Sphere
+
+__all__ = [
+    "ConsistencyCheck",
+    "ContactLocation",
+    "check_consistency",
+    "locate_contact",
+    "rechart",
+]
+
+F = NDArray[np.float64]
+
+#: Grid size per chart coordinate for the initial guess when none is given.
+_GRID = 24
+
+
+class ContactLocation(NamedTuple):
+    """Result of :func:`locate_contact`.
+
+    Attributes:
+        eta: ``(..., 5)`` contact coordinates.
+        separation: ``(...)`` signed distance along the object's normal (< 0: penetration).
+        residual: ``(...)`` norm of the extremal-point conditions at the solution.
+        iterations: Newton iterations used (0 for closed forms).
+    """
+
+    eta: F
+    separation: F
+    residual: F
+    iterations: int
+
+
+class ConsistencyCheck(NamedTuple):
+    """Result of :func:`check_consistency`.
+
+    Attributes:
+        consistent: ``(...)`` bool, both residuals within the tolerance.
+        translation_residual: ``(...)`` ‖p‖ of ``g_fo(η)⁻¹ g_fo`` (length units).
+        rotation_residual: ``(...)`` rotation angle of ``g_fo(η)⁻¹ g_fo`` (rad).
+    """
+
+    consistent: NDArray[np.bool_]
+    translation_residual: F
+    rotation_residual: F
+
+
+def _conditions(pair: ContactPair, g_of: F, x: F) -> tuple[F, F, F, F, F]:
+    """Residual (..., 4) and the quantities for η; x = (α_o, α_f) (..., 4)."""
+    go = pair.object_surface.geometry(x[..., 0:2])
+    gf = pair.finger_surface.geometry(x[..., 2:4])
+    R_of = g_of[..., :3, :3]
+    p_f = np.einsum("...ij,...j->...i", R_of, gf.point) + g_of[..., :3, 3]
+    Rf_o = R_of @ gf.frame  # finger Gauss frame in O
+    d = p_f - go.point
+    xo, yo, zo = go.frame[..., :, 0], go.frame[..., :, 1], go.frame[..., :, 2]
+    zf = Rf_o[..., :, 2]
+    L = pair.object_surface.length_scale
+    r = np.stack(
+        [np.einsum("...k,...k->...", xo, d), np.einsum("...k,...k->...", yo, d),
+         L * np.einsum("...k,...k->...", xo, zf), L * np.einsum("...k,...k->...", yo, zf)],
+        axis=-1)
+    sep = np.einsum("...k,...k->...", zo, d)
+    R_co_cf = np.swapaxes(go.frame, -1, -2) @ Rf_o
+    return r, sep, psi_from_rotation(R_co_cf), np.einsum("...k,...k->...", zo, zf), d
+
+
+def _initial_guess(pair: ContactPair, g_fo: F, g_of: F) -> F:
+    """Closest-point guess by sampling one chart and projecting onto the other surface."""
+    O, Fs = pair.object_surface, pair.finger_surface
+
+    def grid(s: Surface) -> F | None:
+        dom = s.domain
+        bounds = []
+        for b, per in ((dom.u_bounds, dom.u_periodic), (dom.v_bounds, dom.v_periodic)):
+            if not (np.isfinite(b[0]) and np.isfinite(b[1])):
+                return None
+            m = 0.0 if per else 0.02 * (b[1] - b[0])
+            n = _GRID
+            t = (np.arange(n) + 0.5) / n if per else np.linspace(0.0, 1.0, n)
+            bounds.append(b[0] + m + t * (b[1] - b[0] - 2 * m))
+        uu, vv = np.meshgrid(*bounds, indexing="ij")
+        return np.stack([uu.ravel(), vv.ravel()], axis=-1)
+
+    batch = g_fo.shape[:-2]
+    gf = grid(Fs)
+    if gf is not None:
+        # Sample the finger, project each sample onto the object, keep the lowest signed distance.
+        pts_f = Fs.derivatives(gf).c  # (S, 3) in F
+        pts_o = np.einsum("...ij,sj->...si", g_of[..., :3, :3], pts_f) + g_of[..., None, :3, 3]
+        ao = O.project(pts_o)
+        go = O.geometry(ao)
+        sd = np.einsum("...sk,...sk->...s", go.frame[..., :, 2], pts_o - go.point)
+        k = np.argmin(sd, axis=-1)
+        a_o = np.take_along_axis(ao, k[..., None, None], axis=-2)[..., 0, :]
+        a_f = np.broadcast_to(gf[k], batch + (2,))
+        return np.concatenate([a_o, a_f], axis=-1)
+    go_grid = grid(O)
+    if go_grid is not None:
+        pts_o = O.derivatives(go_grid).c
+        pts_f = np.einsum("...ij,sj->...si", g_fo[..., :3, :3], pts_o) + g_fo[..., None, :3, 3]
+        af = Fs.project(pts_f)
+        gfg = Fs.geometry(af)
+        sd = np.einsum("...sk,...sk->...s", gfg.frame[..., :, 2], pts_f - gfg.point)
+        k = np.argmin(sd, axis=-1)
+        a_f = np.take_along_axis(af, k[..., None, None], axis=-2)[..., 0, :]
+        a_o = np.broadcast_to(go_grid[k], batch + (2,))
+        return np.concatenate([a_o, a_f], axis=-1)
+    raise ContactLocationError(
+        f"cannot guess a contact between {O!r} and {Fs!r}: both charts are unbounded; pass "
+        "`initial` (an η near the contact)")
+
+
+def _closed_form(pair: ContactPair, g_fo: F, g_of: F) -> F | None:
+    O, Fs = pair.object_surface, pair.finger_surface
+    p_of = g_of[..., :3, 3]  # finger origin in O
+    p_fo = g_fo[..., :3, 3]  # object origin in F
+    if type(O) is Sphere and type(Fs) is Sphere:
+        return np.concatenate([O.project(p_of), Fs.project(p_fo)], axis=-1)
+    if type(O) is Plane and type(Fs) is Sphere:
+        down_in_f = -g_fo[..., :3, 2]  # −z_o expressed in F
+        return np.concatenate([p_of[..., :2], Fs.project(down_in_f)], axis=-1)
+    if type(O) is Sphere and type(Fs) is Plane:
+        down_in_o = -g_of[..., :3, 2]  # −z_f expressed in O
+        return np.concatenate([O.project(down_in_o), p_fo[..., :2]], axis=-1)
+    return None
+
+
+def locate_contact(pair: ContactPair, g_fo: ArrayLike, *, initial: ArrayLike | None = None,
+                   tol: float = CONTACT_NEWTON_TOL,
+                   maxiter: int = CONTACT_NEWTON_MAXITER) -> ContactLocation:
+    """Find η for two surfaces at relative pose ``g_fo (..., 4, 4)`` (object in finger frame).
+
+    Args:
+        pair: the surfaces.
+        g_fo: ``(..., 4, 4)`` pose of the object frame in the finger frame.
+        initial: optional ``(..., 5)`` η near the answer (its ψ is ignored).
+        tol: convergence tolerance on the residual (length units).
+        maxiter: Newton iteration cap.
+
+    Returns:
+        A :class:`ContactLocation`.
+
+    Raises:
+        ContactLocationError: no convergence, or the normals at the solution are not opposite
+            (one body is inside the other); the residual is attached.
+        ChartDomainError: the contact lies outside a chart's domain.
+    """
+    G = se3.check_transform(g_fo, "g_fo")
+    g_of = se3.inverse(G)
+    iterations = 0
+    x = _closed_form(pair, G, g_of) if initial is None else None
+    if x is None:
+        if initial is not None:
+            ini = as_float_array(initial, (5,), "initial")
+            broadcast_batch((G, 2), (ini, 1), names=("g_fo", "initial"))
+            x = np.broadcast_to(ini[..., :4], G.shape[:-2] + (4,)).copy()
+        else:
+            x = _initial_guess(pair, G, g_of)
+        L = pair.object_surface.length_scale
+        r, *_ = _conditions(pair, g_of, x)
+        rn = np.linalg.norm(r, axis=-1)
+        for iterations in range(1, maxiter + 1):  # noqa: B007
+            # Central-difference Jacobian of the 4 conditions in the 4 chart coordinates.
+            h = 1e-6
+            cols = []
+            for k in range(4):
+                dx = np.zeros(4)
+                dx[k] = h
+                rp, *_ = _conditions(pair, g_of, x + dx)
+                rm, *_ = _conditions(pair, g_of, x - dx)
+                cols.append((rp - rm) / (2 * h))
+            Jr = np.stack(cols, axis=-1)
+            step = -np.linalg.solve(Jr, r[..., None])[..., 0]
+            # Backtracking keeps the iteration inside the charts and decreasing.
+            t = np.ones(r.shape[:-1])
+            for _ in range(30):
+                xt = x + t[..., None] * step
+                try:
+                    rt, *_ = _conditions(pair, g_of, xt)
+                    rtn = np.linalg.norm(rt, axis=-1)
+                    ok = rtn <= (1 - 1e-4 * t) * rn + 1e-15 * L
+                except ChartDomainError:
+                    ok = np.zeros(r.shape[:-1], dtype=bool)
+                    rtn = rn
+                if np.all(ok):
+                    break
+                t = np.where(ok, t, 0.5 * t)
+            x, r, rn = xt, rt, rtn
+            if np.all(rn <= tol * max(1.0, L)):
+                break
+        if np.any(rn > np.sqrt(tol) * max(1.0, L)):
+            idx = first_index(rn > np.sqrt(tol) * max(1.0, L))
+            raise ContactLocationError(
+                f"contact location did not converge for {pair!r} at batch index {idx}: residual "
+                f"{float(rn[idx]):.3g} after {iterations} iterations; give `initial` closer to "
+                "the contact", residual=rn)
+    r, sep, psi, zz, _ = _conditions(pair, g_of, x)
+    if np.any(zz > 0):
+        idx = first_index(zz > 0)
+        raise ContactLocationError(
+            f"the surfaces' normals are not opposite at the located points (batch index {idx}, "
+            f"z_o·z_f = {float(zz[idx]):.3g}): one body is inside the other, or the solve found "
+            "a far-side extremal pair; give `initial` nearer the contact", residual=np.linalg.norm(r, axis=-1))
+    ao = pair.object_surface.domain.wrap(x[..., 0:2])
+    af = pair.finger_surface.domain.wrap(x[..., 2:4])
+    return ContactLocation(join_eta(ao, af, psi), sep, np.linalg.norm(r, axis=-1), iterations)
+
+
+def check_consistency(pair: ContactPair, eta: ArrayLike, g_fo: ArrayLike, *,
+                      tol: float = POSE_CONSISTENCY_TOL) -> ConsistencyCheck:
+    """Does η describe the given relative pose?  Compares ``g_fo(η)`` with ``g_fo``.
+
+    Args:
+        pair: the surfaces.
+        eta: ``(..., 5)`` contact coordinates.
+        g_fo: ``(..., 4, 4)`` pose of the object in the finger frame.
+        tol: tolerance on both residuals (scaled by the object's length scale for translation).
+    """
+    G = se3.check_transform(g_fo, "g_fo")
+    D = se3.inverse(pair.g_fo(eta)) @ G
+    xi = se3.log(D)
+    tr = np.linalg.norm(D[..., :3, 3], axis=-1)
+    rot = np.linalg.norm(xi[..., 3:], axis=-1)
+    ok = (tr <= tol * pair.object_surface.length_scale) & (rot <= tol)
+    return ConsistencyCheck(ok, tr, rot)
+
+
+def rechart(pair: ContactPair, eta: ArrayLike, new_pair: ContactPair) -> F:
+    """Express a contact in other charts of the same two bodies (e.g. away from a pole).
+
+    ``new_pair``'s surfaces must be charts of the same bodies in the same body frames (for
+    example ``Surface.rotated``).  Returns η' with ``new_pair.g_fo(η') == pair.g_fo(η)``.
+
+    Raises:
+        ChartDomainError: where the contact is outside the new charts' domains.
+    """
+    cg = pair.geometry(eta)
+    ao = new_pair.object_surface.project(cg.obj.point)
+    af = new_pair.finger_surface.project(cg.fin.point)
+    Ro = new_pair.object_surface.frame(ao)
+    Rf = new_pair.finger_surface.frame(af)
+    # Old contact frames give the relative orientation of the bodies at the contact.
+    R_of = np.swapaxes(cg.g_fo[..., :3, :3], -1, -2)
+    psi = psi_from_rotation(np.swapaxes(Ro, -1, -2) @ R_of @ Rf)
+    return join_eta(ao, af, psi)

@@ -1,0 +1,223 @@
+"""Contact models as the physical constraints of eq. (1): ``η̇ = J_gc(η) η̇_gc``.
+
+A contact model says which components of the relative velocity
+``V_c = (v_x, v_y, v_z, ω_x, ω_y, ω_z)`` may be non-zero (v_z is always 0: contact is kept) and
+chooses free parameters η̇_gc for the admissible contact coordinate velocities.
+
+| model | free V_c components | η̇_gc | dim |
+|---|---|---|---|
+| ``pure_rolling`` | ω_x, ω_y | α̇_o | 2 |
+| ``rolling`` (rolling with spin) | ω_x, ω_y, ω_z | (α̇_o, ω_z) | 3 |
+| ``sliding`` (sliding without rolling) | v_x, v_y, ω_z | (v_x, v_y, ω_z) | 3 |
+| ``general`` | v_x, v_y, ω_x, ω_y, ω_z | η̇ | 5 |
+| ``fixed`` | none | () | 0 |
+
+Pure rolling is eq. (2): ``η̇ = [I; J_roll] α̇_o`` with ``J_roll = [M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``,
+which needs no curvature and so is never singular.  ``sliding`` and user models built with
+:meth:`ContactModel.from_free_velocities` go through Montana's equations and raise
+:class:`~dexkin.exceptions.SingularContactError` where those are singular.
+
+Add a model by subclassing :class:`ContactModel` or with :meth:`ContactModel.from_free_velocities`,
+and make it known by name with :func:`register_contact_model`.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin._validation import as_float_array, broadcast_batch
+from dexkin.contact.montana import montana_matrix
+from dexkin.contact.pair import ContactPair
+from dexkin.exceptions import DexkinError
+
+__all__ = [
+    "CONTACT_MODELS",
+    "VELOCITY_COMPONENTS",
+    "ContactModel",
+    "FixedContact",
+    "GeneralContact",
+    "PureRolling",
+    "Rolling",
+    "Sliding",
+    "VelocityConstraintModel",
+    "get_contact_model",
+    "register_contact_model",
+]
+
+F = NDArray[np.float64]
+
+#: Names of the components of V_c, in order.
+VELOCITY_COMPONENTS: tuple[str, ...] = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+
+class ContactModel(ABC):
+    """A contact model: the map ``J_gc(η)`` ``(..., 5, dim)`` of eq. (1).
+
+    Attributes:
+        name: the model's name (used in scenario files).
+        parameter_names: names of the η̇_gc components, ``len == dim``.
+        free_velocities: the V_c components the model leaves free (all others are 0).
+    """
+
+    name: str = ""
+    parameter_names: tuple[str, ...] = ()
+    free_velocities: tuple[str, ...] = ()
+
+    @property
+    def dim(self) -> int:
+        """dim(η̇_gc), the model's contribution to CDOF (eq. 11)."""
+        return len(self.parameter_names)
+
+    @abstractmethod
+    def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
+        """``J_gc(η)`` ``(..., 5, dim)``."""
+
+    def eta_dot(self, pair: ContactPair, eta: ArrayLike, eta_gc: ArrayLike) -> F:
+        """``η̇ = J_gc(η) η̇_gc`` ``(..., 5)``."""
+        e = as_float_array(eta, (5,), "eta")
+        g = as_float_array(eta_gc, (self.dim,), "eta_gc")
+        broadcast_batch((e, 1), (g, 1), names=("eta", "eta_gc"))
+        return np.einsum("...ij,...j->...i", self.jacobian(pair, e), g)
+
+    def constraint_matrix(self) -> F:
+        """Rows ``(6 − len(free) , 6)`` selecting the V_c components the model holds at zero."""
+        keep = [i for i, n in enumerate(VELOCITY_COMPONENTS) if n not in self.free_velocities]
+        return np.eye(6)[keep]
+
+    @staticmethod
+    def from_free_velocities(name: str, free: tuple[str, ...]) -> VelocityConstraintModel:
+        """A model whose η̇_gc are the listed V_c components, through Montana's equations."""
+        return VelocityConstraintModel(name, free)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, dim={self.dim})"
+
+
+class PureRolling(ContactModel):
+    """Pure rolling (eq. 2): v = 0, ω_z = 0; η̇_gc = α̇_o."""
+
+    name = "pure_rolling"
+    parameter_names = ("du_o", "dv_o")
+    free_velocities = ("wx", "wy")
+
+    def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
+        """``[I; M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``."""
+        cg = pair.geometry(eta)
+        Mo = cg.obj.metric
+        J = np.zeros(cg.eta.shape[:-1] + (5, 2))
+        J[..., 0:2, :] = np.eye(2)
+        J[..., 2:4, :] = np.linalg.solve(cg.fin.metric, cg.R_psi @ Mo)
+        row = (np.einsum("...i,...ij->...j", cg.fin.torsion, cg.R_psi) + cg.obj.torsion)
+        J[..., 4, :] = np.einsum("...i,...ij->...j", row, Mo)
+        return J
+
+
+class Rolling(PureRolling):
+    """Rolling with spin: v = 0, ω_z free; η̇_gc = (α̇_o, ω_z)."""
+
+    name = "rolling"
+    parameter_names = ("du_o", "dv_o", "wz")
+    free_velocities = ("wx", "wy", "wz")
+
+    def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
+        """Pure rolling's columns plus ``e_5`` for the spin."""
+        Jp = super().jacobian(pair, eta)
+        J = np.zeros(Jp.shape[:-1] + (3,))
+        J[..., :2] = Jp
+        J[..., 4, 2] = 1.0
+        return J
+
+
+class GeneralContact(ContactModel):
+    """General contact: every η̇ admissible, ``J_gc = I₅``."""
+
+    name = "general"
+    parameter_names = ("du_o", "dv_o", "du_f", "dv_f", "dpsi")
+    free_velocities = ("vx", "vy", "wx", "wy", "wz")
+
+    def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
+        """``I₅`` broadcast over the batch."""
+        e = as_float_array(eta, (5,), "eta")
+        pair.geometry(e)  # validate the coordinates against the charts
+        return np.broadcast_to(np.eye(5), e.shape[:-1] + (5, 5)).copy()
+
+
+class FixedContact(ContactModel):
+    """Fixed (welded) contact: ``η̇ = 0``; J_gc is ``(..., 5, 0)``."""
+
+    name = "fixed"
+    parameter_names = ()
+    free_velocities = ()
+
+    def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
+        """An empty ``(..., 5, 0)`` array."""
+        e = as_float_array(eta, (5,), "eta")
+        return np.zeros(e.shape[:-1] + (5, 0))
+
+
+class VelocityConstraintModel(ContactModel):
+    """A model whose η̇_gc are chosen components of V_c, mapped by Montana's equations.
+
+    Args:
+        name: the model's name.
+        free: V_c components left free, a subset of ``("vx", "vy", "wx", "wy", "wz")``.
+    """
+
+    def __init__(self, name: str, free: tuple[str, ...]) -> None:
+        allowed = ("vx", "vy", "wx", "wy", "wz")
+        bad = [f for f in free if f not in allowed]
+        if bad or len(set(free)) != len(free):
+            raise DexkinError(
+                f"free velocity components must be distinct names from {allowed}; got {free!r}")
+        self.name = str(name)
+        self.free_velocities = tuple(free)
+        self.parameter_names = tuple(free)
+        self._cols = [VELOCITY_COMPONENTS.index(f) for f in free]
+
+    def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
+        """Columns of Montana's matrix for the free components."""
+        return montana_matrix(pair, eta)[..., :, self._cols]
+
+
+class Sliding(VelocityConstraintModel):
+    """Sliding without rolling: ω_x = ω_y = 0; η̇_gc = (v_x, v_y, ω_z)."""
+
+    def __init__(self) -> None:
+        super().__init__("sliding", ("vx", "vy", "wz"))
+
+
+#: The models known by name.
+CONTACT_MODELS: dict[str, ContactModel] = {}
+
+
+def register_contact_model(model: ContactModel, *, replace: bool = False) -> None:
+    """Make ``model`` known to :func:`get_contact_model` by its name.
+
+    Raises:
+        DexkinError: when the name is taken and ``replace`` is False.
+    """
+    if model.name in CONTACT_MODELS and not replace:
+        raise DexkinError(f"a contact model named {model.name!r} exists; pass replace=True")
+    CONTACT_MODELS[model.name] = model
+
+
+def get_contact_model(name: str | ContactModel) -> ContactModel:
+    """The model of that name (a model is returned as is).
+
+    Raises:
+        DexkinError: for an unknown name, listing the known ones.
+    """
+    if isinstance(name, ContactModel):
+        return name
+    try:
+        return CONTACT_MODELS[name]
+    except KeyError:
+        raise DexkinError(
+            f"unknown contact model {name!r}; known models: {', '.join(sorted(CONTACT_MODELS))}"
+        ) from None
+
+
+for _m in (PureRolling(), Rolling(), Sliding(), GeneralContact(), FixedContact()):
+    register_contact_model(_m)

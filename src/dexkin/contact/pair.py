@@ -1,0 +1,93 @@
+"""Two bodies in contact: the object surface O and the finger surface F.
+
+:class:`ContactPair` holds the two surfaces and evaluates, batched over η, the quantities of
+section 2.1 of the paper: the contact frames, ``g_fo(η)`` (eq. 3), the contact Jacobian
+``J_c(η)`` (eq. 4) and Montana's equations both ways.  Most functions of :mod:`dexkin.contact`
+take a pair as their first argument.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin.contact.coordinates import R_psi, pose_cf_co, split_eta
+from dexkin.lie import se3
+from dexkin.surfaces.base import Surface, SurfaceGeometry
+
+__all__ = ["ContactGeometry", "ContactPair"]
+
+F = NDArray[np.float64]
+
+
+class ContactGeometry(NamedTuple):
+    """Both surfaces' geometry at a contact η, and the derived contact quantities.
+
+    Attributes:
+        eta: ``(..., 5)`` the contact coordinates.
+        obj: geometry of O at α_o (object frame).
+        fin: geometry of F at α_f (finger frame).
+        R_psi: ``(..., 2, 2)`` R_ψ.
+        K_o_tilde: ``(..., 2, 2)`` K̃_o = R_ψ K_o R_ψ, the object's curvature in C_f's tangent axes.
+        g_o_co: ``(..., 4, 4)`` pose of C_o in O.
+        g_f_cf: ``(..., 4, 4)`` pose of C_f in F.
+        g_fo: ``(..., 4, 4)`` pose of O in F, eq. (3).
+    """
+
+    eta: F
+    obj: SurfaceGeometry
+    fin: SurfaceGeometry
+    R_psi: F
+    K_o_tilde: F
+    g_o_co: F
+    g_f_cf: F
+    g_fo: F
+
+
+def _pose(frame: F, point: F) -> F:
+    return se3.from_rotation_translation(frame, point)
+
+
+@dataclass(frozen=True)
+class ContactPair:
+    """The object's surface and the finger's surface of one contact.
+
+    Attributes:
+        object_surface: the surface of O, in the object frame.
+        finger_surface: the surface of F, in the finger (link) frame.
+    """
+
+    object_surface: Surface
+    finger_surface: Surface
+
+    def geometry(self, eta: ArrayLike) -> ContactGeometry:
+        """Evaluate everything at ``eta (..., 5)`` (α's validated against the charts' domains)."""
+        parts = split_eta(eta)
+        obj = self.object_surface.geometry(parts.alpha_o)
+        fin = self.finger_surface.geometry(parts.alpha_f)
+        Rp = R_psi(parts.psi)
+        Kt = Rp @ obj.curvature @ Rp
+        g_o_co = _pose(obj.frame, obj.point)
+        g_f_cf = _pose(fin.frame, fin.point)
+        g_fo = g_f_cf @ pose_cf_co(parts.psi) @ se3.inverse(g_o_co)
+        e = np.asarray(eta, dtype=np.float64)
+        return ContactGeometry(e, obj, fin, Rp, Kt, g_o_co, g_f_cf, g_fo)
+
+    def g_fo(self, eta: ArrayLike) -> F:
+        """Pose of the object frame in the finger frame, eq. (3): ``(..., 5) -> (..., 4, 4)``.
+
+        ``g_fo(η) = g_{f c_f}(α_f) · (R_{c_f c_o}(ψ), 0) · g_{o c_o}(α_o)⁻¹``.
+        """
+        return self.geometry(eta).g_fo
+
+    def jacobian(self, eta: ArrayLike) -> F:
+        """J_c(η) of eq. (4): ``(..., 5) -> (..., 6, 5)``; see :func:`dexkin.contact.contact_jacobian`."""
+        from dexkin.contact.montana import contact_jacobian
+
+        return contact_jacobian(self, eta)
+
+    def __repr__(self) -> str:
+        return f"ContactPair(object={self.object_surface!r}, finger={self.finger_surface!r})"

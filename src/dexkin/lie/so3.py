@@ -1,0 +1,212 @@
+"""SO(3): rotation matrices, hat/vee, exp/log, Jacobians and quaternions (batched).
+
+Every function takes arrays with any number of leading batch axes; the trailing axes are the
+core shape given in the signature (``(..., 3)`` vectors, ``(..., 3, 3)`` matrices,
+``(..., 4)`` quaternions).  Quaternions are **scalar-first** ``(w, x, y, z)`` and represent the
+rotation ``R = exp(θ a^)`` as ``q = (cos θ/2, a sin θ/2)`` (Hamilton product, active rotation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin._numerics import QUATERNION_NORM_TOL, ROTATION_TOL, SMALL_ANGLE
+from dexkin._validation import as_float_array, first_index
+from dexkin.exceptions import InvalidQuaternionError, InvalidRotationError
+
+__all__ = [
+    "as_quaternion",
+    "check_rotation",
+    "exp",
+    "from_quaternion",
+    "hat",
+    "left_jacobian",
+    "left_jacobian_inverse",
+    "log",
+    "vee",
+]
+
+F = NDArray[np.float64]
+
+
+def hat(omega: ArrayLike) -> F:
+    """Skew-symmetric matrix ``ω^`` with ``ω^ x = ω × x``.  ``(..., 3) -> (..., 3, 3)``."""
+    w = as_float_array(omega, (3,), "omega")
+    out = np.zeros(w.shape[:-1] + (3, 3))
+    out[..., 0, 1] = -w[..., 2]
+    out[..., 0, 2] = w[..., 1]
+    out[..., 1, 0] = w[..., 2]
+    out[..., 1, 2] = -w[..., 0]
+    out[..., 2, 0] = -w[..., 1]
+    out[..., 2, 1] = w[..., 0]
+    return out
+
+
+def vee(omega_hat: ArrayLike) -> F:
+    """Inverse of :func:`hat` (of the skew part of the input).  ``(..., 3, 3) -> (..., 3)``."""
+    W = as_float_array(omega_hat, (3, 3), "omega_hat")
+    return 0.5 * np.stack(
+        [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
+        axis=-1,
+    )
+
+
+def _coefficients(theta: F) -> tuple[F, F, F]:
+    """A = sin θ/θ, B = (1 − cos θ)/θ², C = (θ − sin θ)/θ³, with Taylor branches near 0."""
+    small = theta < SMALL_ANGLE
+    t = np.where(small, 1.0, theta)
+    t2 = theta * theta
+    A = np.where(small, 1.0 - t2 / 6.0 + t2 * t2 / 120.0, np.sin(t) / t)
+    B = np.where(small, 0.5 - t2 / 24.0 + t2 * t2 / 720.0, (1.0 - np.cos(t)) / (t * t))
+    C = np.where(small, 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0, (t - np.sin(t)) / (t * t * t))
+    return A, B, C
+
+
+def exp(omega: ArrayLike) -> F:
+    """Rodrigues' formula ``exp(ω^)``.  ``(..., 3) -> (..., 3, 3)``."""
+    w = as_float_array(omega, (3,), "omega")
+    theta = np.linalg.norm(w, axis=-1)
+    A, B, _ = _coefficients(theta)
+    K = hat(w)
+    return np.eye(3) + A[..., None, None] * K + B[..., None, None] * (K @ K)
+
+
+def log(R: ArrayLike) -> F:
+    """Rotation vector ``ω`` with ``exp(ω^) = R`` and ‖ω‖ ∈ [0, π].  ``(..., 3, 3) -> (..., 3)``.
+
+    Uses ``θ = atan2(‖vee(R − Rᵀ)‖/2, (tr R − 1)/2)`` (well conditioned at every angle), a
+    Taylor branch near θ = 0 and the symmetric part of R near θ = π.
+    """
+    Rm = as_float_array(R, (3, 3), "R")
+    s = vee(Rm)  # = sin θ · a
+    sin_t = np.linalg.norm(s, axis=-1)
+    cos_t = 0.5 * (np.trace(Rm, axis1=-2, axis2=-1) - 1.0)
+    theta = np.arctan2(sin_t, cos_t)
+    small = theta < SMALL_ANGLE
+    t = np.where(small, 1.0, theta)
+    # θ / sin θ, with its series near 0; regular away from π.
+    near_pi = theta > np.pi - 1e-2
+    safe_sin = np.where(small | near_pi, 1.0, sin_t)
+    scale = np.where(small, 1.0 + theta**2 / 6.0 + 7.0 * theta**4 / 360.0, t / safe_sin)
+    out = scale[..., None] * s
+    if np.any(near_pi):
+        # (R + Rᵀ)/2 − cos θ I = (1 − cos θ) a aᵀ: read a from its largest column.
+        Rs = Rm[near_pi]
+        th = theta[near_pi]
+        S = 0.5 * (Rs + np.swapaxes(Rs, -1, -2)) - np.cos(th)[..., None, None] * np.eye(3)
+        S = S / (1.0 - np.cos(th))[..., None, None]
+        k = np.argmax(np.diagonal(S, axis1=-2, axis2=-1), axis=-1)
+        col = np.take_along_axis(S, k[..., None, None], axis=-1)[..., 0]
+        a = col / np.sqrt(np.maximum(np.take_along_axis(col, k[..., None], axis=-1), 1e-300))
+        a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+        # Fix the sign with sin θ · a (when sin θ is resolvable).
+        sgn = np.sign(np.sum(a * s[near_pi], axis=-1))
+        sgn = np.where(sgn == 0, 1.0, sgn)
+        out[near_pi] = (sgn * th)[..., None] * a
+    return out
+
+
+def left_jacobian(omega: ArrayLike) -> F:
+    """Left Jacobian of SO(3), ``J_l(ω) = Σ (ω^)^k/(k+1)!``.  ``(..., 3) -> (..., 3, 3)``.
+
+    ``d/dt exp(ω^) = (J_l(ω) ω̇)^ exp(ω^)``; it is also the V matrix of the SE(3) exponential.
+    """
+    w = as_float_array(omega, (3,), "omega")
+    theta = np.linalg.norm(w, axis=-1)
+    _, B, C = _coefficients(theta)
+    K = hat(w)
+    return np.eye(3) + B[..., None, None] * K + C[..., None, None] * (K @ K)
+
+
+def left_jacobian_inverse(omega: ArrayLike) -> F:
+    """Inverse of :func:`left_jacobian`, ``I − ω^/2 + D (ω^)²``.  ``(..., 3) -> (..., 3, 3)``.
+
+    Singular at ‖ω‖ = 2π k (k ≥ 1); :func:`log` returns ‖ω‖ ≤ π so it is never met there.
+    """
+    w = as_float_array(omega, (3,), "omega")
+    theta = np.linalg.norm(w, axis=-1)
+    A, B, _ = _coefficients(theta)
+    small = theta < SMALL_ANGLE
+    t = np.where(small, 1.0, theta)
+    D = np.where(
+        small,
+        1.0 / 12.0 + theta**2 / 720.0 + theta**4 / 30240.0,
+        (1.0 - A / (2.0 * np.where(small, 1.0, B))) / (t * t),
+    )
+    K = hat(w)
+    return np.eye(3) - 0.5 * K + D[..., None, None] * (K @ K)
+
+
+def check_rotation(R: ArrayLike, name: str = "R", *, tol: float = ROTATION_TOL) -> F:
+    """Validate rotation matrices: shape ``(..., 3, 3)``, ‖RᵀR − I‖_max ≤ tol, det R > 0.
+
+    Raises:
+        InvalidRotationError: naming the first offending batch index and its error.
+    """
+    Rm = as_float_array(R, (3, 3), name)
+    err = np.abs(np.swapaxes(Rm, -1, -2) @ Rm - np.eye(3)).max(axis=(-2, -1))
+    det = np.linalg.det(Rm)
+    bad = (err > tol) | (det <= 0)
+    if np.any(bad):
+        idx = first_index(bad)
+        raise InvalidRotationError(
+            f"{name} must be a rotation matrix (RᵀR = I within {tol:g}, det = +1); at batch "
+            f"index {idx} got max|RᵀR − I| = {float(err[idx]):.3g}, det = {float(det[idx]):.6g}"
+        )
+    return Rm
+
+
+def from_quaternion(q: ArrayLike, *, tol: float = QUATERNION_NORM_TOL) -> F:
+    """Rotation matrix of a unit quaternion ``(w, x, y, z)``.  ``(..., 4) -> (..., 3, 3)``.
+
+    Raises:
+        InvalidQuaternionError: when | ‖q‖ − 1 | > tol (the quaternion is renormalised otherwise).
+    """
+    qa = as_float_array(q, (4,), "q")
+    n = np.linalg.norm(qa, axis=-1)
+    bad = np.abs(n - 1.0) > tol
+    if np.any(bad):
+        idx = first_index(bad)
+        raise InvalidQuaternionError(
+            f"q must be a unit quaternion (w, x, y, z) with | ‖q‖ − 1 | ≤ {tol:g}; at batch index "
+            f"{idx} got ‖q‖ = {float(n[idx]):.6g}"
+        )
+    qa = qa / n[..., None]
+    w, x, y, z = qa[..., 0], qa[..., 1], qa[..., 2], qa[..., 3]
+    R = np.empty(qa.shape[:-1] + (3, 3))
+    R[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    R[..., 0, 1] = 2 * (x * y - w * z)
+    R[..., 0, 2] = 2 * (x * z + w * y)
+    R[..., 1, 0] = 2 * (x * y + w * z)
+    R[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    R[..., 1, 2] = 2 * (y * z - w * x)
+    R[..., 2, 0] = 2 * (x * z - w * y)
+    R[..., 2, 1] = 2 * (y * z + w * x)
+    R[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def as_quaternion(R: ArrayLike) -> F:
+    """Unit quaternion ``(w, x, y, z)`` of a rotation matrix, with w ≥ 0.  ``(..., 3, 3) -> (..., 4)``.
+
+    Shepperd's method: the largest of w², x², y², z² is computed from the diagonal, the others
+    from off-diagonal sums, so no branch divides by a small number.
+    """
+    Rm = check_rotation(R)
+    tr = np.trace(Rm, axis1=-2, axis2=-1)
+    d = np.stack([tr, Rm[..., 0, 0], Rm[..., 1, 1], Rm[..., 2, 2]], axis=-1)
+    k = np.argmax(d, axis=-1)
+    # Four candidate quaternions (each unnormalised by 4·q_k); pick the best-conditioned one.
+    c0 = np.stack([1 + tr, Rm[..., 2, 1] - Rm[..., 1, 2], Rm[..., 0, 2] - Rm[..., 2, 0],
+                   Rm[..., 1, 0] - Rm[..., 0, 1]], axis=-1)
+    c1 = np.stack([Rm[..., 2, 1] - Rm[..., 1, 2], 1 + 2 * Rm[..., 0, 0] - tr,
+                   Rm[..., 0, 1] + Rm[..., 1, 0], Rm[..., 0, 2] + Rm[..., 2, 0]], axis=-1)
+    c2 = np.stack([Rm[..., 0, 2] - Rm[..., 2, 0], Rm[..., 0, 1] + Rm[..., 1, 0],
+                   1 + 2 * Rm[..., 1, 1] - tr, Rm[..., 1, 2] + Rm[..., 2, 1]], axis=-1)
+    c3 = np.stack([Rm[..., 1, 0] - Rm[..., 0, 1], Rm[..., 0, 2] + Rm[..., 2, 0],
+                   Rm[..., 1, 2] + Rm[..., 2, 1], 1 + 2 * Rm[..., 2, 2] - tr], axis=-1)
+    cands = np.stack([c0, c1, c2, c3], axis=-2)
+    q = np.take_along_axis(cands, k[..., None, None], axis=-2)[..., 0, :]
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., :1] < 0, -q, q)

@@ -1,0 +1,345 @@
+"""The Surface base class: a chart c(α) with its normalized Gauss frame, M, K and T.
+
+A surface is one chart ``c : U ⊂ R² → R³``, ``α = (u, v)``, in the frame of the body that
+carries it.  From ``c`` and its first and second partial derivatives the base class computes,
+for any chart (orthogonal or not; see docs/conventions.md §3):
+
+* the normalized Gauss frame ``[x y z]``: ``x = c_u/‖c_u‖``, ``z = c_u × c_v/‖c_u × c_v‖`` (the
+  outward normal for the built-in charts), ``y = z × x``;
+* the metric ``M``, defined by ``[x y]ᵀ dc = M dα``: ``M = [[‖c_u‖, x·c_v], [0, y·c_v]]``, upper
+  triangular and diagonal exactly when the chart is orthogonal;
+* the curvature form ``K = [x y]ᵀ [z_u z_v] M⁻¹`` (symmetric, positive for convex surfaces);
+* the torsion form ``T = yᵀ [x_u x_v] M⁻¹`` (a row, stored as shape ``(..., 2)``).
+
+With these definitions the body velocity of the Gauss frame moving along the surface at rate α̇
+is ``(v, ω) = (M α̇, 0; −(K M α̇)_y, (K M α̇)_x, T M α̇)``, which is all that Montana's equations
+use; so they hold for non-orthogonal charts too.  For orthogonal charts these reduce to the
+usual ``M = diag(‖c_u‖, ‖c_v‖)``, ``K = [x y]ᵀ[z_u/‖c_u‖, z_v/‖c_v‖]``, ``T = yᵀ[x_u/‖c_u‖, x_v/‖c_v‖]``.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin._numerics import CHART_SINGULAR_MARGIN, CONTACT_NEWTON_MAXITER
+from dexkin._validation import as_float_array, first_index
+from dexkin.exceptions import ChartDomainError, ContactLocationError
+
+__all__ = ["ChartDomain", "Derivatives", "RotatedChart", "Surface", "SurfaceGeometry"]
+
+F = NDArray[np.float64]
+
+
+class Derivatives(NamedTuple):
+    """The chart and its partial derivatives at α, each ``(..., 3)``."""
+
+    c: F
+    c_u: F
+    c_v: F
+    c_uu: F
+    c_uv: F
+    c_vv: F
+
+
+class SurfaceGeometry(NamedTuple):
+    """Differential geometry of a surface at α (all batched over α's leading axes).
+
+    Attributes:
+        point: ``(..., 3)`` c(α), in the body frame.
+        frame: ``(..., 3, 3)`` normalized Gauss frame, columns ``x, y, z`` (z the normal).
+        metric: ``(..., 2, 2)`` M.
+        curvature: ``(..., 2, 2)`` K.
+        torsion: ``(..., 2)`` T (a 1×2 row).
+    """
+
+    point: F
+    frame: F
+    metric: F
+    curvature: F
+    torsion: F
+
+
+@dataclass(frozen=True)
+class ChartDomain:
+    """Where a chart is defined.
+
+    A periodic coordinate accepts any value (``bounds`` is then one period, used to wrap).  A
+    non-periodic coordinate must lie in its bounds; an infinite bound is no bound.  Finite bounds
+    flagged ``singular`` are singular curves of the chart (e.g. a sphere's poles): points closer
+    than ``margin`` to them are refused.
+
+    Attributes:
+        u_bounds: (low, high) for u.
+        v_bounds: (low, high) for v.
+        u_periodic: u is an angle of period ``u_bounds[1] − u_bounds[0]``.
+        v_periodic: likewise for v.
+        singular: True when the finite non-periodic bounds are singular curves of the chart.
+        margin: distance from a singular bound below which points are refused.
+    """
+
+    u_bounds: tuple[float, float] = (-math.inf, math.inf)
+    v_bounds: tuple[float, float] = (-math.inf, math.inf)
+    u_periodic: bool = False
+    v_periodic: bool = False
+    singular: bool = False
+    margin: float = CHART_SINGULAR_MARGIN
+
+    def describe(self) -> str:
+        """Human-readable description, used in error messages."""
+        parts = []
+        for name, b, per in (("u", self.u_bounds, self.u_periodic),
+                             ("v", self.v_bounds, self.v_periodic)):
+            if per:
+                parts.append(f"{name} periodic (period {b[1] - b[0]:.6g})")
+            elif math.isinf(b[0]) and math.isinf(b[1]):
+                parts.append(f"{name} any real")
+            else:
+                m = self.margin if self.singular else 0.0
+                parts.append(f"{b[0] + m:.9g} ≤ {name} ≤ {b[1] - m:.9g}")
+        return ", ".join(parts)
+
+    def wrap(self, alpha: F) -> F:
+        """Wrap periodic coordinates into their canonical period."""
+        out = np.array(alpha, dtype=np.float64, copy=True)
+        for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
+            if per:
+                period = b[1] - b[0]
+                out[..., k] = (out[..., k] - b[0]) % period + b[0]
+        return out
+
+    def violation(self, alpha: F) -> NDArray[np.bool_]:
+        """Boolean mask ``(...)`` of points outside the domain (or inside the margin)."""
+        bad = np.zeros(alpha.shape[:-1], dtype=bool)
+        m = self.margin if self.singular else 0.0
+        for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
+            if per:
+                continue
+            bad |= (alpha[..., k] < b[0] + m) | (alpha[..., k] > b[1] - m)
+        return bad
+
+
+class Surface(ABC):
+    """A chart of a smooth surface on a rigid body, in that body's frame.
+
+    Subclasses implement :meth:`derivatives` (the chart and its first and second partials) and
+    set :attr:`domain`; they may override :meth:`project` with a closed form.  Everything else —
+    Gauss frame, M, K, T, poses of the contact frame — is computed here, batched over α.
+    """
+
+    #: Where the chart is defined; subclasses set it.
+    domain: ChartDomain = ChartDomain()
+
+    # ----------------------------------------------------------------- to implement
+    @abstractmethod
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """Chart and partial derivatives at ``alpha (..., 2)`` (no domain check)."""
+
+    @property
+    @abstractmethod
+    def length_scale(self) -> float:
+        """A characteristic length (for relative tolerances and curvature scales)."""
+
+    # ----------------------------------------------------------------- validation
+    def check_alpha(self, alpha: ArrayLike, name: str = "alpha") -> F:
+        """Validate surface coordinates: shape ``(..., 2)``, finite, inside :attr:`domain`.
+
+        Raises:
+            ShapeError: wrong shape or non-finite values.
+            ChartDomainError: a point outside the chart's domain or too near a singular curve.
+        """
+        a = as_float_array(alpha, (2,), name)
+        bad = self.domain.violation(a)
+        if np.any(bad):
+            idx = first_index(bad)
+            hint = (" (the chart is singular there; switch to a rotated chart with "
+                    "Surface.rotated and contact.rechart)") if self.domain.singular else ""
+            raise ChartDomainError(
+                f"{name} = {a[idx].tolist()} at batch index {idx} is outside the chart domain of "
+                f"{self!r}: expected {self.domain.describe()}{hint}"
+            )
+        return a
+
+    # ----------------------------------------------------------------- geometry
+    def point(self, alpha: ArrayLike) -> F:
+        """``c(α)``, ``(..., 2) -> (..., 3)``."""
+        return self.derivatives(self.check_alpha(alpha)).c
+
+    def geometry(self, alpha: ArrayLike) -> SurfaceGeometry:
+        """Gauss frame, M, K, T at ``alpha (..., 2)`` (see module docstring for definitions).
+
+        Raises:
+            ChartDomainError: outside the domain, or where ``c_u × c_v`` vanishes.
+        """
+        a = self.check_alpha(alpha)
+        d = self.derivatives(a)
+        return _geometry_from_derivatives(d, self, a)
+
+    def frame(self, alpha: ArrayLike) -> F:
+        """Normalized Gauss frame ``(..., 3, 3)`` (columns x, y, z)."""
+        return self.geometry(alpha).frame
+
+    def normal(self, alpha: ArrayLike) -> F:
+        """Unit normal z ``(..., 3)``."""
+        return self.geometry(alpha).frame[..., :, 2]
+
+    def metric(self, alpha: ArrayLike) -> F:
+        """Metric M ``(..., 2, 2)``."""
+        return self.geometry(alpha).metric
+
+    def curvature(self, alpha: ArrayLike) -> F:
+        """Curvature form K ``(..., 2, 2)``."""
+        return self.geometry(alpha).curvature
+
+    def torsion(self, alpha: ArrayLike) -> F:
+        """Torsion form T ``(..., 2)``."""
+        return self.geometry(alpha).torsion
+
+    def contact_frame_pose(self, alpha: ArrayLike) -> F:
+        """``g_{b c}(α) = ([x y z](α), c(α))``: the Gauss frame in the body frame, ``(..., 4, 4)``."""
+        geo = self.geometry(alpha)
+        return _pose(geo.frame, geo.point)
+
+    # ----------------------------------------------------------------- inverse chart
+    def initial_alpha(self, p: F) -> F:
+        """A starting guess ``(..., 2)`` for :meth:`project`; subclasses improve on it."""
+        return np.zeros(p.shape[:-1] + (2,))
+
+    def project(self, p: ArrayLike, *, tol: float = 1e-13,
+                maxiter: int = CONTACT_NEWTON_MAXITER) -> F:
+        """Chart coordinates of the point of the surface nearest to ``p (..., 3)`` (body frame).
+
+        Damped Newton on ½‖c(α) − p‖² from :meth:`initial_alpha` (a local minimiser; exact for
+        points on the surface).  Returns α wrapped into the domain.
+
+        Raises:
+            ContactLocationError: when Newton does not converge.
+        """
+        P = as_float_array(p, (3,), "p")
+        alpha = self.initial_alpha(P)
+        scale = self.length_scale
+        step_norm = np.full(P.shape[:-1], np.inf)
+        for _ in range(maxiter):
+            d = self.derivatives(alpha)
+            r = d.c - P
+            J = np.stack([d.c_u, d.c_v], axis=-1)  # (..., 3, 2)
+            g = np.einsum("...ki,...k->...i", J, r)
+            H = np.einsum("...ki,...kj->...ij", J, J)
+            H[..., 0, 0] += np.einsum("...k,...k->...", r, d.c_uu)
+            H[..., 0, 1] += np.einsum("...k,...k->...", r, d.c_uv)
+            H[..., 1, 0] += np.einsum("...k,...k->...", r, d.c_uv)
+            H[..., 1, 1] += np.einsum("...k,...k->...", r, d.c_vv)
+            # Fall back to Gauss–Newton where the Hessian is not positive definite.
+            detH = H[..., 0, 0] * H[..., 1, 1] - H[..., 0, 1] ** 2
+            gn = (detH <= 0) | (H[..., 0, 0] <= 0)
+            JtJ = np.einsum("...ki,...kj->...ij", J, J)
+            H = np.where(gn[..., None, None], JtJ + 1e-12 * scale**2 * np.eye(2), H)
+            step = -np.linalg.solve(H, g[..., None])[..., 0]
+            alpha = alpha + step
+            step_norm = np.linalg.norm(step, axis=-1)
+            if np.all(step_norm < tol * max(1.0, scale)):
+                break
+        else:
+            if np.any(step_norm > 1e-8):
+                raise ContactLocationError(
+                    f"projection onto {self!r} did not converge in {maxiter} iterations "
+                    f"(last step {float(np.max(step_norm)):.3g})", residual=step_norm)
+        return self.domain.wrap(alpha)
+
+    def rotated(self, R: ArrayLike) -> RotatedChart:
+        """The same kind of surface with its chart rotated by ``R`` (3, 3): ``c'(α) = R c(α)``.
+
+        Used as a second chart of a body whose first chart is singular somewhere (a sphere's
+        poles): with R a quarter turn about x, the poles of the new chart lie on the old
+        chart's equator.
+        """
+        return RotatedChart(self, np.asarray(R, dtype=np.float64))
+
+
+class RotatedChart(Surface):
+    """``c'(α) = R c(α)`` for a base surface c and a fixed rotation R (same body, new chart)."""
+
+    def __init__(self, base: Surface, R: F) -> None:
+        from dexkin.lie import so3
+
+        self.base = base
+        self.R = so3.check_rotation(R, "R").copy()
+        self.domain = base.domain
+
+    @property
+    def length_scale(self) -> float:
+        """The base surface's length scale."""
+        return self.base.length_scale
+
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """Rotated chart and derivatives."""
+        d = self.base.derivatives(alpha)
+        return Derivatives(*(np.einsum("ij,...j->...i", self.R, x) for x in d))
+
+    def project(self, p: ArrayLike, *, tol: float = 1e-13,
+                maxiter: int = CONTACT_NEWTON_MAXITER) -> F:
+        """Project through the base surface's (possibly closed-form) projection."""
+        P = as_float_array(p, (3,), "p")
+        return self.base.project(np.einsum("ji,...j->...i", self.R, P), tol=tol, maxiter=maxiter)
+
+    def __repr__(self) -> str:
+        return f"RotatedChart({self.base!r}, R={np.round(self.R, 6).tolist()})"
+
+
+def _pose(frame: F, point: F) -> F:
+    g = np.zeros(frame.shape[:-2] + (4, 4))
+    g[..., :3, :3] = frame
+    g[..., :3, 3] = point
+    g[..., 3, 3] = 1.0
+    return g
+
+
+def _dot(a: F, b: F) -> F:
+    return np.einsum("...k,...k->...", a, b)
+
+
+def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> SurfaceGeometry:
+    """The general (non-orthogonal) Gauss frame, M, K, T from the chart's derivatives."""
+    nu = np.linalg.norm(d.c_u, axis=-1)
+    n = np.cross(d.c_u, d.c_v)
+    nn = np.linalg.norm(n, axis=-1)
+    scale = surface.length_scale
+    bad = (nu < CHART_SINGULAR_MARGIN * scale) | (nn < CHART_SINGULAR_MARGIN * scale**2)
+    if np.any(bad):
+        idx = first_index(bad)
+        raise ChartDomainError(
+            f"the chart of {surface!r} is singular at alpha = {alpha[idx].tolist()} (batch index "
+            f"{idx}): ‖c_u‖ = {float(nu[idx]):.3g}, ‖c_u × c_v‖ = {float(nn[idx]):.3g}; "
+            "use another chart there (Surface.rotated)"
+        )
+    x = d.c_u / nu[..., None]
+    z = n / nn[..., None]
+    y = np.cross(z, x)
+    M = np.zeros(alpha.shape[:-1] + (2, 2))
+    M[..., 0, 0] = nu
+    M[..., 0, 1] = _dot(x, d.c_v)
+    M[..., 1, 1] = _dot(y, d.c_v)
+    Minv = np.zeros_like(M)
+    Minv[..., 0, 0] = 1.0 / M[..., 0, 0]
+    Minv[..., 1, 1] = 1.0 / M[..., 1, 1]
+    Minv[..., 0, 1] = -M[..., 0, 1] / (M[..., 0, 0] * M[..., 1, 1])
+    # Derivatives of x and z (y is not needed: K and T only use x_α and z_α).
+    x_u = (d.c_uu - x * _dot(x, d.c_uu)[..., None]) / nu[..., None]
+    x_v = (d.c_uv - x * _dot(x, d.c_uv)[..., None]) / nu[..., None]
+    n_u = np.cross(d.c_uu, d.c_v) + np.cross(d.c_u, d.c_uv)
+    n_v = np.cross(d.c_uv, d.c_v) + np.cross(d.c_u, d.c_vv)
+    z_u = (n_u - z * _dot(z, n_u)[..., None]) / nn[..., None]
+    z_v = (n_v - z * _dot(z, n_v)[..., None]) / nn[..., None]
+    dz = np.stack([z_u, z_v], axis=-1)  # (..., 3, 2)
+    xy = np.stack([x, y], axis=-1)  # (..., 3, 2)
+    K = np.einsum("...ki,...kj->...ij", xy, dz) @ Minv
+    K = 0.5 * (K + np.swapaxes(K, -1, -2))  # symmetric in exact arithmetic
+    T = np.einsum("...k,...kj->...j", y, np.stack([x_u, x_v], axis=-1))
+    T = np.einsum("...j,...ji->...i", T, Minv)
+    frame = np.stack([x, y, z], axis=-1)
+    return SurfaceGeometry(point=d.c, frame=frame, metric=M, curvature=K, torsion=T)

@@ -1,0 +1,76 @@
+"""Triaxial ellipsoid with semi-axes a, b, c (x, y, z), in a non-orthogonal angle chart.
+
+Chart ``c(u, v) = (a cos u cos v, −b cos u sin v, c sin u)``, ``|u| < π/2``, v periodic.  The
+minus sign makes the Gauss frame right-handed with outward z.  For a ≠ b the chart is not
+orthogonal (``c_u · c_v = (a² − b²) sin u cos u sin v cos v``), so M is not diagonal; the base
+class's general definitions keep Montana's equations valid.  The poles u = ±π/2 are singular.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin.surfaces._checks import positive
+from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+
+__all__ = ["Ellipsoid"]
+
+F = NDArray[np.float64]
+
+_POLAR = ChartDomain(u_bounds=(-math.pi / 2, math.pi / 2), v_bounds=(-math.pi, math.pi),
+                     v_periodic=True, singular=True)
+
+
+class Ellipsoid(Surface):
+    """Ellipsoid ``x²/a² + y²/b² + z²/c² = 1`` centred at the body origin."""
+
+    domain = _POLAR
+
+    def __init__(self, a: float, b: float, c: float) -> None:
+        kind = type(self).__name__
+        self.a = positive(a, "a", kind)
+        self.b = positive(b, "b", kind)
+        self.c = positive(c, "c", kind)
+
+    @property
+    def length_scale(self) -> float:
+        """The largest semi-axis."""
+        return max(self.a, self.b, self.c)
+
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """Chart and partials (closed form)."""
+        al = np.asarray(alpha, dtype=np.float64)
+        u, v = al[..., 0], al[..., 1]
+        cu, su, cv, sv = np.cos(u), np.sin(u), np.cos(v), np.sin(v)
+        a, b, c = self.a, self.b, self.c
+        z0 = np.zeros_like(u)
+        s = lambda x, y, z: np.stack([x, y, z], axis=-1)  # noqa: E731
+        return Derivatives(
+            c=s(a * cu * cv, -b * cu * sv, c * su),
+            c_u=s(-a * su * cv, b * su * sv, c * cu),
+            c_v=s(-a * cu * sv, -b * cu * cv, z0),
+            c_uu=s(-a * cu * cv, b * cu * sv, -c * su),
+            c_uv=s(a * su * sv, b * su * cv, z0),
+            c_vv=s(-a * cu * cv, b * cu * sv, z0),
+        )
+
+    def angles(self, p: F) -> F:
+        """Chart angles of ``p`` scaled onto the unit sphere (exact for points on the surface)."""
+        q = p / np.array([self.a, self.b, self.c])
+        r = np.linalg.norm(q, axis=-1)
+        r = np.where(r == 0, 1.0, r)
+        u = np.arcsin(np.clip(q[..., 2] / r, -1.0, 1.0))
+        return np.stack([u, np.arctan2(-q[..., 1], q[..., 0])], axis=-1)
+
+    def initial_alpha(self, p: F) -> F:
+        """:meth:`angles`, kept off the poles so that Newton can start."""
+        al = self.angles(p)
+        lim = math.pi / 2 - 10 * self.domain.margin
+        al[..., 0] = np.clip(al[..., 0], -lim, lim)
+        return al
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(a={self.a:g}, b={self.b:g}, c={self.c:g})"

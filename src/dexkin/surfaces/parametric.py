@@ -1,0 +1,186 @@
+"""A surface from the user's own chart: a Python callable or symbolic expressions.
+
+* :meth:`ParametricSurface.from_expressions` takes three expressions in ``u`` and ``v`` (SymPy
+  objects or strings such as ``"u"``, ``"v"``, ``"0.1*u**2"``); SymPy differentiates them exactly
+  and they are compiled with ``lambdify`` (needs the ``symbolic`` extra: ``pip install
+  dexkin[symbolic]``).
+* ``ParametricSurface(func, ...)`` takes ``func(u, v) -> (x, y, z)`` written with NumPy.  dexkin
+  differentiates it itself: first derivatives by the complex step (exact to rounding; ``func``
+  must then accept complex arrays, i.e. use NumPy functions and no ``abs``), second derivatives by
+  a fourth-order central difference of those.  If ``func`` rejects complex input it falls back to
+  fourth-order real central differences (about 1e-10 for first and 1e-7 for second derivatives);
+  ``differentiation`` says which was used.
+
+The normal is ``c_u × c_v``: order the coordinates so that it points out of the body.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin.exceptions import SurfaceDefinitionError
+from dexkin.surfaces._checks import positive
+from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+
+__all__ = ["ParametricSurface"]
+
+F = NDArray[np.float64]
+ChartFunc = Callable[[Any, Any], Any]
+
+_COMPLEX_STEP = 1e-30
+#: Step of the central differences of complex-step first derivatives (truncation ~ h⁴,
+#: rounding ~ eps/h: both below 1e-11 for charts of unit scale).
+_STEP_SECOND = 2e-3
+#: Steps of the real fallback (first and second derivatives).
+_STEP_REAL_FIRST = 1e-3
+_STEP_REAL_SECOND = 5e-3
+
+
+def _stack3(val: Any, shape: tuple[int, ...]) -> NDArray[Any]:
+    """Normalise a chart's value to an array of shape ``shape + (3,)``."""
+    if isinstance(val, (tuple, list)):
+        if len(val) != 3:
+            raise SurfaceDefinitionError(f"the chart must return 3 coordinates; got {len(val)}")
+        return np.stack([np.broadcast_to(np.asarray(c), shape) for c in val], axis=-1)
+    arr = np.asarray(val)
+    if arr.shape[-1:] != (3,):
+        raise SurfaceDefinitionError(
+            f"the chart must return (x, y, z) or an array of shape (..., 3); got shape {arr.shape}")
+    return np.broadcast_to(arr, shape + (3,))
+
+
+def _central(f: Callable[[float], NDArray[Any]], h: float) -> NDArray[Any]:
+    """Fourth-order central first difference of f at 0 with step h."""
+    return (-f(2 * h) + 8 * f(h) - 8 * f(-h) + f(-2 * h)) / (12 * h)
+
+
+class ParametricSurface(Surface):
+    """A surface given by the user's chart ``c(u, v)``.
+
+    Args:
+        func: ``func(u, v)`` returning ``(x, y, z)`` (or an array ``(..., 3)``) for arrays u, v.
+        domain: the chart's domain (default: all of R²).
+        length_scale: characteristic length (tolerances, curvature scale).
+        name: shown in messages.
+    """
+
+    def __init__(self, func: ChartFunc, domain: ChartDomain | None = None, *,
+                 length_scale: float = 1.0, name: str = "ParametricSurface") -> None:
+        if not callable(func):
+            raise SurfaceDefinitionError(f"func must be callable; got {type(func).__name__}")
+        self.func = func
+        self.domain = domain if domain is not None else ChartDomain()
+        self._scale = positive(length_scale, "length_scale", name)
+        self.name = name
+        self._exact: Callable[[F, F], Derivatives] | None = None
+        self.differentiation = "complex-step"
+        self._complex_ok: bool | None = None
+
+    @classmethod
+    def from_expressions(cls, expressions: Sequence[Any], domain: ChartDomain | None = None, *,
+                         symbols: tuple[str, str] = ("u", "v"), length_scale: float = 1.0,
+                         name: str | None = None) -> ParametricSurface:
+        """From three symbolic expressions in ``symbols``, differentiated exactly by SymPy.
+
+        Raises:
+            SurfaceDefinitionError: when SymPy is missing, an expression does not parse, or it
+                uses symbols other than ``symbols``.
+        """
+        try:
+            import sympy as sp
+        except ImportError:  # pragma: no cover - exercised only without the extra
+            raise SurfaceDefinitionError(
+                "symbolic charts need SymPy: pip install 'dexkin[symbolic]'") from None
+        if len(expressions) != 3:
+            raise SurfaceDefinitionError(
+                f"need 3 expressions (x, y, z) in {symbols}; got {len(expressions)}")
+        u, v = sp.symbols(symbols)
+        try:
+            exprs = [sp.sympify(e, locals={symbols[0]: u, symbols[1]: v}) for e in expressions]
+        except (sp.SympifyError, TypeError, SyntaxError) as exc:
+            raise SurfaceDefinitionError(f"cannot parse chart expressions {expressions!r}: {exc}") \
+                from None
+        extra = set().union(*(e.free_symbols for e in exprs)) - {u, v}
+        if extra:
+            raise SurfaceDefinitionError(
+                f"chart expressions may only use {symbols}; found {sorted(map(str, extra))}")
+        X = sp.Matrix(exprs)
+        parts = [X, X.diff(u), X.diff(v), X.diff(u, 2), X.diff(u).diff(v), X.diff(v, 2)]
+        fns = [sp.lambdify((u, v), list(p), modules="numpy") for p in parts]
+        label = name or f"ParametricSurface({', '.join(map(str, exprs))})"
+
+        def chart(uu: Any, vv: Any) -> Any:
+            return fns[0](uu, vv)
+
+        surf = cls(chart, domain, length_scale=length_scale, name=label)
+
+        def exact(uu: F, vv: F) -> Derivatives:
+            return Derivatives(*(_stack3(f(uu, vv), uu.shape).astype(np.float64) for f in fns))
+
+        surf._exact = exact
+        surf.differentiation = "symbolic"
+        surf.expressions = tuple(exprs)
+        return surf
+
+    @property
+    def length_scale(self) -> float:
+        """Characteristic length given at construction."""
+        return self._scale
+
+    def _eval(self, u: NDArray[Any], v: NDArray[Any]) -> NDArray[Any]:
+        return _stack3(self.func(u, v), np.broadcast_shapes(np.shape(u), np.shape(v)))
+
+    def _supports_complex(self, u: F, v: F) -> bool:
+        if self._complex_ok is None:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("error")
+                    val = self._eval(u.ravel()[:1] + 1j * _COMPLEX_STEP, v.ravel()[:1])
+                self._complex_ok = bool(np.iscomplexobj(val) and np.any(val.imag != 0))
+            except Exception:  # any failure on complex input means: use real differences
+                self._complex_ok = False
+            if not self._complex_ok:
+                self.differentiation = "finite-difference"
+        return self._complex_ok
+
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """Chart and partials: symbolic, complex-step, or real differences (see module doc)."""
+        al = np.asarray(alpha, dtype=np.float64)
+        u, v = al[..., 0], al[..., 1]
+        if self._exact is not None:
+            return self._exact(u, v)
+        c = self._eval(u, v).astype(np.float64)
+        if self._supports_complex(u, v):
+            hc = _COMPLEX_STEP
+
+            def du(uu: F, vv: F) -> F:
+                return np.asarray(self._eval(uu + 1j * hc, vv).imag / hc, dtype=np.float64)
+
+            def dv(uu: F, vv: F) -> F:
+                return np.asarray(self._eval(uu, vv + 1j * hc).imag / hc, dtype=np.float64)
+
+            h = _STEP_SECOND
+            c_u, c_v = du(u, v), dv(u, v)
+            c_uu = _central(lambda s: du(u + s, v), h)
+            c_uv = _central(lambda s: du(u, v + s), h)
+            c_vv = _central(lambda s: dv(u, v + s), h)
+        else:
+            h1, h2 = _STEP_REAL_FIRST, _STEP_REAL_SECOND
+
+            def f(uu: F, vv: F) -> F:
+                return np.asarray(self._eval(uu, vv), dtype=np.float64)
+
+            c_u = _central(lambda s: f(u + s, v), h1)
+            c_v = _central(lambda s: f(u, v + s), h1)
+            c_uu = _central(lambda s: _central(lambda t: f(u + s + t, v), h2), h2)
+            c_uv = _central(lambda s: _central(lambda t: f(u + s, v + t), h2), h2)
+            c_vv = _central(lambda s: _central(lambda t: f(u, v + s + t), h2), h2)
+        return Derivatives(c, c_u, c_v, c_uu, c_uv, c_vv)
+
+    def __repr__(self) -> str:
+        return self.name
