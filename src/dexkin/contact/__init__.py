@@ -10,6 +10,7 @@ from dexkin.contact.coordinates import (
     rotation_cf_co,
     split_eta,
 )
+from dexkin.contact.integrate import ContactPath, integrate_contact
 from dexkin.contact.location import (
     ConsistencyCheck,
     ContactLocation,
@@ -49,6 +50,7 @@ __all__ = [
     "ContactGeometry",
     "ContactLocation",
     "ContactModel",
+    "ContactPath",
     "ContactPair",
     "EtaParts",
     "FixedContact",
@@ -63,6 +65,7 @@ __all__ = [
     "contact_jacobian",
     "contact_velocity",
     "get_contact_model",
+    "integrate_contact",
     "join_eta",
     "locate_contact",
     "montana",

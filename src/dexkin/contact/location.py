@@ -195,22 +195,35 @@ def locate_contact(pair: ContactPair, g_fo: ArrayLike, *, initial: ArrayLike | N
                 rm, *_ = _conditions(pair, g_of, x - dx)
                 cols.append((rp - rm) / (2 * h))
             Jr = np.stack(cols, axis=-1)
-            step = -np.linalg.solve(Jr, r[..., None])[..., 0]
-            # Backtracking keeps the iteration inside the charts and decreasing.
+            # Levenberg–Marquardt-regularised Newton step (defined even where Jr is singular).
+            JtJ = np.swapaxes(Jr, -1, -2) @ Jr
+            lam = 1e-12 * (np.trace(JtJ, axis1=-2, axis2=-1) + 1e-300)
+            step = -np.linalg.solve(JtJ + lam[..., None, None] * np.eye(4),
+                                    np.einsum("...ki,...k->...i", Jr, r)[..., None])[..., 0]
+            # Backtracking keeps the iterate inside the charts and the residual decreasing;
+            # entries whose line search fails keep their iterate.
             t = np.ones(r.shape[:-1])
+            accepted = np.zeros(r.shape[:-1], dtype=bool)
+            x_new, r_new, rn_new = x.copy(), r.copy(), rn.copy()
             for _ in range(30):
                 xt = x + t[..., None] * step
                 try:
                     rt, *_ = _conditions(pair, g_of, xt)
-                    rtn = np.linalg.norm(rt, axis=-1)
-                    ok = rtn <= (1 - 1e-4 * t) * rn + 1e-15 * L
                 except ChartDomainError:
-                    ok = np.zeros(r.shape[:-1], dtype=bool)
-                    rtn = rn
-                if np.all(ok):
+                    t = 0.5 * t
+                    continue
+                rtn = np.linalg.norm(rt, axis=-1)
+                ok = ~accepted & (rtn <= (1 - 1e-4 * t) * rn + 1e-15 * L)
+                x_new = np.where(ok[..., None], xt, x_new)
+                r_new = np.where(ok[..., None], rt, r_new)
+                rn_new = np.where(ok, rtn, rn_new)
+                accepted |= ok
+                if np.all(accepted | (rn <= tol * max(1.0, L))):
                     break
-                t = np.where(ok, t, 0.5 * t)
-            x, r, rn = xt, rt, rtn
+                t = np.where(accepted, t, 0.5 * t)
+            x, r, rn = x_new, r_new, rn_new
+            if not np.any(accepted):
+                break
             if np.all(rn <= tol * max(1.0, L)):
                 break
         if np.any(rn > np.sqrt(tol) * max(1.0, L)):

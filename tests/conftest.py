@@ -1,0 +1,52 @@
+"""Shared fixtures: surface pairs, including non-orthogonal charts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dexkin.contact import ContactPair
+from dexkin.surfaces import (
+    Cylinder,
+    Ellipsoid,
+    ParametricSurface,
+    Plane,
+    Sphere,
+    Spheroid,
+    Torus,
+)
+
+
+def sheared_cap() -> ParametricSurface:
+    """A curved, non-orthogonal chart (M not diagonal), differentiated by complex step."""
+    return ParametricSurface(
+        lambda u, v: (u + 0.3 * v, v, -0.4 * u**2 - 0.1 * u * v - 0.3 * v**2),
+        name="sheared_cap",
+    )
+
+
+def symbolic_bump() -> ParametricSurface:
+    """A symbolic non-orthogonal chart: a cap of an elliptic paraboloid in skew coordinates."""
+    return ParametricSurface.from_expressions(
+        ["u - 0.2*v", "v + 0.1*u", "-0.5*u**2 - 0.35*v**2 + 0.05*u*v"], name="symbolic_bump")
+
+
+#: (name, object surface, finger surface, a valid η) — the pairs that every contact test uses.
+PAIRS = [
+    ("sphere-plane", Sphere(1.0), Plane(), np.array([0.3, -0.4, 0.5, -0.2, 0.7])),
+    ("plane-sphere", Plane(), Sphere(0.2), np.array([0.5, -0.2, 0.3, -0.4, 0.7])),
+    ("sphere-sphere", Sphere(1.0), Sphere(0.2), np.array([0.2, 2.0, -0.3, 0.4, -1.1])),
+    ("ellipsoid-torus", Ellipsoid(1.0, 0.8, 0.6), Torus(0.5, 0.2),
+     np.array([0.3, 0.4, 0.2, -0.5, 0.7])),
+    ("spheroid-cylinder", Spheroid(1.0, 0.6), Cylinder(0.3), np.array([0.5, 1.0, 0.4, 0.2, 2.1])),
+    ("ellipsoid-sheared", Ellipsoid(1.2, 0.9, 0.7), sheared_cap(),
+     np.array([-0.2, 0.6, 0.1, -0.15, 0.4])),
+    ("symbolic-ellipsoid", symbolic_bump(), Ellipsoid(0.5, 0.4, 0.3),
+     np.array([0.1, -0.2, 0.3, 2.5, -0.8])),
+]
+
+
+@pytest.fixture(params=PAIRS, ids=[p[0] for p in PAIRS])
+def pair_eta(request: pytest.FixtureRequest) -> tuple[ContactPair, np.ndarray]:
+    _, o, f, eta = request.param
+    return ContactPair(o, f), eta
