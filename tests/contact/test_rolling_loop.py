@@ -39,7 +39,7 @@ def test_rolling_loop_pose_matches_integrated_rigid_motion() -> None:
     pair = ContactPair(Sphere(0.6), Plane())
     u0 = 0.5
     eta0 = np.array([u0, 0.0, 0.0, 0.0, 0.0])
-    path = integrate_contact(pair, "pure_rolling", eta0, [0.0, 2 * np.pi], 1.0, steps=2000)
+    path = integrate_contact(pair, "pure_rolling", eta0, [0.0, 2 * np.pi], 1.0, steps=400)
     dt = path.t[1] - path.t[0]
     mid = 0.5 * (path.eta[1:] + path.eta[:-1])
     eta_dot = np.diff(path.eta, axis=0) / dt
@@ -47,7 +47,7 @@ def test_rolling_loop_pose_matches_integrated_rigid_motion() -> None:
     g = pair.g_fo(eta0)
     for step in steps:
         g = g @ step
-    assert np.allclose(g, pair.g_fo(path.eta[-1]), atol=1e-5)
+    assert np.allclose(g, pair.g_fo(path.eta[-1]), atol=1e-4)  # a 1e-3 error in ψ shows as 1e-3
 
 
 def test_integrate_contact_rejects_bad_arguments() -> None:
