@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from surface_testkit import (
+
+from dexkin.surfaces import Ellipsoid, Sphere, Spheroid
+
+from .surface_testkit import (
     CASE_IDS,
     CASE_POINT_IDS,
     CASE_POINTS,
@@ -21,7 +24,6 @@ from surface_testkit import (
     vee,
 )
 
-from dexkin.surfaces import Ellipsoid, Sphere, Spheroid
 
 @pytest.fixture(scope="module")
 def surfaces():
@@ -39,9 +41,9 @@ def test_geometry_matches_finite_differences_of_chart(surfaces, case, alpha):
     np.testing.assert_allclose(geo.point, fd.point, rtol=0, atol=1e-14)
     np.testing.assert_allclose(geo.frame, fd.frame, rtol=0, atol=tol)
     np.testing.assert_allclose(geo.metric, fd.metric, rtol=0, atol=tol)
-    np.testing.assert_allclose(geo.curvature, fd.curvature, rtol=0, atol=10 * tol)
+    np.testing.assert_allclose(geo.curvature, fd.curvature, rtol=0, atol=tol)
     assert geo.torsion.shape == (2,)
-    np.testing.assert_allclose(geo.torsion, fd.torsion, rtol=0, atol=10 * tol)
+    np.testing.assert_allclose(geo.torsion, fd.torsion, rtol=0, atol=tol)
     if case.differentiation is not None:
         assert s.differentiation == case.differentiation
 

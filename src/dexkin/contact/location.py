@@ -91,7 +91,7 @@ def _conditions(pair: ContactPair, g_of: F, x: F) -> tuple[F, F, F, F, F]:
 
 def _initial_guess(pair: ContactPair, g_fo: F, g_of: F) -> F:
     """Closest-point guess by sampling one chart and projecting onto the other surface."""
-    O, Fs = pair.object_surface, pair.finger_surface
+    Os, Fs = pair.object_surface, pair.finger_surface
 
     def grid(s: Surface) -> F | None:
         dom = s.domain
@@ -112,16 +112,16 @@ def _initial_guess(pair: ContactPair, g_fo: F, g_of: F) -> F:
         # Sample the finger, project each sample onto the object, keep the lowest signed distance.
         pts_f = Fs.derivatives(gf).c  # (S, 3) in F
         pts_o = np.einsum("...ij,sj->...si", g_of[..., :3, :3], pts_f) + g_of[..., None, :3, 3]
-        ao = O.project(pts_o)
-        go = O.geometry(ao)
+        ao = Os.project(pts_o)
+        go = Os.geometry(ao)
         sd = np.einsum("...sk,...sk->...s", go.frame[..., :, 2], pts_o - go.point)
         k = np.argmin(sd, axis=-1)
         a_o = np.take_along_axis(ao, k[..., None, None], axis=-2)[..., 0, :]
         a_f = np.broadcast_to(gf[k], batch + (2,))
         return np.concatenate([a_o, a_f], axis=-1)
-    go_grid = grid(O)
+    go_grid = grid(Os)
     if go_grid is not None:
-        pts_o = O.derivatives(go_grid).c
+        pts_o = Os.derivatives(go_grid).c
         pts_f = np.einsum("...ij,sj->...si", g_fo[..., :3, :3], pts_o) + g_fo[..., None, :3, 3]
         af = Fs.project(pts_f)
         gfg = Fs.geometry(af)
@@ -131,22 +131,22 @@ def _initial_guess(pair: ContactPair, g_fo: F, g_of: F) -> F:
         a_o = np.broadcast_to(go_grid[k], batch + (2,))
         return np.concatenate([a_o, a_f], axis=-1)
     raise ContactLocationError(
-        f"cannot guess a contact between {O!r} and {Fs!r}: both charts are unbounded; pass "
+        f"cannot guess a contact between {Os!r} and {Fs!r}: both charts are unbounded; pass "
         "`initial` (an η near the contact)")
 
 
 def _closed_form(pair: ContactPair, g_fo: F, g_of: F) -> F | None:
-    O, Fs = pair.object_surface, pair.finger_surface
+    Os, Fs = pair.object_surface, pair.finger_surface
     p_of = g_of[..., :3, 3]  # finger origin in O
     p_fo = g_fo[..., :3, 3]  # object origin in F
-    if type(O) is Sphere and type(Fs) is Sphere:
-        return np.concatenate([O.project(p_of), Fs.project(p_fo)], axis=-1)
-    if type(O) is Plane and type(Fs) is Sphere:
+    if type(Os) is Sphere and type(Fs) is Sphere:
+        return np.concatenate([Os.project(p_of), Fs.project(p_fo)], axis=-1)
+    if type(Os) is Plane and type(Fs) is Sphere:
         down_in_f = -g_fo[..., :3, 2]  # −z_o expressed in F
         return np.concatenate([p_of[..., :2], Fs.project(down_in_f)], axis=-1)
-    if type(O) is Sphere and type(Fs) is Plane:
+    if type(Os) is Sphere and type(Fs) is Plane:
         down_in_o = -g_of[..., :3, 2]  # −z_f expressed in O
-        return np.concatenate([O.project(down_in_o), p_fo[..., :2]], axis=-1)
+        return np.concatenate([Os.project(down_in_o), p_fo[..., :2]], axis=-1)
     return None
 
 
@@ -238,7 +238,8 @@ def locate_contact(pair: ContactPair, g_fo: ArrayLike, *, initial: ArrayLike | N
         raise ContactLocationError(
             f"the surfaces' normals are not opposite at the located points (batch index {idx}, "
             f"z_o·z_f = {float(zz[idx]):.3g}): one body is inside the other, or the solve found "
-            "a far-side extremal pair; give `initial` nearer the contact", residual=np.linalg.norm(r, axis=-1))
+            "a far-side extremal pair; give `initial` nearer the contact",
+            residual=np.linalg.norm(r, axis=-1))
     ao = pair.object_surface.domain.wrap(x[..., 0:2])
     af = pair.finger_surface.domain.wrap(x[..., 2:4])
     return ContactLocation(join_eta(ao, af, psi), sep, np.linalg.norm(r, axis=-1), iterations)

@@ -12,8 +12,9 @@ chooses free parameters η̇_gc for the admissible contact coordinate velocities
 | ``general`` | v_x, v_y, ω_x, ω_y, ω_z | η̇ | 5 |
 | ``fixed`` | none | () | 0 |
 
-Pure rolling is eq. (2): ``η̇ = [I; J_roll] α̇_o`` with ``J_roll = [M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``,
-which needs no curvature and so is never singular.  ``sliding`` and user models built with
+Pure rolling is eq. (2): ``η̇ = [I; J_roll] α̇_o`` with
+``J_roll = [M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``, which needs no curvature and so is never
+singular.  ``sliding`` and user models built with
 :meth:`ContactModel.from_free_velocities` go through Montana's equations and raise
 :class:`~dexkin.exceptions.SingularContactError` where those are singular.
 
@@ -24,6 +25,7 @@ and make it known by name with :func:`register_contact_model`.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -67,7 +69,7 @@ class ContactModel(ABC):
 
     @property
     def dim(self) -> int:
-        """dim(η̇_gc), the model's contribution to CDOF (eq. 11)."""
+        """The dimension of η̇_gc: the model's contribution to CDOF (eq. 11)."""
         return len(self.parameter_names)
 
     @abstractmethod
@@ -99,8 +101,8 @@ class PureRolling(ContactModel):
     """Pure rolling (eq. 2): v = 0, ω_z = 0; η̇_gc = α̇_o."""
 
     name = "pure_rolling"
-    parameter_names = ("du_o", "dv_o")
-    free_velocities = ("wx", "wy")
+    parameter_names: tuple[str, ...] = ("du_o", "dv_o")
+    free_velocities: tuple[str, ...] = ("wx", "wy")
 
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """``[I; M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``."""
@@ -118,8 +120,8 @@ class Rolling(PureRolling):
     """Rolling with spin: v = 0, ω_z free; η̇_gc = (α̇_o, ω_z)."""
 
     name = "rolling"
-    parameter_names = ("du_o", "dv_o", "wz")
-    free_velocities = ("wx", "wy", "wz")
+    parameter_names: tuple[str, ...] = ("du_o", "dv_o", "wz")
+    free_velocities: tuple[str, ...] = ("wx", "wy", "wz")
 
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """Pure rolling's columns plus ``e_5`` for the spin."""

@@ -66,7 +66,8 @@ def _frame_velocity_map(geo: SurfaceGeometry) -> F:
 def contact_jacobian(pair: ContactPair, eta: ArrayLike) -> F:
     """J_c(η) of eq. (4): ``V^b_fo = J_c(η) η̇``.  ``(..., 5) -> (..., 6, 5)``.
 
-    Columns ordered as η = (α_o, α_f, ψ).  From ``g_fo = g_{fc_f}(α_f) g_{c_f c_o}(ψ) g_{oc_o}(α_o)⁻¹``:
+    Columns ordered as η = (α_o, α_f, ψ).  From
+    ``g_fo = g_{fc_f}(α_f) g_{c_f c_o}(ψ) g_{oc_o}(α_o)⁻¹``:
     ``J_c = [−Ad_{g_{oc_o}} Γ_o, Ad_{g_{oc_f}} Γ_f, Ad_{g_{oc_o}} e_6]`` with ``g_{oc_f} = g_{oc_o}
     g_{c_o c_f}`` and Γ the body velocity of a Gauss frame per unit α̇.
     """
@@ -165,7 +166,8 @@ def _montana_matrix(pair: ContactPair, cg: ContactGeometry, singular_tol: float)
             "determined by the relative motion (e.g. plane on plane, or equal and opposite "
             "curvatures). Give η̇ directly (relative_velocity) or use a contact model that "
             "fixes it.",
-            det=det[bad], index=[tuple(int(i) for i in ix) for ix in np.argwhere(np.atleast_1d(bad))],
+            det=det[bad],
+            index=[tuple(int(i) for i in ix) for ix in np.argwhere(np.atleast_1d(bad))],
         )
     Sinv = np.linalg.inv(S)
     Mo_inv = np.linalg.inv(cg.obj.metric)
@@ -214,7 +216,7 @@ def montana(pair: ContactPair, eta: ArrayLike, V_c: ArrayLike, *,
 
 
 def contact_velocity(pair: ContactPair, eta: ArrayLike, V_of_body: ArrayLike) -> F:
-    """V_c from the body velocity ``V^b_of`` ``(..., 6)`` of the finger frame relative to the object.
+    """V_c from the body velocity ``V^b_of (..., 6)`` of the finger frame relative to the object.
 
     ``V_c = Ad_{g_{f c_f}(α_f)}⁻¹ V^b_of``.
     """

@@ -66,8 +66,8 @@ class ContactPair:
     def geometry(self, eta: ArrayLike) -> ContactGeometry:
         """Evaluate everything at ``eta (..., 5)`` (α's validated against the charts' domains)."""
         parts = split_eta(eta)
-        obj = self.object_surface.geometry(parts.alpha_o)
-        fin = self.finger_surface.geometry(parts.alpha_f)
+        obj = self.object_surface.geometry(parts.alpha_o, "alpha_o (eta[..., 0:2])")
+        fin = self.finger_surface.geometry(parts.alpha_f, "alpha_f (eta[..., 2:4])")
         Rp = R_psi(parts.psi)
         Kt = Rp @ obj.curvature @ Rp
         g_o_co = _pose(obj.frame, obj.point)
@@ -84,7 +84,7 @@ class ContactPair:
         return self.geometry(eta).g_fo
 
     def jacobian(self, eta: ArrayLike) -> F:
-        """J_c(η) of eq. (4): ``(..., 5) -> (..., 6, 5)``; see :func:`dexkin.contact.contact_jacobian`."""
+        """J_c(η) of eq. (4), ``(..., 5) -> (..., 6, 5)``: see ``contact.contact_jacobian``."""
         from dexkin.contact.montana import contact_jacobian
 
         return contact_jacobian(self, eta)

@@ -140,7 +140,7 @@ def log(g: ArrayLike) -> F:
 
 
 def adjoint(g: ArrayLike) -> F:
-    """Adjoint ``Ad_g = [[R, p^ R], [0, R]]`` for twists ordered (v, ω).  ``(..., 4, 4) -> (..., 6, 6)``.
+    """Adjoint ``Ad_g = [[R, p^ R], [0, R]]`` for (v, ω) twists.  ``(..., 4, 4) -> (..., 6, 6)``.
 
     ``Ad_{g_ab} V^b_ab = V^s_ab`` and, for a twist ξ expressed in B, ``Ad_{g_ab} ξ`` is the same
     twist expressed in A; ``(Ad_g ξ)^ = g ξ^ g⁻¹``.
@@ -155,7 +155,10 @@ def adjoint(g: ArrayLike) -> F:
 
 
 def ad(xi: ArrayLike) -> F:
-    """Small adjoint ``ad_ξ = [[ω^, v^], [0, ω^]]``, with ``ad_ξ η = [ξ, η]``.  ``(..., 6) -> (..., 6, 6)``."""
+    """Small adjoint ``ad_ξ = [[ω^, v^], [0, ω^]]``, ``ad_ξ η = [ξ, η]``.
+
+    ``(..., 6) -> (..., 6, 6)``.
+    """
     x = as_float_array(xi, (6,), "xi")
     W = so3.hat(x[..., 3:])
     out = np.zeros(x.shape[:-1] + (6, 6))
@@ -166,10 +169,10 @@ def ad(xi: ArrayLike) -> F:
 
 
 def body_velocity(g: ArrayLike, g_dot: ArrayLike) -> F:
-    """Body velocity ``(g⁻¹ ġ)^∨`` of a moving frame.  ``(..., 4, 4), (..., 4, 4) -> (..., 6)``."""
+    """Body velocity ``(g⁻¹ ġ)^∨`` of a moving frame: ``(..., 4, 4) ×2 -> (..., 6)``."""
     return vee(inverse(g) @ as_float_array(g_dot, (4, 4), "g_dot"))
 
 
 def spatial_velocity(g: ArrayLike, g_dot: ArrayLike) -> F:
-    """Spatial velocity ``(ġ g⁻¹)^∨`` of a moving frame.  ``(..., 4, 4), (..., 4, 4) -> (..., 6)``."""
+    """Spatial velocity ``(ġ g⁻¹)^∨`` of a moving frame: ``(..., 4, 4) ×2 -> (..., 6)``."""
     return vee(as_float_array(g_dot, (4, 4), "g_dot") @ inverse(g))

@@ -188,7 +188,7 @@ def from_quaternion(q: ArrayLike, *, tol: float = QUATERNION_NORM_TOL) -> F:
 
 
 def as_quaternion(R: ArrayLike) -> F:
-    """Unit quaternion ``(w, x, y, z)`` of a rotation matrix, with w ≥ 0.  ``(..., 3, 3) -> (..., 4)``.
+    """Unit quaternion ``(w, x, y, z)``, w ≥ 0, of a rotation matrix.  ``(..., 3, 3) -> (..., 4)``.
 
     Shepperd's method: the largest of w², x², y², z² is computed from the diagonal, the others
     from off-diagonal sums, so no branch divides by a small number.

@@ -14,7 +14,8 @@ for any chart (orthogonal or not; see docs/conventions.md §3):
 With these definitions the body velocity of the Gauss frame moving along the surface at rate α̇
 is ``(v, ω) = (M α̇, 0; −(K M α̇)_y, (K M α̇)_x, T M α̇)``, which is all that Montana's equations
 use; so they hold for non-orthogonal charts too.  For orthogonal charts these reduce to the
-usual ``M = diag(‖c_u‖, ‖c_v‖)``, ``K = [x y]ᵀ[z_u/‖c_u‖, z_v/‖c_v‖]``, ``T = yᵀ[x_u/‖c_u‖, x_v/‖c_v‖]``.
+usual ``M = diag(‖c_u‖, ‖c_v‖)``, ``K = [x y]ᵀ[z_u/‖c_u‖, z_v/‖c_v‖]`` and
+``T = yᵀ[x_u/‖c_u‖, x_v/‖c_v‖]``.
 """
 
 from __future__ import annotations
@@ -170,13 +171,17 @@ class Surface(ABC):
         """``c(α)``, ``(..., 2) -> (..., 3)``."""
         return self.derivatives(self.check_alpha(alpha)).c
 
-    def geometry(self, alpha: ArrayLike) -> SurfaceGeometry:
+    def geometry(self, alpha: ArrayLike, name: str = "alpha") -> SurfaceGeometry:
         """Gauss frame, M, K, T at ``alpha (..., 2)`` (see module docstring for definitions).
+
+        Args:
+            alpha: ``(..., 2)`` chart coordinates.
+            name: how ``alpha`` is called in error messages.
 
         Raises:
             ChartDomainError: outside the domain, or where ``c_u × c_v`` vanishes.
         """
-        a = self.check_alpha(alpha)
+        a = self.check_alpha(alpha, name)
         d = self.derivatives(a)
         return _geometry_from_derivatives(d, self, a)
 
@@ -201,7 +206,10 @@ class Surface(ABC):
         return self.geometry(alpha).torsion
 
     def contact_frame_pose(self, alpha: ArrayLike) -> F:
-        """``g_{b c}(α) = ([x y z](α), c(α))``: the Gauss frame in the body frame, ``(..., 4, 4)``."""
+        """Pose ``g_{b c}(α) = ([x y z](α), c(α))`` of the Gauss frame in the body.
+
+        ``(..., 2) -> (..., 4, 4)``.
+        """
         geo = self.geometry(alpha)
         return _pose(geo.frame, geo.point)
 

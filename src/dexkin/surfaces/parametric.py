@@ -80,6 +80,8 @@ class ParametricSurface(Surface):
         self._exact: Callable[[F, F], Derivatives] | None = None
         self.differentiation = "complex-step"
         self._complex_ok: bool | None = None
+        #: The SymPy expressions of the chart, when built by :meth:`from_expressions`.
+        self.expressions: tuple[Any, ...] | None = None
 
     @classmethod
     def from_expressions(cls, expressions: Sequence[Any], domain: ChartDomain | None = None, *,
