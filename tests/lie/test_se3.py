@@ -8,6 +8,7 @@ differences and textbook screw motions.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -273,7 +274,8 @@ def test_check_transform_accepts_transforms():
     ("modify", "pattern"),
     [
         (lambda g: g.__setitem__((3, 0), 0.5),
-         r"g must be a homogeneous transform with last row \(0, 0, 0, 1\).*\[0\.5, 0\.0, 0\.0, 1\.0\]"),
+         r"g must be a homogeneous transform with last row \(0, 0, 0, 1\)"
+         r".*got \[0\.5, 0\.0, 0\.0, 1\.0\]"),
         (lambda g: g.__setitem__((3, 3), 2.0), r"last row \(0, 0, 0, 1\)"),
         (lambda g: g.__setitem__((slice(0, 3), slice(0, 3)), 2.0 * np.eye(3)),
          r"g\[\.\.\., :3, :3\] must be a rotation matrix"),
@@ -466,27 +468,33 @@ def test_batch_shapes_match_elementwise(func, kinds, core, batch):
 # --------------------------------------------------------------------------- malformed input
 
 
+def shape_msg(name: str, core: str, got: str | None = None) -> str:
+    """Regex for as_float_array's message: "<name> must have shape (..., <core>); got ..."."""
+    msg = f"{name} must have shape (..., {core})"
+    return re.escape(msg if got is None else f"{msg}; got shape {got}")
+
+
 @pytest.mark.parametrize(
     ("func", "args", "pattern"),
     [
-        (se3.exp, (np.zeros((2, 3, 4)),), r"xi must have shape \(\.\.\., 6\); got shape \(2, 3, 4\)"),
-        (se3.exp, (np.zeros(3),), r"xi must have shape \(\.\.\., 6\); got shape \(3,\)"),
-        (se3.hat, (np.zeros(5),), r"xi must have shape \(\.\.\., 6\); got shape \(5,\)"),
-        (se3.vee, (np.zeros((3, 3)),), r"xi_hat must have shape \(\.\.\., 4, 4\); got shape \(3, 3\)"),
-        (se3.log, (np.eye(3),), r"g must have shape \(\.\.\., 4, 4\); got shape \(3, 3\)"),
-        (se3.inverse, (np.zeros((4, 3)),), r"g must have shape \(\.\.\., 4, 4\)"),
-        (se3.adjoint, (np.zeros(16),), r"g must have shape \(\.\.\., 4, 4\)"),
-        (se3.ad, (np.zeros((2, 3)),), r"xi must have shape \(\.\.\., 6\)"),
-        (se3.rotation, (np.eye(3),), r"g must have shape \(\.\.\., 4, 4\)"),
-        (se3.translation, (np.eye(3),), r"g must have shape \(\.\.\., 4, 4\)"),
-        (se3.check_transform, (np.eye(3),), r"g must have shape \(\.\.\., 4, 4\)"),
-        (se3.compose, (np.eye(4), np.eye(3)), r"g_bc must have shape \(\.\.\., 4, 4\)"),
-        (se3.compose, (np.eye(3), np.eye(4)), r"g_ab must have shape \(\.\.\., 4, 4\)"),
-        (se3.transform_points, (np.eye(4), np.zeros(4)), r"p_b must have shape \(\.\.\., 3\)"),
-        (se3.from_rotation_translation, (np.eye(3), np.zeros(2)), r"p must have shape \(\.\.\., 3\)"),
-        (se3.from_rotation_translation, (np.eye(4), np.zeros(3)), r"R must have shape \(\.\.\., 3, 3\)"),
-        (se3.body_velocity, (np.eye(4), np.zeros((3, 3))), r"g_dot must have shape \(\.\.\., 4, 4\)"),
-        (se3.spatial_velocity, (np.eye(3), np.zeros((4, 4))), r"g must have shape \(\.\.\., 4, 4\)"),
+        (se3.exp, (np.zeros((2, 3, 4)),), shape_msg("xi", "6", "(2, 3, 4)")),
+        (se3.exp, (np.zeros(3),), shape_msg("xi", "6", "(3,)")),
+        (se3.hat, (np.zeros(5),), shape_msg("xi", "6", "(5,)")),
+        (se3.vee, (np.zeros((3, 3)),), shape_msg("xi_hat", "4, 4", "(3, 3)")),
+        (se3.log, (np.eye(3),), shape_msg("g", "4, 4", "(3, 3)")),
+        (se3.inverse, (np.zeros((4, 3)),), shape_msg("g", "4, 4", "(4, 3)")),
+        (se3.adjoint, (np.zeros(16),), shape_msg("g", "4, 4", "(16,)")),
+        (se3.ad, (np.zeros((2, 3)),), shape_msg("xi", "6", "(2, 3)")),
+        (se3.rotation, (np.eye(3),), shape_msg("g", "4, 4")),
+        (se3.translation, (np.eye(3),), shape_msg("g", "4, 4")),
+        (se3.check_transform, (np.eye(3),), shape_msg("g", "4, 4")),
+        (se3.compose, (np.eye(4), np.eye(3)), shape_msg("g_bc", "4, 4")),
+        (se3.compose, (np.eye(3), np.eye(4)), shape_msg("g_ab", "4, 4")),
+        (se3.transform_points, (np.eye(4), np.zeros(4)), shape_msg("p_b", "3", "(4,)")),
+        (se3.from_rotation_translation, (np.eye(3), np.zeros(2)), shape_msg("p", "3", "(2,)")),
+        (se3.from_rotation_translation, (np.eye(4), np.zeros(3)), shape_msg("R", "3, 3")),
+        (se3.body_velocity, (np.eye(4), np.zeros((3, 3))), shape_msg("g_dot", "4, 4")),
+        (se3.spatial_velocity, (np.eye(3), np.zeros((4, 4))), shape_msg("g", "4, 4")),
     ],
 )
 def test_wrong_trailing_shape_raises_shape_error(func, args, pattern):

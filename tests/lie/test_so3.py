@@ -436,7 +436,8 @@ def test_accepts_nested_lists_and_integers():
     [
         (so3.hat, np.zeros(4), r"omega must have shape \(\.\.\., 3\); got shape \(4,\)"),
         (so3.hat, np.float64(1.0), r"omega must have shape \(\.\.\., 3\); got shape \(\)"),
-        (so3.vee, np.zeros((3, 4)), r"omega_hat must have shape \(\.\.\., 3, 3\); got shape \(3, 4\)"),
+        (so3.vee, np.zeros((3, 4)),
+         r"omega_hat must have shape \(\.\.\., 3, 3\); got shape \(3, 4\)"),
         (so3.vee, np.zeros(9), r"omega_hat must have shape \(\.\.\., 3, 3\)"),
         (so3.exp, np.zeros((2, 2)), r"omega must have shape \(\.\.\., 3\); got shape \(2, 2\)"),
         (so3.log, np.zeros((3, 4)), r"R must have shape \(\.\.\., 3, 3\); got shape \(3, 4\)"),

@@ -226,6 +226,43 @@ def test_bad_length_scale(length_scale):
         ParametricSurface(curved_numpy, length_scale=length_scale)
 
 
+def _v_only_math_cylinder(u, v):
+    """Cylinder of radius 0.4 with its axis along u (the z axis), written with math.cos/math.sin on v.
+
+    c = (0.4 cos v, −0.4 sin v, u): rejects complex v (math.sin raises TypeError), accepts
+    complex u.  c_u × c_v points away from the axis.
+    """
+    return (0.4 * elementwise(math.cos, v), -0.4 * elementwise(math.sin, v), u)
+
+
+def test_chart_rejecting_complex_only_in_v_falls_back():
+    """BUG: ParametricSurface._supports_complex probes complex input in u only
+    (``self._eval(u + 1j*h, v)``).  A chart that rejects complex input only through its
+    v-dependence passes the probe, the complex-step path is taken, and the v-derivative then
+    raises ``TypeError: must be real number, not complex`` out of geometry() instead of falling
+    back to finite differences as the module docstring promises ("If func rejects complex input
+    it falls back to fourth-order real central differences")."""
+    s = ParametricSurface(_v_only_math_cylinder, length_scale=0.4)
+    a = np.array([0.1, 0.2])
+    geo = s.geometry(a)  # raises TypeError in dexkin 0.1.0
+    assert s.differentiation == "finite-difference"
+    np.testing.assert_allclose(geo.metric, np.diag([1.0, 0.4]), atol=1e-9)
+    np.testing.assert_allclose(geo.curvature, np.diag([0.0, 1 / 0.4]), atol=1e-6)
+    np.testing.assert_allclose(geo.torsion, [0.0, 0.0], atol=1e-6)
+    fd = fd_geometry(s.point, a)
+    np.testing.assert_allclose(geo.curvature, fd.curvature, atol=1e-6)
+
+
+def test_chart_rejecting_complex_only_in_u_falls_back():
+    """The mirror image of the test above, which works: the probe does perturb u."""
+    s = ParametricSurface(lambda u, v: (0.4 * elementwise(math.cos, u),
+                                        0.4 * elementwise(math.sin, u), v), length_scale=0.4)
+    geo = s.geometry((0.2, 0.1))
+    assert s.differentiation == "finite-difference"
+    np.testing.assert_allclose(geo.metric, np.diag([0.4, 1.0]), atol=1e-9)
+    np.testing.assert_allclose(geo.curvature, np.diag([1 / 0.4, 0.0]), atol=1e-6)
+
+
 def test_sympy_symbols_with_assumptions_are_accepted():
     """BUG: symbols named u, v but created with assumptions (``real=True``, the usual SymPy
     idiom) are rejected with the self-contradictory message "chart expressions may only use

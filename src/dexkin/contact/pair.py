@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin.contact.coordinates import R_psi, pose_cf_co, split_eta
+from dexkin.exceptions import DexkinError
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface, SurfaceGeometry
 
@@ -62,6 +63,14 @@ class ContactPair:
 
     object_surface: Surface
     finger_surface: Surface
+
+    def __post_init__(self) -> None:
+        for name in ("object_surface", "finger_surface"):
+            s = getattr(self, name)
+            if not isinstance(s, Surface):
+                raise DexkinError(
+                    f"ContactPair.{name} must be a dexkin Surface (e.g. surfaces.Sphere(0.1)); "
+                    f"got {type(s).__name__}")
 
     def geometry(self, eta: ArrayLike) -> ContactGeometry:
         """Evaluate everything at ``eta (..., 5)`` (α's validated against the charts' domains)."""
