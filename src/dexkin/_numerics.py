@@ -24,9 +24,11 @@ __all__ = [
 EPS: float = float(np.finfo(np.float64).eps)
 
 #: Below this rotation angle (rad) exp/log/Jacobians use Taylor series instead of the closed
-#: forms, whose coefficients (sin θ/θ, (1 − cos θ)/θ², ...) lose all precision to cancellation.
-#: With terms up to θ⁴ the truncation error at 1e-3 rad is below 1e-16 relative.
-SMALL_ANGLE: float = 1e-3
+#: forms, whose coefficients ((θ − sin θ)/θ³, (1 − (θ/2) cot(θ/2))/θ², ...) lose precision to
+#: cancellation (relative error ~ eps/θ²).  The series keep terms up to θ⁶, so at 1e-2 rad their
+#: truncation error is below 1e-17; the closed forms above it lose at most ~1e-11 relative on
+#: coefficients that multiply (ω^)² ~ θ², i.e. ~1e-15 absolute.
+SMALL_ANGLE: float = 1e-2
 
 #: Allowed deviation of ‖q‖ from 1 for a quaternion given as a rotation.  Inputs off by more
 #: are rejected (they are almost certainly not rotations); inputs within are renormalised.

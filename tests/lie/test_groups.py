@@ -175,14 +175,12 @@ def test_so3_from_matrix_rejects_malformed(matrix, pattern):
         SO3.from_matrix(matrix)
 
 
-# NOTE: currently FAILS: SO3 @ points does not validate its operand; a (4,) vector gives
-# numpy's bare ValueError from einsum instead of ShapeError (SE3 @ points does validate).
+# SO3 @ points validates its operand like SE3 @ points does.
 def test_so3_matmul_wrong_point_shape_raises_shape_error():
     with pytest.raises(ShapeError, match=r"must have shape \(\.\.\., 3\)"):
         SO3.identity() @ np.zeros(4)
 
 
-# NOTE: currently FAILS: SO3 @ [nan, 0, 0] silently returns NaN (SE3 @ points raises).
 def test_so3_matmul_nan_point_raises_shape_error():
     with pytest.raises(ShapeError, match=r"must be finite"):
         SO3.identity() @ np.array([np.nan, 0.0, 0.0])

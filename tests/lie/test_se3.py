@@ -20,8 +20,9 @@ from dexkin.lie import se3
 
 BATCH_SHAPES = [(), (1,), (3, 2)]
 
-# Rotation angles of the twists: both sides of SMALL_ANGLE = 1e-3, regular, near π.
-ANGLES = [0.0, 1e-9, 1e-5, 5e-4, 2e-3, 0.5, 1.0, 2.0, 3.0, np.pi - 1e-4, np.pi - 1e-7]
+# Rotation angles of the twists: both sides of SMALL_ANGLE = 1e-2, regular, near π.
+ANGLES = [0.0, 1e-9, 1e-5, 5e-4, 2e-3, 9e-3, 1.1e-2, 0.05, 0.5, 1.0, 2.0, 3.0,
+          np.pi - 1e-4, np.pi - 1e-7]
 
 
 def skew(w: np.ndarray) -> np.ndarray:
@@ -140,8 +141,7 @@ def test_exp_of_screw_motion_textbook(theta):
 # --------------------------------------------------------------------------- log
 
 
-# NOTE: the 2e-3 case currently FAILS (errors ~2e-11 for |v| ~ 1) because log uses
-# so3.left_jacobian_inverse, which loses precision for 1e-3 ≤ θ ≲ 1e-2 (see test_so3).
+# log uses so3.left_jacobian_inverse: the small angles check its series/closed-form switch.
 @pytest.mark.parametrize("theta", ANGLES)
 def test_log_round_trip(theta):
     rng = np.random.default_rng(106)
@@ -519,8 +519,7 @@ def test_non_finite_input_raises_shape_error(func, args, pattern):
         func(*args)
 
 
-# NOTE: these currently FAIL: the functions raise numpy's bare ValueError instead of ShapeError
-# (dexkin._validation.broadcast_batch exists for exactly this but is not used).
+# Batches that do not broadcast raise ShapeError naming both shapes, not numpy's ValueError.
 @pytest.mark.parametrize(
     ("func", "args"),
     [

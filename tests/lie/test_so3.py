@@ -21,8 +21,9 @@ from dexkin.lie import so3
 BATCH_SHAPES = [(), (1,), (3, 2)]
 
 # Rotation angles on both sides of every branch of exp/log/Jacobians: the Taylor branch below
-# SMALL_ANGLE = 1e-3, the closed forms above it, and log's near-π branch (θ > π − 1e-2).
-SMALL_ANGLES = [1e-9, 1e-5, 5e-4, 9.99e-4, 1e-3, 1.001e-3, 1.2e-3, 2e-3, 5e-3, 1e-2]
+# SMALL_ANGLE = 1e-2, the closed forms above it, and log's near-π branch (θ > π − 1e-2).
+SMALL_ANGLES = [1e-9, 1e-5, 5e-4, 1e-3, 1.2e-3, 2e-3, 5e-3, 9.99e-3, 1e-2, 1.001e-2, 1.2e-2,
+                2e-2, 5e-2]
 LARGE_ANGLES = [0.1, 0.5, 1.0, 2.0, 3.0, np.pi - 1e-2 - 1e-6, np.pi - 1e-2 + 1e-6]
 NEAR_PI_ANGLES = [np.pi - 1e-4, np.pi - 1e-7]
 ALL_ANGLES = SMALL_ANGLES + LARGE_ANGLES + NEAR_PI_ANGLES
@@ -237,9 +238,8 @@ def test_left_jacobian_textbook_identities():
 
 # Inverse Jacobian: checked as J_l⁻¹ J_l = I and against inv(series reference).  A good
 # implementation reaches ~1e-15 here (J_l ≈ I has condition number ≈ 1 for θ ≤ π); 1e-12 is a
-# generous bound.  NOTE: this currently FAILS for 1e-3 ≤ θ ≲ 1e-2 — see the report: the closed
-# form D = (1 − A/(2B))/θ² of left_jacobian_inverse loses ~eps/θ⁴ relative precision to
-# cancellation, and the SMALL_ANGLE = 1e-3 switch to the Taylor series is far too low for it.
+# generous bound.  (This caught a cancellation in the closed form of D = (1 − A/(2B))/θ² when
+# the Taylor switch was at 1e-3; the grid straddles the switch.)
 @pytest.mark.parametrize("theta", [*SMALL_ANGLES, *LARGE_ANGLES, *NEAR_PI_ANGLES, np.pi])
 def test_left_jacobian_inverse_times_left_jacobian_is_identity(theta):
     rng = np.random.default_rng(13)
@@ -259,7 +259,7 @@ def test_left_jacobian_inverse_matches_inverse_of_series_reference(theta):
 
 def test_small_angle_threshold_is_the_documented_one():
     # The angle grids above straddle this value; if it moves, they must move with it.
-    assert SMALL_ANGLE == 1e-3
+    assert SMALL_ANGLE == 1e-2
 
 
 # --------------------------------------------------------------------------- quaternions

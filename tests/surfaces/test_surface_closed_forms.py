@@ -48,7 +48,8 @@ def test_sphere_closed_form():
     rho = 0.7
     alpha = _points(np.random.default_rng(1), 8, (-1.4, 1.4), (-math.pi, math.pi))
     u, v = alpha[:, 0], alpha[:, 1]
-    geo = _check(Sphere(rho), alpha, _diag(rho, rho * np.cos(u)), _diag(1 / rho + 0 * u, 1 / rho), _row(0 * u, -np.tan(u) / rho))
+    geo = _check(Sphere(rho), alpha, _diag(rho, rho * np.cos(u)), _diag(1 / rho + 0 * u, 1 / rho),
+                 _row(0 * u, -np.tan(u) / rho))
     c = rho * np.stack([np.cos(u) * np.cos(v), -np.cos(u) * np.sin(v), np.sin(u)], axis=-1)
     np.testing.assert_allclose(geo.point, c, atol=ATOL)
     # Normalised Gauss frame of the orthogonal chart: x = c_u/ρ, y = c_v/(ρ cos u), z = c/ρ.

@@ -202,6 +202,22 @@ def test_bad_expressions(expressions, match):
         ParametricSurface.from_expressions(expressions)
 
 
+@pytest.mark.parametrize(
+    "expressions",
+    [["u", "v", "f(u)"], ["u", "v", "u > v"], ["u", "v", "I*u"]],
+    ids=["undefined-function", "relation", "complex-valued"],
+)
+def test_malformed_expressions_raise_surface_definition_error(expressions):
+    """BUG: expressions that parse but are not real chart coordinates escape validation.
+    "f(u)" (an undefined function) raises SymPy's PrintMethodNotImplementedError from
+    lambdify; "u > v" raises AttributeError ('StrictGreaterThan' object has no attribute
+    'diff') after a SymPyDeprecationWarning; "I*u" is accepted, and its imaginary part is later
+    dropped with a ComplexWarning (geometry of the plane z = 0).  STYLE.md §4 asks for a
+    DexkinError at the public boundary; from_expressions should raise SurfaceDefinitionError."""
+    with pytest.raises(SurfaceDefinitionError):
+        ParametricSurface.from_expressions(expressions)
+
+
 def test_callable_returning_two_coordinates():
     s = ParametricSurface(lambda u, v: (u, v))
     with pytest.raises(SurfaceDefinitionError, match="must return 3 coordinates; got 2"):
@@ -227,7 +243,7 @@ def test_bad_length_scale(length_scale):
 
 
 def _v_only_math_cylinder(u, v):
-    """Cylinder of radius 0.4 with its axis along u (the z axis), written with math.cos/math.sin on v.
+    """Cylinder of radius 0.4, axis along u (the z axis), with math.cos/math.sin on v.
 
     c = (0.4 cos v, −0.4 sin v, u): rejects complex v (math.sin raises TypeError), accepts
     complex u.  c_u × c_v points away from the axis.

@@ -12,6 +12,7 @@ from typing import overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, broadcast_batch
 from dexkin.lie import se3, so3
 
 __all__ = ["SE3", "SO3"]
@@ -84,7 +85,8 @@ class SO3:
         """Compose with another rotation, or rotate ``(..., 3)`` vectors."""
         if isinstance(other, SO3):
             return SO3(self.matrix @ other.matrix)
-        v = np.asarray(other, dtype=np.float64)
+        v = as_float_array(other, (3,), "points")
+        broadcast_batch((self.matrix, 2), (v, 1), names=("rotation", "points"))
         return np.einsum("...ij,...j->...i", self.matrix, v)
 
     def __repr__(self) -> str:

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import ROTATION_TOL
-from dexkin._validation import as_float_array, first_index
+from dexkin._validation import as_float_array, broadcast_batch, first_index
 from dexkin.exceptions import InvalidRotationError
 from dexkin.lie import so3
 
@@ -63,7 +63,7 @@ def from_rotation_translation(R: ArrayLike, p: ArrayLike) -> F:
     """Homogeneous transform from ``R (..., 3, 3)`` and ``p (..., 3)`` (batch axes broadcast)."""
     Rm = as_float_array(R, (3, 3), "R")
     pv = as_float_array(p, (3,), "p")
-    batch = np.broadcast_shapes(Rm.shape[:-2], pv.shape[:-1])
+    batch = broadcast_batch((Rm, 2), (pv, 1), names=("R", "p"))
     g = np.zeros(batch + (4, 4))
     g[..., :3, :3] = Rm
     g[..., :3, 3] = pv
@@ -112,13 +112,17 @@ def inverse(g: ArrayLike) -> F:
 
 def compose(g_ab: ArrayLike, g_bc: ArrayLike) -> F:
     """``g_ac = g_ab g_bc`` (batch axes broadcast)."""
-    return as_float_array(g_ab, (4, 4), "g_ab") @ as_float_array(g_bc, (4, 4), "g_bc")
+    a = as_float_array(g_ab, (4, 4), "g_ab")
+    b = as_float_array(g_bc, (4, 4), "g_bc")
+    broadcast_batch((a, 2), (b, 2), names=("g_ab", "g_bc"))
+    return a @ b
 
 
 def transform_points(g_ab: ArrayLike, p_b: ArrayLike) -> F:
     """B-coordinates of points ``p_b (..., 3)`` to A-coordinates: ``R_ab p_b + p_ab``."""
     G = as_float_array(g_ab, (4, 4), "g_ab")
     p = as_float_array(p_b, (3,), "p_b")
+    broadcast_batch((G, 2), (p, 1), names=("g_ab", "p_b"))
     return np.einsum("...ij,...j->...i", G[..., :3, :3], p) + G[..., :3, 3]
 
 

@@ -57,9 +57,13 @@ def _coefficients(theta: F) -> tuple[F, F, F]:
     small = theta < SMALL_ANGLE
     t = np.where(small, 1.0, theta)
     t2 = theta * theta
-    A = np.where(small, 1.0 - t2 / 6.0 + t2 * t2 / 120.0, np.sin(t) / t)
-    B = np.where(small, 0.5 - t2 / 24.0 + t2 * t2 / 720.0, (1.0 - np.cos(t)) / (t * t))
-    C = np.where(small, 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0, (t - np.sin(t)) / (t * t * t))
+    t4 = t2 * t2
+    A = np.where(small, 1.0 - t2 / 6.0 + t4 / 120.0 - t4 * t2 / 5040.0, np.sin(t) / t)
+    # 1 − cos θ = 2 sin²(θ/2): no cancellation.
+    B = np.where(small, 0.5 - t2 / 24.0 + t4 / 720.0 - t4 * t2 / 40320.0,
+                 2.0 * np.sin(0.5 * t) ** 2 / (t * t))
+    C = np.where(small, 1.0 / 6.0 - t2 / 120.0 + t4 / 5040.0 - t4 * t2 / 362880.0,
+                 (t - np.sin(t)) / (t * t * t))
     return A, B, C
 
 
@@ -88,7 +92,8 @@ def log(R: ArrayLike) -> F:
     # θ / sin θ, with its series near 0; regular away from π.
     near_pi = theta > np.pi - 1e-2
     safe_sin = np.where(small | near_pi, 1.0, sin_t)
-    scale = np.where(small, 1.0 + theta**2 / 6.0 + 7.0 * theta**4 / 360.0, t / safe_sin)
+    scale = np.where(small, 1.0 + theta**2 / 6.0 + 7.0 * theta**4 / 360.0
+                     + 31.0 * theta**6 / 15120.0, t / safe_sin)
     out = scale[..., None] * s
     if np.any(near_pi):
         # (R + Rᵀ)/2 − cos θ I = (1 − cos θ) a aᵀ: read a from its largest column.
@@ -126,13 +131,14 @@ def left_jacobian_inverse(omega: ArrayLike) -> F:
     """
     w = as_float_array(omega, (3,), "omega")
     theta = np.linalg.norm(w, axis=-1)
-    A, B, _ = _coefficients(theta)
     small = theta < SMALL_ANGLE
     t = np.where(small, 1.0, theta)
+    # D = (1 − A/(2B))/θ² = (1 − (θ/2) cot(θ/2))/θ².
+    half = 0.5 * t
     D = np.where(
         small,
-        1.0 / 12.0 + theta**2 / 720.0 + theta**4 / 30240.0,
-        (1.0 - A / (2.0 * np.where(small, 1.0, B))) / (t * t),
+        1.0 / 12.0 + theta**2 / 720.0 + theta**4 / 30240.0 + theta**6 / 1209600.0,
+        (1.0 - half * np.cos(half) / np.sin(half)) / (t * t),
     )
     K = hat(w)
     return np.eye(3) - 0.5 * K + D[..., None, None] * (K @ K)
