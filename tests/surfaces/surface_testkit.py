@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -190,7 +190,6 @@ class Case:
     closed_about_origin: bool = False
     tol: float = 1e-8
     differentiation: str | None = None
-    tags: set[str] = field(default_factory=set)
 
     def sample(self, rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
         u = rng.uniform(*self.u_range, size=shape)

@@ -97,6 +97,8 @@ def test_definitional_properties(surfaces, case, alpha):
     np.testing.assert_allclose(M[0, 0], np.linalg.norm(c_u), atol=case.tol)
     if case.orthogonal:
         assert abs(M[0, 1]) < 1e-12
+    else:
+        assert abs(M[0, 1]) > 1e-3
     if case.closed_about_origin:
         assert z @ geo.point > 0
 

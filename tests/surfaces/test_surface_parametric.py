@@ -208,7 +208,7 @@ def test_bad_expressions(expressions, match):
     ids=["undefined-function", "relation", "complex-valued"],
 )
 def test_malformed_expressions_raise_surface_definition_error(expressions):
-    """BUG: expressions that parse but are not real chart coordinates escape validation.
+    """Regression: expressions that parse but are not real chart coordinates escape validation.
     "f(u)" (an undefined function) raises SymPy's PrintMethodNotImplementedError from
     lambdify; "u > v" raises AttributeError ('StrictGreaterThan' object has no attribute
     'diff') after a SymPyDeprecationWarning; "I*u" is accepted, and its imaginary part is later
@@ -252,7 +252,7 @@ def _v_only_math_cylinder(u, v):
 
 
 def test_chart_rejecting_complex_only_in_v_falls_back():
-    """BUG: ParametricSurface._supports_complex probes complex input in u only
+    """Regression: ParametricSurface._supports_complex once probed complex input in u only
     (``self._eval(u + 1j*h, v)``).  A chart that rejects complex input only through its
     v-dependence passes the probe, the complex-step path is taken, and the v-derivative then
     raises ``TypeError: must be real number, not complex`` out of geometry() instead of falling
@@ -280,7 +280,7 @@ def test_chart_rejecting_complex_only_in_u_falls_back():
 
 
 def test_sympy_symbols_with_assumptions_are_accepted():
-    """BUG: symbols named u, v but created with assumptions (``real=True``, the usual SymPy
+    """Regression: symbols named u, v but created with assumptions (``real=True``, the usual SymPy
     idiom) are rejected with the self-contradictory message "chart expressions may only use
     ('u', 'v'); found ['u', 'v']".  from_expressions compares symbols by identity (name *and*
     assumptions) with the plain ``sympy.symbols(("u", "v"))`` it creates."""

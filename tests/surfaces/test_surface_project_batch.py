@@ -65,7 +65,7 @@ def test_project_wraps_into_domain(surface):
 
 
 def test_generic_project_returns_alpha_inside_the_domain():
-    """BUG: Surface.project (the generic damped Newton in base.py) only wraps the periodic
+    """Regression: Surface.project (the generic damped Newton in base.py) only wraps the periodic
     coordinates; a non-periodic one can come back outside the domain.  For a ParametricSurface
     of the sphere chart on |u| < π/2, p = c(−0.5, 1.5) projects to α ≈ (−6.7832, 1.5)
     (= u − 2π: the same point of R³, but a u that check_alpha rejects), although the docstring
@@ -90,7 +90,7 @@ def test_generic_project_returns_alpha_inside_the_domain():
     ids=["sphere-pole", "ellipsoid-pole", "finite-cylinder-end"],
 )
 def test_project_never_returns_alpha_outside_the_domain(surface, p):
-    """BUG (same family): project returns coordinates that the surface's own check_alpha
+    """Regression (same family): project must not return coordinates that the surface's own check_alpha
     rejects, instead of an α inside the domain or a DexkinError (ChartDomainError pointing to
     Surface.rotated, as geometry() does near a pole)."""
     try:

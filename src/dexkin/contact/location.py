@@ -112,7 +112,7 @@ def _initial_guess(pair: ContactPair, g_fo: F, g_of: F) -> F:
         # Sample the finger, project each sample onto the object, keep the lowest signed distance.
         pts_f = Fs.derivatives(gf).c  # (S, 3) in F
         pts_o = np.einsum("...ij,sj->...si", g_of[..., :3, :3], pts_f) + g_of[..., None, :3, 3]
-        ao = Os.project(pts_o)
+        ao = Os.project(pts_o, strict=False)
         go = Os.geometry(ao)
         sd = np.einsum("...sk,...sk->...s", go.frame[..., :, 2], pts_o - go.point)
         k = np.argmin(sd, axis=-1)
@@ -123,7 +123,7 @@ def _initial_guess(pair: ContactPair, g_fo: F, g_of: F) -> F:
     if go_grid is not None:
         pts_o = Os.derivatives(go_grid).c
         pts_f = np.einsum("...ij,sj->...si", g_fo[..., :3, :3], pts_o) + g_fo[..., None, :3, 3]
-        af = Fs.project(pts_f)
+        af = Fs.project(pts_f, strict=False)
         gfg = Fs.geometry(af)
         sd = np.einsum("...sk,...sk->...s", gfg.frame[..., :, 2], pts_f - gfg.point)
         k = np.argmin(sd, axis=-1)

@@ -12,6 +12,11 @@ chooses free parameters η̇_gc for the admissible contact coordinate velocities
 | ``general`` | v_x, v_y, ω_x, ω_y, ω_z | η̇ | 5 |
 | ``fixed`` | none | () | 0 |
 
+The classic grasp-analysis names are the same constraints seen from the wrenches a contact
+transmits (the rows of :meth:`ContactModel.constraint_matrix` are the wrench basis Bᵀ):
+``frictionless`` = ``general`` (transmits f_z), ``point_with_friction`` = ``rolling``
+(f_x, f_y, f_z), ``soft_finger`` = ``pure_rolling`` (f_x, f_y, f_z, τ_z).
+
 Pure rolling is eq. (2): ``η̇ = [I; J_roll] α̇_o`` with
 ``J_roll = [M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``, which needs no curvature and so is never
 singular.  ``sliding`` and user models built with
@@ -39,10 +44,13 @@ __all__ = [
     "VELOCITY_COMPONENTS",
     "ContactModel",
     "FixedContact",
+    "Frictionless",
     "GeneralContact",
+    "PointWithFriction",
     "PureRolling",
     "Rolling",
     "Sliding",
+    "SoftFinger",
     "VelocityConstraintModel",
     "get_contact_model",
     "register_contact_model",
@@ -84,7 +92,11 @@ class ContactModel(ABC):
         return np.einsum("...ij,...j->...i", self.jacobian(pair, e), g)
 
     def constraint_matrix(self) -> F:
-        """Rows ``(6 − len(free) , 6)`` selecting the V_c components the model holds at zero."""
+        """Rows ``(6 − len(free), 6)`` selecting the V_c components the model holds at zero.
+
+        Its transpose is the wrench basis B_c of the contact (Murray–Li–Sastry): the wrenches
+        the contact transmits are exactly those that do no work on the free motions.
+        """
         keep = [i for i, n in enumerate(VELOCITY_COMPONENTS) if n not in self.free_velocities]
         return np.eye(6)[keep]
 
@@ -132,6 +144,18 @@ class Rolling(PureRolling):
         return J
 
 
+class SoftFinger(PureRolling):
+    """Soft finger: transmits f_x, f_y, f_z, τ_z; kinematically, pure rolling."""
+
+    name = "soft_finger"
+
+
+class PointWithFriction(Rolling):
+    """Point contact with friction: transmits f_x, f_y, f_z; kinematically, rolling with spin."""
+
+    name = "point_with_friction"
+
+
 class GeneralContact(ContactModel):
     """General contact: every η̇ admissible, ``J_gc = I₅``."""
 
@@ -144,6 +168,12 @@ class GeneralContact(ContactModel):
         e = as_float_array(eta, (5,), "eta")
         pair.geometry(e)  # validate the coordinates against the charts
         return np.broadcast_to(np.eye(5), e.shape[:-1] + (5, 5)).copy()
+
+
+class Frictionless(GeneralContact):
+    """Frictionless point contact: transmits f_z only; kinematically, a general contact."""
+
+    name = "frictionless"
 
 
 class FixedContact(ContactModel):
@@ -221,5 +251,6 @@ def get_contact_model(name: str | ContactModel) -> ContactModel:
         ) from None
 
 
-for _m in (PureRolling(), Rolling(), Sliding(), GeneralContact(), FixedContact()):
+for _m in (PureRolling(), Rolling(), Sliding(), GeneralContact(), FixedContact(), SoftFinger(),
+           PointWithFriction(), Frictionless()):
     register_contact_model(_m)

@@ -114,6 +114,15 @@ class ChartDomain:
                 out[..., k] = (out[..., k] - b[0]) % period + b[0]
         return out
 
+    def clamp(self, alpha: F) -> F:
+        """Clamp non-periodic coordinates into the domain (inside the margin of singular bounds)."""
+        out = np.array(alpha, dtype=np.float64, copy=True)
+        m = 10 * self.margin if self.singular else 0.0
+        for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
+            if not per:
+                out[..., k] = np.clip(out[..., k], b[0] + m, b[1] - m)
+        return out
+
     def violation(self, alpha: F) -> NDArray[np.bool_]:
         """Boolean mask ``(...)`` of points outside the domain (or inside the margin)."""
         bad = np.zeros(alpha.shape[:-1], dtype=bool)
@@ -218,46 +227,83 @@ class Surface(ABC):
         """A starting guess ``(..., 2)`` for :meth:`project`; subclasses improve on it."""
         return np.zeros(p.shape[:-1] + (2,))
 
-    def project(self, p: ArrayLike, *, tol: float = 1e-13,
-                maxiter: int = CONTACT_NEWTON_MAXITER) -> F:
-        """Chart coordinates of the point of the surface nearest to ``p (..., 3)`` (body frame).
+    def project(self, p: ArrayLike, *, strict: bool = True) -> F:
+        """Chart coordinates ``(..., 2)`` of the point of the surface nearest to ``p (..., 3)``.
 
-        Damped Newton on ½‖c(α) − p‖² from :meth:`initial_alpha` (a local minimiser; exact for
-        points on the surface).  Returns α wrapped into the domain.
+        ``p`` is in the body frame.  Closed forms where a subclass has one, otherwise damped
+        Newton on ½‖c(α) − p‖² from :meth:`initial_alpha` (a local minimiser; exact for points on
+        the surface).  Periodic coordinates are wrapped, bounded ones clamped to the domain.
+
+        Args:
+            p: ``(..., 3)`` points.
+            strict: when the nearest point lies on or too near a singular curve of the chart
+                (a pole), raise (True) or return the nearest regular α (False).
 
         Raises:
-            ContactLocationError: when Newton does not converge.
+            ChartDomainError: (strict) the nearest point is at a singular point of the chart.
+            ContactLocationError: Newton did not converge.
         """
         P = as_float_array(p, (3,), "p")
-        alpha = self.initial_alpha(P)
+        return self._finish_projection(self._project_raw(P), strict=strict)
+
+    def _finish_projection(self, alpha: F, *, strict: bool) -> F:
+        dom = self.domain
+        out = dom.wrap(alpha)
+        if strict and dom.singular and np.any(dom.violation(out)):
+            idx = first_index(dom.violation(out))
+            raise ChartDomainError(
+                f"the point nearest to p is at alpha = {out[idx].tolist()} (batch index {idx}), "
+                f"on or next to a singular curve of the chart of {self!r} (expected "
+                f"{dom.describe()}); use a rotated chart there (Surface.rotated)")
+        return dom.clamp(out)
+
+    def _project_raw(self, P: F) -> F:
+        """Nearest-point chart coordinates (unwrapped, unclamped); damped Newton by default."""
+        alpha = self.domain.clamp(self.initial_alpha(P))
         scale = self.length_scale
+
+        def cost(a: F) -> F:
+            r = self.derivatives(a).c - P
+            return 0.5 * np.einsum("...k,...k->...", r, r)
+
         step_norm = np.full(P.shape[:-1], np.inf)
-        for _ in range(maxiter):
+        f0 = cost(alpha)
+        for _ in range(CONTACT_NEWTON_MAXITER):
             d = self.derivatives(alpha)
             r = d.c - P
             J = np.stack([d.c_u, d.c_v], axis=-1)  # (..., 3, 2)
             g = np.einsum("...ki,...k->...i", J, r)
-            H = np.einsum("...ki,...kj->...ij", J, J)
+            JtJ = np.einsum("...ki,...kj->...ij", J, J)
+            H = JtJ.copy()
             H[..., 0, 0] += np.einsum("...k,...k->...", r, d.c_uu)
             H[..., 0, 1] += np.einsum("...k,...k->...", r, d.c_uv)
             H[..., 1, 0] += np.einsum("...k,...k->...", r, d.c_uv)
             H[..., 1, 1] += np.einsum("...k,...k->...", r, d.c_vv)
-            # Fall back to Gauss–Newton where the Hessian is not positive definite.
+            # Gauss–Newton where the Hessian is not positive definite.
             detH = H[..., 0, 0] * H[..., 1, 1] - H[..., 0, 1] ** 2
             gn = (detH <= 0) | (H[..., 0, 0] <= 0)
-            JtJ = np.einsum("...ki,...kj->...ij", J, J)
             H = np.where(gn[..., None, None], JtJ + 1e-12 * scale**2 * np.eye(2), H)
             step = -np.linalg.solve(H, g[..., None])[..., 0]
-            alpha = alpha + step
-            step_norm = np.linalg.norm(step, axis=-1)
-            if np.all(step_norm < tol * max(1.0, scale)):
+            # Backtracking on the distance, staying inside the domain.
+            t = np.ones(P.shape[:-1])
+            for _ in range(40):
+                trial = self.domain.clamp(alpha + t[..., None] * step)
+                f1 = cost(trial)
+                ok = f1 <= f0 + 1e-30 * scale**2
+                if np.all(ok):
+                    break
+                t = np.where(ok, t, 0.5 * t)
+            new = self.domain.clamp(alpha + t[..., None] * step)
+            step_norm = np.linalg.norm(new - alpha, axis=-1)
+            alpha, f0 = new, cost(new)
+            if np.all(step_norm < 1e-13 * max(1.0, scale)):
                 break
         else:
-            if np.any(step_norm > 1e-8):
+            if np.any(step_norm > 1e-8 * max(1.0, scale)):
                 raise ContactLocationError(
-                    f"projection onto {self!r} did not converge in {maxiter} iterations "
-                    f"(last step {float(np.max(step_norm)):.3g})", residual=step_norm)
-        return self.domain.wrap(alpha)
+                    f"projection onto {self!r} did not converge in {CONTACT_NEWTON_MAXITER} "
+                    f"iterations (last step {float(np.max(step_norm)):.3g})", residual=step_norm)
+        return alpha
 
     def rotated(self, R: ArrayLike) -> RotatedChart:
         """The same kind of surface with its chart rotated by ``R`` (3, 3): ``c'(α) = R c(α)``.
@@ -289,11 +335,9 @@ class RotatedChart(Surface):
         d = self.base.derivatives(alpha)
         return Derivatives(*(np.einsum("ij,...j->...i", self.R, x) for x in d))
 
-    def project(self, p: ArrayLike, *, tol: float = 1e-13,
-                maxiter: int = CONTACT_NEWTON_MAXITER) -> F:
+    def _project_raw(self, P: F) -> F:
         """Project through the base surface's (possibly closed-form) projection."""
-        P = as_float_array(p, (3,), "p")
-        return self.base.project(np.einsum("ji,...j->...i", self.R, P), tol=tol, maxiter=maxiter)
+        return self.base._project_raw(np.einsum("ji,...j->...i", self.R, P))
 
     def __repr__(self) -> str:
         return f"RotatedChart({self.base!r}, R={np.round(self.R, 6).tolist()})"

@@ -11,7 +11,6 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 
@@ -54,9 +53,8 @@ class Cylinder(Surface):
             c_vv=zero.copy(),
         )
 
-    def project(self, p: ArrayLike, *, tol: float = 1e-13, maxiter: int = 50) -> F:
+    def _project_raw(self, P: F) -> F:
         """Closed form: (atan2(y, x), z)."""
-        P = as_float_array(p, (3,), "p")
         return np.stack([np.arctan2(P[..., 1], P[..., 0]), P[..., 2]], axis=-1)
 
     def __repr__(self) -> str:

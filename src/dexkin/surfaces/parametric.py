@@ -101,16 +101,34 @@ class ParametricSurface(Surface):
         if len(expressions) != 3:
             raise SurfaceDefinitionError(
                 f"need 3 expressions (x, y, z) in {symbols}; got {len(expressions)}")
-        u, v = sp.symbols(symbols)
+        from sympy.core.function import AppliedUndef
+
+        u, v = sp.symbols(symbols, real=True)
         try:
             exprs = [sp.sympify(e, locals={symbols[0]: u, symbols[1]: v}) for e in expressions]
-        except (sp.SympifyError, TypeError, SyntaxError) as exc:
+        except (sp.SympifyError, TypeError, SyntaxError, ValueError) as exc:
             raise SurfaceDefinitionError(f"cannot parse chart expressions {expressions!r}: {exc}") \
                 from None
+        for e in exprs:
+            if not isinstance(e, sp.Expr):
+                raise SurfaceDefinitionError(
+                    f"chart coordinate {e!r} is not an expression (a {type(e).__name__})")
+        # Symbols the user made themselves (possibly with other assumptions) count by name.
+        by_name = {s: {symbols[0]: u, symbols[1]: v}[s.name] for e in exprs
+                   for s in e.free_symbols if s.name in symbols}
+        exprs = [e.xreplace(by_name) for e in exprs]
         extra = set().union(*(e.free_symbols for e in exprs)) - {u, v}
         if extra:
             raise SurfaceDefinitionError(
                 f"chart expressions may only use {symbols}; found {sorted(map(str, extra))}")
+        undefined = set().union(*(e.atoms(AppliedUndef) for e in exprs))
+        if undefined:
+            raise SurfaceDefinitionError(
+                f"chart expressions use undefined functions {sorted(map(str, undefined))}")
+        complex_parts = [str(e) for e in exprs if e.is_real is False or e.has(sp.I)]
+        if complex_parts:
+            raise SurfaceDefinitionError(
+                f"chart coordinates must be real; got {complex_parts}")
         X = sp.Matrix(exprs)
         parts = [X, X.diff(u), X.diff(v), X.diff(u, 2), X.diff(u).diff(v), X.diff(v, 2)]
         fns = [sp.lambdify((u, v), list(p), modules="numpy") for p in parts]
@@ -142,8 +160,12 @@ class ParametricSurface(Surface):
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("error")
-                    val = self._eval(u.ravel()[:1] + 1j * _COMPLEX_STEP, v.ravel()[:1])
-                self._complex_ok = bool(np.iscomplexobj(val) and np.any(val.imag != 0))
+                    u0, v0 = u.ravel()[:1], v.ravel()[:1]
+                val_u = self._eval(u0 + 1j * _COMPLEX_STEP, v0)
+                val_v = self._eval(u0, v0 + 1j * _COMPLEX_STEP)
+                self._complex_ok = bool(
+                    np.iscomplexobj(val_u) and np.iscomplexobj(val_v)
+                    and np.any(val_u.imag != 0) and np.any(val_v.imag != 0))
             except Exception:  # any failure on complex input means: use real differences
                 self._complex_ok = False
             if not self._complex_ok:

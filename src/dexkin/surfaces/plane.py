@@ -8,7 +8,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 
@@ -41,9 +40,9 @@ class Plane(Surface):
         cv[..., 1] = 1.0
         return Derivatives(c, cu, cv, z, z.copy(), z.copy())
 
-    def project(self, p: ArrayLike, *, tol: float = 1e-13, maxiter: int = 50) -> F:
+    def _project_raw(self, P: F) -> F:
         """Closed form: (x, y)."""
-        return np.array(as_float_array(p, (3,), "p")[..., :2])
+        return np.array(P[..., :2])
 
     def __repr__(self) -> str:
         return "Plane()"

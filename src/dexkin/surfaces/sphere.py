@@ -7,9 +7,9 @@ the longitude), v periodic.  ``M = diag(ρ, ρ cos u)``, ``K = I/ρ``, ``T = [0,
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from dexkin._validation import as_float_array
+from dexkin.surfaces._checks import positive
 from dexkin.surfaces.ellipsoid import Ellipsoid
 
 __all__ = ["Sphere"]
@@ -21,13 +21,13 @@ class Sphere(Ellipsoid):
     """Sphere of the given radius."""
 
     def __init__(self, radius: float) -> None:
-        super().__init__(radius, radius, radius)
+        r = positive(radius, "radius", "Sphere")
+        super().__init__(r, r, r)
         self.radius = self.a
 
-    def project(self, p: ArrayLike, *, tol: float = 1e-13, maxiter: int = 50) -> F:
+    def _project_raw(self, P: F) -> F:
         """Closed form: the angles of ``p``'s direction."""
-        P = as_float_array(p, (3,), "p")
-        return self.domain.wrap(self.angles(P))
+        return self.angles(P)
 
     def __repr__(self) -> str:
         return f"Sphere(radius={self.radius:g})"

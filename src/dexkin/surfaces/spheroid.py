@@ -7,6 +7,7 @@ Chart ``(a cos u cos v, −a cos u sin v, c sin u)``: orthogonal, with
 
 from __future__ import annotations
 
+from dexkin.surfaces._checks import positive
 from dexkin.surfaces.ellipsoid import Ellipsoid
 
 __all__ = ["Spheroid"]
@@ -16,7 +17,8 @@ class Spheroid(Ellipsoid):
     """Spheroid with semi-axes (a, a, c)."""
 
     def __init__(self, a: float, c: float) -> None:
-        super().__init__(a, a, c)
+        super().__init__(positive(a, "a", "Spheroid"), positive(a, "a", "Spheroid"),
+                         positive(c, "c", "Spheroid"))
 
     def __repr__(self) -> str:
         return f"Spheroid(a={self.a:g}, c={self.c:g})"

@@ -12,7 +12,6 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array
 from dexkin.exceptions import SurfaceDefinitionError
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
@@ -58,9 +57,8 @@ class Torus(Surface):
             c_vv=s(-w * cv, w * sv, z0),
         )
 
-    def project(self, p: ArrayLike, *, tol: float = 1e-13, maxiter: int = 50) -> F:
+    def _project_raw(self, P: F) -> F:
         """Closed form (nearest point on the tube's centre circle, then the tube angle)."""
-        P = as_float_array(p, (3,), "p")
         rho = np.hypot(P[..., 0], P[..., 1])
         return np.stack([np.arctan2(P[..., 2], rho - self.R),
                          np.arctan2(-P[..., 1], P[..., 0])], axis=-1)
