@@ -31,30 +31,31 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    pairs = {"sphere-plane": ContactPair(Sphere(1.0), Plane()),
-             "ellipsoid-torus": ContactPair(Ellipsoid(1.0, 0.8, 0.6), Torus(0.5, 0.2))}
     print(f"{'case':<34} {'batch':>7} {'total [ms]':>11} {'per item [us]':>14}")
     for n in args.sizes:
-        eta = np.concatenate([rng.uniform(-1, 1, (n, 4)), rng.uniform(-3, 3, (n, 1))], -1)
-        V = rng.normal(size=(n, 6))
-        xi = rng.normal(size=(n, 6))
-        cases: dict[str, Callable[[], object]] = {
-            "se3.exp + log": lambda: se3.log(se3.exp(xi)),
-        }
-        for name, pair in pairs.items():
-            cases[f"{name}: g_fo"] = lambda p=pair: p.g_fo(eta)
-            cases[f"{name}: J_c"] = lambda p=pair: contact_jacobian(p, eta)
-            cases[f"{name}: montana"] = lambda p=pair: montana(p, eta, V)
-            cases[f"{name}: J_gc pure rolling"] = lambda p=pair: PureRolling().jacobian(p, eta)
-        g_sp = pairs["sphere-plane"].g_fo(eta)
-        g_et = pairs["ellipsoid-torus"].g_fo(eta)
-        cases["sphere-plane: locate (closed form)"] = lambda: locate_contact(
-            pairs["sphere-plane"], g_sp)
-        cases["ellipsoid-torus: locate (Newton)"] = lambda: locate_contact(
-            pairs["ellipsoid-torus"], g_et, initial=eta + 0.01)
-        for name, fn in cases.items():
-            t = best_time(fn, args.repeat)
+        for name, t in bench_size(n, args.repeat, rng).items():
             print(f"{name:<34} {n:>7} {1e3 * t:>11.3f} {1e6 * t / n:>14.3f}")
+
+
+def bench_size(n: int, repeat: int, rng: np.random.Generator) -> dict[str, float]:
+    pairs = {"sphere-plane": ContactPair(Sphere(1.0), Plane()),
+             "ellipsoid-torus": ContactPair(Ellipsoid(1.0, 0.8, 0.6), Torus(0.5, 0.2))}
+    eta = np.concatenate([rng.uniform(-1, 1, (n, 4)), rng.uniform(-3, 3, (n, 1))], -1)
+    V = rng.normal(size=(n, 6))
+    xi = rng.normal(size=(n, 6))
+    cases: dict[str, Callable[[], object]] = {"se3.exp + log": lambda: se3.log(se3.exp(xi))}
+    for name, pair in pairs.items():
+        cases[f"{name}: g_fo"] = lambda p=pair: p.g_fo(eta)
+        cases[f"{name}: J_c"] = lambda p=pair: contact_jacobian(p, eta)
+        cases[f"{name}: montana"] = lambda p=pair: montana(p, eta, V)
+        cases[f"{name}: J_gc pure rolling"] = lambda p=pair: PureRolling().jacobian(p, eta)
+    g_sp = pairs["sphere-plane"].g_fo(eta)
+    g_et = pairs["ellipsoid-torus"].g_fo(eta)
+    cases["sphere-plane: locate (closed form)"] = lambda: locate_contact(
+        pairs["sphere-plane"], g_sp)
+    cases["ellipsoid-torus: locate (Newton)"] = lambda: locate_contact(
+        pairs["ellipsoid-torus"], g_et, initial=eta + 0.01)
+    return {name: best_time(fn, repeat) for name, fn in cases.items()}
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ ETA = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
 
 
 def test_pair_needs_surfaces() -> None:
-    with pytest.raises(DexkinError, match="object_surface must be a dexkin Surface.*got float"):
+    with pytest.raises(DexkinError, match=r"object_surface must be a dexkin Surface.*got float"):
         ContactPair(1.0, Plane())  # type: ignore[arg-type]
 
 

@@ -90,9 +90,9 @@ def test_generic_project_returns_alpha_inside_the_domain():
     ids=["sphere-pole", "ellipsoid-pole", "finite-cylinder-end"],
 )
 def test_project_never_returns_alpha_outside_the_domain(surface, p):
-    """Regression (same family): project must not return coordinates that the surface's own check_alpha
-    rejects, instead of an α inside the domain or a DexkinError (ChartDomainError pointing to
-    Surface.rotated, as geometry() does near a pole)."""
+    """Regression (same family): project must not return coordinates that the surface's own
+    check_alpha rejects; it returns an α inside the domain or raises a DexkinError
+    (ChartDomainError pointing to Surface.rotated, as geometry() does near a pole)."""
     try:
         back = surface.project(p)
     except DexkinError:
