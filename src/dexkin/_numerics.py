@@ -13,6 +13,10 @@ __all__ = [
     "CONTACT_NEWTON_MAXITER",
     "CONTACT_NEWTON_TOL",
     "EPS",
+    "IK_INITIAL_DAMPING",
+    "IK_MAXITER",
+    "IK_MAX_DAMPING",
+    "IK_TOL",
     "MONTANA_SINGULAR_TOL",
     "POSE_CONSISTENCY_TOL",
     "QUATERNION_NORM_TOL",
@@ -53,3 +57,22 @@ CONTACT_NEWTON_MAXITER: int = 50
 
 #: A given η is consistent with given poses when ‖log(g_fo(η)⁻¹ g_fo)‖ is below this.
 POSE_CONSISTENCY_TOL: float = 1e-8
+
+#: Inverse kinematics stops when the (weighted) pose error ‖e‖, e = (position error in link
+#: axes, rotation vector of R_linkᵀ R_target), is below this.  Positions of order 1 are
+#: represented to ~1e-16, so 1e-10 is reached in a few Gauss–Newton steps yet is far below any
+#: physical tolerance.
+IK_TOL: float = 1e-10
+
+#: Iteration cap of the inverse-kinematics Levenberg–Marquardt loop (each iteration is one
+#: forward-kinematics and Jacobian evaluation of the whole batch).
+IK_MAXITER: int = 100
+
+#: Initial Levenberg–Marquardt damping, relative to the mean diagonal of JᵀWJ: small enough that
+#: the first step is almost a Gauss–Newton step, large enough to regularise a singular JᵀWJ
+#: (an outstretched arm).
+IK_INITIAL_DAMPING: float = 1e-3
+
+#: A target whose damping has grown past this (relative) value is abandoned: every step of size
+#: above ~1e-10 of the gradient step increased the error, i.e. θ is a local minimum of the error.
+IK_MAX_DAMPING: float = 1e10

@@ -8,14 +8,17 @@ working.  Messages state what was received and what was expected.
 from __future__ import annotations
 
 __all__ = [
+    "ChainDefinitionError",
     "ChartDomainError",
     "ContactLocationError",
     "DexkinError",
     "InvalidQuaternionError",
     "InvalidRotationError",
+    "JointLimitError",
     "ShapeError",
     "SingularContactError",
     "SurfaceDefinitionError",
+    "UnreachableError",
 ]
 
 
@@ -67,3 +70,48 @@ class ContactLocationError(DexkinError, ArithmeticError):
     def __init__(self, message: str, residual: object = None) -> None:
         super().__init__(message)
         self.residual = residual
+
+
+class ChainDefinitionError(DexkinError, ValueError):
+    """A joint or kinematic chain is defined with invalid parameters, or a missing link is used.
+
+    Raised for an unknown joint type, a zero axis, limits with low ≥ high, an unknown DH
+    convention, or a link index the chain does not have.
+    """
+
+
+class JointLimitError(DexkinError, ValueError):
+    """A joint value lies outside its limits.
+
+    Attributes:
+        joint: index of the (first) offending joint.
+        value: its value.
+        limits: its ``(low, high)`` limits.
+        index: batch index (a tuple) of the offending configuration.
+    """
+
+    def __init__(self, message: str, joint: int | None = None, value: float | None = None,
+                 limits: tuple[float, float] | None = None,
+                 index: tuple[int, ...] | None = None) -> None:
+        super().__init__(message)
+        self.joint = joint
+        self.value = value
+        self.limits = limits
+        self.index = index
+
+
+class UnreachableError(DexkinError, ArithmeticError):
+    """Inverse kinematics did not reach the target within the tolerance.
+
+    Attributes:
+        residual: the residual(s) reached (the whole batch).
+        theta: the closest joint values found (the whole batch).
+        index: batch index (a tuple) of the first target not reached.
+    """
+
+    def __init__(self, message: str, residual: object = None, theta: object = None,
+                 index: tuple[int, ...] | None = None) -> None:
+        super().__init__(message)
+        self.residual = residual
+        self.theta = theta
+        self.index = index
