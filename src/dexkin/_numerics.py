@@ -10,16 +10,20 @@ import numpy as np
 
 __all__ = [
     "CHART_SINGULAR_MARGIN",
+    "CLOSURE_TOL",
     "CONTACT_NEWTON_MAXITER",
     "CONTACT_NEWTON_TOL",
     "EPS",
     "IK_INITIAL_DAMPING",
     "IK_MAXITER",
     "IK_MAX_DAMPING",
+    "IK_MIN_DAMPING",
+    "IK_STALL_RTOL",
     "IK_TOL",
     "MONTANA_SINGULAR_TOL",
     "POSE_CONSISTENCY_TOL",
     "QUATERNION_NORM_TOL",
+    "RANK_RTOL",
     "ROTATION_TOL",
     "SMALL_ANGLE",
 ]
@@ -76,3 +80,24 @@ IK_INITIAL_DAMPING: float = 1e-3
 #: A target whose damping has grown past this (relative) value is abandoned: every step of size
 #: above ~1e-10 of the gradient step increased the error, i.e. θ is a local minimum of the error.
 IK_MAX_DAMPING: float = 1e10
+
+
+#: A grasp state is closed (eq. 5) when ‖log(g_lo(η)⁻¹ g_lo(θ, g_po))‖ (translation in the
+#: scenario's length unit and rotation in radians, combined) is at most this, and a contact
+#: located from poses touches when its |separation| is at most this times the object's scale.
+CLOSURE_TOL: float = 1e-6
+
+#: Floor of the (relative) Levenberg–Marquardt damping: keeps JᵀWJ + λ s I invertible at a
+#: singular configuration while biasing a Gauss–Newton step by only ~1e-9 of itself.
+IK_MIN_DAMPING: float = 1e-9
+
+#: Relative rank tolerance of dexkin.analysis: σ_i > RANK_RTOL · max(σ_1, 1) counts as non-zero.
+#: Jacobians built from poses and contact geometry carry errors near 1e-12 relative; 1e-9 keeps
+#: those out of the rank while a genuinely small singular value (a near-singular finger) is kept.
+RANK_RTOL: float = 1e-9
+
+#: Inverse kinematics abandons a target when an accepted step lowers the error eᵀWe by less than
+#: this fraction of it: the iterate creeps towards a local minimum with non-zero error (a target
+#: out of reach), where Gauss–Newton converges only linearly.  Steps towards a reachable target
+#: lower the error by large fractions until it is below tolerance.
+IK_STALL_RTOL: float = 1e-12

@@ -10,11 +10,13 @@ from __future__ import annotations
 __all__ = [
     "ChainDefinitionError",
     "ChartDomainError",
+    "ClosureError",
     "ContactLocationError",
     "DexkinError",
     "InvalidQuaternionError",
     "InvalidRotationError",
     "JointLimitError",
+    "MissingGeometryError",
     "ShapeError",
     "SingularContactError",
     "SurfaceDefinitionError",
@@ -115,3 +117,19 @@ class UnreachableError(DexkinError, ArithmeticError):
         self.residual = residual
         self.theta = theta
         self.index = index
+
+
+class ClosureError(DexkinError, ValueError):
+    """A grasp state violates the position closure constraint (5), or a contact does not touch.
+
+    Attributes:
+        residual: the residual(s) (per contact, the whole batch), or the separation.
+    """
+
+    def __init__(self, message: str, residual: object = None) -> None:
+        super().__init__(message)
+        self.residual = residual
+
+
+class MissingGeometryError(DexkinError, ValueError):
+    """A quantity needs surface geometry (η, curvature) that a point contact does not have."""

@@ -1,0 +1,143 @@
+"""Contacts of a grasp: which finger link touches the object, how, and with what friction.
+
+A contact is either
+
+* a **surface contact**: a finger surface attached to a link (with a constant offset
+  ``g_link_surface``) touching the object's surface; its configuration is η = (α_o, α_f, ψ); or
+* a **point contact**: a point and a normal fixed on a link, with no surface geometry — the
+  classic grasp-analysis input.  The grasp map G and hand Jacobian J_h need only these; anything
+  that needs curvature (J_c, J_oc, Montana's equations) raises :class:`MissingGeometryError`.
+
+The contact frame C_f of a point contact has its origin at the point and z along the normal;
+the normal points **into the object** (it is the finger's outward normal, the direction of the
+normal force on the object).  Its x axis is the unit vector of ``e × n`` with e the basis axis
+least aligned with n, and y = z × x.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin.contact.models import ContactModel, get_contact_model
+from dexkin.exceptions import DexkinError
+from dexkin.lie import se3
+from dexkin.surfaces.base import Surface
+
+__all__ = ["Friction", "GraspContact", "frame_from_normal"]
+
+F = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Friction data of a contact.
+
+    Attributes:
+        mu: Coulomb coefficient (tangential force ≤ μ × normal force), ≥ 0.
+        torsional: torsional coefficient γ of a soft finger (|τ_n| ≤ γ × normal force), in
+            length units; None when the contact transmits no torsion.
+    """
+
+    mu: float
+    torsional: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.mu) and self.mu >= 0):
+            raise DexkinError(f"friction mu must be a finite number ≥ 0; got {self.mu!r}")
+        if self.torsional is not None and not (
+                math.isfinite(self.torsional) and self.torsional >= 0):
+            raise DexkinError(
+                f"torsional friction must be a finite number ≥ 0 or None; got {self.torsional!r}")
+
+
+def frame_from_normal(point: ArrayLike, normal: ArrayLike) -> F:
+    """Contact frame ``(4, 4)`` at ``point`` with z along ``normal`` (see module doc for x, y)."""
+    p = np.asarray(point, dtype=np.float64)
+    n = np.asarray(normal, dtype=np.float64)
+    n = n / np.linalg.norm(n)
+    e = np.eye(3)[int(np.argmin(np.abs(n)))]
+    x = np.cross(e, n)
+    x /= np.linalg.norm(x)
+    y = np.cross(n, x)
+    return se3.from_rotation_translation(np.stack([x, y, n], axis=-1), p)
+
+
+@dataclass(frozen=True, eq=False)
+class GraspContact:
+    """One contact of a grasp.
+
+    Attributes:
+        finger: name of the finger that makes it.
+        model: contact model (or its name): its J_gc gives the contact's columns of J_oc and
+            its constraint rows the transmitted wrenches of G.
+        link: the finger link carrying the contact (None: the tip frame; see
+            :class:`~dexkin.fingers.SerialChain` for link numbering).
+        surface: the finger's surface in its own frame (surface contacts).
+        surface_pose: ``(4, 4)`` pose of the surface's frame in the link frame.
+        point: ``(3,)`` contact point in the link frame (point contacts).
+        normal: ``(3,)`` unit normal into the object, in the link frame (point contacts).
+        friction: optional friction data.
+        name: optional label.
+    """
+
+    finger: str
+    model: ContactModel
+    link: int | None = None
+    surface: Surface | None = None
+    surface_pose: F = field(default_factory=lambda: np.eye(4))
+    point: F | None = None
+    normal: F | None = None
+    friction: Friction | None = None
+    name: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "model", get_contact_model(self.model))
+        label = self.name or f"contact on finger {self.finger!r}"
+        if self.surface is not None:
+            if self.point is not None or self.normal is not None:
+                raise DexkinError(f"{label}: give a surface or a point and normal, not both")
+            if not isinstance(self.surface, Surface):
+                raise DexkinError(f"{label}: surface must be a dexkin Surface; got "
+                                  f"{type(self.surface).__name__}")
+            object.__setattr__(self, "surface_pose",
+                               se3.check_transform(self.surface_pose, f"{label}: surface_pose"))
+        else:
+            if self.point is None or self.normal is None:
+                raise DexkinError(f"{label}: needs a finger surface, or a point and a normal")
+            p = np.asarray(self.point, dtype=np.float64)
+            n = np.asarray(self.normal, dtype=np.float64)
+            if p.shape != (3,) or n.shape != (3,) or not np.all(np.isfinite(p)) \
+                    or not np.all(np.isfinite(n)):
+                raise DexkinError(f"{label}: point and normal must be finite 3-vectors; got "
+                                  f"point {np.asarray(self.point).tolist()}, normal "
+                                  f"{np.asarray(self.normal).tolist()}")
+            nn = float(np.linalg.norm(n))
+            if nn < 1e-12:
+                raise DexkinError(f"{label}: normal must be non-zero; got {n.tolist()}")
+            object.__setattr__(self, "point", p)
+            object.__setattr__(self, "normal", n / nn)
+
+    @property
+    def has_surface(self) -> bool:
+        """True for a surface contact (η defined), False for a point contact."""
+        return self.surface is not None
+
+    @property
+    def label(self) -> str:
+        """The name, or a description, for messages."""
+        return self.name or f"contact on finger {self.finger!r}"
+
+    def frame_in_link(self, alpha_f: ArrayLike | None = None) -> F:
+        """``g_{link c_f}`` ``(..., 4, 4)``: the contact frame C_f in the link frame.
+
+        For a surface contact it is the Gauss frame at ``alpha_f (..., 2)``.
+        """
+        if self.surface is None:
+            return frame_from_normal(self.point, self.normal)  # type: ignore[arg-type]
+        if alpha_f is None:
+            raise DexkinError(f"{self.label}: a surface contact's frame needs alpha_f")
+        return self.surface_pose @ self.surface.contact_frame_pose(alpha_f)
