@@ -1,7 +1,8 @@
 """Hands and grasps: fingers on a palm, an object, contacts; states (θ, g_po, η); the matrices."""
 
 from dexkin.grasp.contacts import Friction, GraspContact, frame_from_normal
+from dexkin.grasp.conversions import PalmAxes, to_blockwise, to_palm_axes
 from dexkin.grasp.grasp import Grasp, GraspKinematics, GraspState
 
-__all__ = ["Friction", "Grasp", "GraspContact", "GraspKinematics", "GraspState",
-           "frame_from_normal"]
+__all__ = ["Friction", "Grasp", "GraspContact", "GraspKinematics", "GraspState", "PalmAxes",
+           "frame_from_normal", "to_blockwise", "to_palm_axes"]

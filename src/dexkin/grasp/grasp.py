@@ -116,8 +116,8 @@ class Grasp:
             if isinstance(fin, SerialChain):
                 fin.link_frame_at_zero(c.link)  # validates the link number
             elif c.link not in (None, 1):
-                raise DexkinError(f"contact {k} ({c.label}): a free fingertip has one link (None or 1); got "
-                                  f"link {c.link!r}")
+                raise DexkinError(f"contact {k} ({c.label}): a free fingertip has one link "
+                                  f"(None or 1); got link {c.link!r}")
             if c.has_surface and object_surface is None:
                 raise DexkinError(f"contact {k} ({c.label}) is a surface contact but the object "
                                   "has no surface")
