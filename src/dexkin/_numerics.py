@@ -14,6 +14,7 @@ __all__ = [
     "CONTACT_NEWTON_MAXITER",
     "CONTACT_NEWTON_TOL",
     "EPS",
+    "FEASIBILITY_RTOL",
     "IK_INITIAL_DAMPING",
     "IK_MAXITER",
     "IK_MAX_DAMPING",
@@ -101,3 +102,7 @@ RANK_RTOL: float = 1e-9
 #: out of reach), where Gauss–Newton converges only linearly.  Steps towards a reachable target
 #: lower the error by large fractions until it is below tolerance.
 IK_STALL_RTOL: float = 1e-12
+
+#: Instantaneous kinematics: a residual of eq. (10), (16) or (21) counts as zero when at most
+#: FEASIBILITY_RTOL times the size of the data (‖J_oc‖‖Ṽ_oc‖ or ‖J_f‖‖θ̇‖).
+FEASIBILITY_RTOL: float = 1e-8

@@ -8,30 +8,8 @@ import pytest
 
 from dexkin.analysis import generalized_bases
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import GraspState
 from dexkin.lie import se3, so3
-
-from .conftest import articulated_grasp
-
-
-def advance(grasp, state: GraspState, theta_dot: np.ndarray, V_tilde: np.ndarray, h: float):
-    """Move every variable of the system for time h at the given velocities (first order on
-    the manifolds): chain joints θ + h θ̇, free fingertips g exp(h V^b), the object
-    g_po exp(h V^b_po), contact coordinates η + h J_gc η̇_gc."""
-    kin = grasp.kinematics(state)
-    configs = []
-    for f in grasp.fingers:
-        cfg = state.finger_configs[grasp.fingers.index(f)]
-        td = theta_dot[grasp.columns(f.name)]
-        configs.append(cfg @ se3.exp(h * td) if isinstance(f, FreeFinger) else cfg + h * td)
-    g_po = state.object_pose @ se3.exp(h * V_tilde[:6])
-    eta = state.eta.copy()
-    col = 6
-    for k, c in enumerate(grasp.contacts):
-        d = c.model.dim
-        eta[k] += h * kin.J_gc(k) @ V_tilde[col:col + d]
-        col += d
-    return GraspState(g_po, tuple(configs), eta)
+from helpers import advance, articulated_grasp
 
 
 @pytest.fixture(scope="module")

@@ -9,14 +9,26 @@ from dexkin.analysis.kinematic import (
     kinematically_determined,
     manipulable,
 )
+from dexkin.analysis.instantaneous import (
+    ForwardSolution,
+    InverseSolution,
+    MotionReport,
+    motion_report,
+    pinv,
+    solve_forward,
+    solve_inverse,
+)
 from dexkin.analysis.linalg import SVDRank, left_null_space, null_space, range_space, rank, svd_rank
 
 __all__ = [
     "Classification",
     "DeterminacyTest",
+    "ForwardSolution",
     "GeneralizedBases",
+    "InverseSolution",
     "Manipulability",
     "ManipulabilityTest",
+    "MotionReport",
     "SVDRank",
     "classify",
     "generalized_bases",
@@ -24,8 +36,12 @@ __all__ = [
     "left_null_space",
     "manipulability",
     "manipulable",
+    "motion_report",
     "null_space",
+    "pinv",
     "range_space",
     "rank",
+    "solve_forward",
+    "solve_inverse",
     "svd_rank",
 ]

@@ -1,0 +1,62 @@
+"""Helpers shared by several test folders (tests/ is on pytest's pythonpath)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dexkin.fingers import FreeFinger, Joint, SerialChain
+from dexkin.grasp import Grasp, GraspContact, GraspState
+from dexkin.lie import se3
+from dexkin.surfaces import Ellipsoid, Sphere, Torus
+
+
+def six_joint_finger(name: str, base_x: float) -> SerialChain:
+    """A 6-joint arm (RRR wrist-like plus offsets, one prismatic joint) on the palm."""
+    joints = [
+        Joint("revolute", [0, 0, 1], [0, 0, 0]),
+        Joint("revolute", [0, 1, 0], [0, 0, 0.05]),
+        Joint("prismatic", [0, 0, 1]),
+        Joint("revolute", [1, 0, 0], [0, 0, 0.25]),
+        Joint("revolute", [0, 1, 0], [0, 0, 0.25]),
+        Joint("revolute", [0, 0, 1], [0, 0, 0.25]),
+    ]
+    tip = se3.from_rotation_translation(np.eye(3), [0, 0, 0.3])
+    base = se3.from_rotation_translation(np.eye(3), [base_x, 0, 0])
+    return SerialChain(joints, tip=tip, base=base, name=name)
+
+
+def articulated_grasp() -> tuple[Grasp, np.ndarray, np.ndarray]:
+    """An ellipsoid held by a 6-joint finger with a toroidal tip (pure rolling) and a free
+    spherical fingertip (rolling with spin); returns (grasp, object pose, eta)."""
+    fingers = [six_joint_finger("arm", -0.2), FreeFinger("tip")]
+    tip_pose = se3.from_rotation_translation(np.eye(3), [0, 0, 0.02])
+    contacts = [
+        GraspContact("arm", "pure_rolling", surface=Torus(0.05, 0.02), surface_pose=tip_pose),
+        GraspContact("tip", "rolling", surface=Sphere(0.03)),
+    ]
+    obj_surf_pose = se3.exp(np.array([0.01, 0.0, -0.02, 0.1, 0.2, 0.0]))
+    grasp = Grasp(fingers, contacts, object_surface=Ellipsoid(0.12, 0.1, 0.08),
+                  object_surface_pose=obj_surf_pose)
+    g_po = se3.exp(np.array([0.0, 0.05, 0.42, 0.2, -0.1, 0.3]))
+    eta = np.array([[0.3, 2.8, 0.4, 0.3, 0.5], [-0.2, 0.3, 0.1, -0.4, 1.2]])
+    return grasp, g_po, eta
+
+
+def advance(grasp, state: GraspState, theta_dot: np.ndarray, V_tilde: np.ndarray, h: float):
+    """Move every variable of the system for time h at the given velocities (first order on
+    the manifolds): chain joints θ + h θ̇, free fingertips g exp(h V^b), the object
+    g_po exp(h V^b_po), contact coordinates η + h J_gc η̇_gc."""
+    kin = grasp.kinematics(state)
+    configs = []
+    for f in grasp.fingers:
+        cfg = state.finger_configs[grasp.fingers.index(f)]
+        td = theta_dot[grasp.columns(f.name)]
+        configs.append(cfg @ se3.exp(h * td) if isinstance(f, FreeFinger) else cfg + h * td)
+    g_po = state.object_pose @ se3.exp(h * V_tilde[:6])
+    eta = state.eta.copy()
+    col = 6
+    for k, c in enumerate(grasp.contacts):
+        d = c.model.dim
+        eta[k] += h * kin.J_gc(k) @ V_tilde[col:col + d]
+        col += d
+    return GraspState(g_po, tuple(configs), eta)
