@@ -10,19 +10,24 @@ import numpy as np
 
 __all__ = [
     "CHART_SINGULAR_MARGIN",
+    "CHORD_ANGLE_TOL",
     "CLOSURE_TOL",
     "CONTACT_NEWTON_MAXITER",
     "CONTACT_NEWTON_TOL",
     "EPS",
+    "EXACT_CONE_TOL",
     "FEASIBILITY_RTOL",
+    "FORCE_CLOSURE_TOL",
     "IK_INITIAL_DAMPING",
     "IK_MAXITER",
     "IK_MAX_DAMPING",
     "IK_MIN_DAMPING",
     "IK_STALL_RTOL",
     "IK_TOL",
+    "LP_FEASIBILITY_TOL",
     "MONTANA_SINGULAR_TOL",
     "POSE_CONSISTENCY_TOL",
+    "QUALITY_FD_STEP",
     "QUATERNION_NORM_TOL",
     "RANK_RTOL",
     "ROTATION_TOL",
@@ -106,3 +111,28 @@ IK_STALL_RTOL: float = 1e-12
 #: Instantaneous kinematics: a residual of eq. (10), (16) or (21) counts as zero when at most
 #: FEASIBILITY_RTOL times the size of the data (‖J_oc‖‖Ṽ_oc‖ or ‖J_f‖‖θ̇‖).
 FEASIBILITY_RTOL: float = 1e-8
+
+#: Stability LPs (dexkin.stability) ask HiGHS for primal and dual feasibility to this
+#: tolerance (its default is 1e-7).  The data are scaled to order 1 (forces per unit total
+#: normal force, torques divided by the characteristic length), so this is an absolute error.
+LP_FEASIBILITY_TOL: float = 1e-10
+
+#: A grasp is force closure when its margin (the distance of the best internal force to the
+#: friction-cone boundaries, per unit total normal force — dimensionless) exceeds this; a margin
+#: within ±FORCE_CLOSURE_TOL is "on the boundary".  Ten times the LP's feasibility tolerance,
+#: so a grasp exactly on the boundary never counts as force closure by round-off.
+FORCE_CLOSURE_TOL: float = 1e-9
+
+#: The exact-cone margin is found by cutting planes; they stop when the LP's upper bound and the
+#: exact value at the LP's solution differ by at most this (same units as the margin).
+EXACT_CONE_TOL: float = 1e-10
+
+#: The two-contact test of force closure compares the angle between the chord and each inward
+#: normal with atan μ; a difference within this (radians) is "on the boundary".
+CHORD_ANGLE_TOL: float = 1e-9
+
+#: Step (in chart coordinates, usually radians) of the central finite differences that
+#: dexkin.stability.gradient uses for quality measures without an analytic gradient.  The LP
+#: and convex-hull measures are accurate to ~1e-10, so the step balances that noise (~1e-5
+#: relative) against the O(h²) truncation error (~1e-10).
+QUALITY_FD_STEP: float = 1e-5

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import ShapeError
 
-__all__ = ["as_float_array", "broadcast_batch", "first_index"]
+__all__ = ["as_float_array", "broadcast_batch", "cross", "first_index"]
 
 
 def _fmt_shape(shape: tuple[int, ...]) -> str:
@@ -69,3 +69,13 @@ def first_index(mask: NDArray[np.bool_]) -> tuple[int, ...]:
     if mask.ndim == 0:
         return ()
     return tuple(int(i) for i in np.argwhere(mask)[0])
+
+
+def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``a × b`` over the last axis (size 3), broadcasting.
+
+    Several times faster than ``np.cross`` on small batches.
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)

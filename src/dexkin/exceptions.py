@@ -13,9 +13,11 @@ __all__ = [
     "ClosureError",
     "ContactLocationError",
     "DexkinError",
+    "FrictionModelError",
     "InvalidQuaternionError",
     "InvalidRotationError",
     "JointLimitError",
+    "LinearProgramError",
     "MissingGeometryError",
     "ShapeError",
     "SingularContactError",
@@ -133,3 +135,26 @@ class ClosureError(DexkinError, ValueError):
 
 class MissingGeometryError(DexkinError, ValueError):
     """A quantity needs surface geometry (η, curvature) that a point contact does not have."""
+
+
+class FrictionModelError(DexkinError, ValueError):
+    """A contact has no usable friction model.
+
+    Raised for an unsupported wrench basis, missing or invalid friction data (μ, γ), or a bad
+    number of cone edges.
+    """
+
+
+class LinearProgramError(DexkinError, ArithmeticError):
+    """A linear program of the stability analysis failed for a reason other than infeasibility.
+
+    Attributes:
+        status: the solver's status code (scipy.optimize.linprog).
+        solver_message: the solver's message.
+    """
+
+    def __init__(self, message: str, status: int | None = None,
+                 solver_message: str | None = None) -> None:
+        super().__init__(message)
+        self.status = status
+        self.solver_message = solver_message

@@ -1,14 +1,6 @@
 """Analysis of grasps (sect. 4): ranks, manipulability, determinacy, bases, classification."""
 
 from dexkin.analysis.classification import Classification, Manipulability, classify, manipulability
-from dexkin.analysis.kinematic import (
-    DeterminacyTest,
-    GeneralizedBases,
-    ManipulabilityTest,
-    generalized_bases,
-    kinematically_determined,
-    manipulable,
-)
 from dexkin.analysis.instantaneous import (
     ForwardSolution,
     InverseSolution,
@@ -17,6 +9,14 @@ from dexkin.analysis.instantaneous import (
     pinv,
     solve_forward,
     solve_inverse,
+)
+from dexkin.analysis.kinematic import (
+    DeterminacyTest,
+    GeneralizedBases,
+    ManipulabilityTest,
+    generalized_bases,
+    kinematically_determined,
+    manipulable,
 )
 from dexkin.analysis.linalg import SVDRank, left_null_space, null_space, range_space, rank, svd_rank
 

@@ -117,7 +117,7 @@ class InverseSolution(NamedTuple):
 
 def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
                   contact_rates: ArrayLike | None = None, *, weights: ArrayLike | None = None,
-                  tol: float | None = None) -> InverseSolution:
+                  tol: float | None = None, bases: bool = True) -> InverseSolution:
     """Inverse instantaneous kinematics: joint velocities for a desired motion.
 
     Args:
@@ -126,6 +126,8 @@ def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
         contact_rates: ``(..., CDOF)`` η̇_gc of all contacts, concatenated in contact order.
         weights: ``(n,)`` positive weights of the joint-velocity norm.
         tol: absolute rank tolerance (default: analysis.linalg's).
+        bases: also compute the bases (internal motions, J_ocg); False leaves them empty,
+            which is much faster inside integrators.
 
     Raises:
         DexkinError: when neither input is given.
@@ -137,12 +139,13 @@ def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
     if object_twist is None and contact_rates is None:
         raise DexkinError("give the object twist, the contact rates, or both")
     if contact_rates is None:
+        assert object_twist is not None
         return _object_manipulation(kin, as_float_array(object_twist, (6,), "object_twist"), w,
-                                    tol)
+                                    tol, bases)
     J_oc = kin.J_oc
     rates = as_float_array(contact_rates, (g.cdof,), "contact_rates")
     if object_twist is None:
-        return _grasp_adjustment(kin, J_oc, J_f, rates, w, tol)
+        return _grasp_adjustment(kin, J_oc, J_f, rates, w, tol, bases)
     V = as_float_array(object_twist, (6,), "object_twist")
     batch = np.broadcast_shapes(V.shape[:-1], rates.shape[:-1], J_f.shape[:-2])
     Vt = np.concatenate([np.broadcast_to(V, batch + (6,)),
@@ -152,14 +155,17 @@ def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
     res = np.linalg.norm(b - np.einsum("...ij,...j->...i", J_f, theta_dot), axis=-1)
     thr = FEASIBILITY_RTOL * np.maximum(_norm2(J_oc) * np.linalg.norm(Vt, axis=-1), EPS)
     return InverseSolution("dextrous", theta_dot, Vt, res <= thr, res, thr,
-                           *_uniqueness(J_oc, J_f, tol))
+                           *_uniqueness(J_oc, J_f, tol, bases))
 
 
-def _uniqueness(J_oc: F, J_f: F, tol: float | None) -> tuple[B, F | list[F], F | list[F]]:
+def _uniqueness(J_oc: F, J_f: F, tol: float | None,
+                want_bases: bool = True) -> tuple[B, F | list[F], F | list[F]]:
     from dexkin.analysis.kinematic import generalized_bases
     from dexkin.analysis.linalg import svd_rank
 
     unique = svd_rank(J_f, tol).rank == J_f.shape[-1]
+    if not want_bases:
+        return unique, np.zeros((J_f.shape[-1], 0)), np.zeros((J_oc.shape[-1], 0))
     bases = generalized_bases(J_oc, J_f, tol)
     if isinstance(bases, list):
         return unique, [b.internal for b in bases], [b.J_ocg for b in bases]
@@ -167,7 +173,7 @@ def _uniqueness(J_oc: F, J_f: F, tol: float | None) -> tuple[B, F | list[F], F |
 
 
 def _object_manipulation(kin: GraspKinematics, V: F, w: F | None,
-                         tol: float | None) -> InverseSolution:
+                         tol: float | None, want_bases: bool = True) -> InverseSolution:
     from dexkin.analysis.linalg import null_space, svd_rank
 
     G, J_h, J_f = kin.G, kin.J_h, kin.J_f
@@ -176,7 +182,7 @@ def _object_manipulation(kin: GraspKinematics, V: F, w: F | None,
     res = np.linalg.norm(b - np.einsum("...ij,...j->...i", J_h, theta_dot), axis=-1)
     thr = FEASIBILITY_RTOL * np.maximum(_norm2(G) * np.linalg.norm(V, axis=-1), EPS)
     unique = svd_rank(J_h, tol).rank == J_h.shape[-1]
-    internal = null_space(J_h, tol)
+    internal = null_space(J_h, tol) if want_bases else np.zeros((J_h.shape[-1], 0))
     if all(c.has_surface for c in kin.grasp.contacts):
         J_oc = kin.J_oc
         # The contact rates that result: J_oc[:, 6:] η̇_gc = J_f θ̇ − J_oc[:, :6] V.
@@ -185,7 +191,7 @@ def _object_manipulation(kin: GraspKinematics, V: F, w: F | None,
         rates = np.einsum("...ij,...j->...i", pinv(J_oc[..., 6:], tol), rhs)
         batch = rates.shape[:-1]
         Vt = np.concatenate([np.broadcast_to(V, batch + (6,)), rates], axis=-1)
-        J_ocg = _uniqueness(J_oc, J_f, tol)[2]
+        J_ocg = _uniqueness(J_oc, J_f, tol, want_bases)[2]
     else:
         batch = theta_dot.shape[:-1]
         Vt = np.concatenate([np.broadcast_to(V, batch + (6,)),
@@ -195,7 +201,7 @@ def _object_manipulation(kin: GraspKinematics, V: F, w: F | None,
 
 
 def _grasp_adjustment(kin: GraspKinematics, J_oc: F, J_f: F, rates: F, w: F | None,
-                      tol: float | None) -> InverseSolution:
+                      tol: float | None, want_bases: bool = True) -> InverseSolution:
     A_obj, A_c = J_oc[..., :6], J_oc[..., 6:]
     c = np.einsum("...ij,...j->...i", A_c, rates)
     # Eliminate the (free) object twist: P projects onto R(A_obj)^⊥.
@@ -209,7 +215,7 @@ def _grasp_adjustment(kin: GraspKinematics, J_oc: F, J_f: F, rates: F, w: F | No
                          - np.einsum("...ij,...j->...i", J_f, theta_dot), axis=-1)
     thr = FEASIBILITY_RTOL * np.maximum(_norm2(J_oc) * np.linalg.norm(rates, axis=-1), EPS)
     return InverseSolution("grasp_adjustment", theta_dot, Vt, res <= thr, res, thr,
-                           *_uniqueness(J_oc, J_f, tol))
+                           *_uniqueness(J_oc, J_f, tol, want_bases))
 
 
 class ForwardSolution(NamedTuple):
@@ -273,13 +279,16 @@ _MAX_ENUMERATED_CONTACTS = 10
 
 
 def solve_forward(kin: GraspKinematics, joint_velocities: ArrayLike, *,
-                  tol: float | None = None) -> ForwardSolution:
+                  tol: float | None = None, breaking: bool = True,
+                  bases: bool = True) -> ForwardSolution:
     """Forward instantaneous kinematics: the object and contact motion caused by θ̇ (eq. 21–23).
 
     Args:
         kin: the grasp's matrices at its state.
         joint_velocities: ``(..., n)`` θ̇ in finger order (a free fingertip's body twist included).
         tol: absolute rank tolerance.
+        breaking: name the contacts whose mode would break (enumerates contact subsets).
+        bases: compute the null basis of J_oc (False: empty, faster).
     """
     from dexkin.analysis.linalg import svd_rank
 
@@ -293,10 +302,11 @@ def solve_forward(kin: GraspKinematics, joint_velocities: ArrayLike, *,
     thr = FEASIBILITY_RTOL * np.maximum(_norm2(J_f) * np.linalg.norm(th, axis=-1), EPS)
     per = np.linalg.norm(r.reshape(r.shape[:-1] + (g.m, 6)), axis=-1)
     feasible = res <= thr
-    violated = _breaking_contacts(J_oc, b, g.m, thr, feasible, tol)
+    violated = (_breaking_contacts(J_oc, b, g.m, thr, feasible, tol) if breaking
+                else np.broadcast_to(~feasible[..., None], feasible.shape + (g.m,)).copy())
     unique = svd_rank(J_oc, tol).rank == J_oc.shape[-1]
     return ForwardSolution(Vt, feasible, res, thr, per, violated, unique,
-                           _null_basis(J_oc, tol))
+                           _null_basis(J_oc, tol) if bases else np.zeros((J_oc.shape[-1], 0)))
 
 
 class MotionReport(NamedTuple):
@@ -352,7 +362,7 @@ def motion_report(kin: GraspKinematics, theta_dot: ArrayLike, V_tilde: ArrayLike
             rates[..., k, :] = eta_dot
             V_c[..., k, :] = relative_velocity(g.pair(k), kin.state.eta[..., k, :], eta_dot)
             # Plus the motion of the contact over the object's surface: R_{p S_o} [c_u c_v] α̇_o.
-            der = g.object_surface.derivatives(kin.state.eta[..., k, 0:2])  # type: ignore[union-attr]
+            der = g.pair(k).object_surface.derivatives(kin.state.eta[..., k, 0:2])
             dc = der.c_u * eta_dot[..., 0:1] + der.c_v * eta_dot[..., 1:2]
             R_pS = (g_po @ g.object_surface_pose)[..., :3, :3]
             pdot[..., k, :] = v_mat + np.einsum("...ij,...j->...i", R_pS, dc)

@@ -48,6 +48,20 @@ class ContactGeometry(NamedTuple):
     g_fo: F
 
 
+#: Number of evaluations a ContactPair keeps.
+_CACHE_SIZE = 8
+
+
+def _arrays(cg: ContactGeometry) -> list[F]:
+    out: list[F] = []
+    for item in cg:
+        if isinstance(item, tuple):
+            out.extend(x for x in item if isinstance(x, np.ndarray))
+        elif isinstance(item, np.ndarray):
+            out.append(item)
+    return out
+
+
 def _pose(frame: F, point: F) -> F:
     return se3.from_rotation_translation(frame, point)
 
@@ -73,7 +87,26 @@ class ContactPair:
                     f"got {type(s).__name__}")
 
     def geometry(self, eta: ArrayLike) -> ContactGeometry:
-        """Evaluate everything at ``eta (..., 5)`` (α's validated against the charts' domains)."""
+        """Evaluate everything at ``eta (..., 5)`` (α's validated against the charts' domains).
+
+        The last few results are cached by value (their arrays are read-only), since one grasp
+        evaluation asks for the same contact's geometry several times.
+        """
+        e = np.array(eta, dtype=np.float64)
+        key = (e.shape, e.tobytes())
+        cache: dict[object, ContactGeometry] = self.__dict__.setdefault("_cache", {})
+        hit = cache.get(key)
+        if hit is not None:
+            return hit
+        cg = self._geometry(e)
+        for arr in _arrays(cg):
+            arr.flags.writeable = False
+        if len(cache) >= _CACHE_SIZE:
+            cache.pop(next(iter(cache)))
+        cache[key] = cg
+        return cg
+
+    def _geometry(self, eta: F) -> ContactGeometry:
         parts = split_eta(eta)
         obj = self.object_surface.geometry(parts.alpha_o, "alpha_o (eta[..., 0:2])")
         fin = self.finger_surface.geometry(parts.alpha_f, "alpha_f (eta[..., 2:4])")
@@ -82,8 +115,7 @@ class ContactPair:
         g_o_co = _pose(obj.frame, obj.point)
         g_f_cf = _pose(fin.frame, fin.point)
         g_fo = g_f_cf @ pose_cf_co(parts.psi) @ se3.inverse(g_o_co)
-        e = np.asarray(eta, dtype=np.float64)
-        return ContactGeometry(e, obj, fin, Rp, Kt, g_o_co, g_f_cf, g_fo)
+        return ContactGeometry(eta, obj, fin, Rp, Kt, g_o_co, g_f_cf, g_fo)
 
     def g_fo(self, eta: ArrayLike) -> F:
         """Pose of the object frame in the finger frame, eq. (3): ``(..., 5) -> (..., 4, 4)``.

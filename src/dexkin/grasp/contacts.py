@@ -82,6 +82,9 @@ class GraspContact:
         normal: ``(3,)`` unit normal into the object, in the link frame (point contacts).
         friction: optional friction data.
         name: optional label.
+        object_chart: optional chart of the object's surface used for this contact's α_o (the
+            same surface in the same frame, e.g. ``object_surface.rotated(R)`` away from a pole);
+            default: the grasp's object surface.
     """
 
     finger: str
@@ -93,6 +96,7 @@ class GraspContact:
     normal: F | None = None
     friction: Friction | None = None
     name: str | None = None
+    object_chart: Surface | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "model", get_contact_model(self.model))

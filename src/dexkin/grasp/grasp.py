@@ -161,7 +161,21 @@ class Grasp:
         if c.surface is None or self.object_surface is None:
             raise MissingGeometryError(
                 f"contact {k} ({c.label}) is a point contact: it has no surface geometry")
-        return ContactPair(self.object_surface, c.surface)
+        return ContactPair(c.object_chart or self.object_surface, c.surface)
+
+    def with_charts(self, k: int, *, object_chart: Surface | None = None,
+                    finger_chart: Surface | None = None) -> Grasp:
+        """The same grasp with contact k's coordinates on other charts of the same surfaces.
+
+        Use :func:`dexkin.contact.rechart` to convert that contact's η.
+        """
+        import dataclasses
+
+        c = self.contacts[k]
+        new = dataclasses.replace(c, object_chart=object_chart or c.object_chart,
+                                  surface=finger_chart or c.surface)
+        contacts = self.contacts[:k] + (new,) + self.contacts[k + 1:]
+        return Grasp(self.fingers, contacts, self.object_surface, self.object_surface_pose)
 
     # ------------------------------------------------------------------ states
     def _surface_g_lo(self, k: int, eta_k: F) -> F:
@@ -227,7 +241,9 @@ class Grasp:
             if isinstance(fin, FreeFinger):
                 configs[i] = target
             elif isinstance(fin, SerialChain):
+                # IK to well inside the closure tolerance (η given to ~10 digits must do).
                 configs[i] = inverse_kinematics(fin, target, link=self.contacts[k].link,
+                                                tol=0.01 * closure_tol,
                                                 raise_on_failure=True).theta
             else:  # pragma: no cover - other finger kinds
                 raise DexkinError(f"cannot solve the configuration of finger {fin.name!r}")
@@ -305,7 +321,6 @@ class GraspKinematics:
         g_link_obj: ``(..., m, 4, 4)`` the object in each contact's link frame.
         g_palm_contact: ``(..., m, 4, 4)`` each contact frame C_f in the palm (z into the object).
         J_pf: per contact, ``(..., 6, n_i)`` body Jacobian of its link.
-        closure_residual: ``(..., m)``.
     """
 
     def __init__(self, grasp: Grasp, state: GraspState) -> None:
@@ -329,8 +344,8 @@ class GraspKinematics:
             if c.has_surface:
                 eta_k = st.eta[..., k, :]
                 pair = g.pair(k)
-                alpha_f = eta_k[..., 2:4]
-                self.g_link_contact[..., k, :, :] = c.frame_in_link(alpha_f)
+                cg = pair.geometry(eta_k)
+                self.g_link_contact[..., k, :, :] = c.surface_pose @ cg.g_f_cf
                 # J_c of the pair maps η̇ to V^b of the object surface frame relative to the
                 # finger surface frame; in the object frame it is Ad_{g_{O S_o}} J_c.
                 Jc = se3.adjoint(g.object_surface_pose) @ contact_jacobian(pair, eta_k)
@@ -342,7 +357,14 @@ class GraspKinematics:
                 self._J_gc.append(None)
         self.g_link_obj = se3.inverse(self.g_palm_link) @ st.object_pose[..., None, :, :]
         self.g_palm_contact = self.g_palm_link @ self.g_link_contact
-        self.closure_residual = g.closure_residual(st)
+        self._closure: F | None = None
+
+    @property
+    def closure_residual(self) -> F:
+        """``(..., m)`` closure residual (5) per contact (computed on first use)."""
+        if self._closure is None:
+            self._closure = self.grasp.closure_residual(self.state)
+        return self._closure
 
     # ------------------------------------------------------------------ contacts
     @property

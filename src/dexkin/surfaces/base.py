@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CHART_SINGULAR_MARGIN, CONTACT_NEWTON_MAXITER
-from dexkin._validation import as_float_array, first_index
+from dexkin._validation import as_float_array, cross, first_index
 from dexkin.exceptions import ChartDomainError, ContactLocationError
 
 __all__ = ["ChartDomain", "Derivatives", "RotatedChart", "Surface", "SurfaceGeometry"]
@@ -358,7 +358,7 @@ def _dot(a: F, b: F) -> F:
 def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> SurfaceGeometry:
     """The general (non-orthogonal) Gauss frame, M, K, T from the chart's derivatives."""
     nu = np.linalg.norm(d.c_u, axis=-1)
-    n = np.cross(d.c_u, d.c_v)
+    n = cross(d.c_u, d.c_v)
     nn = np.linalg.norm(n, axis=-1)
     scale = surface.length_scale
     bad = (nu < CHART_SINGULAR_MARGIN * scale) | (nn < CHART_SINGULAR_MARGIN * scale**2)
@@ -371,7 +371,7 @@ def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> Su
         )
     x = d.c_u / nu[..., None]
     z = n / nn[..., None]
-    y = np.cross(z, x)
+    y = cross(z, x)
     M = np.zeros(alpha.shape[:-1] + (2, 2))
     M[..., 0, 0] = nu
     M[..., 0, 1] = _dot(x, d.c_v)
@@ -383,8 +383,8 @@ def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> Su
     # Derivatives of x and z (y is not needed: K and T only use x_α and z_α).
     x_u = (d.c_uu - x * _dot(x, d.c_uu)[..., None]) / nu[..., None]
     x_v = (d.c_uv - x * _dot(x, d.c_uv)[..., None]) / nu[..., None]
-    n_u = np.cross(d.c_uu, d.c_v) + np.cross(d.c_u, d.c_uv)
-    n_v = np.cross(d.c_uv, d.c_v) + np.cross(d.c_u, d.c_vv)
+    n_u = cross(d.c_uu, d.c_v) + cross(d.c_u, d.c_uv)
+    n_v = cross(d.c_uv, d.c_v) + cross(d.c_u, d.c_vv)
     z_u = (n_u - z * _dot(z, n_u)[..., None]) / nn[..., None]
     z_v = (n_v - z * _dot(z, n_v)[..., None]) / nn[..., None]
     dz = np.stack([z_u, z_v], axis=-1)  # (..., 3, 2)

@@ -1,0 +1,374 @@
+"""Analysis of a built scenario, as a readable text report and as a JSON-ready dictionary.
+
+:func:`analyze` computes, at the scenario's state, the matrices of eqs. (10) and (12) (J_oc,
+J_f, G, J_h), their ranks, the two tests of section 4 with their margins — manipulable
+(R(J_oc) ⊆ R(J_f), margin ‖U₂ᵀ J_oc‖₂) and kinematically determined (J_oc of full column rank,
+margin σ_min(J_oc)) — the Prattichizzo–Trinkle classification from G and J_h, and the closure
+residual.  Rows and columns follow the scenario's order of fingers, joints and contacts; a free
+finger contributes 6 columns (its body twist, v then ω).
+
+J_oc needs the contact coordinates and curvature of every contact, so for a grasp with point
+contacts it (and the two tests) is undefined: the report says so (``None`` in Python, ``null`` in
+JSON, with an explanation in ``notes``) and reports everything else.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin._numerics import RANK_RTOL
+from dexkin.analysis import (
+    Classification,
+    DeterminacyTest,
+    ManipulabilityTest,
+    SVDRank,
+    classify,
+    kinematically_determined,
+    manipulable,
+    svd_rank,
+)
+from dexkin.exceptions import MissingGeometryError
+from dexkin.fingers import FreeFinger
+from dexkin.grasp import GraspKinematics
+from dexkin.io.scenario import (
+    BuiltScenario,
+    ChainFingerSpec,
+    FixedFingerSpec,
+    FreeFingerSpec,
+    build_scenario,
+    load_scenario,
+)
+from dexkin.lie import so3
+
+__all__ = ["GraspAnalysis", "analyze", "analyze_file"]
+
+F = NDArray[np.float64]
+
+
+def _num(x: Any) -> float | None:
+    """A JSON number: a Python float (−0 as 0), None for NaN or inf."""
+    v = float(x)
+    return v + 0.0 if math.isfinite(v) else None
+
+
+def _list(a: ArrayLike) -> Any:
+    """Nested lists of JSON numbers."""
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim == 0:
+        return _num(arr)
+    return [_list(x) for x in arr]
+
+
+@dataclass(frozen=True, eq=False)
+class GraspAnalysis:
+    """The analysis of a scenario at its state (build with :func:`analyze`).
+
+    Attributes:
+        built: the built scenario (grasp and state).
+        kinematics: the grasp's matrices at the state.
+        J_f: ``(6m, n)`` eq. (10).
+        G: ``(6, Σk_i)`` eq. (12).
+        J_h: ``(Σk_i, n)`` eq. (12).
+        J_oc: ``(6m, 6 + CDOF)`` eq. (10), or None when a contact is a point contact.
+        rank_J_f, rank_J_oc, rank_G, rank_J_h: rank decisions with singular values and
+            thresholds (rank_J_oc None with J_oc).
+        manipulability: the section 4.1 test, or None with J_oc.
+        determinacy: the section 4.2 test, or None with J_oc.
+        classification: from G and J_h.
+        rank_tol: the absolute rank tolerance used (None: the default of dexkin.analysis).
+        notes: explanations (why J_oc is undefined, …).
+    """
+
+    built: BuiltScenario
+    kinematics: GraspKinematics
+    J_f: F
+    G: F
+    J_h: F
+    J_oc: F | None
+    rank_J_f: SVDRank
+    rank_J_oc: SVDRank | None
+    rank_G: SVDRank
+    rank_J_h: SVDRank
+    manipulability: ManipulabilityTest | None
+    determinacy: DeterminacyTest | None
+    classification: Classification
+    rank_tol: float | None
+    notes: tuple[str, ...]
+
+    @property
+    def manipulable(self) -> bool | None:
+        """R(J_oc) ⊆ R(J_f) (None when J_oc is undefined)."""
+        return None if self.manipulability is None else bool(self.manipulability.manipulable)
+
+    @property
+    def kinematically_determined(self) -> bool | None:
+        """J_oc has full column rank (None when J_oc is undefined)."""
+        return None if self.determinacy is None else bool(self.determinacy.determined)
+
+    @property
+    def closure_residual(self) -> float:
+        """The largest closure residual over the contacts."""
+        r = np.asarray(self.kinematics.closure_residual)
+        return float(np.max(r)) if r.size else 0.0
+
+    # ------------------------------------------------------------------ JSON
+    def _finger_entries(self) -> list[dict[str, Any]]:
+        g, st, scn = self.built.grasp, self.built.state, self.built.scenario
+        out = []
+        for i, (fin, spec) in enumerate(zip(g.fingers, scn.fingers, strict=True)):
+            cols = g.columns(fin.name)
+            entry: dict[str, Any] = {"name": fin.name, "type": spec.type, "dof": fin.dof,
+                                     "columns": [cols.start, cols.stop]}
+            cfg = st.finger_configs[i]
+            if isinstance(fin, FreeFinger):
+                entry["pose"] = _list(cfg)
+                given = isinstance(spec, FreeFingerSpec) and spec.pose is not None
+                entry["source"] = "given" if given else "closure"
+            else:
+                entry["theta"] = _list(cfg)
+                given = not (isinstance(spec, ChainFingerSpec) and spec.theta is None)
+                entry["source"] = "given" if given or isinstance(spec, FixedFingerSpec) \
+                    else "inverse_kinematics"
+            out.append(entry)
+        return out
+
+    def _contact_entries(self) -> list[dict[str, Any]]:
+        g, st, scn = self.built.grasp, self.built.state, self.built.scenario
+        k_ = self.kinematics
+        pts, nrm, res = k_.contact_points, k_.contact_normals, k_.closure_residual
+        out = []
+        for k, (c, spec) in enumerate(zip(g.contacts, scn.contacts, strict=True)):
+            e = st.eta[k]
+            entry: dict[str, Any] = {
+                "index": k, "name": c.name, "finger": c.finger, "link": c.link,
+                "model": c.model.name, "kind": "surface" if c.has_surface else "point",
+                "point": _list(pts[k]), "normal": _list(nrm[k]),
+                "eta": ({"alpha_o": _list(e[0:2]), "alpha_f": _list(e[2:4]), "psi": _num(e[4])}
+                        if c.has_surface else None),
+                "eta_source": (None if not c.has_surface else
+                               "given" if spec.eta is not None else "located"),
+                "wrench_dim": g.wrench_dims[k],
+                "friction": (None if c.friction is None else
+                             {"mu": c.friction.mu, "torsional": c.friction.torsional}),
+                "closure_residual": _num(res[k]),
+            }
+            out.append(entry)
+        return out
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain-Python (JSON-ready) form: floats, nested lists, None for undefined values.
+
+        Keys: ``scenario``, ``dimensions`` {m, n, cdof, rows, columns_J_oc, wrench_dims},
+        ``matrices`` {J_oc, J_f, G, J_h}, ``ranks`` and ``singular_values`` (same keys),
+        ``manipulable``, ``kinematically_determined``, ``any_theta_dot_feasible``, ``margins``,
+        ``classification``, ``closure_residual`` (the largest over the contacts), ``tolerances``,
+        ``object_pose``, ``fingers``, ``contacts`` (in scenario order: point and the object's
+        outward normal in palm coordinates, η, …) and ``notes``; docs/scenarios.md lists them.
+        """
+        g, st, scn = self.built.grasp, self.built.state, self.built.scenario
+        mt, dt = self.manipulability, self.determinacy
+        g_po = st.object_pose
+        return {
+            "scenario": {"name": scn.name, "description": scn.description, "units": scn.units},
+            "dimensions": {"m": g.m, "n": g.n, "cdof": g.cdof, "rows": 6 * g.m,
+                           "columns_J_oc": 6 + g.cdof, "wrench_dims": list(g.wrench_dims)},
+            "matrices": {"J_oc": None if self.J_oc is None else _list(self.J_oc),
+                         "J_f": _list(self.J_f), "G": _list(self.G), "J_h": _list(self.J_h)},
+            "ranks": {"J_f": int(self.rank_J_f.rank),
+                      "J_oc": None if self.rank_J_oc is None else int(self.rank_J_oc.rank),
+                      "G": int(self.rank_G.rank), "J_h": int(self.rank_J_h.rank)},
+            "singular_values": {
+                "J_f": _list(self.rank_J_f.singular_values),
+                "J_oc": None if self.rank_J_oc is None else _list(self.rank_J_oc.singular_values),
+                "G": _list(self.rank_G.singular_values),
+                "J_h": _list(self.rank_J_h.singular_values)},
+            "manipulable": self.manipulable,
+            "kinematically_determined": self.kinematically_determined,
+            "any_theta_dot_feasible": None if dt is None else bool(dt.any_theta_dot_feasible),
+            "margins": {
+                "manipulability_residual": None if mt is None else _num(mt.residual),
+                "manipulability_threshold": None if mt is None else _num(mt.threshold),
+                "sigma_min_J_oc": None if dt is None else _num(dt.sigma_min),
+                "determinacy_threshold": None if dt is None else _num(dt.threshold),
+            },
+            "classification": self.classification.as_dict(),
+            "closure_residual": self.closure_residual,
+            "tolerances": {"closure": scn.tolerances.closure, "rank": self.rank_tol,
+                           "rank_rtol": RANK_RTOL},
+            "object_pose": {"matrix": _list(g_po), "position": _list(g_po[:3, 3]),
+                            "quaternion_wxyz": _list(so3.as_quaternion(g_po[:3, :3]))},
+            "fingers": self._finger_entries(),
+            "contacts": self._contact_entries(),
+            "notes": list(self.notes),
+        }
+
+    def as_json(self, indent: int | None = 2) -> str:
+        """:meth:`as_dict` as strict JSON (no NaN); lists of numbers (matrix rows) on one line."""
+        return _dumps(self.as_dict(), indent)
+
+    # ------------------------------------------------------------------ text
+    def as_text(self, source: str | None = None) -> str:
+        """A readable report (ASCII only).
+
+        Dimensions, ranks, the two tests with their margins, the classification, the closure
+        residual and tables of the fingers and contacts.
+        """
+        g, scn = self.built.grasp, self.built.scenario
+        mt, dt, cl = self.manipulability, self.determinacy, self.classification
+        unit = f" {scn.units}" if scn.units else ""
+        lines: list[str] = []
+        title = " - ".join(x for x in (source, scn.name) if x)
+        if title:
+            lines.append(f"scenario        {title}")
+        lines.append(f"dimensions      m = {g.m} contacts, n = {g.n} finger inputs, "
+                     f"CDOF = {g.cdof}")
+        shape = lambda A: f"{A.shape[-2]}x{A.shape[-1]}"  # noqa: E731
+        joc = f"{6 * g.m}x{6 + g.cdof}" + ("" if self.J_oc is not None else " (undefined)")
+        lines.append(f"matrices        J_oc {joc}, J_f {shape(self.J_f)}, G {shape(self.G)}, "
+                     f"J_h {shape(self.J_h)}")
+        rj = "-" if self.rank_J_oc is None else f"{int(self.rank_J_oc.rank)}"
+        lines.append(f"ranks           J_f {int(self.rank_J_f.rank)}, J_oc {rj}, "
+                     f"G {int(self.rank_G.rank)}, J_h {int(self.rank_J_h.rank)}")
+        if mt is None or dt is None:
+            lines.append("section 4 tests not defined: J_oc needs surface geometry (eta and "
+                         "curvature) at every contact, and this grasp has point contacts")
+        else:
+            yes = lambda b: "yes" if b else "no "  # noqa: E731
+            op = "<=" if mt.manipulable else ">"
+            lines.append(f"manipulable     {yes(mt.manipulable)}  ||U2^T J_oc|| = "
+                         f"{float(mt.residual):.3g} {op} {float(mt.threshold):.3g}  "
+                         "(R(J_oc) in R(J_f))")
+            op = ">" if dt.determined else "<="
+            lines.append(f"determined      {yes(dt.determined)}  sigma_min(J_oc) = "
+                         f"{float(dt.sigma_min):.3g} {op} {float(dt.threshold):.3g}  "
+                         f"(rank J_oc = {int(dt.rank_J_oc)} of {dt.columns} columns)")
+        classes = [("redundant", "N(J_h)", cl.dim_null_J_h),
+                   ("indeterminate", "N(G^T)", cl.dim_null_G_T),
+                   ("graspable", "N(G)", cl.dim_null_G),
+                   ("defective", "N(J_h^T)", cl.dim_null_J_h_T),
+                   ("hyperstatic", "N(G) & N(J_h^T)", cl.dim_hyperstatic)]
+        held = [f"{n} (dim {s} = {int(d)})" for n, s, d in classes if int(d) > 0]
+        not_held = [n for n, _, d in classes if int(d) == 0]
+        text = ", ".join(held) if held else "none of the classes"
+        if not_held:
+            text += "; not " + ", ".join(not_held)
+        lines.append(f"classification  {text}")
+        lines.append(f"closure         max residual {self.closure_residual:.3g} (tolerance "
+                     f"{scn.tolerances.closure:g})")
+
+        lines.append("")
+        lines.append("fingers")
+        rows = [["name", "type", "dof", "columns", "configuration"]]
+        for f in self._finger_entries():
+            if "pose" in f:
+                pose = np.array(f["pose"])
+                q = so3.as_quaternion(pose[:3, :3])
+                cfg = (f"position {_vec(pose[:3, 3])}{unit}, quaternion_wxyz {_vec(q)}")
+                cfg += f" ({f['source'].replace('_', ' ')})"
+            elif f["type"] == "fixed":
+                cfg = "fixed in the palm"
+            else:
+                cfg = f"theta {_vec(f['theta'])} ({f['source'].replace('_', ' ')})"
+            rows.append([f["name"], f["type"], str(f["dof"]),
+                         f"{f['columns'][0]}..{f['columns'][1] - 1}" if f["dof"] else "-", cfg])
+        lines += _table(rows)
+
+        lines.append("")
+        lines.append("contacts (palm frame; normal = the object's outward normal)")
+        contacts = self._contact_entries()
+        point = f"point ({scn.units})" if scn.units else "point"
+        rows = [["#", "name", "finger", "link", "model", point, "normal"]]
+        for c in contacts:
+            rows.append([str(c["index"]), c["name"] or "-", c["finger"],
+                         "tip" if c["link"] is None else str(c["link"]), c["model"],
+                         _vec(c["point"]), _vec(c["normal"])])
+        lines += _table(rows)
+        surf = [c for c in contacts if c["eta"] is not None]
+        if surf:
+            lines.append("")
+            lines.append("contact coordinates eta = (u_o, v_o, u_f, v_f, psi)")
+            rows = [["#", "eta", "source", "closure residual"]]
+            for c in surf:
+                e = c["eta"]
+                rows.append([str(c["index"]), _vec([*e["alpha_o"], *e["alpha_f"], e["psi"]]),
+                             c["eta_source"], f"{c['closure_residual']:.3g}"])
+            lines += _table(rows)
+        if self.notes:
+            lines.append("")
+            lines += [f"note: {n}" for n in self.notes]
+        return "\n".join(lines) + "\n"
+
+
+def _dumps(obj: Any, indent: int | None, level: int = 0) -> str:
+    """JSON with nested containers indented, but lists of scalars kept on one line."""
+    if indent is None:
+        return json.dumps(obj, allow_nan=False, ensure_ascii=False)
+    pad, inner = " " * (indent * level), " " * (indent * (level + 1))
+    if isinstance(obj, dict) and obj:
+        items = [f"{inner}{json.dumps(str(k))}: {_dumps(v, indent, level + 1)}"
+                 for k, v in obj.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(obj, list) and any(isinstance(x, dict | list) for x in obj):
+        items = [f"{inner}{_dumps(v, indent, level + 1)}" for v in obj]
+        return "[\n" + ",\n".join(items) + "\n" + pad + "]"
+    return json.dumps(obj, allow_nan=False, ensure_ascii=False)
+
+
+def _vec(v: Any) -> str:
+    return "(" + ", ".join(f"{float(x) + 0.0:9.6f}" for x in v) + ")"
+
+
+def _table(rows: list[list[str]]) -> list[str]:
+    widths = [max(len(r[j]) for r in rows) for j in range(len(rows[0]))]
+    return ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+            for r in rows]
+
+
+def analyze(built: BuiltScenario, *, rank_tol: float | None = None) -> GraspAnalysis:
+    """Analyse a built scenario at its state.
+
+    Args:
+        built: from :func:`~dexkin.io.build_scenario`.
+        rank_tol: absolute rank tolerance for every rank decision; default the scenario's
+            ``tolerances.rank``, and if that is null the default of :mod:`dexkin.analysis.linalg`
+            (``RANK_RTOL · max(σ_1, 1)``).
+    """
+    tol = rank_tol if rank_tol is not None else built.scenario.tolerances.rank
+    k = built.kinematics()
+    J_f, G, J_h = k.J_f, k.G, k.J_h
+    notes: list[str] = []
+    J_oc: F | None
+    try:
+        J_oc = k.J_oc
+    except MissingGeometryError:
+        J_oc = None
+        point = [str(i) for i, c in enumerate(built.grasp.contacts) if not c.has_surface]
+        notes.append(
+            f"J_oc is undefined: it needs the contact coordinates eta and the curvature of every "
+            f"contact, and contacts {', '.join(point)} are point contacts (point and normal); so "
+            "the manipulability and determinacy tests of section 4 are not reported. G, J_h, J_f "
+            "and the classification need only the contact frames.")
+    mt = dt = None
+    r_oc = None
+    if J_oc is not None:
+        mt = manipulable(J_oc, J_f, tol)
+        dt = kinematically_determined(J_oc, J_f, tol)
+        r_oc = svd_rank(J_oc, tol, name="J_oc")
+    return GraspAnalysis(
+        built=built, kinematics=k, J_f=J_f, G=G, J_h=J_h, J_oc=J_oc,
+        rank_J_f=svd_rank(J_f, tol, name="J_f"), rank_J_oc=r_oc,
+        rank_G=svd_rank(G, tol, name="G"), rank_J_h=svd_rank(J_h, tol, name="J_h"),
+        manipulability=mt, determinacy=dt, classification=classify(G, J_h, tol),
+        rank_tol=tol, notes=tuple(notes))
+
+
+def analyze_file(path: str | Path, *, rank_tol: float | None = None) -> GraspAnalysis:
+    """:func:`~dexkin.io.load_scenario`, :func:`~dexkin.io.build_scenario` and :func:`analyze`."""
+    return analyze(build_scenario(load_scenario(path)), rank_tol=rank_tol)

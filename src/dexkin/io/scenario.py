@@ -1,0 +1,979 @@
+"""Scenario files: a grasp (object, fingers, contacts and the state) in YAML, validated and built.
+
+A scenario is a YAML mapping with the keys ``object``, ``fingers`` and ``contacts`` (and the
+optional ``version``, ``name``, ``description``, ``units``, ``tolerances``); docs/scenarios.md
+describes every key.  Three steps, each reachable from Python:
+
+* :func:`load_scenario` (a file), :func:`scenario_from_yaml` (text) or :func:`scenario_from_dict`
+  (a mapping) parse and validate, returning a :class:`Scenario` (pydantic models, frozen).  Any
+  problem raises :class:`ScenarioError` with a one-line message naming the key path
+  (``contacts[1].model``), the value received and, for names, the valid options.
+* :func:`build_scenario` turns a :class:`Scenario` into a :class:`~dexkin.grasp.Grasp` and a
+  consistent :class:`~dexkin.grasp.GraspState`: a free finger without a ``pose`` gets it from
+  closure (eq. 5), a chain finger without ``theta`` gets it by inverse kinematics, a surface
+  contact without ``eta`` is located from the poses, and closure is checked (a violation beyond
+  ``tolerances.closure`` raises :class:`~dexkin.exceptions.ClosureError` with the residual).
+* :mod:`dexkin.io.report` analyses the result.
+
+Frames.  Point contacts and the surfaces of intermediate links are given in the finger's base
+frame at θ = 0 (for a chain, every link frame coincides with the base frame there); a surface on
+the fingertip (the default) is placed by its ``pose`` in the tip frame.  Rotations given as
+``rpy: [roll, pitch, yaw]`` (radians) mean ``R = Rz(yaw) Ry(pitch) Rx(roll)``: roll about the
+fixed x axis first, then pitch about the fixed y axis, then yaw about the fixed z axis.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import difflib
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from dexkin._numerics import CLOSURE_TOL, QUATERNION_NORM_TOL, ROTATION_TOL
+from dexkin.contact.models import CONTACT_MODELS, get_contact_model
+from dexkin.exceptions import DexkinError
+from dexkin.fingers import Finger, FreeFinger, Joint, SerialChain
+from dexkin.grasp import Friction, Grasp, GraspContact, GraspKinematics, GraspState
+from dexkin.lie import se3, so3
+from dexkin.surfaces import (
+    ChartDomain,
+    Cylinder,
+    Ellipsoid,
+    ParametricSurface,
+    Plane,
+    Sphere,
+    Spheroid,
+    Surface,
+    Torus,
+)
+
+__all__ = [
+    "FINGER_TYPES",
+    "SCHEMA_VERSION",
+    "SURFACE_TYPES",
+    "BuiltScenario",
+    "ChainFingerSpec",
+    "ContactSpec",
+    "FixedFingerSpec",
+    "FreeFingerSpec",
+    "PoseSpec",
+    "RotationSpec",
+    "Scenario",
+    "ScenarioError",
+    "build_grasp",
+    "build_scenario",
+    "load_scenario",
+    "rpy_to_matrix",
+    "scenario_from_dict",
+    "scenario_from_yaml",
+]
+
+F = NDArray[np.float64]
+
+#: The version of the scenario schema this module reads (the optional top-level ``version``).
+SCHEMA_VERSION = 1
+
+#: Surface types, by their ``type`` key.
+SURFACE_TYPES: tuple[str, ...] = ("sphere", "plane", "cylinder", "ellipsoid", "spheroid", "torus",
+                                  "parametric")
+
+#: Finger types, by their ``type`` key.
+FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed")
+
+
+class ScenarioError(DexkinError, ValueError):
+    """A scenario file is missing, is not valid YAML, or does not follow the schema.
+
+    The message is one line: ``<file>: <key path>: <problem> (got <value>)``.
+    """
+
+
+# ---------------------------------------------------------------------------- helpers
+
+def _fail(message: str, subpath: str = "") -> PydanticCustomError:
+    """A validation error with our own message, optionally below the current location."""
+    return PydanticCustomError("dexkin", "{message}", {"message": message, "subpath": subpath})
+
+
+def _suggest(word: str, options: list[str] | tuple[str, ...]) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _length(n: int, what: str = "numbers") -> Any:
+    def check(v: list[Any]) -> list[Any]:
+        if len(v) != n:
+            raise ValueError(f"expected {n} {what}")
+        return v
+    return AfterValidator(check)
+
+
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Vec2 = Annotated[list[FiniteFloat], _length(2)]
+Vec3 = Annotated[list[FiniteFloat], _length(3)]
+Vec4 = Annotated[list[FiniteFloat], _length(4)]
+Mat3 = Annotated[list[Vec3], _length(3, "rows")]
+Link = Annotated[int, Field(strict=True, ge=0)]
+Name = Annotated[str, Field(strict=True, min_length=1)]
+Bound = Annotated[float | None, Field(allow_inf_nan=False)]
+Bounds = Annotated[list[Bound], _length(2, "bounds (low, high; null = unbounded)")]
+
+
+def _unbounded() -> list[float | None]:
+    return [None, None]
+
+
+def _bounds(b: list[float | None]) -> tuple[float, float]:
+    lo = -math.inf if b[0] is None else float(b[0])
+    hi = math.inf if b[1] is None else float(b[1])
+    return lo, hi
+
+
+class _Spec(BaseModel):
+    """Base of every scenario model: frozen, no unknown keys (with a did-you-mean hint)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data: Any) -> Any:
+        if isinstance(data, Mapping):
+            allowed = list(cls.model_fields)
+            for key in data:
+                if key not in cls.model_fields:
+                    raise PydanticCustomError(
+                        "dexkin_unknown_key", "{message}",
+                        {"key": str(key),
+                         "message": f"unknown key{_suggest(str(key), allowed)}; allowed keys: "
+                                    f"{', '.join(allowed)}"})
+        return data
+
+
+# ---------------------------------------------------------------------------- rotations, poses
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> F:
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` ``(3, 3)`` (radians; extrinsic x, then y, then z)."""
+    return (so3.exp(np.array([0.0, 0.0, yaw])) @ so3.exp(np.array([0.0, pitch, 0.0]))
+            @ so3.exp(np.array([roll, 0.0, 0.0])))
+
+
+class AxisAngleSpec(_Spec):
+    """A rotation by ``angle`` (rad) about ``axis`` (any non-zero length)."""
+
+    axis: Vec3
+    angle: FiniteFloat
+
+    @field_validator("axis")
+    @classmethod
+    def _nonzero(cls, v: list[float]) -> list[float]:
+        if not float(np.linalg.norm(v)) > 1e-12:
+            raise _fail(f"the rotation axis must be a non-zero vector; got {v}")
+        return v
+
+
+_ROTATION_KEYS = ("quaternion_wxyz", "matrix", "rpy", "axis_angle")
+
+
+class RotationSpec(_Spec):
+    """A rotation: exactly one of ``quaternion_wxyz``, ``matrix``, ``rpy``, ``axis_angle``."""
+
+    quaternion_wxyz: Vec4 | None = None
+    matrix: Mat3 | None = None
+    rpy: Vec3 | None = None
+    axis_angle: AxisAngleSpec | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> RotationSpec:
+        given = [k for k in _ROTATION_KEYS if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise _fail(f"give exactly one of {', '.join(_ROTATION_KEYS)}; got "
+                        f"{', '.join(given) if given else 'none'}")
+        if self.quaternion_wxyz is not None:
+            nq = float(np.linalg.norm(self.quaternion_wxyz))
+            if abs(nq - 1.0) > QUATERNION_NORM_TOL:
+                raise _fail(f"not a unit quaternion: |q| = {nq:.9g} (allowed deviation from 1: "
+                            f"{QUATERNION_NORM_TOL:g}); got {self.quaternion_wxyz}",
+                            "quaternion_wxyz")
+        if self.matrix is not None:
+            R = np.array(self.matrix)
+            err = float(np.abs(R.T @ R - np.eye(3)).max())
+            det = float(np.linalg.det(R))
+            if err > ROTATION_TOL or det <= 0:
+                raise _fail(f"not a rotation matrix (need RᵀR = I within {ROTATION_TOL:g} and "
+                            f"det = +1): max|RᵀR - I| = {err:.3g}, det = {det:.6g}", "matrix")
+        return self
+
+    def as_matrix(self) -> F:
+        """``(3, 3)`` the rotation matrix."""
+        if self.quaternion_wxyz is not None:
+            return so3.from_quaternion(np.array(self.quaternion_wxyz))
+        if self.matrix is not None:
+            # Re-orthonormalise (polar factor): the matrix passed the ROTATION_TOL check.
+            U, _, Vt = np.linalg.svd(np.array(self.matrix, dtype=np.float64))
+            return np.asarray(U @ Vt)
+        if self.rpy is not None:
+            return rpy_to_matrix(*self.rpy)
+        assert self.axis_angle is not None  # guaranteed by the validator
+        ax = np.array(self.axis_angle.axis)
+        return so3.exp(ax / np.linalg.norm(ax) * self.axis_angle.angle)
+
+
+class PoseSpec(_Spec):
+    """A rigid transform: ``position`` (default 0) and ``rotation`` (default identity)."""
+
+    position: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    rotation: RotationSpec | None = None
+
+    def as_matrix(self) -> F:
+        """``(4, 4)`` homogeneous matrix."""
+        R = np.eye(3) if self.rotation is None else self.rotation.as_matrix()
+        return se3.from_rotation_translation(R, np.array(self.position, dtype=np.float64))
+
+
+def _pose(p: PoseSpec | None) -> F:
+    return np.eye(4) if p is None else p.as_matrix()
+
+
+# ---------------------------------------------------------------------------- surfaces
+
+class _SurfaceSpec(_Spec):
+    pose: PoseSpec | None = None
+    link: Link | None = None
+
+    def build(self) -> Surface:  # pragma: no cover - every subclass overrides it
+        """The :class:`~dexkin.surfaces.Surface`."""
+        raise NotImplementedError
+
+
+class SphereSpec(_SurfaceSpec):
+    """``{type: sphere, radius}``."""
+
+    type: Literal["sphere"]
+    radius: PositiveFloat
+
+    def build(self) -> Surface:
+        """:class:`~dexkin.surfaces.Sphere`."""
+        return Sphere(self.radius)
+
+
+class PlaneSpec(_SurfaceSpec):
+    """``{type: plane, length_scale?}``: the plane z = 0 of its frame, normal +z."""
+
+    type: Literal["plane"]
+    length_scale: PositiveFloat = 1.0
+
+    def build(self) -> Surface:
+        """:class:`~dexkin.surfaces.Plane`."""
+        return Plane(self.length_scale)
+
+
+class CylinderSpec(_SurfaceSpec):
+    """``{type: cylinder, radius, half_length?}`` about the frame's z axis."""
+
+    type: Literal["cylinder"]
+    radius: PositiveFloat
+    half_length: PositiveFloat | None = None
+
+    def build(self) -> Surface:
+        """:class:`~dexkin.surfaces.Cylinder`."""
+        return Cylinder(self.radius, self.half_length)
+
+
+class EllipsoidSpec(_SurfaceSpec):
+    """``{type: ellipsoid, semi_axes: [a, b, c]}``."""
+
+    type: Literal["ellipsoid"]
+    semi_axes: Annotated[list[PositiveFloat], _length(3, "semi-axes")]
+
+    def build(self) -> Surface:
+        """:class:`~dexkin.surfaces.Ellipsoid`."""
+        return Ellipsoid(*self.semi_axes)
+
+
+class SpheroidSpec(_SurfaceSpec):
+    """``{type: spheroid, a, c}``: semi-axes (a, a, c)."""
+
+    type: Literal["spheroid"]
+    a: PositiveFloat
+    c: PositiveFloat
+
+    def build(self) -> Surface:
+        """:class:`~dexkin.surfaces.Spheroid`."""
+        return Spheroid(self.a, self.c)
+
+
+class TorusSpec(_SurfaceSpec):
+    """``{type: torus, major, minor}`` with major > minor, about the frame's z axis."""
+
+    type: Literal["torus"]
+    major: PositiveFloat
+    minor: PositiveFloat
+
+    @model_validator(mode="after")
+    def _ring(self) -> TorusSpec:
+        if not self.major > self.minor:
+            raise _fail(f"a ring torus needs major > minor; got major = {self.major:g}, "
+                        f"minor = {self.minor:g}", "minor")
+        return self
+
+    def build(self) -> Surface:
+        """:class:`~dexkin.surfaces.Torus`."""
+        return Torus(self.major, self.minor)
+
+
+class ChartDomainSpec(_Spec):
+    """``{u: [lo, hi], v: [lo, hi], u_periodic, v_periodic, singular}`` (null = unbounded)."""
+
+    u: Bounds = Field(default_factory=lambda: _unbounded())
+    v: Bounds = Field(default_factory=lambda: _unbounded())
+    u_periodic: bool = False
+    v_periodic: bool = False
+    singular: bool = False
+
+    @model_validator(mode="after")
+    def _check(self) -> ChartDomainSpec:
+        for name, b, per in (("u", self.u, self.u_periodic), ("v", self.v, self.v_periodic)):
+            lo, hi = _bounds(b)
+            if not lo < hi:
+                raise _fail(f"need low < high; got {b}", name)
+            if per and not (math.isfinite(lo) and math.isfinite(hi)):
+                raise _fail(f"a periodic coordinate needs finite bounds (one period); got {b}",
+                            name)
+        return self
+
+    def build(self) -> ChartDomain:
+        """The :class:`~dexkin.surfaces.ChartDomain`."""
+        return ChartDomain(u_bounds=_bounds(self.u), v_bounds=_bounds(self.v),
+                           u_periodic=self.u_periodic, v_periodic=self.v_periodic,
+                           singular=self.singular)
+
+
+class ParametricSpec(_SurfaceSpec):
+    """``{type: parametric, expressions: [x, y, z], domain?, length_scale?}`` (needs SymPy)."""
+
+    type: Literal["parametric"]
+    expressions: Annotated[list[str | float], _length(3, "expressions (x, y, z)")]
+    domain: ChartDomainSpec = Field(default_factory=lambda: ChartDomainSpec())
+    length_scale: PositiveFloat = 1.0
+
+    def build(self) -> Surface:
+        """:meth:`~dexkin.surfaces.ParametricSurface.from_expressions`."""
+        return ParametricSurface.from_expressions([str(e) for e in self.expressions],
+                                                  self.domain.build(),
+                                                  length_scale=self.length_scale)
+
+
+def _type_tag(v: Any) -> str | None:
+    if isinstance(v, Mapping):
+        t = v.get("type")
+        return t if isinstance(t, str) else None
+    return None
+
+
+SurfaceSpec = Annotated[
+    Annotated[SphereSpec, Tag("sphere")] | Annotated[PlaneSpec, Tag("plane")]
+    | Annotated[CylinderSpec, Tag("cylinder")] | Annotated[EllipsoidSpec, Tag("ellipsoid")]
+    | Annotated[SpheroidSpec, Tag("spheroid")] | Annotated[TorusSpec, Tag("torus")]
+    | Annotated[ParametricSpec, Tag("parametric")],
+    Discriminator(_type_tag, custom_error_type="dexkin_surface_type",
+                  custom_error_message="unknown surface type"),
+]
+
+
+# ---------------------------------------------------------------------------- fingers
+
+class JointSpec(_Spec):
+    """``{type: revolute|prismatic, axis, point?, limits?, name?}`` in the base frame at θ = 0."""
+
+    type: Literal["revolute", "prismatic"]
+    axis: Vec3
+    point: Vec3 | None = None
+    limits: Bounds | None = None
+    name: str | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> JointSpec:
+        if not float(np.linalg.norm(self.axis)) > 1e-12:
+            raise _fail(f"the joint axis must be a non-zero vector; got {self.axis}", "axis")
+        if self.type == "prismatic" and self.point is not None:
+            raise _fail("a prismatic joint has no point (its axis is a direction)", "point")
+        if self.limits is not None:
+            lo, hi = _bounds(self.limits)
+            if not lo < hi:
+                raise _fail(f"need low < high; got {self.limits}", "limits")
+        return self
+
+    def build(self) -> Joint:
+        """The :class:`~dexkin.fingers.Joint`."""
+        lim = None if self.limits is None else _bounds(self.limits)
+        if self.type == "revolute":
+            return Joint.revolute(self.axis, self.point or [0.0, 0.0, 0.0], limits=lim,
+                                  name=self.name)
+        return Joint.prismatic(self.axis, limits=lim, name=self.name)
+
+
+class DHSpec(_Spec):
+    """``{convention: standard|modified, rows: [[d, theta_offset, a, alpha], ...], ...}``."""
+
+    convention: Literal["standard", "modified"] = "standard"
+    rows: Annotated[list[Vec4], Field(min_length=1)]
+    joint_types: list[Literal["revolute", "prismatic"]] | None = None
+    limits: list[Bounds | None] | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> DHSpec:
+        n = len(self.rows)
+        for key in ("joint_types", "limits"):
+            v = getattr(self, key)
+            if v is not None and len(v) != n:
+                raise _fail(f"needs one entry per DH row ({n}); got {len(v)}", key)
+        for j, b in enumerate(self.limits or []):
+            if b is not None and not _bounds(b)[0] < _bounds(b)[1]:
+                raise _fail(f"need low < high; got {b}", f"limits[{j}]")
+        return self
+
+
+class _FingerSpec(_Spec):
+    name: Name
+    surface: SurfaceSpec | None = None
+
+    @property
+    def dof(self) -> int:
+        """Number of velocity inputs (columns of J_f)."""
+        raise NotImplementedError  # pragma: no cover
+
+    def link_range(self) -> tuple[int, ...]:
+        """The integer links a contact may name."""
+        return ()
+
+
+class FreeFingerSpec(_FingerSpec):
+    """``{type: free, name, surface?, pose?}``: a 6-DOF fingertip (its body twist)."""
+
+    type: Literal["free"]
+    pose: PoseSpec | None = None
+
+    @property
+    def dof(self) -> int:
+        """6."""
+        return 6
+
+    def link_range(self) -> tuple[int, ...]:
+        """A free fingertip has one body, link 1 (the same as no link)."""
+        return (1,)
+
+
+class ChainFingerSpec(_FingerSpec):
+    """``{type: chain, name, joints | dh, base?, tip?, theta?, surface?}``."""
+
+    type: Literal["chain"]
+    base: PoseSpec | None = None
+    tip: PoseSpec | None = None
+    joints: list[JointSpec] | None = None
+    dh: DHSpec | None = None
+    theta: list[FiniteFloat] | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> ChainFingerSpec:
+        if (self.joints is None) == (self.dh is None):
+            raise _fail("give exactly one of joints (screw axes) and dh (a DH table)")
+        if self.theta is not None and len(self.theta) != self.dof:
+            raise _fail(f"needs one value per joint ({self.dof}); got {len(self.theta)}",
+                        "theta")
+        return self
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return len(self.joints) if self.joints is not None else len(self.dh.rows)  # type: ignore[union-attr]
+
+    def link_range(self) -> tuple[int, ...]:
+        """0 (the base) to n."""
+        return tuple(range(self.dof + 1))
+
+    def build(self) -> SerialChain:
+        """The :class:`~dexkin.fingers.SerialChain`."""
+        base, tip = _pose(self.base), _pose(self.tip)
+        if self.dh is not None:
+            lim = None if self.dh.limits is None else [
+                None if b is None else _bounds(b) for b in self.dh.limits]
+            return SerialChain.from_dh(np.array(self.dh.rows), convention=self.dh.convention,
+                                       joint_types=self.dh.joint_types, limits=lim,
+                                       base=base, tip=tip, name=self.name)
+        return SerialChain([j.build() for j in self.joints or []], tip=tip, base=base,
+                           name=self.name)
+
+
+class FixedFingerSpec(_FingerSpec):
+    """``{type: fixed, name, pose?, surface?}``: a body fixed in the palm (a table, a wall)."""
+
+    type: Literal["fixed"]
+    pose: PoseSpec | None = None
+
+    @property
+    def dof(self) -> int:
+        """0."""
+        return 0
+
+    def build(self) -> SerialChain:
+        """A zero-joint :class:`~dexkin.fingers.SerialChain` whose base is the pose."""
+        return SerialChain([], base=_pose(self.pose), name=self.name)
+
+
+FingerSpec = Annotated[
+    Annotated[FreeFingerSpec, Tag("free")] | Annotated[ChainFingerSpec, Tag("chain")]
+    | Annotated[FixedFingerSpec, Tag("fixed")],
+    Discriminator(_type_tag, custom_error_type="dexkin_finger_type",
+                  custom_error_message="unknown finger type"),
+]
+
+
+# ---------------------------------------------------------------------------- contacts
+
+class EtaSpec(_Spec):
+    """``{alpha_o: [u_o, v_o], alpha_f: [u_f, v_f], psi}``: η in the paper's section 2 order."""
+
+    alpha_o: Vec2
+    alpha_f: Vec2
+    psi: FiniteFloat
+
+    def as_array(self) -> F:
+        """``(5,)`` ``(u_o, v_o, u_f, v_f, ψ)``."""
+        return np.array([*self.alpha_o, *self.alpha_f, self.psi], dtype=np.float64)
+
+
+class FrictionSpec(_Spec):
+    """``{mu, torsional?}``."""
+
+    mu: NonNegativeFloat
+    torsional: NonNegativeFloat | None = None
+
+    def build(self) -> Friction:
+        """The :class:`~dexkin.grasp.Friction`."""
+        return Friction(self.mu, self.torsional)
+
+
+class ContactSpec(_Spec):
+    """One contact: a surface contact (η) or a point contact (``point`` and ``normal``)."""
+
+    finger: Name
+    model: str
+    name: str | None = None
+    link: Link | None = None
+    surface: SurfaceSpec | None = None
+    eta: EtaSpec | None = None
+    point: Vec3 | None = None
+    normal: Vec3 | None = None
+    friction: FrictionSpec | None = None
+
+    @field_validator("model")
+    @classmethod
+    def _known_model(cls, v: str) -> str:
+        if v not in CONTACT_MODELS:
+            known = sorted(CONTACT_MODELS)
+            raise _fail(f"unknown contact model {v!r}{_suggest(v, known)}; expected one of: "
+                        f"{', '.join(known)}")
+        return v
+
+    @model_validator(mode="after")
+    def _check(self) -> ContactSpec:
+        if (self.point is None) != (self.normal is None):
+            missing = "normal" if self.normal is None else "point"
+            raise _fail("a point contact needs both point and normal", missing)
+        if self.point is not None:
+            for key in ("surface", "eta"):
+                if getattr(self, key) is not None:
+                    raise _fail(f"a point contact (point and normal) has no {key}; give either "
+                                "point and normal, or a surface contact", key)
+            if not float(np.linalg.norm(np.asarray(self.normal))) > 1e-12:
+                raise _fail(f"the normal must be a non-zero vector; got {self.normal}", "normal")
+        if (self.surface is not None and self.surface.link is not None
+                and self.link is not None and self.surface.link != self.link):
+            raise _fail(f"contradicts surface.link = {self.surface.link}; give the link once",
+                        "link")
+        return self
+
+    @property
+    def is_point_contact(self) -> bool:
+        """True when the contact is given by point and normal."""
+        return self.point is not None
+
+
+class TolerancesSpec(_Spec):
+    """``{closure, rank}``: closure tolerance (eq. 5) and absolute rank tolerance (or null)."""
+
+    closure: PositiveFloat = CLOSURE_TOL
+    rank: PositiveFloat | None = None
+
+
+class ObjectSpec(_Spec):
+    """``{surface?, pose?}``: the grasped object."""
+
+    surface: SurfaceSpec | None = None
+    pose: PoseSpec | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> ObjectSpec:
+        if self.surface is not None and self.surface.link is not None:
+            raise _fail("the object is a single body; remove link", "surface.link")
+        return self
+
+
+# ---------------------------------------------------------------------------- the scenario
+
+class Scenario(_Spec):
+    """A validated scenario (see docs/scenarios.md); build it with :func:`build_scenario`."""
+
+    version: Literal[1] = 1
+    name: str | None = None
+    description: str | None = None
+    units: str | None = None
+    object: ObjectSpec
+    fingers: Annotated[list[FingerSpec], Field(min_length=1)]
+    contacts: Annotated[list[ContactSpec], Field(min_length=1)]
+    tolerances: TolerancesSpec = Field(default_factory=lambda: TolerancesSpec())
+
+    @model_validator(mode="after")
+    def _cross_check(self) -> Scenario:
+        names: dict[str, int] = {}
+        for i, f in enumerate(self.fingers):
+            if f.name in names:
+                raise _fail(f"duplicate finger name {f.name!r} (also fingers[{names[f.name]}])",
+                            f"fingers[{i}].name")
+            names[f.name] = i
+        derivable: set[str] = set()
+        for k, c in enumerate(self.contacts):
+            at = f"contacts[{k}]"
+            if c.finger not in names:
+                raise _fail(f"no finger named {c.finger!r}{_suggest(c.finger, list(names))}; "
+                            f"fingers: {', '.join(names)}", f"{at}.finger")
+            fin = self.fingers[names[c.finger]]
+            link = c.link if c.link is not None else (
+                c.surface.link if c.surface is not None else None)
+            if link is not None and link not in fin.link_range():
+                links = fin.link_range()
+                have = (f"links {links[0]}..{links[-1]} (0 the base, {links[-1]} the last "
+                        "moving link; omit link for the tip)" if len(links) > 1 else
+                        f"link {links[0]}" if links else "no numbered links (omit link)")
+                raise _fail(f"finger {fin.name!r} ({fin.type}) has {have}; got {link}",
+                            f"{at}.link")
+            if c.is_point_contact:
+                continue
+            surf = c.surface if c.surface is not None else fin.surface
+            if surf is None:
+                raise _fail(f"finger {fin.name!r} has no surface: give fingers[{names[fin.name]}]"
+                            f".surface or {at}.surface for a surface contact, or point and "
+                            "normal for a point contact", at)
+            if self.object.surface is None:
+                raise _fail("a surface contact needs the object's surface (object.surface); "
+                            "or give point and normal for a point contact", at)
+            if (c.surface is None and c.link is not None and fin.surface is not None
+                    and fin.surface.link is not None and fin.surface.link != c.link):
+                raise _fail(f"the surface of finger {fin.name!r} is on link "
+                            f"{fin.surface.link}; got link {c.link}", f"{at}.link")
+            if c.eta is not None:
+                derivable.add(fin.name)
+        for i, f in enumerate(self.fingers):
+            if isinstance(f, FreeFingerSpec) and f.pose is None and f.name not in derivable:
+                raise _fail("a free finger needs a pose, or a surface contact with eta from "
+                            "which closure gives the pose", f"fingers[{i}]")
+            if isinstance(f, ChainFingerSpec) and f.theta is None and f.name not in derivable:
+                raise _fail("a chain finger needs theta, or a surface contact with eta from "
+                            "which inverse kinematics finds theta", f"fingers[{i}]")
+        return self
+
+
+# ---------------------------------------------------------------------------- error messages
+
+def _short(value: Any, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _clean_loc(loc: tuple[int | str, ...], data: Any) -> list[int | str]:
+    """Drop the parts of a pydantic location that are not keys of the input (union tags)."""
+    out: list[int | str] = []
+    cur = data
+    for i, part in enumerate(loc):
+        last = i == len(loc) - 1
+        if isinstance(cur, Mapping) and part in cur:
+            cur = cur[part]
+            out.append(part)
+        elif isinstance(cur, list) and isinstance(part, int) and 0 <= part < len(cur):
+            cur = cur[part]
+            out.append(part)
+        elif last and isinstance(part, str) and isinstance(cur, Mapping) and part not in (
+                SURFACE_TYPES + FINGER_TYPES):
+            out.append(part)  # a missing key
+    return out
+
+
+def _join(parts: list[int | str]) -> str:
+    s = ""
+    for p in parts:
+        s += f"[{p}]" if isinstance(p, int) else (f".{p}" if s else str(p))
+    return s
+
+
+_TAGS = {"dexkin_surface_type": ("surface", SURFACE_TYPES),
+         "dexkin_finger_type": ("finger", FINGER_TYPES)}
+
+
+def _describe(err: Mapping[str, Any], data: Any) -> str:
+    parts = _clean_loc(tuple(err["loc"]), data)
+    ctx = err.get("ctx") or {}
+    kind = err["type"]
+    if kind == "dexkin_unknown_key":
+        return f"{_join(parts + [ctx['key']])}: {ctx['message']}"
+    if kind == "dexkin":
+        sub = ctx.get("subpath", "")
+        path = _join(parts)
+        if sub:
+            path = f"{path}.{sub}" if path and not sub.startswith("[") else path + sub
+        return f"{path or '<top level>'}: {ctx['message']}"
+    if kind in _TAGS:
+        what, options = _TAGS[kind]
+        inp = err.get("input")
+        path = _join(parts)
+        listed = ", ".join(options)
+        if isinstance(inp, Mapping):
+            if "type" not in inp:
+                return f"{path}.type: missing; the {what} type must be one of: {listed}"
+            t = inp["type"]
+            return (f"{path}.type: unknown {what} type {_short(t)}{_suggest(str(t), options)}; "
+                    f"expected one of: {listed}")
+        return f"{path}: expected a mapping with a 'type' key ({listed}); got {_short(inp)}"
+    path = _join(parts) or "<top level>"
+    if kind == "missing":
+        return f"{path}: missing (a required key)"
+    msg = str(err["msg"])
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    if kind in ("model_type", "model_attributes_type", "dict_type"):
+        msg = "expected a mapping (key: value pairs)"
+    return f"{path}: {msg}; got {_short(err.get('input'))}"
+
+
+def _validation_message(exc: ValidationError, data: Any) -> str:
+    errs = exc.errors(include_url=False)
+    lines = [_describe(e, data) for e in errs[:3]]
+    more = f" (and {len(errs) - 3} more problems)" if len(errs) > 3 else ""
+    return "; ".join(lines) + more
+
+
+# ---------------------------------------------------------------------------- loading
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+
+
+def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[Any, Any]:
+    loader.flatten_mapping(node)
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep=True)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                                 _construct_mapping)
+
+
+def _yaml_message(exc: yaml.YAMLError) -> str:
+    if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
+        m = exc.problem_mark
+        what = exc.problem or "syntax error"
+        ctx = f" ({exc.context})" if exc.context else ""
+        return f"invalid YAML at line {m.line + 1}, column {m.column + 1}: {what}{ctx}"
+    return f"invalid YAML: {' '.join(str(exc).split())}"
+
+
+def scenario_from_dict(data: Any, *, source: str = "<scenario>") -> Scenario:
+    """Validate a scenario given as a mapping (as parsed from YAML).
+
+    Raises:
+        ScenarioError: ``"<source>: <key path>: <problem>"`` for the first problems found.
+    """
+    if not isinstance(data, Mapping):
+        got = "an empty document" if data is None else f"a {type(data).__name__}"
+        raise ScenarioError(f"{source}: a scenario must be a mapping with keys object, fingers, "
+                            f"contacts; got {got}")
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(f"{source}: {_validation_message(exc, data)}") from None
+
+
+def scenario_from_yaml(text: str, *, source: str = "<string>") -> Scenario:
+    """Parse and validate a scenario from YAML text.
+
+    Raises:
+        ScenarioError: for invalid YAML (with line and column) or a schema violation.
+    """
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{source}: {_yaml_message(exc)}") from None
+    return scenario_from_dict(data, source=source)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read, parse and validate a scenario file.
+
+    Raises:
+        ScenarioError: when the file is missing or unreadable, is not valid YAML, or does not
+            follow the schema; the message names the file.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"scenario file not found: {p}") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{p}: is a directory, not a scenario file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{p}: cannot read the scenario file: {exc}") from None
+    return scenario_from_yaml(text, source=str(p))
+
+
+# ---------------------------------------------------------------------------- building
+
+@contextlib.contextmanager
+def _at(path: str) -> Iterator[None]:
+    """Prefix DexkinErrors raised while building a part with its key path."""
+    try:
+        yield
+    except DexkinError as exc:
+        raise ScenarioError(f"{path}: {' '.join(str(exc).split())}") from exc
+
+
+@dataclass(frozen=True, eq=False)
+class BuiltScenario:
+    """A scenario turned into a grasp and a consistent state.
+
+    Attributes:
+        scenario: the validated scenario.
+        grasp: the :class:`~dexkin.grasp.Grasp` (fingers, contacts, object surface in scenario
+            order).
+        state: the :class:`~dexkin.grasp.GraspState` (poses from closure, θ from IK and η from
+            contact location filled in).
+    """
+
+    scenario: Scenario
+    grasp: Grasp
+    state: GraspState
+
+    def kinematics(self) -> GraspKinematics:
+        """The grasp's matrices at the state."""
+        return self.grasp.kinematics(self.state)
+
+
+def build_grasp(scenario: Scenario) -> Grasp:
+    """The :class:`~dexkin.grasp.Grasp` of a validated scenario, without its state.
+
+    Fingers, contacts and the object surface are in scenario order.
+
+    Point contacts are converted from the finger's base frame at θ = 0 to the link frame.
+
+    Raises:
+        ScenarioError: when a part cannot be built (the message names its key path).
+    """
+    s = scenario
+    obj_surface: Surface | None = None
+    obj_surface_pose = np.eye(4)
+    if s.object.surface is not None:
+        with _at("object.surface"):
+            obj_surface = s.object.surface.build()
+            obj_surface_pose = _pose(s.object.surface.pose)
+    fingers: list[Finger] = []
+    for i, f in enumerate(s.fingers):
+        with _at(f"fingers[{i}]"):
+            fingers.append(FreeFinger(f.name) if isinstance(f, FreeFingerSpec) else f.build())
+    by_name = {f.name: (i, f) for i, f in enumerate(s.fingers)}
+    contacts: list[GraspContact] = []
+    for k, c in enumerate(s.contacts):
+        i, fspec = by_name[c.finger]
+        fin = fingers[i]
+        with _at(f"contacts[{k}]"):
+            friction = None if c.friction is None else c.friction.build()
+            model = get_contact_model(c.model)
+            if c.point is not None and c.normal is not None:
+                g_link_base = (se3.inverse(fin.link_frame_at_zero(c.link))
+                               if isinstance(fin, SerialChain) else np.eye(4))
+                p = g_link_base[:3, :3] @ np.array(c.point) + g_link_base[:3, 3]
+                n = g_link_base[:3, :3] @ np.array(c.normal)
+                contacts.append(GraspContact(c.finger, model, link=c.link, point=p, normal=n,
+                                             friction=friction, name=c.name))
+                continue
+            sspec = c.surface if c.surface is not None else fspec.surface
+            assert sspec is not None  # checked by Scenario._cross_check
+            where = f"contacts[{k}].surface" if c.surface is not None else f"fingers[{i}].surface"
+            with _at(where):
+                surface = sspec.build()
+            contacts.append(GraspContact(c.finger, model,
+                                         link=c.link if c.link is not None else sspec.link,
+                                         surface=surface, surface_pose=_pose(sspec.pose),
+                                         friction=friction, name=c.name))
+    with _at("contacts"):
+        return Grasp(fingers, contacts, object_surface=obj_surface,
+                     object_surface_pose=obj_surface_pose)
+
+
+def build_scenario(scenario: Scenario) -> BuiltScenario:
+    """Build the grasp and its state from a validated scenario.
+
+    Free fingers without ``pose`` get it from closure, chain fingers without ``theta`` get it by
+    inverse kinematics, surface contacts without ``eta`` are located from the poses, and the
+    closure constraint (5) is checked with ``tolerances.closure`` (see
+    :meth:`~dexkin.grasp.Grasp.state`).
+
+    Raises:
+        ScenarioError: when a part cannot be built or a given θ lies outside the joint limits
+            (the message names the key path).
+        ClosureError: when the closure constraint (5) is violated beyond ``tolerances.closure``
+            or a contact located from the poses does not touch (the message gives the residual).
+        UnreachableError: when inverse kinematics cannot place a chain finger.
+    """
+    s = scenario
+    grasp = build_grasp(s)
+    configs: dict[str, Any] = {}
+    for i, (f, fin) in enumerate(zip(s.fingers, grasp.fingers, strict=True)):
+        if isinstance(f, FreeFingerSpec):
+            if f.pose is not None:
+                configs[f.name] = f.pose.as_matrix()
+        elif isinstance(f, FixedFingerSpec):
+            configs[f.name] = np.zeros(0)
+        elif f.theta is not None:
+            with _at(f"fingers[{i}].theta"):
+                configs[f.name] = fin.check_limits(np.array(f.theta, dtype=np.float64))
+    eta = np.full((len(s.contacts), 5), np.nan)
+    for k, c in enumerate(s.contacts):
+        if c.eta is not None:
+            eta[k] = c.eta.as_array()
+    state = grasp.state(_pose(s.object.pose), configs, eta, closure_tol=s.tolerances.closure)
+    return BuiltScenario(s, grasp, state)

@@ -1,0 +1,6 @@
+"""Trajectories: integrate (θ, g_po, η) over time with closure kept; events; files."""
+
+from dexkin.trajectory.simulate import MODES, SimulationOptions, simulate
+from dexkin.trajectory.trajectory import ARRAY_KEYS, Event, Trajectory
+
+__all__ = ["ARRAY_KEYS", "MODES", "Event", "SimulationOptions", "Trajectory", "simulate"]

@@ -1,0 +1,177 @@
+"""Trajectories: closed forms, slip and spin from material points, closure drift, events, files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dexkin.contact import ContactPair
+from dexkin.exceptions import DexkinError
+from dexkin.fingers import FreeFinger, Joint, SerialChain
+from dexkin.grasp import Grasp, GraspContact
+from dexkin.lie import se3, so3
+from dexkin.surfaces import Plane, Sphere
+from dexkin.trajectory import SimulationOptions, Trajectory, simulate
+
+
+def ball_on_table(rho: float, u0: float):
+    """A ball (the object) on a fixed table (a finger with no joints) at the palm origin, its
+    contact at latitude u0 on the ball."""
+    g = Grasp([SerialChain([], name="table")],
+              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=Sphere(rho))
+    eta0 = np.array([[u0, 0.0, 0.0, 0.0, 0.0]])
+    st = g.state(ContactPair(Sphere(rho), Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
+    return g, st
+
+
+@pytest.mark.parametrize(("rho", "u0"), [(0.5, 0.6), (1.0, -0.3)])
+def test_ball_rolled_around_a_latitude_loop_ends_where_the_closed_form_says(rho, u0) -> None:
+    """Contact along latitude u0 once around: the trace on the table is an arc of radius
+    ρ cot u0 (geodesic curvature is kept by rolling) of length 2πρ cos u0, so the ball centre
+    moves by 2ρ|cot u0 sin(π sin u0)|; the holonomy is Δψ = −2π sin u0."""
+    g, st = ball_on_table(rho, u0)
+    tr = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 1.0,
+                  options=SimulationOptions(steps=100))
+    d = np.linalg.norm(tr.object_pose[-1][:3, 3] - tr.object_pose[0][:3, 3])
+    assert np.isclose(d, 2 * rho * abs(np.sin(np.pi * np.sin(u0)) / np.tan(u0)), rtol=1e-7)
+    assert np.isclose(tr.eta[-1, 0, 4] - tr.eta[0, 0, 4], -2 * np.pi * np.sin(u0), atol=1e-7)
+    assert np.isclose(tr.object_pose[-1][2, 3], rho)  # still resting on the table
+    assert tr.closure_residual.max() < 1e-12 and not tr.events
+
+
+def two_fingertip_ball():
+    fingers = [FreeFinger("left"), FreeFinger("right")]
+    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
+    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
+    eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.2, 2.5, 0.1, -0.4, 0.7]])
+    return g, g.state(np.eye(4), eta=eta)
+
+
+def test_ball_between_two_fingertips_has_no_slip_and_no_spin() -> None:
+    """Measured from the material points of both bodies (the trajectory's poses), not from the
+    integrator's variables."""
+    g, st = two_fingertip_ball()
+    V_tilde = np.array([0.1, -0.3, 0.2, 0.5, -0.4, 0.8, 0.3, -0.2, -0.1, 0.4])
+    tr = simulate(g, st, "dextrous", V_tilde, 0.5, options=SimulationOptions(steps=100))
+    assert len(tr) == 101 and not tr.events
+    dt = tr.t[1] - tr.t[0]
+    for i in range(1, len(tr) - 1):
+        for k in range(2):
+            p = tr.contact_point[i, k]
+            n = tr.contact_normal[i, k]
+
+            def vel(poses, p=p, i=i):
+                local = se3.transform_points(se3.inverse(poses[i]), p)
+                return (se3.transform_points(poses[i + 1], local)
+                        - se3.transform_points(poses[i - 1], local)) / (2 * dt)
+
+            def omega(poses, i=i):
+                return so3.log(poses[i + 1][:3, :3] @ poses[i - 1][:3, :3].T) / (2 * dt)
+
+            slip = vel(tr.object_pose) - vel(tr.tip_pose[:, k])
+            spin = (omega(tr.object_pose) - omega(tr.tip_pose[:, k])) @ n
+            assert np.linalg.norm(slip) < 1e-4 and abs(spin) < 1e-4, (i, k, slip, spin)
+
+
+@pytest.mark.slow
+def test_closure_over_ten_thousand_steps() -> None:
+    """With the Newton correction the closure residual stays below 1e-12 over 10⁴ steps;
+    without it the integration error accumulates."""
+    g, st = ball_on_table(0.5, 0.6)
+    kw = {"steps": 10_000, "check_events": False, "record_every": 1000}
+    with_c = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 50.0,
+                      options=SimulationOptions(**kw))
+    without = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 50.0,
+                       options=SimulationOptions(correct=False, **kw))
+    assert with_c.closure_residual.max() < 1e-12
+    assert without.closure_residual[-1] > 1e3 * with_c.closure_residual.max()
+    assert without.closure_residual[-1] > without.closure_residual[1]  # it grows
+
+
+def test_joint_limit_event_fires_at_the_right_time() -> None:
+    """A 1-joint (prismatic) finger and a free fingertip hold a ball; the system is driven in
+    the feasible joint directions (eq. 26) so that the slider moves at unit speed from 0 towards
+    its limit 0.25: the event is at t = 0.25 (found by bisection inside a step of 0.025)."""
+    slider = SerialChain([Joint("prismatic", [0, 1, 0], limits=(-1.0, 0.25))], name="slider",
+                         base=se3.from_rotation_translation(np.diag([-1.0, -1.0, 1.0]),
+                                                            [1.2, 0, 0]))
+    g = Grasp([slider, FreeFinger("free")],
+              [GraspContact("slider", "pure_rolling", surface=Sphere(0.2)),
+               GraspContact("free", "pure_rolling", surface=Sphere(0.2))],
+              object_surface=Sphere(1.0))
+    st = g.state(np.eye(4), [np.zeros(1), None],
+                 eta=np.array([[0, 0, 0, 0, 0], [0, np.pi, 0, 0, 0.3]], float))
+    tr = simulate(g, st, "generalized_joint", _slider_input(g), 1.0,
+                  options=SimulationOptions(steps=40))
+    ev = [e for e in tr.events if e.kind == "joint_limit"]
+    assert ev and ev[0].stopped
+    assert abs(ev[0].time - 0.25) < 1e-6, ev[0]
+    assert "finger 'slider' joint 0" in ev[0].detail
+    assert tr.t[-1] == pytest.approx(ev[0].time)
+
+
+def _slider_input(g):
+    """θ̇_gf such that the slider's joint moves at unit speed (the first feasible direction
+    with a non-zero slider component, normalised)."""
+    from dexkin.analysis import generalized_bases
+
+    def u(t, state):
+        b = generalized_bases(g.kinematics(state).J_oc, g.kinematics(state).J_f)
+        row = b.J_fgf[0]
+        return row / (row @ row)
+    return u
+
+
+def test_infeasible_joint_velocities_stop_with_a_contact_mode_event() -> None:
+    g, st = two_fingertip_ball()
+    theta_dot = np.zeros(12)
+    theta_dot[6:9] = -st.finger_configs[1][:3, :3].T @ st.finger_configs[1][:3, 3]  # push in
+    tr = simulate(g, st, "forward", theta_dot, 1.0, options=SimulationOptions(steps=10))
+    assert tr.events[0].kind == "contact_mode" and tr.events[0].time == 0.0
+    assert tr.events[0].stopped and len(tr) == 1
+
+
+def test_chart_switch_near_a_pole_keeps_the_motion() -> None:
+    """Roll the ball so that its contact runs towards the pole of the ball's chart: the contact
+    moves to the quarter-turned chart and the rolling goes on (chart-independent check: the
+    contact traces on the ball and on the table keep equal lengths, and poses are continuous)."""
+    g, st = ball_on_table(0.5, 1.2)
+    tr = simulate(g, st, "grasp_adjustment", [1.0, 0.0], 1.0, options=SimulationOptions(steps=50))
+    kinds = [e.kind for e in tr.events]
+    assert "chart_switch" in kinds and "domain" not in kinds
+    assert tr.chart[-1, 0, 0] == 1 and tr.chart[0, 0, 0] == 0
+    assert tr.closure_residual.max() < 1e-10
+    on_ball = np.array([se3.transform_points(se3.inverse(tr.object_pose[i]),
+                                             tr.contact_point[i, 0]) for i in range(len(tr))])
+    len_ball = np.linalg.norm(np.diff(on_ball, axis=0), axis=-1)
+    len_table = np.linalg.norm(np.diff(tr.contact_point[:, 0], axis=0), axis=-1)
+    assert np.allclose(len_ball, len_table, rtol=1e-3)
+    assert len_table.max() < 3 * np.median(len_table)  # no jump at the switch
+
+
+def test_trajectory_file_round_trip(tmp_path) -> None:
+    g, st = two_fingertip_ball()
+    tr = simulate(g, st, "object", [0.0, -1.0, 0.0, 0.0, 0.0, 1.0], 0.2,
+                  options=SimulationOptions(steps=5))
+    p = tr.save(tmp_path / "traj.npz")
+    back = Trajectory.load(p)
+    for key in ("t", "theta", "object_pose", "tip_pose", "contact_point", "contact_normal",
+                "eta", "closure_residual"):
+        assert np.array_equal(getattr(back, key), getattr(tr, key)), key
+    assert back.events == tr.events and back.finger_names == ("left", "right")
+    assert back.tip_pose.shape == (6, 2, 4, 4) and back.eta.shape == (6, 2, 5)
+    with pytest.raises(DexkinError, match="refusing to overwrite"):
+        tr.save(p)
+    tr.save(p, overwrite=True)
+    js = Trajectory.load(tr.save(tmp_path / "traj.json"))
+    assert np.allclose(js.object_pose, tr.object_pose)
+    csv_text = tr.save(tmp_path / "traj.csv").read_text().splitlines()
+    assert csv_text[0].startswith("t,closure_residual") and len(csv_text) == 7
+
+
+def test_bad_simulation_arguments() -> None:
+    g, st = two_fingertip_ball()
+    with pytest.raises(DexkinError, match="unknown simulation mode 'sideways'"):
+        simulate(g, st, "sideways", np.zeros(6), 1.0)
+    with pytest.raises(DexkinError, match="duration must be a positive number"):
+        simulate(g, st, "object", np.zeros(6), 0.0)
