@@ -60,3 +60,28 @@ def advance(grasp, state: GraspState, theta_dot: np.ndarray, V_tilde: np.ndarray
         eta[k] += h * kin.J_gc(k) @ V_tilde[col:col + d]
         col += d
     return GraspState(g_po, tuple(configs), eta)
+
+
+def section3_grasp():
+    """The paper's Section 3 grasp: a unit ball, two free spherical fingertips (radius 0.2),
+    pure rolling, contacts at α_o = (0, 0) and (0, 2π/3); returns (grasp, state)."""
+    fingers = [FreeFinger("left"), FreeFinger("right")]
+    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
+    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
+    eta = np.array([[0, 0, 0, 0, 0], [0, 2 * np.pi / 3, 0, 0, 0]], float)
+    return g, g.state(np.eye(4), eta=eta)
+
+
+def three_joint_hand():
+    """Two 3-joint fingers (x, y translation and a turn about z) with spherical tips touching a
+    unit ball: not manipulable (rank J_f = 6 < 12); returns (grasp, state)."""
+    fingers, contacts = [], []
+    for i, x in enumerate((1.2, -1.2)):
+        joints = [Joint("prismatic", [1, 0, 0]), Joint("prismatic", [0, 1, 0]),
+                  Joint("revolute", [0, 0, 1], [0, 0, 0])]
+        R = np.eye(3) if x < 0 else np.diag([-1.0, -1.0, 1.0])
+        fingers.append(SerialChain(joints, base=se3.from_rotation_translation(R, [x, 0, 0]),
+                                   name=f"f{i}"))
+        contacts.append(GraspContact(f"f{i}", "pure_rolling", surface=Sphere(0.2)))
+    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
+    return g, g.state(np.eye(4), [np.zeros(3), np.zeros(3)])

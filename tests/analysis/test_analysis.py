@@ -17,10 +17,7 @@ from dexkin.analysis import (
     svd_rank,
 )
 from dexkin.exceptions import ShapeError
-from dexkin.fingers import FreeFinger, Joint, SerialChain
-from dexkin.grasp import Grasp, GraspContact
-from dexkin.lie import se3
-from dexkin.surfaces import Sphere
+from helpers import section3_grasp, three_joint_hand
 
 
 def low_rank(rng, r, c, k):
@@ -77,14 +74,6 @@ def test_manipulability_measures() -> None:
     assert np.isclose(manipulability(2 * R).isotropy, 1.0)
 
 
-def section3_grasp() -> tuple[Grasp, object]:
-    fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    eta = np.array([[0, 0, 0, 0, 0], [0, 2 * np.pi / 3, 0, 0, 0]], float)
-    return g, g.state(np.eye(4), eta=eta)
-
-
 def test_section3_is_manipulable_and_determined() -> None:
     """Free fingertips: J_f = I₁₂ (the paper's sufficient condition for manipulability), and
     with pure rolling J_oc (12 × 10) has full column rank."""
@@ -115,16 +104,7 @@ def test_section3_minimum_norm_fingertip_twists() -> None:
 def test_underactuated_fingers_are_not_manipulable() -> None:
     """Two fingertips driven by 3 joints each cannot produce every Ṽ_oc: the residual says by
     how much; generalized_bases gives the feasible ones (eq. 17) and they are feasible."""
-    fingers, contacts = [], []
-    for i, x in enumerate((1.2, -1.2)):
-        joints = [Joint("prismatic", [1, 0, 0]), Joint("prismatic", [0, 1, 0]),
-                  Joint("revolute", [0, 0, 1], [0, 0, 0])]
-        R = np.eye(3) if x < 0 else np.diag([-1.0, -1.0, 1.0])
-        fingers.append(SerialChain(joints, base=se3.from_rotation_translation(R, [x, 0, 0]),
-                                   name=f"f{i}"))
-        contacts.append(GraspContact(f"f{i}", "pure_rolling", surface=Sphere(0.2)))
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    st = g.state(np.eye(4), [np.zeros(3), np.zeros(3)])
+    g, st = three_joint_hand()
     kin = g.kinematics(st)
     m = manipulable(kin.J_oc, kin.J_f)
     assert not m.manipulable and m.residual > 0.1 and m.rank_J_f == 6

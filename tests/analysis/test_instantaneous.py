@@ -18,9 +18,7 @@ from dexkin.fingers import Joint, SerialChain
 from dexkin.grasp import Grasp, GraspContact
 from dexkin.lie import se3
 from dexkin.surfaces import Sphere
-from helpers import advance, articulated_grasp
-
-from .test_analysis import section3_grasp
+from helpers import advance, articulated_grasp, section3_grasp, three_joint_hand
 
 ROT_ABOUT_X1 = np.array([0.0, -1.0, 0.0, 0.0, 0.0, 1.0])  # unit rotation about Z through (1,0,0)
 
@@ -124,21 +122,6 @@ def test_forward_names_the_one_breaking_contact() -> None:
     fw = solve_forward(kin, theta_dot)
     assert not fw.feasible
     assert list(fw.violated) == [False, False, True]
-
-
-def three_joint_hand():
-    """Two 3-joint fingers (x, y translation and a turn about z) with spherical tips touching a
-    unit ball: not manipulable (rank J_f = 6 < 12)."""
-    fingers, contacts = [], []
-    for i, x in enumerate((1.2, -1.2)):
-        joints = [Joint("prismatic", [1, 0, 0]), Joint("prismatic", [0, 1, 0]),
-                  Joint("revolute", [0, 0, 1], [0, 0, 0])]
-        R = np.eye(3) if x < 0 else np.diag([-1.0, -1.0, 1.0])
-        fingers.append(SerialChain(joints, base=se3.from_rotation_translation(R, [x, 0, 0]),
-                                   name=f"f{i}"))
-        contacts.append(GraspContact(f"f{i}", "pure_rolling", surface=Sphere(0.2)))
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    return g, g.state(np.eye(4), [np.zeros(3), np.zeros(3)])
 
 
 def test_non_manipulable_hand_feasibility_matches_least_squares() -> None:
