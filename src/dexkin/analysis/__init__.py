@@ -1,6 +1,7 @@
 """Analysis of grasps (sect. 4): ranks, manipulability, determinacy, bases, classification."""
 
 from dexkin.analysis.classification import Classification, Manipulability, classify, manipulability
+from dexkin.analysis.controllability import ControllabilityReport, controllability, input_fields
 from dexkin.analysis.instantaneous import (
     ForwardSolution,
     InverseSolution,
@@ -22,6 +23,7 @@ from dexkin.analysis.linalg import SVDRank, left_null_space, null_space, range_s
 
 __all__ = [
     "Classification",
+    "ControllabilityReport",
     "DeterminacyTest",
     "ForwardSolution",
     "GeneralizedBases",
@@ -31,7 +33,9 @@ __all__ = [
     "MotionReport",
     "SVDRank",
     "classify",
+    "controllability",
     "generalized_bases",
+    "input_fields",
     "kinematically_determined",
     "left_null_space",
     "manipulability",

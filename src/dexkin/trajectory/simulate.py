@@ -527,7 +527,7 @@ def _switch_charts(sys: _System, y: GraspState, atlases: list[tuple[list[Surface
 
 
 def _force_closure_value(grasp: Grasp, state: GraspState) -> tuple[float, str]:
-    from dexkin.stability import force_closure  # type: ignore[attr-defined]  # lazy
+    from dexkin.stability import force_closure  # lazy: a later stage of the pipeline
 
     res = force_closure(grasp.kinematics(state))
     return float(res.margin), f"force closure lost (margin {float(res.margin):.3g})"

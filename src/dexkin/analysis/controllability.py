@@ -1,0 +1,230 @@
+"""Controllability of dextrous manipulation (sect. 5): the drift-free systems of eqs. (25)/(26).
+
+With the generalized velocities as inputs, the object pose and the contact coordinates evolve as
+``V_d = J_d J_ocg Ṽ_ocg`` (eq. 25) or ``V_d = J_d J_ocgf θ̇_gf`` (eq. 26): drift-free systems on
+``SE(3) × R^{5m}``.  By Chow's theorem the directions reachable from a configuration are spanned
+by the input vector fields and their iterated Lie brackets.
+
+* **Vector fields.**  The SVD bases of eqs. (17)/(22) are not smooth functions of the state, so
+  the fields used here are the columns of ``J_d P`` with P the orthogonal projector onto the
+  feasible Ṽ_oc (eq. 25), or of ``J_d J_oc⁺ J_f P_θ`` with P_θ the projector onto the feasible
+  θ̇ (eq. 26): the same distribution, spanned by fields that are smooth where ranks are constant.
+* **Lie brackets** in body coordinates on SE(3) (object twist (v, ω), then η per contact):
+  ``[F, G] = DG[F] − DF[G] + ([F_o, G_o], 0)``, where DG[F] is the derivative of G along the
+  curve ``(g_po exp(t F_o), η + t F_η)`` (central differences, the finger configurations kept
+  closed by closure for free fingertips and by IK for chains) and ``[F_o, G_o] = ad_{F_o} G_o``.
+  For body-constant fields this is the Lie algebra bracket, as it should be.
+* **Dimension to reach.**  Configurations (g_po, η) that the hand can hold form a manifold whose
+  tangent space is the set of (V_po, η̇) compatible with closure for *some* contact motion:
+  ``N(U₂ᵀ J_oc^gen)`` with J_oc^gen built with J_gc = I (every η̇ allowed).  The system is
+  (locally) controllable when the brackets span it.
+
+Numerical rank: singular values of the stacked fields normalised by the largest, counted above
+``rtol`` (default 1e-6, loose because nested differences carry ~1e-8 errors).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dexkin.analysis.instantaneous import pinv
+from dexkin.exceptions import DexkinError
+from dexkin.fingers import FreeFinger, SerialChain
+from dexkin.fingers.ik import inverse_kinematics
+from dexkin.grasp.grasp import Grasp, GraspState
+from dexkin.lie import se3
+
+__all__ = ["ControllabilityReport", "controllability", "input_fields"]
+
+F = NDArray[np.float64]
+
+
+def _projector_feasible(J_oc: F, J_f: F) -> F:
+    """Projector onto N((I − P_f) J_oc): the Ṽ_oc with J_oc Ṽ_oc ∈ R(J_f)."""
+    P_f = J_f @ pinv(J_f)
+    B = (np.eye(J_f.shape[0]) - P_f) @ J_oc
+    return np.eye(J_oc.shape[1]) - pinv(B) @ B
+
+
+def input_fields(grasp: Grasp, state: GraspState, system: str = "eq25") -> F:
+    """The input vector fields at ``state``, as columns ``(6 + 5m, k)``: body twist, then η̇."""
+    kin = grasp.kinematics(state)
+    J_oc, J_f, J_d = kin.J_oc, kin.J_f, kin.J_d
+    if system == "eq25":
+        return J_d @ _projector_feasible(J_oc, J_f)
+    if system == "eq26":
+        P_oc = J_oc @ pinv(J_oc)
+        C = (np.eye(J_oc.shape[0]) - P_oc) @ J_f
+        P_th = np.eye(J_f.shape[1]) - pinv(C) @ C
+        return J_d @ pinv(J_oc) @ J_f @ P_th
+    raise DexkinError(f"system must be 'eq25' or 'eq26'; got {system!r}")
+
+
+def _tangent_dimension(grasp: Grasp, state: GraspState) -> tuple[int, F]:
+    """Dimension and basis of the closure-compatible (V_po, η̇) (J_gc = I for every contact)."""
+    kin = grasp.kinematics(state)
+    m = grasp.m
+    A = np.zeros((6 * m, 6 + 5 * m))
+    Ad = se3.adjoint(kin.g_link_obj)
+    for k in range(m):
+        A[6 * k:6 * k + 6, :6] = Ad[k]
+        A[6 * k:6 * k + 6, 6 + 5 * k:11 + 5 * k] = -Ad[k] @ kin.J_c(k)
+    P = _projector_feasible(A, kin.J_f)
+    U, s, _ = np.linalg.svd(P)
+    r = int(np.sum(s > 0.5))
+    return r, U[:, :r]
+
+
+#: A field: an input column index, or a pair (a, b) meaning the bracket [a, b].
+Spec = int | tuple["Spec", "Spec"]
+
+
+class _Field:
+    """Evaluates a field (an input column, or a bracket of two fields) at perturbed states."""
+
+    def __init__(self, grasp: Grasp, system: str, h: float) -> None:
+        self.grasp = grasp
+        self.system = system
+        self.h = h
+
+    def move(self, state: GraspState, d: F) -> GraspState:
+        """(g_po exp(d_o), η + d_η) with the fingers closed again (closure / IK)."""
+        g = self.grasp
+        g_po = state.object_pose @ se3.exp(d[:6])
+        eta = state.eta + d[6:].reshape(g.m, 5)
+        configs = []
+        for i, fin in enumerate(g.fingers):
+            ks = [k for k, c in enumerate(g.contacts) if c.finger == fin.name and c.has_surface]
+            if not ks:
+                configs.append(state.finger_configs[i])
+                continue
+            k = ks[0]
+            target = g_po @ se3.inverse(g._surface_g_lo(k, eta[k]))
+            if isinstance(fin, FreeFinger):
+                configs.append(target)
+            elif isinstance(fin, SerialChain):
+                res = inverse_kinematics(fin, target, link=g.contacts[k].link,
+                                         theta0=state.finger_configs[i], tol=1e-13)
+                configs.append(res.theta)
+            else:  # pragma: no cover
+                configs.append(state.finger_configs[i])
+        return GraspState(g_po, tuple(configs), eta)
+
+    def value(self, spec: Spec, state: GraspState) -> F:
+        """Field ``spec`` at state: an input column ``j``, or the bracket ``(a, b)``."""
+        if isinstance(spec, int):
+            return input_fields(self.grasp, state, self.system)[:, spec]
+        a, b = spec
+        Fa = self.value(a, state)
+        Fb = self.value(b, state)
+        h = self.h
+
+        def along(field: Spec, d: F) -> F:
+            return (self.value(field, self.move(state, h * d))
+                    - self.value(field, self.move(state, -h * d))) / (2 * h)
+
+        out = along(b, Fa) - along(a, Fb)
+        out[:6] += se3.ad(Fa[:6]) @ Fb[:6]
+        return out
+
+
+class ControllabilityReport(NamedTuple):
+    """Result of :func:`controllability`.
+
+    Attributes:
+        rank: dimension spanned by the fields and brackets up to ``depth``.
+        dimension: dimension of the closure-compatible configuration directions (the target).
+        ambient: 6 + 5m.
+        controllable: rank == dimension (Chow's condition, locally).
+        rank_by_depth: rank after depth 1 (the inputs), 2, ….
+        reachable: ``(6 + 5m, rank)`` orthonormal basis of the spanned directions.
+        unreachable: ``(6 + 5m, dimension − rank)`` basis of the closure-compatible directions
+            that are not spanned (body twist components, then η per contact).
+        singular_values: normalised singular values of the stacked fields.
+    """
+
+    rank: int
+    dimension: int
+    ambient: int
+    controllable: bool
+    rank_by_depth: tuple[int, ...]
+    reachable: F
+    unreachable: F
+    singular_values: F
+
+
+def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: str = "eq25",
+                    h: float = 1e-4, rtol: float = 1e-6) -> ControllabilityReport:
+    """Lie-algebra rank test (Chow) for eq. (25) or (26) at one state.
+
+    Args:
+        grasp: a grasp whose contacts all have surfaces.
+        state: an unbatched state.
+        depth: the longest brackets used (1: the inputs only).
+        system: ``"eq25"`` (inputs Ṽ_ocg) or ``"eq26"`` (inputs θ̇_gf).
+        h: finite-difference step of the brackets.
+        rtol: relative rank tolerance.
+    """
+    if state.batch_shape:
+        raise DexkinError("controllability takes one (unbatched) state")
+    if depth < 1:
+        raise DexkinError(f"depth must be ≥ 1; got {depth}")
+    dim, tangent = _tangent_dimension(grasp, state)
+    fields = _Field(grasp, system, h)
+    base = input_fields(grasp, state, system)
+    # Keep a basis of the input distribution (the projector's columns are redundant).
+    s = np.linalg.svd(base, compute_uv=False)
+    k = int(np.sum(s > rtol * max(s[0], 1e-300))) if s.size else 0
+    specs: list[Spec] = []
+    vectors: list[F] = []
+    # Use the projector columns with the largest norms as generators.
+    order = np.argsort(-np.linalg.norm(base, axis=0))
+    for j in order:
+        cand = base[:, j]
+        if _adds(vectors, cand, rtol):
+            specs.append(int(j))
+            vectors.append(cand)
+        if len(vectors) == k:
+            break
+    ranks = [len(vectors)]
+    layer = list(specs)
+    for _ in range(2, depth + 1):
+        new_layer: list[Spec] = []
+        for a in specs[:k]:
+            for b in layer:
+                if a == b or len(vectors) >= dim:
+                    continue
+                spec: Spec = (a, b)
+                v = fields.value(spec, state)
+                if _adds(vectors, v, rtol):
+                    vectors.append(v)
+                    new_layer.append(spec)
+        specs.extend(new_layer)
+        layer = new_layer
+        ranks.append(len(vectors))
+    M = np.stack(vectors, axis=1) if vectors else np.zeros((6 + 5 * grasp.m, 0))
+    Uq, sq, _ = np.linalg.svd(M, full_matrices=False) if vectors else (M, np.zeros(0), None)
+    sn = sq / sq[0] if sq.size else sq
+    rank = int(np.sum(sn > rtol))
+    reach = Uq[:, :rank]
+    # Closure-compatible directions not in the span.
+    rest = tangent - reach @ (reach.T @ tangent)
+    Ur, _, _ = np.linalg.svd(rest, full_matrices=False)
+    miss = Ur[:, :max(dim - rank, 0)]
+    return ControllabilityReport(rank, dim, 6 + 5 * grasp.m, rank >= dim, tuple(ranks), reach,
+                                 miss, sn)
+
+
+def _adds(vectors: list[F], v: F, rtol: float) -> bool:
+    """Does v add a direction to the span of ``vectors`` (relative to its own size)?"""
+    nv = float(np.linalg.norm(v))
+    if nv < 1e-9:
+        return False
+    if not vectors:
+        return True
+    Q, _ = np.linalg.qr(np.stack(vectors, axis=1))
+    res = v - Q @ (Q.T @ v)
+    return float(np.linalg.norm(res)) > 1e3 * rtol * nv

@@ -1,0 +1,77 @@
+"""Chow's rank test for eqs. (25)/(26) on closed-form cases."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dexkin.analysis.controllability import controllability, input_fields
+from dexkin.contact import ContactPair
+from dexkin.exceptions import DexkinError
+from dexkin.fingers import SerialChain
+from dexkin.grasp import Grasp, GraspContact
+from dexkin.lie import se3
+from dexkin.surfaces import Plane, Sphere
+from helpers import section3_grasp, three_joint_hand
+
+
+def ball_on_fixed(finger_surface, radius: float = 1.0):
+    g = Grasp([SerialChain([], name="table")],
+              [GraspContact("table", "pure_rolling", surface=finger_surface)],
+              object_surface=Sphere(radius))
+    eta0 = np.array([[0.3, 0.2, 0.1, 0.2, 0.4]])
+    st = g.state(ContactPair(Sphere(radius), finger_surface).g_fo(eta0[0]), [np.zeros(0)],
+                 eta=eta0)
+    return g, st
+
+
+@pytest.mark.parametrize("surface", [Plane(), Sphere(0.5), Sphere(2.0)], ids=repr)
+def test_ball_rolling_on_a_plane_or_a_different_ball_is_controllable(surface) -> None:
+    """Li & Canny: a ball rolled on a plane (or on a ball of another radius) reaches every
+    contact configuration; growth vector (2, 3, 5)."""
+    g, st = ball_on_fixed(surface)
+    r = controllability(g, st, depth=3)
+    assert r.dimension == 5 and r.ambient == 11  # the ball's pose follows from η by closure
+    assert r.controllable and r.rank_by_depth == (2, 3, 5)
+    assert r.unreachable.shape == (11, 0)
+
+
+def test_ball_on_an_equal_ball_is_not_controllable() -> None:
+    """Two spheres of equal radius: the rolling distribution is integrable (the moving ball stays
+    the mirror image of the fixed one through the tangent plane), so brackets add nothing."""
+    g, st = ball_on_fixed(Sphere(1.0))
+    r = controllability(g, st, depth=3)
+    assert not r.controllable and r.rank == 2 and r.rank_by_depth == (2, 2, 2)
+    assert r.unreachable.shape == (11, 3)
+    # The missing directions are orthogonal to what is reachable.
+    assert np.allclose(r.reachable.T @ r.unreachable, 0, atol=1e-8)
+
+
+def test_section3_grasp_is_controllable() -> None:
+    g, st = section3_grasp()
+    r = controllability(g, st, depth=3)
+    assert r.controllable and r.rank == r.dimension == 16
+    assert r.rank_by_depth[0] == 10  # 6 object twists + 2 rolling rates per contact
+
+
+def test_brackets_of_body_constant_fields_are_lie_algebra_brackets() -> None:
+    """Check the bracket formula on the input fields: the object-twist fields of the free
+    fingertip grasp are body-constant (J_d P has I₆ in its first block), so their brackets'
+    object parts are the se(3) brackets."""
+    from dexkin.analysis.controllability import _Field
+
+    g, st = section3_grasp()
+    fields = _Field(g, "eq25", 1e-4)
+    base = input_fields(g, st)
+    assert np.allclose(base[:6, :6], np.eye(6), atol=1e-10)
+    v = fields.value((3, 4), st)  # the bracket of the ω_x and ω_y fields
+    assert np.allclose(v[:6], se3.ad(np.eye(6)[3]) @ np.eye(6)[4], atol=1e-6)
+
+
+def test_underactuated_planar_hand_reports_the_unreachable_directions() -> None:
+    g, st = three_joint_hand()
+    r = controllability(g, st, depth=3)
+    assert not r.controllable and r.unreachable.shape[1] == r.dimension - r.rank > 0
+    with pytest.raises(DexkinError, match="depth must be"):
+        controllability(g, st, depth=0)
+    assert controllability(g, st, depth=2, system="eq26").rank <= r.dimension
