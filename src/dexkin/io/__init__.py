@@ -4,6 +4,10 @@
 turns it into a :class:`~dexkin.grasp.Grasp` and a consistent state, and :func:`analyze` runs the
 section-4 tests and the classification, giving a :class:`GraspAnalysis` with a text report
 (:meth:`GraspAnalysis.as_text`) and a JSON-ready dictionary (:meth:`GraspAnalysis.as_dict`).
+:func:`solve_motion` solves the instantaneous kinematics for given motion inputs (object twist,
+contact rates, joint velocities; checked by :func:`motion_input`) and gives a
+:class:`MotionSolution` reported the same ways; :func:`simulate_scenario` integrates a scenario
+with constant inputs and :class:`SimulationSummary` reports the run.
 """
 
 from dexkin.io.report import GraspAnalysis, analyze, analyze_file
@@ -21,21 +25,39 @@ from dexkin.io.scenario import (
     scenario_from_dict,
     scenario_from_yaml,
 )
+from dexkin.io.solve_report import (
+    SOLVE_MODES,
+    MotionInput,
+    MotionInputError,
+    MotionSolution,
+    SimulationSummary,
+    motion_input,
+    simulate_scenario,
+    solve_motion,
+)
 
 __all__ = [
     "FINGER_TYPES",
     "SCHEMA_VERSION",
+    "SOLVE_MODES",
     "SURFACE_TYPES",
     "BuiltScenario",
     "GraspAnalysis",
+    "MotionInput",
+    "MotionInputError",
+    "MotionSolution",
     "Scenario",
     "ScenarioError",
+    "SimulationSummary",
     "analyze",
     "analyze_file",
     "build_grasp",
     "build_scenario",
     "load_scenario",
+    "motion_input",
     "rpy_to_matrix",
     "scenario_from_dict",
     "scenario_from_yaml",
+    "simulate_scenario",
+    "solve_motion",
 ]
