@@ -23,6 +23,7 @@ __all__ = [
     "SingularContactError",
     "SurfaceDefinitionError",
     "UnreachableError",
+    "UrdfError",
 ]
 
 
@@ -158,3 +159,13 @@ class LinearProgramError(DexkinError, ArithmeticError):
         super().__init__(message)
         self.status = status
         self.solver_message = solver_message
+
+
+class UrdfError(DexkinError, ValueError):
+    """A URDF file is missing, malformed, or describes a chain dexkin cannot convert.
+
+    Raised for text that is not XML or not a ``<robot>``, joints naming unknown links, a link
+    tree with cycles, unsupported joint types (floating, planar), revolute or prismatic joints
+    without limits, mimic joints whose leader is not on the finger's path, unknown link names,
+    and collision geometry that gives no surface (meshes).
+    """

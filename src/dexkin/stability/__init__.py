@@ -1,0 +1,84 @@
+"""Grasp stability: friction cones, force and form closure, quality measures and their gradients.
+
+* :mod:`~dexkin.stability.friction` — friction models per contact, exact and linearized cones;
+* :mod:`~dexkin.stability.wrenches` — :class:`ContactSystem`: contact frames, friction models and
+  the characteristic length L that scales torques; the (scaled) grasp map;
+* :mod:`~dexkin.stability.closure` — force closure (LP with a margin, exact tests), form closure;
+* :mod:`~dexkin.stability.quality` — Ferrari–Canny ε, wrench-space volume, singular-value
+  measures, the force-closure margin;
+* :mod:`~dexkin.stability.gradient` — quality as a function of the contacts' surface coordinates,
+  its gradient, and gradient ascent on the surface.
+
+Definitions, units and conventions: docs/stability.md.
+"""
+
+from dexkin.stability.closure import (
+    CONE_METHODS,
+    ChordTest,
+    ForceClosureResult,
+    force_closure,
+    form_closure,
+    planar_force_closure,
+    two_contact_force_closure,
+)
+from dexkin.stability.friction import (
+    FRICTION_KINDS,
+    WRENCH_COMPONENTS,
+    ContactFrictionModel,
+    FrictionSpec,
+    cone_distance,
+    cone_edges,
+    friction_models,
+    in_exact_cone,
+)
+from dexkin.stability.gradient import (
+    SMOOTH_MEASURES,
+    AscentPath,
+    ascend,
+    quality_gradient,
+    quality_of_alpha,
+    scaled_grasp_map_derivative,
+)
+from dexkin.stability.quality import (
+    DEFAULT_MEASURES,
+    MAX_HULL_POINTS,
+    MEASURES,
+    WrenchHull,
+    ferrari_canny,
+    grasp_map_measures,
+    quality,
+)
+from dexkin.stability.wrenches import ContactSystem, frames_from_normals
+
+__all__ = [
+    "CONE_METHODS",
+    "DEFAULT_MEASURES",
+    "FRICTION_KINDS",
+    "MAX_HULL_POINTS",
+    "MEASURES",
+    "SMOOTH_MEASURES",
+    "WRENCH_COMPONENTS",
+    "AscentPath",
+    "ChordTest",
+    "ContactFrictionModel",
+    "ContactSystem",
+    "ForceClosureResult",
+    "FrictionSpec",
+    "WrenchHull",
+    "ascend",
+    "cone_distance",
+    "cone_edges",
+    "ferrari_canny",
+    "force_closure",
+    "form_closure",
+    "frames_from_normals",
+    "friction_models",
+    "grasp_map_measures",
+    "in_exact_cone",
+    "planar_force_closure",
+    "quality",
+    "quality_gradient",
+    "quality_of_alpha",
+    "scaled_grasp_map_derivative",
+    "two_contact_force_closure",
+]

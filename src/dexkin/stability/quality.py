@@ -1,0 +1,276 @@
+"""Grasp quality measures, each with its definition and units.
+
+All measures are computed in scaled units (:mod:`dexkin.stability.wrenches`): object wrenches
+``(F, T/L)`` and contact wrenches ``(f, τ_c/L)``, all in force units, so that scaling the scene
+and the characteristic length L together leaves every value unchanged.  Contact forces are
+normalized to unit normal force, so the wrench-space measures are dimensionless.
+
+=======================  ===================================================================
+measure                  definition (units)
+=======================  ===================================================================
+``epsilon_l1``           Ferrari–Canny ε for the L1 norm: the radius of the largest ball
+                         about the origin inside ``W₁ = conv ∪_i {G_s s_ij}``, the hull of
+                         every contact's cone-edge wrenches at unit normal force (total
+                         normal force ≤ 1).  Computed as ``min`` over the hull's facets of
+                         the signed distance from the origin to the facet's plane:
+                         positive when the origin is strictly inside (then it is ε of
+                         Ferrari & Canny), ≤ 0 otherwise — minus the largest distance of the
+                         origin beyond a facet's plane, a lower bound of its distance to the
+                         hull — and 0 when the hull is flat (e.g. rank G < 6).
+                         Dimensionless.
+``epsilon_linf``         the same for the L∞ norm (each normal force ≤ 1):
+                         ``W_∞ = ⊕_i conv({0} ∪ {G_s s_ij})`` (Minkowski sum), the hull of the
+                         sums of one edge *or nothing* per contact: ``Π_i (n_gen,i + 1)``
+                         points (pruned to vertices as the sum grows), so meant for few
+                         contacts.  W_∞ contains the origin, so ε_∞ ≥ 0 (0 when not force
+                         closure), and ``W₁ ⊆ W_∞`` so ``ε_∞ ≥ ε₁``.
+``wrench_volume``        the 6-D volume of ``W₁`` (0 when flat).  Dimensionless.
+``sigma_min``            smallest singular value σ₆ of ``G_s`` (0 if fewer than 6 columns):
+                         the smallest object wrench per unit contact wrench, in the worst
+                         direction.  Dimensionless.
+``isotropy``             ``σ₆ / σ₁`` of ``G_s`` (1 for an isotropic grasp).  Dimensionless.
+``ellipsoid_volume``     ``Π_{i≤6} σ_i(G_s) = √det(G_s G_sᵀ)``: proportional to the volume of
+                         the wrench ellipsoid ``{G_s λ : ‖λ‖ ≤ 1}``.  Dimensionless.
+``margin``               the force-closure margin (:func:`~dexkin.stability.force_closure`):
+                         the distance of the best internal force to the friction-cone
+                         boundaries per unit total normal force (with ``cone=``).
+                         Dimensionless.
+``hand_manipulability``  ``√det(H Hᵀ)`` with ``H = (G_sᵀ)⁺ J_h,s``, the map from joint
+                         velocities to object twists ``(v, L ω)`` (velocity units) for the
+                         grasp's kinematic contact models (0 when rank G < 6).  Its units are
+                         (velocity per joint rate)⁶, so it depends on the joints' units; only
+                         from :class:`~dexkin.grasp.GraspKinematics`.
+=======================  ===================================================================
+
+Hull-based measures use ``scipy.spatial.ConvexHull`` (Qhull) on the 6-D points; they and the
+margin are computed one batch item at a time, the singular-value measures for the whole batch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import ConvexHull, QhullError
+
+from dexkin.analysis.instantaneous import pinv
+from dexkin.exceptions import DexkinError
+from dexkin.grasp.grasp import GraspKinematics
+from dexkin.stability.closure import (
+    CONE_METHODS,
+    _check_n_edges,
+    _system,
+    force_closure,
+)
+from dexkin.stability.friction import FrictionSpec
+from dexkin.stability.wrenches import ContactSystem
+
+__all__ = [
+    "DEFAULT_MEASURES",
+    "MAX_HULL_POINTS",
+    "MEASURES",
+    "WrenchHull",
+    "ferrari_canny",
+    "grasp_map_measures",
+    "quality",
+]
+
+F = NDArray[np.float64]
+
+#: Every measure :func:`quality` knows (module doc).
+MEASURES: tuple[str, ...] = ("epsilon_l1", "epsilon_linf", "wrench_volume", "sigma_min",
+                             "isotropy", "ellipsoid_volume", "margin", "hand_manipulability")
+
+#: What :func:`quality` computes when not told: every measure that works for any grasp
+#: (``epsilon_linf`` grows as Π n_gen,i and ``hand_manipulability`` needs fingers).
+DEFAULT_MEASURES: tuple[str, ...] = ("epsilon_l1", "wrench_volume", "sigma_min", "isotropy",
+                                     "ellipsoid_volume", "margin")
+
+#: The L∞ hull refuses to handle more points than this (after pruning each partial sum to its
+#: hull's vertices): Qhull's cost in 6-D grows quickly with the number of points.
+MAX_HULL_POINTS: int = 200_000
+
+
+class WrenchHull(NamedTuple):
+    """Result of :func:`ferrari_canny`.
+
+    Attributes:
+        epsilon: ``(...)`` ε (module doc), dimensionless.
+        volume: ``(...)`` the hull's 6-D volume.
+        weakest_direction: ``(..., 6)`` unit outward normal (scaled wrench space) of the facet
+            nearest the origin: the object wrench direction the grasp resists least; NaN when
+            the hull is flat.
+        n_points: ``(...)`` number of points the hull was built from.
+        norm: ``"l1"`` or ``"linf"``.
+    """
+
+    epsilon: F
+    volume: F
+    weakest_direction: F
+    n_points: NDArray[np.int64]
+    norm: str
+
+
+def _hull(points: F) -> tuple[float, float, F]:
+    """(ε, volume, weakest direction) of the hull of ``points (n, 6)``."""
+    nan = np.full(points.shape[-1], np.nan)
+    if points.shape[0] <= points.shape[1] or np.linalg.matrix_rank(points) < points.shape[1]:
+        return 0.0, 0.0, nan
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        return 0.0, 0.0, nan
+    offsets = -hull.equations[:, -1]  # distance of the origin to each facet plane (inside > 0)
+    k = int(np.argmin(offsets))
+    return float(offsets[k]), float(hull.volume), np.array(hull.equations[k, :-1])
+
+
+def _prune(points: F) -> F:
+    """The hull's vertices when the points span their space, else the distinct points."""
+    try:
+        return points[ConvexHull(points).vertices]
+    except QhullError:
+        return np.unique(np.round(points, 12), axis=0)
+
+
+def _linf_points(edges: list[F]) -> F:
+    """Points whose hull is ⊕_i conv({0} ∪ E_i)."""
+    def with_origin(E: F) -> F:
+        return np.concatenate([np.zeros((1, E.shape[-1])), E])
+
+    S = with_origin(edges[0])
+    for E0 in edges[1:]:
+        E = with_origin(E0)
+        n = S.shape[0] * E.shape[0]
+        if n > MAX_HULL_POINTS:
+            raise DexkinError(
+                f"the L∞ wrench hull needs {n} points (more than MAX_HULL_POINTS = "
+                f"{MAX_HULL_POINTS}); use fewer cone edges or the L1 measure")
+        S = (S[:, None, :] + E[None, :, :]).reshape(-1, S.shape[-1])
+        if S.shape[0] > 64:
+            S = _prune(S)
+    return S
+
+
+def ferrari_canny(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
+                  norm: str = "l1", n_edges: int = 8, outer: bool = False,
+                  length: float | ArrayLike | None = None) -> WrenchHull:
+    """Ferrari–Canny ε and wrench-hull volume (module doc), with linearized cones.
+
+    Args:
+        grasp: the grasp's matrices, or a ContactSystem.
+        friction: friction per contact (not with a ContactSystem).
+        norm: ``"l1"`` (total normal force 1) or ``"linf"`` (each normal force ≤ 1).
+        n_edges: edges of the linearized cones.
+        outer: use the circumscribed pyramids (an upper bound of the exact-cone ε) instead of
+            the inscribed ones (a lower bound).
+        length: characteristic length L (not with a ContactSystem).
+    """
+    if norm not in ("l1", "linf"):
+        raise DexkinError(f"norm must be 'l1' or 'linf'; got {norm!r}")
+    n = _check_n_edges(n_edges)
+    system = _system(grasp, friction, length)
+    edges = system.edge_wrenches(n, outer=outer)
+    batch = system.batch_shape
+    eps, vol = np.zeros(batch), np.zeros(batch)
+    direction = np.zeros(batch + (6,))
+    npts = np.zeros(batch, dtype=np.int64)
+    for idx in np.ndindex(*batch):
+        E = [e[idx] for e in edges]
+        P = np.concatenate(E) if norm == "l1" else _linf_points(E)
+        eps[idx], vol[idx], direction[idx] = _hull(P)
+        npts[idx] = P.shape[0]
+    return WrenchHull(eps, vol, direction, npts, norm)
+
+
+def grasp_map_measures(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
+                       length: float | ArrayLike | None = None) -> dict[str, F]:
+    """``sigma_min``, ``isotropy`` and ``ellipsoid_volume`` of the scaled grasp map, batched."""
+    system = _system(grasp, friction, length)
+    return _svd_measures(system.scaled_grasp_map())
+
+
+def _svd_measures(Gs: F) -> dict[str, F]:
+    s = np.linalg.svd(Gs, compute_uv=False)
+    batch = Gs.shape[:-2]
+    if s.shape[-1] < 6:
+        z = np.zeros(batch)
+        return {"sigma_min": z, "isotropy": z.copy(), "ellipsoid_volume": z.copy()}
+    s1 = s[..., 0]
+    iso = np.where(s1 > 0, s[..., 5] / np.where(s1 > 0, s1, 1.0), 0.0)
+    return {"sigma_min": np.array(s[..., 5]), "isotropy": np.asarray(iso),
+            "ellipsoid_volume": np.asarray(np.prod(s[..., :6], axis=-1))}
+
+
+def _hand_manipulability(kin: GraspKinematics, length: F) -> F:
+    """``√det(H Hᵀ)``, ``H = (G_sᵀ)⁺ J_h,s`` with the kinematic models' wrench bases."""
+    from dexkin.analysis.linalg import svd_rank
+
+    torque = np.concatenate([np.argmax(c.model.constraint_matrix(), axis=-1) >= 3
+                             for c in kin.grasp.contacts])
+    L = np.asarray(length)[..., None]
+    col = np.where(torque, L, 1.0)  # D_c⁻¹: contact torque components τ_c → τ_c / L
+    row = np.where(np.arange(6) >= 3, 1.0 / L, 1.0)  # D: object torques T → T / L
+    Gs = row[..., :, None] * kin.G * col[..., None, :]
+    Jhs = col[..., :, None] * kin.J_h  # G_sᵀ (v, L ω) = D_c⁻¹ J_h θ̇
+    batch = kin.state.batch_shape
+    if Jhs.shape[-1] < 6:
+        return np.zeros(batch)
+    H = pinv(np.swapaxes(Gs, -1, -2)) @ Jhs
+    s = np.linalg.svd(H, compute_uv=False)
+    full = svd_rank(Gs).rank == 6
+    return np.asarray(np.broadcast_to(np.where(full, np.prod(s[..., :6], axis=-1), 0.0), batch))
+
+
+def quality(grasp: GraspKinematics | ContactSystem, measures: Sequence[str] = DEFAULT_MEASURES,
+            *, friction: FrictionSpec = None, n_edges: int = 8, cone: str = "linearized",
+            length: float | ArrayLike | None = None) -> dict[str, F]:
+    """Several quality measures at once (module doc for each definition).
+
+    Args:
+        grasp: the grasp's matrices at a (batched) state, or a ContactSystem.
+        measures: names from :data:`MEASURES` (default :data:`DEFAULT_MEASURES`).
+        friction: friction per contact (not with a ContactSystem).
+        n_edges: edges of the linearized cones (ε, volume, and the margin when linearized).
+        cone: ``"linearized"`` or ``"exact"``, for the margin.
+        length: characteristic length L (not with a ContactSystem).
+
+    Returns:
+        ``{name: (...) array}`` in the order asked.
+
+    Raises:
+        DexkinError: an unknown measure (the message lists them), ``hand_manipulability`` of a
+            ContactSystem.
+    """
+    names = [measures] if isinstance(measures, str) else list(measures)
+    bad = [m for m in names if m not in MEASURES]
+    if bad:
+        raise DexkinError(f"unknown quality measure(s) {bad}; expected some of {list(MEASURES)}")
+    if cone not in CONE_METHODS:
+        raise DexkinError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+    if "hand_manipulability" in names and not isinstance(grasp, GraspKinematics):
+        raise DexkinError("hand_manipulability needs the hand Jacobian: give GraspKinematics, "
+                          "not a ContactSystem")
+    n = _check_n_edges(n_edges)
+    system = _system(grasp, friction, length)
+    out: dict[str, F] = {}
+    svd: dict[str, F] | None = None
+    hulls: dict[str, WrenchHull] = {}
+    for name in names:
+        if name in ("sigma_min", "isotropy", "ellipsoid_volume"):
+            if svd is None:
+                svd = _svd_measures(system.scaled_grasp_map())
+            out[name] = svd[name]
+        elif name in ("epsilon_l1", "wrench_volume", "epsilon_linf"):
+            norm = "linf" if name == "epsilon_linf" else "l1"
+            if norm not in hulls:
+                hulls[norm] = ferrari_canny(system, norm=norm, n_edges=n)
+            h = hulls[norm]
+            out[name] = h.volume if name == "wrench_volume" else h.epsilon
+        elif name == "margin":
+            out[name] = force_closure(system, n_edges=n, cone=cone).margin
+        elif isinstance(grasp, GraspKinematics):  # hand_manipulability (checked above)
+            out[name] = _hand_manipulability(grasp, system.length)
+    return out
