@@ -1,21 +1,28 @@
-"""The ``dexkin`` command line: ``analyze``, ``solve`` and ``simulate`` (docs/cli.md).
+"""The ``dexkin`` command line: analyze, solve, simulate, optimize-grasp (docs/cli.md).
 
-* ``dexkin analyze SCENARIO [--json]``: ranks, the section-4 tests and the classification;
+* ``dexkin analyze SCENARIO [--json] [--cone linearized|exact] [--edges N] [--controllability
+  [--depth N] [--system eq25|eq26]]``: ranks, the section-4 tests, the classification, force
+  closure and quality (with friction data), and the controllability test of section 5;
 * ``dexkin solve SCENARIO --object-twist ... [--contact-rates ...] | --contact-rates ... |
   --joint-velocities ... [--weights ...] [--json]``: the instantaneous kinematics of sect. 3–4;
 * ``dexkin simulate SCENARIO <inputs as for solve> --duration T [--steps N] --out FILE [--force]
-  [--format npz|json|csv] [--json]``: integrate with the inputs held constant.
+  [--format npz|json|csv] [--json]``: integrate with the inputs held constant;
+* ``dexkin optimize-grasp SCENARIO --measure M --out FILE [--steps N] [--step-size S] [--force]
+  [--json]``: move the contacts over the object's surface to increase a quality measure and
+  write the improved scenario.
 
 Thin by design: it parses the arguments, calls :mod:`dexkin.io` (load, build, analyse, solve,
 simulate) and prints.  A bad scenario (missing file, invalid YAML, a schema violation, an
 inconsistent state) or a bad option value (a wrong count of numbers, an unparsable number, an
 existing output file) prints one line ``error: ...`` on stderr and exits with status 2, never a
 traceback; an unexpected internal error prints one line too and exits with status 1
-(``--traceback`` shows it).  Only ``simulate`` writes a file (its ``--out``).
+(``--traceback`` shows it).  Only ``simulate`` and ``optimize-grasp`` write a file (their
+``--out``).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 from collections.abc import Callable, Iterator
@@ -28,16 +35,23 @@ import typer
 from dexkin import __version__
 from dexkin.exceptions import DexkinError
 from dexkin.io import (
+    CONTROLLABILITY_SYSTEMS,
+    MEASURE_ALIASES,
+    OPTIMIZE_MEASURES,
     MotionInputError,
+    OptimizeError,
     Scenario,
     SimulationSummary,
     analyze,
     build_scenario,
     load_scenario,
+    measure_name,
     motion_input,
+    optimize_grasp,
     simulate_scenario,
     solve_motion,
 )
+from dexkin.stability import CONE_METHODS
 
 __all__ = ["EXIT_INTERNAL_ERROR", "EXIT_SCENARIO_ERROR", "app", "main"]
 
@@ -80,6 +94,31 @@ def _root(
     """Kinematics of dextrous manipulation (Han & Trinkle): analyse, solve, simulate."""
 
 
+def _integer(text: str, option: str, minimum: int) -> int:
+    """An integer option given as text; exits 2 (one line) when it is not one or too small."""
+    try:
+        value = int(text.strip())
+    except ValueError:
+        _fail(f"{option}: cannot read {text!r} as an integer", EXIT_SCENARIO_ERROR)
+    if value < minimum:
+        _fail(f"{option} must be an integer >= {minimum}; got {text}", EXIT_SCENARIO_ERROR)
+    return value
+
+
+def _choice(text: str, option: str, choices: tuple[str, ...]) -> str:
+    """One of ``choices`` (case-insensitive); exits 2 (one line) listing them otherwise."""
+    value = text.strip().lower()
+    if value not in choices:
+        _fail(f"{option}: unknown value {text!r}; expected one of: {', '.join(choices)}",
+              EXIT_SCENARIO_ERROR)
+    return value
+
+
+_CONE_HELP = ("Friction cones for the force-closure margin: linearized (inscribed pyramids) or "
+              "exact.")
+_EDGES_HELP = "Edges of the linearized friction cones (an integer >= 3)."
+
+
 @app.command("analyze")
 def analyze_command(
     scenario: Annotated[str, typer.Argument(help="The scenario file (YAML; docs/scenarios.md).")],
@@ -88,17 +127,34 @@ def analyze_command(
     rank_tol: Annotated[float | None, typer.Option(
         "--rank-tol", help="Absolute rank tolerance (default: the scenario's tolerances.rank, "
                            "else RANK_RTOL * max(sigma_1, 1)).")] = None,
+    cone: Annotated[str, typer.Option("--cone", metavar="linearized|exact",
+                                      help=_CONE_HELP)] = "linearized",
+    edges: Annotated[str, typer.Option("--edges", metavar="N", help=_EDGES_HELP)] = "8",
+    controllability: Annotated[bool, typer.Option(
+        "--controllability", help="Add the Lie-algebra rank test of eqs. (25)/(26) (section 5; "
+                                  "takes seconds).")] = False,
+    depth: Annotated[str, typer.Option(
+        "--depth", metavar="N", help="Longest Lie brackets of --controllability (>= 1).")] = "3",
+    system: Annotated[str, typer.Option(
+        "--system", metavar="eq25|eq26", help="The system of --controllability: eq25 (inputs "
+                                              "V~_ocg) or eq26 (inputs theta_dot_gf).")] = "eq25",
     traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
                                                                 "an error.")] = False,
 ) -> None:
     """Analyse a grasp scenario.
 
     Prints the dimensions, ranks, the manipulability and determinacy tests with their margins,
-    the classification and the closure residual.
+    the classification and the closure residual; with friction data at the contacts, force
+    closure with its margin and the quality measures; with --controllability, the Lie-algebra
+    rank test of section 5.
     """
     try:
         if rank_tol is not None and not rank_tol > 0:
             _fail(f"--rank-tol must be positive; got {rank_tol:g}", EXIT_SCENARIO_ERROR)
+        cone_ = _choice(cone, "--cone", CONE_METHODS)
+        n_edges = _integer(edges, "--edges", 3)
+        depth_ = _integer(depth, "--depth", 1)
+        system_ = _choice(system, "--system", CONTROLLABILITY_SYSTEMS)
         try:
             scn = load_scenario(scenario)  # its messages name the file
         except DexkinError as exc:
@@ -106,7 +162,9 @@ def analyze_command(
                 raise
             _fail(str(exc), EXIT_SCENARIO_ERROR)
         try:
-            result = analyze(build_scenario(scn), rank_tol=rank_tol)
+            result = analyze(build_scenario(scn), rank_tol=rank_tol, cone=cone_,
+                             n_edges=n_edges, controllability=controllability, depth=depth_,
+                             system=system_)
             out = result.as_json() if as_json else result.as_text(scenario)
         except DexkinError as exc:
             if traceback:
@@ -359,6 +417,140 @@ def simulate_command(
             _fail(f"--out: cannot write {path}: {exc.strerror or exc}", EXIT_SCENARIO_ERROR)
         summary = SimulationSummary(traj, written, kind)
         text = summary.as_json() if as_json else summary.as_text(scenario)
+    _echo(text)
+
+
+_MEASURES_HELP = ", ".join([*MEASURE_ALIASES, *OPTIMIZE_MEASURES])
+
+
+@app.command("optimize-grasp")
+def optimize_command(
+    scenario: Annotated[str, typer.Argument(help="The scenario file (YAML; docs/scenarios.md).")],
+    measure: Annotated[str | None, typer.Option(
+        "--measure", metavar="M", help=f"The quality measure to increase: {_MEASURES_HELP} "
+                                       "(eps = epsilon_l1). Required.")] = None,
+    out: Annotated[str | None, typer.Option(
+        "--out", metavar="IMPROVED.yaml", help="The improved scenario to write. Required; an "
+                                               "existing file is kept unless --force.")] = None,
+    steps: Annotated[str, typer.Option(
+        "--steps", metavar="N", help="The most ascent steps (>= 0).")] = "50",
+    step_size: Annotated[str | None, typer.Option(
+        "--step-size", metavar="S", help="Length moved by the fastest contact in a step's "
+                                         "first trial (default: 0.1 x the object surface's "
+                                         "length scale).")] = None,
+    cone: Annotated[str, typer.Option("--cone", metavar="linearized|exact",
+                                      help=_CONE_HELP)] = "linearized",
+    edges: Annotated[str, typer.Option("--edges", metavar="N", help=_EDGES_HELP)] = "8",
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing --out.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary instead of the "
+                                                         "text summary.")] = False,
+    traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
+                                                                "an error.")] = False,
+) -> None:
+    """Move the contacts over the object's surface to increase a quality measure.
+
+    Gradient ascent of the measure over the contacts' object coordinates alpha_o (psi and
+    alpha_f kept); free fingertips follow by closure, chain fingers by inverse kinematics (the
+    ascent stops where a finger cannot follow). Writes the improved scenario (the contacts'
+    eta, and the theta / pose of fingers that gave one, updated) and prints the measure before
+    and after, the steps taken and each contact's alpha_o before and after. Needs surfaces and
+    friction data at every contact.
+    """
+    text = ""
+    with _guarded(traceback, scenario):
+        if measure is None:
+            _fail(f"--measure is required (one of: {_MEASURES_HELP})", EXIT_SCENARIO_ERROR)
+        try:
+            name = measure_name(measure)
+        except OptimizeError as exc:
+            _fail(f"--measure: {exc}", EXIT_SCENARIO_ERROR)
+        n_steps = _integer(steps, "--steps", 0)
+        h = None if step_size is None else _positive(step_size, "--step-size", float)
+        cone_ = _choice(cone, "--cone", CONE_METHODS)
+        n_edges = _integer(edges, "--edges", 3)
+        if out is None:
+            _fail("--out is required (the improved scenario to write)", EXIT_SCENARIO_ERROR)
+        path = Path(out)
+        if path.is_dir():
+            _fail(f"--out: {path} is a directory", EXIT_SCENARIO_ERROR)
+        if path.exists() and not force:
+            _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
+                  EXIT_SCENARIO_ERROR)
+        if not path.parent.is_dir():
+            _fail(f"--out: the directory {path.parent} does not exist", EXIT_SCENARIO_ERROR)
+        scn = _load(scenario, traceback)
+        yaml_text = Path(scenario).read_text(encoding="utf-8")
+        result = optimize_grasp(build_scenario(scn), name, steps=n_steps, step_size=h,
+                                n_edges=n_edges, cone=cone_, source=yaml_text,
+                                source_name=scenario)
+        try:
+            written = result.write(path, overwrite=force)
+        except OSError as exc:
+            _fail(f"--out: cannot write {path}: {exc.strerror or exc}", EXIT_SCENARIO_ERROR)
+        text = result.as_json(written) if as_json else result.as_text(written)
+    _echo(text)
+
+
+@app.command("render")
+def render_command(
+    trajectory: Annotated[str, typer.Argument(help="A trajectory file (.npz or .json) written by "
+                                                   "dexkin simulate.")],
+    out: Annotated[str | None, typer.Option(
+        "--out", metavar="FILE", help="The picture to write: .gif, .mp4 (needs ffmpeg) or .png "
+                                      "(a still of the last sample). Required.")] = None,
+    fps: Annotated[str, typer.Option("--fps", metavar="F", help="Frames per second.")] = "20",
+    max_frames: Annotated[str, typer.Option("--max-frames", metavar="N",
+                                            help="The most frames drawn.")] = "120",
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing --out.")] = False,
+    traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
+                                                                "an error.")] = False,
+) -> None:
+    """Draw a trajectory: an animation of hand, object, contact frames and contact traces.
+
+    The surfaces come from the scenario recorded in the trajectory by dexkin simulate. Needs the
+    viz extra (pip install 'dexkin[viz]').
+    """
+    from dexkin.viz import render_trajectory
+
+    with _guarded(traceback, trajectory):
+        if out is None:
+            _fail("--out is required (the picture to write: .gif, .mp4 or .png)",
+                  EXIT_SCENARIO_ERROR)
+        rate = _positive(fps, "--fps", float)
+        frames = _integer(max_frames, "--max-frames", 1)
+        path = Path(out)
+        if path.exists() and not force:
+            _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
+                  EXIT_SCENARIO_ERROR)
+        written = render_trajectory(trajectory, path, fps=rate, max_frames=frames,
+                                    overwrite=force)
+    typer.echo(f"wrote {written}")
+
+
+@app.command("replay")
+def replay_command(
+    trajectory: Annotated[str, typer.Argument(help="A trajectory file (.npz or .json).")],
+    engine: Annotated[str, typer.Option("--engine", metavar="ENGINE",
+                                        help="The physics engine: mujoco.")] = "mujoco",
+    scenario: Annotated[str | None, typer.Option(
+        "--scenario", metavar="FILE", help="The scenario it was simulated from (default: the one "
+                                           "recorded in the trajectory).")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON report.")] = False,
+    traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
+                                                                "an error.")] = False,
+) -> None:
+    """Replay a trajectory in a physics engine and report how far it departs from dexkin.
+
+    The fingers are driven along the trajectory's joint path; the object moves under the
+    contact forces; the report gives the object's and the contacts' deviations relative to their
+    travel, and the engine settings used (docs/hands.md). Needs the mujoco extra.
+    """
+    from dexkin.physics import replay_file
+
+    text = ""
+    with _guarded(traceback, trajectory):
+        report = replay_file(trajectory, scenario, engine=engine)
+        text = json.dumps(report.as_dict()) if as_json else report.as_text()
     _echo(text)
 
 

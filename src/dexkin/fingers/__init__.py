@@ -4,6 +4,9 @@
 prismatic :class:`Joint` s (product of exponentials, or from a DH table with
 :meth:`SerialChain.from_dh`); :class:`FreeFinger` is a free-floating fingertip whose joint
 velocity is its body twist.  :func:`inverse_kinematics` places a link frame at a target pose.
+:func:`finger_from_urdf` and :func:`hand_from_urdf` convert URDF chains into
+:class:`UrdfFinger` s (serial chains that know their URDF link frames and collision
+primitives; needs yourdfpy, imported lazily).
 """
 
 from dexkin.fingers.chain import Finger, SerialChain
@@ -11,18 +14,40 @@ from dexkin.fingers.dh import DH_CONVENTIONS, dh_joints, dh_transform
 from dexkin.fingers.free import FreeFinger
 from dexkin.fingers.ik import IKResult, inverse_kinematics, pose_error, solve_ik
 from dexkin.fingers.joint import JOINT_TYPES, Joint
+from dexkin.fingers.urdf import (
+    BOX_FACES,
+    SHIPPED_HANDS,
+    FingerSurface,
+    UrdfCollision,
+    UrdfFinger,
+    UrdfModel,
+    finger_from_urdf,
+    hand_from_urdf,
+    load_urdf,
+    shipped_hand_path,
+)
 
 __all__ = [
+    "BOX_FACES",
     "DH_CONVENTIONS",
     "JOINT_TYPES",
+    "SHIPPED_HANDS",
     "Finger",
+    "FingerSurface",
     "FreeFinger",
     "IKResult",
     "Joint",
     "SerialChain",
+    "UrdfCollision",
+    "UrdfFinger",
+    "UrdfModel",
     "dh_joints",
     "dh_transform",
+    "finger_from_urdf",
+    "hand_from_urdf",
     "inverse_kinematics",
+    "load_urdf",
     "pose_error",
+    "shipped_hand_path",
     "solve_ik",
 ]

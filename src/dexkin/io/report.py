@@ -10,6 +10,14 @@ finger contributes 6 columns (its body twist, v then ω).
 J_oc needs the contact coordinates and curvature of every contact, so for a grasp with point
 contacts it (and the two tests) is undefined: the report says so (``None`` in Python, ``null`` in
 JSON, with an explanation in ``notes``) and reports everything else.
+
+When every contact that transmits tangential force has friction data, :func:`analyze` also
+reports **grasp stability** (:mod:`dexkin.stability`, docs/stability.md): force closure and its
+margin (:func:`~dexkin.stability.force_closure`) and the default quality measures
+(:func:`~dexkin.stability.quality`); these need only the contact frames, so point contacts work
+too.  A stability computation that fails (an unsupported contact model, an LP failure) becomes a
+note, not an error.  On request it adds the Lie-algebra rank test of eqs. (25)/(26) (section 5,
+:func:`~dexkin.analysis.controllability.controllability`), which needs surfaces at every contact.
 """
 
 from __future__ import annotations
@@ -34,22 +42,37 @@ from dexkin.analysis import (
     manipulable,
     svd_rank,
 )
-from dexkin.exceptions import MissingGeometryError
+from dexkin.analysis.controllability import ControllabilityReport
+from dexkin.analysis.controllability import controllability as lie_rank_test
+from dexkin.exceptions import DexkinError, FrictionModelError, MissingGeometryError
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import GraspKinematics
+from dexkin.grasp import Friction, GraspKinematics
 from dexkin.io.scenario import (
     BuiltScenario,
-    ChainFingerSpec,
     FixedFingerSpec,
     FreeFingerSpec,
     build_scenario,
     load_scenario,
 )
 from dexkin.lie import so3
+from dexkin.stability import (
+    CONE_METHODS,
+    DEFAULT_MEASURES,
+    ContactFrictionModel,
+    ForceClosureResult,
+    force_closure,
+    quality,
+)
 
-__all__ = ["GraspAnalysis", "analyze", "analyze_file"]
+__all__ = ["CONTROLLABILITY_SYSTEMS", "GraspAnalysis", "analyze", "analyze_file"]
 
 F = NDArray[np.float64]
+
+#: The drift-free systems of section 5 that ``analyze(..., controllability=True)`` tests.
+CONTROLLABILITY_SYSTEMS: tuple[str, ...] = ("eq25", "eq26")
+
+#: Friction kinds whose cones need a friction coefficient μ (the others need no data).
+_NEEDS_MU = ("point_with_friction", "soft_finger")
 
 
 def _num(x: Any) -> float | None:
@@ -83,7 +106,18 @@ class GraspAnalysis:
         determinacy: the section 4.2 test, or None with J_oc.
         classification: from G and J_h.
         rank_tol: the absolute rank tolerance used (None: the default of dexkin.analysis).
-        notes: explanations (why J_oc is undefined, …).
+        notes: explanations (why J_oc is undefined, why stability is not reported, …).
+        force_closure: the force-closure test with its margin, or None when friction data are
+            missing or the test failed (a note says why).
+        quality: the default quality measures of :func:`dexkin.stability.quality` (0-d arrays),
+            or None with ``force_closure``.
+        cone: the cone treatment used for the margin (``"linearized"`` or ``"exact"``).
+        n_edges: edges of the linearized cones.
+        controllability: the Lie-algebra rank test of section 5, or None when not asked for or
+            not defined (point contacts; a note says why).
+        controllability_system: ``"eq25"`` or ``"eq26"``.
+        controllability_depth: the longest brackets used.
+        controllability_requested: whether the rank test was asked for.
     """
 
     built: BuiltScenario
@@ -101,6 +135,14 @@ class GraspAnalysis:
     classification: Classification
     rank_tol: float | None
     notes: tuple[str, ...]
+    force_closure: ForceClosureResult | None = None
+    quality: dict[str, F] | None = None
+    cone: str = "linearized"
+    n_edges: int = 8
+    controllability: ControllabilityReport | None = None
+    controllability_system: str = "eq25"
+    controllability_depth: int = 3
+    controllability_requested: bool = False
 
     @property
     def manipulable(self) -> bool | None:
@@ -133,7 +175,8 @@ class GraspAnalysis:
                 entry["source"] = "given" if given else "closure"
             else:
                 entry["theta"] = _list(cfg)
-                given = not (isinstance(spec, ChainFingerSpec) and spec.theta is None)
+                # chain and URDF fingers: theta given, or found by inverse kinematics
+                given = getattr(spec, "theta", None) is not None
                 entry["source"] = "given" if given or isinstance(spec, FixedFingerSpec) \
                     else "inverse_kinematics"
             out.append(entry)
@@ -162,15 +205,51 @@ class GraspAnalysis:
             out.append(entry)
         return out
 
+    def _stability_entries(self) -> dict[str, Any]:
+        """The JSON keys of the stability analysis (all None when it is not reported)."""
+        fc, q = self.force_closure, self.quality
+        if fc is None or q is None:
+            return {"force_closure": None, "force_closure_margin": None, "quality": None,
+                    "stability": None}
+        measures: dict[str, float | None] = {}
+        if "epsilon_l1" in q:
+            measures["epsilon"] = _num(q["epsilon_l1"])
+        measures.update({name: _num(v) for name, v in q.items()})
+        dh = fc.dim_hyperstatic
+        return {
+            "force_closure": bool(fc.force_closure),
+            "force_closure_margin": _num(fc.margin),
+            "quality": measures,
+            "stability": {"on_boundary": bool(fc.on_boundary), "rank_G": int(fc.rank_G),
+                          "dim_hyperstatic": None if dh is None else int(dh),
+                          "cone": self.cone, "n_edges": fc.n_edges, "length": _num(fc.length),
+                          "method": fc.method, "tol": fc.tol},
+        }
+
+    def _controllability_entry(self) -> dict[str, Any] | None:
+        r = self.controllability
+        if r is None:
+            return None
+        return {"system": self.controllability_system, "depth": self.controllability_depth,
+                "rank": int(r.rank), "dimension": int(r.dimension), "ambient": int(r.ambient),
+                "controllable": bool(r.controllable),
+                "rank_by_depth": [int(x) for x in r.rank_by_depth],
+                "unreachable_directions": [_list(v) for v in np.asarray(r.unreachable).T]}
+
     def as_dict(self) -> dict[str, Any]:
         """Plain-Python (JSON-ready) form: floats, nested lists, None for undefined values.
 
         Keys: ``scenario``, ``dimensions`` {m, n, cdof, rows, columns_J_oc, wrench_dims},
         ``matrices`` {J_oc, J_f, G, J_h}, ``ranks`` and ``singular_values`` (same keys),
         ``manipulable``, ``kinematically_determined``, ``any_theta_dot_feasible``, ``margins``,
-        ``classification``, ``closure_residual`` (the largest over the contacts), ``tolerances``,
+        ``classification``, ``closure_residual`` (the largest over the contacts),
+        ``force_closure``, ``force_closure_margin``, ``quality``, ``stability``
+        {on_boundary, rank_G, dim_hyperstatic, cone, n_edges, length, method, tol},
+        ``controllability`` {system, depth, rank, dimension, ambient, controllable,
+        rank_by_depth, unreachable_directions} (None unless asked for), ``tolerances``,
         ``object_pose``, ``fingers``, ``contacts`` (in scenario order: point and the object's
-        outward normal in palm coordinates, η, …) and ``notes``; docs/scenarios.md lists them.
+        outward normal in palm coordinates, η, …) and ``notes``; docs/scenarios.md and
+        docs/cli.md list them.
         """
         g, st, scn = self.built.grasp, self.built.state, self.built.scenario
         mt, dt = self.manipulability, self.determinacy
@@ -200,6 +279,8 @@ class GraspAnalysis:
             },
             "classification": self.classification.as_dict(),
             "closure_residual": self.closure_residual,
+            **self._stability_entries(),
+            "controllability": self._controllability_entry(),
             "tolerances": {"closure": scn.tolerances.closure, "rank": self.rank_tol,
                            "rank_rtol": RANK_RTOL},
             "object_pose": {"matrix": _list(g_po), "position": _list(g_po[:3, 3]),
@@ -262,6 +343,7 @@ class GraspAnalysis:
         lines.append(f"classification  {text}")
         lines.append(f"closure         max residual {self.closure_residual:.3g} (tolerance "
                      f"{scn.tolerances.closure:g})")
+        lines += self._stability_lines()
 
         lines.append("")
         lines.append("fingers")
@@ -306,6 +388,42 @@ class GraspAnalysis:
         return "\n".join(lines) + "\n"
 
 
+    def _stability_lines(self) -> list[str]:
+        """One line for force closure, one for the quality measures, one for controllability."""
+        fc, q = self.force_closure, self.quality
+        lines: list[str] = []
+        if fc is None or q is None:
+            lines.append("force closure   not reported (see the notes)")
+        else:
+            d = float(fc.margin)
+            cones = (f"{self.cone} cones, {fc.n_edges} edges" if self.cone == "linearized"
+                     else "exact cones")
+            where = (f"on the boundary (|margin| <= {fc.tol:g})" if bool(fc.on_boundary) else
+                     "inside the cones" if d > 0 else "outside the cones")
+            extra = "" if int(fc.rank_G) == 6 else f"; rank G = {int(fc.rank_G)} < 6"
+            lines.append(f"force closure   {'yes' if bool(fc.force_closure) else 'no '}  "
+                         f"margin {_fmt(d)}, {where}{extra}; {cones}, "
+                         f"L = {_fmt(float(fc.length))}")
+            lines.append("quality         " + ", ".join(f"{name} {_fmt(float(v))}"
+                                                          for name, v in q.items()))
+        if self.controllability is not None:
+            r = self.controllability
+            by_depth = ", ".join(str(int(x)) for x in r.rank_by_depth)
+            op = "=" if r.rank == r.dimension else "<" if r.rank < r.dimension else ">"
+            lines.append(f"controllable    {'yes' if r.controllable else 'no '}  rank {r.rank} "
+                         f"{op} dimension {r.dimension} (ambient {r.ambient}; "
+                         f"{self.controllability_system}, brackets to depth "
+                         f"{self.controllability_depth}; rank by depth {by_depth})")
+        elif self.controllability_requested:
+            lines.append("controllable    not reported (see the notes)")
+        return lines
+
+
+def _fmt(x: float) -> str:
+    """A number in a text report: 4 significant digits, inf as 'inf', -0 as 0."""
+    return f"{x + 0.0:.4g}" if math.isfinite(x) else ("inf" if x > 0 else "-inf")
+
+
 def _dumps(obj: Any, indent: int | None, level: int = 0) -> str:
     """JSON with nested containers indented, but lists of scalars kept on one line."""
     if indent is None:
@@ -331,7 +449,84 @@ def _table(rows: list[list[str]]) -> list[str]:
             for r in rows]
 
 
-def analyze(built: BuiltScenario, *, rank_tol: float | None = None) -> GraspAnalysis:
+def _contact_list(built: BuiltScenario, ks: list[int]) -> str:
+    return ", ".join(f"{k} ({built.grasp.contacts[k].label})" for k in ks)
+
+
+def _stability(built: BuiltScenario, kin: GraspKinematics, cone: str, n_edges: int,
+               notes: list[str]) -> tuple[ForceClosureResult | None, dict[str, F] | None]:
+    """Force closure and the default quality measures, or (None, None) with a note."""
+    missing = []
+    for k, c in enumerate(built.grasp.contacts):
+        try:  # the friction kind of the contact's model (no data needed to find it)
+            kind = ContactFrictionModel.from_contact(c, Friction(0.0)).kind
+        except FrictionModelError:
+            continue  # an unsupported model: force_closure below says so
+        if kind in _NEEDS_MU and c.friction is None:
+            missing.append(k)
+    if missing:
+        notes.append(
+            "force closure and quality are not reported (null): they need the friction "
+            "coefficient of every contact that transmits tangential force, and contact"
+            f"{'s' if len(missing) > 1 else ''} {_contact_list(built, missing)} "
+            f"ha{'ve' if len(missing) > 1 else 's'} no friction (give contacts[k].friction: "
+            "{mu, torsional})")
+        return None, None
+    try:
+        fc = force_closure(kin, n_edges=n_edges, cone=cone)
+        others = [m for m in DEFAULT_MEASURES if m != "margin"]
+        q0 = quality(kin, others, n_edges=n_edges, cone=cone)
+    except DexkinError as exc:
+        notes.append(f"force closure and quality are not reported (null): "
+                     f"{' '.join(str(exc).split())}")
+        return None, None
+    # quality's margin is force_closure's margin: reuse it rather than solve the LP twice.
+    q = {m: (np.asarray(fc.margin) if m == "margin" else q0[m]) for m in DEFAULT_MEASURES}
+    d = float(fc.margin)
+    if d == -math.inf:
+        notes.append("the force-closure margin is -inf (reported as null): no internal force "
+                     "with positive total normal force exists (e.g. a single contact, or "
+                     "contacts that cannot push against each other)")
+    elif d == math.inf:
+        notes.append("the force-closure margin is +inf (reported as null): every contact is "
+                     "fixed (bilateral), so any wrench can be resisted")
+    return fc, q
+
+
+def _lie_rank(built: BuiltScenario, depth: int, system: str,
+              notes: list[str]) -> ControllabilityReport | None:
+    """The rank test of section 5, or None with a note."""
+    point = [k for k, c in enumerate(built.grasp.contacts) if not c.has_surface]
+    if point:
+        notes.append(
+            "controllability (eqs. 25/26) is not reported (null): the Lie brackets move the "
+            "contact coordinates eta over both surfaces, so every contact needs surfaces, and "
+            f"contact{'s' if len(point) > 1 else ''} {_contact_list(built, point)} "
+            f"{'are point contacts' if len(point) > 1 else 'is a point contact'}")
+        return None
+    try:
+        return lie_rank_test(built.grasp, built.state, depth=depth, system=system)
+    except DexkinError as exc:
+        notes.append(f"controllability (eqs. 25/26) is not reported (null): "
+                     f"{' '.join(str(exc).split())}")
+        return None
+
+
+def _check_options(cone: str, n_edges: int, depth: int, system: str) -> None:
+    if cone not in CONE_METHODS:
+        raise DexkinError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+    if isinstance(n_edges, bool) or not isinstance(n_edges, int | np.integer) or n_edges < 3:
+        raise DexkinError(f"n_edges must be an integer >= 3; got {n_edges!r}")
+    if isinstance(depth, bool) or not isinstance(depth, int | np.integer) or depth < 1:
+        raise DexkinError(f"depth must be an integer >= 1; got {depth!r}")
+    if system not in CONTROLLABILITY_SYSTEMS:
+        raise DexkinError(f"system must be one of {list(CONTROLLABILITY_SYSTEMS)}; got "
+                          f"{system!r}")
+
+
+def analyze(built: BuiltScenario, *, rank_tol: float | None = None, cone: str = "linearized",
+            n_edges: int = 8, controllability: bool = False, depth: int = 3,
+            system: str = "eq25") -> GraspAnalysis:
     """Analyse a built scenario at its state.
 
     Args:
@@ -339,7 +534,25 @@ def analyze(built: BuiltScenario, *, rank_tol: float | None = None) -> GraspAnal
         rank_tol: absolute rank tolerance for every rank decision; default the scenario's
             ``tolerances.rank``, and if that is null the default of :mod:`dexkin.analysis.linalg`
             (``RANK_RTOL · max(σ_1, 1)``).
+        cone: ``"linearized"`` (inscribed pyramids) or ``"exact"`` cones for the force-closure
+            margin (docs/stability.md §3).
+        n_edges: edges n ≥ 3 of the linearized cones (ε, wrench volume and the linearized
+            margin; the first cuts of the exact margin).
+        controllability: also run the Lie-algebra rank test of eqs. (25)/(26) (section 5;
+            seconds, not milliseconds).
+        depth: the longest Lie brackets of that test.
+        system: ``"eq25"`` (inputs Ṽ_ocg) or ``"eq26"`` (inputs θ̇_gf).
+
+    Force closure and quality are computed when every contact that transmits tangential force
+    has friction data (:func:`dexkin.stability.force_closure`, :func:`dexkin.stability.quality`
+    with ``DEFAULT_MEASURES``, both with ``n_edges`` and ``cone`` and the default characteristic
+    length); otherwise, or when they fail (e.g. a contact model with no friction model), they
+    are None and a note says why.
+
+    Raises:
+        DexkinError: a bad ``cone``, ``n_edges``, ``depth`` or ``system``.
     """
+    _check_options(cone, n_edges, depth, system)
     tol = rank_tol if rank_tol is not None else built.scenario.tolerances.rank
     k = built.kinematics()
     J_f, G, J_h = k.J_f, k.G, k.J_h
@@ -361,14 +574,22 @@ def analyze(built: BuiltScenario, *, rank_tol: float | None = None) -> GraspAnal
         mt = manipulable(J_oc, J_f, tol)
         dt = kinematically_determined(J_oc, J_f, tol)
         r_oc = svd_rank(J_oc, tol, name="J_oc")
+    fc, q = _stability(built, k, cone, int(n_edges), notes)
+    ctrl = _lie_rank(built, int(depth), system, notes) if controllability else None
     return GraspAnalysis(
         built=built, kinematics=k, J_f=J_f, G=G, J_h=J_h, J_oc=J_oc,
         rank_J_f=svd_rank(J_f, tol, name="J_f"), rank_J_oc=r_oc,
         rank_G=svd_rank(G, tol, name="G"), rank_J_h=svd_rank(J_h, tol, name="J_h"),
         manipulability=mt, determinacy=dt, classification=classify(G, J_h, tol),
-        rank_tol=tol, notes=tuple(notes))
+        rank_tol=tol, notes=tuple(notes), force_closure=fc, quality=q, cone=cone,
+        n_edges=int(n_edges), controllability=ctrl, controllability_system=system,
+        controllability_depth=int(depth), controllability_requested=controllability)
 
 
-def analyze_file(path: str | Path, *, rank_tol: float | None = None) -> GraspAnalysis:
-    """:func:`~dexkin.io.load_scenario`, :func:`~dexkin.io.build_scenario` and :func:`analyze`."""
-    return analyze(build_scenario(load_scenario(path)), rank_tol=rank_tol)
+def analyze_file(path: str | Path, *, rank_tol: float | None = None,
+                 **options: Any) -> GraspAnalysis:
+    """:func:`~dexkin.io.load_scenario`, :func:`~dexkin.io.build_scenario` and :func:`analyze`.
+
+    ``options`` are those of :func:`analyze` (``cone``, ``n_edges``, ``controllability``, …).
+    """
+    return analyze(build_scenario(load_scenario(path)), rank_tol=rank_tol, **options)

@@ -15,6 +15,11 @@ describes every key.  Three steps, each reachable from Python:
   ``tolerances.closure`` raises :class:`~dexkin.exceptions.ClosureError` with the residual).
 * :mod:`dexkin.io.report` analyses the result.
 
+A finger of ``type: urdf`` is read from a URDF file (``urdf:`` a path relative to the scenario
+file, or ``dexkin:<name>`` for a hand shipped with dexkin; needs ``pip install 'dexkin[urdf]'``):
+the chain from ``base_link`` to ``tip_link`` (docs/hands.md).  Fingers naming the same file and
+base link share a palm: together they are a hand.
+
 Frames.  Point contacts and the surfaces of intermediate links are given in the finger's base
 frame at θ = 0 (for a chain, every link frame coincides with the base frame there); a surface on
 the fingertip (the default) is placed by its ``pose`` in the tip frame.  Rotations given as
@@ -41,6 +46,7 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
+    PrivateAttr,
     Tag,
     ValidationError,
     field_validator,
@@ -79,6 +85,7 @@ __all__ = [
     "RotationSpec",
     "Scenario",
     "ScenarioError",
+    "UrdfFingerSpec",
     "build_grasp",
     "build_scenario",
     "load_scenario",
@@ -97,7 +104,7 @@ SURFACE_TYPES: tuple[str, ...] = ("sphere", "plane", "cylinder", "ellipsoid", "s
                                   "parametric")
 
 #: Finger types, by their ``type`` key.
-FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed")
+FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed", "urdf")
 
 
 class ScenarioError(DexkinError, ValueError):
@@ -541,9 +548,54 @@ class FixedFingerSpec(_FingerSpec):
         return SerialChain([], base=_pose(self.pose), name=self.name)
 
 
+_BOX_FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
+
+
+class CollisionSpec(_Spec):
+    """``{link?, index?, face?, end?, rotation?}``: a URDF collision primitive as the surface.
+
+    ``link`` is a URDF link name (default: the finger's tip link), ``index`` which of its
+    ``<collision>`` elements (default 0); ``face`` picks a box face, ``end`` a capsule's end cap;
+    ``rotation`` turns the surface frame (e.g. a sphere chart's poles away from the contacts).
+    """
+
+    link: Name | None = None
+    index: Annotated[int, Field(strict=True, ge=0)] = 0
+    face: Literal["+x", "-x", "+y", "-y", "+z", "-z"] = "+z"
+    end: Literal["+z", "-z"] = "+z"
+    rotation: RotationSpec | None = None
+
+
+class UrdfFingerSpec(_FingerSpec):
+    """``{type: urdf, name, urdf, base_link, tip_link, base?, tip?, theta?, surface?, collision?}``.
+
+    The chain from ``base_link`` (fixed in the palm) to ``tip_link`` of a URDF file; ``urdf`` is
+    a path relative to the scenario file or ``dexkin:<shipped hand>``.  ``base`` is the pose of
+    ``base_link`` in the palm, ``tip`` an extra transform after the tip link frame.  The
+    fingertip surface is ``surface`` (placed as for a chain finger) or, without it, the URDF
+    collision primitive chosen by ``collision`` (default: the tip link's first one).
+    """
+
+    type: Literal["urdf"]
+    urdf: Name
+    base_link: Name
+    tip_link: Name
+    base: PoseSpec | None = None
+    tip: PoseSpec | None = None
+    theta: list[FiniteFloat] | None = None
+    collision: CollisionSpec | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> UrdfFingerSpec:
+        if self.surface is not None and self.collision is not None:
+            raise _fail("give surface or collision (a URDF collision primitive), not both",
+                        "collision")
+        return self
+
+
 FingerSpec = Annotated[
     Annotated[FreeFingerSpec, Tag("free")] | Annotated[ChainFingerSpec, Tag("chain")]
-    | Annotated[FixedFingerSpec, Tag("fixed")],
+    | Annotated[FixedFingerSpec, Tag("fixed")] | Annotated[UrdfFingerSpec, Tag("urdf")],
     Discriminator(_type_tag, custom_error_type="dexkin_finger_type",
                   custom_error_message="unknown finger type"),
 ]
@@ -653,6 +705,14 @@ class Scenario(_Spec):
     fingers: Annotated[list[FingerSpec], Field(min_length=1)]
     contacts: Annotated[list[ContactSpec], Field(min_length=1)]
     tolerances: TolerancesSpec = Field(default_factory=lambda: TolerancesSpec())
+    # The folder that relative file names (URDF files) are resolved against: the scenario file's
+    # folder when read by load_scenario, else the base_dir given, else the working directory.
+    _base_dir: Path | None = PrivateAttr(default=None)
+
+    @property
+    def base_dir(self) -> Path:
+        """The folder that relative file names in the scenario are resolved against."""
+        return self._base_dir if self._base_dir is not None else Path.cwd()
 
     @model_validator(mode="after")
     def _cross_check(self) -> Scenario:
@@ -671,7 +731,9 @@ class Scenario(_Spec):
             fin = self.fingers[names[c.finger]]
             link = c.link if c.link is not None else (
                 c.surface.link if c.surface is not None else None)
-            if link is not None and link not in fin.link_range():
+            # A URDF finger's links are known once its file is read (checked when building).
+            if (link is not None and not isinstance(fin, UrdfFingerSpec)
+                    and link not in fin.link_range()):
                 links = fin.link_range()
                 have = (f"links {links[0]}..{links[-1]} (0 the base, {links[-1]} the last "
                         "moving link; omit link for the tip)" if len(links) > 1 else
@@ -681,7 +743,7 @@ class Scenario(_Spec):
             if c.is_point_contact:
                 continue
             surf = c.surface if c.surface is not None else fin.surface
-            if surf is None:
+            if surf is None and not isinstance(fin, UrdfFingerSpec):
                 raise _fail(f"finger {fin.name!r} has no surface: give fingers[{names[fin.name]}]"
                             f".surface or {at}.surface for a surface contact, or point and "
                             "normal for a point contact", at)
@@ -698,7 +760,8 @@ class Scenario(_Spec):
             if isinstance(f, FreeFingerSpec) and f.pose is None and f.name not in derivable:
                 raise _fail("a free finger needs a pose, or a surface contact with eta from "
                             "which closure gives the pose", f"fingers[{i}]")
-            if isinstance(f, ChainFingerSpec) and f.theta is None and f.name not in derivable:
+            if (isinstance(f, ChainFingerSpec | UrdfFingerSpec) and f.theta is None
+                    and f.name not in derivable):
                 raise _fail("a chain finger needs theta, or a surface contact with eta from "
                             "which inverse kinematics finds theta", f"fingers[{i}]")
         return self
@@ -715,8 +778,15 @@ def _clean_loc(loc: tuple[int | str, ...], data: Any) -> list[int | str]:
     """Drop the parts of a pydantic location that are not keys of the input (union tags)."""
     out: list[int | str] = []
     cur = data
+    tag_skipped: object = None
     for i, part in enumerate(loc):
         last = i == len(loc) - 1
+        if (isinstance(cur, Mapping) and cur is not tag_skipped and cur.get("type") == part
+                and part in SURFACE_TYPES + FINGER_TYPES):
+            # The tag pydantic puts after a discriminated union's location (a finger type
+            # may also be a key of its mapping: {type: urdf, urdf: ...}).
+            tag_skipped = cur
+            continue
         if isinstance(cur, Mapping) and part in cur:
             cur = cur[part]
             out.append(part)
@@ -813,8 +883,12 @@ def _yaml_message(exc: yaml.YAMLError) -> str:
     return f"invalid YAML: {' '.join(str(exc).split())}"
 
 
-def scenario_from_dict(data: Any, *, source: str = "<scenario>") -> Scenario:
+def scenario_from_dict(data: Any, *, source: str = "<scenario>",
+                       base_dir: str | Path | None = None) -> Scenario:
     """Validate a scenario given as a mapping (as parsed from YAML).
+
+    ``base_dir`` is the folder that relative file names (``urdf:``) are resolved against
+    (default: the working directory when the scenario is built).
 
     Raises:
         ScenarioError: ``"<source>: <key path>: <problem>"`` for the first problems found.
@@ -824,13 +898,17 @@ def scenario_from_dict(data: Any, *, source: str = "<scenario>") -> Scenario:
         raise ScenarioError(f"{source}: a scenario must be a mapping with keys object, fingers, "
                             f"contacts; got {got}")
     try:
-        return Scenario.model_validate(data)
+        scn = Scenario.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(f"{source}: {_validation_message(exc, data)}") from None
+    if base_dir is not None:
+        scn._base_dir = Path(base_dir)
+    return scn
 
 
-def scenario_from_yaml(text: str, *, source: str = "<string>") -> Scenario:
-    """Parse and validate a scenario from YAML text.
+def scenario_from_yaml(text: str, *, source: str = "<string>",
+                       base_dir: str | Path | None = None) -> Scenario:
+    """Parse and validate a scenario from YAML text (``base_dir`` as in scenario_from_dict).
 
     Raises:
         ScenarioError: for invalid YAML (with line and column) or a schema violation.
@@ -839,7 +917,7 @@ def scenario_from_yaml(text: str, *, source: str = "<string>") -> Scenario:
         data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: {_yaml_message(exc)}") from None
-    return scenario_from_dict(data, source=source)
+    return scenario_from_dict(data, source=source, base_dir=base_dir)
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -858,7 +936,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(f"{p}: is a directory, not a scenario file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{p}: cannot read the scenario file: {exc}") from None
-    return scenario_from_yaml(text, source=str(p))
+    return scenario_from_yaml(text, source=str(p), base_dir=p.resolve().parent)
 
 
 # ---------------------------------------------------------------------------- building
@@ -911,9 +989,17 @@ def build_grasp(scenario: Scenario) -> Grasp:
             obj_surface = s.object.surface.build()
             obj_surface_pose = _pose(s.object.surface.pose)
     fingers: list[Finger] = []
+    models: dict[Path | str, Any] = {}
+    urdf_surfaces: dict[str, Any] = {}
     for i, f in enumerate(s.fingers):
         with _at(f"fingers[{i}]"):
-            fingers.append(FreeFinger(f.name) if isinstance(f, FreeFingerSpec) else f.build())
+            if isinstance(f, UrdfFingerSpec):
+                fin, fs = _build_urdf_finger(f, s.base_dir, models, f"fingers[{i}]")
+                fingers.append(fin)
+                urdf_surfaces[f.name] = fs
+            else:
+                fingers.append(FreeFinger(f.name) if isinstance(f, FreeFingerSpec)
+                               else f.build())
     by_name = {f.name: (i, f) for i, f in enumerate(s.fingers)}
     contacts: list[GraspContact] = []
     for k, c in enumerate(s.contacts):
@@ -931,7 +1017,22 @@ def build_grasp(scenario: Scenario) -> Grasp:
                                              friction=friction, name=c.name))
                 continue
             sspec = c.surface if c.surface is not None else fspec.surface
-            assert sspec is not None  # checked by Scenario._cross_check
+            if sspec is None:  # a URDF finger: its collision primitive
+                fs = urdf_surfaces.get(fspec.name)
+                if fs is None:
+                    raise ScenarioError(
+                        f"contacts[{k}]: finger {fspec.name!r} has no surface: its tip link "
+                        f"{getattr(fspec, 'tip_link', '?')!r} has no <collision> element; give "
+                        f"fingers[{i}].surface, fingers[{i}].collision or contacts[{k}].surface")
+                if c.link is not None and c.link != fs.link:
+                    raise ScenarioError(
+                        f"contacts[{k}].link: the surface of finger {fspec.name!r} ({fs.source}) "
+                        f"is on link {fs.link if fs.link is not None else 'None (the tip)'}; "
+                        f"got link {c.link}")
+                contacts.append(GraspContact(c.finger, model, link=fs.link, surface=fs.surface,
+                                             surface_pose=fs.pose, friction=friction,
+                                             name=c.name))
+                continue
             where = f"contacts[{k}].surface" if c.surface is not None else f"fingers[{i}].surface"
             with _at(where):
                 surface = sspec.build()
@@ -942,6 +1043,36 @@ def build_grasp(scenario: Scenario) -> Grasp:
     with _at("contacts"):
         return Grasp(fingers, contacts, object_surface=obj_surface,
                      object_surface_pose=obj_surface_pose)
+
+
+def _build_urdf_finger(f: UrdfFingerSpec, base_dir: Path, models: dict[Path | str, Any],
+                       at: str) -> tuple[Finger, Any]:
+    """A URDF finger and its collision surface (or None), loading each file once."""
+    from dexkin.fingers.urdf import load_urdf  # yourdfpy is imported only for URDF fingers
+
+    if f.urdf.startswith("dexkin:"):
+        key: Path | str = f.urdf
+    else:
+        key = (base_dir / f.urdf).resolve()
+    if key not in models:
+        with _at(f"{at}.urdf"):
+            models[key] = load_urdf(key)
+    model = models[key]
+    with _at(at):
+        fin = model.finger(f.base_link, f.tip_link, name=f.name,
+                           base=None if f.base is None else f.base.as_matrix(),
+                           tip_offset=None if f.tip is None else f.tip.as_matrix())
+    fs = None
+    if f.surface is None:
+        col = f.collision or CollisionSpec()
+        link = col.link if col.link is not None else f.tip_link
+        has = len(model.collisions(link)) > 0 if link in model.link_names else True
+        if f.collision is not None or has:
+            with _at(f"{at}.collision"):
+                fs = fin.collision_surface(
+                    col.link, col.index, face=col.face, end=col.end,
+                    rotation=None if col.rotation is None else col.rotation.as_matrix())
+    return fin, fs
 
 
 def build_scenario(scenario: Scenario) -> BuiltScenario:
@@ -969,6 +1100,10 @@ def build_scenario(scenario: Scenario) -> BuiltScenario:
         elif isinstance(f, FixedFingerSpec):
             configs[f.name] = np.zeros(0)
         elif f.theta is not None:
+            if len(f.theta) != fin.dof:
+                raise ScenarioError(
+                    f"fingers[{i}].theta: needs one value per joint ({fin.dof}: "
+                    f"{', '.join(getattr(fin, 'joint_names', ()))}); got {len(f.theta)}")
             with _at(f"fingers[{i}].theta"):
                 configs[f.name] = fin.check_limits(np.array(f.theta, dtype=np.float64))
     eta = np.full((len(s.contacts), 5), np.nan)

@@ -1,0 +1,526 @@
+"""Grasp optimization: move the contacts over the object's surface to increase a quality measure.
+
+:func:`optimize_grasp` takes a built scenario whose contacts all have surfaces and friction data,
+and
+
+1. runs :func:`dexkin.stability.ascend` on the object's surface (placed in the object frame by
+   the scenario's surface pose) from the contacts' α_o, with their ψ held fixed and the
+   characteristic length L of the starting grasp held fixed (the default L of
+   :func:`dexkin.stability.quality`: the largest distance of a contact point from the object's
+   origin), so that the ascent's first value is the measure ``dexkin analyze`` reports;
+2. rebuilds a consistent grasp state at every accepted step of the ascent, in order: the object
+   pose, every α_f and ψ are kept; a free fingertip follows by closure (eq. 5); a chain finger
+   whose θ the scenario gives follows by inverse kinematics started from its previous θ (one
+   without θ is solved from θ = 0 as when the scenario is loaded); closure is then checked.  At
+   the first step where a finger cannot follow (out of reach or past a joint limit, or a finger
+   with several contacts that cannot keep them all) the optimization stops at the previous step
+   and says so.  A finger with fewer than six joints can follow only the η its kinematics allows,
+   so with α_f and ψ held it typically cannot follow at all;
+3. evaluates the measure at the start and at the end exactly as ``dexkin analyze`` does
+   (:func:`dexkin.stability.quality` on the grasp's own kinematics).
+
+The improved scenario (:meth:`GraspOptimization.scenario_data`, :meth:`GraspOptimization.to_yaml`,
+:meth:`GraspOptimization.write`) is the input scenario with every contact's ``eta`` set to the
+improved η, the ``theta`` of chain fingers that gave one and the ``pose`` of free fingers that
+gave one updated, and relative URDF paths rewritten for the folder it is written to; everything
+else is copied.  It is validated and built before it is returned.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin.exceptions import DexkinError
+from dexkin.fingers import FreeFinger, SerialChain
+from dexkin.fingers.ik import inverse_kinematics
+from dexkin.grasp import Friction, Grasp, GraspState
+from dexkin.io.report import _dumps, _fmt, _list, _num
+from dexkin.io.scenario import (
+    BuiltScenario,
+    FixedFingerSpec,
+    Scenario,
+    UrdfFingerSpec,
+    build_scenario,
+    scenario_from_dict,
+)
+from dexkin.lie import se3, so3
+from dexkin.stability import (
+    CONE_METHODS,
+    AscentPath,
+    ContactFrictionModel,
+    ContactSystem,
+    ascend,
+    friction_models,
+    quality,
+    quality_of_alpha,
+)
+from dexkin.surfaces.base import Derivatives, Surface
+
+__all__ = [
+    "MEASURE_ALIASES",
+    "OPTIMIZE_MEASURES",
+    "GraspOptimization",
+    "OptimizeError",
+    "measure_name",
+    "optimize_grasp",
+]
+
+F = NDArray[np.float64]
+
+#: Measures that :func:`optimize_grasp` can increase (those of :mod:`dexkin.stability` that depend
+#: only on where the contacts are: not ``hand_manipulability``).
+OPTIMIZE_MEASURES: tuple[str, ...] = ("epsilon_l1", "epsilon_linf", "wrench_volume", "sigma_min",
+                                      "isotropy", "ellipsoid_volume", "margin")
+
+#: Short names accepted for measures.
+MEASURE_ALIASES: dict[str, str] = {"eps": "epsilon_l1", "epsilon": "epsilon_l1"}
+
+#: Default first trial step of the ascent, as a fraction of the object surface's length scale.
+DEFAULT_STEP_FRACTION = 0.1
+
+
+class OptimizeError(DexkinError, ValueError):
+    """A scenario cannot be optimized (point contacts, missing friction data, a bad option)."""
+
+
+def measure_name(name: str) -> str:
+    """The canonical name of a measure (aliases: ``eps``, ``epsilon`` → ``epsilon_l1``).
+
+    Raises:
+        OptimizeError: an unknown measure; the message lists the valid names.
+    """
+    key = str(name).strip().lower()
+    key = MEASURE_ALIASES.get(key, key)
+    if key not in OPTIMIZE_MEASURES:
+        options = ", ".join([*MEASURE_ALIASES, *OPTIMIZE_MEASURES])
+        raise OptimizeError(f"unknown measure {name!r}; expected one of: {options}")
+    return key
+
+
+class _PosedChart(Surface):
+    """``c'(α) = R c(α) + p``: a chart carried into another frame by a rigid transform.
+
+    The object's surface in the object frame (the scenario's surface pose), so that the contact
+    frames of :meth:`ContactSystem.from_surface` are those of the grasp.
+    """
+
+    def __init__(self, base: Surface, pose: F) -> None:
+        self.base = base
+        self.R = np.array(pose[:3, :3])
+        self.p = np.array(pose[:3, 3])
+        self.domain = base.domain
+
+    @property
+    def length_scale(self) -> float:
+        """The base surface's length scale."""
+        return self.base.length_scale
+
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """Transformed chart and derivatives."""
+        d = self.base.derivatives(alpha)
+        rot = [np.einsum("ij,...j->...i", self.R, x) for x in d]
+        return Derivatives(rot[0] + self.p, *rot[1:])
+
+    def _project_raw(self, P: F) -> F:
+        return self.base._project_raw(np.einsum("ji,...j->...i", self.R, P - self.p))
+
+    def __repr__(self) -> str:
+        return f"posed({self.base!r})"
+
+
+def _labels(grasp: Grasp, ks: list[int]) -> str:
+    return ", ".join(f"{k} ({grasp.contacts[k].label})" for k in ks)
+
+
+def _check_grasp(built: BuiltScenario) -> tuple[ContactFrictionModel, ...]:
+    """Surfaces and friction data at every contact; returns the friction models."""
+    g = built.grasp
+    point = [k for k, c in enumerate(g.contacts) if not c.has_surface]
+    if point or g.object_surface is None:
+        raise OptimizeError(
+            "optimize-grasp moves the contacts over the object's surface, so every contact "
+            f"needs surfaces; contact{'s' if len(point) > 1 else ''} {_labels(g, point)} "
+            f"{'are point contacts' if len(point) > 1 else 'is a point contact'}")
+    charted = [k for k, c in enumerate(g.contacts) if c.object_chart is not None]
+    if charted:
+        raise OptimizeError(f"contacts {_labels(g, charted)} use another chart of the object's "
+                            "surface; optimize-grasp needs every α_o on the object's own chart")
+    missing = []
+    for k, c in enumerate(g.contacts):
+        kind = ContactFrictionModel.from_contact(c, Friction(0.0)).kind  # raises if unsupported
+        if kind in ("point_with_friction", "soft_finger") and c.friction is None:
+            missing.append(k)
+    if missing:
+        raise OptimizeError(
+            "optimize-grasp needs the friction coefficient of every contact that transmits "
+            f"tangential force; contact{'s' if len(missing) > 1 else ''} {_labels(g, missing)} "
+            f"ha{'ve' if len(missing) > 1 else 's'} no friction (give contacts[k].friction: "
+            "{mu, torsional})")
+    return friction_models(g.contacts)
+
+
+def _theta_given(spec: Any) -> bool:
+    return getattr(spec, "theta", None) is not None
+
+
+def _rebuild(built: BuiltScenario, previous: GraspState, eta: F) -> GraspState:
+    """The state with contact coordinates ``eta (m, 5)``, the fingers following (module doc).
+
+    Raises:
+        DexkinError: a finger cannot follow (UnreachableError, ClosureError, …).
+    """
+    g, scn = built.grasp, built.scenario
+    tol = scn.tolerances.closure
+    g_po = previous.object_pose
+    configs: list[F | None] = []
+    for i, (fin, spec) in enumerate(zip(g.fingers, scn.fingers, strict=True)):
+        ks = [k for k, c in enumerate(g.contacts) if c.finger == fin.name]
+        moved = [k for k in ks if not np.array_equal(eta[k], previous.eta[k])]
+        if isinstance(spec, FixedFingerSpec) and moved:
+            raise DexkinError(f"contact {moved[0]} ({g.contacts[moved[0]].label}) is on the "
+                              f"fixed body {fin.name!r}, which cannot follow it")
+        if not ks or isinstance(spec, FixedFingerSpec):
+            configs.append(previous.finger_configs[i])  # nothing to follow, or cannot move
+        elif isinstance(fin, FreeFinger):
+            configs.append(None)  # closure through its first contact
+        elif isinstance(fin, SerialChain) and _theta_given(spec):
+            k = ks[0]
+            target = g_po @ se3.inverse(g._surface_g_lo(k, eta[k]))
+            res = inverse_kinematics(fin, target, link=g.contacts[k].link,
+                                     theta0=previous.finger_configs[i], tol=0.01 * tol)
+            if not bool(res.converged):
+                raise DexkinError(
+                    f"chain finger {fin.name!r} cannot reach contact {k} "
+                    f"({g.contacts[k].label}) at its new position: inverse kinematics stopped "
+                    f"at residual {float(res.residual):.3g} (translation "
+                    f"{float(res.translation_residual):.3g}, rotation "
+                    f"{float(res.rotation_residual):.3g} rad), tolerance {0.01 * tol:g}")
+            configs.append(res.theta)
+        else:
+            configs.append(None)  # inverse kinematics from theta = 0, as when loading
+    return g.state(g_po, configs, eta, closure_tol=tol)
+
+
+@dataclass(frozen=True, eq=False)
+class GraspOptimization:
+    """The result of :func:`optimize_grasp`.
+
+    Attributes:
+        original: the scenario as given.
+        improved: the improved scenario, validated and built.
+        measure: the measure increased (a name of :data:`OPTIMIZE_MEASURES`).
+        before: the measure at the start, as ``dexkin analyze`` computes it.
+        after: the measure at the improved state, likewise.
+        steps: accepted ascent steps kept (the improved state is the ascent's iterate ``steps``).
+        max_steps: the most steps allowed.
+        step_size: length of the first trial move of the fastest contact, per step.
+        path: the whole ascent (:class:`~dexkin.stability.AscentPath`; values at fixed L).
+        message: why the optimization stopped.
+        stopped_early: a finger could not follow the ascent beyond ``steps``.
+        cone: cone treatment (for the margin).
+        n_edges: edges of the linearized cones.
+        length: the characteristic length L held fixed during the ascent.
+        data: the improved scenario as a mapping (relative file names as in the input).
+        base_dir: the folder that relative file names in ``data`` are relative to.
+        source: where the scenario came from (a path, for reports), or None.
+        notes: explanations.
+    """
+
+    original: BuiltScenario
+    improved: BuiltScenario
+    measure: str
+    before: float
+    after: float
+    steps: int
+    max_steps: int
+    step_size: float
+    path: AscentPath
+    message: str
+    stopped_early: bool
+    cone: str
+    n_edges: int
+    length: float
+    data: dict[str, Any]
+    base_dir: Path
+    source: str | None
+    notes: tuple[str, ...]
+
+    @property
+    def alpha_before(self) -> F:
+        """``(m, 2)`` the contacts' α_o at the start."""
+        return np.array(self.original.state.eta[:, :2])
+
+    @property
+    def alpha_after(self) -> F:
+        """``(m, 2)`` the contacts' α_o at the improved state."""
+        return np.array(self.improved.state.eta[:, :2])
+
+    # ------------------------------------------------------------------ the scenario out
+    def scenario_data(self, relative_to: str | Path | None = None) -> dict[str, Any]:
+        """The improved scenario as a mapping, with relative URDF paths valid from ``relative_to``.
+
+        Args:
+            relative_to: the folder the scenario will be read from (default: the input's).
+        """
+        out = copy.deepcopy(self.data)
+        if relative_to is None:
+            return out
+        new_dir = Path(relative_to).resolve()
+        for spec, f in zip(self.improved.scenario.fingers, out["fingers"], strict=True):
+            if not isinstance(spec, UrdfFingerSpec):
+                continue
+            for key in ("urdf", "file"):  # the key that names the URDF file
+                name = f.get(key)
+                if isinstance(name, str) and not name.startswith("dexkin:"):
+                    p = Path(name)
+                    if not p.is_absolute():
+                        f[key] = Path(os.path.relpath((self.base_dir / p).resolve(),
+                                                      new_dir)).as_posix()
+        return out
+
+    def to_yaml(self, relative_to: str | Path | None = None) -> str:
+        """The improved scenario as YAML text (a header comment, then the mapping)."""
+        src = f" from {self.source}" if self.source else ""
+        head = (f"# Improved by dexkin optimize-grasp{src}: {self.measure} "
+                f"{_fmt(self.before)} -> {_fmt(self.after)} in {self.steps} steps.\n"
+                "# The contacts' eta (and the theta / pose of fingers that gave one) are "
+                "updated; the rest is copied.\n")
+        body = yaml.safe_dump(self.scenario_data(relative_to), sort_keys=False,
+                              default_flow_style=None, allow_unicode=True, width=100)
+        return head + body
+
+    def write(self, path: str | Path, *, overwrite: bool = False) -> Path:
+        """Write :meth:`to_yaml` (relative URDF paths adjusted to the file's folder).
+
+        Raises:
+            OptimizeError: the file exists and ``overwrite`` is False, or it is a directory.
+        """
+        p = Path(path)
+        if p.is_dir():
+            raise OptimizeError(f"{p} is a directory")
+        if p.exists() and not overwrite:
+            raise OptimizeError(f"{p} exists; refusing to overwrite it (pass overwrite=True)")
+        p.write_text(self.to_yaml(p.resolve().parent), encoding="utf-8")
+        return p
+
+    # ------------------------------------------------------------------ reports
+    def _contact_entries(self) -> list[dict[str, Any]]:
+        g = self.original.grasp
+        a0, a1 = self.alpha_before, self.alpha_after
+        return [{"index": k, "name": c.name, "finger": c.finger,
+                 "alpha_o_before": _list(a0[k]), "alpha_o_after": _list(a1[k])}
+                for k, c in enumerate(g.contacts)]
+
+    def as_dict(self, out: str | Path | None = None) -> dict[str, Any]:
+        """JSON-ready summary.
+
+        Keys: ``measure``, ``before``, ``after``, ``improvement`` (after − before), ``steps``,
+        ``max_steps``, ``step_size``, ``stopped_early``, ``converged``, ``message``, ``cone``,
+        ``n_edges``, ``length``, ``ascent_values`` (the ascent's values at fixed L, up to
+        ``steps``), ``contacts`` [{index, name, finger, alpha_o_before, alpha_o_after}],
+        ``out`` (the file written, or None) and ``notes``.
+        """
+        return {
+            "measure": self.measure, "before": _num(self.before), "after": _num(self.after),
+            "improvement": _num(self.after - self.before),
+            "steps": self.steps, "max_steps": self.max_steps, "step_size": self.step_size,
+            "stopped_early": self.stopped_early, "converged": bool(self.path.converged)
+            and not self.stopped_early, "message": self.message,
+            "cone": self.cone, "n_edges": self.n_edges, "length": _num(self.length),
+            "ascent_values": _list(self.path.values[:self.steps + 1]),
+            "contacts": self._contact_entries(),
+            "out": None if out is None else str(out),
+            "notes": list(self.notes),
+        }
+
+    def as_json(self, out: str | Path | None = None, indent: int | None = 2) -> str:
+        """:meth:`as_dict` as strict JSON (no NaN)."""
+        return _dumps(self.as_dict(out), indent)
+
+    def as_text(self, out: str | Path | None = None) -> str:
+        """A readable summary (ASCII only)."""
+        lines: list[str] = []
+        if self.source:
+            lines.append(f"scenario        {self.source}")
+        cones = (f"{self.cone} cones, {self.n_edges} edges" if self.cone == "linearized"
+                 else "exact cones")
+        lines.append(f"measure         {self.measure} ({cones}; L = {_fmt(self.length)})")
+        lines.append(f"before          {_fmt(self.before)}")
+        change = _fmt(self.after - self.before)
+        lines.append(f"after           {_fmt(self.after)}  (change {change})")
+        lines.append(f"steps           {self.steps} of at most {self.max_steps}: "
+                     f"{_ascii(self.message)}")
+        if out is not None:
+            lines.append(f"written         {out}")
+        lines.append("")
+        lines.append("contacts (alpha_o = (u_o, v_o) on the object's surface)")
+        rows = [["#", "name", "finger", "alpha_o before", "alpha_o after"]]
+        for c in self._contact_entries():
+            rows.append([str(c["index"]), c["name"] or "-", c["finger"],
+                         _pair(c["alpha_o_before"]), _pair(c["alpha_o_after"])])
+        widths = [max(len(r[j]) for r in rows) for j in range(len(rows[0]))]
+        lines += ["  " + "  ".join(x.ljust(w) for x, w in zip(r, widths, strict=True)).rstrip()
+                  for r in rows]
+        if self.notes:
+            lines.append("")
+            lines += [f"note: {_ascii(n)}" for n in self.notes]
+        return "\n".join(lines) + "\n"
+
+
+def _pair(v: list[float]) -> str:
+    return "(" + ", ".join(f"{x:9.6f}" for x in v) + ")"
+
+
+def _ascii(text: str) -> str:
+    table = {"α": "alpha", "η": "eta", "θ": "theta", "ψ": "psi", "∇": "grad", "≤": "<=",
+             "≥": ">=", "−": "-", "‖": "|"}
+    return "".join(table.get(ch, ch) for ch in text).encode("ascii", "replace").decode()
+
+
+def _follow_note(built: BuiltScenario, last: int, exc: DexkinError) -> str:
+    """Why the fingers stopped following, with a hint for chains with fewer than 6 joints."""
+    text = (f"the fingers cannot follow the contacts beyond step {last}, so the improved scenario "
+            f"is the state of step {last}")
+    short = [f for f in built.grasp.fingers
+             if isinstance(f, SerialChain) and 0 < f.dof < 6 and repr(f.name) in str(exc)]
+    if short:
+        f = short[0]
+        text += (f"; finger {f.name!r} has {f.dof} joints, and with the contacts' alpha_f and psi "
+                 "held fixed (as optimize-grasp does) a finger with fewer than 6 joints can reach "
+                 "only isolated contact positions")
+    return text
+
+
+def _improved_data(built: BuiltScenario, state: GraspState,
+                   source: Mapping[str, Any] | str | None) -> dict[str, Any]:
+    """The input mapping with eta, theta (where given) and free poses (where given) updated."""
+    scn = built.scenario
+    if isinstance(source, str):
+        source = yaml.safe_load(source)  # validated already: it built ``built``
+    if isinstance(source, Mapping):
+        data = copy.deepcopy(dict(source))
+    else:
+        data = scn.model_dump(exclude_unset=True, mode="json", warnings=False)
+    g = built.grasp
+    for k, c in enumerate(data["contacts"]):
+        e = state.eta[k]
+        c["eta"] = {"alpha_o": [float(x) + 0.0 for x in e[0:2]],
+                    "alpha_f": [float(x) + 0.0 for x in e[2:4]], "psi": float(e[4]) + 0.0}
+    for i, (fin, f) in enumerate(zip(g.fingers, data["fingers"], strict=True)):
+        cfg = state.finger_configs[i]
+        if isinstance(fin, FreeFinger) and f.get("pose") is not None:
+            f["pose"] = {"position": [float(x) + 0.0 for x in cfg[:3, 3]],
+                         "rotation": {"quaternion_wxyz": [float(x) + 0.0 for x in
+                                                          so3.as_quaternion(cfg[:3, :3])]}}
+        elif f.get("theta") is not None:
+            f["theta"] = [float(x) + 0.0 for x in cfg]
+    return data
+
+
+def optimize_grasp(built: BuiltScenario, measure: str, *, steps: int = 50,
+                   step_size: float | None = None, n_edges: int = 8, cone: str = "linearized",
+                   source: Mapping[str, Any] | str | None = None,
+                   source_name: str | None = None) -> GraspOptimization:
+    """Move the contacts over the object's surface by gradient ascent of a measure (module doc).
+
+    Args:
+        built: a built scenario whose contacts all have surfaces and friction data.
+        measure: a name of :data:`OPTIMIZE_MEASURES` or an alias (``eps``).
+        steps: the most ascent steps (≥ 0).
+        step_size: length (object units) of the fastest contact's first trial move per step;
+            default ``DEFAULT_STEP_FRACTION`` (0.1) × the object surface's length scale.
+        n_edges: edges n ≥ 3 of the linearized cones.
+        cone: ``"linearized"`` or ``"exact"`` (for the margin).
+        source: the scenario's YAML text, or the mapping parsed from it, that ``built`` was
+            built from: copied into the improved scenario with the state updated (default:
+            ``built.scenario`` dumped, with the keys that were given).
+        source_name: where the scenario came from (shown in reports).
+
+    Raises:
+        OptimizeError: point contacts, missing friction data, a contact on another chart, bad
+            options.
+        FrictionModelError: a contact model without a friction model (e.g. ``sliding``).
+        DexkinError: the improved scenario does not build (a bug: it is checked).
+    """
+    name = measure_name(measure)
+    if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
+        raise OptimizeError(f"steps must be an integer >= 0; got {steps!r}")
+    if step_size is not None and not (math.isfinite(step_size) and step_size > 0):
+        raise OptimizeError(f"step_size must be a positive number; got {step_size!r}")
+    if cone not in CONE_METHODS:
+        raise OptimizeError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+    if isinstance(n_edges, bool) or not isinstance(n_edges, int | np.integer) or n_edges < 3:
+        raise OptimizeError(f"n_edges must be an integer >= 3; got {n_edges!r}")
+    models = _check_grasp(built)
+    g, st = built.grasp, built.state
+    assert g.object_surface is not None  # checked by _check_grasp
+    surface: Surface = g.object_surface
+    if not np.array_equal(g.object_surface_pose, np.eye(4)):
+        surface = _PosedChart(surface, g.object_surface_pose)
+    kin = built.kinematics()
+    L = float(ContactSystem.from_kinematics(kin, list(models)).length)
+    h = DEFAULT_STEP_FRACTION * surface.length_scale if step_size is None else float(step_size)
+    before = float(quality(kin, (name,), n_edges=int(n_edges), cone=cone)[name])
+    # One step of the ascent at a time, so that the fingers are checked as it goes: the ascent
+    # keeps no state but α, so this is the path of one call with ``steps`` steps.
+    alphas: list[F] = [np.array(st.eta[:, :2])]
+    values: list[float] = []
+    notes: list[str] = []
+    state = st
+    stopped, converged = False, False
+    message = f"stopped after {int(steps)} steps (the most allowed)"
+    for j in range(1, int(steps) + 1):
+        p = ascend(surface, alphas[-1], list(models), name, steps=1, step_size=h,
+                   n_edges=int(n_edges), cone=cone, length=L, psi=st.eta[:, 4])
+        if not values:
+            values.append(float(p.values[0]))
+        if len(p.alphas) == 1:
+            message, converged = p.message, bool(p.converged)
+            break
+        eta = np.array(st.eta)
+        eta[:, :2] = p.alphas[1]
+        try:
+            state = _rebuild(built, state, eta)
+        except DexkinError as exc:
+            stopped = True
+            message = (f"stopped at step {j - 1}: at step {j}, {' '.join(str(exc).split())}")
+            notes.append(_follow_note(built, j - 1, exc))
+            break
+        alphas.append(np.array(p.alphas[1]))
+        values.append(float(p.values[1]))
+    if not values:  # steps = 0
+        values.append(float(quality_of_alpha(surface, alphas[0], list(models), name,
+                                             n_edges=int(n_edges), cone=cone, length=L,
+                                             psi=st.eta[:, 4])))
+    path = AscentPath(np.array(alphas), np.array(values), converged, message)
+    kept = len(alphas) - 1
+    data = _improved_data(built, state, source)
+    try:
+        improved_scn: Scenario = scenario_from_dict(data, source="<improved scenario>",
+                                                    base_dir=built.scenario.base_dir)
+        improved = build_scenario(improved_scn)
+    except DexkinError as exc:  # pragma: no cover - the state was built with the same data
+        raise DexkinError(f"the improved scenario does not build: {exc}") from exc
+    after = float(quality(improved.kinematics(), (name,), n_edges=int(n_edges), cone=cone)[name])
+    if after < before:
+        notes.append(f"the measure went down ({_fmt(before)} -> {_fmt(after)}): the ascent holds "
+                     f"L = {_fmt(L)} fixed, while dexkin analyze uses the new grasp's L")
+    if kept == 0 and not stopped:
+        notes.append("no step increased the measure: the grasp is at a local maximum at the "
+                     "resolution of the gradient")
+    return GraspOptimization(
+        original=built, improved=improved, measure=name, before=before, after=after,
+        steps=kept, max_steps=int(steps), step_size=h, path=path, message=message,
+        stopped_early=stopped, cone=cone, n_edges=int(n_edges), length=L, data=data,
+        base_dir=built.scenario.base_dir, source=source_name, notes=tuple(notes))
+

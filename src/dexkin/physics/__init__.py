@@ -1,0 +1,36 @@
+"""Cross-checks against physics and robotics libraries (optional extras, imported lazily).
+
+* :mod:`dexkin.physics.pinocchio` compares the forward kinematics and Jacobians of URDF fingers
+  with Pinocchio's (``pip install 'dexkin[pinocchio]'``).
+* :mod:`dexkin.physics.mujoco_replay` replays a trajectory in MuJoCo — fingers driven along the
+  trajectory's joint path, the object free — and reports how far the simulated object and
+  contacts depart from dexkin's prediction (``pip install 'dexkin[mujoco]'``).
+
+Importing this package imports neither library; each function imports what it needs and raises
+a one-line :class:`~dexkin.exceptions.DexkinError` naming the extra to install when it is
+missing.
+"""
+
+from dexkin.physics.mujoco_replay import (
+    MujocoSettings,
+    ReplayReport,
+    build_mjcf,
+    replay_file,
+    replay_mujoco,
+)
+from dexkin.physics.pinocchio import (
+    PinocchioComparison,
+    compare_with_pinocchio,
+    pinocchio_kinematics,
+)
+
+__all__ = [
+    "MujocoSettings",
+    "PinocchioComparison",
+    "ReplayReport",
+    "build_mjcf",
+    "compare_with_pinocchio",
+    "pinocchio_kinematics",
+    "replay_file",
+    "replay_mujoco",
+]

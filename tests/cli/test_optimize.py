@@ -1,0 +1,215 @@
+"""`dexkin optimize-grasp`: gradient ascent of a quality measure over the object's surface."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from dexkin.cli import EXIT_SCENARIO_ERROR, app
+from dexkin.exceptions import DexkinError
+from dexkin.io import (
+    OptimizeError,
+    analyze,
+    build_scenario,
+    load_scenario,
+    measure_name,
+    optimize_grasp,
+    scenario_from_dict,
+)
+from dexkin.stability import quality
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+PAPER = EXAMPLES / "paper_section3.yaml"
+CLASSIC = EXAMPLES / "classic_point_contacts.yaml"
+runner = CliRunner()
+
+
+def assert_one_error_line(result, *fragments: str) -> None:
+    assert result.exit_code == EXIT_SCENARIO_ERROR, (result.stdout, result.stderr)
+    assert result.stdout == ""
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    for f in fragments:
+        assert f in lines[0], (f, lines[0])
+
+
+def optimize(*args: str) -> dict:
+    r = runner.invoke(app, ["optimize-grasp", *args, "--json"])
+    assert r.exit_code == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def analyze_json(path: Path) -> dict:
+    r = runner.invoke(app, ["analyze", str(path), "--json"])
+    assert r.exit_code == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+@pytest.mark.parametrize(("measure", "key"), [("eps", "epsilon_l1"), ("margin", "margin")])
+def test_the_boundary_grasp_becomes_force_closure(tmp_path: Path, measure: str,
+                                                  key: str) -> None:
+    out = tmp_path / "improved.yaml"
+    d = optimize(str(PAPER), "--measure", measure, "--out", str(out))
+    assert d["measure"] == key and d["out"] == str(out)
+    assert d["after"] > d["before"] + 1e-3 and d["steps"] >= 1
+    original, improved = analyze_json(PAPER), analyze_json(out)
+    assert abs(original["force_closure_margin"]) < 1e-7  # on the boundary to the file's digits
+    assert improved["force_closure"] is True and improved["force_closure_margin"] > 1e-3
+    assert improved["quality"][key] >= original["quality"][key]
+    # the summary's values are those that dexkin analyze reports
+    assert d["before"] == original["quality"][key]
+    assert d["after"] == pytest.approx(improved["quality"][key], rel=1e-9, abs=1e-12)
+    # per-contact alpha_o before/after; the contacts move apart on the equator
+    assert [c["alpha_o_before"] for c in d["contacts"]] == [
+        c["eta"]["alpha_o"] for c in original["contacts"]]
+    for c, c_new in zip(d["contacts"], improved["contacts"], strict=True):
+        np.testing.assert_allclose(c["alpha_o_after"], c_new["eta"]["alpha_o"], atol=1e-12)
+    v0 = [c["alpha_o_after"][1] for c in d["contacts"]]
+    assert v0[1] - v0[0] > 2.0943951 + 1e-3
+
+
+def test_the_written_file_keeps_everything_but_the_state(tmp_path: Path) -> None:
+    out = tmp_path / "improved.yaml"
+    optimize(str(PAPER), "--measure", "sigma_min", "--out", str(out), "--steps", "3")
+    before, after = yaml.safe_load(PAPER.read_text()), yaml.safe_load(out.read_text())
+    assert out.read_text().startswith("# Improved by dexkin optimize-grasp")
+    assert after["object"] == before["object"] and after["fingers"] == before["fingers"]
+    for c0, c1 in zip(before["contacts"], after["contacts"], strict=True):
+        assert c1["eta"]["alpha_f"] == [float(x) for x in c0["eta"]["alpha_f"]]
+        assert c1["eta"]["psi"] == c0["eta"]["psi"]
+        assert {k: v for k, v in c1.items() if k != "eta"} == \
+            {k: v for k, v in c0.items() if k != "eta"}
+    load_scenario(out)
+
+
+def test_text_summary(tmp_path: Path) -> None:
+    out = tmp_path / "improved.yaml"
+    r = runner.invoke(app, ["optimize-grasp", str(PAPER), "--measure", "margin", "--out",
+                            str(out)])
+    assert r.exit_code == 0, r.stderr
+    for word in ("measure         margin", "before", "after", "steps", "alpha_o before",
+                 "alpha_o after", f"written         {out}"):
+        assert word in r.stdout
+    r.stdout.encode("ascii")
+
+
+def test_refuses_to_overwrite_unless_forced(tmp_path: Path) -> None:
+    out = tmp_path / "improved.yaml"
+    out.write_text("keep me\n")
+    args = ["optimize-grasp", str(PAPER), "--measure", "margin", "--out", str(out)]
+    assert_one_error_line(runner.invoke(app, args), "--out", "exists", "--force")
+    assert out.read_text() == "keep me\n"
+    r = runner.invoke(app, [*args, "--force"])
+    assert r.exit_code == 0, r.stderr
+    assert out.read_text() != "keep me\n"
+    load_scenario(out)
+
+
+@pytest.mark.parametrize(("args", "fragments"), [
+    (["--measure", "beauty"], ["--measure: unknown measure 'beauty'", "eps", "sigma_min"]),
+    ([], ["--measure is required"]),
+    (["--measure", "eps", "--steps", "-1"], ["--steps must be an integer >= 0"]),
+    (["--measure", "eps", "--steps", "ten"], ["--steps: cannot read 'ten'"]),
+    (["--measure", "eps", "--step-size", "0"], ["--step-size must be positive"]),
+    (["--measure", "eps", "--step-size", "big"], ["--step-size: cannot read 'big'"]),
+    (["--measure", "eps", "--edges", "2"], ["--edges must be an integer >= 3"]),
+    (["--measure", "eps", "--cone", "round"], ["--cone: unknown value 'round'"]),
+])
+def test_malformed_options_give_one_line(tmp_path: Path, args: list[str],
+                                         fragments: list[str]) -> None:
+    out = tmp_path / "x.yaml"
+    r = runner.invoke(app, ["optimize-grasp", str(PAPER), "--out", str(out), *args])
+    assert_one_error_line(r, *fragments)
+    assert not out.exists()
+
+
+def test_out_is_required_and_its_folder_must_exist(tmp_path: Path) -> None:
+    base = ["optimize-grasp", str(PAPER), "--measure", "eps"]
+    assert_one_error_line(runner.invoke(app, base), "--out is required")
+    assert_one_error_line(runner.invoke(app, [*base, "--out", str(tmp_path / "no" / "x.yaml")]),
+                          "does not exist")
+    assert_one_error_line(runner.invoke(app, [*base, "--out", str(tmp_path)]), "directory")
+
+
+def test_point_contacts_or_missing_friction_are_refused(tmp_path: Path) -> None:
+    out = tmp_path / "x.yaml"
+    r = runner.invoke(app, ["optimize-grasp", str(CLASSIC), "--measure", "eps", "--out",
+                            str(out)])
+    assert_one_error_line(r, "point contact")
+    data = yaml.safe_load(PAPER.read_text())
+    del data["contacts"][0]["friction"]
+    bare = tmp_path / "bare.yaml"
+    bare.write_text(yaml.safe_dump(data))
+    r = runner.invoke(app, ["optimize-grasp", str(bare), "--measure", "eps", "--out", str(out)])
+    assert_one_error_line(r, "no friction", "contact 0")
+    assert not out.exists()
+
+
+# ---------------------------------------------------------------------------- the library
+
+def test_measure_names() -> None:
+    assert measure_name("eps") == measure_name("epsilon") == "epsilon_l1"
+    assert measure_name("Sigma_Min") == "sigma_min"
+    with pytest.raises(OptimizeError, match="expected one of: eps, epsilon, epsilon_l1"):
+        measure_name("hand_manipulability")
+
+
+def test_library_result_is_consistent() -> None:
+    built = build_scenario(load_scenario(PAPER))
+    r = optimize_grasp(built, "isotropy", steps=5)
+    assert r.steps == 5 and not r.stopped_early
+    assert np.all(np.diff(r.path.values) > 0)
+    assert r.before == float(quality(built.kinematics(), ["isotropy"])["isotropy"])
+    assert r.after == pytest.approx(float(r.path.values[-1]), rel=1e-12)
+    assert float(analyze(r.improved).quality["isotropy"]) == pytest.approx(r.after, rel=1e-12)
+    np.testing.assert_array_equal(r.alpha_after, r.path.alphas[-1])
+    # alpha_f and psi are kept; the free fingertips moved by closure
+    np.testing.assert_array_equal(r.improved.state.eta[:, 2:], built.state.eta[:, 2:])
+    assert r.improved.kinematics().closure_residual.max() < 1e-9
+    with pytest.raises(DexkinError, match="steps must be"):
+        optimize_grasp(built, "eps", steps=-1)
+
+
+def test_a_chain_finger_that_cannot_follow_stops_the_ascent(tmp_path: Path) -> None:
+    built = build_scenario(load_scenario(EXAMPLES / "three_finger_sphere.yaml"))
+    r = optimize_grasp(built, "sigma_min", steps=3)
+    assert r.stopped_early and r.steps == 0
+    assert "stopped at step 0" in r.message and "'f1'" in r.message
+    assert any("3 joints" in n for n in r.notes)
+    assert r.after == r.before
+    # the file is still written, and loads
+    out = r.write(tmp_path / "same.yaml")
+    build_scenario(load_scenario(out))
+
+
+def test_free_finger_poses_given_in_the_input_are_updated(tmp_path: Path) -> None:
+    built = build_scenario(load_scenario(PAPER))
+    data = yaml.safe_load(PAPER.read_text())
+    for i, f in enumerate(data["fingers"]):  # give the poses the paper's eta implies
+        g = built.state.finger_configs[i]
+        f["pose"] = {"position": g[:3, 3].tolist(), "rotation": {"matrix": g[:3, :3].tolist()}}
+    with_poses = build_scenario(scenario_from_dict(data))
+    r = optimize_grasp(with_poses, "margin", source=data)
+    assert r.steps >= 1
+    moved = r.scenario_data()["fingers"][1]["pose"]
+    assert "quaternion_wxyz" in moved["rotation"]
+    out = r.write(tmp_path / "posed.yaml")
+    again = build_scenario(load_scenario(out))
+    assert analyze(again).force_closure is not None
+    assert bool(analyze(again).force_closure.force_closure)
+
+
+def test_relative_urdf_paths_are_rewritten(tmp_path: Path) -> None:
+    path = EXAMPLES / "hand_three_finger_sphere.yaml"
+    try:
+        built = build_scenario(load_scenario(path))
+    except DexkinError as exc:  # the URDF support is optional
+        pytest.skip(f"cannot build {path.name}: {exc}")
+    r = optimize_grasp(built, "margin", steps=1, source=path.read_text())
+    out = r.write(tmp_path / "hand.yaml")
+    build_scenario(load_scenario(out))  # the URDF is found from tmp_path
