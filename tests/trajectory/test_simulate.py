@@ -175,3 +175,42 @@ def test_bad_simulation_arguments() -> None:
         simulate(g, st, "sideways", np.zeros(6), 1.0)
     with pytest.raises(DexkinError, match="duration must be a positive number"):
         simulate(g, st, "object", np.zeros(6), 0.0)
+
+
+def test_domain_event_fires_when_a_contact_reaches_the_edge_of_its_chart() -> None:
+    """A ball whose chart covers only |u|, |v| < 1 (not periodic), rolled at v̇_o = 1 from
+    v_o = 0: the contact leaves the chart at t = 1."""
+    from dexkin.surfaces import ChartDomain, ParametricSurface
+
+    cap = ParametricSurface.from_expressions(
+        ["0.5*cos(u)*cos(v)", "-0.5*cos(u)*sin(v)", "0.5*sin(u)"],
+        domain=ChartDomain(u_bounds=(-1.0, 1.0), v_bounds=(-1.0, 1.0)), length_scale=0.5)
+    g = Grasp([SerialChain([], name="table")],
+              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=cap)
+    eta0 = np.array([[0.2, 0.0, 0.0, 0.0, 0.0]])
+    st = g.state(ContactPair(cap, Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
+    tr = simulate(g, st, "grasp_adjustment", [0.0, 1.0], 2.0, options=SimulationOptions(steps=20))
+    ev = [e for e in tr.events if e.kind == "domain"]
+    assert ev and ev[0].stopped and abs(ev[0].time - 1.0) < 1e-6, tr.events
+    assert "outside the chart domain" in ev[0].detail
+
+
+def test_force_closure_lost_event_at_the_boundary() -> None:
+    """The Section 3 ball with the contacts 126° apart (force closure with μ = tan 30°), turned
+    clockwise about the line through (1, 0, 0) so the contacts approach: force closure is lost
+    when they are 120° apart on the ball (the two-soft-finger chord test)."""
+    from dexkin.grasp import Friction
+
+    fr = Friction(float(np.tan(np.pi / 6)), 0.05)
+    g = Grasp([FreeFinger("left"), FreeFinger("right")],
+              [GraspContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
+               for f in ("left", "right")], object_surface=Sphere(1.0))
+    st = g.state(np.eye(4), eta=np.array([[0, 0, 0, 0, 0], [0, 2.2, 0, 0, 0]], float))
+    tr = simulate(g, st, "object", [0.0, 1.0, 0.0, 0.0, 0.0, -1.0], 4.0,
+                  options=SimulationOptions(steps=40, check_force_closure=True))
+    ev = [e for e in tr.events if e.kind == "force_closure_lost"]
+    assert ev and ev[0].stopped and 0 < ev[0].time < 4.0, tr.events
+    on_ball = [se3.transform_points(se3.inverse(tr.object_pose[-1]), tr.contact_point[-1, k])
+               for k in range(2)]
+    angle = np.arccos(np.clip(on_ball[0] @ on_ball[1], -1, 1))
+    assert abs(np.degrees(angle) - 120.0) < 1e-3, np.degrees(angle)

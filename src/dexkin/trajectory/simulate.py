@@ -425,7 +425,12 @@ def simulate(grasp: Grasp, state: GraspState, mode: str,
                 y_new, _ = _rkmk4(sys, t, y, h)
                 h_used = h
         except ChartDomainError as exc:
-            events.append(Event(t, "domain", str(exc), "domain" in opts.stop_on))
+            # The step ran off a chart: locate where by bisection on the step length.
+            tau, y_last = _domain_exit(sys, t, y, h, opts.event_bisections)
+            events.append(Event(t + tau, "domain", str(exc), "domain" in opts.stop_on))
+            if y_last is not None:
+                record(t + tau, y_last, float(np.max(sys.grasp.closure_residual(y_last),
+                                                     initial=0.0)))
             break
         before = float(np.max(sys.grasp.closure_residual(y_new), initial=0.0))
         if opts.correct:
@@ -470,6 +475,22 @@ def simulate(grasp: Grasp, state: GraspState, mode: str,
         if progress is not None:
             progress(min(t / duration, 1.0))
     return _finish(rec, events, sys.grasp, mode, duration, opts)
+
+
+def _domain_exit(sys: _System, t: float, y: GraspState, h: float,
+                 bisections: int) -> tuple[float, GraspState | None]:
+    """Largest step τ ≤ h that stays inside every chart (bisection), and the state there."""
+    lo, hi, y_lo = 0.0, h, None
+    for _ in range(bisections):
+        mid = 0.5 * (lo + hi)
+        try:
+            y_mid, _ = _rkmk4(sys, t, y, mid)
+            sys.grasp.kinematics(y_mid)  # validates the charts at the end of the sub-step
+        except ChartDomainError:
+            hi = mid
+            continue
+        lo, y_lo = mid, y_mid
+    return lo, y_lo
 
 
 def _adaptive_step(sys: _System, t: float, y: GraspState, h: float,
