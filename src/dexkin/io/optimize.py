@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import FreeFinger, SerialChain
@@ -64,7 +64,7 @@ from dexkin.stability import (
     quality,
     quality_of_alpha,
 )
-from dexkin.surfaces.base import Derivatives, Surface
+from dexkin.surfaces.base import Surface
 
 __all__ = [
     "MEASURE_ALIASES",
@@ -105,37 +105,6 @@ def measure_name(name: str) -> str:
         options = ", ".join([*MEASURE_ALIASES, *OPTIMIZE_MEASURES])
         raise OptimizeError(f"unknown measure {name!r}; expected one of: {options}")
     return key
-
-
-class _PosedChart(Surface):
-    """``c'(α) = R c(α) + p``: a chart carried into another frame by a rigid transform.
-
-    The object's surface in the object frame (the scenario's surface pose), so that the contact
-    frames of :meth:`ContactSystem.from_surface` are those of the grasp.
-    """
-
-    def __init__(self, base: Surface, pose: F) -> None:
-        self.base = base
-        self.R = np.array(pose[:3, :3])
-        self.p = np.array(pose[:3, 3])
-        self.domain = base.domain
-
-    @property
-    def length_scale(self) -> float:
-        """The base surface's length scale."""
-        return self.base.length_scale
-
-    def derivatives(self, alpha: ArrayLike) -> Derivatives:
-        """Transformed chart and derivatives."""
-        d = self.base.derivatives(alpha)
-        rot = [np.einsum("ij,...j->...i", self.R, x) for x in d]
-        return Derivatives(rot[0] + self.p, *rot[1:])
-
-    def _project_raw(self, P: F) -> F:
-        return self.base._project_raw(np.einsum("ji,...j->...i", self.R, P - self.p))
-
-    def __repr__(self) -> str:
-        return f"posed({self.base!r})"
 
 
 def _labels(grasp: Grasp, ks: list[int]) -> str:
@@ -466,7 +435,7 @@ def optimize_grasp(built: BuiltScenario, measure: str, *, steps: int = 50,
     assert g.object_surface is not None  # checked by _check_grasp
     surface: Surface = g.object_surface
     if not np.array_equal(g.object_surface_pose, np.eye(4)):
-        surface = _PosedChart(surface, g.object_surface_pose)
+        surface = surface.transformed(g.object_surface_pose)
     kin = built.kinematics()
     L = float(ContactSystem.from_kinematics(kin, list(models)).length)
     h = DEFAULT_STEP_FRACTION * surface.length_scale if step_size is None else float(step_size)

@@ -1,6 +1,13 @@
 """Surfaces: charts with their normalized Gauss frames, metric M, curvature K and torsion T."""
 
-from dexkin.surfaces.base import ChartDomain, Derivatives, RotatedChart, Surface, SurfaceGeometry
+from dexkin.surfaces.base import (
+    ChartDomain,
+    Derivatives,
+    RotatedChart,
+    Surface,
+    SurfaceGeometry,
+    TransformedSurface,
+)
 from dexkin.surfaces.cylinder import Cylinder
 from dexkin.surfaces.ellipsoid import Ellipsoid
 from dexkin.surfaces.parametric import ParametricSurface
@@ -22,4 +29,5 @@ __all__ = [
     "Surface",
     "SurfaceGeometry",
     "Torus",
+    "TransformedSurface",
 ]

@@ -32,7 +32,8 @@ from dexkin._numerics import CHART_SINGULAR_MARGIN, CONTACT_NEWTON_MAXITER
 from dexkin._validation import as_float_array, cross, first_index
 from dexkin.exceptions import ChartDomainError, ContactLocationError
 
-__all__ = ["ChartDomain", "Derivatives", "RotatedChart", "Surface", "SurfaceGeometry"]
+__all__ = ["ChartDomain", "Derivatives", "RotatedChart", "Surface", "SurfaceGeometry",
+           "TransformedSurface"]
 
 F = NDArray[np.float64]
 
@@ -305,6 +306,11 @@ class Surface(ABC):
                     f"iterations (last step {float(np.max(step_norm)):.3g})", residual=step_norm)
         return alpha
 
+    def transformed(self, pose: ArrayLike) -> TransformedSurface:
+        """The surface carried by a fixed pose ``(4, 4)``: ``c'(α) = R c(α) + p``."""
+        g = np.asarray(pose, dtype=np.float64)
+        return TransformedSurface(self, g[:3, :3], g[:3, 3])
+
     def rotated(self, R: ArrayLike) -> RotatedChart:
         """The same kind of surface with its chart rotated by ``R`` (3, 3): ``c'(α) = R c(α)``.
 
@@ -315,14 +321,19 @@ class Surface(ABC):
         return RotatedChart(self, np.asarray(R, dtype=np.float64))
 
 
-class RotatedChart(Surface):
-    """``c'(α) = R c(α)`` for a base surface c and a fixed rotation R (same body, new chart)."""
+class TransformedSurface(Surface):
+    """``c'(α) = R c(α) + p``: a base surface carried by a fixed rigid transform (R, p).
 
-    def __init__(self, base: Surface, R: F) -> None:
+    With p = 0 it is another chart of the same body (:class:`RotatedChart`); with a general pose
+    it places a surface given in its own frame into a body frame.
+    """
+
+    def __init__(self, base: Surface, R: F, p: ArrayLike | None = None) -> None:
         from dexkin.lie import so3
 
         self.base = base
         self.R = so3.check_rotation(R, "R").copy()
+        self.p = np.zeros(3) if p is None else as_float_array(p, (3,), "p").copy()
         self.domain = base.domain
 
     @property
@@ -331,13 +342,25 @@ class RotatedChart(Surface):
         return self.base.length_scale
 
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
-        """Rotated chart and derivatives."""
+        """Transformed chart and derivatives."""
         d = self.base.derivatives(alpha)
-        return Derivatives(*(np.einsum("ij,...j->...i", self.R, x) for x in d))
+        moved = [np.einsum("ij,...j->...i", self.R, x) for x in d]
+        return Derivatives(moved[0] + self.p, *moved[1:])
 
     def _project_raw(self, P: F) -> F:
         """Project through the base surface's (possibly closed-form) projection."""
-        return self.base._project_raw(np.einsum("ji,...j->...i", self.R, P))
+        return self.base._project_raw(np.einsum("ji,...j->...i", self.R, P - self.p))
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}({self.base!r}, R={np.round(self.R, 6).tolist()}, "
+                f"p={np.round(self.p, 6).tolist()})")
+
+
+class RotatedChart(TransformedSurface):
+    """``c'(α) = R c(α)`` for a base surface c and a fixed rotation R (same body, new chart)."""
+
+    def __init__(self, base: Surface, R: F) -> None:
+        super().__init__(base, R)
 
     def __repr__(self) -> str:
         return f"RotatedChart({self.base!r}, R={np.round(self.R, 6).tolist()})"
