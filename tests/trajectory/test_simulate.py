@@ -214,3 +214,35 @@ def test_force_closure_lost_event_at_the_boundary() -> None:
                for k in range(2)]
     angle = np.arccos(np.clip(on_ball[0] @ on_ball[1], -1, 1))
     assert abs(np.degrees(angle) - 120.0) < 1e-3, np.degrees(angle)
+
+
+def test_singular_event_when_a_wrist_aligns_its_axes() -> None:
+    """A z-y-z wrist is singular at θ₂ = 0 (axes 1 and 3 align); driven in the feasible joint
+    directions with θ̇₂ = −1 from θ₂ = 0.3, σ_min(J_f) reaches singular_tol = 0.05 and the event
+    is located there (checked with an independent SVD of J_f at the event state)."""
+    from dexkin.analysis import generalized_bases
+
+    wrist = SerialChain([Joint("revolute", [0, 0, 1]), Joint("revolute", [0, 1, 0]),
+                         Joint("revolute", [0, 0, 1])],
+                        tip=se3.from_rotation_translation(np.eye(3), [0, 0, 0.3]), name="wrist")
+    th0 = np.array([0.0, 0.3, 0.0])
+    c = wrist.forward_kinematics(th0)[:3, 3] + np.array([1.1, 0.0, 0.0])
+    g = Grasp([wrist, FreeFinger("free")],
+              [GraspContact("wrist", "pure_rolling", surface=Sphere(0.1)),
+               GraspContact("free", "pure_rolling", surface=Sphere(0.2))],
+              object_surface=Sphere(1.0))
+    st = g.state(se3.from_rotation_translation(np.eye(3), c),
+                 [th0, se3.from_rotation_translation(np.eye(3), c + [1.2, 0.0, 0.0])])
+
+    def u(t, state):
+        kin = g.kinematics(state)
+        row = generalized_bases(kin.J_oc, kin.J_f).J_fgf[1]
+        return -row / (row @ row)
+
+    tr = simulate(g, st, "generalized_joint", u, 0.5,
+                  options=SimulationOptions(steps=10, singular_tol=0.05))
+    ev = [e for e in tr.events if e.kind == "singular"]
+    assert ev and ev[0].stopped and "σ_min(J_f)" in ev[0].detail
+    end = g.state(tr.object_pose[-1], [tr.theta[-1], None], eta=tr.eta[-1])
+    s = np.linalg.svd(g.kinematics(end).J_f, compute_uv=False)
+    assert abs(s[-1] - 0.05) < 1e-6 and np.isclose(tr.theta[-1][1], 0.3 - ev[0].time, atol=1e-6)

@@ -445,6 +445,7 @@ def simulate(grasp: Grasp, state: GraspState, mode: str,
             # Locate the earliest event inside the step by bisection on the step length.
             lo, hi = 0.0, h_used
             kind = fired[0]
+            detail = {k: cur[k][1] for k in fired}
             for _ in range(opts.event_bisections):
                 mid = 0.5 * (lo + hi)
                 ym, _ = _rkmk4(sys, t, y, mid)
@@ -453,12 +454,13 @@ def simulate(grasp: Grasp, state: GraspState, mode: str,
                 hits = [k for k in fired if vm[k][0] < 0]
                 if hits:
                     hi, kind = mid, hits[0]
+                    detail.update({k: vm[k][1] for k in hits})
                 else:
                     lo = mid
             y_ev, _ = _rkmk4(sys, t, y, hi)
             stop = any(k in opts.stop_on for k in fired)
             for k in fired:
-                events.append(Event(t + hi, k, cur[k][1], k in opts.stop_on))
+                events.append(Event(t + hi, k, detail[k], k in opts.stop_on))
             if stop:
                 record(t + hi, y_ev, before)
                 break
