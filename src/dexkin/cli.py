@@ -554,6 +554,81 @@ def replay_command(
     _echo(text)
 
 
+@app.command("bench")
+def bench_command(
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object.")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Fewer repeats (under a minute).")] = False,
+    traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
+                                                                "an error.")] = False,
+) -> None:
+    """Benchmark the batched pipeline (dexkin.fast) against per-config NumPy and Pinocchio loops.
+
+    Prints µs/config and configs/s/core per stage and in total for the shipped 4- and 3-finger
+    hands at batch sizes 1, 100 and 10^4, with the ratio to the flop limit (docs/performance.md).
+    """
+    from dexkin.fast.cli_support import bench_output
+
+    text = ""
+    with _guarded(traceback, "bench"):
+        text = bench_output(json_output=as_json, quick=quick)
+    _echo(text)
+
+
+def _nonnegative(text: str, option: str) -> float:
+    try:
+        value = float(text.strip())
+    except ValueError:
+        _fail(f"{option}: cannot read {text!r} as a number", EXIT_SCENARIO_ERROR)
+    if not (math.isfinite(value) and value >= 0):
+        _fail(f"{option} must be a number >= 0; got {text}", EXIT_SCENARIO_ERROR)
+    return value
+
+
+@app.command("sweep")
+def sweep_command(
+    scenario: Annotated[str, typer.Argument(help="The scenario file (YAML; docs/scenarios.md).")],
+    samples: Annotated[str | None, typer.Option(
+        "--samples", metavar="N", help="Number of sampled states. Required.")] = None,
+    out: Annotated[str | None, typer.Option(
+        "--out", metavar="DIR", help="Output directory of chunk files; re-running the same "
+                                     "command resumes. Required.")] = None,
+    chunk_size: Annotated[str, typer.Option("--chunk-size", metavar="N")] = "10000",
+    seed: Annotated[str, typer.Option("--seed", metavar="S")] = "0",
+    theta_sigma: Annotated[str, typer.Option(
+        "--theta-sigma", metavar="X", help="Std. dev. of the joint-angle samples.")] = "0.05",
+    pose_sigma: Annotated[str, typer.Option("--pose-sigma", metavar="X",
+                                            help="Std. dev. of the object-pose samples.")] = "0",
+    eta_sigma: Annotated[str, typer.Option("--eta-sigma", metavar="X",
+                                           help="Std. dev. of the contact-coordinate samples.")
+                         ] = "0",
+    fmt: Annotated[str, typer.Option("--format", metavar="npz|parquet")] = "npz",
+    scheduler: Annotated[str, typer.Option("--scheduler", metavar="local|dask")] = "local",
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary.")] = False,
+    traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
+                                                                "an error.")] = False,
+) -> None:
+    """Run the analysis over sampled states in chunks (resumable); dask with --scheduler dask."""
+    from dexkin.fast.cli_support import sweep_output
+
+    text = ""
+    with _guarded(traceback, scenario):
+        if samples is None:
+            _fail("--samples is required (the number of sampled states)", EXIT_SCENARIO_ERROR)
+        n = _integer(samples, "--samples", 1)
+        if out is None:
+            _fail("--out is required (the output directory)", EXIT_SCENARIO_ERROR)
+        text = sweep_output(scenario, samples=n, out=out,
+                            chunk_size=_integer(chunk_size, "--chunk-size", 1),
+                            seed=_integer(seed, "--seed", 0),
+                            theta_sigma=_nonnegative(theta_sigma, "--theta-sigma"),
+                            pose_sigma=_nonnegative(pose_sigma, "--pose-sigma"),
+                            eta_sigma=_nonnegative(eta_sigma, "--eta-sigma"),
+                            fmt=_choice(fmt, "--format", ("npz", "parquet")),
+                            scheduler=_choice(scheduler, "--scheduler", ("local", "dask")),
+                            json_output=as_json)
+    _echo(text)
+
+
 def main() -> None:
     """Entry point of the ``dexkin`` script."""
     app(prog_name="dexkin")

@@ -1,0 +1,315 @@
+"""The pipeline benchmark behind ``dexkin bench``: fast path against the per-config baselines.
+
+For each shipped hand (the 16-joint four-finger hand on an ellipsoid, the three-finger hand on a
+ball; the grasps of ``examples/hand_*.yaml``) and batch sizes 1, 100 and 10⁴ it measures, in
+one run:
+
+* the fast path (:class:`~dexkin.fast.pipeline.FastPipeline`, Numba backend when installed,
+  else NumPy), by stage: ``kinematics`` (forward kinematics and body Jacobians), ``matrices``
+  (plus contact geometry, J_c, J_gc and J_oc, J_f, G, J_h), ``full`` (plus the section 4 tests
+  and the dextrous inverse and forward solves) — stages are cumulative;
+* (a) the straightforward per-configuration NumPy/SciPy implementation of eqs. (10)–(23)
+  (:func:`~dexkin.fast.baselines.straightforward_pipeline`) with dexkin's chains;
+* (b) the same with Pinocchio's kinematics, when Pinocchio is installed;
+* a single call (one state, through the public API, with and without input validation).
+
+The per-configuration loops cost the same per configuration whatever the batch size, so they are
+timed on a sample of configurations (``reference_samples``) and reported per configuration.
+Every timing is the best of a few repeats, single-threaded code (the BLAS used for the flop
+peak is limited to one thread).  The flop counts are estimates from the matrix sizes (see
+:func:`flops_per_config`), the peak is one core's measured dgemm rate.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from dexkin.fast.baselines import (
+    PinocchioKinematics,
+    dexkin_link_kinematics,
+    pinocchio_available,
+    straightforward_pipeline,
+)
+from dexkin.fast.compiled import CompiledGrasp
+from dexkin.fast.pipeline import FastPipeline
+from dexkin.grasp.grasp import Grasp, GraspState
+from dexkin.lie import se3
+
+__all__ = ["HAND_SCENARIOS", "format_table", "hand_grasp", "run_benchmark"]
+
+#: The benchmark grasps (the scenarios of examples/hand_*.yaml, with the shipped URDFs).
+HAND_SCENARIOS: dict[str, dict[str, Any]] = {
+    "four_finger_16dof": {
+        "name": "four-finger hand, ellipsoid", "units": "m",
+        "object": {"surface": {"type": "ellipsoid", "semi_axes": [0.028, 0.025, 0.06]},
+                   "pose": {"position": [0.055, 0.0, 0.02],
+                            "rotation": {"rpy": [-1.5707963267948966, 0, 0]}}},
+        "fingers": [
+            {"name": "index", "type": "urdf", "urdf": "dexkin:four_finger_16dof",
+             "base_link": "palm", "tip_link": "index_tip",
+             "theta": [-0.10550249567284092, 0.31685571276575775, 1.1791666180584435,
+                       1.2100972211204641]},
+            {"name": "middle", "type": "urdf", "urdf": "dexkin:four_finger_16dof",
+             "base_link": "palm", "tip_link": "middle_tip",
+             "theta": [0.0, 0.29692678809119205, 1.087321419287689, 1.0859981821442093]},
+            {"name": "ring", "type": "urdf", "urdf": "dexkin:four_finger_16dof",
+             "base_link": "palm", "tip_link": "ring_tip",
+             "theta": [0.10550249567284092, 0.31685571276575775, 1.1791666180584435,
+                       1.2100972211204641]},
+            {"name": "thumb", "type": "urdf", "urdf": "dexkin:four_finger_16dof",
+             "base_link": "palm", "tip_link": "thumb_tip",
+             "theta": [0.05323763923921671, 0.04846653599189162, 1.3884427422780605,
+                       1.4155556843920387]}],
+        "contacts": [{"finger": f, "model": "soft_finger",
+                      "friction": {"mu": 0.7, "torsional": 0.005}}
+                     for f in ("index", "middle", "ring", "thumb")],
+    },
+    "three_finger": {
+        "name": "three-finger hand, sphere", "units": "m",
+        "object": {"surface": {"type": "sphere", "radius": 0.025},
+                   "pose": {"position": [0, 0, 0.095]}},
+        "fingers": [
+            {"name": f"f{i}", "type": "urdf", "urdf": "dexkin:three_finger", "base_link": "palm",
+             "tip_link": f"f{i}_tip", "theta": [0.0, 0.0071946824456383, 1.0399655114524697]}
+            for i in (1, 2, 3)],
+        "contacts": [{"finger": f"f{i}", "model": "soft_finger",
+                      "friction": {"mu": 0.8, "torsional": 0.004}} for i in (1, 2, 3)],
+    },
+}
+
+
+@cache
+def hand_grasp(name: str) -> tuple[Grasp, GraspState]:
+    """The benchmark grasp and its closed state for a shipped hand name."""
+    from dexkin.io.scenario import build_scenario, scenario_from_dict
+
+    b = build_scenario(scenario_from_dict(HAND_SCENARIOS[name], source=f"<bench:{name}>"))
+    return b.grasp, b.state
+
+
+def random_batch(grasp: Grasp, state: GraspState, B: int,
+                 seed: int = 0) -> tuple[np.ndarray, ...]:
+    """``(theta, g_po, eta, V_tilde, theta_dot)`` for B distinct states near ``state``."""
+    rng = np.random.default_rng(seed)
+    th0 = np.concatenate(state.finger_configs)
+    th = th0 + 0.05 * rng.standard_normal((B, th0.size))
+    g = state.object_pose @ se3.exp(0.01 * rng.standard_normal((B, 6)))
+    eta = state.eta + 0.01 * rng.standard_normal((B,) + state.eta.shape)
+    V = rng.standard_normal((B, 6 + grasp.cdof))
+    td = rng.standard_normal((B, grasp.n))
+    return th, g, eta, V, td
+
+
+def _best(fn: Callable[[], object], repeat: int) -> float:
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+@cache
+def peak_flops_per_core() -> float | None:
+    """One core's dgemm rate (flop/s), measured in a subprocess with a one-thread BLAS."""
+    code = ("import numpy as np, time\nn=1200\na=np.random.rand(n,n);b=np.random.rand(n,n)\n"
+            "a@b\nbest=1e9\nfor _ in range(3):\n t=time.perf_counter();a@b;"
+            "best=min(best,time.perf_counter()-t)\nprint(2*n**3/best)")
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    try:
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, timeout=60, check=True)
+        return float(out.stdout.strip())
+    except (OSError, subprocess.SubprocessError, ValueError):
+        return None
+
+
+def flops_per_config(cg: CompiledGrasp) -> float:
+    """Estimated floating-point operations of the full pipeline for one state.
+
+    Dense counts from the sizes: per joint of each contact's chain ~150 (Rodrigues, composing,
+    one Jacobian column), per contact ~1,500 for the two charts, J_c, J_gc and the 6×6 adjoint
+    products of J_oc, G, J_h; Householder QR ``2rc² − 2c³/3`` of J_oc and of each J_f block,
+    ``~9k³`` per symmetric eigenvalue problem of size k (the Gram matrices), and the
+    matrix–vector products of the solves.  An estimate, good to a factor of about 2.
+    """
+    m, n, c = cg.m, cg.n, 6 + cg.cdof
+    nf = max(len(ix) for ix in cg._cols_idx)
+    fk = m * cg.n_max * 150 + m * 2 * 6 * cg.n_max * nf
+    contact = m * 1500
+    def qr(r: int, k: int) -> float:
+        return 2 * r * k * k - 2 * k ** 3 / 3
+    sec4 = qr(6 * m, c) + m * qr(6, nf) + 9 * c ** 3 + m * 9 * nf ** 3
+    k_man = sum(6 - len(ix) for ix in cg._cols_idx)
+    sec4 += 2 * k_man * 6 * c + 9 * min(k_man, c) ** 3  # U₂ᵀ J_oc and its norm
+    sec4 += 4 * c * 6 * m * n + 9 * min(6 * m - c, n) ** 3  # W₂ᵀ J_f and its norm
+    solves = 2 * 6 * m * c * 3 + 2 * 6 * m * n * 3 + 4 * 6 * m * c
+    return float(fk + contact + sec4 + solves)
+
+
+def _stage_fn(pipe: FastPipeline, cg: CompiledGrasp, a: tuple[np.ndarray, ...], k: int,
+              st: str) -> Callable[[], object]:
+    """The call that times stage ``st`` (number ``k``) of the fast path on the batch ``a``."""
+    if pipe.backend == "numba":
+        return lambda: pipe(*a, check=False, stage=k)
+    if st == "kinematics":
+        return lambda: cg.forward_kinematics(a[0])
+    if st == "matrices":
+        return lambda: cg.evaluate(a[0], a[1], a[2], check=False)
+    return lambda: pipe(*a, check=False)
+
+
+def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: bool = False,
+               reference_samples: int | None = None, backend: str = "auto") -> dict[str, Any]:
+    """Measure one hand (module docstring); returns a JSON-ready dict."""
+    grasp, state = hand_grasp(name)
+    cg = CompiledGrasp(grasp)
+    pipe = FastPipeline(cg, backend)
+    Bmax = max(sizes)
+    th, g, eta, V, td = random_batch(grasp, state, Bmax)
+    repeat = 2 if quick else 5
+    nref = reference_samples or (10 if quick else 100)
+    # Warm up (the Numba kernel compiles or loads from its cache here).
+    pipe(th[:2], g[:2], eta[:2], V[:2], td[:2])
+    stages = ("kinematics", "matrices", "full")
+    fast: dict[str, dict[str, float]] = {}
+    for B in sizes:
+        rep = max(1, min(repeat, int(2e4 // B) or 1))
+        args = (th[:B], g[:B], eta[:B], V[:B], td[:B])
+        row = {}
+        for k, st in enumerate(stages):
+            row[st] = 1e6 * _best(_stage_fn(pipe, cg, args, k, st), rep) / B
+        row["full_checked"] = 1e6 * _best(lambda a=args: pipe(*a), rep) / B  # type: ignore[misc]
+        fast[str(B)] = row
+    single = 1e6 * _best(lambda: pipe(th[0], g[0], eta[0], V[0], td[0]), 200 if quick else 2000)
+    single_lean = 1e6 * _best(lambda: pipe(th[0], g[0], eta[0], V[0], td[0], check=False),
+                              200 if quick else 2000)
+
+    def per_config(kin: Callable[[np.ndarray], Any]) -> dict[str, float]:
+        def kin_only() -> None:
+            for b in range(nref):
+                kin(th[b])
+
+        def full() -> None:
+            for b in range(nref):
+                straightforward_pipeline(grasp, kin, th[b], g[b], eta[b], V[b], td[b])
+
+        return {"kinematics": 1e6 * _best(kin_only, repeat) / nref,
+                "full": 1e6 * _best(full, repeat) / nref}
+
+    ref = per_config(dexkin_link_kinematics(grasp))
+    pin = per_config(PinocchioKinematics(grasp)) if pinocchio_available() else None
+    full_B = fast[str(Bmax)]["full"]
+    fl = flops_per_config(cg)
+    peak = peak_flops_per_core()
+    return {
+        "name": name,
+        "description": HAND_SCENARIOS[name]["name"],
+        "fingers": len(grasp.fingers),
+        "joints": grasp.n,
+        "contacts": grasp.m,
+        "backend": pipe.backend,
+        "batch_sizes": list(sizes),
+        "batch_us_per_config": full_B,
+        "batch_configs_per_s_per_core": 1e6 / full_B,
+        "single_call_us": single,
+        "single_call_lean_us": single_lean,
+        "reference_us_per_config": ref["full"],
+        "pinocchio_us_per_config": None if pin is None else pin["full"],
+        "speedup_vs_reference": ref["full"] / full_B,
+        "speedup_vs_pinocchio": None if pin is None else pin["full"] / full_B,
+        "stages_us_per_config": fast,
+        "reference_stages_us_per_config": ref,
+        "pinocchio_stages_us_per_config": pin,
+        "reference_samples": nref,
+        "flops_per_config_estimate": fl,
+        "peak_flops_per_core": peak,
+        "fraction_of_flop_limit": None if peak is None else fl / (full_B * 1e-6) / peak,
+    }
+
+
+def run_benchmark(*, quick: bool = False, sizes: tuple[int, ...] = (1, 100, 10_000),
+                  hands: tuple[str, ...] = ("four_finger_16dof", "three_finger"),
+                  backend: str = "auto") -> dict[str, Any]:
+    """Benchmark every hand; ``{"hands": [...], "machine": {...}}`` (JSON-ready)."""
+    t0 = time.perf_counter()
+    out = [bench_hand(h, sizes, quick=quick, backend=backend) for h in hands]
+    try:
+        import numba
+
+        nb: str | None = numba.__version__
+    except ImportError:
+        nb = None
+    return {"hands": out,
+            "machine": {"python": platform.python_version(), "numpy": np.__version__,
+                        "numba": nb, "platform": platform.platform(),
+                        "processor": platform.processor() or platform.machine(),
+                        "cpu_count": os.cpu_count()},
+            "quick": quick, "seconds": time.perf_counter() - t0}
+
+
+def _f(x: float | None, fmt: str = "{:.1f}") -> str:
+    return "—" if x is None else fmt.format(x)
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """The benchmark as a text table (µs/config and configs/s/core, stages cumulative)."""
+    lines = []
+    for h in result["hands"]:
+        lines.append(f"{h['description']}: {h['fingers']} fingers, {h['joints']} joints, "
+                     f"{h['contacts']} contacts; fast backend: {h['backend']}")
+        hdr = (f"  {'stage':<12}{'batch':>7}{'fast µs/cfg':>13}{'cfg/s/core':>12}"
+               f"{'(a) ref µs':>12}{'(b) pin µs':>12}{'×(a)':>8}{'×(b)':>8}")
+        lines.append(hdr)
+        ref, pin = h["reference_stages_us_per_config"], h["pinocchio_stages_us_per_config"]
+        for B in h["batch_sizes"]:
+            row = h["stages_us_per_config"][str(B)]
+            for st in ("kinematics", "matrices", "full"):
+                r = ref.get(st)
+                p = None if pin is None else pin.get(st)
+                lines.append(
+                    f"  {st:<12}{B:>7}{row[st]:>13.2f}{1e6 / row[st]:>12.0f}{_f(r):>12}"
+                    f"{_f(p):>12}{_f(None if r is None else r / row[st]):>8}"
+                    f"{_f(None if p is None else p / row[st]):>8}")
+            lines.append(f"  {'full+checks':<12}{B:>7}{row['full_checked']:>13.2f}"
+                         f"{1e6 / row['full_checked']:>12.0f}")
+        lines.append(f"  single call (one state, public API): {h['single_call_us']:.1f} µs "
+                     f"validated, {h['single_call_lean_us']:.1f} µs lean (check=False)")
+        frac = h["fraction_of_flop_limit"]
+        peak = h["peak_flops_per_core"]
+        peak_s = _f(None if peak is None else peak / 1e9, "{:.1f}")
+        frac_s = _f(None if frac is None else 100 * frac, "{:.2f}")
+        lines.append(f"  flops/config ≈ {h['flops_per_config_estimate']:.3g}; one-core peak "
+                     f"{peak_s} GFlop/s; batched full pipeline at {frac_s}% of the flop limit")
+        lines.append("")
+    lines.append("Stages are cumulative: kinematics ⊂ matrices (+ contact geometry, J_oc, J_f, G, "
+                 "J_h) ⊂ full (+ section 4 tests, inverse and forward solves).  (a), (b): "
+                 "per-config loops, timed on "
+                 f"{result['hands'][0]['reference_samples']} configurations.")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m dexkin.fast.bench [--json] [--quick]``."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description="dexkin pipeline benchmark")
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args(argv)
+    res = run_benchmark(quick=args.quick)
+    print(json.dumps(res, indent=2) if args.json else format_table(res))
+
+
+if __name__ == "__main__":
+    main()

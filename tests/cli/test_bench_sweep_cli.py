@@ -1,0 +1,41 @@
+"""dexkin bench and dexkin sweep from the command line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from dexkin.cli import app
+
+runner = CliRunner()
+HAND = Path(__file__).parents[2] / "examples" / "hand_three_finger_sphere.yaml"
+
+
+def test_sweep_runs_and_resumes(tmp_path: Path) -> None:
+    args = ["sweep", str(HAND), "--samples", "300", "--chunk-size", "100", "--out",
+            str(tmp_path / "sw"), "--json"]
+    first = json.loads(runner.invoke(app, args).stdout)
+    assert first["samples"] == 300 and first["chunks"] == 3 and first["computed"] == 3
+    again = json.loads(runner.invoke(app, args).stdout)
+    assert again["computed"] == 0 and again["skipped"] == 3
+
+
+def test_sweep_bad_options_are_one_line(tmp_path: Path) -> None:
+    for extra, frag in ((["--samples", "x"], "--samples: cannot read 'x'"),
+                        (["--samples", "10", "--format", "csv"], "--format: unknown value"),
+                        ([], "--samples is required")):
+        r = runner.invoke(app, ["sweep", str(HAND), "--out", str(tmp_path / "o"), *extra])
+        assert r.exit_code == 2 and len(r.stderr.splitlines()) == 1 and frag in r.stderr, r.stderr
+
+
+def test_bench_json_keys() -> None:
+    """The JSON the issue asks for (a real, quick run: a few seconds)."""
+    r = runner.invoke(app, ["bench", "--quick", "--json"])
+    assert r.exit_code == 0, r.stderr
+    d = json.loads(r.stdout)
+    for h in d["hands"]:
+        assert {"name", "fingers", "joints", "batch_us_per_config", "single_call_us",
+                "reference_us_per_config", "pinocchio_us_per_config"} <= set(h)
+        assert h["batch_us_per_config"] > 0 and h["single_call_us"] > 0
