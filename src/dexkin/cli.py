@@ -1,4 +1,7 @@
-"""The ``dexkin`` command line: analyze, solve, simulate, optimize-grasp (docs/cli.md).
+"""The ``dexkin`` command line (docs/cli.md).
+
+Commands: analyze, solve, simulate, optimize-grasp, render, replay, plan, bench, sweep.
+
 
 * ``dexkin analyze SCENARIO [--json] [--cone linearized|exact] [--edges N] [--controllability
   [--depth N] [--system eq25|eq26]]``: ranks, the section-4 tests, the classification, force
@@ -9,7 +12,12 @@
   [--format npz|json|csv] [--json]``: integrate with the inputs held constant;
 * ``dexkin optimize-grasp SCENARIO --measure M --out FILE [--steps N] [--step-size S] [--force]
   [--json]``: move the contacts over the object's surface to increase a quality measure and
-  write the improved scenario.
+  write the improved scenario;
+* ``dexkin render TRAJ --out FILE`` (viz extra) and ``dexkin replay TRAJ --engine mujoco``
+  (mujoco extra): pictures of a trajectory, and its replay in a physics engine;
+* ``dexkin plan SCENARIO --goal GOAL.yaml --out PLAN``: plan, verify and write a motion to a goal;
+* ``dexkin bench [--quick] [--json]`` and ``dexkin sweep SCENARIO --samples N --out DIR``: the
+  batched pipeline's benchmark and resumable sweeps.
 
 Thin by design: it parses the arguments, calls :mod:`dexkin.io` (load, build, analyse, solve,
 simulate) and prints.  A bad scenario (missing file, invalid YAML, a schema violation, an
@@ -552,6 +560,50 @@ def replay_command(
         report = replay_file(trajectory, scenario, engine=engine)
         text = json.dumps(report.as_dict()) if as_json else report.as_text()
     _echo(text)
+
+
+@app.command("plan")
+def plan_command_cli(
+    scenario: Annotated[str, typer.Argument(help="The scenario file (YAML; docs/scenarios.md).")],
+    goal: Annotated[str | None, typer.Option(
+        "--goal", metavar="GOAL.yaml", help="The goal file (docs/planning.md). Required.")] = None,
+    out: Annotated[str | None, typer.Option(
+        "--out", metavar="FILE", help="The plan file to write (.npz or .json). Required; an "
+                                      "existing file is kept unless --force.")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing --out.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary instead of the "
+                                                         "text summary.")] = False,
+    traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
+                                                                "an error.")] = False,
+) -> None:
+    """Plan a motion to a goal object pose and/or goal contacts, verify it, write the plan.
+
+    The plan is verified by an independent re-integration of its inputs. Exit status 0 when the
+    verification succeeds, 3 when the plan was written but failed its verification, 2 for a bad
+    scenario, goal or option, or an unreachable goal (with the reason).
+    """
+    from dexkin.planning.cli_support import GoalFileError, plan_command
+
+    if goal is None:
+        _fail("--goal is required (the goal file)", EXIT_SCENARIO_ERROR)
+    if out is None:
+        _fail("--out is required (the plan file to write)", EXIT_SCENARIO_ERROR)
+    path = Path(out)
+    if path.is_dir():
+        _fail(f"--out: {path} is a directory", EXIT_SCENARIO_ERROR)
+    if path.exists() and not force:
+        _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
+              EXIT_SCENARIO_ERROR)
+    with _guarded(traceback, scenario):
+        try:
+            res = plan_command(scenario, goal, path, as_json=as_json, force=force)
+        except GoalFileError as exc:  # names the goal file already
+            if traceback:
+                raise
+            _fail(str(exc), EXIT_SCENARIO_ERROR)
+    _echo(res.text)
+    if not res.success:
+        raise typer.Exit(3)
 
 
 @app.command("bench")

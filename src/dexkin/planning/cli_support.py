@@ -1,0 +1,224 @@
+"""What ``dexkin plan SCENARIO --goal GOAL.yaml --out plan.npz [--json] [--force]`` does.
+
+The CLI command is thin: it calls :func:`plan_command` and prints its text.  Goal files:
+
+```yaml
+object_pose:                 # optional: the goal g_po (as a scenario pose)
+  position: [0.5, -0.2, 0.5]
+  rotation: {rpy: [0.0, 0.3, 1.0]}
+contacts:                    # optional: one entry per scenario contact, null = free
+  - {alpha_o: [0.2, 1.0]}    # goal point on the object (chart of the scenario), and/or
+  - {alpha_f: [0.0, 0.1]}    # on the finger
+tolerance: {position: 1.0e-6, angle: 1.0e-6, contact: 1.0e-6}   # optional
+planner: auto                # optional: auto, ball_on_plane, manipulable
+```
+
+Errors are one line, ``<goal file>: <key path>: <problem>``, as for scenarios.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import yaml
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from dexkin.exceptions import DexkinError
+from dexkin.io.scenario import (
+    PoseSpec,
+    PositiveFloat,
+    Vec2,
+    _fail,
+    _Spec,
+    _UniqueKeyLoader,
+    _validation_message,
+    _yaml_message,
+    build_scenario,
+    load_scenario,
+)
+from dexkin.planning.goal import GOAL_TOL, Goal, Tolerance
+from dexkin.planning.plan import Plan
+from dexkin.planning.planner import PLANNERS, plan
+from dexkin.planning.verify import Verification, verify_plan
+
+__all__ = ["GoalFileError", "PlanOutcome", "goal_from_dict", "load_goal", "plan_command",
+           "summarize"]
+
+
+class GoalFileError(DexkinError, ValueError):
+    """A goal file is missing, not valid YAML, or does not follow the schema (one line)."""
+
+
+class ContactGoalSpec(_Spec):
+    """Goal of one contact: ``alpha_o`` and/or ``alpha_f``."""
+
+    alpha_o: Vec2 | None = None
+    alpha_f: Vec2 | None = None
+
+    @model_validator(mode="after")
+    def _some(self) -> ContactGoalSpec:
+        if self.alpha_o is None and self.alpha_f is None:
+            raise _fail("give alpha_o and/or alpha_f (or null for a free contact)")
+        return self
+
+
+class ToleranceSpec(_Spec):
+    """Goal tolerances (positions and contact points relative to the object's length)."""
+
+    position: PositiveFloat = GOAL_TOL
+    angle: PositiveFloat = GOAL_TOL
+    contact: PositiveFloat = GOAL_TOL
+
+
+class GoalSpec(_Spec):
+    """A goal file."""
+
+    object_pose: PoseSpec | None = None
+    contacts: list[ContactGoalSpec | None] | None = None
+    tolerance: ToleranceSpec = Field(default_factory=ToleranceSpec)
+    planner: str = "auto"
+
+    @field_validator("planner")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        if v not in PLANNERS:
+            raise _fail(f"unknown planner {v!r}; expected one of {', '.join(PLANNERS)}")
+        return v
+
+    @model_validator(mode="after")
+    def _something(self) -> GoalSpec:
+        if self.object_pose is None and not any(c is not None for c in self.contacts or []):
+            raise _fail("a goal needs object_pose or at least one contacts entry")
+        return self
+
+    def build(self) -> Goal:
+        """The :class:`Goal`."""
+        cs = self.contacts
+        return Goal(  # the lists are converted (and checked) by Goal
+            object_pose=None if self.object_pose is None else self.object_pose.as_matrix(),
+            contacts=None if cs is None else [None if c is None else c.alpha_o  # type: ignore[arg-type]
+                                               for c in cs],
+            contacts_f=None if cs is None else [None if c is None else c.alpha_f  # type: ignore[arg-type]
+                                                 for c in cs],
+            tolerance=Tolerance(self.tolerance.position, self.tolerance.angle,
+                                self.tolerance.contact))
+
+
+def goal_from_dict(data: Any, *, source: str = "<goal>") -> GoalSpec:
+    """Validate a goal mapping.
+
+    Raises:
+        GoalFileError: ``"<source>: <key path>: <problem>"``.
+    """
+    if not isinstance(data, dict):
+        got = "an empty document" if data is None else f"a {type(data).__name__}"
+        raise GoalFileError(f"{source}: a goal must be a mapping with keys object_pose, "
+                            f"contacts, tolerance, planner; got {got}")
+    try:
+        return GoalSpec.model_validate(data)
+    except ValidationError as exc:
+        raise GoalFileError(f"{source}: {_validation_message(exc, data)}") from None
+
+
+def load_goal(path: str | Path) -> GoalSpec:
+    """Read and validate a goal file.
+
+    Raises:
+        GoalFileError: missing file, invalid YAML (line and column) or a schema violation.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise GoalFileError(f"goal file not found: {p}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GoalFileError(f"{p}: cannot read the goal file: {exc}") from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as exc:
+        raise GoalFileError(f"{p}: {_yaml_message(exc)}") from None
+    return goal_from_dict(data, source=str(p))
+
+
+class PlanOutcome(NamedTuple):
+    """Result of :func:`plan_command`.
+
+    Attributes:
+        text: the summary to print (text or JSON).
+        success: the independent verification succeeded (the CLI may exit non-zero if not).
+        path: the plan file written.
+        verification: the :class:`Verification`.
+    """
+
+    text: str
+    success: bool
+    path: Path
+    verification: Verification
+
+
+def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
+                 as_json: bool = False, force: bool = False, refine: int = 2) -> PlanOutcome:
+    """Parse the goal, plan, verify (independent run), write the plan file, summarise.
+
+    Raises:
+        GoalFileError: a bad goal file, or one whose contacts do not match the scenario.
+        ScenarioError: a bad scenario.
+        DexkinError: ``out`` exists without ``force`` (checked before planning), the goal is
+            unreachable (:class:`UnreachableGoalError`) or no plan was found.
+    """
+    path = Path(out)
+    if path.exists() and not force:
+        raise DexkinError(f"--out: {path} exists; refusing to overwrite it (pass --force)")
+    if not path.parent.is_dir():
+        raise DexkinError(f"--out: the directory {path.parent} does not exist")
+    spec = load_goal(goal)
+    built = build_scenario(load_scenario(scenario))
+    m = built.grasp.m
+    if spec.contacts is not None and len(spec.contacts) != m:
+        raise GoalFileError(f"{goal}: contacts: needs one entry per scenario contact ({m}; null "
+                            f"= free); got {len(spec.contacts)}")
+    g = spec.build()
+    p = plan(built.grasp, built.state, g, planner=spec.planner)
+    v = verify_plan(built.grasp, built.state, p, refine=refine)
+    # The plan file is a trajectory file plus the verdict and final errors, and the scenario
+    # (so that `dexkin render plan.npz` can draw the surfaces).
+    if p.trajectory is not None:
+        meta = dict(p.trajectory.metadata) | {
+            "success": bool(v.success), "final_errors": json.dumps(v.summary()),
+            "scenario_yaml": Path(scenario).read_text(encoding="utf-8"),
+            "scenario_path": str(Path(scenario).resolve())}
+        p = dataclasses.replace(p, trajectory=dataclasses.replace(p.trajectory, metadata=meta))
+    written = p.save(path, overwrite=force)
+    return PlanOutcome(summarize(p, v, written, as_json=as_json, refine=refine), v.success,
+                       written, v)
+
+
+def summarize(p: Plan, v: Verification, written: Path, *, as_json: bool = False,
+              refine: int = 2) -> str:
+    """The text (or JSON) summary of a plan and its verification."""
+    if as_json:
+        text = json.dumps({"plan": str(written), "planner": p.planner, "mode": p.mode,
+                           "segments": len(p.segments), "duration": p.duration,
+                           "info": p.info, "verification": v.summary()}, indent=2)
+    else:
+        lines = [f"plan: {written} ({p.planner}, mode {p.mode}, {len(p.segments)} segments, "
+                 f"duration {p.duration:g})",
+                 f"verification ({refine}x steps, independent run): "
+                 f"{'success' if v.success else 'FAILED: ' + v.reason}"]
+        if v.position_error is not None:
+            lines.append(f"  object position error {v.position_error:.3g}, orientation error "
+                         f"{v.angle_error:.3g} rad")
+        for k, (eo, ef) in enumerate(zip(v.contact_errors, v.finger_contact_errors,
+                                         strict=True)):
+            if eo is not None or ef is not None:
+                parts = [f"alpha_o error {eo:.3g}" if eo is not None else "",
+                         f"alpha_f error {ef:.3g}" if ef is not None else ""]
+                lines.append(f"  contact {k}: " + ", ".join(x for x in parts if x))
+        lines.append(f"  closure residual max {v.closure_residual:.3g}, max relative slip "
+                     f"{v.max_slip:.3g}" + (f", min force-closure margin {v.min_margin:.3g}"
+                                            if v.min_margin is not None else ""))
+        text = "\n".join(lines)
+    return text

@@ -1,0 +1,53 @@
+"""dexkin plan from the command line (the planning itself is tested in tests/planning)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from dexkin.cli import app
+from dexkin.planning import Plan
+
+runner = CliRunner()
+
+SCENARIO = """\
+object:
+  surface: {type: sphere, radius: 1.0}
+fingers:
+  - {name: left,  type: free, surface: {type: sphere, radius: 0.2}}
+  - {name: right, type: free, surface: {type: sphere, radius: 0.2}}
+contacts:
+  - {finger: left,  model: pure_rolling, eta: {alpha_o: [0.1, 0], alpha_f: [0, 0], psi: 0}}
+  - {finger: right, model: pure_rolling, eta: {alpha_o: [-0.1, 3.0], alpha_f: [0, 0], psi: 0.2}}
+"""
+GOAL = """\
+object_pose: {position: [0.1, 0.0, -0.2], rotation: {rpy: [0.0, 0.3, 0.2]}}
+contacts:
+  - {alpha_o: [0.3, 0.2]}
+  - null
+"""
+
+
+def test_plan_writes_a_verified_plan_and_refuses_to_overwrite(tmp_path: Path) -> None:
+    scn, goal, out = tmp_path / "s.yaml", tmp_path / "g.yaml", tmp_path / "plan.npz"
+    scn.write_text(SCENARIO)
+    goal.write_text(GOAL)
+    args = ["plan", str(scn), "--goal", str(goal), "--out", str(out), "--json"]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["verification"]["success"] is True and d["planner"] == "manipulable"
+    meta = Plan.load(out).trajectory.metadata
+    assert meta["success"] is True and json.loads(meta["final_errors"])["position_error"] < 1e-6
+    assert "sphere" in meta["scenario_yaml"]
+    before = out.read_bytes()
+    r2 = runner.invoke(app, args)
+    assert r2.exit_code == 2 and "refusing to overwrite" in r2.stderr
+    assert len(r2.stderr.splitlines()) == 1 and out.read_bytes() == before
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(GOAL.replace("object_pose", "object_pos"))
+    r3 = runner.invoke(app, ["plan", str(scn), "--goal", str(bad), "--out",
+                             str(tmp_path / "x.npz")])
+    assert r3.exit_code == 2 and len(r3.stderr.splitlines()) == 1 and "object_pos" in r3.stderr
