@@ -179,7 +179,10 @@ def test_numba_backend_equals_numpy_backend(grasp_state) -> None:
     cg = CompiledGrasp(grasp)
     pipe = FastPipeline(cg)
     if pipe.backend != "numba":
-        pytest.skip(f"grasp not handled by the numba kernel: {pipe._numba_unfit()}")
+        # Grasps outside the kernel (here a torus / sliding contact) fall back to NumPy, and
+        # the reason is known; the NumPy path itself is compared with the reference above.
+        assert pipe.backend == "numpy" and pipe._numba_unfit()
+        return
     th, g, eta, _ = _random_states(grasp, state, (6,), seed=6)
     rng = np.random.default_rng(7)
     V, td = rng.standard_normal(6 + grasp.cdof), rng.standard_normal(grasp.n)
