@@ -10,16 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin._validation import cross
+
 F = NDArray[np.float64]
-
-
-def cross(a: F, b: F) -> F:
-    """``a × b`` for ``(..., 3)`` arrays (faster than np.cross on small stacks)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
 
 
 def hat3(w: F) -> F:
