@@ -85,3 +85,32 @@ def three_joint_hand():
         contacts.append(GraspContact(f"f{i}", "pure_rolling", surface=Sphere(0.2)))
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     return g, g.state(np.eye(4), [np.zeros(3), np.zeros(3)])
+
+
+def two_fingertip_ball():
+    """A unit ball between two free spherical fingertips (radius 0.2), pure rolling, at a
+    generic contact configuration; returns (grasp, state)."""
+    fingers = [FreeFinger("left"), FreeFinger("right")]
+    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
+    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
+    eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.2, 2.5, 0.1, -0.4, 0.7]])
+    return g, g.state(np.eye(4), eta=eta)
+
+
+#: A two-fingertip scenario and a goal for it, as text (the planning CLI tests write them out).
+PLAN_SCENARIO = """\
+object:
+  surface: {type: sphere, radius: 1.0}
+fingers:
+  - {name: left,  type: free, surface: {type: sphere, radius: 0.2}}
+  - {name: right, type: free, surface: {type: sphere, radius: 0.2}}
+contacts:
+  - {finger: left,  model: pure_rolling, eta: {alpha_o: [0.1, 0], alpha_f: [0, 0], psi: 0}}
+  - {finger: right, model: pure_rolling, eta: {alpha_o: [-0.1, 3.0], alpha_f: [0, 0], psi: 0.2}}
+"""
+PLAN_GOAL = """\
+object_pose: {position: [0.1, 0.0, -0.2], rotation: {rpy: [0.0, 0.3, 0.2]}}
+contacts:
+  - {alpha_o: [0.3, 0.2]}
+  - null
+"""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -9,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import ShapeError
 
-__all__ = ["as_float_array", "broadcast_batch", "cross", "first_index"]
+__all__ = ["as_float_array", "broadcast_batch", "cross", "first_index", "read_text_file"]
 
 
 def _fmt_shape(shape: tuple[int, ...]) -> str:
@@ -81,3 +82,21 @@ def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
     out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     return out
+
+
+def read_text_file(path: Path, what: str, error: type[Exception]) -> str:
+    """Read a UTF-8 text file, turning every failure into one ``error`` naming the file.
+
+    Args:
+        path: the file.
+        what: what it should be, for the messages ("scenario file", "URDF file").
+        error: the DexkinError subclass to raise.
+    """
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{what} not found: {path}") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a directory, not a {what}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: cannot read the {what}: {exc}") from None

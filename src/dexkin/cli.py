@@ -259,15 +259,21 @@ def _echo(out: str) -> None:
     typer.echo(out, nl=not out.endswith("\n"))
 
 
+#: The motion inputs shared by solve and simulate.
+_ObjectTwist = Annotated[str | None, typer.Option(
+    "--object-twist", metavar="VX,VY,VZ,WX,WY,WZ", help=_TWIST_HELP)]
+_ContactRates = Annotated[str | None, typer.Option(
+    "--contact-rates", metavar="R1,R2,...", help=_RATES_HELP)]
+_JointVelocities = Annotated[str | None, typer.Option(
+    "--joint-velocities", metavar="Q1,...,QN", help=_JOINTS_HELP)]
+
+
 @app.command("solve")
 def solve_command(
     scenario: Annotated[str, typer.Argument(help="The scenario file (YAML; docs/scenarios.md).")],
-    object_twist: Annotated[str | None, typer.Option(
-        "--object-twist", metavar="VX,VY,VZ,WX,WY,WZ", help=_TWIST_HELP)] = None,
-    contact_rates: Annotated[str | None, typer.Option(
-        "--contact-rates", metavar="R1,R2,...", help=_RATES_HELP)] = None,
-    joint_velocities: Annotated[str | None, typer.Option(
-        "--joint-velocities", metavar="Q1,...,QN", help=_JOINTS_HELP)] = None,
+    object_twist: _ObjectTwist = None,
+    contact_rates: _ContactRates = None,
+    joint_velocities: _JointVelocities = None,
     weights: Annotated[str | None, typer.Option(
         "--weights", metavar="W1,...,WN", help="Positive weights of the joint-velocity norm "
                                               "(weighted minimum norm; inverse modes).")] = None,
@@ -343,12 +349,9 @@ def _output_format(out: Path, fmt: str | None) -> str:
 @app.command("simulate")
 def simulate_command(
     scenario: Annotated[str, typer.Argument(help="The scenario file (YAML; docs/scenarios.md).")],
-    object_twist: Annotated[str | None, typer.Option(
-        "--object-twist", metavar="VX,VY,VZ,WX,WY,WZ", help=_TWIST_HELP)] = None,
-    contact_rates: Annotated[str | None, typer.Option(
-        "--contact-rates", metavar="R1,R2,...", help=_RATES_HELP)] = None,
-    joint_velocities: Annotated[str | None, typer.Option(
-        "--joint-velocities", metavar="Q1,...,QN", help=_JOINTS_HELP)] = None,
+    object_twist: _ObjectTwist = None,
+    contact_rates: _ContactRates = None,
+    joint_velocities: _JointVelocities = None,
     duration: Annotated[str | None, typer.Option(
         "--duration", metavar="T", help="Final time (> 0). Required.")] = None,
     steps: Annotated[str, typer.Option(

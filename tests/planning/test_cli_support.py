@@ -10,24 +10,8 @@ import pytest
 from dexkin.exceptions import DexkinError
 from dexkin.planning import Plan
 from dexkin.planning.cli_support import GoalFileError, load_goal, plan_command, summarize
-
-SCENARIO = """\
-object:
-  surface: {type: sphere, radius: 1.0}
-fingers:
-  - {name: left,  type: free, surface: {type: sphere, radius: 0.2}}
-  - {name: right, type: free, surface: {type: sphere, radius: 0.2}}
-contacts:
-  - {finger: left,  model: pure_rolling, eta: {alpha_o: [0.1, 0], alpha_f: [0, 0], psi: 0}}
-  - {finger: right, model: pure_rolling, eta: {alpha_o: [-0.1, 3.0], alpha_f: [0, 0], psi: 0.2}}
-"""
-
-GOAL = """\
-object_pose: {position: [0.1, 0.0, -0.2], rotation: {rpy: [0.0, 0.3, 0.2]}}
-contacts:
-  - {alpha_o: [0.3, 0.2]}
-  - null
-"""
+from helpers import PLAN_GOAL as GOAL
+from helpers import PLAN_SCENARIO as SCENARIO
 
 
 @pytest.fixture

@@ -14,7 +14,7 @@ from dexkin.planning.planner import plan, select_planner
 from dexkin.planning.verify import state_at, verify_plan
 from dexkin.stability import force_closure
 from dexkin.surfaces import Sphere
-from trajectory.test_simulate import two_fingertip_ball
+from helpers import two_fingertip_ball
 
 
 def test_object_pose_and_both_contacts_reach_their_goals() -> None:

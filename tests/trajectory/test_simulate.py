@@ -12,6 +12,7 @@ from dexkin.grasp import Grasp, GraspContact
 from dexkin.lie import se3, so3
 from dexkin.surfaces import Plane, Sphere
 from dexkin.trajectory import SimulationOptions, Trajectory, simulate
+from helpers import two_fingertip_ball
 
 
 def ball_on_table(rho: float, u0: float):
@@ -37,14 +38,6 @@ def test_ball_rolled_around_a_latitude_loop_ends_where_the_closed_form_says(rho,
     assert np.isclose(tr.eta[-1, 0, 4] - tr.eta[0, 0, 4], -2 * np.pi * np.sin(u0), atol=1e-7)
     assert np.isclose(tr.object_pose[-1][2, 3], rho)  # still resting on the table
     assert tr.closure_residual.max() < 1e-12 and not tr.events
-
-
-def two_fingertip_ball():
-    fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.2, 2.5, 0.1, -0.4, 0.7]])
-    return g, g.state(np.eye(4), eta=eta)
 
 
 def test_ball_between_two_fingertips_has_no_slip_and_no_spin() -> None:

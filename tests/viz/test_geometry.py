@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 
 from dexkin.exceptions import DexkinError, ShapeError
-from dexkin.fingers import FreeFinger, Joint, SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.fingers import Joint, SerialChain
 from dexkin.lie import se3
 from dexkin.surfaces import Cylinder, ParametricSurface, Plane, Sphere, Torus
 from dexkin.trajectory import SimulationOptions, simulate
@@ -21,14 +20,7 @@ from dexkin.viz import (
     surface_mesh,
 )
 from dexkin.viz.geometry import BOUNDED_SAMPLES, PERIODIC_SAMPLES, capsule_mesh, scene_scale
-
-
-def two_fingertip_ball():
-    fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.2, 2.5, 0.1, -0.4, 0.7]])
-    return g, g.state(np.eye(4), eta=eta)
+from helpers import two_fingertip_ball
 
 
 @pytest.fixture(scope="module")

@@ -9,11 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import two_fingertip_ball
+
 pytest.importorskip("matplotlib")
 Image = pytest.importorskip("PIL.Image")
 
 from dexkin.exceptions import DexkinError, ShapeError  # noqa: E402
-from dexkin.fingers import FreeFinger  # noqa: E402
 from dexkin.grasp import Grasp, GraspContact  # noqa: E402
 from dexkin.io import build_scenario, load_scenario  # noqa: E402
 from dexkin.surfaces import Plane, Sphere  # noqa: E402
@@ -43,17 +44,9 @@ def assert_not_blank(path: Path, *, min_colours: int = 20, min_ink: float = 0.02
     assert ink >= min_ink, f"{path.name}: {ink:.1%} of the pixels differ from the background"
 
 
-def ball_grasp():
-    fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.2, 2.5, 0.1, -0.4, 0.7]])
-    return g, g.state(np.eye(4), eta=eta)
-
-
 @pytest.fixture(scope="module")
 def rolled():
-    g, st = ball_grasp()
+    g, st = two_fingertip_ball()
     V = np.array([0.1, -0.3, 0.2, 0.5, -0.4, 0.8, 0.3, -0.2, -0.1, 0.4])
     return g, simulate(g, st, "dextrous", V, 0.5, options=SimulationOptions(steps=10))
 
@@ -79,7 +72,7 @@ def test_plot_grasp_draws_every_shipped_kind_of_grasp(name, tmp_path) -> None:
 
 
 def test_draw_grasp_into_a_users_axes_with_velocity_arrows(tmp_path) -> None:
-    g, st = ball_grasp()
+    g, st = two_fingertip_ball()
     fig = new_figure((4, 4), 80)
     ax = fig.add_subplot(projection="3d")
     v = np.array([[0.0, 0.0, 1.0], [0.5, 0.0, 0.0]])
@@ -108,7 +101,7 @@ def test_a_plane_is_drawn_over_a_window_around_the_contact(tmp_path) -> None:
 
 
 def test_draw_grasp_rejects_bad_input() -> None:
-    g, st = ball_grasp()
+    g, st = two_fingertip_ball()
     fig = new_figure((3, 3), 50)
     with pytest.raises(DexkinError, match=r"needs a matplotlib 3-D axes.*got Axes"):
         draw_grasp(fig.add_subplot(), g, st)

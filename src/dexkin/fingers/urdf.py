@@ -72,6 +72,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import read_text_file
 from dexkin.exceptions import DexkinError, ShapeError, UrdfError
 from dexkin.fingers.chain import SerialChain
 from dexkin.fingers.joint import Joint
@@ -546,14 +547,7 @@ def load_urdf(source: str | Path | UrdfModel) -> UrdfModel:
     else:
         p = Path(source)
     _yourdfpy()
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UrdfError(f"URDF file not found: {p}") from None
-    except IsADirectoryError:
-        raise UrdfError(f"{p}: is a directory, not a URDF file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UrdfError(f"{p}: cannot read the URDF file: {exc}") from None
+    text = read_text_file(p, "URDF file", UrdfError)
     return UrdfModel.from_string(text, source=str(p), path=p)
 
 

@@ -55,6 +55,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from dexkin._numerics import CLOSURE_TOL, QUATERNION_NORM_TOL, ROTATION_TOL
+from dexkin._validation import read_text_file
 from dexkin.contact.models import CONTACT_MODELS, get_contact_model
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import Finger, FreeFinger, Joint, SerialChain
@@ -928,14 +929,7 @@ def load_scenario(path: str | Path) -> Scenario:
             follow the schema; the message names the file.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"scenario file not found: {p}") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"{p}: is a directory, not a scenario file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{p}: cannot read the scenario file: {exc}") from None
+    text = read_text_file(p, "scenario file", ScenarioError)
     return scenario_from_yaml(text, source=str(p), base_dir=p.resolve().parent)
 
 
