@@ -19,8 +19,10 @@ by the input vector fields and their iterated Lie brackets.
   ``N(U₂ᵀ J_oc^gen)`` with J_oc^gen built with J_gc = I (every η̇ allowed).  The system is
   (locally) controllable when the brackets span it.
 
-Numerical rank: singular values of the stacked fields normalised by the largest, counted above
-``rtol`` (default 1e-6, loose because nested differences carry ~1e-8 errors).
+Numerical rank: a field or bracket counts when it adds a direction of relative size above
+``1e3 · rtol`` to the span of those before it (rtol default 1e-6, loose because nested
+differences carry ~1e-8 errors); the singular values of the stacked unit-length fields are
+reported with the result.
 """
 
 from __future__ import annotations
@@ -30,7 +32,11 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from dexkin.analysis.instantaneous import pinv
+from dexkin.analysis.instantaneous import (
+    feasible_joint_projector,
+    feasible_object_projector,
+    pinv,
+)
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.fingers.ik import inverse_kinematics
@@ -42,24 +48,14 @@ __all__ = ["ControllabilityReport", "controllability", "input_fields"]
 F = NDArray[np.float64]
 
 
-def _projector_feasible(J_oc: F, J_f: F) -> F:
-    """Projector onto N((I − P_f) J_oc): the Ṽ_oc with J_oc Ṽ_oc ∈ R(J_f)."""
-    P_f = J_f @ pinv(J_f)
-    B = (np.eye(J_f.shape[0]) - P_f) @ J_oc
-    return np.eye(J_oc.shape[1]) - pinv(B) @ B
-
-
 def input_fields(grasp: Grasp, state: GraspState, system: str = "eq25") -> F:
     """The input vector fields at ``state``, as columns ``(6 + 5m, k)``: body twist, then η̇."""
     kin = grasp.kinematics(state)
     J_oc, J_f, J_d = kin.J_oc, kin.J_f, kin.J_d
     if system == "eq25":
-        return J_d @ _projector_feasible(J_oc, J_f)
+        return J_d @ feasible_object_projector(J_oc, J_f)
     if system == "eq26":
-        P_oc = J_oc @ pinv(J_oc)
-        C = (np.eye(J_oc.shape[0]) - P_oc) @ J_f
-        P_th = np.eye(J_f.shape[1]) - pinv(C) @ C
-        return J_d @ pinv(J_oc) @ J_f @ P_th
+        return J_d @ pinv(J_oc) @ J_f @ feasible_joint_projector(J_oc, J_f)
     raise DexkinError(f"system must be 'eq25' or 'eq26'; got {system!r}")
 
 
@@ -72,7 +68,7 @@ def _tangent_dimension(grasp: Grasp, state: GraspState) -> tuple[int, F]:
     for k in range(m):
         A[6 * k:6 * k + 6, :6] = Ad[k]
         A[6 * k:6 * k + 6, 6 + 5 * k:11 + 5 * k] = -Ad[k] @ kin.J_c(k)
-    P = _projector_feasible(A, kin.J_f)
+    P = feasible_object_projector(A, kin.J_f)
     U, s, _ = np.linalg.svd(P)
     r = int(np.sum(s > 0.5))
     return r, U[:, :r]
@@ -205,10 +201,17 @@ def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: 
         specs.extend(new_layer)
         layer = new_layer
         ranks.append(len(vectors))
-    M = np.stack(vectors, axis=1) if vectors else np.zeros((6 + 5 * grasp.m, 0))
+    # Each field normalised: brackets carry other units (1/length per differentiation), so
+    # the rank is decided on directions, as _adds decides them one by one.
+    M = (np.stack([v / np.linalg.norm(v) for v in vectors], axis=1) if vectors
+         else np.zeros((6 + 5 * grasp.m, 0)))
     Uq, sq, _ = np.linalg.svd(M, full_matrices=False) if vectors else (M, np.zeros(0), None)
     sn = sq / sq[0] if sq.size else sq
-    rank = int(np.sum(sn > rtol))
+    # The rank is the number of fields kept by the incremental test (_adds: each adds a
+    # direction of relative size > 1e3·rtol to the span of the ones before), so that it equals
+    # rank_by_depth[-1]; the stacked singular values are reported, not re-thresholded (a set of
+    # individually independent brackets can be ill-conditioned as a whole).
+    rank = len(vectors)
     reach = Uq[:, :rank]
     # Closure-compatible directions not in the span.
     rest = tangent - reach @ (reach.T @ tangent)

@@ -39,8 +39,12 @@ __all__ = [
     "ForwardSolution",
     "InverseSolution",
     "MotionReport",
+    "feasible_joint_projector",
+    "feasible_object_projector",
     "motion_report",
     "pinv",
+    "project_joint_velocity",
+    "project_object_velocity",
     "solve_forward",
     "solve_inverse",
 ]
@@ -56,6 +60,66 @@ def pinv(A: ArrayLike, tol: float | None = None) -> F:
     t = default_tolerance(s) if tol is None else np.full(a.shape[:-2], float(tol))
     inv = np.where(s > t[..., None], 1.0 / np.where(s > t[..., None], s, 1.0), 0.0)
     return np.swapaxes(Vt, -1, -2) @ (inv[..., :, None] * np.swapaxes(U, -1, -2))
+
+
+def feasible_object_projector(J_oc: ArrayLike, J_f: ArrayLike, tol: float | None = None) -> F:
+    """Orthogonal projector ``(..., 6+CDOF, 6+CDOF)`` onto the feasible Ṽ_oc (eq. 16).
+
+    The feasible Ṽ_oc are those with ``J_oc Ṽ_oc ∈ R(J_f)``: the null space of
+    ``(I − J_f J_f⁺) J_oc``.  Unlike the SVD basis J_ocg of eq. (17), the projector is a smooth
+    function of the state where the ranks are constant (its columns span the distribution of
+    eq. 25), so it serves as input vector fields and as a chart-free input: the feasible
+    velocity nearest a desired one (:func:`project_object_velocity`).
+    """
+    A = np.asarray(J_oc, dtype=np.float64)
+    Bm = np.asarray(J_f, dtype=np.float64)
+    C = A - Bm @ (pinv(Bm, tol) @ A)
+    return np.eye(A.shape[-1]) - pinv(C, tol) @ C
+
+
+def feasible_joint_projector(J_oc: ArrayLike, J_f: ArrayLike, tol: float | None = None) -> F:
+    """Orthogonal projector ``(..., n, n)`` onto the feasible θ̇ (eq. 21): ``J_f θ̇ ∈ R(J_oc)``.
+
+    The null space of ``(I − J_oc J_oc⁺) J_f``; the smooth counterpart of J_fgf (eq. 22), as
+    :func:`feasible_object_projector` is of J_ocg.
+    """
+    A = np.asarray(J_oc, dtype=np.float64)
+    Bm = np.asarray(J_f, dtype=np.float64)
+    C = Bm - A @ (pinv(A, tol) @ Bm)
+    return np.eye(Bm.shape[-1]) - pinv(C, tol) @ C
+
+
+def project_joint_velocity(J_oc: ArrayLike, J_f: ArrayLike, theta_dot: ArrayLike,
+                           tol: float | None = None) -> tuple[F, F]:
+    """The feasible joint velocity nearest ``theta_dot`` and its Ṽ_oc (eqs. 21–23).
+
+    ``θ̇ = P_θ θ̇_des`` (:func:`feasible_joint_projector`) and ``Ṽ_oc = J_oc⁺ J_f θ̇``: with
+    ``θ̇_des`` as the input, eq. (26) becomes a drift-free system whose fields are smooth.
+
+    Returns:
+        ``(θ̇ (..., n), Ṽ_oc (..., 6 + CDOF))``.
+    """
+    A = np.asarray(J_oc, dtype=np.float64)
+    Bm = np.asarray(J_f, dtype=np.float64)
+    u = np.asarray(theta_dot, dtype=np.float64)
+    th = np.einsum("...ij,...j->...i", feasible_joint_projector(A, Bm, tol), u)
+    Vt = np.einsum("...ij,...j->...i", pinv(A, tol), np.einsum("...ij,...j->...i", Bm, th))
+    return th, Vt
+
+
+def project_object_velocity(J_oc: ArrayLike, J_f: ArrayLike, V_tilde: ArrayLike,
+                            tol: float | None = None) -> tuple[F, F]:
+    """The feasible Ṽ_oc nearest ``V_tilde`` and its minimum-norm θ̇ (eqs. 16–19).
+
+    Returns:
+        ``(θ̇ (..., n), Ṽ_oc (..., 6 + CDOF))``.
+    """
+    A = np.asarray(J_oc, dtype=np.float64)
+    Bm = np.asarray(J_f, dtype=np.float64)
+    v = np.asarray(V_tilde, dtype=np.float64)
+    Vt = np.einsum("...ij,...j->...i", feasible_object_projector(A, Bm, tol), v)
+    th = np.einsum("...ij,...j->...i", pinv(Bm, tol), np.einsum("...ij,...j->...i", A, Vt))
+    return th, Vt
 
 
 def _null_basis(A: F, tol: float | None) -> F | list[F]:

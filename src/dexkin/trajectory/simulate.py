@@ -14,6 +14,12 @@ or a callable ``f(t, state) -> value``:
   (the identity when the system is manipulable); bases of non-manipulable systems may rotate
   between states, so Ṽ_ocg is then a coordinate in a moving basis.
 * ``"generalized_joint"``: θ̇_gf (eq. 26): θ̇ = J_fgf θ̇_gf.
+* ``"projected_joint"``: a desired θ̇ (n); the nearest feasible θ̇ = P_θ θ̇_des (the orthogonal
+  projector onto the θ̇ of eq. 21) drives the system, Ṽ_oc = J_oc⁺ J_f θ̇.  The same
+  distribution as ``"generalized_joint"`` with fields that are smooth in the state (no moving
+  basis), so it is the input of the general planner (:mod:`dexkin.planning.shooting`).
+* ``"projected"``: a desired Ṽ_oc (6 + CDOF); the nearest feasible Ṽ_oc (projector onto eq. 16)
+  drives the system, θ̇ = J_f⁺ J_oc Ṽ_oc (the smooth counterpart of ``"generalized"``).
 
 The state lives on SE(3) (object, free fingertips) × R^n (joints) × charts (η).  A step is the
 Runge–Kutta–Munthe-Kaas method of order 4 (RKMK4): stages in the Lie algebra with
@@ -36,7 +42,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CLOSURE_TOL
-from dexkin.analysis.instantaneous import pinv, solve_forward, solve_inverse
+from dexkin.analysis.instantaneous import (
+    pinv,
+    project_joint_velocity,
+    project_object_velocity,
+    solve_forward,
+    solve_inverse,
+)
 from dexkin.analysis.kinematic import generalized_bases
 from dexkin.analysis.linalg import svd_rank
 from dexkin.contact.location import rechart
@@ -54,7 +66,7 @@ InputFn = Callable[[float, GraspState], ArrayLike]
 
 #: The input modes.
 MODES: tuple[str, ...] = ("forward", "dextrous", "object", "grasp_adjustment", "generalized",
-                          "generalized_joint")
+                          "generalized_joint", "projected_joint", "projected")
 
 #: Event kinds that stop the simulation by default.
 STOPPING_EVENTS: tuple[str, ...] = (
@@ -155,6 +167,12 @@ class _System:
             assert not isinstance(b, list)
             theta_dot = b.J_fgf @ val
             return theta_dot, b.J_ocgf @ val, {"feasible": True}
+        if self.mode == "projected_joint":
+            theta_dot, Vt = project_joint_velocity(kin.J_oc, kin.J_f, val)
+            return theta_dot, Vt, {"feasible": True}
+        if self.mode == "projected":
+            theta_dot, Vt = project_object_velocity(kin.J_oc, kin.J_f, val)
+            return theta_dot, Vt, {"feasible": True}
         if self.mode == "generalized":
             b = generalized_bases(kin.J_oc, kin.J_f)
             assert not isinstance(b, list)

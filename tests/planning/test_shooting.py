@@ -1,0 +1,113 @@
+"""The general shooting planner on the shipped three-finger hand (hard fingertips on a ball)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dexkin.fingers import FreeFinger
+from dexkin.grasp import Grasp, GraspContact
+from dexkin.io.scenario import build_scenario, load_scenario
+from dexkin.planning import Goal, PlanningError, Tolerance, verify_plan
+from dexkin.planning.plan import Plan, simulate_plan
+from dexkin.planning.shooting import (
+    ShootingOptions,
+    ShootingSystem,
+    is_shooting_grasp,
+    plan_shooting,
+    sample_reachable_goal,
+)
+from dexkin.surfaces import Sphere
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+TOL = Tolerance(1e-5, 1e-5, 1e-5)
+
+
+@pytest.fixture(scope="module")
+def hand():
+    b = build_scenario(load_scenario(EXAMPLES / "hand_three_finger_rolling.yaml"))
+    return b.grasp, b.state
+
+
+def test_batched_rollout_equals_the_reference_simulation(hand):
+    grasp, state = hand
+    sysm = ShootingSystem(grasp)
+    th0, g0, e0 = sysm.cg.state_arrays(state)
+    W = 0.3 * np.random.default_rng(1).standard_normal((1, 3, grasp.n))
+    p = Plan("projected_joint", tuple((float(i), W[0, i]) for i in range(3)), 1.0, "native",
+             "bump", 16, 0.3, Goal(object_pose=g0), "test")
+    diffs = []
+    for steps in (16, 32):
+        r = sysm.rollout(th0, g0, e0, W, steps)
+        tr = simulate_plan(grasp, state, p, refine=steps // 16)
+        assert not tr.events
+        diffs.append(max(np.abs(tr.object_pose[-1] - r.g[0, -1]).max(),
+                         np.abs(tr.theta[-1] - r.th[0, -1]).max(),
+                         np.abs(tr.eta[-1] - r.eta[0, -1]).max()))
+    # Both are 4th-order integrations of one system: they meet as the steps shrink.
+    assert diffs[1] < 1e-7
+    assert diffs[1] < diffs[0] / 8
+
+
+@pytest.mark.slow
+def test_full_goal_is_reached_and_verified_independently(hand):
+    grasp, state = hand
+    goal = sample_reachable_goal(grasp, state, np.random.default_rng(0), kind="full",
+                                 tolerance=TOL)
+    assert goal.object_pose is not None and all(a is not None for a in goal.contacts)
+    plan = plan_shooting(grasp, state, goal, segments=4, restarts=4)
+    assert plan.planner == "shooting" and plan.mode == "projected_joint"
+    v = verify_plan(grasp, state, plan)
+    assert v.success, v.reason
+    assert v.position_error <= TOL.position * v.length
+    assert v.angle_error <= TOL.angle
+    assert max(v.contact_errors) <= TOL.contact * v.length
+    # Force closure was kept along the whole independent run, above the planner's bound.
+    assert v.min_margin > plan.info["margin_bound"] > 0
+    assert v.closure_residual < 1e-9
+
+
+@pytest.mark.slow
+def test_object_goal_keeps_the_grasp_with_the_free_contacts(hand):
+    grasp, state = hand
+    goal = sample_reachable_goal(grasp, state, np.random.default_rng(0), kind="object",
+                                 tolerance=TOL, scale=0.4)
+    moved = {}
+    for cost in ("none", "keep"):
+        plan = plan_shooting(grasp, state, goal, segments=4, restarts=4, grasp_cost=cost,
+                             grasp_iterations=3)
+        v = verify_plan(grasp, state, plan)
+        assert v.success, v.reason
+        tr = v.trajectory
+        pts = [grasp.pair(k).object_surface.point(tr.eta[-1][k, :2]) for k in range(grasp.m)]
+        pts0 = [grasp.pair(k).object_surface.point(state.eta[k, :2]) for k in range(grasp.m)]
+        moved[cost] = max(np.linalg.norm(a - b) for a, b in zip(pts, pts0, strict=True))
+    # Without the secondary objective the contacts wander; "keep" brings them back.
+    assert moved["keep"] < 0.5 * moved["none"]
+
+
+def test_a_goal_it_cannot_reach_is_reported_with_the_best_errors(hand):
+    grasp, state = hand
+    far = state.object_pose.copy()
+    far[:3, 3] += [0.5, 0.0, 0.0]  # 20 object radii away: the fingers cannot follow
+    with pytest.raises(PlanningError, match=r"did not converge.*best errors"):
+        plan_shooting(grasp, state, Goal(object_pose=far, tolerance=TOL), restarts=1,
+                      max_iterations=3)
+
+
+def test_options_and_grasps_are_checked(hand):
+    grasp, state = hand
+    with pytest.raises(PlanningError, match="unknown shooting option"):
+        plan_shooting(grasp, state, Goal(object_pose=state.object_pose), bogus=1)
+    with pytest.raises(PlanningError, match="grasp_cost must be one of"):
+        ShootingOptions(grasp_cost="better")
+    with pytest.raises(PlanningError, match="segments must be a positive integer"):
+        ShootingOptions(segments=0)
+    free = Grasp([FreeFinger("a"), FreeFinger("b")],
+                 [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")],
+                 object_surface=Sphere(1.0))
+    assert is_shooting_grasp(grasp) and not is_shooting_grasp(free)
+    with pytest.raises(PlanningError, match="serial-chain fingers"):
+        ShootingSystem(free)
