@@ -647,23 +647,41 @@ def sweep_command(
     out: Annotated[str | None, typer.Option(
         "--out", metavar="DIR", help="Output directory of chunk files; re-running the same "
                                      "command resumes. Required.")] = None,
-    chunk_size: Annotated[str, typer.Option("--chunk-size", metavar="N")] = "10000",
-    seed: Annotated[str, typer.Option("--seed", metavar="S")] = "0",
-    theta_sigma: Annotated[str, typer.Option(
-        "--theta-sigma", metavar="X", help="Std. dev. of the joint-angle samples.")] = "0.05",
-    pose_sigma: Annotated[str, typer.Option("--pose-sigma", metavar="X",
-                                            help="Std. dev. of the object-pose samples.")] = "0",
-    eta_sigma: Annotated[str, typer.Option("--eta-sigma", metavar="X",
-                                           help="Std. dev. of the contact-coordinate samples.")
-                         ] = "0",
+    chunk_size: Annotated[str, typer.Option("--chunk-size", metavar="N",
+                                            help="States per chunk file.")] = "10000",
+    seed: Annotated[str, typer.Option("--seed", metavar="S",
+                                      help="Random seed (chunk k uses S + k).")] = "0",
+    mode: Annotated[str, typer.Option(
+        "--mode", metavar="random|grid", help="Gaussian perturbations of size sigma, or a "
+                                              "regular grid from -sigma to +sigma.")] = "random",
+    vary: Annotated[str | None, typer.Option(
+        "--vary", metavar="joints|contacts|pose", help="What varies (comma-separated, or all); "
+                                                       "default: the groups with a sigma > 0 "
+                                                       "(the joints).")] = None,
+    theta_sigma: Annotated[str | None, typer.Option(
+        "--theta-sigma", metavar="X", help="Size of the joint-angle samples (default 0.05 when "
+                                           "the joints vary).")] = None,
+    pose_sigma: Annotated[str | None, typer.Option(
+        "--pose-sigma", metavar="X", help="Size of the object-pose twist samples.")] = None,
+    eta_sigma: Annotated[str | None, typer.Option(
+        "--eta-sigma", metavar="X", help="Size of the contact-coordinate samples.")] = None,
     fmt: Annotated[str, typer.Option("--format", metavar="npz|parquet")] = "npz",
-    scheduler: Annotated[str, typer.Option("--scheduler", metavar="local|dask")] = "local",
+    scheduler: Annotated[str, typer.Option(
+        "--scheduler", metavar="auto|inprocess|dask|ADDRESS",
+        help="auto: a local Dask cluster (in process without Dask); inprocess: no Dask; or a "
+             "Dask scheduler address such as tcp://host:8786.")] = "auto",
+    connect_timeout: Annotated[str, typer.Option(
+        "--connect-timeout", metavar="SECONDS", help="How long to wait for a scheduler "
+                                                     "address.")] = "5",
+    no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress display on "
+                                                                    "stderr.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary.")] = False,
     traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
                                                                 "an error.")] = False,
 ) -> None:
-    """Run the analysis over sampled states in chunks (resumable); dask with --scheduler dask."""
+    """Run the analysis over sampled states in chunks, on Dask by default (resumable)."""
     from dexkin.fast.cli_support import sweep_output
+    from dexkin.fast.sweep import SchedulerError
 
     text = ""
     with _guarded(traceback, scenario):
@@ -672,15 +690,28 @@ def sweep_command(
         n = _integer(samples, "--samples", 1)
         if out is None:
             _fail("--out is required (the output directory)", EXIT_SCENARIO_ERROR)
-        text = sweep_output(scenario, samples=n, out=out,
-                            chunk_size=_integer(chunk_size, "--chunk-size", 1),
-                            seed=_integer(seed, "--seed", 0),
-                            theta_sigma=_nonnegative(theta_sigma, "--theta-sigma"),
-                            pose_sigma=_nonnegative(pose_sigma, "--pose-sigma"),
-                            eta_sigma=_nonnegative(eta_sigma, "--eta-sigma"),
-                            fmt=_choice(fmt, "--format", ("npz", "parquet")),
-                            scheduler=_choice(scheduler, "--scheduler", ("local", "dask")),
-                            json_output=as_json)
+        timeout = _nonnegative(connect_timeout, "--connect-timeout")
+        if timeout == 0:
+            _fail(f"--connect-timeout must be a number > 0; got {connect_timeout}",
+                  EXIT_SCENARIO_ERROR)
+        try:
+            text = sweep_output(
+                scenario, samples=n, out=out,
+                chunk_size=_integer(chunk_size, "--chunk-size", 1),
+                seed=_integer(seed, "--seed", 0),
+                theta_sigma=None if theta_sigma is None else _nonnegative(theta_sigma,
+                                                                          "--theta-sigma"),
+                pose_sigma=None if pose_sigma is None else _nonnegative(pose_sigma,
+                                                                        "--pose-sigma"),
+                eta_sigma=None if eta_sigma is None else _nonnegative(eta_sigma, "--eta-sigma"),
+                fmt=_choice(fmt, "--format", ("npz", "parquet")),
+                mode=_choice(mode, "--mode", ("random", "grid")), vary=vary,
+                scheduler=scheduler, connect_timeout=timeout, progress=not no_progress,
+                json_output=as_json)
+        except SchedulerError as exc:  # not about the scenario: printed as it is
+            if traceback:
+                raise
+            _fail(str(exc), EXIT_SCENARIO_ERROR)
     _echo(text)
 
 

@@ -14,32 +14,12 @@ string.  The typer commands, for ``src/dexkin/cli.py`` (they use the module's ``
 
         typer.echo(bench_output(json_output=json_out, quick=quick))
 
-    @app.command("sweep")
-    def sweep_command(
-        scenario: Annotated[str, typer.Argument(help="Scenario YAML file.")],
-        samples: Annotated[int, typer.Option("--samples", help="Number of states.")],
-        out: Annotated[Path, typer.Option("--out", help="Output directory (resumable).")],
-        chunk_size: Annotated[int, typer.Option("--chunk-size")] = 10_000,
-        seed: Annotated[int, typer.Option("--seed")] = 0,
-        theta_sigma: Annotated[float, typer.Option("--theta-sigma")] = 0.05,
-        pose_sigma: Annotated[float, typer.Option("--pose-sigma")] = 0.0,
-        eta_sigma: Annotated[float, typer.Option("--eta-sigma")] = 0.0,
-        fmt: Annotated[str, typer.Option("--format", help="npz or parquet")] = "npz",
-        scheduler: Annotated[str, typer.Option("--scheduler", help="local or dask")] = "local",
-        json_out: Annotated[bool, typer.Option("--json")] = False,
-        traceback: Annotated[bool, typer.Option("--traceback")] = False,
-    ) -> None:
-        \"\"\"Run the pipeline over sampled states in chunks; re-run to resume.\"\"\"
-        from dexkin.fast.cli_support import sweep_output
-
-        with _guarded(traceback, scenario):
-            typer.echo(sweep_output(scenario, samples=samples, out=out, chunk_size=chunk_size,
-                                    seed=seed, theta_sigma=theta_sigma, pose_sigma=pose_sigma,
-                                    eta_sigma=eta_sigma, fmt=fmt, scheduler=scheduler,
-                                    json_output=json_out))
+``dexkin sweep`` (``sweep_command`` in ``src/dexkin/cli.py``) parses its options
+(docs/cli.md) and calls :func:`sweep_output`.
 
 Errors are :class:`~dexkin.exceptions.DexkinError` (``_guarded`` turns them into one line on
-stderr and exit status 2).
+stderr and exit status 2; a :class:`~dexkin.fast.sweep.SchedulerError` is printed without the
+scenario's name in front, as it is not about the scenario).
 """
 
 from __future__ import annotations
@@ -65,17 +45,27 @@ def bench_output(*, json_output: bool = False, quick: bool = False) -> str:
 
 
 def sweep_output(scenario: str, *, samples: int, out: str | Path, chunk_size: int = 10_000,
-                 seed: int = 0, theta_sigma: float = 0.05, pose_sigma: float = 0.0,
-                 eta_sigma: float = 0.0, fmt: str = "npz", scheduler: str = "local",
+                 seed: int = 0, theta_sigma: float | None = None,
+                 pose_sigma: float | None = None, eta_sigma: float | None = None,
+                 fmt: str = "npz", mode: str = "random", vary: str | None = None,
+                 scheduler: str = "auto", connect_timeout: float = 5.0, progress: bool = True,
                  json_output: bool = False) -> str:
-    """``dexkin sweep SCENARIO --samples N --out DIR ...``: run or resume; a summary."""
+    """``dexkin sweep SCENARIO --samples N --out DIR ...``: run or resume; a summary.
+
+    The arguments are those of :class:`~dexkin.fast.sweep.SweepConfig` and
+    :func:`~dexkin.fast.sweep.run_sweep`; the progress display (``progress``) goes to stderr,
+    so the JSON summary (``json_output``: the fields of
+    :class:`~dexkin.fast.sweep.SweepSummary`) is all that is printed on stdout.
+    """
     cfg = SweepConfig(scenario=str(scenario), samples=int(samples), chunk_size=int(chunk_size),
-                      seed=int(seed), theta_sigma=float(theta_sigma),
-                      pose_sigma=float(pose_sigma), eta_sigma=float(eta_sigma), format=fmt)
-    s = run_sweep(cfg, out, scheduler=scheduler)
+                      seed=int(seed), theta_sigma=theta_sigma, pose_sigma=pose_sigma,
+                      eta_sigma=eta_sigma, format=fmt, mode=mode, vary=vary)
+    s = run_sweep(cfg, out, scheduler=scheduler, progress=progress,
+                  connect_timeout=connect_timeout)
     if json_output:
         return json.dumps(asdict(s), indent=2)
     frac = ("—" if s.manipulable_fraction is None else f"{100 * s.manipulable_fraction:.1f}%")
     det = ("—" if s.determined_fraction is None else f"{100 * s.determined_fraction:.1f}%")
-    return (f"sweep {s.out}: {s.samples} samples in {s.chunks} chunks ({s.computed} computed, "
-            f"{s.skipped} already done); manipulable {frac}, kinematically determined {det}")
+    return (f"sweep {s.out}: {s.samples} samples ({s.mode}, varying {s.vary}) in {s.chunks} "
+            f"chunks ({s.computed} computed, {s.skipped} already done; scheduler: "
+            f"{s.scheduler}); manipulable {frac}, kinematically determined {det}")
