@@ -157,10 +157,16 @@ def flops_per_config(cg: CompiledGrasp) -> float:
     return float(fk + contact + sec4 + solves)
 
 
-def _stage_fn(pipe: FastPipeline, cg: CompiledGrasp, a: tuple[np.ndarray, ...], k: int,
+#: The Numba kernel's ``stage`` argument for each benchmark stage (3: everything, the solves
+#: included; 2, the section 4 tests without the solves, is not a benchmark row).
+_NUMBA_STAGE = {"kinematics": 0, "matrices": 1, "full": 3}
+
+
+def _stage_fn(pipe: FastPipeline, cg: CompiledGrasp, a: tuple[np.ndarray, ...],
               st: str) -> Callable[[], object]:
-    """The call that times stage ``st`` (number ``k``) of the fast path on the batch ``a``."""
+    """The call that times stage ``st`` of the fast path on the batch ``a``."""
     if pipe.backend == "numba":
+        k = _NUMBA_STAGE[st]
         return lambda: pipe(*a, check=False, stage=k)
     if st == "kinematics":
         return lambda: cg.forward_kinematics(a[0])
@@ -187,8 +193,8 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
         rep = max(1, min(repeat, int(2e4 // B) or 1))
         args = (th[:B], g[:B], eta[:B], V[:B], td[:B])
         row = {}
-        for k, st in enumerate(stages):
-            row[st] = 1e6 * _best(_stage_fn(pipe, cg, args, k, st), rep) / B
+        for st in stages:
+            row[st] = 1e6 * _best(_stage_fn(pipe, cg, args, st), rep) / B
         row["full_checked"] = 1e6 * _best(lambda a=args: pipe(*a), rep) / B  # type: ignore[misc]
         fast[str(B)] = row
     single = 1e6 * _best(lambda: pipe(th[0], g[0], eta[0], V[0], td[0]), 200 if quick else 2000)

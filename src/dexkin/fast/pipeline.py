@@ -221,8 +221,11 @@ class _Outputs:
 
     def __init__(self, B: int, m: int, n: int, c: int, W: int) -> None:
         z: Any = np.zeros
-        self.J_oc, self.J_f, self.G, self.J_h = z((B, 6 * m, c)), z((B, 6 * m, n)), z((B, 6, W)), \
-            z((B, W, n))
+        # The kernel writes every entry of the four matrices (zeros included) at every stage, so
+        # they need no zero-filled allocation (that would write the ~9 KB per state twice).
+        e: Any = np.empty
+        self.J_oc, self.J_f, self.G, self.J_h = e((B, 6 * m, c)), e((B, 6 * m, n)), e((B, 6, W)), \
+            e((B, W, n))
         self.sig_f = z((B, min(6 * m, n)))
         self.rank_f = z(B, dtype=np.int64)
         self.man_res, self.man_thr = z(B), z(B)
