@@ -1,58 +1,127 @@
-"""Planning benchmark: random reachable goals with fixed seeds per system.
+"""Planning benchmark: random reachable goals with fixed seeds, per system.
 
-    python benchmarks/bench_planning.py            # 50 goals per system
-    python benchmarks/bench_planning.py --quick    # 5 goals per system
-    python benchmarks/bench_planning.py --systems ball_on_plane --goals 20
+    python benchmarks/bench_planning.py                  # 50 goals per system, every system
+    python benchmarks/bench_planning.py --quick          # 5 goals per system
+    python benchmarks/bench_planning.py --systems ball_on_plane --goals 20 --jobs 2
 
 Every plan is verified by an independent run (:func:`dexkin.planning.verify_plan`, twice the
 planner's steps).  Printed per system: success rate, median and worst final errors (object
-position relative to L, orientation in rad, contact arc length relative to L), the smallest
-force-closure margin (systems with friction), planning time (the planner's closed-form/
-optimisation part, without its own simulation) and verification time.
+position relative to L, orientation in rad, contact points as arc length relative to L — the
+largest over the contacts with a goal, α_o and α_f), the smallest force-closure margin along the
+verification runs (systems with friction), planning time (the planner, including its
+reachability test and — with friction — its own simulation that watches force closure) and
+verification time (medians and worst).
+
+**Adding a system** (e.g. an articulated 3-finger hand): write a function that returns a
+:class:`System` — the grasp, a start state and ``goal(rng) -> Goal`` drawing one random
+*reachable* goal — and add it to :data:`SYSTEMS`.  Goals are drawn from
+``numpy.random.default_rng(seed)`` in order, so a system's goals are fixed by the seed.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
-from pathlib import Path
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from typing import NamedTuple
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
 from dexkin.contact import ContactPair
 from dexkin.fingers import FreeFinger, SerialChain
-from dexkin.grasp import Friction, Grasp, GraspContact
+from dexkin.grasp import Friction, Grasp, GraspContact, GraspState
 from dexkin.lie import se3, so3
 from dexkin.planning import Goal, plan, verify_plan
-from dexkin.surfaces import Plane, Sphere
+from dexkin.surfaces import Plane, Sphere, Surface
 
 
-def ball_on_plane(rho: float = 0.5):
+class System(NamedTuple):
+    """One benchmark system.
+
+    Attributes:
+        grasp: the grasp.
+        state: the start state (every goal is planned from it).
+        goal: draws one random reachable goal from a generator.
+        about: one line describing the system and its goals.
+    """
+
+    grasp: Grasp
+    state: GraspState
+    goal: Callable[[np.random.Generator], Goal]
+    about: str
+
+
+def sphere_alpha(b: np.ndarray) -> np.ndarray:
+    """α = (u, v) of the unit vector b on a Sphere's chart (u latitude, v minus longitude)."""
+    return np.array([math.asin(float(np.clip(b[2], -1.0, 1.0))), math.atan2(-b[1], b[0])])
+
+
+def _cap_direction(rng: np.random.Generator, max_angle: float) -> np.ndarray:
+    """A unit vector uniformly distributed within max_angle of +z."""
+    z = rng.uniform(math.cos(max_angle), 1.0)
+    a = rng.uniform(-math.pi, math.pi)
+    r = math.sqrt(1.0 - z * z)
+    return np.array([r * math.cos(a), r * math.sin(a), z])
+
+
+def _random_table_pose(rng: np.random.Generator, rho: float) -> np.ndarray:
+    R = so3.exp(rng.normal(size=3))
+    return se3.from_rotation_translation(R, [*rng.uniform(-3 * rho, 3 * rho, 2), rho])
+
+
+# ---------------------------------------------------------------------------- systems
+def ball_on_plane(rho: float = 0.5) -> System:
+    """A ball on a table (one pure-rolling contact); goals: any pose on the table."""
     g = Grasp([SerialChain([], name="table")],
               [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=Sphere(rho))
     eta0 = np.array([[0.3, -0.4, 0.0, 0.0, 0.2]])
     st = g.state(ContactPair(Sphere(rho), Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
 
-    def goal(rng):
-        R = so3.exp(rng.normal(size=3))
-        p = [*rng.uniform(-3 * rho, 3 * rho, 2), rho]
-        return Goal(object_pose=se3.from_rotation_translation(R, p))
-    return g, st, goal
+    def goal(rng: np.random.Generator) -> Goal:
+        return Goal(object_pose=_random_table_pose(rng, rho))
+    return System(g, st, goal, "ball on a table; goal: ball pose (position, orientation)")
 
 
-def two_fingertips(friction: bool = False):
+def flat_finger_plane(rho: float = 0.5, mu: float = 0.8) -> System:
+    """A ball between a table and a flat free finger above it (both pure rolling, friction);
+    goals: any ball pose on the table and a finger contact point on the ball whose world
+    normal is within 60° of the vertical at the goal."""
+    fr = Friction(mu, torsional=0.02)
+    g = Grasp([SerialChain([], name="table"), FreeFinger("finger")],
+              [GraspContact("table", "pure_rolling", surface=Plane(), friction=fr),
+               GraspContact("finger", "pure_rolling", surface=Plane(), friction=fr)],
+              object_surface=Sphere(rho))
+    eta0 = np.array([0.3, -0.4, 0.0, 0.0, 0.2])
+    g_po = ContactPair(Sphere(rho), Plane()).g_fo(eta0)  # the table frame is the palm
+    n1 = so3.exp(np.array([0.35, 0.0, 0.0])) @ np.array([0.0, 0.0, 1.0])  # 20° off the top
+    eta1 = np.r_[sphere_alpha(g_po[:3, :3].T @ n1), 0.1, -0.2, 0.4]
+    st = g.state(g_po, [np.zeros(0), None], eta=np.array([eta0, eta1]))
+
+    def goal(rng: np.random.Generator) -> Goal:
+        pose = _random_table_pose(rng, rho)
+        n = _cap_direction(rng, math.radians(60))
+        return Goal(object_pose=pose, contacts=[None, sphere_alpha(pose[:3, :3].T @ n)])
+    return System(g, st, goal, f"ball between a table and a flat finger (mu {mu}); goal: ball "
+                               "pose and the finger's point on the ball (within 60° of the top)")
+
+
+def two_fingertips(friction: bool = False, tip: Surface | None = None) -> System:
+    """A unit ball between two free fingertips (spherical, radius 0.2, unless ``tip``), pure
+    rolling; goals: an object pose and both contact points on the ball (antipodal with
+    friction, so that the straight plan keeps force closure)."""
     fr = Friction(0.5, torsional=0.02) if friction else None
+    tip = tip or Sphere(0.2)
     fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
+    contacts = [GraspContact(f, "pure_rolling", surface=tip, friction=fr)
                 for f in ("left", "right")]
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.1, np.pi, 0.1, -0.4, 0.7]])
     st = g.state(np.eye(4), eta=eta)
 
-    def goal(rng):
+    def goal(rng: np.random.Generator) -> Goal:
         V = np.r_[rng.uniform(-0.5, 0.5, 3), rng.normal(size=3) * 0.6]
         a1 = np.array([rng.uniform(-0.6, 0.6), rng.uniform(-np.pi, np.pi)])
         if friction:  # antipodal goals: the straight path keeps force closure
@@ -60,64 +129,98 @@ def two_fingertips(friction: bool = False):
         else:
             a2 = np.array([rng.uniform(-0.6, 0.6), rng.uniform(-np.pi, np.pi)])
         return Goal(object_pose=se3.exp(V), contacts=[a1, a2])
-    return g, st, goal
+    kind = "flat" if isinstance(tip, Plane) else "spherical"
+    return System(g, st, goal, f"unit ball between two free {kind} fingertips"
+                               f"{' with friction' if friction else ''}; goal: pose and both "
+                               "contact points")
 
 
-SYSTEMS = {"ball_on_plane": ball_on_plane,
-           "two_fingertips": two_fingertips,
-           "two_fingertips_friction": lambda: two_fingertips(True)}
+#: name → builder; add a system by adding a function here.
+SYSTEMS: dict[str, Callable[[], System]] = {
+    "ball_on_plane": ball_on_plane,
+    "flat_finger_plane": flat_finger_plane,
+    "two_flat_fingertips": lambda: two_fingertips(True, Plane()),
+    "two_fingertips": two_fingertips,
+    "two_fingertips_friction": lambda: two_fingertips(True),
+}
 
 
-def run(name: str, n: int, seed: int) -> dict[str, object]:
-    g, st, make_goal = SYSTEMS[name]()
+# ---------------------------------------------------------------------------- running
+def run(name: str, n: int, seed: int) -> dict[str, str]:
+    """Plan and verify n goals of one system; one row of the table."""
+    sysm = SYSTEMS[name]()
+    g, st = sysm.grasp, sysm.state
     rng = np.random.default_rng(seed)
-    ok, pos, ang, con, marg, t_plan, t_ver = 0, [], [], [], [], [], []
-    for _ in range(n):
-        goal = make_goal(rng)
+    ok = 0
+    pos: list[float] = []
+    ang: list[float] = []
+    con: list[float] = []
+    marg: list[float] = []
+    t_plan: list[float] = []
+    t_ver: list[float] = []
+    for i in range(n):
+        goal = sysm.goal(rng)
         t0 = time.perf_counter()
         try:
             p = plan(g, st, goal, simulate=False)
-        except Exception as exc:
-            print(f"  {name}: planning failed: {exc}", file=sys.stderr)
+        except Exception as exc:  # a failure is counted, reported and the benchmark goes on
+            print(f"  {name} goal {i}: planning failed: {exc}", file=sys.stderr)
             continue
         t_plan.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         v = verify_plan(g, st, p)
         t_ver.append(time.perf_counter() - t0)
         ok += v.success
-        if v.position_error is not None:
+        if not v.success:
+            print(f"  {name} goal {i}: verification failed: {v.reason}", file=sys.stderr)
+        if v.position_error is not None and v.angle_error is not None:
             pos.append(v.position_error / v.length)
             ang.append(v.angle_error)
-        ce = [e / v.length for e in v.contact_errors if e is not None]
+        ce = [e / v.length for e in (*v.contact_errors, *v.finger_contact_errors)
+              if e is not None]
         if ce:
             con.append(max(ce))
         if v.min_margin is not None:
             marg.append(v.min_margin)
-    def stat(x):
-        return (f"{np.median(x):.2e} / {np.max(x):.2e}" if x else "-")
-    return {"system": name, "goals": n, "success": f"{ok}/{n}", "position": stat(pos),
-            "angle": stat(ang), "contact": stat(con),
-            "min margin": f"{min(marg):.3g}" if marg else "-",
-            "plan s (med)": f"{np.median(t_plan):.3g}" if t_plan else "-",
-            "verify s (med)": f"{np.median(t_ver):.3g}" if t_ver else "-"}
+
+    def stat(x: list[float], fmt: str = ".2e") -> str:
+        return f"{np.median(x):{fmt}} / {np.max(x):{fmt}}" if x else "-"
+    return {"system": name, "success": f"{ok}/{n}", "position": stat(pos), "angle": stat(ang),
+            "contact": stat(con), "min margin": f"{min(marg):.3g}" if marg else "-",
+            "plan s": stat(t_plan, ".3g"), "verify s": stat(t_ver, ".3g")}
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def _run(args: tuple[str, int, int]) -> dict[str, str]:
+    return run(*args)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command line (module doc)."""
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="5 goals per system")
-    ap.add_argument("--goals", type=int, default=50)
+    ap.add_argument("--goals", type=int, default=50, help="goals per system (default 50)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--systems", nargs="*", default=list(SYSTEMS), choices=list(SYSTEMS))
-    a = ap.parse_args()
+    ap.add_argument("--jobs", type=int, default=1, help="systems run in parallel processes")
+    a = ap.parse_args(argv)
     n = 5 if a.quick else a.goals
-    rows = [run(s, n, a.seed) for s in a.systems]
+    jobs = [(s, n, a.seed) for s in a.systems]
+    if a.jobs > 1:
+        with ProcessPoolExecutor(a.jobs) as ex:
+            rows = list(ex.map(_run, jobs))
+    else:
+        rows = [_run(j) for j in jobs]
     keys = list(rows[0])
     widths = [max(len(k), *(len(str(r[k])) for r in rows)) for k in keys]
     print(" | ".join(k.ljust(w) for k, w in zip(keys, widths, strict=True)))
     print("-|-".join("-" * w for w in widths))
     for r in rows:
         print(" | ".join(str(r[k]).ljust(w) for k, w in zip(keys, widths, strict=True)))
-    print("errors: median / worst; position and contact relative to L, angle in rad")
+    print(f"{n} goals per system, seed {a.seed}; errors, plan and verify times: median / worst; "
+          "position and contact relative to L, angle in rad; min margin: smallest force-closure "
+          "margin along the verification runs")
+    for s in a.systems:
+        print(f"  {s}: {SYSTEMS[s]().about}")
 
 
 if __name__ == "__main__":

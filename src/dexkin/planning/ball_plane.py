@@ -1,4 +1,6 @@
-"""Constructive planner for a ball rolled purely on a fixed plane (Li & Canny 1990, sect. 5).
+"""Constructive planner for a ball rolled on a fixed plane, optionally under a flat finger.
+
+Han & Trinkle sect. 5, in the spirit of Li & Canny 1990.
 
 The system: a ball (the object, a :class:`~dexkin.surfaces.Sphere` of radius ρ) on a table (a
 finger without joints carrying a :class:`~dexkin.surfaces.Plane`), one ``pure_rolling``
@@ -8,7 +10,7 @@ point p on the table.  Rolling the contact point by a displacement D on the tabl
 ball by ``|D|/ρ`` about ``n × D̂`` (n the table normal): straight lines on the table are great
 circles on the ball.
 
-The plan (all moves exact in closed form, composed on SO(3) × R²):
+The plan for the ball (all moves exact in closed form, composed on SO(3) × R²):
 
 1. **Holonomy loops.**  A right isosceles geodesic triangle on the ball with legs θ (roll θρ
    along e, then θρ along n × e or −n × e, then the geodesic back to the starting point of the
@@ -22,44 +24,103 @@ The plan (all moves exact in closed form, composed on SO(3) × R²):
    (the identity) and moves it by 2πρ; an even number 2k of such rolls at directions β ± γ
    gives any displacement of length ≤ 4kπρ with the orientation unchanged.
 
+**A flat finger on the ball** (a second ``pure_rolling`` contact, a Plane on a
+:class:`~dexkin.fingers.FreeFinger`; the two-contact experiment of the paper's companion).
+With the table fixed, contact 0's rates fix the ball's twist; the free finger follows its own
+contact rates.  Contact 1's coordinates (α_o, α_f, ψ) therefore evolve on their own, by α̇_o of
+contact 1 alone: relative to the finger, the ball is again a sphere rolling on a plane (ball
+orientation R_r in the finger plane's axes, contact point p_r = α_f on that plane), and the
+same closed-form rolls apply.  The system is controllable (Lie-bracket rank 10 of 10), so the
+ball pose, the finger's contact point on the ball (α_o of contact 1) *and* on the finger
+(α_f of contact 1) are all reachable; ψ of contact 1 (the finger's turn about its normal) is
+left free.  The finger is kept above the ball:
+
+F1. **To the top** (when the ball moves or α_f of contact 1 is a goal).  With the ball still,
+    the finger rolls on the ball (a geodesic) until it touches the ball's top (world normal
+    +n): ``R_rᵀ(−z) = Rᵀ n``.
+F2. **Carried along.**  The ball's plan runs with the finger at the top: a finger there does
+    not turn (the ball's angular velocity is horizontal, the finger's must be vertical), so
+    each table displacement D comes with the finger-plane displacement ``E = −A D`` (A the
+    fixed rotation from table to finger-plane axes), which keeps the contact at the top.
+F3. **α_f loops** (only for an α_f goal of contact 1).  With the ball still, k equal "cap
+    loops" around the top: a geodesic out by δ, an inscribed geodesic ``CAP_SIDES``-gon on the
+    circle at angular distance δ from the top, and back.  Each returns the contact to the same
+    point of the ball, turns the finger about its normal by φ(δ) and moves the contact on the
+    finger plane by a gap G(δ) (≈ 1.2ρ at δ = 60°) whose direction turns with the loop's
+    starting direction β.  k and δ ≤ ``FINGER_CAP`` (π/3: the finger stays within 60° of the
+    vertical) are solved for (1-D root finding on the exact composition) together with the
+    final roll F4, which the loops' turn φ rotates.
+F4. **To the goal point.**  A geodesic roll of the finger to its goal point on the ball.
+
 Every roll is cut into segments turning the ball by at most ``max_turn`` and driven with the
 ``bump`` profile (:mod:`dexkin.planning.plan`), the contact rates computed from the current
-state (``input_kind="table_velocity"``), so that chart switches near the ball's poles
-(done by :func:`simulate`) do not matter.
+state (``input_kind="table_velocity"``: per contact a displacement on its plane), so that
+chart switches near the ball's poles (done by :func:`simulate`) do not matter.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from dexkin.fingers import SerialChain
+from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
-from dexkin.planning.goal import Goal, PlanningError
+from dexkin.planning.goal import Goal, PlanningError, UnreachableGoalError
 from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.surfaces import Plane, Sphere
 
-__all__ = ["is_ball_on_plane", "plan_ball_on_plane", "roll", "triangle_loop"]
+__all__ = ["CAP_SIDES", "FINGER_CAP", "MAX_TURN", "cap_loop", "has_flat_finger",
+           "is_ball_on_plane", "plan_ball_on_plane", "roll", "triangle_loop"]
 
 F = NDArray[np.float64]
 Z = np.array([0.0, 0.0, 1.0])
+DOWN = -Z
 
 #: Largest turn (rad) of the ball in one segment.
 MAX_TURN = math.pi / 2
+#: Largest angle (rad) between the flat finger's contact and the top of the ball in α_f loops.
+FINGER_CAP = math.pi / 3
+#: Sides of the geodesic polygon of a cap loop.
+CAP_SIDES = 8
+
+
+def _rolling_plane(grasp: Grasp, k: int) -> bool:
+    c = grasp.contacts[k]
+    return (isinstance(c.surface, Plane) and c.object_chart is None
+            and c.model.name == "pure_rolling")
 
 
 def is_ball_on_plane(grasp: Grasp) -> bool:
-    """Is this a ball on a plane: one pure-rolling sphere–plane contact, a jointless finger?"""
-    if grasp.m != 1 or len(grasp.fingers) != 1:
+    """Is this a ball on a plane, with at most one flat free finger on it?
+
+    One pure-rolling sphere–plane contact on a finger without joints (the table), optionally a
+    second pure-rolling contact with a plane on a free fingertip, each on its own finger.
+    """
+    if grasp.m not in (1, 2) or len(grasp.fingers) != grasp.m:
         return False
-    f, c = grasp.fingers[0], grasp.contacts[0]
-    return (isinstance(f, SerialChain) and f.dof == 0 and isinstance(c.surface, Plane)
-            and isinstance(grasp.object_surface, Sphere) and c.object_chart is None
-            and c.model.name == "pure_rolling")
+    if not isinstance(grasp.object_surface, Sphere):
+        return False
+    f0 = grasp.finger(grasp.contacts[0].finger)
+    if not (isinstance(f0, SerialChain) and f0.dof == 0 and _rolling_plane(grasp, 0)):
+        return False
+    if grasp.m == 2:
+        c1 = grasp.contacts[1]
+        if c1.finger == grasp.contacts[0].finger:
+            return False
+        if not (isinstance(grasp.finger(c1.finger), FreeFinger) and _rolling_plane(grasp, 1)):
+            return False
+    return True
+
+
+def has_flat_finger(grasp: Grasp) -> bool:
+    """A ball on a plane (:func:`is_ball_on_plane`) with a flat free finger on it."""
+    return is_ball_on_plane(grasp) and grasp.m == 2
 
 
 def roll(R: F, p: F, D: F, rho: float) -> tuple[F, F]:
@@ -83,6 +144,11 @@ def _geodesic_to(w: F, rho: float, fallback: F) -> F:
     return D[:2]
 
 
+def _roll_to_point(R: F, b: F, rho: float) -> F:
+    """Displacement of the geodesic roll bringing the ball's point b (unit) to the contact."""
+    return _geodesic_to(-(R @ b), rho, np.array([1.0, 0.0]))
+
+
 def triangle_loop(R: F, p: F, theta: float, e: F, turn: float,
                   rho: float) -> tuple[list[F], F, F]:
     """Right isosceles geodesic triangle with legs θ: ``(displacements, R, p)`` after.
@@ -101,6 +167,27 @@ def triangle_loop(R: F, p: F, theta: float, e: F, turn: float,
     return [*legs, D3], R, p
 
 
+def cap_loop(R: F, p: F, delta: float, beta: float, rho: float,
+             sides: int = CAP_SIDES) -> tuple[list[F], F, F]:
+    """Cap loop: out by δ towards β, a geodesic ``sides``-gon at angular distance δ, back.
+
+    The polygon's vertices are the points of the ball at angular distance δ from the starting
+    contact point, at azimuths β + 2πj/sides (counter-clockwise, plane axes at the start); the
+    loop ends on the starting material point, the ball turned about n.  Every leg is shorter
+    than δ + π/sides radians.  Returns ``(displacements, R, p)`` after.
+    """
+    R0 = R
+    sd, cd = math.sin(delta), math.cos(delta)
+    points = [R0.T @ np.array([sd * math.cos(a), sd * math.sin(a), -cd])
+              for a in (beta + 2 * math.pi * j / sides for j in range(sides + 1))]
+    points.append(R0.T @ DOWN)
+    legs: list[F] = []
+    for b in points:
+        legs.append(_roll_to_point(R, b, rho))
+        R, p = roll(R, p, legs[-1], rho)
+    return legs, R, p
+
+
 def _turn_about_n(R_from: F, R_to: F) -> float:
     Rz = R_to @ R_from.T
     return math.atan2(Rz[1, 0] - Rz[0, 1], Rz[0, 0] + Rz[1, 1])
@@ -112,49 +199,28 @@ def _split(D: F, rho: float, max_turn: float) -> list[F]:
     return [D / k] * k if d > 0 else []
 
 
+def _rot2(a: float) -> F:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
 def table_frame(grasp: Grasp, state: GraspState) -> tuple[F, F]:
     """(g_palm_table, g_os): the table surface's frame in the palm; the sphere in the object."""
     kin = grasp.kinematics(state)
     return kin.g_palm_link[0] @ grasp.contacts[0].surface_pose, grasp.object_surface_pose
 
 
-def plan_ball_on_plane(grasp: Grasp, state: GraspState, goal: Goal, *,
-                       steps_per_segment: int = 40, max_turn: float = MAX_TURN,
-                       simulate: bool = True) -> Plan:
-    """Plan rolls that bring the ball to ``goal`` (module doc).
+def plane_frames(grasp: Grasp, state: GraspState) -> list[F]:
+    """Per contact, the pose of the sphere's frame in that contact's plane frame."""
+    kin = grasp.kinematics(state)
+    g_ps = state.object_pose @ grasp.object_surface_pose
+    return [se3.inverse(kin.g_palm_link[k] @ c.surface_pose) @ g_ps
+            for k, c in enumerate(grasp.contacts)]
 
-    Goals: an object pose (position on the table and orientation, holonomy included), or a
-    contact point α_o on the ball and/or α_f on the table (then the turn about the normal is
-    free and no loop is made).
 
-    Raises:
-        PlanningError: not a ball on a plane, or a goal pose that does not rest on the table.
-    """
-    if not is_ball_on_plane(grasp):
-        raise PlanningError("plan_ball_on_plane needs one pure-rolling contact between a "
-                            "spherical object and a plane on a finger without joints")
-    goal.check_for(1)
-    rho = float(grasp.object_surface.radius)  # type: ignore[union-attr]
-    g_pt, g_os = table_frame(grasp, state)
-    g_ts = se3.inverse(g_pt) @ state.object_pose @ g_os
-    R0, p0 = g_ts[:3, :3], g_ts[:2, 3]
-    if goal.object_pose is not None:
-        g_goal = se3.inverse(g_pt) @ goal.object_pose @ g_os
-        h = float(g_goal[2, 3])
-        if abs(h - rho) > 1e-9 * max(rho, 1.0):
-            raise PlanningError(f"the goal object pose does not rest on the table: its centre is "
-                                f"at height {h:.9g} above the table, the radius is {rho:.9g}")
-        R_g, p_g = g_goal[:3, :3], g_goal[:2, 3]
-        turn_goal = True
-    else:
-        a_o, a_f = goal.alpha_o(0), goal.alpha_f(0)
-        D = np.zeros(2)
-        if a_o is not None:
-            b = grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
-            D = _geodesic_to(-(R0 @ b), rho, np.array([1.0, 0.0]))
-        R_g, _ = roll(R0, p0, D, rho)
-        p_g = a_f if a_f is not None else p0 + D
-        turn_goal = False
+def _ball_moves(R0: F, p0: F, R_g: F, p_g: F, turn_goal: bool,
+                rho: float) -> tuple[list[F], F, F, dict[str, Any]]:
+    """Ball moves (table displacements): holonomy loops, geodesic roll, full circles."""
     R_rel = R_g @ R0.T
     D_geo = -_geodesic_to(R_rel @ Z, rho, np.array([1.0, 0.0]))  # carries n to R_rel n
     R_h, _ = roll(np.eye(3), np.zeros(2), D_geo, rho)
@@ -176,8 +242,9 @@ def plan_ball_on_plane(grasp: Grasp, state: GraspState, goal: Goal, *,
         for _ in range(loops):
             legs, R, p = triangle_loop(R, p, theta, e, turn, rho)
             moves.extend(legs)
-    R, p = roll(R, p, D_geo, rho)
-    moves.append(D_geo)
+    if float(np.linalg.norm(D_geo)) > 0:
+        R, p = roll(R, p, D_geo, rho)
+        moves.append(D_geo)
     D = p_g - p
     dist = float(np.linalg.norm(D))
     circles = 0
@@ -190,25 +257,179 @@ def plan_ball_on_plane(grasp: Grasp, state: GraspState, goal: Goal, *,
             Dj = 2 * math.pi * rho * np.array([math.cos(b), math.sin(b)])
             R, p = roll(R, p, Dj, rho)
             moves.append(Dj)
-    segments: list[F] = []
+    return moves, R, p, {"holonomy": phi, "loops": loops, "circles": circles}
+
+
+def _cap_loops(target: F, E_final: F, rho: float, cap: float,
+               sides: int) -> tuple[int, float, float]:
+    """(k, δ, β) of k equal cap loops that, with the final roll E_final, move p_r by target.
+
+    The loops turn the ball about n by k φ(δ), which turns the final roll's displacement.
+    """
+    def gap(delta: float) -> tuple[F, float]:
+        _, R1, p1 = cap_loop(np.eye(3), np.zeros(2), delta, 0.0, rho, sides)
+        return p1, _turn_about_n(np.eye(3), R1)
+
+    def rest(delta: float, k: int) -> F:
+        return np.asarray(target - _rot2(k * gap(delta)[1]) @ E_final)
+
+    def f(delta: float, k: int) -> float:
+        return k * float(np.linalg.norm(gap(delta)[0])) - float(np.linalg.norm(rest(delta, k)))
+    # the fewest loops whose largest gap suffices (f(cap) > 0; f(0⁺) = −|target − E_final| < 0)
+    g_max = float(np.linalg.norm(gap(cap)[0]))
+    k_max = int((float(np.linalg.norm(target)) + float(np.linalg.norm(E_final))) // g_max) + 1
+    k = next(k for k in range(1, k_max + 1) if k == k_max or f(cap, k) > 0)
+    lo = 1e-6
+    if f(lo, k) >= 0:  # pragma: no cover - the target is (almost) met by the final roll alone
+        delta = lo
+    else:
+        delta = float(brentq(f, lo, cap, args=(k,), xtol=1e-15, rtol=4 * np.finfo(float).eps))
+    G = gap(delta)[0]
+    r = rest(delta, k)
+    beta = math.atan2(r[1], r[0]) - math.atan2(G[1], G[0])
+    return k, delta, beta
+
+
+def _finger_segments(grasp: Grasp, state: GraspState, goal: Goal, ball_segments: list[F],
+                     R_t0: F, rho: float, max_turn: float, cap: float,
+                     sides: int) -> tuple[list[F], F, F, dict[str, Any]]:
+    """Segments (D, E) ``(4,)`` of the ball and the flat finger (module doc, F1–F4).
+
+    Returns the segments, the finger's final (R_r, p_r) and info.
+    """
+    g_fs = plane_frames(grasp, state)[1]
+    R_r, p_r = g_fs[:3, :3], g_fs[:2, 3]
+    segs: list[F] = []
+    zero = np.zeros(2)
+
+    def finger_roll(E: F) -> None:
+        nonlocal R_r, p_r
+        for piece in _split(E, rho, max_turn):
+            segs.append(np.concatenate([zero, piece]))
+        R_r, p_r = roll(R_r, p_r, E, rho)
+
+    info: dict[str, Any] = {"to_top": 0.0, "cap_loops": 0, "cap_angle": 0.0}
+    a_o, a_f = goal.alpha_o(1), goal.alpha_f(1)
+    if ball_segments or a_f is not None:
+        # F1: the finger to the top of the ball (the point R_t0ᵀ n), the ball still
+        E1 = _roll_to_point(R_r, R_t0.T @ Z, rho)
+        info["to_top"] = float(np.linalg.norm(E1)) / rho
+        finger_roll(E1)
+        # F2: carried along at the top: E = −A D, A the table-to-finger-plane rotation
+        A = R_r @ R_t0.T
+        for D in ball_segments:
+            E = -(A @ np.array([D[0], D[1], 0.0]))[:2]
+            segs.append(np.concatenate([D, E]))
+            R_r, p_r = roll(R_r, p_r, E, rho)
+    b_goal = None if a_o is None else grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
+    E4 = zero if b_goal is None else _roll_to_point(R_r, b_goal, rho)
+    if a_f is not None:
+        target = a_f - p_r
+        if float(np.linalg.norm(target - E4)) > 1e-14 * max(rho, 1.0):
+            # F3: cap loops around the top, the ball still
+            k, delta, beta = _cap_loops(target, E4, rho, cap, sides)
+            info.update(cap_loops=k, cap_angle=delta)
+            for _ in range(k):
+                legs, _, _ = cap_loop(R_r, p_r, delta, beta, rho, sides)
+                for E in legs:
+                    finger_roll(E)
+            if b_goal is not None:
+                E4 = _roll_to_point(R_r, b_goal, rho)
+    finger_roll(E4)  # F4 (nothing without an α_o goal)
+    return segs, R_r, p_r, info
+
+
+def plan_ball_on_plane(grasp: Grasp, state: GraspState, goal: Goal, *,
+                       steps_per_segment: int = 40, max_turn: float = MAX_TURN,
+                       finger_cap: float = FINGER_CAP, cap_sides: int = CAP_SIDES,
+                       simulate: bool = True) -> Plan:
+    """Plan rolls that bring the ball (and the flat finger on it) to ``goal`` (module doc).
+
+    Goals for the ball (contact 0): an object pose (position on the table and orientation,
+    holonomy included), or a contact point α_o on the ball and/or α_f on the table (then the
+    turn about the normal is free and no loop is made).  For a flat finger (contact 1): its
+    contact point α_o on the ball and/or α_f on the finger plane; when the ball moves the
+    finger ends at the top of the ball unless α_o of contact 1 is given.
+
+    Raises:
+        PlanningError: not a ball on a plane.
+        UnreachableGoalError: a goal pose that does not rest on the table, or a table contact
+            point (α_o or α_f of contact 0) that disagrees with the goal pose.
+    """
+    if not is_ball_on_plane(grasp):
+        raise PlanningError("plan_ball_on_plane needs one pure-rolling contact between a "
+                            "spherical object and a plane on a finger without joints, and "
+                            "optionally a second one with a plane on a free fingertip")
+    goal.check_for(grasp.m)
+    rho = float(grasp.object_surface.radius)  # type: ignore[union-attr]
+    g_ts = plane_frames(grasp, state)[0]
+    R0, p0 = g_ts[:3, :3], g_ts[:2, 3]
+    g_pt, g_os = table_frame(grasp, state)
+    if goal.object_pose is not None:
+        g_goal = se3.inverse(g_pt) @ goal.object_pose @ g_os
+        _check_pose_goal(grasp, goal, g_goal, rho)
+        R_g, p_g = g_goal[:3, :3], g_goal[:2, 3]
+        turn_goal = True
+    else:
+        a_o, a_f = goal.alpha_o(0), goal.alpha_f(0)
+        D = np.zeros(2)
+        if a_o is not None:
+            b = grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
+            D = _roll_to_point(R0, b, rho)
+        R_g, _ = roll(R0, p0, D, rho)
+        p_g = a_f if a_f is not None else p0 + D
+        turn_goal = False
+    moves, R, p, info = _ball_moves(R0, p0, R_g, p_g, turn_goal, rho)
+    ball_segments: list[F] = []
     for D in moves:
-        segments.extend(_split(D, rho, max_turn))
-    if not segments:
-        segments = [np.zeros(2)]
+        ball_segments.extend(_split(D, rho, max_turn))
     pred_err = float(np.linalg.norm(p - p_g)) + float(np.linalg.norm(so3.log(R_g.T @ R)))
+    segments: list[F] = ball_segments
+    if grasp.m == 2:
+        segments, R_r, p_r, finfo = _finger_segments(
+            grasp, state, goal, ball_segments, R0, rho, max_turn, finger_cap, cap_sides)
+        a_o, a_f = goal.alpha_o(1), goal.alpha_f(1)
+        if a_o is not None:
+            b = grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
+            pred_err += rho * float(np.linalg.norm(R_r.T @ DOWN - b))
+        if a_f is not None:
+            pred_err += float(np.linalg.norm(p_r - a_f))
+        info["finger"] = finfo
+    if not segments:
+        segments = [np.zeros(2 * grasp.m)]
     plan = Plan(mode="grasp_adjustment",
                 segments=tuple((float(i), s) for i, s in enumerate(segments)),
                 segment_duration=1.0, input_kind="table_velocity", profile="bump",
                 steps_per_segment=steps_per_segment, switch_margin=0.3, goal=goal,
                 planner="ball_on_plane",
-                info={"holonomy": phi, "loops": loops, "circles": circles,
-                      "closed_form_error": pred_err,
-                      "path_length": float(sum(np.linalg.norm(s) for s in segments))})
+                info=info | {"closed_form_error": pred_err,
+                             "path_length": float(sum(np.linalg.norm(s[:2]) for s in segments))})
     if simulate:
-        plan = _with_trajectory(grasp, state, plan)
+        plan = replace(plan, trajectory=simulate_plan(grasp, state, plan))
     return plan
 
 
-def _with_trajectory(grasp: Grasp, state: GraspState, plan: Plan) -> Plan:
-    from dataclasses import replace
-    return replace(plan, trajectory=simulate_plan(grasp, state, plan))
+def _check_pose_goal(grasp: Grasp, goal: Goal, g_goal: F, rho: float) -> None:
+    """A goal pose must rest on the table; table contact goals must agree with it."""
+    h = float(g_goal[2, 3])
+    if abs(h - rho) > 1e-9 * max(rho, 1.0):
+        raise UnreachableGoalError(
+            f"goal unreachable: the goal object pose does not rest on the table: its centre is "
+            f"at height {h:.9g} above the table, the radius is {rho:.9g}")
+    tol = goal.tolerance.contact * rho
+    a_o, a_f = goal.alpha_o(0), goal.alpha_f(0)
+    if a_o is not None:
+        b = grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
+        err = rho * float(np.linalg.norm(g_goal[:3, :3] @ b - DOWN))
+        if err > tol:
+            raise UnreachableGoalError(
+                f"goal unreachable: contact 0 alpha_o {a_o.tolist()} is fixed by the goal "
+                f"object pose (the ball's lowest point); the pose puts that point {err:.3g} "
+                f"from the table")
+    if a_f is not None:
+        err = float(np.linalg.norm(g_goal[:2, 3] - a_f))
+        if err > tol:
+            raise UnreachableGoalError(
+                f"goal unreachable: contact 0 alpha_f {a_f.tolist()} is fixed by the goal "
+                f"object pose (the point of the table under the ball's centre, "
+                f"{g_goal[:2, 3].tolist()}); they are {err:.3g} apart")

@@ -10,7 +10,10 @@ rates are independent inputs: the fingers follow by eq. (19).  The planner there
   the shorter way on periodic charts), ``α̇_o = Δα_o / T`` (spin ω_z = 0 for ``rolling``
   contacts; contacts without a goal keep α_o).
 
-The finger-side coordinates (α_f, ψ) evolve as ball-on-ball rolling does and are not goals.
+The finger-side coordinates (α_f, ψ) evolve as ball-on-ball rolling does and are not goals:
+a goal α_f is refused with a :class:`PlanningError` (it is not unreachable — for two free
+fingertips each contact's coordinates form a controllable rolling system of their own — but
+this planner does not plan it).
 With friction data on every contact the plan's own run watches force closure; when the straight
 plan loses it, two two-segment orderings (contacts first, then the object; and the reverse) are
 tried, and the planner raises rather than return a plan that loses closure.
@@ -70,6 +73,11 @@ def plan_manipulable(grasp: Grasp, state: GraspState, goal: Goal, *,
         raise PlanningError("plan_manipulable needs a manipulable grasp whose contacts are all "
                             f"{' or '.join(ROLLING_MODELS)} on surfaces")
     goal.check_for(grasp.m)
+    fixed_f = [k for k in range(grasp.m) if goal.alpha_f(k) is not None]
+    if fixed_f:
+        raise PlanningError(f"the manipulable planner plans object poses and object contact "
+                            f"points (alpha_o) only; the goal fixes alpha_f of contact(s) "
+                            f"{fixed_f}: leave it free")
     V = np.zeros(6)
     if goal.object_pose is not None:
         V = se3.log(se3.inverse(state.object_pose) @ goal.object_pose)

@@ -4,11 +4,19 @@ Segments are piecewise constant: ``segments[i] = (t_i, value_i)``, every segment
 ``segment_duration``.  How a value drives the system is given by ``input_kind`` and ``profile``:
 
 * ``input_kind="native"``: the value is the input of ``mode`` itself (e.g. Ṽ_oc for
-  ``"dextrous"``); ``"table_velocity"``: the value is the displacement ``(2,)`` of a ball's
-  contact point on a fixed plane over the segment (table surface axes), converted at each
-  evaluation to the contact rates α̇_o = M_o⁻¹ R_ψ α̇_f of the pure-rolling contact (mode
-  ``"grasp_adjustment"``; for a sphere M_o(α) is the same in every chart, so the conversion is
-  right whichever chart :func:`simulate` has switched to).
+  ``"dextrous"``).
+* ``input_kind="table_velocity"`` (mode ``"grasp_adjustment"``, a ball whose every contact is a
+  ``pure_rolling`` contact with a plane — a table, a flat fingertip): the value ``(2m,)`` holds,
+  per contact k, the displacement E_k of the contact point on that contact's plane over the
+  segment (the plane surface's axes), converted at each evaluation to the contact rates
+  ``α̇_o,k = M_o⁻¹ R_ψk Ė_k`` (the inverse of α̇_f = M_f⁻¹ R_ψ M_o α̇_o with M_f = I).  This is
+  chart-robust: a plane's chart is global and never switched, and M_o(α_o), ψ_k are evaluated
+  in whichever chart of the ball :func:`simulate` has switched to (a rotated chart has the
+  same metric function as the grasp's surface), so the same physical roll results (a
+  displacement on the plane is a geodesic of the ball of length |E|, whatever the chart).  For
+  contact 0 on a fixed table, E_0 fixes the ball's motion; for a free flat finger, E_k moves the
+  finger's contact on the ball, relative to the ball, and the finger follows.  ``(2,)`` values
+  (one contact) are the original ball-on-a-table form.
 * ``profile="constant"``: the input is the value divided by the segment duration;
   ``"bump"``: the value times ``(π/2) sin(π τ) / segment_duration`` (τ the fraction of the
   segment elapsed), which moves the same path with zero speed at the switches, so that the
@@ -30,6 +38,7 @@ from numpy.typing import NDArray
 
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.planning.goal import Goal, PlanningError
+from dexkin.surfaces import Sphere
 from dexkin.trajectory import SimulationOptions, Trajectory, simulate
 
 __all__ = ["INPUT_KINDS", "PROFILES", "Plan", "plan_inputs", "simulate_plan"]
@@ -151,15 +160,30 @@ def plan_inputs(grasp: Grasp, plan: Plan) -> Any:
             i, s = scale(t)
             return s * vals[i]
         return native
-    surf = grasp.pair(0).object_surface
+    m = grasp.m
+    surfs = [grasp.pair(k).object_surface for k in range(m)]
+    for i, v in enumerate(vals):
+        if v.shape != (2 * m,):
+            raise PlanningError(f"table_velocity segment {i} must hold one plane displacement "
+                                f"(2 numbers) per contact ({2 * m}); got shape {v.shape}")
 
     def table(t: float, state: GraspState) -> F:
         i, s = scale(t)
-        eta = state.eta[0]
-        psi = eta[4]
-        R_psi = np.array([[math.cos(psi), -math.sin(psi)], [-math.sin(psi), -math.cos(psi)]])
-        M_o = surf.metric(eta[:2])
-        return np.asarray(np.linalg.solve(M_o, R_psi @ (s * vals[i])), dtype=np.float64)
+        out = np.empty(2 * m)
+        for k in range(m):
+            eta = state.eta[k]
+            c, sn = math.cos(eta[4]), math.sin(eta[4])
+            ex, ey = s * vals[i][2 * k:2 * k + 2]
+            w = np.array([c * ex - sn * ey, -sn * ex - c * ey])  # R_ψ Ė
+            # α_o is in the chart simulate is using; a rotated chart of a surface has the same
+            # metric function M_o(α), so the grasp's own surface gives it.
+            surf = surfs[k]
+            if type(surf) is Sphere:  # M_o = diag(ρ, ρ cos u) in closed form
+                r = float(surf.radius)
+                out[2 * k:2 * k + 2] = w[0] / r, w[1] / (r * math.cos(eta[0]))
+            else:
+                out[2 * k:2 * k + 2] = np.linalg.solve(surf.metric(eta[:2]), w)
+        return out
     return table
 
 

@@ -1,10 +1,11 @@
 """Choose a planner for a grasp, plan, and (optionally) verify.
 
 ``plan(grasp, state, goal)`` checks reachability (:mod:`dexkin.planning.reachability`), then
-uses the constructive ball-on-plane planner (:mod:`dexkin.planning.ball_plane`) or the
-manipulable rolling planner (:mod:`dexkin.planning.manipulable`, e.g. two fingertips on a
-ball).  Other grasps (non-manipulable hands) have no planner yet: :func:`plan` raises
-:class:`PlanningError` for them.
+uses the constructive ball-on-plane planner (:mod:`dexkin.planning.ball_plane`: a ball on a
+table, alone or under a flat free finger) or the manipulable rolling planner
+(:mod:`dexkin.planning.manipulable`, e.g. two fingertips, round or flat, on a ball).  Other
+grasps (non-manipulable hands) have no planner yet: :func:`plan` raises :class:`PlanningError`
+for them.
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ def select_planner(grasp: Grasp, state: GraspState) -> str:
     if is_manipulable_rolling(grasp, state):
         return "manipulable"
     raise PlanningError("no planner for this grasp: planners exist for a ball rolled on a fixed "
-                        "plane and for manipulable grasps whose contacts all roll "
+                        "plane (alone or under one flat free finger) and for manipulable grasps "
+                        "whose contacts all roll "
                         "(pure_rolling/rolling); a general planner for other grasps is not "
                         "available yet")
 

@@ -11,6 +11,12 @@ unreachable, with the ranks and the components that cannot be matched.  This is 
 (local) test: it detects goals that ask for a direction the system cannot move in at all
 (e.g. a ball rolling on an equal fixed ball, whose brackets close up, Li & Canny 1990); it is
 not a proof that a goal inside the span can be reached from far away.
+
+Before the rank test, contacts on **fixed bodies** (fingers without joints, e.g. a table) are
+checked against a goal object pose: such a contact is fixed by the pose, so the goal pose must
+touch the body (separation within ``tolerance.position · L``) and a goal α_o / α_f of that
+contact must be the located contact point (within ``tolerance.contact · L``); otherwise the goal
+is reported unreachable with the separation or the distance.
 """
 
 from __future__ import annotations
@@ -21,14 +27,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dexkin.analysis.controllability import ControllabilityReport, controllability
+from dexkin.contact import ContactPair
+from dexkin.contact.location import locate_contact
+from dexkin.exceptions import DexkinError
+from dexkin.fingers import SerialChain
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 from dexkin.planning.goal import Goal
 
-__all__ = ["Reachability", "goal_displacement", "reachability"]
+__all__ = ["Reachability", "fixed_contact_conflict", "goal_displacement", "reachability"]
 
 F = NDArray[np.float64]
 
+_QUARTER_X = se3.exp(np.array([0, 0, 0, np.pi / 2, 0, 0]))[:3, :3]
 _OBJ = ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
 
 
@@ -42,7 +53,8 @@ def _wrap(surface: object, d: F) -> F:
     return d
 
 
-def goal_displacement(grasp: Grasp, state: GraspState, goal: Goal) -> tuple[F, F, list[str]]:
+def goal_displacement(grasp: Grasp, state: GraspState, goal: Goal
+                      ) -> tuple[F, NDArray[np.bool_], list[str]]:
     """(δ ``(6 + 5m,)``, mask of the components the goal fixes, their names)."""
     m = grasp.m
     delta = np.zeros(6 + 5 * m)
@@ -65,13 +77,68 @@ def goal_displacement(grasp: Grasp, state: GraspState, goal: Goal) -> tuple[F, F
     return delta, mask, names
 
 
+def fixed_contact_conflict(grasp: Grasp, state: GraspState, goal: Goal) -> str:
+    """Why a goal object pose conflicts with a contact on a fixed body ("" if it does not).
+
+    Contacts on fingers without joints are located at the goal pose (the bodies' extremal
+    points); the goal pose must touch the body and the goal α_o / α_f of the contact must be
+    the located points.  Contacts whose location fails (e.g. a chart pole) are not judged.
+    """
+    if goal.object_pose is None:
+        return ""
+    kin = grasp.kinematics(state)
+    s = grasp.object_surface
+    L = float(s.length_scale) if s is not None else 1.0
+    tol = goal.tolerance
+    for k, c in enumerate(grasp.contacts):
+        f = grasp.finger(c.finger)
+        if not (c.has_surface and isinstance(f, SerialChain) and f.dof == 0):
+            continue
+        pair = grasp.pair(k)
+        g_fo = (se3.inverse(kin.g_palm_link[k] @ c.surface_pose) @ goal.object_pose
+                @ grasp.object_surface_pose)
+        loc = None
+        for obj in (pair.object_surface, pair.object_surface.rotated(_QUARTER_X)):
+            located = ContactPair(obj, pair.finger_surface)
+            try:
+                loc = locate_contact(located, g_fo)
+                break
+            except DexkinError:  # e.g. the contact on a pole of the chart: try another
+                continue
+        if loc is None:
+            continue
+        who = f"contact {k} (on the fixed body {c.finger!r})"
+        sep = float(loc.separation)
+        if abs(sep) > tol.position * L:
+            return (f"goal unreachable: {who} is fixed by the goal object pose, which "
+                    f"{'is apart from' if sep > 0 else 'penetrates'} that body by {abs(sep):.3g} "
+                    f"(it must touch it)")
+        for name, surf, chart, goal_a, a in (
+                ("alpha_o", pair.object_surface, located.object_surface, goal.alpha_o(k),
+                 loc.eta[:2]),
+                ("alpha_f", pair.finger_surface, located.finger_surface, goal.alpha_f(k),
+                 loc.eta[2:4])):
+            if goal_a is None:
+                continue
+            p = chart.point(a)
+            d = float(np.linalg.norm(surf.point(goal_a) - p))
+            if d > tol.contact * L:
+                there = (f"{name} there is {np.round(a, 6).tolist()}" if chart is surf else
+                         f"point there is {np.round(p, 6).tolist()} (near the chart's pole)")
+                return (f"goal unreachable: {who} is fixed by the goal object pose: its "
+                        f"{there}, {d:.3g} away from the goal's {name} "
+                        f"{np.round(goal_a, 6).tolist()}")
+    return ""
+
+
 class Reachability(NamedTuple):
     """Result of :func:`reachability`.
 
     Attributes:
         reachable: False when the goal asks for a direction outside the reachable span.
         reason: one line (ranks, residual, the worst components); "" when reachable.
-        residual: part of the fixed goal components no reachable direction matches, relative.
+        residual: part of the fixed goal components no reachable direction matches, relative
+            (1 for a goal pose that conflicts with a fixed-body contact).
         report: the :class:`ControllabilityReport` at the start.
     """
 
@@ -85,6 +152,9 @@ def reachability(grasp: Grasp, state: GraspState, goal: Goal, *, depth: int = 3,
                  rtol: float = 1e-3) -> Reachability:
     """Local reachability of ``goal`` from ``state`` (module doc)."""
     rep = controllability(grasp, state, depth=depth)
+    conflict = fixed_contact_conflict(grasp, state, goal)
+    if conflict:
+        return Reachability(False, conflict, 1.0, rep)
     if rep.controllable:
         return Reachability(True, "", 0.0, rep)
     delta, mask, names = goal_displacement(grasp, state, goal)
