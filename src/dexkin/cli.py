@@ -259,6 +259,11 @@ def _echo(out: str) -> None:
     typer.echo(out, nl=not out.endswith("\n"))
 
 
+def _progress_line(line: str) -> None:
+    """One progress line on stderr (stdout stays the result, e.g. JSON)."""
+    typer.echo(f"  {line}", err=True)
+
+
 #: The motion inputs shared by solve and simulate.
 _ObjectTwist = Annotated[str | None, typer.Option(
     "--object-twist", metavar="VX,VY,VZ,WX,WY,WZ", help=_TWIST_HELP)]
@@ -576,10 +581,19 @@ def plan_command_cli(
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing --out.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary instead of the "
                                                          "text summary.")] = False,
+    reachability_depth: Annotated[int, typer.Option(
+        "--reachability-depth", min=1, max=6,
+        help="Deepest Lie brackets of the reachability test (tried from depth 2 up).")] = 3,
+    progress: Annotated[bool | None, typer.Option(
+        "--progress/--no-progress", help="Print progress lines on stderr (default: when stderr "
+                                         "is a terminal).")] = None,
     traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
                                                                 "an error.")] = False,
 ) -> None:
     """Plan a motion to a goal object pose and/or goal contacts, verify it, write the plan.
+
+    Progress (reachability by Lie-bracket depth, the planner's restarts, the verification) goes
+    to stderr when it is a terminal (or with --progress).
 
     The plan is verified by an independent re-integration of its inputs. Exit status 0 when the
     verification succeeds, 3 when the plan was written but failed its verification, 2 for a bad
@@ -597,9 +611,12 @@ def plan_command_cli(
     if path.exists() and not force:
         _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
               EXIT_SCENARIO_ERROR)
+    show = progress if progress is not None else sys.stderr.isatty()
     with _guarded(traceback, scenario):
         try:
-            res = plan_command(scenario, goal, path, as_json=as_json, force=force)
+            res = plan_command(scenario, goal, path, as_json=as_json, force=force,
+                               reachability_depth=reachability_depth,
+                               progress=_progress_line if show else None)
         except GoalFileError as exc:  # names the goal file already
             if traceback:
                 raise

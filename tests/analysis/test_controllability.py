@@ -75,3 +75,35 @@ def test_underactuated_planar_hand_reports_the_unreachable_directions() -> None:
     with pytest.raises(DexkinError, match="depth must be"):
         controllability(g, st, depth=0)
     assert controllability(g, st, depth=2, system="eq26").rank <= r.dimension
+
+
+def test_chain_closure_in_brackets_matches_a_converged_inverse_kinematics(monkeypatch) -> None:
+    """Brackets on an articulated hand (3-joint fingers, so each move is closed by a
+    least-squares fit): the fixed Gauss–Newton closure used for speed gives the same first
+    and second brackets as closing every move with a fully converged IK solve."""
+    import importlib
+    from pathlib import Path
+
+    ctl = importlib.import_module("dexkin.analysis.controllability")
+    from dexkin.fingers.ik import inverse_kinematics
+    from dexkin.io.scenario import build_scenario, load_scenario
+
+    root = Path(__file__).resolve().parents[2]
+    b = build_scenario(load_scenario(root / "examples" / "hand_three_finger_rolling.yaml"))
+    specs = [(0, 1), (2, (0, 1))]
+    fast = [ctl._Field(b.grasp, "eq25", 1e-4).value(s, b.state) for s in specs]
+
+    def converged(chain, target, link, theta0):
+        # Start from one GN step (the same smooth first-order point) and iterate LM to the
+        # least-squares solution.
+        th = inverse_kinematics(chain, target, link=link, theta0=theta0, tol=1e-14,
+                                maxiter=500, respect_limits=False).theta
+        return np.asarray(th)
+
+    monkeypatch.setattr(ctl, "_close_chain", converged)
+    slow = [ctl._Field(b.grasp, "eq25", 1e-4).value(s, b.state) for s in specs]
+    # Depth 2 agrees to 1e-8 relative; depth 3 (nested differences, h = 1e-4) to its
+    # finite-difference noise, well inside the rank test's 1e-3 relative threshold.
+    for f, s, tol in zip(fast, slow, (1e-6, 1e-3), strict=True):
+        assert np.linalg.norm(f) > 1e-3
+        assert np.linalg.norm(f - s) <= tol * np.linalg.norm(s)

@@ -37,3 +37,24 @@ def test_plan_writes_a_verified_plan_and_refuses_to_overwrite(tmp_path: Path) ->
     r3 = runner.invoke(app, ["plan", str(scn), "--goal", str(bad), "--out",
                              str(tmp_path / "x.npz")])
     assert r3.exit_code == 2 and len(r3.stderr.splitlines()) == 1 and "object_pos" in r3.stderr
+
+
+def test_plan_and_render_the_shipped_articulated_hand(tmp_path: Path) -> None:
+    """The README's planning command: the 3-finger URDF hand goes to the general (shooting)
+    planner, progress lines go to stderr, the plan verifies, and render finds the URDF of the
+    recorded scenario (relative paths resolved against the scenario's folder)."""
+    root = Path(__file__).resolve().parents[2]
+    out = tmp_path / "plan.npz"
+    r = runner.invoke(app, ["plan", str(root / "examples" / "hand_three_finger_rolling.yaml"),
+                            "--goal", str(root / "examples" / "goals" / "three_finger_rolling.yaml"),
+                            "--out", str(out), "--json", "--progress"])
+    assert r.exit_code == 0, r.stderr
+    d = json.loads(r.stdout)  # stdout is the JSON alone
+    assert d["planner"] == "shooting" and d["verification"]["success"] is True
+    assert d["verification"]["min_margin"] > 0
+    assert "reachability: Lie brackets to depth 3: rank 12 of 12" in r.stderr
+    assert "restart 1/8" in r.stderr and "verifying" in r.stderr
+    png = tmp_path / "plan.png"
+    r2 = runner.invoke(app, ["render", str(out), "--out", str(png)])
+    assert r2.exit_code == 0, r2.stderr
+    assert png.stat().st_size > 10_000

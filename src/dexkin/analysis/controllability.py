@@ -12,7 +12,8 @@ by the input vector fields and their iterated Lie brackets.
 * **Lie brackets** in body coordinates on SE(3) (object twist (v, ω), then η per contact):
   ``[F, G] = DG[F] − DF[G] + ([F_o, G_o], 0)``, where DG[F] is the derivative of G along the
   curve ``(g_po exp(t F_o), η + t F_η)`` (central differences, the finger configurations kept
-  closed by closure for free fingertips and by IK for chains) and ``[F_o, G_o] = ad_{F_o} G_o``.
+  closed by closure for free fingertips and by a fixed number of Gauss–Newton steps for chains,
+  smooth in t with the exact tangent: :func:`_close_chain`) and ``[F_o, G_o] = ad_{F_o} G_o``.
   For body-constant fields this is the Lie algebra bracket, as it should be.
 * **Dimension to reach.**  Configurations (g_po, η) that the hand can hold form a manifold whose
   tangent space is the set of (V_po, η̇) compatible with closure for *some* contact motion:
@@ -39,7 +40,7 @@ from dexkin.analysis.instantaneous import (
 )
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import FreeFinger, SerialChain
-from dexkin.fingers.ik import inverse_kinematics
+from dexkin.fingers.ik import _error_and_jacobian
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 
@@ -74,6 +75,29 @@ def _tangent_dimension(grasp: Grasp, state: GraspState) -> tuple[int, F]:
     return r, U[:, :r]
 
 
+#: Gauss–Newton iterations that close a chain after a move (see :func:`_close_chain`).
+CLOSE_ITERATIONS = 2
+
+
+def _close_chain(chain: SerialChain, target: F, link: int | None, theta0: F) -> F:
+    """θ near θ0 placing ``link`` at ``target`` in the least-squares sense.
+
+    A fixed number of undamped Gauss–Newton steps ``θ ← θ + J⁺ e`` from θ0.
+
+    A move along a closure-compatible field is reachable to first order, and a fixed number of
+    Gauss–Newton steps from θ0 is a smooth function of the step h whose derivative at h = 0 is
+    the exact joint velocity ``J⁺ ė`` (already after one step), which is all the central
+    differences of the brackets use; an adaptive-damping solve (the public
+    :func:`~dexkin.fingers.ik.inverse_kinematics`) is neither smooth in h nor needed, and for
+    chains with fewer than 6 joints it iterates to its cap on the O(h²) residual.
+    """
+    th = theta0.copy()
+    for _ in range(CLOSE_ITERATIONS):
+        e, Je = _error_and_jacobian(chain, th, target, link)
+        th = th + np.linalg.lstsq(Je, e, rcond=None)[0]
+    return th
+
+
 #: A field: an input column index, or a pair (a, b) meaning the bracket [a, b].
 Spec = int | tuple["Spec", "Spec"]
 
@@ -102,9 +126,8 @@ class _Field:
             if isinstance(fin, FreeFinger):
                 configs.append(target)
             elif isinstance(fin, SerialChain):
-                res = inverse_kinematics(fin, target, link=g.contacts[k].link,
-                                         theta0=state.finger_configs[i], tol=1e-13)
-                configs.append(res.theta)
+                configs.append(_close_chain(fin, target, g.contacts[k].link,
+                                            np.asarray(state.finger_configs[i], dtype=float)))
             else:  # pragma: no cover
                 configs.append(state.finger_configs[i])
         return GraspState(g_po, tuple(configs), eta)

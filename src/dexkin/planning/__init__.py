@@ -4,27 +4,46 @@ from dexkin.planning.ball_plane import is_ball_on_plane, plan_ball_on_plane
 from dexkin.planning.goal import Goal, PlanningError, Tolerance, UnreachableGoalError
 from dexkin.planning.manipulable import is_manipulable_rolling, plan_manipulable
 from dexkin.planning.plan import Plan, plan_inputs, simulate_plan
-from dexkin.planning.planner import PLANNERS, plan, plan_and_verify, select_planner
+from dexkin.planning.planner import (
+    PLANNERS,
+    REACHABILITY_DEPTH,
+    check_reachable,
+    plan,
+    plan_and_verify,
+    select_planner,
+)
 from dexkin.planning.reachability import Reachability, reachability
+from dexkin.planning.shooting import (
+    ShootingOptions,
+    is_shooting_grasp,
+    plan_shooting,
+    sample_reachable_goal,
+)
 from dexkin.planning.verify import Verification, verify_plan
 
 __all__ = [
     "PLANNERS",
+    "REACHABILITY_DEPTH",
     "Goal",
     "Plan",
     "PlanningError",
     "Reachability",
+    "ShootingOptions",
     "Tolerance",
     "UnreachableGoalError",
     "Verification",
+    "check_reachable",
     "is_ball_on_plane",
     "is_manipulable_rolling",
+    "is_shooting_grasp",
     "plan",
     "plan_and_verify",
     "plan_ball_on_plane",
     "plan_inputs",
     "plan_manipulable",
+    "plan_shooting",
     "reachability",
+    "sample_reachable_goal",
     "select_planner",
     "simulate_plan",
     "verify_plan",

@@ -10,7 +10,7 @@ contacts:                    # optional: one entry per scenario contact, null = 
   - {alpha_o: [0.2, 1.0]}    # goal point on the object (chart of the scenario), and/or
   - {alpha_f: [0.0, 0.1]}    # on the finger
 tolerance: {position: 1.0e-6, angle: 1.0e-6, contact: 1.0e-6}   # optional
-planner: auto                # optional: auto, ball_on_plane, manipulable
+planner: auto                # optional: auto, ball_on_plane, manipulable, shooting
 ```
 
 Errors are one line, ``<goal file>: <key path>: <problem>``, as for scenarios.
@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -41,7 +42,7 @@ from dexkin.io.scenario import (
 )
 from dexkin.planning.goal import GOAL_TOL, Goal, Tolerance
 from dexkin.planning.plan import Plan
-from dexkin.planning.planner import PLANNERS, plan
+from dexkin.planning.planner import PLANNERS, REACHABILITY_DEPTH, plan
 from dexkin.planning.verify import Verification, verify_plan
 
 __all__ = ["GoalFileError", "PlanOutcome", "goal_from_dict", "load_goal", "plan_command",
@@ -160,8 +161,13 @@ class PlanOutcome(NamedTuple):
 
 
 def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
-                 as_json: bool = False, force: bool = False, refine: int = 2) -> PlanOutcome:
+                 as_json: bool = False, force: bool = False, refine: int = 2,
+                 reachability_depth: int = REACHABILITY_DEPTH,
+                 progress: Callable[[str], None] | None = None) -> PlanOutcome:
     """Parse the goal, plan, verify (independent run), write the plan file, summarise.
+
+    ``progress`` gets one line per step (reachability depths, planner restarts, the
+    verification); ``reachability_depth`` is the deepest Lie bracket of the reachability test.
 
     Raises:
         GoalFileError: a bad goal file, or one whose contacts do not match the scenario.
@@ -181,7 +187,10 @@ def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
         raise GoalFileError(f"{goal}: contacts: needs one entry per scenario contact ({m}; null "
                             f"= free); got {len(spec.contacts)}")
     g = spec.build()
-    p = plan(built.grasp, built.state, g, planner=spec.planner)
+    p = plan(built.grasp, built.state, g, planner=spec.planner,
+             reachability_depth=reachability_depth, progress=progress)
+    if progress is not None:
+        progress(f"verifying: independent run with {refine}x the steps")
     v = verify_plan(built.grasp, built.state, p, refine=refine)
     # The plan file is a trajectory file plus the verdict and final errors, and the scenario
     # (so that `dexkin render plan.npz` can draw the surfaces).

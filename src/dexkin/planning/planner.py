@@ -3,13 +3,20 @@
 ``plan(grasp, state, goal)`` checks reachability (:mod:`dexkin.planning.reachability`), then
 uses the constructive ball-on-plane planner (:mod:`dexkin.planning.ball_plane`: a ball on a
 table, alone or under a flat free finger) or the manipulable rolling planner
-(:mod:`dexkin.planning.manipulable`, e.g. two fingertips, round or flat, on a ball).  Other
-grasps (non-manipulable hands) have no planner yet: :func:`plan` raises :class:`PlanningError`
-for them.
+(:mod:`dexkin.planning.manipulable`, e.g. two fingertips, round or flat, on a ball); any other
+grasp of serial-chain fingers with surface contacts (articulated hands, curved tips, any contact
+model) goes to the general shooting planner (:mod:`dexkin.planning.shooting`).
+
+Reachability is tested with Lie brackets of growing depth (2, then 3, up to
+``reachability_depth``): the test stops at the first depth whose span holds the goal, so a
+controllable grasp costs only the depth it needs (brackets of articulated hands cost seconds
+per depth).
 """
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from typing import Any
 
 from dexkin.grasp.grasp import Grasp, GraspState
@@ -17,13 +24,18 @@ from dexkin.planning.ball_plane import is_ball_on_plane, plan_ball_on_plane
 from dexkin.planning.goal import Goal, PlanningError, UnreachableGoalError
 from dexkin.planning.manipulable import is_manipulable_rolling, plan_manipulable
 from dexkin.planning.plan import Plan
-from dexkin.planning.reachability import reachability
+from dexkin.planning.reachability import Reachability, fixed_contact_conflict, reachability
+from dexkin.planning.shooting import is_shooting_grasp, plan_shooting
 from dexkin.planning.verify import Verification, verify_plan
 
-__all__ = ["PLANNERS", "plan", "plan_and_verify", "select_planner"]
+__all__ = ["PLANNERS", "REACHABILITY_DEPTH", "check_reachable", "plan", "plan_and_verify",
+           "select_planner"]
 
 #: Planner names accepted by :func:`plan`.
-PLANNERS: tuple[str, ...] = ("auto", "ball_on_plane", "manipulable")
+PLANNERS: tuple[str, ...] = ("auto", "ball_on_plane", "manipulable", "shooting")
+
+#: Default deepest Lie brackets of the reachability test.
+REACHABILITY_DEPTH = 3
 
 
 def select_planner(grasp: Grasp, state: GraspState) -> str:
@@ -36,16 +48,63 @@ def select_planner(grasp: Grasp, state: GraspState) -> str:
         return "ball_on_plane"
     if is_manipulable_rolling(grasp, state):
         return "manipulable"
-    raise PlanningError("no planner for this grasp: planners exist for a ball rolled on a fixed "
-                        "plane (alone or under one flat free finger) and for manipulable grasps "
-                        "whose contacts all roll "
-                        "(pure_rolling/rolling); a general planner for other grasps is not "
-                        "available yet")
+    if is_shooting_grasp(grasp):
+        return "shooting"
+    raise PlanningError("no planner for this grasp: the planners handle a ball rolled on a fixed "
+                        "plane (alone or under one flat free finger), manipulable grasps whose "
+                        "contacts all roll, and (shooting) grasps of serial-chain fingers with "
+                        "surface contacts; this grasp has a finger that is not a serial chain, "
+                        "a contact without surfaces, or no joints")
+
+
+def check_reachable(grasp: Grasp, state: GraspState, goal: Goal, *,
+                    depth: int = REACHABILITY_DEPTH,
+                    progress: Callable[[str], None] | None = None) -> Reachability:
+    """Reachability with brackets of depth 2, then 3, … up to ``depth``.
+
+    Runs :func:`~dexkin.planning.reachability.reachability` at each depth and stops at the
+    first whose span holds the goal; ``progress`` gets one line per depth.
+
+    Raises:
+        UnreachableGoalError: the goal leaves the span at ``depth`` (the reason says why).
+    """
+    if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
+        raise PlanningError(f"reachability_depth must be a positive integer; got {depth!r}")
+    conflict = fixed_contact_conflict(grasp, state, goal)
+    if conflict:  # no bracket depth helps
+        raise UnreachableGoalError(conflict)
+    r: Reachability | None = None
+    for d in range(min(2, depth), depth + 1):
+        t0 = time.perf_counter()
+        r = reachability(grasp, state, goal, depth=d)
+        if progress is not None:
+            rep = r.report
+            progress(f"reachability: Lie brackets to depth {d}: rank {rep.rank} of "
+                     f"{rep.dimension}, goal {'reachable' if r.reachable else 'not in the span'}"
+                     f" ({time.perf_counter() - t0:.1f} s)")
+        if r.reachable:
+            break
+    assert r is not None
+    if not r.reachable:
+        raise UnreachableGoalError(r.reason)
+    return r
 
 
 def plan(grasp: Grasp, state: GraspState, goal: Goal, *, planner: str = "auto",
-         check_reachability: bool = True, **options: Any) -> Plan:
+         check_reachability: bool = True, reachability_depth: int = REACHABILITY_DEPTH,
+         progress: Callable[[str], None] | None = None, **options: Any) -> Plan:
     """Plan from ``state`` to ``goal``; ``options`` go to the chosen planner.
+
+    Args:
+        grasp: the system.
+        state: the (unbatched, closed) start.
+        goal: the goal.
+        planner: one of :data:`PLANNERS` (``"auto"``: :func:`select_planner`).
+        check_reachability: run :func:`check_reachable` first.
+        reachability_depth: deepest Lie brackets of that test (a grasp controllable only with
+            deeper brackets, e.g. pure rolling with 3 instantaneous DOF, needs 4).
+        progress: called with one line per step (reachability depth, shooting restarts).
+        **options: keyword options of the planner.
 
     Raises:
         UnreachableGoalError: the goal leaves the reachable span (the reason says why).
@@ -55,12 +114,14 @@ def plan(grasp: Grasp, state: GraspState, goal: Goal, *, planner: str = "auto",
         raise PlanningError(f"unknown planner {planner!r}; expected one of {', '.join(PLANNERS)}")
     goal.check_for(grasp.m)
     if check_reachability:
-        r = reachability(grasp, state, goal)
-        if not r.reachable:
-            raise UnreachableGoalError(r.reason)
+        check_reachable(grasp, state, goal, depth=reachability_depth, progress=progress)
     name = select_planner(grasp, state) if planner == "auto" else planner
+    if progress is not None:
+        progress(f"planner: {name}")
     if name == "ball_on_plane":
         return plan_ball_on_plane(grasp, state, goal, **options)
+    if name == "shooting":
+        return plan_shooting(grasp, state, goal, progress=progress, **options)
     return plan_manipulable(grasp, state, goal, **options)
 
 

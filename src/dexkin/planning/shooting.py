@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -536,7 +537,8 @@ def _lm(pb: _Problem, W0: F, steps: int, iters: int, log: list[str]) -> tuple[F,
 
 
 def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
-                  options: ShootingOptions | None = None, **kw: Any) -> Plan:
+                  options: ShootingOptions | None = None, *,
+                  progress: Callable[[str], None] | None = None, **kw: Any) -> Plan:
     """Plan with the general shooting planner (module doc).
 
     Args:
@@ -544,6 +546,8 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
         state: the (unbatched, closed) start.
         goal: the goal (object pose and/or contact points; free parts follow ``grasp``).
         options: :class:`ShootingOptions`.
+        progress: called with one line per restart and per polish pass (``verbose`` prints
+            the same lines to stderr).
         **kw: fields of :class:`ShootingOptions` overriding ``options``.
 
     Returns:
@@ -565,6 +569,8 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
         raise PlanningError("plan from one (unbatched) state")
     goal.check_for(grasp.m)
     t_start = time.perf_counter()
+    say = progress if progress is not None else (
+        (lambda line: print(line, file=sys.stderr)) if opts.verbose else None)
     pb = _problem(grasp, state, goal, opts)
     fric, bound, start_margin = pb.friction, pb.margin_bound, pb.start_margin
     rng = np.random.default_rng(opts.seed)
@@ -578,10 +584,10 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
         W0 = opts.init_scale * rng.standard_normal((N, n))
         W, ev, ok = _lm(pb, W0, opts.steps_per_segment, opts.max_iterations, log)
         errs = pb.goal_errors(ev.roll)
-        if opts.verbose:
-            print(f"restart {rs}: {'converged' if ok else 'not converged'}, errors "
-                  f"(pos/L, angle, contact/L) = {errs[0]:.2e} {errs[1]:.2e} {errs[2]:.2e}",
-                  file=sys.stderr)
+        if say is not None:
+            say(f"restart {rs + 1}/{opts.restarts}: {'converged' if ok else 'not converged'}, "
+                f"errors (pos/L, angle, contact/L) {errs[0]:.2e} {errs[1]:.2e} {errs[2]:.2e} "
+                f"({time.perf_counter() - t_start:.1f} s)")
         if not ok:
             score = _merit(ev)
             if score < best[0]:
@@ -601,6 +607,8 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
                                                         tol.contact) or steps_final >= 128:
                 break
             steps_final *= 2
+            if say is not None:
+                say(f"polishing with {steps_final} steps per segment")
         if ok2:
             found = W2
             break

@@ -36,7 +36,9 @@ def resolve_grasp(traj: Trajectory, grasp: Grasp | None) -> Grasp | None:
     """The grasp to draw a trajectory with.
 
     The given one, else the one rebuilt from ``traj.metadata["scenario_yaml"]`` (with
-    :func:`dexkin.io.scenario_from_yaml` and :func:`dexkin.io.build_scenario`), else None.
+    :func:`dexkin.io.scenario_from_yaml` and :func:`dexkin.io.build_scenario`; relative file
+    paths in it, e.g. URDFs, are resolved against the folder of
+    ``traj.metadata["scenario_path"]`` when it is recorded), else None.
 
     Raises:
         DexkinError: when the grasp does not match the trajectory (number of contacts, of
@@ -51,8 +53,10 @@ def resolve_grasp(traj: Trajectory, grasp: Grasp | None) -> Grasp | None:
                               f"YAML text; got {type(text).__name__}")
         from dexkin.io import build_scenario, scenario_from_yaml  # lazy: pydantic, yaml
 
+        path = traj.metadata.get("scenario_path")
+        base = Path(path).parent if isinstance(path, str) else None
         grasp = build_scenario(scenario_from_yaml(
-            text, source=f"trajectory metadata {SCENARIO_KEY!r}")).grasp
+            text, source=f"trajectory metadata {SCENARIO_KEY!r}", base_dir=base)).grasp
     k = traj.contact_point.shape[1]
     n = traj.theta.shape[1]
     if grasp.m != k or n_chain_joints(grasp) != n:
