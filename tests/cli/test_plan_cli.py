@@ -45,9 +45,10 @@ def test_plan_and_render_the_shipped_articulated_hand(tmp_path: Path) -> None:
     recorded scenario (relative paths resolved against the scenario's folder)."""
     root = Path(__file__).resolve().parents[2]
     out = tmp_path / "plan.npz"
-    r = runner.invoke(app, ["plan", str(root / "examples" / "hand_three_finger_rolling.yaml"),
-                            "--goal", str(root / "examples" / "goals" / "three_finger_rolling.yaml"),
-                            "--out", str(out), "--json", "--progress"])
+    ex = root / "examples"
+    r = runner.invoke(app, ["plan", str(ex / "hand_three_finger_rolling.yaml"), "--goal",
+                            str(ex / "goals" / "three_finger_rolling.yaml"), "--out", str(out),
+                            "--json", "--progress"])
     assert r.exit_code == 0, r.stderr
     d = json.loads(r.stdout)  # stdout is the JSON alone
     assert d["planner"] == "shooting" and d["verification"]["success"] is True
