@@ -34,7 +34,7 @@ from dexkin.contact import ContactPair
 from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp import Friction, Grasp, GraspContact, GraspState
 from dexkin.lie import se3, so3
-from dexkin.planning import Goal, plan, verify_plan
+from dexkin.planning import Goal, Tolerance, plan, sample_reachable_goal, verify_plan
 from dexkin.surfaces import Plane, Sphere, Surface
 
 
@@ -135,6 +135,27 @@ def two_fingertips(friction: bool = False, tip: Surface | None = None) -> System
                                "contact points")
 
 
+def three_finger_hand() -> System:
+    """The shipped 3-finger URDF hand (3 revolute joints per finger, spherical tips, point
+    contacts with friction) holding a ball (examples/hand_three_finger_rolling.yaml); goals:
+    object pose and all three contact points at once, drawn by
+    :func:`~dexkin.planning.sample_reachable_goal` (random commands whose path keeps joint
+    limits, charts and force closure; the planner is not told them), tolerance 1e-5."""
+    from pathlib import Path
+
+    from dexkin.io.scenario import build_scenario, load_scenario
+
+    root = Path(__file__).resolve().parents[1]
+    b = build_scenario(load_scenario(root / "examples" / "hand_three_finger_rolling.yaml"))
+    tol = Tolerance(1e-5, 1e-5, 1e-5)
+
+    def goal(rng: np.random.Generator) -> Goal:
+        return sample_reachable_goal(b.grasp, b.state, rng, kind="full", tolerance=tol)
+    return System(b.grasp, b.state, goal, "3-finger URDF hand (9 joints, spherical tips, "
+                                          "point contacts mu 0.8) on a ball; goal: pose and all "
+                                          "three contact points (general shooting planner)")
+
+
 #: name → builder; add a system by adding a function here.
 SYSTEMS: dict[str, Callable[[], System]] = {
     "ball_on_plane": ball_on_plane,
@@ -142,6 +163,7 @@ SYSTEMS: dict[str, Callable[[], System]] = {
     "two_flat_fingertips": lambda: two_fingertips(True, Plane()),
     "two_fingertips": two_fingertips,
     "two_fingertips_friction": lambda: two_fingertips(True),
+    "three_finger_hand": three_finger_hand,
 }
 
 

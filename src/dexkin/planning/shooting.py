@@ -538,7 +538,8 @@ def _lm(pb: _Problem, W0: F, steps: int, iters: int, log: list[str]) -> tuple[F,
 
 def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
                   options: ShootingOptions | None = None, *,
-                  progress: Callable[[str], None] | None = None, **kw: Any) -> Plan:
+                  progress: Callable[[str], None] | None = None, simulate: bool = True,
+                  **kw: Any) -> Plan:
     """Plan with the general shooting planner (module doc).
 
     Args:
@@ -548,6 +549,8 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
         options: :class:`ShootingOptions`.
         progress: called with one line per restart and per polish pass (``verbose`` prints
             the same lines to stderr).
+        simulate: attach the plan's own :func:`simulate` run as ``trajectory`` (False skips
+            it, e.g. when :func:`~dexkin.planning.verify_plan` follows anyway).
         **kw: fields of :class:`ShootingOptions` overriding ``options``.
 
     Returns:
@@ -624,6 +627,8 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
              info={"restarts_used": rs + 1, "segments": N, "planning_time_s": t_plan,
                    "grasp_cost": opts.grasp_cost, "margin_bound": bound if fric else None,
                    "start_margin": start_margin if fric else None})
+    if not simulate:
+        return p
     tr = simulate_plan(grasp, state, p)
     return Plan(**{**p.__dict__, "trajectory": tr})
 
