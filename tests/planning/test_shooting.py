@@ -111,3 +111,24 @@ def test_options_and_grasps_are_checked(hand):
     assert is_shooting_grasp(grasp) and not is_shooting_grasp(free)
     with pytest.raises(PlanningError, match="serial-chain fingers"):
         ShootingSystem(free)
+
+
+def test_plan_picks_shooting_and_reports_a_direction_beyond_the_bracket_depth(hand):
+    """`plan` routes the articulated hand to the shooting planner; its reachability test grows
+    the bracket depth and reports a goal outside the span at the deepest depth allowed as
+    unreachable, with the ranks: at depth 2 the brackets span 11 of the 12 closure-compatible
+    directions, and a sampled full goal has a component along the missing one."""
+    from dexkin.planning import UnreachableGoalError, check_reachable, select_planner
+    from dexkin.planning import plan as plan_goal
+
+    grasp, state = hand
+    assert select_planner(grasp, state) == "shooting"
+    goal = sample_reachable_goal(grasp, state, np.random.default_rng(0), kind="full",
+                                 tolerance=TOL)
+    lines: list[str] = []
+    with pytest.raises(UnreachableGoalError,
+                       match=r"Lie-bracket rank 11 of 12.*depth 2.*outside the reachable span"):
+        plan_goal(grasp, state, goal, reachability_depth=2, progress=lines.append)
+    assert lines == [lines[0]] and "depth 2: rank 11 of 12, goal not in the span" in lines[0]
+    with pytest.raises(PlanningError, match="reachability_depth must be a positive integer"):
+        check_reachable(grasp, state, goal, depth=0)

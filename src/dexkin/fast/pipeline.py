@@ -203,10 +203,22 @@ class FastPipeline:
         Vt = _flat(V_tilde, batch, B, c)
         td = _flat(theta_dot, batch, B, n)
         out = _Outputs(B, m, n, c, W)
-        self._kernel(np.ascontiguousarray(th), np.ascontiguousarray(g), np.ascontiguousarray(e),
-                     Vt, td, *self._consts, -1.0 if tol is None else float(tol), RANK_RTOL,
+        self._kernel(_kernel_array(th), _kernel_array(g), _kernel_array(e),
+                     _kernel_array(Vt), _kernel_array(td), *self._consts, -1.0 if tol is None else float(tol), RANK_RTOL,
                      FEASIBILITY_RTOL, EPS, int(stage), *out.arrays())
         return out.result(batch, Vt, td, n, c, m)
+
+
+def _kernel_array(a: F) -> F:
+    """``a`` as a writeable C-contiguous float64 array.
+
+    Numba compiles one specialisation per array layout *and* per read-only flag, and each
+    specialisation of the kernel costs ~25 s to compile: read-only views (broadcasts, arrays
+    from ``np.frombuffer``) are copied so that every call uses the one signature.
+    """
+    if a.flags.c_contiguous and a.flags.writeable and a.dtype == np.float64:
+        return a
+    return np.array(a, dtype=np.float64, order="C")
 
 
 def _flat(x: ArrayLike, batch: tuple[int, ...], B: int, k: int) -> F:
