@@ -204,8 +204,9 @@ class FastPipeline:
         td = _flat(theta_dot, batch, B, n)
         out = _Outputs(B, m, n, c, W)
         self._kernel(_kernel_array(th), _kernel_array(g), _kernel_array(e),
-                     _kernel_array(Vt), _kernel_array(td), *self._consts, -1.0 if tol is None else float(tol), RANK_RTOL,
-                     FEASIBILITY_RTOL, EPS, int(stage), *out.arrays())
+                     _kernel_array(Vt), _kernel_array(td), *self._consts,
+                     -1.0 if tol is None else float(tol), RANK_RTOL, FEASIBILITY_RTOL, EPS,
+                     int(stage), *out.arrays())
         return out.result(batch, Vt, td, n, c, m)
 
 
