@@ -158,38 +158,14 @@ def _house_cols(A, r, nref, ncol, beta):
 
 
 @njit(cache=True, inline="always")
-def _house6(A, nref, ncol, beta):
-    """:func:`_house_cols` for six rows (a row block of J_f or J_oc)."""
-    for k in range(nref):
-        s = 0.0
-        for i in range(k + 1, 6):
-            s += A[i, k] * A[i, k]
-        x0 = A[k, k]
-        if s == 0.0:
-            beta[k] = 0.0
-            continue
-        mu = np.sqrt(x0 * x0 + s)
-        v0 = x0 - mu if x0 <= 0.0 else -s / (x0 + mu)
-        bk = 2.0 * v0 * v0 / (s + v0 * v0)
-        beta[k] = bk
-        iv = 1.0 / v0
-        for i in range(k + 1, 6):
-            A[i, k] *= iv
-        A[k, k] = mu
-        for j in range(k + 1, ncol):
-            w = A[k, j]
-            for i in range(k + 1, 6):
-                w += A[i, k] * A[i, j]
-            w *= bk
-            A[k, j] -= w
-            for i in range(k + 1, 6):
-                A[i, j] -= w * A[i, k]
+def _q_mat(H, beta, r, nref, X, q, transpose):
+    """``X[:r, :q] ← Q X[:r, :q]``, or ``Qᵀ X[:r, :q]`` when ``transpose``.
 
-
-@njit(cache=True, inline="always")
-def _q_mat(H, beta, r, nref, X, q):
-    """``X[:r, :q] ← Q X[:r, :q]`` for the reflectors of :func:`_house_cols`."""
-    for k in range(nref - 1, -1, -1):
+    For the reflectors of :func:`_house_cols`: Q = H_0 ⋯ H_{nref-1}, so Q applies them last
+    first and Qᵀ first first.
+    """
+    for kk in range(nref):
+        k = kk if transpose else nref - 1 - kk
         bk = beta[k]
         if bk == 0.0:
             continue
@@ -217,23 +193,6 @@ def _qt_vec(H, beta, r, nref, x, x0):
         x[x0 + k] -= w
         for i in range(k + 1, r):
             x[x0 + i] -= w * H[i, k]
-
-
-@njit(cache=True, inline="always")
-def _qt_mat(H, beta, r, nref, X, q):
-    """``X[:r, :q] ← Qᵀ X[:r, :q]`` for the reflectors of :func:`_house_cols`."""
-    for k in range(nref):
-        bk = beta[k]
-        if bk == 0.0:
-            continue
-        for j in range(q):
-            w = X[k, j]
-            for i in range(k + 1, r):
-                w += H[i, k] * X[i, j]
-            w *= bk
-            X[k, j] -= w
-            for i in range(k + 1, r):
-                X[i, j] -= w * H[i, k]
 
 
 @njit(cache=True, inline="always")
@@ -1189,7 +1148,7 @@ def _joc_qr(Joc, m, dims, colofs, sofs, ns, cW, cb, St, sb):
                 W[a, j] = Joc[6 * i + a, co + j]
             for j in range(6):
                 W[a, d + j] = Joc[6 * i + a, j]
-        _house6(W, d, d + 6, cb[i])
+        _house_cols(W, 6, d, d + 6, cb[i])
         for a in range(6 - d):
             for j in range(6):
                 St[sofs[i] + a, j] = W[d + a, d + j]
@@ -1332,7 +1291,7 @@ def pipeline_batch(theta, g_po, eta, Vt_in, td_in,
                 for a in range(6):
                     for j in range(nf):
                         H[a, j] = Jf[6 * i + a, f0 + j]
-                _house6(H, nf, nf, fb[i])
+                _house_cols(H, 6, nf, nf, fb[i])
                 for a in range(nfmax):
                     for b in range(nfmax):
                         Gj[a, b, i] = 0.0
@@ -1412,7 +1371,7 @@ def pipeline_batch(theta, g_po, eta, Vt_in, td_in,
                     for a in range(6):
                         for t in range(nk):
                             Uc[a, t] = 1.0 if a == k + t else 0.0
-                    _q_mat(fH[i], fb[i], 6, nf, Uc, nk)
+                    _q_mat(fH[i], fb[i], 6, nf, Uc, nk, False)
                 for t in range(nk):
                     for j in range(6):
                         s_ = 0.0
@@ -1537,11 +1496,11 @@ def pipeline_batch(theta, g_po, eta, Vt_in, td_in,
                     for a in range(6):
                         for j in range(nf):
                             T6[a, j] = Jf[6 * i + a, f0 + j]
-                    _qt_mat(cW[i], cb[i], 6, d, T6, nf)
+                    _q_mat(cW[i], cb[i], 6, d, T6, nf, True)
                     for a in range(6 - d):
                         for j in range(nf):
                             Z[sofs[i] + a, f0 + j] = T6[d + a, j]
-                _qt_mat(St, sb, ns, 6, Z, n)
+                _q_mat(St, sb, ns, 6, Z, n, True)
                 fro2 = 0.0
                 for a in range(6, ns):
                     for j in range(n):
