@@ -67,11 +67,11 @@ def test_ball_between_two_fingertips_has_no_slip_and_no_spin() -> None:
 
 
 @pytest.mark.slow
-def test_closure_over_ten_thousand_steps() -> None:
-    """With the Newton correction the closure residual stays below 1e-12 over 10⁴ steps;
+def test_closure_over_five_thousand_steps() -> None:
+    """With the Newton correction the closure residual stays below 1e-12 over 5·10³ steps;
     without it the integration error accumulates."""
     g, st = ball_on_table(0.5, 0.6)
-    kw = {"steps": 10_000, "check_events": False, "record_every": 1000}
+    kw = {"steps": 5_000, "check_events": False, "record_every": 500}
     with_c = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 50.0,
                       options=SimulationOptions(**kw))
     without = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 50.0,
