@@ -225,3 +225,21 @@ def test_manipulable_planner_refuses_finger_surface_goals() -> None:
     g, st = two_flat_fingertips()
     with pytest.raises(PlanningError, match=r"fixes alpha_f of contact\(s\) \[1\]"):
         plan_manipulable(g, st, Goal(contacts_f=[None, [0.1, 0.1]]))
+
+
+def test_the_shipped_flat_finger_example_goal_is_planned_in_closed_form() -> None:
+    """examples/plan_flat_finger.yaml with examples/goals/plan_flat_finger.yaml (the command in
+    docs/planning.md): auto picks the constructive planner, whose composed closed form meets
+    the goal (the plan's verification is the CLI's and is tested on other goals above)."""
+    from pathlib import Path
+
+    from dexkin.io.scenario import build_scenario, load_scenario
+    from dexkin.planning import plan
+    from dexkin.planning.cli_support import load_goal
+
+    ex = Path(__file__).resolve().parents[2] / "examples"
+    b = build_scenario(load_scenario(ex / "plan_flat_finger.yaml"))
+    goal = load_goal(ex / "goals" / "plan_flat_finger.yaml").build()
+    p = plan(b.grasp, b.state, goal, simulate=False)
+    assert p.planner == "ball_on_plane" and p.trajectory is None
+    assert p.info["closed_form_error"] < 1e-12
