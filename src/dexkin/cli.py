@@ -581,9 +581,10 @@ def plan_command_cli(
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing --out.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary instead of the "
                                                          "text summary.")] = False,
-    reachability_depth: Annotated[int, typer.Option(
-        "--reachability-depth", min=1, max=6,
-        help="Deepest Lie brackets of the reachability test (tried from depth 2 up).")] = 3,
+    reachability_depth: Annotated[str, typer.Option(
+        "--reachability-depth", metavar="N",
+        help="Deepest Lie brackets of the reachability test, >= 1 (tried from depth 2 up; "
+             "default 3).")] = "3",
     progress: Annotated[bool | None, typer.Option(
         "--progress/--no-progress", help="Print progress lines on stderr (default: when stderr "
                                          "is a terminal).")] = None,
@@ -611,11 +612,12 @@ def plan_command_cli(
     if path.exists() and not force:
         _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
               EXIT_SCENARIO_ERROR)
+    depth = _integer(reachability_depth, "--reachability-depth", 1)
     show = progress if progress is not None else sys.stderr.isatty()
     with _guarded(traceback, scenario):
         try:
             res = plan_command(scenario, goal, path, as_json=as_json, force=force,
-                               reachability_depth=reachability_depth,
+                               reachability_depth=depth,
                                progress=_progress_line if show else None)
         except GoalFileError as exc:  # names the goal file already
             if traceback:

@@ -59,3 +59,14 @@ def test_plan_and_render_the_shipped_articulated_hand(tmp_path: Path) -> None:
     r2 = runner.invoke(app, ["render", str(out), "--out", str(png)])
     assert r2.exit_code == 0, r2.stderr
     assert png.stat().st_size > 10_000
+
+
+def test_a_bad_reachability_depth_is_one_line(tmp_path: Path) -> None:
+    scn, goal = tmp_path / "s.yaml", tmp_path / "g.yaml"
+    scn.write_text(SCENARIO)
+    goal.write_text(GOAL)
+    for bad, msg in (("0", "must be an integer >= 1; got 0"), ("x", "cannot read 'x'")):
+        r = runner.invoke(app, ["plan", str(scn), "--goal", str(goal), "--out",
+                                str(tmp_path / "p.npz"), "--reachability-depth", bad])
+        assert r.exit_code == 2 and len(r.stderr.splitlines()) == 1 and msg in r.stderr
+        assert not (tmp_path / "p.npz").exists()
