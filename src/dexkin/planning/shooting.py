@@ -95,7 +95,12 @@ class ShootingOptions:
         grasp_iterations: rounds of the secondary (null-space) improvement after the goal is
             met (0: none).
         penalty_weight: weight of the penalty rows.
-        converge: stop when every goal error is below this fraction of its tolerance.
+        converge: stop iterating when every goal error is below this fraction of its
+            tolerance.
+        accept: a restart whose iterations end (``max_iterations``, or no step improves)
+            with every goal error below this fraction of its tolerance is accepted (≥
+            ``converge``; the polish and the verification's twice-the-steps run must then stay
+            within the tolerance, which the polish checks).
         seed: seed of the restarts.
         switch_margin: ``switch_margin`` of the plan's simulation (chart switches near poles).
         verbose: print one line per restart to stderr.
@@ -116,6 +121,7 @@ class ShootingOptions:
     grasp_iterations: int = 4
     penalty_weight: float = 10.0
     converge: float = 0.05
+    accept: float = 0.5
     seed: int = 0
     switch_margin: float = 0.3
     verbose: bool = False
@@ -129,6 +135,10 @@ class ShootingOptions:
             v = getattr(self, k)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise PlanningError(f"{k} must be a positive integer; got {v!r}")
+        if not 0 < self.converge <= self.accept <= 0.7:
+            raise PlanningError(f"need 0 < converge <= accept <= 0.7 (fractions of the goal "
+                                f"tolerance; the polish adds up to 0.2 more); got converge "
+                                f"{self.converge!r}, accept {self.accept!r}")
 
 
 def is_shooting_grasp(grasp: Grasp) -> bool:
@@ -299,10 +309,11 @@ class _Problem:
             con = float(np.max(np.linalg.norm(rest, axis=1)))
         return pos, ang, con
 
-    def converged(self, r: _Roll) -> bool:
+    def converged(self, r: _Roll, fraction: float | None = None) -> bool:
+        """Every goal error below ``fraction`` (default ``converge``) of its tolerance."""
         tol = self.goal.tolerance
         pos, ang, con = self.goal_errors(r)
-        c = self.opts.converge
+        c = self.opts.converge if fraction is None else fraction
         return pos <= c * tol.position and ang <= c * tol.angle and con <= c * tol.contact
 
     # -------------------------------------------------------------- penalties
@@ -532,7 +543,7 @@ def _lm(pb: _Problem, W0: F, steps: int, iters: int, log: list[str]) -> tuple[F,
             pos, ang, con = pb.goal_errors(cur.roll)
             log.append(f"  it {it}: merit {_merit(cur):.3e}, errors {pos:.2e} {ang:.2e} "
                        f"{con:.2e}, λ {lam:.1e}")
-    ok = pb.converged(cur.roll) and not np.any(cur.pen[0] > 0)
+    ok = pb.converged(cur.roll, pb.opts.accept) and not np.any(cur.pen[0] > 0)
     return W, cur, ok
 
 
