@@ -105,7 +105,7 @@ def test_options_and_grasps_are_checked(hand):
         ShootingOptions(grasp_cost="better")
     with pytest.raises(PlanningError, match="segments must be a positive integer"):
         ShootingOptions(segments=0)
-    with pytest.raises(PlanningError, match="need 0 < converge <= accept <= 0.7"):
+    with pytest.raises(PlanningError, match=r"need 0 < converge <= accept <= 0\.7"):
         ShootingOptions(converge=0.2, accept=0.1)
     free = Grasp([FreeFinger("a"), FreeFinger("b")],
                  [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")],
