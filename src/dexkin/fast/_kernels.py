@@ -125,6 +125,23 @@ def _adjoint(R, p, out):
 
 
 @njit(cache=True, inline="always")
+def _reflect(H, k, bk, r, X, j0, j1):
+    """``X[k:r, j0:j1] ← (I − β v vᵀ) X[k:r, j0:j1]``.
+
+    Reflector k of :func:`_house_cols` (v = (1, H[k+1:r, k]), β = ``bk``) applied to columns
+    j0 … j1 − 1 of X.
+    """
+    for j in range(j0, j1):
+        w = X[k, j]
+        for i in range(k + 1, r):
+            w += H[i, k] * X[i, j]
+        w *= bk
+        X[k, j] -= w
+        for i in range(k + 1, r):
+            X[i, j] -= w * H[i, k]
+
+
+@njit(cache=True, inline="always")
 def _house_cols(A, r, nref, ncol, beta):
     """Householder QR of the first ``nref`` columns of ``A[:r, :ncol]``, in place.
 
@@ -147,14 +164,7 @@ def _house_cols(A, r, nref, ncol, beta):
         for i in range(k + 1, r):
             A[i, k] /= v0
         A[k, k] = mu
-        for j in range(k + 1, ncol):
-            w = A[k, j]
-            for i in range(k + 1, r):
-                w += A[i, k] * A[i, j]
-            w *= bk
-            A[k, j] -= w
-            for i in range(k + 1, r):
-                A[i, j] -= w * A[i, k]
+        _reflect(A, k, bk, r, A, k + 1, ncol)
 
 
 @njit(cache=True, inline="always")
@@ -169,14 +179,7 @@ def _q_mat(H, beta, r, nref, X, q, transpose):
         bk = beta[k]
         if bk == 0.0:
             continue
-        for j in range(q):
-            w = X[k, j]
-            for i in range(k + 1, r):
-                w += H[i, k] * X[i, j]
-            w *= bk
-            X[k, j] -= w
-            for i in range(k + 1, r):
-                X[i, j] -= w * H[i, k]
+        _reflect(H, k, bk, r, X, 0, q)
 
 
 @njit(cache=True, inline="always")

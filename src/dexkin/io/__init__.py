@@ -35,6 +35,7 @@ from dexkin.io.scenario import (
     load_scenario,
     rpy_to_matrix,
     scenario_from_dict,
+    scenario_from_metadata,
     scenario_from_yaml,
 )
 from dexkin.io.solve_report import (
@@ -76,6 +77,7 @@ __all__ = [
     "optimize_grasp",
     "rpy_to_matrix",
     "scenario_from_dict",
+    "scenario_from_metadata",
     "scenario_from_yaml",
     "simulate_scenario",
     "solve_motion",

@@ -92,6 +92,7 @@ __all__ = [
     "load_scenario",
     "rpy_to_matrix",
     "scenario_from_dict",
+    "scenario_from_metadata",
     "scenario_from_yaml",
 ]
 
@@ -919,6 +920,25 @@ def scenario_from_yaml(text: str, *, source: str = "<string>",
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: {_yaml_message(exc)}") from None
     return scenario_from_dict(data, source=source, base_dir=base_dir)
+
+
+def scenario_from_metadata(metadata: Mapping[str, Any], *, source: str) -> Scenario | None:
+    """The scenario a trajectory file records, or None when it records none.
+
+    ``metadata["scenario_yaml"]`` (the text the CLI stores; relative file paths in it, e.g.
+    URDFs, resolved against the folder of ``metadata["scenario_path"]`` when recorded), else
+    the file ``metadata["scenario_path"]``.
+
+    Raises:
+        ScenarioError: the recorded scenario does not parse (``source`` names it).
+    """
+    text, path = metadata.get("scenario_yaml"), metadata.get("scenario_path")
+    if isinstance(text, str):
+        base = Path(path).parent if isinstance(path, str) else None
+        return scenario_from_yaml(text, source=source, base_dir=base)
+    if isinstance(path, str):
+        return load_scenario(path)
+    return None
 
 
 def load_scenario(path: str | Path) -> Scenario:

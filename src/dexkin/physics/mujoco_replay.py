@@ -633,7 +633,7 @@ def replay_file(trajectory: str | os.PathLike[str], scenario: str | os.PathLike[
         DexkinError: for an unknown engine, a missing file or scenario, or as
             :func:`replay_mujoco`.
     """
-    from dexkin.io.scenario import build_scenario, load_scenario, scenario_from_yaml
+    from dexkin.io.scenario import build_scenario, load_scenario, scenario_from_metadata
 
     if engine not in ENGINES:
         raise DexkinError(f"unknown replay engine {engine!r}; engines: {', '.join(ENGINES)}")
@@ -641,16 +641,12 @@ def replay_file(trajectory: str | os.PathLike[str], scenario: str | os.PathLike[
     meta = traj.metadata
     if scenario is not None:
         scn = load_scenario(Path(scenario))
-    elif isinstance(meta.get("scenario_yaml"), str):
-        path = meta.get("scenario_path")
-        base = Path(str(path)).parent if isinstance(path, str) else None
-        scn = scenario_from_yaml(str(meta["scenario_yaml"]),
-                                 source=f"{trajectory} (its scenario)", base_dir=base)
-    elif isinstance(meta.get("scenario_path"), str):
-        scn = load_scenario(Path(str(meta["scenario_path"])))
     else:
-        raise DexkinError(f"{trajectory}: the trajectory does not name its scenario; give the "
-                          "scenario it was simulated from (--scenario FILE)")
+        found = scenario_from_metadata(meta, source=f"{trajectory} (its scenario)")
+        if found is None:
+            raise DexkinError(f"{trajectory}: the trajectory does not name its scenario; give "
+                              "the scenario it was simulated from (--scenario FILE)")
+        scn = found
     built = build_scenario(scn)
     if settings is None:
         settings = MujocoSettings(**dict(options or {}))

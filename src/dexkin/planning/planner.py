@@ -76,7 +76,7 @@ def check_reachable(grasp: Grasp, state: GraspState, goal: Goal, *,
     r: Reachability | None = None
     for d in range(min(2, depth), depth + 1):
         t0 = time.perf_counter()
-        r = reachability(grasp, state, goal, depth=d)
+        r = reachability(grasp, state, goal, depth=d, fixed_contacts=False)
         if progress is not None:
             rep = r.report
             progress(f"reachability: Lie brackets to depth {d}: rank {rep.rank} of "

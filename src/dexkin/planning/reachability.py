@@ -149,10 +149,14 @@ class Reachability(NamedTuple):
 
 
 def reachability(grasp: Grasp, state: GraspState, goal: Goal, *, depth: int = 3,
-                 rtol: float = 1e-3) -> Reachability:
-    """Local reachability of ``goal`` from ``state`` (module doc)."""
+                 rtol: float = 1e-3, fixed_contacts: bool = True) -> Reachability:
+    """Local reachability of ``goal`` from ``state`` (module doc).
+
+    ``fixed_contacts=False`` skips :func:`fixed_contact_conflict` (for a caller that has run
+    it already).
+    """
     rep = controllability(grasp, state, depth=depth)
-    conflict = fixed_contact_conflict(grasp, state, goal)
+    conflict = fixed_contact_conflict(grasp, state, goal) if fixed_contacts else ""
     if conflict:
         return Reachability(False, conflict, 1.0, rep)
     if rep.controllable:

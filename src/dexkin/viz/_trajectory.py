@@ -51,12 +51,12 @@ def resolve_grasp(traj: Trajectory, grasp: Grasp | None) -> Grasp | None:
         if not isinstance(text, str):
             raise DexkinError(f"trajectory metadata {SCENARIO_KEY!r} must be the scenario's "
                               f"YAML text; got {type(text).__name__}")
-        from dexkin.io import build_scenario, scenario_from_yaml  # lazy: pydantic, yaml
+        from dexkin.io import build_scenario, scenario_from_metadata  # lazy: pydantic, yaml
 
-        path = traj.metadata.get("scenario_path")
-        base = Path(path).parent if isinstance(path, str) else None
-        grasp = build_scenario(scenario_from_yaml(
-            text, source=f"trajectory metadata {SCENARIO_KEY!r}", base_dir=base)).grasp
+        scn = scenario_from_metadata(traj.metadata,
+                                     source=f"trajectory metadata {SCENARIO_KEY!r}")
+        assert scn is not None  # the text is there
+        grasp = build_scenario(scn).grasp
     k = traj.contact_point.shape[1]
     n = traj.theta.shape[1]
     if grasp.m != k or n_chain_joints(grasp) != n:
