@@ -22,14 +22,18 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, broadcast_batch, cross, first_index
 from dexkin.contact.models import ContactModel, get_contact_model
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, ShapeError
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 
-__all__ = ["Friction", "GraspContact", "frame_from_normal"]
+__all__ = ["MIN_NORMAL_NORM", "Friction", "GraspContact", "frame_from_normal"]
 
 F = NDArray[np.float64]
+
+#: Normals shorter than this are refused (they have no reliable direction).
+MIN_NORMAL_NORM: float = 1e-12
 
 
 @dataclass(frozen=True)
@@ -55,15 +59,38 @@ class Friction:
 
 
 def frame_from_normal(point: ArrayLike, normal: ArrayLike) -> F:
-    """Contact frame ``(4, 4)`` at ``point`` with z along ``normal`` (see module doc for x, y)."""
-    p = np.asarray(point, dtype=np.float64)
-    n = np.asarray(normal, dtype=np.float64)
-    n = n / np.linalg.norm(n)
-    e = np.eye(3)[int(np.argmin(np.abs(n)))]
-    x = np.cross(e, n)
-    x /= np.linalg.norm(x)
-    y = np.cross(n, x)
-    return se3.from_rotation_translation(np.stack([x, y, n], axis=-1), p)
+    """Contact frame at ``point`` with z along ``normal`` (see module doc for x, y).
+
+    Each normal is normalised on its own; point and normal broadcast over their batch axes.
+
+    Args:
+        point: ``(..., 3)`` origins of the frames.
+        normal: ``(..., 3)`` non-zero normals (any length).
+
+    Returns:
+        ``(..., 4, 4)`` poses: columns x, y, z of the rotation, the point as translation.
+
+    Raises:
+        ShapeError: wrong shapes, NaN or inf, batch axes that do not broadcast, or a normal
+            shorter than ``MIN_NORMAL_NORM`` (a zero normal has no direction).
+    """
+    p = as_float_array(point, (3,), "point")
+    n = as_float_array(normal, (3,), "normal")
+    batch = broadcast_batch((p, 1), (n, 1), names=("point", "normal"))
+    p = np.broadcast_to(p, batch + (3,))
+    n = np.broadcast_to(n, batch + (3,))
+    nn = np.linalg.norm(n, axis=-1)
+    short = ~(nn >= MIN_NORMAL_NORM)
+    if np.any(short):
+        idx = first_index(short)
+        raise ShapeError(f"normal must be non-zero (norm ≥ {MIN_NORMAL_NORM:g}); got "
+                         f"{n[idx].tolist()} at batch index {idx}")
+    z = n / nn[..., None]
+    e = np.eye(3)[np.argmin(np.abs(z), axis=-1)]
+    x = cross(e, z)
+    x = x / np.linalg.norm(x, axis=-1)[..., None]
+    y = cross(z, x)
+    return se3.from_rotation_translation(np.stack([x, y, z], axis=-1), p)
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,7 +147,7 @@ class GraspContact:
                                   f"point {np.asarray(self.point).tolist()}, normal "
                                   f"{np.asarray(self.normal).tolist()}")
             nn = float(np.linalg.norm(n))
-            if nn < 1e-12:
+            if nn < MIN_NORMAL_NORM:
                 raise DexkinError(f"{label}: normal must be non-zero; got {n.tolist()}")
             object.__setattr__(self, "point", p)
             object.__setattr__(self, "normal", n / nn)

@@ -18,16 +18,21 @@ friction this is SynGrasp's ``G = [[I, I, …], [S(c₁ − o), S(c₂ − o), �
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin.exceptions import ShapeError
 from dexkin.grasp.grasp import GraspKinematics
 
 __all__ = ["PalmAxes", "to_blockwise", "to_palm_axes"]
 
 F = NDArray[np.float64]
+
+#: The component kinds of :attr:`PalmAxes.kinds`: force, torque.
+_KINDS: tuple[str, ...] = ("f", "t")
 
 
 class PalmAxes(NamedTuple):
@@ -79,13 +84,51 @@ def to_palm_axes(kin: GraspKinematics) -> PalmAxes:
     return PalmAxes(G, J_h, W, T, tuple(kinds))
 
 
-def to_blockwise(G: F, J_h: F, kinds: tuple[str, ...]) -> tuple[F, F, NDArray[np.int64]]:
+def to_blockwise(G: F | PalmAxes, J_h: F | None = None, kinds: Sequence[str] | None = None,
+                 ) -> tuple[F, F, NDArray[np.int64]]:
     """Reorder contact wrench components force-first (SynGrasp's blockwise order).
+
+    Call it with the :class:`PalmAxes` of :func:`to_palm_axes` (``to_blockwise(palm)``) or with
+    ``(G, J_h, kinds)``.
+
+    Args:
+        G: ``(..., 6, Σk)`` grasp matrix, or a :class:`PalmAxes` (then give nothing else).
+        J_h: ``(..., Σk, n)`` hand Jacobian.
+        kinds: one ``"f"`` (force) or ``"t"`` (torque) per wrench column (``PalmAxes.kinds``;
+            not contact model names).
 
     Returns:
         (G with permuted columns, J_h with permuted rows, the permutation: new position i holds
         old component ``perm[i]``).
+
+    Raises:
+        ShapeError: kinds with entries other than ``"f"``/``"t"`` or a length other than the
+            number of wrench columns, or G and J_h whose wrench dimensions differ.
     """
+    if isinstance(G, PalmAxes):
+        if J_h is not None or kinds is not None:
+            raise ShapeError("to_blockwise: give a PalmAxes alone, or (G, J_h, kinds)")
+        G, J_h, kinds = G.G, G.J_h, G.kinds
+    if J_h is None or kinds is None:
+        raise ShapeError("to_blockwise needs (G, J_h, kinds) or a PalmAxes")
+    Gm = np.asarray(G, dtype=np.float64)
+    Jm = np.asarray(J_h, dtype=np.float64)
+    if Gm.ndim < 2 or Gm.shape[-2] != 6:
+        raise ShapeError(f"G must have shape (..., 6, k); got shape {Gm.shape}")
+    n_cols = Gm.shape[-1]
+    if Jm.ndim < 2 or Jm.shape[-2] != n_cols:
+        raise ShapeError(f"J_h must have shape (..., k, n) with k = {n_cols} (G has {n_cols} "
+                         f"columns); got shape {Jm.shape}")
+    if isinstance(kinds, str) or not isinstance(kinds, Sequence):
+        raise ShapeError(f"kinds must be a sequence with one 'f' or 't' per wrench column "
+                         f"(PalmAxes.kinds); got {kinds!r}")
+    bad = [kd for kd in kinds if kd not in _KINDS]
+    if bad:
+        raise ShapeError(f"kinds must hold one of {list(_KINDS)} per wrench column "
+                         f"('f' or 't', as in PalmAxes.kinds; not contact model names); got "
+                         f"{bad[0]!r} in {tuple(kinds)!r}")
+    if len(kinds) != n_cols:
+        raise ShapeError(f"kinds has {len(kinds)} entries; G has {n_cols} wrench columns")
     perm = np.array([i for i, kd in enumerate(kinds) if kd == "f"]
                     + [i for i, kd in enumerate(kinds) if kd == "t"], dtype=np.int64)
-    return G[..., :, perm], J_h[..., perm, :], perm
+    return Gm[..., :, perm], Jm[..., perm, :], perm
