@@ -1,16 +1,62 @@
-"""Input validation at the public boundary (shapes, finiteness)."""
+"""Input validation at the public boundary: dtypes, shapes, finiteness, ranges.
+
+Every public function of dexkin validates its numeric arguments with the functions here, so that
+bad input is refused the same way everywhere, with a :class:`~dexkin.exceptions.ShapeError`
+(a ``ValueError``) naming the argument and what was received:
+
+* :func:`as_float_array` — a real array with the given trailing (core) shape, as float64.
+  Integer and boolean arrays are converted; complex, object, string, bytes and datetime arrays
+  are refused (naming the dtype), as are ragged lists, non-finite values (unless
+  ``finite=False``) and the wrong trailing axes.  Leading batch axes may be empty (``(0, …)``).
+* :func:`as_matrix` — a real ``(..., rows, cols)`` array of any size.
+* :func:`as_float` and :func:`as_int` — one real number (optionally within bounds), one integer.
+* :func:`guard_numerics` — a decorator for public functions: floating-point overflow, invalid
+  operations and division by zero inside the call raise a ShapeError instead of warning (inputs
+  of magnitude ~1e300 overflow double precision), and a result with NaN or inf is refused
+  rather than returned.
+"""
 
 from __future__ import annotations
 
+import functools
+import math
+import reprlib
+import threading
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin.exceptions import ShapeError
+from dexkin.exceptions import DexkinError, ShapeError
 
-__all__ = ["as_float_array", "broadcast_batch", "cross", "first_index", "read_text_file"]
+__all__ = ["as_float", "as_float_array", "as_int", "as_matrix", "broadcast_batch",
+           "check_finite_result", "cross", "first_index", "guard_numerics", "read_text_file",
+           "short_repr"]
+
+#: Kinds of NumPy dtypes converted to float64: boolean, signed and unsigned integer, floating.
+_REAL_KINDS = "biuf"
+
+_repr = reprlib.Repr()
+_repr.maxstring = 60
+_repr.maxother = 60
+_repr.maxlist = _repr.maxtuple = 8
+
+
+def short_repr(x: object) -> str:
+    """``repr(x)``, bounded to a few dozen characters (for error messages)."""
+    if isinstance(x, np.ndarray):
+        if x.size > 8:
+            return f"array of shape {x.shape} and dtype {x.dtype}"
+        try:
+            return _repr.repr(x.tolist())
+        except Exception:
+            return f"array of shape {x.shape}"
+    try:
+        return _repr.repr(x)
+    except Exception:
+        return f"a {type(x).__name__}"
 
 
 def _fmt_shape(shape: tuple[int, ...]) -> str:
@@ -18,30 +64,140 @@ def _fmt_shape(shape: tuple[int, ...]) -> str:
     return f"(..., {inner})" if shape else "(...)"
 
 
+def _real_array(x: ArrayLike, name: str, expected: str) -> NDArray[np.float64]:
+    """``x`` as float64, refusing what is not real numbers."""
+    if isinstance(x, np.ndarray):
+        arr = x
+    else:
+        try:
+            arr = np.asarray(x)
+        except (TypeError, ValueError, OverflowError):
+            raise ShapeError(f"{name} must be {expected}; got {type(x).__name__} "
+                             f"{short_repr(x)}, which is not an array of numbers (ragged "
+                             "or mixed nesting)") from None
+    if arr.dtype.kind not in _REAL_KINDS:
+        why = " (dexkin works in real arithmetic)" if arr.dtype.kind == "c" else ""
+        raise ShapeError(f"{name} must be {expected}; got {type(x).__name__} "
+                         f"{short_repr(x)} of dtype {arr.dtype}{why}")
+    if arr.dtype != np.float64:
+        arr = arr.astype(np.float64)
+    return arr
+
+
 def as_float_array(
-    x: ArrayLike, trailing: tuple[int, ...], name: str, *, finite: bool = True
+    x: ArrayLike, trailing: tuple[int, ...], name: str, *, finite: bool = True,
+    batch: bool = True,
 ) -> NDArray[np.float64]:
     """Return ``x`` as a float64 array whose last axes are ``trailing``.
 
+    Args:
+        x: array-like of real numbers (integer and boolean arrays are converted).
+        trailing: the core shape, e.g. ``(3,)`` or ``(4, 4)``; ``()`` for batches of scalars.
+        name: the argument's name, for the messages.
+        finite: refuse NaN and inf.
+        batch: allow leading batch axes (False: the shape must be ``trailing`` exactly).
+
     Raises:
-        ShapeError: when the trailing axes differ, naming the shape received and expected, or
-            when ``finite`` and the array holds NaN or inf.
+        ShapeError: for complex, object, string or other non-real dtypes (naming the dtype),
+            input that is not an array of numbers, trailing axes that differ (naming the shape
+            received and expected), batch axes when ``batch`` is False, or, when ``finite``,
+            NaN or inf (naming the batch index).
     """
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{name} must be a numeric array of shape {_fmt_shape(trailing)}; "
-                         f"got {type(x).__name__} that cannot be converted ({exc})") from exc
+    arr = _real_array(x, name, f"a numeric array of shape {_fmt_shape(trailing)} (real numbers)")
     k = len(trailing)
     if arr.ndim < k or tuple(arr.shape[arr.ndim - k:]) != tuple(trailing):
         raise ShapeError(
             f"{name} must have shape {_fmt_shape(trailing)}; got shape {arr.shape}"
         )
+    if not batch and arr.ndim != k:
+        raise ShapeError(f"{name} must have shape {tuple(trailing)} (no batch axes); got shape "
+                         f"{arr.shape}")
     if finite and not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr.reshape(arr.shape[: arr.ndim - k] + (-1,))))
         raise ShapeError(f"{name} must be finite; got NaN or inf at batch index "
                          f"{tuple(int(i) for i in bad[0][:-1])}")
     return arr
+
+
+def as_matrix(x: ArrayLike, name: str, *, finite: bool = True) -> NDArray[np.float64]:
+    """Return ``x`` as a float64 array of matrices ``(..., rows, cols)`` (any sizes).
+
+    Raises:
+        ShapeError: as :func:`as_float_array`, and for fewer than two axes.
+    """
+    arr = _real_array(x, name, "a matrix (..., rows, cols) of real numbers")
+    if arr.ndim < 2:
+        raise ShapeError(f"{name} must be a matrix (..., rows, cols); got shape {arr.shape}")
+    return as_float_array(arr, arr.shape[-2:], name, finite=finite)
+
+
+def as_float(x: object, name: str, *, finite: bool = True, positive: bool = False,
+             nonnegative: bool = False, maximum: float | None = None,
+             error: type[DexkinError] = ShapeError) -> float:
+    """One real number as a Python float (a 0-d array or NumPy scalar is accepted).
+
+    Args:
+        x: the value.
+        name: its name, for the messages.
+        finite: refuse NaN and ±inf.
+        positive: require ``x > 0``.
+        nonnegative: require ``x ≥ 0``.
+        maximum: require ``x ≤ maximum``.
+        error: the DexkinError subclass raised (a ValueError subclass; ShapeError by default).
+
+    Raises:
+        error: for anything else than one real number, or a value out of range.
+    """
+    want = ("a positive number" if positive else "a number ≥ 0" if nonnegative
+            else "a real number")
+    if isinstance(x, (float, int)) and not isinstance(x, bool):
+        v = float(x) if not isinstance(x, int) or abs(x) < 2**1023 else math.inf
+    else:
+        if x is None or isinstance(x, (str, bytes)):
+            raise error(f"{name} must be {want}; got {short_repr(x)}")
+        try:
+            arr = _real_array(x, name, want)  # type: ignore[arg-type]
+        except ShapeError as exc:
+            raise error(str(exc)) from None
+        if arr.ndim != 0:
+            raise error(f"{name} must be {want} (a scalar); got an array of shape {arr.shape}")
+        v = float(arr)
+    if ((finite or positive or nonnegative) and math.isnan(v)) or (finite and math.isinf(v)):
+        raise error(f"{name} must be {want} and finite; got {v!r}")
+    if (positive and not v > 0) or (nonnegative and not v >= 0):
+        raise error(f"{name} must be {want}; got {v!r}")
+    if maximum is not None and not v <= maximum:
+        raise error(f"{name} must be at most {maximum:g}; got {v!r}")
+    return v
+
+
+def as_int(x: object, name: str, *, minimum: int | None = None, maximum: int | None = None,
+           error: type[DexkinError] = ShapeError) -> int:
+    """One integer (a Python or NumPy integer, or an integral float) within bounds.
+
+    Booleans are refused (``True`` is rarely meant as a count).
+
+    Raises:
+        error: for anything else, or a value outside ``[minimum, maximum]``.
+    """
+    rng = (f" in [{minimum}, {maximum}]" if minimum is not None and maximum is not None
+           else f" ≥ {minimum}" if minimum is not None
+           else f" ≤ {maximum}" if maximum is not None else "")
+    msg = f"{name} must be an integer{rng}; got {short_repr(x)}"
+    if isinstance(x, (bool, np.bool_)):
+        raise error(msg)
+    if isinstance(x, (int, np.integer)):
+        v = int(x)
+    elif isinstance(x, (float, np.floating)) and math.isfinite(float(x)) \
+            and float(x) == math.floor(float(x)):
+        v = int(x)
+    elif isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "iuf":
+        return as_int(x[()], name, minimum=minimum, maximum=maximum, error=error)
+    else:
+        raise error(msg)
+    if (minimum is not None and v < minimum) or (maximum is not None and v > maximum):
+        raise error(msg)
+    return v
 
 
 def broadcast_batch(*pairs: tuple[NDArray[Any], int], names: tuple[str, ...]) -> tuple[int, ...]:
@@ -82,6 +238,77 @@ def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
     out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     return out
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+#: Set while a guarded call runs (guarded calls inside it are not checked again).
+_guard = threading.local()
+
+
+def _nonfinite_leaf(x: object, depth: int = 0) -> str | None:
+    """Where a NaN or inf sits in a result (arrays, numbers, tuples, lists, dicts), or None."""
+    if isinstance(x, np.ndarray):
+        if x.dtype.kind in "fc" and not np.all(np.isfinite(x)):
+            return f"an array of shape {x.shape}"
+        return None
+    if isinstance(x, (float, np.floating)):
+        return None if math.isfinite(float(x)) else repr(float(x))
+    if depth < 3 and isinstance(x, (tuple, list)):
+        for i, v in enumerate(x):
+            where = _nonfinite_leaf(v, depth + 1)
+            if where is not None:
+                field = getattr(x, "_fields", None)
+                return f"{field[i] if field else f'item {i}'}: {where}"
+    if depth < 3 and isinstance(x, dict):
+        for k, v in x.items():
+            where = _nonfinite_leaf(v, depth + 1)
+            if where is not None:
+                return f"{k!r}: {where}"
+    return None
+
+
+def check_finite_result(result: object, what: str) -> None:
+    """Refuse a result holding NaN or inf (arrays and numbers, inside tuples, lists, dicts).
+
+    Raises:
+        ShapeError: naming ``what`` and where the non-finite value is.
+    """
+    where = _nonfinite_leaf(result)
+    if where is not None:
+        raise ShapeError(
+            f"{what} gives a non-finite result ({where} holds NaN or inf): its inputs are out "
+            "of the range double precision can handle (magnitudes near 1e300?)")
+
+
+def guard_numerics(fn: _F) -> _F:
+    """Decorate a public function: no floating-point warnings, no NaN or inf in its result.
+
+    Inside the call, overflow, invalid operations and division by zero raise (a
+    :class:`~dexkin.exceptions.ShapeError` naming the function) instead of warning and going on
+    with inf or NaN; the result is then checked with :func:`check_finite_result`.  Guarded calls
+    made from inside a guarded call are not checked again (the outer call covers them).
+    """
+    what = fn.__qualname__
+
+    @functools.wraps(fn)
+    def guarded(*args: Any, **kwargs: Any) -> Any:
+        if getattr(_guard, "active", False):
+            return fn(*args, **kwargs)
+        _guard.active = True
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                result = fn(*args, **kwargs)
+        except FloatingPointError as exc:
+            raise ShapeError(
+                f"{what}: {exc} — an input is out of the range double precision can handle "
+                "(magnitudes near 1e300?)") from None
+        finally:
+            _guard.active = False
+        check_finite_result(result, what)
+        return result
+
+    return guarded  # type: ignore[return-value]
 
 
 def read_text_file(path: Path, what: str, error: type[Exception]) -> str:

@@ -12,12 +12,21 @@ from typing import overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array, broadcast_batch
+from dexkin._validation import as_float_array, as_int, broadcast_batch, guard_numerics
+from dexkin.exceptions import ShapeError
 from dexkin.lie import se3, so3
 
 __all__ = ["SE3", "SO3"]
 
 F = NDArray[np.float64]
+
+
+def _batch_shape(batch_shape: object) -> tuple[int, ...]:
+    """Validate a batch shape: a tuple of integers ≥ 0."""
+    if not isinstance(batch_shape, tuple):
+        raise ShapeError(f"batch_shape must be a tuple of integers ≥ 0; got {batch_shape!r}")
+    return tuple(as_int(n, "batch_shape entries", minimum=0, maximum=2**31)
+                 for n in batch_shape)
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,12 +53,12 @@ class SO3:
     @classmethod
     def identity(cls, batch_shape: tuple[int, ...] = ()) -> SO3:
         """Identity rotation(s)."""
-        return cls(np.broadcast_to(np.eye(3), batch_shape + (3, 3)))
+        return cls(np.broadcast_to(np.eye(3), _batch_shape(batch_shape) + (3, 3)))
 
     @classmethod
     def from_matrix(cls, matrix: ArrayLike) -> SO3:
         """From ``(..., 3, 3)`` rotation matrices (validated)."""
-        return cls(np.asarray(matrix, dtype=np.float64))
+        return cls(matrix)  # type: ignore[arg-type]
 
     @classmethod
     def exp(cls, omega: ArrayLike) -> SO3:
@@ -65,10 +74,12 @@ class SO3:
         """``(..., 3, 3)`` matrices."""
         return np.array(self.matrix)
 
+    @guard_numerics
     def as_quaternion(self) -> F:
         """Unit quaternions ``(..., 4)`` ordered (w, x, y, z), with w ≥ 0."""
         return so3.as_quaternion(self.matrix)
 
+    @guard_numerics
     def log(self) -> F:
         """Rotation vectors ``(..., 3)`` with norm in [0, π]."""
         return so3.log(self.matrix)
@@ -81,6 +92,7 @@ class SO3:
     def __matmul__(self, other: SO3) -> SO3: ...
     @overload
     def __matmul__(self, other: NDArray[np.float64]) -> F: ...
+    @guard_numerics
     def __matmul__(self, other: SO3 | ArrayLike) -> SO3 | F:
         """Compose with another rotation, or rotate ``(..., 3)`` vectors."""
         if isinstance(other, SO3):
@@ -116,12 +128,12 @@ class SE3:
     @classmethod
     def identity(cls, batch_shape: tuple[int, ...] = ()) -> SE3:
         """Identity transform(s)."""
-        return cls(np.broadcast_to(np.eye(4), batch_shape + (4, 4)))
+        return cls(np.broadcast_to(np.eye(4), _batch_shape(batch_shape) + (4, 4)))
 
     @classmethod
     def from_matrix(cls, matrix: ArrayLike) -> SE3:
         """From ``(..., 4, 4)`` homogeneous transforms (validated)."""
-        return cls(np.asarray(matrix, dtype=np.float64))
+        return cls(matrix)  # type: ignore[arg-type]
 
     @classmethod
     def from_rotation_translation(cls, rotation: SO3 | ArrayLike, translation: ArrayLike) -> SE3:
@@ -151,14 +163,17 @@ class SE3:
         """Translation ``(..., 3)``."""
         return np.array(self.matrix[..., :3, 3])
 
+    @guard_numerics
     def as_quaternion_translation(self) -> tuple[F, F]:
         """(unit quaternions ``(..., 4)`` (w, x, y, z), translations ``(..., 3)``)."""
         return so3.as_quaternion(self.matrix[..., :3, :3]), self.translation()
 
+    @guard_numerics
     def log(self) -> F:
         """Twists ``(..., 6)`` ordered (v, ω)."""
         return se3.log(self.matrix)
 
+    @guard_numerics
     def adjoint(self) -> F:
         """``(..., 6, 6)`` adjoint matrices for (v, ω) twists."""
         return se3.adjoint(self.matrix)
@@ -171,6 +186,7 @@ class SE3:
     def __matmul__(self, other: SE3) -> SE3: ...
     @overload
     def __matmul__(self, other: NDArray[np.float64]) -> F: ...
+    @guard_numerics
     def __matmul__(self, other: SE3 | ArrayLike) -> SE3 | F:
         """Compose with another transform, or transform ``(..., 3)`` points."""
         if isinstance(other, SE3):

@@ -19,7 +19,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import ROTATION_TOL
-from dexkin._validation import as_float_array, broadcast_batch, first_index
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    broadcast_batch,
+    first_index,
+    guard_numerics,
+)
 from dexkin.exceptions import InvalidRotationError
 from dexkin.lie import so3
 
@@ -44,6 +50,7 @@ __all__ = [
 F = NDArray[np.float64]
 
 
+@guard_numerics
 def hat(xi: ArrayLike) -> F:
     """``(v, ω) -> [[ω^, v], [0, 0]]``.  ``(..., 6) -> (..., 4, 4)``."""
     x = as_float_array(xi, (6,), "xi")
@@ -53,12 +60,14 @@ def hat(xi: ArrayLike) -> F:
     return out
 
 
+@guard_numerics
 def vee(xi_hat: ArrayLike) -> F:
     """Inverse of :func:`hat`.  ``(..., 4, 4) -> (..., 6)``."""
     X = as_float_array(xi_hat, (4, 4), "xi_hat")
     return np.concatenate([X[..., :3, 3], so3.vee(X[..., :3, :3])], axis=-1)
 
 
+@guard_numerics
 def from_rotation_translation(R: ArrayLike, p: ArrayLike) -> F:
     """Homogeneous transform from ``R (..., 3, 3)`` and ``p (..., 3)`` (batch axes broadcast)."""
     Rm = as_float_array(R, (3, 3), "R")
@@ -71,16 +80,19 @@ def from_rotation_translation(R: ArrayLike, p: ArrayLike) -> F:
     return g
 
 
+@guard_numerics
 def rotation(g: ArrayLike) -> F:
     """Rotation block ``(..., 3, 3)`` of ``g (..., 4, 4)``."""
     return as_float_array(g, (4, 4), "g")[..., :3, :3]
 
 
+@guard_numerics
 def translation(g: ArrayLike) -> F:
     """Translation ``(..., 3)`` of ``g (..., 4, 4)``."""
     return as_float_array(g, (4, 4), "g")[..., :3, 3]
 
 
+@guard_numerics
 def check_transform(g: ArrayLike, name: str = "g", *, tol: float = ROTATION_TOL) -> F:
     """Validate homogeneous transforms: rotation block, bottom row ``(0, 0, 0, 1)``.
 
@@ -88,6 +100,7 @@ def check_transform(g: ArrayLike, name: str = "g", *, tol: float = ROTATION_TOL)
         InvalidRotationError: naming the offending batch index.
     """
     G = as_float_array(g, (4, 4), name)
+    tol = as_float(tol, "tol", nonnegative=True)
     so3.check_rotation(G[..., :3, :3], f"{name}[..., :3, :3]", tol=tol)
     bad = np.abs(G[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1) > tol
     if np.any(bad):
@@ -99,6 +112,7 @@ def check_transform(g: ArrayLike, name: str = "g", *, tol: float = ROTATION_TOL)
     return G
 
 
+@guard_numerics
 def inverse(g: ArrayLike) -> F:
     """``g⁻¹ = [[Rᵀ, −Rᵀp], [0, 1]]``.  ``(..., 4, 4) -> (..., 4, 4)``."""
     G = as_float_array(g, (4, 4), "g")
@@ -110,6 +124,7 @@ def inverse(g: ArrayLike) -> F:
     return out
 
 
+@guard_numerics
 def compose(g_ab: ArrayLike, g_bc: ArrayLike) -> F:
     """``g_ac = g_ab g_bc`` (batch axes broadcast)."""
     a = as_float_array(g_ab, (4, 4), "g_ab")
@@ -118,6 +133,7 @@ def compose(g_ab: ArrayLike, g_bc: ArrayLike) -> F:
     return a @ b
 
 
+@guard_numerics
 def transform_points(g_ab: ArrayLike, p_b: ArrayLike) -> F:
     """B-coordinates of points ``p_b (..., 3)`` to A-coordinates: ``R_ab p_b + p_ab``."""
     G = as_float_array(g_ab, (4, 4), "g_ab")
@@ -126,6 +142,7 @@ def transform_points(g_ab: ArrayLike, p_b: ArrayLike) -> F:
     return np.einsum("...ij,...j->...i", G[..., :3, :3], p) + G[..., :3, 3]
 
 
+@guard_numerics
 def exp(xi: ArrayLike) -> F:
     """Exponential ``exp(ξ^)`` of a twist ``(v, ω)``.  ``(..., 6) -> (..., 4, 4)``."""
     x = as_float_array(xi, (6,), "xi")
@@ -135,6 +152,7 @@ def exp(xi: ArrayLike) -> F:
     return from_rotation_translation(R, p)
 
 
+@guard_numerics
 def log(g: ArrayLike) -> F:
     """Twist ``(v, ω)`` with ``exp(ξ^) = g`` and ‖ω‖ ≤ π.  ``(..., 4, 4) -> (..., 6)``."""
     G = as_float_array(g, (4, 4), "g")
@@ -143,6 +161,7 @@ def log(g: ArrayLike) -> F:
     return np.concatenate([v, w], axis=-1)
 
 
+@guard_numerics
 def adjoint(g: ArrayLike) -> F:
     """Adjoint ``Ad_g = [[R, p^ R], [0, R]]`` for (v, ω) twists.  ``(..., 4, 4) -> (..., 6, 6)``.
 
@@ -158,6 +177,7 @@ def adjoint(g: ArrayLike) -> F:
     return out
 
 
+@guard_numerics
 def ad(xi: ArrayLike) -> F:
     """Small adjoint ``ad_ξ = [[ω^, v^], [0, ω^]]``, ``ad_ξ η = [ξ, η]``.
 
@@ -172,11 +192,13 @@ def ad(xi: ArrayLike) -> F:
     return out
 
 
+@guard_numerics
 def body_velocity(g: ArrayLike, g_dot: ArrayLike) -> F:
     """Body velocity ``(g⁻¹ ġ)^∨`` of a moving frame: ``(..., 4, 4) ×2 -> (..., 6)``."""
     return vee(inverse(g) @ as_float_array(g_dot, (4, 4), "g_dot"))
 
 
+@guard_numerics
 def spatial_velocity(g: ArrayLike, g_dot: ArrayLike) -> F:
     """Spatial velocity ``(ġ g⁻¹)^∨`` of a moving frame: ``(..., 4, 4) ×2 -> (..., 6)``."""
     return vee(as_float_array(g_dot, (4, 4), "g_dot") @ inverse(g))

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import QUATERNION_NORM_TOL, ROTATION_TOL, SMALL_ANGLE
-from dexkin._validation import as_float_array, first_index
+from dexkin._validation import as_float, as_float_array, first_index, guard_numerics
 from dexkin.exceptions import InvalidQuaternionError, InvalidRotationError
 
 __all__ = [
@@ -30,6 +30,7 @@ __all__ = [
 F = NDArray[np.float64]
 
 
+@guard_numerics
 def hat(omega: ArrayLike) -> F:
     """Skew-symmetric matrix ``ω^`` with ``ω^ x = ω × x``.  ``(..., 3) -> (..., 3, 3)``."""
     w = as_float_array(omega, (3,), "omega")
@@ -43,6 +44,7 @@ def hat(omega: ArrayLike) -> F:
     return out
 
 
+@guard_numerics
 def vee(omega_hat: ArrayLike) -> F:
     """Inverse of :func:`hat` (of the skew part of the input).  ``(..., 3, 3) -> (..., 3)``."""
     W = as_float_array(omega_hat, (3, 3), "omega_hat")
@@ -67,6 +69,7 @@ def _coefficients(theta: F) -> tuple[F, F, F]:
     return A, B, C
 
 
+@guard_numerics
 def exp(omega: ArrayLike) -> F:
     """Rodrigues' formula ``exp(ω^)``.  ``(..., 3) -> (..., 3, 3)``."""
     w = as_float_array(omega, (3,), "omega")
@@ -76,6 +79,7 @@ def exp(omega: ArrayLike) -> F:
     return np.eye(3) + A[..., None, None] * K + B[..., None, None] * (K @ K)
 
 
+@guard_numerics
 def log(R: ArrayLike) -> F:
     """Rotation vector ``ω`` with ``exp(ω^) = R`` and ‖ω‖ ∈ [0, π].  ``(..., 3, 3) -> (..., 3)``.
 
@@ -112,6 +116,7 @@ def log(R: ArrayLike) -> F:
     return out
 
 
+@guard_numerics
 def left_jacobian(omega: ArrayLike) -> F:
     """Left Jacobian of SO(3), ``J_l(ω) = Σ (ω^)^k/(k+1)!``.  ``(..., 3) -> (..., 3, 3)``.
 
@@ -124,6 +129,7 @@ def left_jacobian(omega: ArrayLike) -> F:
     return np.eye(3) + B[..., None, None] * K + C[..., None, None] * (K @ K)
 
 
+@guard_numerics
 def left_jacobian_inverse(omega: ArrayLike) -> F:
     """Inverse of :func:`left_jacobian`, ``I − ω^/2 + D (ω^)²``.  ``(..., 3) -> (..., 3, 3)``.
 
@@ -144,6 +150,7 @@ def left_jacobian_inverse(omega: ArrayLike) -> F:
     return np.eye(3) - 0.5 * K + D[..., None, None] * (K @ K)
 
 
+@guard_numerics
 def check_rotation(R: ArrayLike, name: str = "R", *, tol: float = ROTATION_TOL) -> F:
     """Validate rotation matrices: shape ``(..., 3, 3)``, ‖RᵀR − I‖_max ≤ tol, det R > 0.
 
@@ -151,6 +158,7 @@ def check_rotation(R: ArrayLike, name: str = "R", *, tol: float = ROTATION_TOL) 
         InvalidRotationError: naming the first offending batch index and its error.
     """
     Rm = as_float_array(R, (3, 3), name)
+    tol = as_float(tol, "tol", nonnegative=True)
     err = np.abs(np.swapaxes(Rm, -1, -2) @ Rm - np.eye(3)).max(axis=(-2, -1))
     det = np.linalg.det(Rm)
     bad = (err > tol) | (det <= 0)
@@ -163,6 +171,7 @@ def check_rotation(R: ArrayLike, name: str = "R", *, tol: float = ROTATION_TOL) 
     return Rm
 
 
+@guard_numerics
 def from_quaternion(q: ArrayLike, *, tol: float = QUATERNION_NORM_TOL) -> F:
     """Rotation matrix of a unit quaternion ``(w, x, y, z)``.  ``(..., 4) -> (..., 3, 3)``.
 
@@ -170,6 +179,7 @@ def from_quaternion(q: ArrayLike, *, tol: float = QUATERNION_NORM_TOL) -> F:
         InvalidQuaternionError: when | ‖q‖ − 1 | > tol (the quaternion is renormalised otherwise).
     """
     qa = as_float_array(q, (4,), "q")
+    tol = as_float(tol, "tol", nonnegative=True)
     n = np.linalg.norm(qa, axis=-1)
     bad = np.abs(n - 1.0) > tol
     if np.any(bad):
@@ -193,6 +203,7 @@ def from_quaternion(q: ArrayLike, *, tol: float = QUATERNION_NORM_TOL) -> F:
     return R
 
 
+@guard_numerics
 def as_quaternion(R: ArrayLike) -> F:
     """Unit quaternion ``(w, x, y, z)``, w ≥ 0, of a rotation matrix.  ``(..., 3, 3) -> (..., 4)``.
 

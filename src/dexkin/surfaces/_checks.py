@@ -2,18 +2,15 @@
 
 from __future__ import annotations
 
-import math
-
+from dexkin._validation import as_float
 from dexkin.exceptions import SurfaceDefinitionError
 
 
-def positive(value: float, name: str, kind: str) -> float:
-    """Return ``value`` as a float if it is finite and > 0, else raise SurfaceDefinitionError."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SurfaceDefinitionError(f"{kind}: {name} must be a positive number; got {value!r}") \
-            from None
-    if not (math.isfinite(v) and v > 0):
-        raise SurfaceDefinitionError(f"{kind}: {name} must be a positive number; got {value!r}")
-    return v
+def positive(value: object, name: str, kind: str) -> float:
+    """Return ``value`` as a float if it is one finite real number > 0.
+
+    Raises:
+        SurfaceDefinitionError: for anything else (complex, NaN, inf, arrays, strings, ≤ 0),
+            naming the surface kind, the parameter and the value.
+    """
+    return as_float(value, f"{kind}: {name}", positive=True, error=SurfaceDefinitionError)

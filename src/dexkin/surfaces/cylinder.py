@@ -11,6 +11,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, guard_numerics
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 
@@ -34,9 +35,10 @@ class Cylinder(Surface):
         """The radius."""
         return self.radius
 
+    @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Chart and partials (closed form)."""
-        al = np.asarray(alpha, dtype=np.float64)
+        al = as_float_array(alpha, (2,), "alpha")
         u, v = al[..., 0], al[..., 1]
         r = self.radius
         cu, su = np.cos(u), np.sin(u)

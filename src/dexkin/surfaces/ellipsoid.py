@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, guard_numerics
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 
@@ -40,9 +41,10 @@ class Ellipsoid(Surface):
         """The largest semi-axis."""
         return max(self.a, self.b, self.c)
 
+    @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Chart and partials (closed form)."""
-        al = np.asarray(alpha, dtype=np.float64)
+        al = as_float_array(alpha, (2,), "alpha")
         u, v = al[..., 0], al[..., 1]
         cu, su, cv, sv = np.cos(u), np.sin(u), np.cos(v), np.sin(v)
         a, b, c = self.a, self.b, self.c
@@ -57,15 +59,18 @@ class Ellipsoid(Surface):
             c_vv=s(-a * cu * cv, b * cu * sv, z0),
         )
 
-    def angles(self, p: F) -> F:
-        """Chart angles of ``p`` scaled onto the unit sphere (exact for points on the surface)."""
-        q = p / np.array([self.a, self.b, self.c])
-        r = np.linalg.norm(q, axis=-1)
-        r = np.where(r == 0, 1.0, r)
-        u = np.arcsin(np.clip(q[..., 2] / r, -1.0, 1.0))
+    @guard_numerics
+    def angles(self, p: ArrayLike) -> F:
+        """Chart angles ``(..., 2)`` of ``p (..., 3)`` scaled onto the unit sphere.
+
+        Exact for points on the surface; (0, 0) for the centre.  ``u = atan2(q_z, ‖(q_x, q_y)‖)`` (= asin(q_z/‖q‖), without overflow for large p).
+        """
+        q = as_float_array(p, (3,), "p") / np.array([self.a, self.b, self.c])
+        u = np.arctan2(q[..., 2], np.hypot(q[..., 0], q[..., 1]))
         return np.stack([u, np.arctan2(-q[..., 1], q[..., 0])], axis=-1)
 
-    def initial_alpha(self, p: F) -> F:
+    @guard_numerics
+    def initial_alpha(self, p: ArrayLike) -> F:
         """:meth:`angles`, kept off the poles so that Newton can start."""
         al = self.angles(p)
         lim = math.pi / 2 - 10 * self.domain.margin

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, guard_numerics
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 
@@ -29,9 +30,10 @@ class Plane(Surface):
         """Characteristic length given at construction."""
         return self._scale
 
+    @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Chart and partials."""
-        al = np.asarray(alpha, dtype=np.float64)
+        al = as_float_array(alpha, (2,), "alpha")
         z = np.zeros(al.shape[:-1] + (3,))
         c = z.copy()
         c[..., :2] = al

@@ -12,6 +12,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, guard_numerics
 from dexkin.exceptions import SurfaceDefinitionError
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
@@ -39,9 +40,10 @@ class Torus(Surface):
         """R + r."""
         return self.R + self.r
 
+    @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Chart and partials (closed form)."""
-        al = np.asarray(alpha, dtype=np.float64)
+        al = as_float_array(alpha, (2,), "alpha")
         u, v = al[..., 0], al[..., 1]
         R, r = self.R, self.r
         cu, su, cv, sv = np.cos(u), np.sin(u), np.cos(v), np.sin(v)

@@ -1,0 +1,855 @@
+"""Hostile inputs to every public function: a dexkin error, or finite real numbers, right shapes.
+
+Issue 13, item 11.  A table of valid example calls (:func:`_cases`) covers the public functions
+and classes of every subpackage's ``__all__`` (:func:`test_every_public_name_is_covered` keeps it
+complete).  Each call is repeated with every numeric argument replaced in turn by a hostile
+variant (:func:`_variants`): complex, NaN, ±inf, the value scaled by 1e300, the last axis one
+longer, an empty batch ``(0, ...)``, an object array, a string and None.  Every call must either
+
+* succeed with finite real outputs (non-finite only where the valid call's output has them) of
+  the valid call's shapes — for an empty batch, the shapes of a batch of two with the batch axis
+  0 (and a batch of two must work wherever the empty batch does) — or
+* raise a :class:`~dexkin.exceptions.DexkinError` (a ``ValueError`` too for dtype problems:
+  complex, object, strings),
+
+never a foreign exception (NumPy, SciPy, a bare TypeError), a warning, a hang (each call runs
+under a ``TIME_LIMIT`` alarm; a call stuck in C code is stopped by faulthandler) or a crash.
+Object arguments (surfaces, grasps, fingers) are kept valid: only numbers, arrays and the
+strings that select options are mutated.
+
+The ``fast`` calls use the NumPy backend (the Numba kernel compiles for minutes on first use).
+"""
+
+from __future__ import annotations
+
+import faulthandler
+import importlib
+import inspect
+import signal
+import warnings
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pytest
+
+from dexkin.exceptions import DexkinError
+
+#: Seconds a single call may take (a Python-level alarm).
+TIME_LIMIT = 10.0
+#: Seconds after which a call stuck in C code (where the alarm cannot interrupt it) ends the
+#: process with a traceback.
+HANG_LIMIT = 60.0
+
+SUBPACKAGES = ("lie", "surfaces", "contact", "fingers", "grasp", "analysis", "stability",
+               "trajectory", "fast")
+
+#: Variants whose refusal must also be a ValueError (the value's dtype is wrong).
+DTYPE_VARIANTS = ("complex", "object", "string")
+
+
+class _Timeout(BaseException):
+    """Raised by the alarm (a BaseException, so that no ``except Exception`` swallows it)."""
+
+
+@dataclass
+class Case:
+    """One valid call: ``fn(*args, **kwargs)``.
+
+    Attributes:
+        name: ``subpackage.function`` (or ``subpackage.Class.method``); the part before the
+            first dot names the subpackage, the next part the public name it covers.
+        mutate: positions (int) and keyword names of the arguments to mutate; default every
+            numeric argument (arrays, lists of numbers, floats, ints).
+        resizable: arguments whose last axis may change length (matrices of any size).
+        unbatched: arguments that take no batch axes (their empty batch must be refused or
+            accepted as such; no batch-of-two comparison).
+        nonfinite_ok: infinite outputs are legitimate (bounds of a domain); complex and object
+            outputs are still refused.
+    """
+
+    name: str
+    fn: Callable[..., Any]
+    args: tuple[Any, ...]
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    mutate: tuple[int | str, ...] | None = None
+    resizable: tuple[int | str, ...] = ()
+    unbatched: tuple[int | str, ...] = ()
+    nonfinite_ok: bool = False
+
+
+def C(name: str, fn: Callable[..., Any], *args: Any, mutate: tuple[int | str, ...] | None = None,
+      resizable: tuple[int | str, ...] = (), unbatched: tuple[int | str, ...] = (),
+      nonfinite_ok: bool = False, **kwargs: Any) -> Case:
+    """Shorthand for :class:`Case`."""
+    return Case(name, fn, args, kwargs, mutate, resizable, unbatched, nonfinite_ok)
+
+
+# ---------------------------------------------------------------------------------- variants
+
+
+def _is_numeric(x: Any) -> bool:
+    if isinstance(x, bool) or x is None or isinstance(x, str):
+        return False
+    if isinstance(x, (int, float, np.integer, np.floating)):
+        return True
+    if isinstance(x, np.ndarray):
+        return x.dtype.kind in "biuf"
+    if isinstance(x, (list, tuple)) and x:
+        try:
+            a = np.asarray(x)
+        except (ValueError, TypeError):
+            return False
+        return a.dtype.kind in "iuf"
+    return False
+
+
+def _variants(x: Any, rng: np.random.Generator) -> Iterator[tuple[str, Any]]:
+    """Hostile versions of a valid value ``x`` (numeric, or an option string)."""
+    if isinstance(x, str):
+        yield "none", None
+        yield "number", 1.5
+        yield "unknown", "no-such-option"
+        return
+    if not _is_numeric(x):
+        yield "none", None
+        yield "string", "abc"
+        return
+    a = np.asarray(x, dtype=np.float64)
+    yield "complex", a + 0.5j
+    if a.size:
+        k = int(rng.integers(a.size))
+        for label, bad in (("nan", np.nan), ("inf", np.inf), ("-inf", -np.inf)):
+            b = a.copy()
+            b.flat[k] = bad
+            yield label, b
+    yield "huge", a * 1e300 if np.any(a != 0) else a + 1e300
+    yield "object", a.astype(object)
+    yield "string", "abc" if a.ndim == 0 else np.full(a.shape, "x")
+    yield "none", None
+    if a.ndim >= 1:
+        yield "shape", np.concatenate([a, a[..., :1]], axis=-1)
+    yield "empty", np.zeros((0,) + a.shape)
+    yield "batch2", np.stack([a, a])
+
+
+# ---------------------------------------------------------------------------------- checking
+
+
+def _leaves(x: Any, path: str = "", depth: int = 0, seen: set[int] | None = None
+            ) -> Iterator[tuple[str, Any]]:
+    """Numeric leaves of an output (arrays, numbers), by path, through containers and the
+    attributes of dexkin objects."""
+    seen = set() if seen is None else seen
+    if isinstance(x, (np.ndarray, np.generic, int, float, complex)) and not isinstance(x, bool):
+        yield path, x
+        return
+    if x is None or isinstance(x, (str, bytes, bool)) or depth > 4 or id(x) in seen:
+        return
+    seen.add(id(x))
+    if isinstance(x, (tuple, list)):
+        for i, v in enumerate(x):
+            yield from _leaves(v, f"{path}[{i}]", depth + 1, seen)
+    elif isinstance(x, dict):
+        for k, v in x.items():
+            yield from _leaves(v, f"{path}[{k!r}]", depth + 1, seen)
+    elif type(x).__module__.startswith("dexkin") and hasattr(x, "__dict__"):
+        for k, v in vars(x).items():
+            if not k.startswith("_") and not callable(v):
+                yield from _leaves(v, f"{path}.{k}", depth + 1, seen)
+
+
+def _problems(out: Any, ref: dict[str, Any] | None) -> list[str]:
+    """Complex, object or non-finite leaves (non-finite only where ``ref``'s are finite; none
+    when ``ref`` is None)."""
+    bad = []
+    for path, v in _leaves(out):
+        a = np.asarray(v)
+        if a.dtype.kind == "c":
+            bad.append(f"complex output at {path or 'result'}")
+        elif a.dtype.kind == "O":
+            bad.append(f"object array output at {path or 'result'}")
+        elif a.dtype.kind == "f" and ref is not None and not np.all(np.isfinite(a)):
+            r = None if ref is None else ref.get(path)
+            if r is None or np.all(np.isfinite(np.asarray(r))) or np.shape(r) != a.shape:
+                bad.append(f"non-finite output at {path or 'result'}: {np.ravel(a)[:4]}")
+    return bad
+
+
+def _shapes(out: Any) -> dict[str, tuple[int, ...]]:
+    return {p: np.shape(v) for p, v in _leaves(out)}
+
+
+def _empty_shape(ref: tuple[int, ...], two: tuple[int, ...]) -> tuple[int, ...] | None:
+    """The shape an empty batch should give, from the unbatched and batch-of-two shapes."""
+    if two == ref:
+        return ref
+    for i in range(len(ref) + 1):
+        if two == ref[:i] + (2,) + ref[i:]:
+            return ref[:i] + (0,) + ref[i:]
+    return None
+
+
+def _call(fn: Callable[..., Any], args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    """Call under the time limits, with warnings as errors."""
+    def alarm(signum: int, frame: object) -> None:
+        raise _Timeout
+
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_REAL, TIME_LIMIT)
+    faulthandler.dump_traceback_later(HANG_LIMIT, exit=True)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            return fn(*args, **kwargs)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        faulthandler.cancel_dump_traceback_later()
+        signal.signal(signal.SIGALRM, old)
+
+
+def _outcome(fn: Callable[..., Any], args: tuple[Any, ...], kwargs: dict[str, Any]
+             ) -> tuple[str, Any]:
+    """("ok", output) | ("dexkin", error) | ("foreign", description)."""
+    try:
+        return "ok", _call(fn, args, kwargs)
+    except _Timeout:
+        return "foreign", f"no answer within {TIME_LIMIT:g} s"
+    except DexkinError as exc:
+        return "dexkin", exc
+    except Exception as exc:
+        return "foreign", f"{type(exc).__module__}.{type(exc).__name__}: {str(exc)[:160]}"
+
+
+def _check_case(case: Case, rng: np.random.Generator) -> list[str]:
+    """Every hostile variant of one case; the failures, described."""
+    kind, ref_out = _outcome(case.fn, case.args, case.kwargs)
+    if kind != "ok":
+        return [f"{case.name}: the valid example call fails: {ref_out!r}"]
+    ref_leaves = dict(_leaves(ref_out))
+    ref_shapes = _shapes(ref_out)
+    keys: list[int | str] = list(case.mutate) if case.mutate is not None else (
+        [i for i, a in enumerate(case.args) if _is_numeric(a)]
+        + [k for k, v in case.kwargs.items() if _is_numeric(v)])
+    failures = []
+    for key in keys:
+        value = case.args[key] if isinstance(key, int) else case.kwargs[key]
+        numeric = _is_numeric(value)
+        results: dict[str, tuple[str, Any]] = {}
+        for label, bad in _variants(value, rng):
+            args, kwargs = list(case.args), dict(case.kwargs)
+            if isinstance(key, int):
+                args[key] = bad
+            else:
+                kwargs[key] = bad
+            kind, out = _outcome(case.fn, tuple(args), kwargs)
+            results[label] = (kind, out)
+            where = f"{case.name} [{key!r} {label}]"
+            if kind == "foreign":
+                failures.append(f"{where}: {out}")
+            elif kind == "dexkin":
+                if label in DTYPE_VARIANTS and numeric and not isinstance(out, ValueError):
+                    failures.append(f"{where}: {type(out).__name__} is not a ValueError")
+            else:
+                failures.extend(f"{where}: {p}" for p in _problems(
+                    out, None if case.nonfinite_ok else ref_leaves))
+                if label in ("empty", "batch2", "shape") or label == "none":
+                    continue
+                if label in DTYPE_VARIANTS:
+                    failures.append(f"{where}: accepted")
+                got = _shapes(out)
+                diff = [p for p, s in ref_shapes.items() if p in got and got[p] != s]
+                if diff:
+                    failures.append(f"{where}: output shape {got[diff[0]]} at {diff[0] or 'result'}"
+                                    f" instead of {ref_shapes[diff[0]]}")
+        # The shape and batch variants, judged together.
+        if "shape" in results and results["shape"][0] == "ok" and key not in case.resizable:
+            failures.append(f"{case.name} [{key!r} shape]: a last axis one too long is accepted")
+        if "empty" in results and key not in case.unbatched:
+            two_kind, two = results["batch2"]
+            e_kind, empty = results["empty"]
+            if two_kind == "ok" and e_kind == "dexkin":
+                failures.append(f"{case.name} [{key!r} empty]: an empty batch is refused "
+                                f"({type(empty).__name__}: {str(empty)[:100]}) though a batch "
+                                "of two works")
+            elif two_kind == "ok" and e_kind == "ok":
+                two_shapes, got = _shapes(two), _shapes(empty)
+                for p, s in ref_shapes.items():
+                    want = _empty_shape(s, two_shapes.get(p, s))
+                    if want is not None and p in got and got[p] != want:
+                        failures.append(f"{case.name} [{key!r} empty]: output shape {got[p]} at "
+                                        f"{p or 'result'} instead of {want}")
+                        break
+    return failures
+
+
+# ---------------------------------------------------------------------------------- the table
+
+
+def _cases(sub: str) -> list[Case]:
+    return _BUILDERS[sub]()
+
+
+def _lie_cases() -> list[Case]:
+    from dexkin.lie import SE3, SO3, se3, so3
+
+    w = np.array([0.1, -0.2, 0.3])
+    R = so3.exp(w)
+    q = so3.as_quaternion(R)
+    p = np.array([0.3, -0.1, 0.2])
+    xi = np.array([0.1, 0.2, -0.3, 0.4, -0.1, 0.2])
+    g = se3.exp(xi)
+    g2 = se3.exp(0.5 * xi[::-1])
+    gdot = g @ se3.hat(xi)
+    cases = [C(f"lie.so3.{f}", getattr(so3, f), w) for f in
+             ("hat", "exp", "left_jacobian", "left_jacobian_inverse")]
+    cases += [
+        C("lie.so3.vee", so3.vee, so3.hat(w)), C("lie.so3.log", so3.log, R),
+        C("lie.so3.check_rotation", so3.check_rotation, R, tol=1e-9),
+        C("lie.so3.from_quaternion", so3.from_quaternion, q, tol=1e-9),
+        C("lie.so3.as_quaternion", so3.as_quaternion, R),
+        C("lie.se3.ad", se3.ad, xi), C("lie.se3.adjoint", se3.adjoint, g),
+        C("lie.se3.body_velocity", se3.body_velocity, g, gdot),
+        C("lie.se3.spatial_velocity", se3.spatial_velocity, g, gdot),
+        C("lie.se3.check_transform", se3.check_transform, g, tol=1e-9),
+        C("lie.se3.compose", se3.compose, g, g2), C("lie.se3.exp", se3.exp, xi),
+        C("lie.se3.from_rotation_translation", se3.from_rotation_translation, R, p),
+        C("lie.se3.hat", se3.hat, xi), C("lie.se3.vee", se3.vee, se3.hat(xi)),
+        C("lie.se3.inverse", se3.inverse, g), C("lie.se3.log", se3.log, g),
+        C("lie.se3.rotation", se3.rotation, g), C("lie.se3.translation", se3.translation, g),
+        C("lie.se3.transform_points", se3.transform_points, g, p),
+        C("lie.SO3", SO3, R), C("lie.SO3.from_matrix", SO3.from_matrix, R),
+        C("lie.SO3.exp", SO3.exp, w), C("lie.SO3.from_quaternion", SO3.from_quaternion, q),
+        C("lie.SO3.identity", SO3.identity, (2,)),
+        C("lie.SO3.__matmul__", lambda v: SO3(R) @ v, p),
+        C("lie.SO3.log", lambda m: SO3(m).log(), R),
+        C("lie.SO3.as_quaternion", lambda m: SO3(m).as_quaternion(), R),
+        C("lie.SE3", SE3, g), C("lie.SE3.from_matrix", SE3.from_matrix, g),
+        C("lie.SE3.from_rotation_translation", SE3.from_rotation_translation, R, p),
+        C("lie.SE3.from_quaternion_translation", SE3.from_quaternion_translation, q, p),
+        C("lie.SE3.exp", SE3.exp, xi), C("lie.SE3.identity", SE3.identity, (2,)),
+        C("lie.SE3.__matmul__", lambda v: SE3(g) @ v, p),
+        C("lie.SE3.log", lambda m: SE3(m).log(), g),
+        C("lie.SE3.adjoint", lambda m: SE3(m).adjoint(), g),
+        C("lie.SE3.as_quaternion_translation", lambda m: SE3(m).as_quaternion_translation(), g),
+    ]
+    return cases
+
+
+def _surfaces() -> dict[str, Any]:
+    from dexkin.lie import so3
+    from dexkin.surfaces import (
+        Cylinder,
+        Ellipsoid,
+        ParametricSurface,
+        Plane,
+        RotatedChart,
+        Sphere,
+        Spheroid,
+        Torus,
+        TransformedSurface,
+    )
+
+    R = so3.exp([0.3, -0.2, 0.5])
+    return {
+        "Sphere": Sphere(1.0), "Ellipsoid": Ellipsoid(1.0, 0.8, 0.6),
+        "Spheroid": Spheroid(1.0, 0.6), "Cylinder": Cylinder(0.3, 2.0), "Plane": Plane(),
+        "Torus": Torus(0.5, 0.2),
+        "ParametricSurface": ParametricSurface(
+            lambda u, v: (u + 0.3 * v, v, -0.4 * u**2 - 0.3 * v**2), name="cap"),
+        "ParametricSurface.from_expressions": ParametricSurface.from_expressions(
+            ["u - 0.2*v", "v + 0.1*u", "-0.5*u**2 - 0.35*v**2"]),
+        "TransformedSurface": TransformedSurface(Ellipsoid(1.0, 0.8, 0.6), R, [0.1, 0.2, 0.3]),
+        "RotatedChart": RotatedChart(Sphere(1.0), R),
+    }
+
+
+def _surface_cases() -> list[Case]:
+    from dexkin.lie import se3, so3
+    from dexkin.surfaces import (
+        ChartDomain,
+        Cylinder,
+        Ellipsoid,
+        ParametricSurface,
+        Plane,
+        RotatedChart,
+        Sphere,
+        Spheroid,
+        Torus,
+        TransformedSurface,
+    )
+
+    alpha = np.array([0.3, 0.4])
+    R = so3.exp([0.1, 0.2, 0.3])
+    pose = se3.exp([0.1, 0.0, 0.2, 0.3, -0.1, 0.2])
+    dom = ChartDomain((-1.0, 1.0), (-2.0, 2.0), v_periodic=True)
+    cases = [
+        C("surfaces.Sphere", Sphere, 1.0), C("surfaces.Ellipsoid", Ellipsoid, 1.0, 0.8, 0.6),
+        C("surfaces.Spheroid", Spheroid, 1.0, 0.6),
+        C("surfaces.Cylinder", Cylinder, 0.3, 2.0, nonfinite_ok=True),
+        C("surfaces.Plane", Plane, 2.0), C("surfaces.Torus", Torus, 0.5, 0.2),
+        C("surfaces.ParametricSurface", ParametricSurface, lambda u, v: (u, v, u * v),
+          length_scale=1.0),
+        C("surfaces.ParametricSurface.from_expressions", ParametricSurface.from_expressions,
+          ["u", "v", "u*v"], length_scale=1.0),
+        C("surfaces.TransformedSurface", TransformedSurface, Sphere(1.0), R, [0.1, 0.2, 0.3]),
+        C("surfaces.RotatedChart", RotatedChart, Sphere(1.0), R),
+        C("surfaces.ChartDomain", ChartDomain, (-1.0, 1.0), (-2.0, 2.0), margin=1e-6,
+          nonfinite_ok=True),
+        C("surfaces.ChartDomain#periodic", ChartDomain, (-1.0, 1.0), (-2.0, 2.0), True,
+          mutate=(0, 2)),
+        C("surfaces.ChartDomain.wrap", dom.wrap, alpha),
+        C("surfaces.ChartDomain.clamp", dom.clamp, alpha),
+        C("surfaces.ChartDomain.violation", dom.violation, alpha),
+        C("surfaces.Derivatives", lambda a: Sphere(1.0).derivatives(a), alpha),
+        C("surfaces.SurfaceGeometry", lambda a: Sphere(1.0).geometry(a), alpha),
+        C("surfaces.Surface.rotated", lambda r: Sphere(1.0).rotated(r), R),
+        C("surfaces.Surface.transformed", lambda g: Sphere(1.0).transformed(g), pose),
+    ]
+    for name, s in _surfaces().items():
+        p = s.point(alpha) + 0.05 * s.normal(alpha)
+        cases += [C(f"surfaces.{name}.{m}", getattr(s, m), alpha) for m in
+                  ("derivatives", "check_alpha", "point", "geometry", "frame", "normal", "metric",
+                   "curvature", "torsion", "contact_frame_pose")]
+        cases += [C(f"surfaces.{name}.project", s.project, p),
+                  C(f"surfaces.{name}.initial_alpha", s.initial_alpha, p)]
+        if isinstance(s, Ellipsoid):
+            cases.append(C(f"surfaces.{name}.angles", s.angles, p))
+    return cases
+
+
+def _pairs() -> list[tuple[Any, np.ndarray]]:
+    from dexkin.contact import ContactPair
+    from dexkin.surfaces import Ellipsoid, Sphere, Torus
+
+    return [(ContactPair(Sphere(1.0), Sphere(0.2)), np.array([0.2, 2.0, -0.3, 0.4, -1.1])),
+            (ContactPair(Ellipsoid(1.0, 0.8, 0.6), Torus(0.5, 0.2)),
+             np.array([0.3, 0.4, 0.2, -0.5, 0.7]))]
+
+
+def _contact_cases() -> list[Case]:
+    from dexkin import contact as ct
+    from dexkin.surfaces import Sphere
+
+    psi = 0.7
+    cases = [
+        C("contact.R_psi", ct.R_psi, psi), C("contact.rotation_cf_co", ct.rotation_cf_co, psi),
+        C("contact.pose_cf_co", ct.pose_cf_co, psi),
+        C("contact.psi_from_rotation", ct.psi_from_rotation, ct.rotation_cf_co(psi)),
+        C("contact.split_eta", ct.split_eta, np.array([0.1, 0.2, 0.3, 0.4, 0.5])),
+        C("contact.EtaParts", lambda e: ct.split_eta(e).psi, np.array([0.1, 0.2, 0.3, 0.4, 0.5])),
+        C("contact.join_eta", ct.join_eta, [0.1, 0.2], [0.3, 0.4], psi),
+        C("contact.get_contact_model", ct.get_contact_model, "rolling"),
+        C("contact.register_contact_model", ct.register_contact_model, ct.Rolling(),
+          replace=True, mutate=(0,)),
+        C("contact.VelocityConstraintModel", ct.VelocityConstraintModel, "mine", ("vx", "wz"),
+          mutate=(0, 1)),
+        C("contact.ContactModel.from_free_velocities", ct.ContactModel.from_free_velocities,
+          "mine", ("vx", "wz"), mutate=(1,)),
+        C("contact.ContactPair", ct.ContactPair, Sphere(1.0), Sphere(0.2), mutate=(0, 1)),
+        C("contact.Sliding", lambda: ct.Sliding().constraint_matrix()),
+        C("contact.CONTACT_MODELS", lambda name: ct.CONTACT_MODELS[name].dim, "rolling",
+          mutate=()),
+    ]
+    for i, (pair, eta) in enumerate(_pairs()):
+        gfo = pair.g_fo(eta)
+        V = np.array([0.1, -0.2, 0.0, 0.3, 0.1, -0.2])
+        eta_dot = np.array([0.1, 0.2, -0.1, 0.3, 0.2])
+        cases += [
+            C(f"contact.ContactPair.geometry#{i}", pair.geometry, eta),
+            C(f"contact.ContactGeometry#{i}", lambda e, pair=pair: pair.geometry(e).g_fo, eta),
+            C(f"contact.ContactPair.g_fo#{i}", pair.g_fo, eta),
+            C(f"contact.ContactPair.jacobian#{i}", pair.jacobian, eta),
+            C(f"contact.contact_jacobian#{i}", ct.contact_jacobian, pair, eta),
+            C(f"contact.relative_velocity_matrix#{i}", ct.relative_velocity_matrix, pair, eta),
+            C(f"contact.relative_velocity#{i}", ct.relative_velocity, pair, eta, eta_dot),
+            C(f"contact.montana_matrix#{i}", ct.montana_matrix, pair, eta, singular_tol=1e-10),
+            C(f"contact.montana#{i}", ct.montana, pair, eta, V),
+            C(f"contact.MontanaSolution#{i}", lambda e, v, pair=pair: ct.montana(pair, e, v).det,
+              eta, V),
+            C(f"contact.contact_velocity#{i}", ct.contact_velocity, pair, eta, V),
+            C(f"contact.locate_contact#{i}", ct.locate_contact, pair, gfo, initial=eta,
+              tol=1e-12, maxiter=50),
+            C(f"contact.ContactLocation#{i}", lambda g, pair=pair: ct.locate_contact(pair, g).eta,
+              gfo),
+            C(f"contact.check_consistency#{i}", ct.check_consistency, pair, eta, gfo, tol=1e-8),
+            C(f"contact.ConsistencyCheck#{i}", lambda e, g, pair=pair:
+              ct.check_consistency(pair, e, g).consistent, eta, gfo),
+            C(f"contact.rechart#{i}", ct.rechart, pair, eta, pair),
+            C(f"contact.integrate_contact#{i}", ct.integrate_contact, pair, "rolling", eta,
+              [0.1, -0.1, 0.2], 0.1, 3, mutate=(1, 2, 3, 4, 5)),
+            C(f"contact.ContactPath#{i}", lambda e, pair=pair: ct.integrate_contact(
+                pair, "pure_rolling", e, [0.1, 0.0], 0.1, 2).eta, eta),
+        ]
+        for model in (ct.PureRolling(), ct.Rolling(), ct.Sliding(), ct.GeneralContact(),
+                      ct.FixedContact(), ct.SoftFinger(), ct.PointWithFriction(),
+                      ct.Frictionless(), ct.VelocityConstraintModel("wxwy", ("wx", "wy"))):
+            nm = type(model).__name__
+            cases += [C(f"contact.{nm}.jacobian#{i}", model.jacobian, pair, eta),
+                      C(f"contact.{nm}.eta_dot#{i}", model.eta_dot, pair, eta,
+                        np.full(model.dim, 0.1))]
+    return cases
+
+
+def _chain() -> Any:
+    from helpers import six_joint_finger
+
+    return six_joint_finger("arm", -0.2)
+
+
+def _finger_cases() -> list[Case]:
+    from dexkin import fingers as fg
+    from dexkin.lie import se3
+
+    chain = _chain()
+    free = fg.FreeFinger("tip")
+    th = np.array([0.1, -0.2, 0.05, 0.3, 0.2, -0.1])
+    td = np.array([0.2, 0.1, -0.1, 0.3, -0.2, 0.1])
+    pose = se3.exp([0.1, 0.0, 0.2, 0.3, -0.1, 0.2])
+    target = chain.forward_kinematics(th)
+    rows = np.array([[0.1, 0.0, 0.2, 0.3], [0.0, 0.5, 0.1, -0.2]])
+    hand = fg.shipped_hand_path("three_finger")
+    cases = [
+        C("fingers.Joint", fg.Joint, "revolute", np.array([0.0, 0.0, 1.0]),
+          np.array([0.1, 0.0, 0.0]), (-1.0, 1.0), mutate=(0, 1, 2, 3), unbatched=(1, 2, 3)),
+        C("fingers.Joint.revolute", fg.Joint.revolute, [0.0, 1.0, 0.0], [0.0, 0.0, 0.1],
+          limits=(-1.0, 1.0), unbatched=(0, 1, "limits")),
+        C("fingers.Joint.prismatic", fg.Joint.prismatic, [1.0, 0.0, 0.0], limits=(0.0, 0.1),
+          unbatched=(0, "limits")),
+        C("fingers.SerialChain", fg.SerialChain, list(chain.joints), chain.tip, chain.base,
+          unbatched=(1, 2)),
+        C("fingers.SerialChain.from_dh", fg.SerialChain.from_dh, rows, convention="standard",
+          base=pose, tip=pose, unbatched=(0, "base", "tip")),
+        C("fingers.SerialChain.link_frame_at_zero", chain.link_frame_at_zero, 3, unbatched=(0,)),
+        C("fingers.FreeFinger", fg.FreeFinger, "tip", mutate=(0,)),
+        C("fingers.dh_transform", fg.dh_transform, 0.1, 0.2, 0.3, 0.4, convention="modified"),
+        C("fingers.dh_joints", fg.dh_joints, rows, unbatched=(0,)),
+        C("fingers.pose_error", fg.pose_error, pose, target),
+        C("fingers.inverse_kinematics", fg.inverse_kinematics, chain, target, theta0=th + 0.05,
+          weights=np.ones(6), tol=1e-10, maxiter=100, unbatched=("weights",)),
+        C("fingers.IKResult", lambda t: fg.inverse_kinematics(chain, t).theta, target),
+        C("fingers.solve_ik", fg.solve_ik, chain, target, theta0=th + 0.05, tol=1e-10,
+          maxiter=100),
+        C("fingers.shipped_hand_path", fg.shipped_hand_path, "three_finger"),
+        C("fingers.load_urdf", fg.load_urdf, str(hand), mutate=(0,)),
+        C("fingers.UrdfModel", lambda s: fg.load_urdf(s).link_pose("palm"), str(hand),
+          mutate=()),
+    ]
+    for nm, f, cfg in (("SerialChain", chain, th), ("FreeFinger", free, pose),
+                       ("Finger", chain, th)):
+        cases += [
+            C(f"fingers.{nm}.forward_kinematics", f.forward_kinematics, cfg),
+            C(f"fingers.{nm}.body_jacobian", f.body_jacobian, cfg),
+            C(f"fingers.{nm}.pose_and_jacobian", f.pose_and_jacobian, cfg),
+            C(f"fingers.{nm}.spatial_jacobian", f.spatial_jacobian, cfg),
+            C(f"fingers.{nm}.body_velocity", f.body_velocity, cfg, td),
+            C(f"fingers.{nm}.integrate", f.integrate, cfg, td, 0.1),
+            C(f"fingers.{nm}.within_limits", f.within_limits, cfg, tol=0.0),
+            C(f"fingers.{nm}.check_limits", f.check_limits, cfg, tol=0.0),
+        ]
+    cases.append(C("fingers.SerialChain.clip_to_limits", chain.clip_to_limits, th))
+    return cases
+
+
+def _urdf_cases() -> list[Case]:
+    from dexkin import fingers as fg
+    from dexkin.lie import se3
+
+    hand = fg.shipped_hand_path("three_finger")
+    model = fg.load_urdf(hand)
+    tips = {"f1": "f1_tip", "f2": "f2_tip", "f3": "f3_tip"}
+    fingers = fg.hand_from_urdf(model, "palm", tips)
+    f = fingers[0]
+    th = np.full(f.dof, 0.1)
+    pose = se3.exp([0.1, 0.0, 0.2, 0.3, -0.1, 0.2])
+    return [
+        C("fingers.hand_from_urdf", fg.hand_from_urdf, model, "palm", tips, base=pose,
+          unbatched=("base",)),
+        C("fingers.finger_from_urdf", fg.finger_from_urdf, model, "palm", "f1_tip", base=pose,
+          tip_offset=pose, unbatched=("base", "tip_offset")),
+        C("fingers.UrdfFinger", lambda t: f.forward_kinematics(t), th),
+        C("fingers.UrdfFinger.urdf_configuration", f.urdf_configuration, th),
+        C("fingers.FingerSurface", lambda: f.collision_surface()),
+        C("fingers.UrdfCollision", lambda: model.collisions("f1_tip")),
+    ]
+
+
+def _grasps() -> dict[str, tuple[Any, Any]]:
+    from helpers import articulated_grasp, section3_grasp, three_joint_hand
+
+    g, g_po, eta = articulated_grasp()
+    return {"section3": section3_grasp(), "articulated": (g, g.state(g_po, eta=eta)),
+            "three_joint": three_joint_hand()}
+
+
+def _grasp_cases() -> list[Case]:
+    from dexkin import grasp as gr
+    from dexkin.fingers import FreeFinger
+    from dexkin.surfaces import Sphere
+
+    cases = [
+        C("grasp.Friction", gr.Friction, 0.5, 0.01),
+        C("grasp.frame_from_normal", gr.frame_from_normal, [0.1, 0.2, 0.3], [0.0, 0.6, 0.8]),
+        C("grasp.GraspContact", gr.GraspContact, "tip", "rolling", None, None, np.eye(4),
+          [0.1, 0.0, 0.0], [0.0, 0.0, 1.0], mutate=(1, 5, 6), unbatched=(5, 6)),
+        C("grasp.GraspContact.surface_pose", lambda g: gr.GraspContact(
+            "tip", "rolling", surface=Sphere(0.2), surface_pose=g), np.eye(4)),
+        C("grasp.Grasp", gr.Grasp, [FreeFinger("tip")],
+          [gr.GraspContact("tip", "rolling", surface=Sphere(0.2))], Sphere(1.0), np.eye(4),
+          unbatched=(3,)),
+    ]
+    for nm, (g, st) in _grasps().items():
+        kin = g.kinematics(st)
+        configs = list(st.finger_configs)
+        cases += [
+            C(f"grasp.Grasp.state#{nm}", g.state, st.object_pose, configs, st.eta,
+              closure_tol=1e-6, mutate=(0, 2, "closure_tol")),
+            C(f"grasp.GraspState#{nm}", lambda gp, e, g=g, configs=configs:
+              g.closure_residual(gr.GraspState(gp, tuple(configs), e)), st.object_pose, st.eta),
+            C(f"grasp.Grasp.closure_residual#{nm}", g.closure_residual, st, mutate=()),
+            C(f"grasp.GraspKinematics#{nm}", lambda e, g=g, st=st: g.kinematics(
+                gr.GraspState(st.object_pose, st.finger_configs, e)).J_h, st.eta),
+            C(f"grasp.GraspKinematics.J_c#{nm}", kin.J_c, 0, unbatched=(0,)),
+            C(f"grasp.GraspKinematics.J_gc#{nm}", kin.J_gc, 0, unbatched=(0,)),
+            C(f"grasp.GraspKinematics.extended_jacobian#{nm}", kin.extended_jacobian, 0,
+              unbatched=(0,)),
+            C(f"grasp.PalmAxes#{nm}", gr.to_palm_axes, kin, mutate=()),
+            C(f"grasp.to_palm_axes#{nm}", lambda e, g=g, st=st: gr.to_palm_axes(g.kinematics(
+                gr.GraspState(st.object_pose, st.finger_configs, e))).G, st.eta),
+        ]
+        pa = gr.to_palm_axes(kin)
+        cases.append(C(f"grasp.to_blockwise#{nm}", gr.to_blockwise, pa.G, pa.J_h, pa.kinds,
+                       mutate=(0, 1, 2), resizable=(1,)))
+    return cases
+
+
+def _analysis_cases() -> list[Case]:
+    from dexkin import analysis as an
+
+    g, st = _grasps()["section3"]
+    kin = g.kinematics(st)
+    ga, sa = _grasps()["articulated"]
+    kina = ga.kinematics(sa)
+    J_oc, J_f, G, J_h = kin.J_oc, kin.J_f, kin.G, kin.J_h
+    th = np.linspace(-0.3, 0.4, g.n)
+    Vt = np.linspace(0.2, -0.1, 6 + g.cdof)
+    M = (0, 1)  # both matrices may change their column count
+    cases = [
+        C("analysis.rank", an.rank, J_oc, 1e-9, resizable=(0,)),
+        C("analysis.svd_rank", an.svd_rank, J_f, 1e-9, resizable=(0,)),
+        C("analysis.SVDRank", lambda A: an.svd_rank(A).singular_values, J_f, resizable=(0,)),
+        C("analysis.null_space", an.null_space, J_oc, 1e-9, resizable=(0,)),
+        C("analysis.range_space", an.range_space, J_oc, 1e-9, resizable=(0,)),
+        C("analysis.left_null_space", an.left_null_space, J_oc, 1e-9, resizable=(0,)),
+        C("analysis.pinv", an.pinv, J_oc, 1e-9, resizable=(0,)),
+        C("analysis.manipulable", an.manipulable, J_oc, J_f, 1e-9, resizable=M),
+        C("analysis.ManipulabilityTest", lambda a, b: an.manipulable(a, b).residual, J_oc, J_f,
+          resizable=M),
+        C("analysis.kinematically_determined", an.kinematically_determined, J_oc, J_f, 1e-9,
+          resizable=M),
+        C("analysis.DeterminacyTest", lambda a, b: an.kinematically_determined(a, b).sigma_min,
+          J_oc, J_f, resizable=M),
+        C("analysis.generalized_bases", an.generalized_bases, J_oc, J_f, 1e-9, resizable=M),
+        C("analysis.GeneralizedBases", lambda a, b: an.generalized_bases(a, b).J_ocg, J_oc, J_f,
+          resizable=M, unbatched=(0, 1)),
+        C("analysis.classify", an.classify, G, J_h, 1e-9, resizable=(1,)),
+        C("analysis.Classification", lambda a, b: an.classify(a, b).as_dict(), G, J_h,
+          resizable=(1,)),
+        C("analysis.manipulability", an.manipulability, J_h, resizable=(0,)),
+        C("analysis.Manipulability", lambda a: an.manipulability(a).volume, J_f, resizable=(0,)),
+        C("analysis.feasible_object_projector", an.feasible_object_projector, J_oc, J_f, 1e-9,
+          resizable=M),
+        C("analysis.feasible_joint_projector", an.feasible_joint_projector, J_oc, J_f, 1e-9,
+          resizable=M),
+        C("analysis.project_joint_velocity", an.project_joint_velocity, J_oc, J_f, th, 1e-9),
+        C("analysis.project_object_velocity", an.project_object_velocity, J_oc, J_f, Vt, 1e-9),
+        C("analysis.solve_inverse", an.solve_inverse, kin, Vt[:6], Vt[6:],
+          weights=np.ones(g.n), tol=1e-9, unbatched=("weights",)),
+        C("analysis.InverseSolution", lambda v: an.solve_inverse(kin, v).theta_dot, Vt[:6]),
+        C("analysis.solve_inverse#adjust", an.solve_inverse, kin, None, Vt[6:], tol=1e-9),
+        C("analysis.solve_forward", an.solve_forward, kin, th, tol=1e-9),
+        C("analysis.ForwardSolution", lambda t: an.solve_forward(kin, t).V_tilde, th),
+        C("analysis.motion_report", an.motion_report, kin, th, Vt),
+        C("analysis.MotionReport", lambda t: an.motion_report(kin, t, Vt).contact_rates, th),
+        C("analysis.solve_forward#articulated", an.solve_forward, kina,
+          np.linspace(-0.2, 0.3, ga.n)),
+        C("analysis.input_fields", an.input_fields, g, st, "eq26", mutate=(2,)),
+        C("analysis.controllability", an.controllability, g, st, depth=2, system="eq25",
+          h=1e-4, rtol=1e-6, mutate=("depth", "system", "h", "rtol"),
+          unbatched=("depth", "h", "rtol")),
+        C("analysis.ControllabilityReport", lambda d: an.controllability(g, st, depth=d).rank, 1,
+          mutate=(), unbatched=(0,)),
+    ]
+    return cases
+
+
+def _stability_cases() -> list[Case]:
+    from dexkin import stability as sb
+    from dexkin.surfaces import Sphere
+
+    ang = np.array([0.3, 2.0, 4.1])
+    P = np.stack([np.cos(ang), np.sin(ang), 0.2 * np.ones(3)], axis=-1)
+    N = -P / np.linalg.norm(P, axis=-1, keepdims=True)
+    hard = sb.ContactFrictionModel("point_with_friction", 0.5)
+    soft = sb.ContactFrictionModel("soft_finger", 0.5, 0.05)
+    system = sb.ContactSystem.from_points(P, N, hard)
+    frames = sb.frames_from_normals(P, N)
+    A3 = np.array([[0.1, 0.3], [0.2, 2.4], [-0.1, 4.3]])
+    w = np.array([0.1, 0.2, 1.0, 0.0, 0.0, 0.01])
+    P2 = np.array([[1.0, 0.0], [-1.0, 0.1]])
+    N2 = -P2 / np.linalg.norm(P2, axis=-1, keepdims=True)
+    g, st = _grasps()["section3"]
+    kin = g.kinematics(st)
+    return [
+        C("stability.cone_edges", sb.cone_edges, 0.5, 8, 0.05, unbatched=(0, 1, 2)),
+        C("stability.cone_distance", sb.cone_distance, w, 0.5, 0.05, unbatched=(1, 2)),
+        C("stability.in_exact_cone", sb.in_exact_cone, w, 0.5, 0.05, unbatched=(1, 2)),
+        C("stability.frames_from_normals", sb.frames_from_normals, P, N),
+        C("stability.ContactFrictionModel", sb.ContactFrictionModel, "soft_finger", 0.5, 0.05,
+          mutate=(0, 1, 2), unbatched=(1, 2)),
+        C("stability.ContactFrictionModel.edges", soft.edges, 8, length=1.0,
+          unbatched=(0, "length")),
+        C("stability.ContactFrictionModel.distance", soft.distance, w, length=1.0,
+          unbatched=("length",)),
+        C("stability.ContactFrictionModel.scaled_torsional", soft.scaled_torsional, 1.0,
+          unbatched=(0,)),
+        C("stability.ContactSystem", sb.ContactSystem.from_points, P, N, hard, 1.0,
+          unbatched=(3,)),
+        C("stability.ContactSystem.from_frames", sb.ContactSystem.from_frames, frames, hard),
+        C("stability.ContactSystem.grasp_map",
+          lambda f: sb.ContactSystem.from_frames(f, soft).scaled_grasp_map(), frames),
+        C("stability.force_closure", sb.force_closure, system, n_edges=8, tol=1e-9,
+          unbatched=("n_edges", "tol")),
+        C("stability.ForceClosureResult", lambda p: sb.force_closure(
+            sb.ContactSystem.from_points(p, N, hard)).margin, P),
+        C("stability.form_closure", sb.form_closure, system, length=1.0, tol=1e-9,
+          unbatched=("length", "tol")),
+        C("stability.planar_force_closure", sb.planar_force_closure, P2, N2, 0.5,
+          unbatched=(2,)),
+        C("stability.two_contact_force_closure", lambda p: sb.two_contact_force_closure(
+            sb.ContactSystem.from_points(p, N[:2], hard)), P[:2]),
+        C("stability.ChordTest", lambda p: sb.two_contact_force_closure(
+            sb.ContactSystem.from_points(p, N[:2], hard)).angles, P[:2]),
+        C("stability.quality", sb.quality, system, ("epsilon_l1", "sigma_min"), n_edges=8,
+          mutate=(1, "n_edges"), unbatched=("n_edges",)),
+        C("stability.quality#points", lambda p: sb.quality(sb.ContactSystem.from_points(
+            p, N, hard)), P),
+        C("stability.ferrari_canny", sb.ferrari_canny, system, n_edges=8, norm="l1",
+          mutate=("n_edges", "norm"), unbatched=("n_edges",)),
+        C("stability.WrenchHull", lambda p: sb.ferrari_canny(
+            sb.ContactSystem.from_points(p, N, hard)).epsilon, P),
+        C("stability.grasp_map_measures", sb.grasp_map_measures, system, length=1.0,
+          unbatched=("length",)),
+        C("stability.friction_models", sb.friction_models, g.contacts, None, mutate=()),
+        C("stability.force_closure#grasp", sb.force_closure, kin,
+          sb.ContactFrictionModel("soft_finger", 0.5, 0.05), mutate=()),
+        C("stability.quality_of_alpha", sb.quality_of_alpha, Sphere(1.0), A3, soft,
+          "sigma_min", psi=np.zeros(3), mutate=(1, 3, "psi")),
+        C("stability.quality_gradient", sb.quality_gradient, Sphere(1.0), A3, soft,
+          "sigma_min", step=1e-5, mutate=(1, 3, "step"), unbatched=("step",)),
+        C("stability.scaled_grasp_map_derivative", sb.scaled_grasp_map_derivative, Sphere(1.0),
+          A3, soft, length=1.0, mutate=(1, "length"), unbatched=("length",)),
+        C("stability.ascend", sb.ascend, Sphere(1.0), A3, soft, "sigma_min", steps=2,
+          step_size=0.1, mutate=(1, "steps", "step_size"),
+          unbatched=(1, "steps", "step_size")),
+        C("stability.AscentPath", lambda a: sb.ascend(Sphere(1.0), a, soft, "isotropy",
+                                                       steps=1).values, A3, unbatched=(0,)),
+    ]
+
+
+def _trajectory_cases() -> list[Case]:
+    from dexkin import trajectory as tj
+
+    g, st = _grasps()["section3"]
+    opts = tj.SimulationOptions(steps=3)
+    Vt = np.linspace(0.2, -0.1, 6 + g.cdof)
+    tr = tj.simulate(g, st, "dextrous", Vt, 0.1, options=opts)
+    fields = {f: getattr(tr, f) for f in tj.ARRAY_KEYS if hasattr(tr, f)}
+    return [
+        C("trajectory.simulate", tj.simulate, g, st, "dextrous", Vt, 0.1, options=opts,
+          mutate=(2, 3, 4), unbatched=(3, 4)),
+        C("trajectory.SimulationOptions", tj.SimulationOptions, 3, False, 1e-8,
+          unbatched=(0, 2)),
+        C("trajectory.SimulationOptions#run", lambda s, m: tj.simulate(
+            g, st, "dextrous", Vt, 0.1, options=tj.SimulationOptions(steps=s, switch_margin=m)),
+          3, 0.3, unbatched=(0, 1)),
+        C("trajectory.Event", tj.Event, 0.5, "domain", "left the chart", unbatched=(0,)),
+        C("trajectory.Trajectory", lambda t: tj.Trajectory(**{**fields, "t": t}), tr.t,
+          unbatched=(0,)),
+    ]
+
+
+def _fast_cases() -> list[Case]:
+    from dexkin.fast import CompiledGrasp
+    from dexkin.fast import analysis as fa
+    from dexkin.fast.pipeline import FastPipeline
+
+    g, st = _grasps()["three_joint"]
+    cg = CompiledGrasp(g)
+    th, g_po, eta = (np.array(x) for x in cg.state_arrays(st))
+    kin = cg.evaluate(th, g_po, eta)
+    pipe = FastPipeline(cg, backend="numpy")
+    Vt = np.linspace(0.2, -0.1, 6 + g.cdof)
+    td = np.linspace(-0.3, 0.4, g.n)
+    return [
+        C("fast.CompiledGrasp", CompiledGrasp, g, mutate=()),
+        C("fast.CompiledGrasp.evaluate", cg.evaluate, th, g_po, eta),
+        C("fast.FastKinematics", lambda e: cg.evaluate(th, g_po, e).J_oc, eta),
+        C("fast.CompiledGrasp.evaluate_state", cg.evaluate_state, st, mutate=()),
+        C("fast.CompiledGrasp.valid_single", cg.valid_single, th, g_po, eta),
+        C("fast.CompiledGrasp.forward_kinematics", cg.forward_kinematics, th[None]),
+        C("fast.FastPipeline", pipe, th, g_po, eta, Vt, td, tol=1e-9, unbatched=("tol",)),
+        C("fast.UnsupportedGraspError", lambda: isinstance(CompiledGrasp(g), CompiledGrasp)),
+        C("fast.analysis.analyse", fa.analyse, cg, kin, 1e-9, unbatched=(2,)),
+        C("fast.analysis.solve_inverse", fa.solve_inverse, cg, kin, Vt[:6], Vt[6:],
+          weights=np.ones(g.n), unbatched=("weights",)),
+        C("fast.analysis.solve_forward", fa.solve_forward, cg, kin, td, tol=1e-9,
+          unbatched=("tol",)),
+    ]
+
+
+_BUILDERS: dict[str, Callable[[], list[Case]]] = {
+    "lie": _lie_cases, "surfaces": _surface_cases, "contact": _contact_cases,
+    "fingers": lambda: _finger_cases() + _urdf_cases(), "grasp": _grasp_cases,
+    "analysis": _analysis_cases, "stability": _stability_cases,
+    "trajectory": _trajectory_cases, "fast": _fast_cases,
+}
+
+#: Public names with nothing to call with numbers (constants are skipped automatically).
+NOT_CALLED = {
+    "surfaces.Surface": "abstract; every concrete surface's methods are called",
+    "fingers.Finger": "abstract; SerialChain's and FreeFinger's methods are called",
+    "contact.ContactModel": "abstract; every built-in model's methods are called",
+    "contact.ETA_SIZE": "a constant",
+}
+
+
+# ---------------------------------------------------------------------------------- the tests
+
+
+def test_every_public_name_is_covered() -> None:
+    """Each public function and class of every subpackage has a valid example call."""
+    missing = []
+    for sub in SUBPACKAGES:
+        mod = importlib.import_module(f"dexkin.{sub}")
+        covered = {c.name.split(".")[1].split("#")[0] for c in _cases(sub)}
+        for name in mod.__all__:
+            obj = getattr(mod, name)
+            if inspect.ismodule(obj):
+                covered_fns = {c.name.split(".")[2].split("#")[0] for c in _cases(sub)
+                               if c.name.split(".")[1] == name}
+                missing += [f"{sub}.{name}.{f}" for f in obj.__all__ if f not in covered_fns]
+            elif (callable(obj) or isinstance(obj, type)) and name not in covered \
+                    and f"{sub}.{name}" not in NOT_CALLED:
+                missing.append(f"{sub}.{name}")
+    assert not missing, f"public names without a hostile-input case: {missing}"
+
+
+@pytest.mark.parametrize("sub", SUBPACKAGES)
+def test_hostile_inputs_are_refused_or_give_finite_numbers(sub: str) -> None:
+    rng = np.random.default_rng(13)
+    failures: list[str] = []
+    for case in _cases(sub):
+        failures += _check_case(case, rng)
+    assert not failures, f"{len(failures)} bad outcomes:\n" + "\n".join(failures[:80])
