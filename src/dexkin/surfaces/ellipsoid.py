@@ -63,7 +63,8 @@ class Ellipsoid(Surface):
     def angles(self, p: ArrayLike) -> F:
         """Chart angles ``(..., 2)`` of ``p (..., 3)`` scaled onto the unit sphere.
 
-        Exact for points on the surface; (0, 0) for the centre.  ``u = atan2(q_z, ‖(q_x, q_y)‖)`` (= asin(q_z/‖q‖), without overflow for large p).
+        Exact for points on the surface; (0, 0) for the centre.
+        ``u = atan2(q_z, ‖(q_x, q_y)‖)`` (= asin(q_z/‖q‖), without overflow for large p).
         """
         q = as_float_array(p, (3,), "p") / np.array([self.a, self.b, self.c])
         u = np.arctan2(q[..., 2], np.hypot(q[..., 0], q[..., 1]))
