@@ -129,7 +129,7 @@ def _variants(x: Any, rng: np.random.Generator) -> Iterator[tuple[str, Any]]:
     yield "string", "abc" if a.ndim == 0 else np.full(a.shape, "x")
     yield "none", None
     if a.ndim >= 1:
-        yield "shape", np.concatenate([a, a[..., :1]], axis=-1)
+        yield "shape", np.concatenate([a, np.ones(a.shape[:-1] + (1,))], axis=-1)
     yield "empty", np.zeros((0,) + a.shape)
     yield "batch2", np.stack([a, a])
 

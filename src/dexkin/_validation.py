@@ -180,10 +180,10 @@ def as_int(x: object, name: str, *, minimum: int | None = None, maximum: int | N
     Raises:
         error: for anything else, or a value outside ``[minimum, maximum]``.
     """
-    rng = (f" in [{minimum}, {maximum}]" if minimum is not None and maximum is not None
-           else f" ≥ {minimum}" if minimum is not None
-           else f" ≤ {maximum}" if maximum is not None else "")
-    msg = f"{name} must be an integer{rng}; got {short_repr(x)}"
+    kind = ("a positive integer" if minimum == 1 else "a non-negative integer" if minimum == 0
+            else f"an integer ≥ {minimum}" if minimum is not None else "an integer")
+    msg = (f"{name} must be {kind}{'' if maximum is None else f' ≤ {maximum}'}; got "
+           f"{short_repr(x)}")
     if isinstance(x, (bool, np.bool_)):
         raise error(msg)
     if isinstance(x, (int, np.integer)):

@@ -13,12 +13,20 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    as_int,
+    broadcast_batch,
+    guard_numerics,
+)
 from dexkin.contact.models import ContactModel, get_contact_model
 from dexkin.contact.pair import ContactPair
-from dexkin.exceptions import DexkinError
 
 __all__ = ["ContactPath", "integrate_contact"]
+
+#: The most RK4 steps :func:`integrate_contact` accepts (the samples are kept in memory).
+_MAX_STEPS = 10_000_000
 
 F = NDArray[np.float64]
 Input = ArrayLike | Callable[[float, F], ArrayLike]
@@ -36,6 +44,7 @@ class ContactPath(NamedTuple):
     eta: F
 
 
+@guard_numerics
 def integrate_contact(pair: ContactPair, model: ContactModel | str, eta0: ArrayLike,
                       eta_gc: Input, duration: float, steps: int = 200) -> ContactPath:
     """Integrate ``η̇ = J_gc(η) η̇_gc(t, η)`` from ``eta0 (..., 5)`` over ``[0, duration]`` (RK4).
@@ -49,15 +58,14 @@ def integrate_contact(pair: ContactPair, model: ContactModel | str, eta0: ArrayL
         steps: number of RK4 steps (≥ 1).
 
     Raises:
-        DexkinError: for a non-positive duration or step count.
+        ShapeError: for a duration that is not a positive number, or steps not an integer in
+            [1, 10⁷].
         ChartDomainError: when the contact leaves a chart's domain.
     """
     m = get_contact_model(model)
     e0 = as_float_array(eta0, (5,), "eta0")
-    if not (np.isfinite(duration) and duration > 0):
-        raise DexkinError(f"duration must be a positive number; got {duration!r}")
-    if int(steps) != steps or steps < 1:
-        raise DexkinError(f"steps must be a positive integer; got {steps!r}")
+    duration = as_float(duration, "duration", positive=True)
+    steps = as_int(steps, "steps", minimum=1, maximum=_MAX_STEPS)
     if callable(eta_gc):
         fn = eta_gc
 
@@ -65,6 +73,8 @@ def integrate_contact(pair: ContactPair, model: ContactModel | str, eta0: ArrayL
             return as_float_array(fn(t, e), (m.dim,), "eta_gc(t, eta)")
     else:
         const = as_float_array(eta_gc, (m.dim,), "eta_gc")
+        batch = broadcast_batch((e0, 1), (const, 1), names=("eta0", "eta_gc"))
+        e0 = np.broadcast_to(e0, batch + (5,))
 
         def u(t: float, e: F) -> F:
             return const

@@ -16,7 +16,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CONTACT_NEWTON_MAXITER, CONTACT_NEWTON_TOL, POSE_CONSISTENCY_TOL
-from dexkin._validation import as_float_array, broadcast_batch, first_index
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    as_int,
+    broadcast_batch,
+    first_index,
+    guard_numerics,
+)
 from dexkin.contact.coordinates import join_eta, psi_from_rotation
 from dexkin.contact.pair import ContactPair
 from dexkin.exceptions import ChartDomainError, ContactLocationError
@@ -37,6 +44,8 @@ F = NDArray[np.float64]
 
 #: Grid size per chart coordinate for the initial guess when none is given.
 _GRID = 24
+#: The largest iteration cap :func:`locate_contact` accepts.
+_MAX_ITERATIONS = 100_000
 
 
 class ContactLocation(NamedTuple):
@@ -150,6 +159,7 @@ def _closed_form(pair: ContactPair, g_fo: F, g_of: F) -> F | None:
     return None
 
 
+@guard_numerics
 def locate_contact(pair: ContactPair, g_fo: ArrayLike, *, initial: ArrayLike | None = None,
                    tol: float = CONTACT_NEWTON_TOL,
                    maxiter: int = CONTACT_NEWTON_MAXITER) -> ContactLocation:
@@ -171,13 +181,17 @@ def locate_contact(pair: ContactPair, g_fo: ArrayLike, *, initial: ArrayLike | N
         ChartDomainError: the contact lies outside a chart's domain.
     """
     G = se3.check_transform(g_fo, "g_fo")
+    tol = as_float(tol, "tol", positive=True)
+    maxiter = as_int(maxiter, "maxiter", minimum=0, maximum=_MAX_ITERATIONS)
+    ini = None if initial is None else as_float_array(initial, (5,), "initial")
+    if ini is not None:
+        batch = broadcast_batch((G, 2), (ini, 1), names=("g_fo", "initial"))
+        G = np.broadcast_to(G, batch + (4, 4))
     g_of = se3.inverse(G)
     iterations = 0
-    x = _closed_form(pair, G, g_of) if initial is None else None
+    x = _closed_form(pair, G, g_of) if ini is None else None
     if x is None:
-        if initial is not None:
-            ini = as_float_array(initial, (5,), "initial")
-            broadcast_batch((G, 2), (ini, 1), names=("g_fo", "initial"))
+        if ini is not None:
             x = np.broadcast_to(ini[..., :4], G.shape[:-2] + (4,)).copy()
         else:
             x = _initial_guess(pair, G, g_of)
@@ -245,6 +259,7 @@ def locate_contact(pair: ContactPair, g_fo: ArrayLike, *, initial: ArrayLike | N
     return ContactLocation(join_eta(ao, af, psi), sep, np.linalg.norm(r, axis=-1), iterations)
 
 
+@guard_numerics
 def check_consistency(pair: ContactPair, eta: ArrayLike, g_fo: ArrayLike, *,
                       tol: float = POSE_CONSISTENCY_TOL) -> ConsistencyCheck:
     """Does η describe the given relative pose?  Compares ``g_fo(η)`` with ``g_fo``.
@@ -256,6 +271,7 @@ def check_consistency(pair: ContactPair, eta: ArrayLike, g_fo: ArrayLike, *,
         tol: tolerance on both residuals (scaled by the object's length scale for translation).
     """
     G = se3.check_transform(g_fo, "g_fo")
+    tol = as_float(tol, "tol", nonnegative=True)
     D = se3.inverse(pair.g_fo(eta)) @ G
     xi = se3.log(D)
     tr = np.linalg.norm(D[..., :3, 3], axis=-1)
@@ -264,6 +280,7 @@ def check_consistency(pair: ContactPair, eta: ArrayLike, g_fo: ArrayLike, *,
     return ConsistencyCheck(ok, tr, rot)
 
 
+@guard_numerics
 def rechart(pair: ContactPair, eta: ArrayLike, new_pair: ContactPair) -> F:
     """Express a contact in other charts of the same two bodies (e.g. away from a pole).
 

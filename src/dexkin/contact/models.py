@@ -34,7 +34,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array, broadcast_batch
+from dexkin._validation import as_float_array, broadcast_batch, guard_numerics
 from dexkin.contact.montana import montana_matrix
 from dexkin.contact.pair import ContactPair
 from dexkin.exceptions import DexkinError
@@ -84,6 +84,7 @@ class ContactModel(ABC):
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """``J_gc(η)`` ``(..., 5, dim)``."""
 
+    @guard_numerics
     def eta_dot(self, pair: ContactPair, eta: ArrayLike, eta_gc: ArrayLike) -> F:
         """``η̇ = J_gc(η) η̇_gc`` ``(..., 5)``."""
         e = as_float_array(eta, (5,), "eta")
@@ -116,6 +117,7 @@ class PureRolling(ContactModel):
     parameter_names: tuple[str, ...] = ("du_o", "dv_o")
     free_velocities: tuple[str, ...] = ("wx", "wy")
 
+    @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """``[I; M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``."""
         cg = pair.geometry(eta)
@@ -135,6 +137,7 @@ class Rolling(PureRolling):
     parameter_names: tuple[str, ...] = ("du_o", "dv_o", "wz")
     free_velocities: tuple[str, ...] = ("wx", "wy", "wz")
 
+    @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """Pure rolling's columns plus ``e_5`` for the spin."""
         Jp = super().jacobian(pair, eta)
@@ -163,6 +166,7 @@ class GeneralContact(ContactModel):
     parameter_names = ("du_o", "dv_o", "du_f", "dv_f", "dpsi")
     free_velocities = ("vx", "vy", "wx", "wy", "wz")
 
+    @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """``I₅`` broadcast over the batch."""
         e = as_float_array(eta, (5,), "eta")
@@ -183,6 +187,7 @@ class FixedContact(ContactModel):
     parameter_names = ()
     free_velocities = ()
 
+    @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """An empty ``(..., 5, 0)`` array."""
         e = as_float_array(eta, (5,), "eta")
@@ -199,7 +204,12 @@ class VelocityConstraintModel(ContactModel):
 
     def __init__(self, name: str, free: tuple[str, ...]) -> None:
         allowed = ("vx", "vy", "wx", "wy", "wz")
-        bad = [f for f in free if f not in allowed]
+        if not isinstance(name, str) or not name:
+            raise DexkinError(f"a contact model's name must be a non-empty string; got {name!r}")
+        if isinstance(free, str) or not isinstance(free, (tuple, list)):
+            raise DexkinError(f"free velocity components must be a tuple of names from "
+                              f"{allowed}; got {free!r:.80}")
+        bad = [f for f in free if not isinstance(f, str) or f not in allowed]
         if bad or len(set(free)) != len(free):
             raise DexkinError(
                 f"free velocity components must be distinct names from {allowed}; got {free!r}")
@@ -208,6 +218,7 @@ class VelocityConstraintModel(ContactModel):
         self.parameter_names = tuple(free)
         self._cols = [VELOCITY_COMPONENTS.index(f) for f in free]
 
+    @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """Columns of Montana's matrix for the free components."""
         return montana_matrix(pair, eta)[..., :, self._cols]
@@ -230,6 +241,9 @@ def register_contact_model(model: ContactModel, *, replace: bool = False) -> Non
     Raises:
         DexkinError: when the name is taken and ``replace`` is False.
     """
+    if not isinstance(model, ContactModel):
+        raise DexkinError(f"register_contact_model needs a ContactModel; got "
+                          f"{type(model).__name__}")
     if model.name in CONTACT_MODELS and not replace:
         raise DexkinError(f"a contact model named {model.name!r} exists; pass replace=True")
     CONTACT_MODELS[model.name] = model
@@ -243,6 +257,10 @@ def get_contact_model(name: str | ContactModel) -> ContactModel:
     """
     if isinstance(name, ContactModel):
         return name
+    if not isinstance(name, str):
+        raise DexkinError(f"a contact model is a ContactModel or one of the names "
+                          f"{', '.join(sorted(CONTACT_MODELS))}; got {type(name).__name__} "
+                          f"{name!r:.80}")
     try:
         return CONTACT_MODELS[name]
     except KeyError:

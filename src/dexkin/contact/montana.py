@@ -29,7 +29,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import MONTANA_SINGULAR_TOL
-from dexkin._validation import as_float_array, broadcast_batch, first_index
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    broadcast_batch,
+    first_index,
+    guard_numerics,
+)
 from dexkin.contact.coordinates import pose_cf_co
 from dexkin.contact.pair import ContactGeometry, ContactPair
 from dexkin.exceptions import SingularContactError
@@ -63,6 +69,7 @@ def _frame_velocity_map(geo: SurfaceGeometry) -> F:
     return G
 
 
+@guard_numerics
 def contact_jacobian(pair: ContactPair, eta: ArrayLike) -> F:
     """J_c(η) of eq. (4): ``V^b_fo = J_c(η) η̇``.  ``(..., 5) -> (..., 6, 5)``.
 
@@ -85,6 +92,7 @@ def _contact_jacobian(cg: ContactGeometry) -> F:
     return J
 
 
+@guard_numerics
 def relative_velocity_matrix(pair: ContactPair, eta: ArrayLike) -> F:
     """The linear map ``η̇ -> V_c`` ``(..., 6, 5)`` (always defined; v_z row is zero)."""
     cg = pair.geometry(eta)
@@ -106,6 +114,7 @@ def _relative_velocity_matrix(cg: ContactGeometry) -> F:
     return A
 
 
+@guard_numerics
 def relative_velocity(pair: ContactPair, eta: ArrayLike, eta_dot: ArrayLike) -> F:
     """Montana's equations backwards: η̇ -> V_c = V_of^{c_f}.  ``(..., 5), (..., 5) -> (..., 6)``.
 
@@ -141,6 +150,7 @@ class MontanaSolution(NamedTuple):
     det: F
 
 
+@guard_numerics
 def montana_matrix(pair: ContactPair, eta: ArrayLike, *,
                    singular_tol: float = MONTANA_SINGULAR_TOL) -> F:
     """The linear map ``V_c -> η̇`` ``(..., 5, 6)`` of Montana's equations (v_z column zero).
@@ -149,8 +159,9 @@ def montana_matrix(pair: ContactPair, eta: ArrayLike, *,
         SingularContactError: where ``|det(K_f + K̃_o)| ≤ singular_tol · κ²`` (κ the larger curvature
             norm, at least 1): the contact point is then not determined by the motion.
     """
+    tol = as_float(singular_tol, "singular_tol", nonnegative=True)
     cg = pair.geometry(eta)
-    return _montana_matrix(pair, cg, singular_tol)[0]
+    return _montana_matrix(pair, cg, tol)[0]
 
 
 def _montana_matrix(pair: ContactPair, cg: ContactGeometry, singular_tol: float) -> tuple[F, F]:
@@ -189,6 +200,7 @@ def _montana_matrix(pair: ContactPair, cg: ContactGeometry, singular_tol: float)
     return N, det
 
 
+@guard_numerics
 def montana(pair: ContactPair, eta: ArrayLike, V_c: ArrayLike, *,
             singular_tol: float = MONTANA_SINGULAR_TOL) -> MontanaSolution:
     """Montana's equations: relative velocity V_c -> contact coordinate velocity η̇.
@@ -209,12 +221,16 @@ def montana(pair: ContactPair, eta: ArrayLike, V_c: ArrayLike, *,
     """
     e = as_float_array(eta, (5,), "eta")
     V = as_float_array(V_c, (6,), "V_c")
-    broadcast_batch((e, 1), (V, 1), names=("eta", "V_c"))
+    tol = as_float(singular_tol, "singular_tol", nonnegative=True)
+    batch = broadcast_batch((e, 1), (V, 1), names=("eta", "V_c"))
     cg = pair.geometry(e)
-    N, det = _montana_matrix(pair, cg, singular_tol)
-    return MontanaSolution(np.einsum("...ij,...j->...i", N, V), np.array(V[..., 2]), det)
+    N, det = _montana_matrix(pair, cg, tol)
+    return MontanaSolution(np.einsum("...ij,...j->...i", N, V),
+                           np.array(np.broadcast_to(V[..., 2], batch)),
+                           np.array(np.broadcast_to(det, batch)))
 
 
+@guard_numerics
 def contact_velocity(pair: ContactPair, eta: ArrayLike, V_of_body: ArrayLike) -> F:
     """V_c from the body velocity ``V^b_of (..., 6)`` of the finger frame relative to the object.
 
@@ -222,4 +238,5 @@ def contact_velocity(pair: ContactPair, eta: ArrayLike, V_of_body: ArrayLike) ->
     """
     cg = pair.geometry(eta)
     V = as_float_array(V_of_body, (6,), "V_of_body")
+    broadcast_batch((cg.eta, 1), (V, 1), names=("eta", "V_of_body"))
     return np.einsum("...ij,...j->...i", se3.adjoint(se3.inverse(cg.g_f_cf)), V)

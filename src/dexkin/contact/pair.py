@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, guard_numerics
 from dexkin.contact.coordinates import R_psi, pose_cf_co, split_eta
 from dexkin.exceptions import DexkinError
 from dexkin.lie import se3
@@ -86,13 +87,14 @@ class ContactPair:
                     f"ContactPair.{name} must be a dexkin Surface (e.g. surfaces.Sphere(0.1)); "
                     f"got {type(s).__name__}")
 
+    @guard_numerics
     def geometry(self, eta: ArrayLike) -> ContactGeometry:
         """Evaluate everything at ``eta (..., 5)`` (α's validated against the charts' domains).
 
         The last few results are cached by value (their arrays are read-only), since one grasp
         evaluation asks for the same contact's geometry several times.
         """
-        e = np.array(eta, dtype=np.float64)
+        e = np.array(as_float_array(eta, (5,), "eta"))
         key = (e.shape, e.tobytes())
         cache: dict[object, ContactGeometry] = self.__dict__.setdefault("_cache", {})
         hit = cache.get(key)
@@ -117,6 +119,7 @@ class ContactPair:
         g_fo = g_f_cf @ pose_cf_co(parts.psi) @ se3.inverse(g_o_co)
         return ContactGeometry(eta, obj, fin, Rp, Kt, g_o_co, g_f_cf, g_fo)
 
+    @guard_numerics
     def g_fo(self, eta: ArrayLike) -> F:
         """Pose of the object frame in the finger frame, eq. (3): ``(..., 5) -> (..., 4, 4)``.
 
@@ -124,6 +127,7 @@ class ContactPair:
         """
         return self.geometry(eta).g_fo
 
+    @guard_numerics
     def jacobian(self, eta: ArrayLike) -> F:
         """J_c(η) of eq. (4), ``(..., 5) -> (..., 6, 5)``: see ``contact.contact_jacobian``."""
         from dexkin.contact.montana import contact_jacobian
