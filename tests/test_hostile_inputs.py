@@ -512,11 +512,12 @@ def _finger_cases() -> list[Case]:
     hand = fg.shipped_hand_path("three_finger")
     cases = [
         C("fingers.Joint", fg.Joint, "revolute", np.array([0.0, 0.0, 1.0]),
-          np.array([0.1, 0.0, 0.0]), (-1.0, 1.0), mutate=(0, 1, 2, 3), unbatched=(1, 2, 3)),
+          np.array([0.1, 0.0, 0.0]), (-1.0, 1.0), mutate=(0, 1, 2, 3), unbatched=(1, 2, 3),
+          nonfinite_ok=True),
         C("fingers.Joint.revolute", fg.Joint.revolute, [0.0, 1.0, 0.0], [0.0, 0.0, 0.1],
-          limits=(-1.0, 1.0), unbatched=(0, 1, "limits")),
+          limits=(-1.0, 1.0), unbatched=(0, 1, "limits"), nonfinite_ok=True),
         C("fingers.Joint.prismatic", fg.Joint.prismatic, [1.0, 0.0, 0.0], limits=(0.0, 0.1),
-          unbatched=(0, "limits")),
+          unbatched=(0, "limits"), nonfinite_ok=True),
         C("fingers.SerialChain", fg.SerialChain, list(chain.joints), chain.tip, chain.base,
           unbatched=(1, 2)),
         C("fingers.SerialChain.from_dh", fg.SerialChain.from_dh, rows, convention="standard",

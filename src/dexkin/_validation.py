@@ -110,8 +110,8 @@ def as_float_array(
             f"{name} must have shape {_fmt_shape(trailing)}; got shape {arr.shape}"
         )
     if not batch and arr.ndim != k:
-        raise ShapeError(f"{name} must have shape {tuple(trailing)} (no batch axes); got shape "
-                         f"{arr.shape}")
+        raise ShapeError(f"{name} must have shape {tuple(trailing)}; got shape {arr.shape} (no "
+                         "batch axes allowed)")
     if finite and not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr.reshape(arr.shape[: arr.ndim - k] + (-1,))))
         raise ShapeError(f"{name} must be finite; got NaN or inf at batch index "

@@ -209,9 +209,10 @@ def test_malformed_ik_arguments() -> None:
         inverse_kinematics(chain, target, weights=[1, -1, 1, 0, 0, 0])
     with pytest.raises(DexkinError, match="at least one positive"):
         inverse_kinematics(chain, target, weights=np.zeros(6))
-    with pytest.raises(DexkinError, match="tol must be positive; got 0"):
+    with pytest.raises(DexkinError, match="tol must be a positive number; got 0"):
         inverse_kinematics(chain, target, tol=0)
-    with pytest.raises(DexkinError, match=r"maxiter must be a non-negative integer; got 2\.5"):
+    with pytest.raises(DexkinError,
+                       match=r"maxiter must be a non-negative integer ≤ 1000000; got 2\.5"):
         inverse_kinematics(chain, target, maxiter=2.5)  # type: ignore[arg-type]
     with pytest.raises(DexkinError, match="needs a SerialChain; got FreeFinger"):
         inverse_kinematics(FreeFinger(), target)  # type: ignore[arg-type]

@@ -34,7 +34,13 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array, broadcast_batch, first_index
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    broadcast_batch,
+    first_index,
+    guard_numerics,
+)
 from dexkin.exceptions import ChainDefinitionError, JointLimitError, ShapeError
 from dexkin.fingers.dh import dh_joints
 from dexkin.fingers.joint import Joint
@@ -108,10 +114,12 @@ class Finger(ABC):
     def integrate(self, theta: ArrayLike, theta_dot: ArrayLike, dt: float = 1.0) -> F:
         """The configuration reached from ``theta`` moving at constant ``theta_dot`` for dt."""
 
+    @guard_numerics
     def pose_and_jacobian(self, theta: ArrayLike, link: int | None = None) -> tuple[F, F]:
         """``(g_palm_link (..., 4, 4), J^b (..., 6, dof))`` (one pass where possible)."""
         return self.forward_kinematics(theta, link), self.body_jacobian(theta, link)
 
+    @guard_numerics
     def spatial_jacobian(self, theta: ArrayLike, link: int | None = None) -> F:
         """Spatial Jacobian in palm axes, ``V^s_{palm,link} = J^s θ̇``, ``(..., 6, dof)``.
 
@@ -120,6 +128,7 @@ class Finger(ABC):
         g, J = self.pose_and_jacobian(theta, link)
         return se3.adjoint(g) @ J
 
+    @guard_numerics
     def body_velocity(self, theta: ArrayLike, theta_dot: ArrayLike,
                       link: int | None = None) -> F:
         """``V^b_{palm,link} = J^b(θ) θ̇``: ``(..., 6)`` (batch axes of θ and θ̇ broadcast)."""
@@ -132,12 +141,15 @@ class Finger(ABC):
         """Validate a configuration ``(..., *config_shape)``."""
         return as_float_array(theta, self.config_shape, "theta")
 
+    @guard_numerics
     def within_limits(self, theta: ArrayLike, *, tol: float = 0.0) -> NDArray[np.bool_]:
         """``(...)`` True where every joint satisfies ``low − tol ≤ θ_j ≤ high + tol``."""
         th = self._check_config(theta)
+        tol = as_float(tol, "tol", nonnegative=True)
         lim = self.joint_limits
         return np.all((th >= lim[:, 0] - tol) & (th <= lim[:, 1] + tol), axis=-1)
 
+    @guard_numerics
     def check_limits(self, theta: ArrayLike, *, tol: float = 0.0) -> F:
         """Return ``theta`` (validated) if every joint is within its limits (± tol).
 
@@ -145,6 +157,7 @@ class Finger(ABC):
             JointLimitError: naming the first offending joint, its value, limits and batch index.
         """
         th = self._check_config(theta)
+        tol = as_float(tol, "tol", nonnegative=True)
         lim = self.joint_limits
         bad = (th < lim[:, 0] - tol) | (th > lim[:, 1] + tol)
         if np.any(bad):
@@ -284,6 +297,7 @@ class SerialChain(Finger):
         """The joint types, base to tip."""
         return tuple(jt.type for jt in self._joints)
 
+    @guard_numerics
     def link_frame_at_zero(self, link: int | None = None) -> F:
         """``(4, 4)`` ``g_k(0)``: link k's frame at θ = 0 in base coordinates.
 
@@ -342,6 +356,7 @@ class SerialChain(Finger):
                 g = g @ E[..., j, :, :]
         return g @ g0, S, k
 
+    @guard_numerics
     def forward_kinematics(self, theta: ArrayLike, link: int | None = None) -> F:
         """``g_palm_link(θ) = base · exp(ξ_1θ_1) ··· exp(ξ_kθ_k) · g_k(0)``.
 
@@ -359,6 +374,7 @@ class SerialChain(Finger):
         g, _, _ = self._evaluate(theta, link)
         return self._base @ g
 
+    @guard_numerics
     def body_jacobian(self, theta: ArrayLike, link: int | None = None) -> F:
         """``J^b(θ)`` ``(..., 6, n)`` of the link relative to the palm, in link axes.
 
@@ -368,6 +384,7 @@ class SerialChain(Finger):
         """
         return self.pose_and_jacobian(theta, link)[1]
 
+    @guard_numerics
     def pose_and_jacobian(self, theta: ArrayLike, link: int | None = None) -> tuple[F, F]:
         """``(g_palm_link (..., 4, 4), J^b (..., 6, n))`` in one pass over the joints."""
         g, S, k = self._evaluate(theta, link)
@@ -375,6 +392,7 @@ class SerialChain(Finger):
         J[..., :k] = se3.adjoint(se3.inverse(g)) @ S
         return self._base @ g, J
 
+    @guard_numerics
     def spatial_jacobian(self, theta: ArrayLike, link: int | None = None) -> F:
         """``J^s(θ)`` ``(..., 6, n)`` in palm axes: ``V^s_{palm,link} = J^s θ̇``.
 
@@ -386,13 +404,15 @@ class SerialChain(Finger):
         J[..., :k] = se3.adjoint(self._base) @ S
         return J
 
+    @guard_numerics
     def integrate(self, theta: ArrayLike, theta_dot: ArrayLike, dt: float = 1.0) -> F:
         """``θ + θ̇ dt`` ``(..., n)`` (batch axes broadcast)."""
         th = self._check_theta(theta)
         td = as_float_array(theta_dot, (self.dof,), "theta_dot")
         broadcast_batch((th, 1), (td, 1), names=("theta", "theta_dot"))
-        return th + td * float(dt)
+        return th + td * as_float(dt, "dt")
 
+    @guard_numerics
     def clip_to_limits(self, theta: ArrayLike) -> F:
         """``theta`` ``(..., n)`` with every joint clamped into its limits."""
         th = self._check_theta(theta)

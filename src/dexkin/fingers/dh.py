@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array, broadcast_batch
+from dexkin._validation import as_float_array, broadcast_batch, guard_numerics
 from dexkin.exceptions import ChainDefinitionError, ShapeError
 from dexkin.fingers.joint import Joint
 
@@ -54,6 +54,7 @@ def _check_convention(convention: object) -> str:
     return convention
 
 
+@guard_numerics
 def dh_transform(d: ArrayLike, theta: ArrayLike, a: ArrayLike, alpha: ArrayLike, *,
                  convention: str = "standard") -> F:
     """The link transform ``T_{i-1,i}`` of one DH row (see the module docstring).
@@ -99,6 +100,7 @@ def _check_rows(rows: ArrayLike) -> F:
     return r
 
 
+@guard_numerics
 def dh_joints(
     rows: ArrayLike,
     *,

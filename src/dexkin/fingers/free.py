@@ -12,7 +12,7 @@ import operator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array, broadcast_batch
+from dexkin._validation import as_float, as_float_array, broadcast_batch, guard_numerics
 from dexkin.exceptions import ChainDefinitionError
 from dexkin.fingers.chain import Finger
 from dexkin.lie import se3
@@ -85,6 +85,7 @@ class FreeFinger(Finger):
     def _check_config(self, theta: ArrayLike) -> F:
         return se3.check_transform(theta, "pose")
 
+    @guard_numerics
     def forward_kinematics(self, theta: ArrayLike, link: int | None = None) -> F:
         """The pose itself: ``(..., 4, 4) -> (..., 4, 4)`` (identity for link 0).
 
@@ -97,26 +98,32 @@ class FreeFinger(Finger):
             return np.broadcast_to(np.eye(4), g.shape).copy()
         return g.copy()
 
+    @guard_numerics
     def body_jacobian(self, theta: ArrayLike, link: int | None = None) -> F:
         """``I₆`` broadcast to ``(..., 6, 6)`` (zeros for link 0)."""
         g = self._check_config(theta)
         eye = np.eye(6) if self._link(link) == 1 else np.zeros((6, 6))
         return np.broadcast_to(eye, g.shape[:-2] + (6, 6)).copy()
 
+    @guard_numerics
     def integrate(self, theta: ArrayLike, theta_dot: ArrayLike, dt: float = 1.0) -> F:
         """``g · exp(V dt)``: the pose reached moving at constant body twist V for dt."""
         g = self._check_config(theta)
         V = as_float_array(theta_dot, (6,), "theta_dot")
         broadcast_batch((g, 2), (V, 1), names=("pose", "theta_dot"))
-        return g @ se3.exp(V * float(dt))
+        return g @ se3.exp(V * as_float(dt, "dt"))
 
+    @guard_numerics
     def within_limits(self, theta: ArrayLike, *, tol: float = 0.0) -> NDArray[np.bool_]:
         """All True ``(...)``: a free fingertip has no limits (the pose is validated)."""
         g = self._check_config(theta)
+        as_float(tol, "tol", nonnegative=True)
         return np.ones(g.shape[:-2], dtype=bool)
 
+    @guard_numerics
     def check_limits(self, theta: ArrayLike, *, tol: float = 0.0) -> F:
         """Validate the pose and return it (there are no limits to violate)."""
+        as_float(tol, "tol", nonnegative=True)
         return self._check_config(theta)
 
     def __repr__(self) -> str:

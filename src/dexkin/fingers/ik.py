@@ -39,7 +39,14 @@ from dexkin._numerics import (
     IK_STALL_RTOL,
     IK_TOL,
 )
-from dexkin._validation import as_float_array, broadcast_batch, first_index
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    as_int,
+    broadcast_batch,
+    first_index,
+    guard_numerics,
+)
 from dexkin.exceptions import DexkinError, ShapeError, UnreachableError
 from dexkin.fingers.chain import SerialChain
 from dexkin.lie import se3, so3
@@ -47,6 +54,9 @@ from dexkin.lie import se3, so3
 __all__ = ["IKResult", "inverse_kinematics", "pose_error", "solve_ik"]
 
 F = NDArray[np.float64]
+
+#: The largest iteration cap :func:`inverse_kinematics` accepts.
+_MAX_ITERATIONS = 1_000_000
 
 
 class IKResult(NamedTuple):
@@ -70,6 +80,7 @@ class IKResult(NamedTuple):
     converged: NDArray[np.bool_]
 
 
+@guard_numerics
 def pose_error(g_palm_link: ArrayLike, target: ArrayLike) -> F:
     """``e = (R_Lᵀ (p_T − p_L), log(R_Lᵀ R_T))`` ``(..., 6)``: the link-axes pose error.
 
@@ -108,6 +119,7 @@ def _check_weights(weights: ArrayLike | None) -> F:
     return w
 
 
+@guard_numerics
 def inverse_kinematics(
     chain: SerialChain,
     target: ArrayLike,
@@ -151,16 +163,15 @@ def inverse_kinematics(
             minimum.
         ShapeError: for target or theta0 of the wrong shape, or weights not ``(6,)``.
         InvalidRotationError: when target is not a rigid transform.
-        DexkinError: for a chain that is not a :class:`SerialChain`, negative or all-zero
-            weights, tol ≤ 0 or maxiter < 0.
+        DexkinError: for a chain that is not a :class:`SerialChain`, or negative or all-zero
+            weights.
+        ShapeError: tol not a positive number, maxiter not an integer in [0, 10⁶].
     """
     if not isinstance(chain, SerialChain):
         raise DexkinError(
             f"inverse_kinematics needs a SerialChain; got {type(chain).__name__}")
-    if not tol > 0:
-        raise DexkinError(f"tol must be positive; got {tol!r}")
-    if isinstance(maxiter, bool) or not isinstance(maxiter, int | np.integer) or maxiter < 0:
-        raise DexkinError(f"maxiter must be a non-negative integer; got {maxiter!r}")
+    tol = as_float(tol, "tol", positive=True)
+    maxiter = as_int(maxiter, "maxiter", minimum=0, maximum=_MAX_ITERATIONS)
     T = se3.check_transform(target, "target")
     n = chain.dof
     th0 = np.zeros(n) if theta0 is None else chain._check_theta(theta0)
@@ -228,6 +239,7 @@ def inverse_kinematics(
     return result
 
 
+@guard_numerics
 def solve_ik(
     chain: SerialChain,
     target: ArrayLike,

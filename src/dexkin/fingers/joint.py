@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array
+from dexkin._validation import as_float_array, guard_numerics, short_repr
 from dexkin.exceptions import ChainDefinitionError, ShapeError
 
 __all__ = ["JOINT_TYPES", "Joint"]
@@ -31,10 +31,7 @@ JOINT_TYPES: tuple[str, ...] = ("revolute", "prismatic")
 
 
 def _vector3(x: ArrayLike, name: str) -> F:
-    v = as_float_array(x, (3,), name)
-    if v.ndim != 1:
-        raise ShapeError(f"{name} must have shape (3,); got shape {v.shape}")
-    return v
+    return as_float_array(x, (3,), name, batch=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,18 +57,21 @@ class Joint:
     limits: tuple[float, float] | None = None
     name: str | None = None
 
+    @guard_numerics
     def __post_init__(self) -> None:
         if not isinstance(self.type, str) or self.type not in JOINT_TYPES:
             raise ChainDefinitionError(
                 f"joint type must be one of {', '.join(repr(t) for t in JOINT_TYPES)}; "
                 f"got {self.type!r}")
         axis = _vector3(self.axis, "joint axis")
-        norm = float(np.linalg.norm(axis))
-        # A zero (or denormal) axis has no direction; any finite non-zero length is rescaled.
-        if not norm > 1e-300:
+        # A zero (or denormal) axis has no direction; any finite non-zero length is rescaled
+        # (by its largest entry first, so that lengths near the overflow limit are fine).
+        big = float(np.max(np.abs(axis)))
+        if not big > 1e-300:
             raise ChainDefinitionError(
                 f"joint axis must be a non-zero vector; got {axis.tolist()}")
-        axis = axis / norm
+        axis = axis / big
+        axis = axis / np.linalg.norm(axis)
         point = _vector3(self.point, "joint point").copy()
         for arr in (axis, point):
             arr.flags.writeable = False
@@ -86,14 +86,13 @@ class Joint:
     def revolute(cls, axis: ArrayLike, point: ArrayLike = (0.0, 0.0, 0.0), *,
                  limits: tuple[float, float] | None = None, name: str | None = None) -> Joint:
         """A revolute joint about ``axis`` through ``point``."""
-        return cls("revolute", np.asarray(axis, dtype=np.float64),
-                   np.asarray(point, dtype=np.float64), limits, name)
+        return cls("revolute", axis, point, limits, name)  # type: ignore[arg-type]
 
     @classmethod
     def prismatic(cls, axis: ArrayLike, *, limits: tuple[float, float] | None = None,
                   name: str | None = None) -> Joint:
         """A prismatic joint along ``axis``."""
-        return cls("prismatic", np.asarray(axis, dtype=np.float64), np.zeros(3), limits, name)
+        return cls("prismatic", axis, np.zeros(3), limits, name)  # type: ignore[arg-type]
 
     @property
     def screw(self) -> F:
@@ -116,11 +115,12 @@ class Joint:
 
 def _check_limits(limits: object) -> tuple[float, float]:
     try:
-        lo, hi = (float(x) for x in limits)  # type: ignore[attr-defined]
-    except (TypeError, ValueError):
+        lo, hi = as_float_array(limits, (2,), "joint limits", finite=False,  # type: ignore[arg-type]
+                                batch=False).tolist()
+    except ShapeError:
         raise ChainDefinitionError(
-            f"joint limits must be a pair (low, high) of numbers or None; got {limits!r}"
-        ) from None
+            f"joint limits must be a pair (low, high) of real numbers or None; got "
+            f"{short_repr(limits)}") from None
     if math.isnan(lo) or math.isnan(hi) or not lo < hi:
         raise ChainDefinitionError(
             f"joint limits must satisfy low < high; got (low, high) = ({lo:g}, {hi:g})")
