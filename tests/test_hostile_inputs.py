@@ -67,6 +67,8 @@ class Case:
             accepted as such; no batch-of-two comparison).
         nonfinite_ok: infinite outputs are legitimate (bounds of a domain); complex and object
             outputs are still refused.
+        free_shapes: arguments whose value sets the output shapes (rank tolerances: the sizes
+            of bases).
     """
 
     name: str
@@ -77,13 +79,15 @@ class Case:
     resizable: tuple[int | str, ...] = ()
     unbatched: tuple[int | str, ...] = ()
     nonfinite_ok: bool = False
+    free_shapes: tuple[int | str, ...] = ()
 
 
 def C(name: str, fn: Callable[..., Any], *args: Any, mutate: tuple[int | str, ...] | None = None,
       resizable: tuple[int | str, ...] = (), unbatched: tuple[int | str, ...] = (),
-      nonfinite_ok: bool = False, **kwargs: Any) -> Case:
+      nonfinite_ok: bool = False, free_shapes: tuple[int | str, ...] = (),
+      **kwargs: Any) -> Case:
     """Shorthand for :class:`Case`."""
-    return Case(name, fn, args, kwargs, mutate, resizable, unbatched, nonfinite_ok)
+    return Case(name, fn, args, kwargs, mutate, resizable, unbatched, nonfinite_ok, free_shapes)
 
 
 # ---------------------------------------------------------------------------------- variants
@@ -258,6 +262,8 @@ def _check_case(case: Case, rng: np.random.Generator) -> list[str]:
                     continue
                 if label in DTYPE_VARIANTS:
                     failures.append(f"{where}: accepted")
+                if key in case.free_shapes:
+                    continue
                 got = _shapes(out)
                 diff = [p for p, s in ref_shapes.items() if p in got and got[p] != s]
                 if diff:
@@ -625,6 +631,12 @@ def _grasp_cases() -> list[Case]:
     return cases
 
 
+def _field(result: Any, name: str) -> Any:
+    """A field of a result, or of each result of a batched call (a list)."""
+    return [getattr(r, name) for r in result] if isinstance(result, list) else getattr(result,
+                                                                                        name)
+
+
 def _analysis_cases() -> list[Case]:
     from dexkin import analysis as an
 
@@ -640,9 +652,10 @@ def _analysis_cases() -> list[Case]:
         C("analysis.rank", an.rank, J_oc, 1e-9, resizable=(0,)),
         C("analysis.svd_rank", an.svd_rank, J_f, 1e-9, resizable=(0,)),
         C("analysis.SVDRank", lambda A: an.svd_rank(A).singular_values, J_f, resizable=(0,)),
-        C("analysis.null_space", an.null_space, J_oc, 1e-9, resizable=(0,)),
-        C("analysis.range_space", an.range_space, J_oc, 1e-9, resizable=(0,)),
-        C("analysis.left_null_space", an.left_null_space, J_oc, 1e-9, resizable=(0,)),
+        C("analysis.null_space", an.null_space, J_oc, 1e-9, resizable=(0,), free_shapes=(1,)),
+        C("analysis.range_space", an.range_space, J_oc, 1e-9, resizable=(0,), free_shapes=(1,)),
+        C("analysis.left_null_space", an.left_null_space, J_oc, 1e-9, resizable=(0,),
+          free_shapes=(1,)),
         C("analysis.pinv", an.pinv, J_oc, 1e-9, resizable=(0,)),
         C("analysis.manipulable", an.manipulable, J_oc, J_f, 1e-9, resizable=M),
         C("analysis.ManipulabilityTest", lambda a, b: an.manipulable(a, b).residual, J_oc, J_f,
@@ -651,9 +664,10 @@ def _analysis_cases() -> list[Case]:
           resizable=M),
         C("analysis.DeterminacyTest", lambda a, b: an.kinematically_determined(a, b).sigma_min,
           J_oc, J_f, resizable=M),
-        C("analysis.generalized_bases", an.generalized_bases, J_oc, J_f, 1e-9, resizable=M),
-        C("analysis.GeneralizedBases", lambda a, b: an.generalized_bases(a, b).J_ocg, J_oc, J_f,
-          resizable=M, unbatched=(0, 1)),
+        C("analysis.generalized_bases", an.generalized_bases, J_oc, J_f, 1e-9, resizable=M,
+          free_shapes=(2,)),
+        C("analysis.GeneralizedBases", lambda a, b: _field(an.generalized_bases(a, b), "J_ocg"),
+          J_oc, J_f, resizable=M),
         C("analysis.classify", an.classify, G, J_h, 1e-9, resizable=(1,)),
         C("analysis.Classification", lambda a, b: an.classify(a, b).as_dict(), G, J_h,
           resizable=(1,)),
@@ -663,22 +677,25 @@ def _analysis_cases() -> list[Case]:
           resizable=M),
         C("analysis.feasible_joint_projector", an.feasible_joint_projector, J_oc, J_f, 1e-9,
           resizable=M),
-        C("analysis.project_joint_velocity", an.project_joint_velocity, J_oc, J_f, th, 1e-9),
-        C("analysis.project_object_velocity", an.project_object_velocity, J_oc, J_f, Vt, 1e-9),
+        C("analysis.project_joint_velocity", an.project_joint_velocity, J_oc, J_f, th, 1e-9,
+          resizable=(0,)),
+        C("analysis.project_object_velocity", an.project_object_velocity, J_oc, J_f, Vt, 1e-9,
+          resizable=(1,)),
         C("analysis.solve_inverse", an.solve_inverse, kin, Vt[:6], Vt[6:],
-          weights=np.ones(g.n), tol=1e-9, unbatched=("weights",)),
+          weights=np.ones(g.n), tol=1e-9, unbatched=("weights",), free_shapes=("tol",)),
         C("analysis.InverseSolution", lambda v: an.solve_inverse(kin, v).theta_dot, Vt[:6]),
-        C("analysis.solve_inverse#adjust", an.solve_inverse, kin, None, Vt[6:], tol=1e-9),
-        C("analysis.solve_forward", an.solve_forward, kin, th, tol=1e-9),
+        C("analysis.solve_inverse#adjust", an.solve_inverse, kin, None, Vt[6:], tol=1e-9,
+          free_shapes=("tol",)),
+        C("analysis.solve_forward", an.solve_forward, kin, th, tol=1e-9, free_shapes=("tol",)),
         C("analysis.ForwardSolution", lambda t: an.solve_forward(kin, t).V_tilde, th),
         C("analysis.motion_report", an.motion_report, kin, th, Vt),
         C("analysis.MotionReport", lambda t: an.motion_report(kin, t, Vt).contact_rates, th),
         C("analysis.solve_forward#articulated", an.solve_forward, kina,
           np.linspace(-0.2, 0.3, ga.n)),
         C("analysis.input_fields", an.input_fields, g, st, "eq26", mutate=(2,)),
-        C("analysis.controllability", an.controllability, g, st, depth=2, system="eq25",
+        C("analysis.controllability", an.controllability, g, st, depth=1, system="eq25",
           h=1e-4, rtol=1e-6, mutate=("depth", "system", "h", "rtol"),
-          unbatched=("depth", "h", "rtol")),
+          unbatched=("depth", "h", "rtol"), free_shapes=("depth", "h", "rtol")),
         C("analysis.ControllabilityReport", lambda d: an.controllability(g, st, depth=d).rank, 1,
           mutate=(), unbatched=(0,)),
     ]

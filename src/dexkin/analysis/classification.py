@@ -19,7 +19,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin.analysis.linalg import svd_rank
+from dexkin._validation import as_matrix, broadcast_batch, guard_numerics
+from dexkin.analysis.linalg import check_tolerance, svd_rank
+from dexkin.exceptions import ShapeError
 
 __all__ = ["Classification", "Manipulability", "classify", "manipulability"]
 
@@ -80,14 +82,24 @@ class Classification(NamedTuple):
         }
 
 
+@guard_numerics
 def classify(G: ArrayLike, J_h: ArrayLike, tol: float | None = None) -> Classification:
-    """Classify a grasp from ``G (..., 6, k)`` and ``J_h (..., k, n)``.  Batched."""
-    Gm = np.asarray(G, dtype=np.float64)
-    Jh = np.asarray(J_h, dtype=np.float64)
+    """Classify a grasp from ``G (..., 6, k)`` and ``J_h (..., k, n)``.  Batched.
+
+    Raises:
+        ShapeError: when G and J_h are not matrices of real numbers with ``G``'s columns as many
+            as ``J_h``'s rows (k), or their batch axes do not broadcast.
+    """
+    Gm = as_matrix(G, "G")
+    Jh = as_matrix(J_h, "J_h")
+    tol = check_tolerance(tol)
     k, n = Jh.shape[-2], Jh.shape[-1]
-    rG = svd_rank(Gm, tol, name="G").rank
-    rJ = svd_rank(Jh, tol, name="J_h").rank
-    batch = np.broadcast_shapes(Gm.shape[:-2], Jh.shape[:-2])
+    if Gm.shape[-1] != k:
+        raise ShapeError(f"G (..., 6, k) must have as many columns as J_h (..., k, n) has rows; "
+                         f"got G {Gm.shape} and J_h {Jh.shape}")
+    batch = broadcast_batch((Gm, 2), (Jh, 2), names=("G", "J_h"))
+    rG = np.array(np.broadcast_to(svd_rank(Gm, tol, name="G").rank, batch))
+    rJ = np.array(np.broadcast_to(svd_rank(Jh, tol, name="J_h").rank, batch))
     stacked = np.concatenate([np.broadcast_to(Gm, batch + Gm.shape[-2:]),
                               np.swapaxes(np.broadcast_to(Jh, batch + Jh.shape[-2:]), -1, -2)],
                              axis=-2)
@@ -114,9 +126,17 @@ class Manipulability(NamedTuple):
     singular_values: F
 
 
+@guard_numerics
 def manipulability(J: ArrayLike) -> Manipulability:
-    """Yoshikawa-type measures of ``J (..., r, c)``: volume, σ_min, σ_max, isotropy.  Batched."""
-    A = np.asarray(J, dtype=np.float64)
+    """Yoshikawa-type measures of ``J (..., r, c)``: volume, σ_min, σ_max, isotropy.  Batched.
+
+    Raises:
+        ShapeError: J not a matrix of finite real numbers with at least one row and column, or
+            a volume beyond double precision (singular values near 1e300).
+    """
+    A = as_matrix(J, "J")
+    if min(A.shape[-2:]) == 0:
+        raise ShapeError(f"J must have at least one row and one column; got shape {A.shape}")
     s: F = np.linalg.svd(A, compute_uv=False).astype(np.float64)
     smax: F = s[..., 0]
     smin: F = s[..., -1]

@@ -33,6 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin._validation import as_float, as_int, guard_numerics
 from dexkin.analysis.instantaneous import (
     feasible_joint_projector,
     feasible_object_projector,
@@ -49,8 +50,11 @@ __all__ = ["ControllabilityReport", "controllability", "input_fields"]
 F = NDArray[np.float64]
 
 
+@guard_numerics
 def input_fields(grasp: Grasp, state: GraspState, system: str = "eq25") -> F:
     """The input vector fields at ``state``, as columns ``(6 + 5m, k)``: body twist, then η̇."""
+    if system not in ("eq25", "eq26"):
+        raise DexkinError(f"system must be 'eq25' or 'eq26'; got {system!r:.80}")
     kin = grasp.kinematics(state)
     J_oc, J_f, J_d = kin.J_oc, kin.J_f, kin.J_d
     if system == "eq25":
@@ -74,6 +78,11 @@ def _tangent_dimension(grasp: Grasp, state: GraspState) -> tuple[int, F]:
     r = int(np.sum(s > 0.5))
     return r, U[:, :r]
 
+
+#: The deepest Lie brackets :func:`controllability` computes (their count grows exponentially).
+MAX_DEPTH = 8
+#: The largest relative rank tolerance of :func:`controllability`.
+MAX_RTOL = 1e-4
 
 #: Gauss–Newton iterations that close a chain after a move (see :func:`_close_chain`).
 CLOSE_ITERATIONS = 2
@@ -175,6 +184,7 @@ class ControllabilityReport(NamedTuple):
     singular_values: F
 
 
+@guard_numerics
 def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: str = "eq25",
                     h: float = 1e-4, rtol: float = 1e-6) -> ControllabilityReport:
     """Lie-algebra rank test (Chow) for eq. (25) or (26) at one state.
@@ -184,13 +194,22 @@ def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: 
         state: an unbatched state.
         depth: the longest brackets used (1: the inputs only).
         system: ``"eq25"`` (inputs Ṽ_ocg) or ``"eq26"`` (inputs θ̇_gf).
-        h: finite-difference step of the brackets.
-        rtol: relative rank tolerance.
+        h: finite-difference step of the brackets (> 0).
+        rtol: relative rank tolerance, in (0, MAX_RTOL] (a field counts when it adds a direction
+            of relative size 1e3·rtol, so rtol ≥ 1e-3 would count none).
+
+    Raises:
+        DexkinError: a batched state, or an unknown system.
+        ShapeError: depth not an integer in [1, MAX_DEPTH], h not a positive number, rtol out
+            of range.
     """
     if state.batch_shape:
         raise DexkinError("controllability takes one (unbatched) state")
-    if depth < 1:
-        raise DexkinError(f"depth must be ≥ 1; got {depth}")
+    depth = as_int(depth, "depth", minimum=1, maximum=MAX_DEPTH)
+    h = as_float(h, "h", positive=True)
+    rtol = as_float(rtol, "rtol", positive=True, maximum=MAX_RTOL)
+    if system not in ("eq25", "eq26"):
+        raise DexkinError(f"system must be 'eq25' or 'eq26'; got {system!r:.80}")
     dim, tangent = _tangent_dimension(grasp, state)
     fields = _Field(grasp, system, h)
     base = input_fields(grasp, state, system)

@@ -29,8 +29,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import EPS, FEASIBILITY_RTOL
-from dexkin._validation import as_float_array
-from dexkin.analysis.linalg import default_tolerance
+from dexkin._validation import as_float_array, as_matrix, broadcast_batch, guard_numerics
+from dexkin.analysis.kinematic import _pair
+from dexkin.analysis.linalg import check_tolerance, default_tolerance
 from dexkin.exceptions import DexkinError
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.lie import se3
@@ -53,15 +54,24 @@ F = NDArray[np.float64]
 B = NDArray[np.bool_]
 
 
+@guard_numerics
 def pinv(A: ArrayLike, tol: float | None = None) -> F:
-    """Batched Moore–Penrose inverse with dexkin's rank tolerance (analysis.linalg)."""
-    a = np.asarray(A, dtype=np.float64)
+    """Batched Moore–Penrose inverse ``(..., c, r)`` of ``A (..., r, c)``.
+
+    Singular values up to dexkin's rank tolerance (analysis.linalg) are dropped.
+
+    Raises:
+        ShapeError: A not a matrix of finite real numbers, or tol not a number ≥ 0.
+    """
+    a = as_matrix(A, "A")
+    tol = check_tolerance(tol)
     U, s, Vt = np.linalg.svd(a, full_matrices=False)
     t = default_tolerance(s) if tol is None else np.full(a.shape[:-2], float(tol))
     inv = np.where(s > t[..., None], 1.0 / np.where(s > t[..., None], s, 1.0), 0.0)
     return np.swapaxes(Vt, -1, -2) @ (inv[..., :, None] * np.swapaxes(U, -1, -2))
 
 
+@guard_numerics
 def feasible_object_projector(J_oc: ArrayLike, J_f: ArrayLike, tol: float | None = None) -> F:
     """Orthogonal projector ``(..., 6+CDOF, 6+CDOF)`` onto the feasible Ṽ_oc (eq. 16).
 
@@ -71,24 +81,24 @@ def feasible_object_projector(J_oc: ArrayLike, J_f: ArrayLike, tol: float | None
     eq. 25), so it serves as input vector fields and as a chart-free input: the feasible
     velocity nearest a desired one (:func:`project_object_velocity`).
     """
-    A = np.asarray(J_oc, dtype=np.float64)
-    Bm = np.asarray(J_f, dtype=np.float64)
+    A, Bm = _pair(J_oc, J_f)
     C = A - Bm @ (pinv(Bm, tol) @ A)
     return np.eye(A.shape[-1]) - pinv(C, tol) @ C
 
 
+@guard_numerics
 def feasible_joint_projector(J_oc: ArrayLike, J_f: ArrayLike, tol: float | None = None) -> F:
     """Orthogonal projector ``(..., n, n)`` onto the feasible θ̇ (eq. 21): ``J_f θ̇ ∈ R(J_oc)``.
 
     The null space of ``(I − J_oc J_oc⁺) J_f``; the smooth counterpart of J_fgf (eq. 22), as
     :func:`feasible_object_projector` is of J_ocg.
     """
-    A = np.asarray(J_oc, dtype=np.float64)
-    Bm = np.asarray(J_f, dtype=np.float64)
+    A, Bm = _pair(J_oc, J_f)
     C = Bm - A @ (pinv(A, tol) @ Bm)
     return np.eye(Bm.shape[-1]) - pinv(C, tol) @ C
 
 
+@guard_numerics
 def project_joint_velocity(J_oc: ArrayLike, J_f: ArrayLike, theta_dot: ArrayLike,
                            tol: float | None = None) -> tuple[F, F]:
     """The feasible joint velocity nearest ``theta_dot`` and its Ṽ_oc (eqs. 21–23).
@@ -99,14 +109,15 @@ def project_joint_velocity(J_oc: ArrayLike, J_f: ArrayLike, theta_dot: ArrayLike
     Returns:
         ``(θ̇ (..., n), Ṽ_oc (..., 6 + CDOF))``.
     """
-    A = np.asarray(J_oc, dtype=np.float64)
-    Bm = np.asarray(J_f, dtype=np.float64)
-    u = np.asarray(theta_dot, dtype=np.float64)
+    A, Bm = _pair(J_oc, J_f)
+    u = as_float_array(theta_dot, Bm.shape[-1:], "theta_dot")
+    broadcast_batch((A, 2), (Bm, 2), (u, 1), names=("J_oc", "J_f", "theta_dot"))
     th = np.einsum("...ij,...j->...i", feasible_joint_projector(A, Bm, tol), u)
     Vt = np.einsum("...ij,...j->...i", pinv(A, tol), np.einsum("...ij,...j->...i", Bm, th))
     return th, Vt
 
 
+@guard_numerics
 def project_object_velocity(J_oc: ArrayLike, J_f: ArrayLike, V_tilde: ArrayLike,
                             tol: float | None = None) -> tuple[F, F]:
     """The feasible Ṽ_oc nearest ``V_tilde`` and its minimum-norm θ̇ (eqs. 16–19).
@@ -114,9 +125,9 @@ def project_object_velocity(J_oc: ArrayLike, J_f: ArrayLike, V_tilde: ArrayLike,
     Returns:
         ``(θ̇ (..., n), Ṽ_oc (..., 6 + CDOF))``.
     """
-    A = np.asarray(J_oc, dtype=np.float64)
-    Bm = np.asarray(J_f, dtype=np.float64)
-    v = np.asarray(V_tilde, dtype=np.float64)
+    A, Bm = _pair(J_oc, J_f)
+    v = as_float_array(V_tilde, A.shape[-1:], "V_tilde")
+    broadcast_batch((A, 2), (Bm, 2), (v, 1), names=("J_oc", "J_f", "V_tilde"))
     Vt = np.einsum("...ij,...j->...i", feasible_object_projector(A, Bm, tol), v)
     th = np.einsum("...ij,...j->...i", pinv(Bm, tol), np.einsum("...ij,...j->...i", A, Vt))
     return th, Vt
@@ -140,7 +151,7 @@ def _weighted_min_norm(J: F, b: F, weights: F | None, tol: float | None) -> F:
 def _weights(weights: ArrayLike | None, n: int) -> F | None:
     if weights is None:
         return None
-    w = as_float_array(weights, (n,), "weights")
+    w = as_float_array(weights, (n,), "weights", batch=False)
     if np.any(w <= 0):
         raise DexkinError(f"weights must be positive; got {w.tolist()}")
     return w
@@ -179,6 +190,7 @@ class InverseSolution(NamedTuple):
     J_ocg: F | list[F]
 
 
+@guard_numerics
 def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
                   contact_rates: ArrayLike | None = None, *, weights: ArrayLike | None = None,
                   tol: float | None = None, bases: bool = True) -> InverseSolution:
@@ -199,6 +211,7 @@ def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
     """
     g = kin.grasp
     w = _weights(weights, g.n)
+    tol = check_tolerance(tol)
     J_f = kin.J_f
     if object_twist is None and contact_rates is None:
         raise DexkinError("give the object twist, the contact rates, or both")
@@ -342,6 +355,7 @@ def _breaking_contacts(J_oc: F, b: F, m: int, thr: F, feasible: B, tol: float | 
 _MAX_ENUMERATED_CONTACTS = 10
 
 
+@guard_numerics
 def solve_forward(kin: GraspKinematics, joint_velocities: ArrayLike, *,
                   tol: float | None = None, breaking: bool = True,
                   bases: bool = True) -> ForwardSolution:
@@ -357,6 +371,7 @@ def solve_forward(kin: GraspKinematics, joint_velocities: ArrayLike, *,
     from dexkin.analysis.linalg import svd_rank
 
     g = kin.grasp
+    tol = check_tolerance(tol)
     J_oc, J_f = kin.J_oc, kin.J_f
     th = as_float_array(joint_velocities, (g.n,), "joint_velocities")
     b = np.einsum("...ij,...j->...i", J_f, th)
@@ -398,6 +413,7 @@ class MotionReport(NamedTuple):
     contact_point_velocity: F
 
 
+@guard_numerics
 def motion_report(kin: GraspKinematics, theta_dot: ArrayLike, V_tilde: ArrayLike) -> MotionReport:
     """Express a motion (θ̇, Ṽ_oc) in every form a user may want (see :class:`MotionReport`)."""
     from dexkin.contact.montana import relative_velocity

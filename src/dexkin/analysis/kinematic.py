@@ -21,8 +21,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import RANK_RTOL
-from dexkin._validation import as_float_array
-from dexkin.analysis.linalg import default_tolerance, left_null_space, null_space
+from dexkin._validation import as_matrix, broadcast_batch, guard_numerics
+from dexkin.analysis.linalg import (
+    check_tolerance,
+    default_tolerance,
+    left_null_space,
+    null_space,
+)
 from dexkin.exceptions import ShapeError
 
 __all__ = [
@@ -37,16 +42,15 @@ __all__ = [
 F = NDArray[np.float64]
 
 
-def _pair(J_oc: ArrayLike, J_f: ArrayLike) -> tuple[F, F]:
-    A = np.asarray(J_oc, dtype=np.float64)
-    B = np.asarray(J_f, dtype=np.float64)
-    if A.ndim < 2 or B.ndim < 2:
-        raise ShapeError(f"J_oc and J_f must be matrices; got shapes {A.shape}, {B.shape}")
-    A = as_float_array(A, A.shape[-2:], "J_oc")
-    B = as_float_array(B, B.shape[-2:], "J_f")
+def _pair(J_oc: ArrayLike, J_f: ArrayLike, names: tuple[str, str] = ("J_oc", "J_f")
+          ) -> tuple[F, F]:
+    """Validate two matrices with the same number of rows and broadcasting batch axes."""
+    A = as_matrix(J_oc, names[0])
+    B = as_matrix(J_f, names[1])
     if A.shape[-2] != B.shape[-2]:
-        raise ShapeError(f"J_oc and J_f must have the same number of rows (6m); got "
-                         f"{A.shape[-2]} and {B.shape[-2]}")
+        raise ShapeError(f"{names[0]} and {names[1]} must have the same number of rows (6m); "
+                         f"got {A.shape[-2]} and {B.shape[-2]}")
+    broadcast_batch((A, 2), (B, 2), names=names)
     return A, B
 
 
@@ -79,6 +83,7 @@ class ManipulabilityTest(NamedTuple):
     sigma_J_f: F
 
 
+@guard_numerics
 def manipulable(J_oc: ArrayLike, J_f: ArrayLike, tol: float | None = None) -> ManipulabilityTest:
     """Is the system manipulable, R(J_oc) ⊆ R(J_f) (sect. 4.1)?  Batched.
 
@@ -88,6 +93,7 @@ def manipulable(J_oc: ArrayLike, J_f: ArrayLike, tol: float | None = None) -> Ma
         tol: absolute rank tolerance for J_f (default: see :mod:`dexkin.analysis.linalg`).
     """
     A, B = _pair(J_oc, J_f)
+    tol = check_tolerance(tol)
     P, r, s = _range_projector_complement(B, tol)
     res = np.linalg.norm(P @ A, ord=2, axis=(-2, -1)) if A.shape[-1] else np.zeros(A.shape[:-2])
     nA = np.linalg.norm(A, ord=2, axis=(-2, -1)) if A.shape[-1] else np.zeros(A.shape[:-2])
@@ -115,10 +121,12 @@ class DeterminacyTest(NamedTuple):
     any_theta_dot_feasible: NDArray[np.bool_]
 
 
+@guard_numerics
 def kinematically_determined(J_oc: ArrayLike, J_f: ArrayLike,
                              tol: float | None = None) -> DeterminacyTest:
     """Is Ṽ_oc determined by θ̇ (sect. 4.2)?  J_oc full column rank.  Batched."""
     A, B = _pair(J_oc, J_f)
+    tol = check_tolerance(tol)
     P, r, s = _range_projector_complement(A, tol)
     cols = A.shape[-1]
     t = default_tolerance(s) if tol is None else np.full(A.shape[:-2], float(tol))
@@ -145,13 +153,16 @@ class GeneralizedBases(NamedTuple):
     internal: F
 
 
+@guard_numerics
 def generalized_bases(J_oc: ArrayLike, J_f: ArrayLike,
                       tol: float | None = None) -> GeneralizedBases | list[GeneralizedBases]:
     """J_ocg (eq. 17), J_fgf (eq. 22), J_ocgf (eq. 23) and N(J_f); a list for batched input."""
     A, B = _pair(J_oc, J_f)
-    if A.ndim > 2:
-        flatA = A.reshape((-1,) + A.shape[-2:])
-        flatB = np.broadcast_to(B, A.shape[:-2] + B.shape[-2:]).reshape((-1,) + B.shape[-2:])
+    tol = check_tolerance(tol)
+    batch = broadcast_batch((A, 2), (B, 2), names=("J_oc", "J_f"))
+    if batch:
+        flatA = np.broadcast_to(A, batch + A.shape[-2:]).reshape((-1,) + A.shape[-2:])
+        flatB = np.broadcast_to(B, batch + B.shape[-2:]).reshape((-1,) + B.shape[-2:])
         return [generalized_bases(a, b, tol) for a, b in zip(flatA, flatB, strict=True)]  # type: ignore[misc]
     U2 = _basis(left_null_space(B, tol))
     J_ocg = _basis(null_space(U2.T @ A, tol)) if U2.shape[1] else np.eye(A.shape[1])

@@ -15,11 +15,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import RANK_RTOL
-from dexkin._validation import as_float_array
-from dexkin.exceptions import ShapeError
+from dexkin._validation import as_float, as_matrix, guard_numerics
 
-__all__ = ["SVDRank", "default_tolerance", "left_null_space", "null_space", "range_space", "rank",
-           "svd_rank"]
+__all__ = ["SVDRank", "check_tolerance", "default_tolerance", "left_null_space", "null_space",
+           "range_space", "rank", "svd_rank"]
 
 F = NDArray[np.float64]
 
@@ -39,10 +38,16 @@ class SVDRank(NamedTuple):
 
 
 def _matrix(A: ArrayLike, name: str) -> F:
-    a = np.asarray(A, dtype=np.float64)
-    if a.ndim < 2:
-        raise ShapeError(f"{name} must be a matrix (..., rows, cols); got shape {a.shape}")
-    return as_float_array(a, a.shape[-2:], name)
+    return as_matrix(A, name)
+
+
+def check_tolerance(tol: object, name: str = "tol") -> float | None:
+    """An absolute rank tolerance: None (the default rule) or a finite number ≥ 0.
+
+    Raises:
+        ShapeError: for anything else.
+    """
+    return None if tol is None else as_float(tol, name, nonnegative=True)
 
 
 def default_tolerance(singular_values: F) -> F:
@@ -52,15 +57,18 @@ def default_tolerance(singular_values: F) -> F:
     return RANK_RTOL * np.maximum(s1, 1.0)
 
 
+@guard_numerics
 def svd_rank(A: ArrayLike, tol: float | None = None, *, name: str = "A") -> SVDRank:
     """Rank of ``A (..., r, c)`` by SVD, with the singular values and the threshold used."""
     a = _matrix(A, name)
+    tol = check_tolerance(tol)
     s: F = (np.linalg.svd(a, compute_uv=False).astype(np.float64) if min(a.shape[-2:])
             else np.zeros(a.shape[:-2] + (0,)))
     t = default_tolerance(s) if tol is None else np.full(a.shape[:-2], float(tol))
     return SVDRank(np.sum(s > t[..., None], axis=-1), s, t)
 
 
+@guard_numerics
 def rank(A: ArrayLike, tol: float | None = None) -> NDArray[np.int64]:
     """Rank ``(...)`` of ``A (..., r, c)`` (see module doc for the tolerance)."""
     return svd_rank(A, tol).rank
@@ -86,16 +94,19 @@ def _bases(a: F, tol: float | None, which: str) -> F | list[F]:
     return out
 
 
+@guard_numerics
 def null_space(A: ArrayLike, tol: float | None = None) -> F | list[F]:
     """Orthonormal basis ``(c, c − rank)`` of N(A); a list (flattened batch order) when batched."""
-    return _bases(_matrix(A, "A"), tol, "null")
+    return _bases(_matrix(A, "A"), check_tolerance(tol), "null")
 
 
+@guard_numerics
 def range_space(A: ArrayLike, tol: float | None = None) -> F | list[F]:
     """Orthonormal basis ``(r, rank)`` of R(A) (U₁ of eq. 15); a list when batched."""
-    return _bases(_matrix(A, "A"), tol, "range")
+    return _bases(_matrix(A, "A"), check_tolerance(tol), "range")
 
 
+@guard_numerics
 def left_null_space(A: ArrayLike, tol: float | None = None) -> F | list[F]:
     """Orthonormal basis ``(r, r − rank)`` of N(Aᵀ) = R(A)^⊥ (U₂ of eq. 15); a list when batched."""
-    return _bases(_matrix(A, "A"), tol, "left")
+    return _bases(_matrix(A, "A"), check_tolerance(tol), "left")
