@@ -90,7 +90,7 @@ def test_section3_is_manipulable_and_determined() -> None:
 def test_section3_minimum_norm_fingertip_twists() -> None:
     """pinv(J_h) Gᵀ V_po for the object turning at unit rate about the line parallel to Z through
     (1, 0, 0): fingertip 1 still, fingertip 2 (0.8660, 1.4423, 0, 0, 0, 0.2885) in magnitude,
-    the last two exactly 75/52 and 15/52 (REFERENCE.md §6)."""
+    the last two exactly 75/52 and 15/52 (docs/references.md §6)."""
     g, st = section3_grasp()
     kin = g.kinematics(st)
     w, q = np.array([0, 0, 1.0]), np.array([1.0, 0, 0])

@@ -205,11 +205,17 @@ def test_free_finger_poses_given_in_the_input_are_updated(tmp_path: Path) -> Non
 
 
 def test_relative_urdf_paths_are_rewritten(tmp_path: Path) -> None:
+    """A relative `urdf:` is rewritten so that it names the same file from the new folder.
+
+    Only a missing URDF extra (yourdfpy) skips; any build error fails.
+    """
+    pytest.importorskip("yourdfpy")
     path = EXAMPLES / "hand_three_finger_sphere.yaml"
-    try:
-        built = build_scenario(load_scenario(path))
-    except DexkinError as exc:  # the URDF support is optional
-        pytest.skip(f"cannot build {path.name}: {exc}")
+    built = build_scenario(load_scenario(path))
     r = optimize_grasp(built, "margin", steps=1, source=path.read_text())
     out = r.write(tmp_path / "hand.yaml")
+    before = [f["urdf"] for f in yaml.safe_load(path.read_text())["fingers"]]
+    after = [f["urdf"] for f in yaml.safe_load(out.read_text())["fingers"]]
+    assert all(not Path(u).is_absolute() for u in before)  # the example uses relative paths
+    assert [(tmp_path / u).resolve() for u in after] == [(EXAMPLES / u).resolve() for u in before]
     build_scenario(load_scenario(out))  # the URDF is found from tmp_path

@@ -79,7 +79,7 @@ def test_montana_batches(pair_eta, batch) -> None:
 
 @pytest.mark.parametrize("rho", [0.7, 1.0, 2.5])
 def test_sphere_finger_rolling_on_plane_closed_form(rho: float) -> None:
-    """REFERENCE §2: u̇_f = −ω_y, v̇_f = ω_x / cos u_f, ẋ = −ρ(ω_x sin ψ + ω_y cos ψ),
+    """docs/references.md §2: u̇_f = −ω_y, v̇_f = ω_x / cos u_f, ẋ = −ρ(ω_x sin ψ + ω_y cos ψ),
     ẏ = ρ(ω_y sin ψ − ω_x cos ψ), ψ̇ = −ω_x tan u_f."""
     pair = ContactPair(Plane(), Sphere(rho))
     rng = np.random.default_rng(13)

@@ -21,8 +21,8 @@ def _plan_of(moves, goal):
 
 
 def test_a_straight_roll_turns_the_ball_by_d_over_rho_about_n_cross_e() -> None:
-    """REFERENCE §5: rolling a distance d along e turns the ball by d/ρ about n × e; checked
-    against simulate (contact rates from the state), not against roll() alone."""
+    """docs/references.md §5: rolling a distance d along e turns the ball by d/ρ about n × e;
+    checked against simulate (contact rates from the state), not against roll() alone."""
     rho = 0.5
     g, st = ball_on_table(rho, 0.3)
     D = np.array([0.3, -0.4])

@@ -55,7 +55,7 @@ def test_the_grasp_is_exactly_on_the_boundary(example) -> None:
 def test_minimum_norm_object_manipulation_brings_the_contacts_together(example) -> None:
     """The paper's claim, at the first instant: the contact rates of the minimum-norm solution
     of eq. (12) decrease the angle between the contacts.  Their sizes are the paper's rolling
-    rates 1 and 67/52 (REFERENCE §6) divided by ρ_o (1/ρ_f + 1/ρ_o) = 6, the ratio of the
+    rates 1 and 67/52 (docs/references.md §6) divided by ρ_o (1/ρ_f + 1/ρ_o) = 6, the ratio of the
     rolling rate to α̇_o for a ball of radius 0.2 rolling on the unit ball."""
     grasp, state = example.section3_grasp()
     kin = grasp.kinematics(state)

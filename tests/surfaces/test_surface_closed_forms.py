@@ -1,4 +1,4 @@
-"""Reference values: the closed forms of REFERENCE.md §1 (M, K, T) and a symbolic second route.
+"""Reference values: the closed forms of docs/references.md §1 (M, K, T), and a symbolic route.
 
 Sphere, plane, cylinder, spheroid and torus are checked against the table to 1e-12.  The
 triaxial ellipsoid (non-orthogonal chart, not in the table) and a non-orthogonal curved chart are
