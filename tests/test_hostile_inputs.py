@@ -69,6 +69,8 @@ class Case:
             outputs are still refused.
         free_shapes: arguments whose value sets the output shapes (rank tolerances: the sizes
             of bases).
+        predicate: the function answers a question (True/False) about its arguments rather
+            than refusing them: any finite output is fine.
     """
 
     name: str
@@ -80,14 +82,16 @@ class Case:
     unbatched: tuple[int | str, ...] = ()
     nonfinite_ok: bool = False
     free_shapes: tuple[int | str, ...] = ()
+    predicate: bool = False
 
 
 def C(name: str, fn: Callable[..., Any], *args: Any, mutate: tuple[int | str, ...] | None = None,
       resizable: tuple[int | str, ...] = (), unbatched: tuple[int | str, ...] = (),
       nonfinite_ok: bool = False, free_shapes: tuple[int | str, ...] = (),
-      **kwargs: Any) -> Case:
+      predicate: bool = False, **kwargs: Any) -> Case:
     """Shorthand for :class:`Case`."""
-    return Case(name, fn, args, kwargs, mutate, resizable, unbatched, nonfinite_ok, free_shapes)
+    return Case(name, fn, args, kwargs, mutate, resizable, unbatched, nonfinite_ok, free_shapes,
+                predicate)
 
 
 # ---------------------------------------------------------------------------------- variants
@@ -258,7 +262,7 @@ def _check_case(case: Case, rng: np.random.Generator) -> list[str]:
             else:
                 failures.extend(f"{where}: {p}" for p in _problems(
                     out, None if case.nonfinite_ok else ref_leaves))
-                if label in ("empty", "batch2", "shape") or label == "none":
+                if label in ("empty", "batch2", "shape", "none") or case.predicate:
                     continue
                 if label in DTYPE_VARIANTS:
                     failures.append(f"{where}: accepted")
@@ -270,7 +274,8 @@ def _check_case(case: Case, rng: np.random.Generator) -> list[str]:
                     failures.append(f"{where}: output shape {got[diff[0]]} at {diff[0] or 'result'}"
                                     f" instead of {ref_shapes[diff[0]]}")
         # The shape and batch variants, judged together.
-        if "shape" in results and results["shape"][0] == "ok" and key not in case.resizable:
+        if "shape" in results and results["shape"][0] == "ok" and key not in case.resizable \
+                and not case.predicate:
             failures.append(f"{case.name} [{key!r} shape]: a last axis one too long is accepted")
         if "empty" in results and key not in case.unbatched:
             two_kind, two = results["batch2"]
@@ -815,7 +820,7 @@ def _fast_cases() -> list[Case]:
         C("fast.CompiledGrasp.evaluate", cg.evaluate, th, g_po, eta),
         C("fast.FastKinematics", lambda e: cg.evaluate(th, g_po, e).J_oc, eta),
         C("fast.CompiledGrasp.evaluate_state", cg.evaluate_state, st, mutate=()),
-        C("fast.CompiledGrasp.valid_single", cg.valid_single, th, g_po, eta),
+        C("fast.CompiledGrasp.valid_single", cg.valid_single, th, g_po, eta, predicate=True),
         C("fast.CompiledGrasp.forward_kinematics", cg.forward_kinematics, th[None]),
         C("fast.FastPipeline", pipe, th, g_po, eta, Vt, td, tol=1e-9, unbatched=("tol",)),
         C("fast.UnsupportedGraspError", lambda: isinstance(CompiledGrasp(g), CompiledGrasp)),

@@ -32,8 +32,8 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin.exceptions import DexkinError, ShapeError
 
 __all__ = ["as_float", "as_float_array", "as_int", "as_matrix", "broadcast_batch",
-           "check_finite_result", "cross", "first_index", "guard_numerics", "read_text_file",
-           "short_repr"]
+           "call_guarded", "check_finite_result", "cross", "first_index", "guard_numerics",
+           "read_text_file", "short_repr"]
 
 #: Kinds of NumPy dtypes converted to float64: boolean, signed and unsigned integer, floating.
 _REAL_KINDS = "biuf"
@@ -180,12 +180,15 @@ def as_int(x: object, name: str, *, minimum: int | None = None, maximum: int | N
     Raises:
         error: for anything else, or a value outside ``[minimum, maximum]``.
     """
-    kind = ("a positive integer" if minimum == 1 else "a non-negative integer" if minimum == 0
-            else f"an integer ≥ {minimum}" if minimum is not None else "an integer")
-    msg = (f"{name} must be {kind}{'' if maximum is None else f' ≤ {maximum}'}; got "
-           f"{short_repr(x)}")
+    def refuse() -> DexkinError:
+        kind = ("a positive integer" if minimum == 1 else "a non-negative integer"
+                if minimum == 0 else f"an integer ≥ {minimum}" if minimum is not None
+                else "an integer")
+        return error(f"{name} must be {kind}{'' if maximum is None else f' ≤ {maximum}'}; "
+                     f"got {short_repr(x)}")
+
     if isinstance(x, (bool, np.bool_)):
-        raise error(msg)
+        raise refuse()
     if isinstance(x, (int, np.integer)):
         v = int(x)
     elif isinstance(x, (float, np.floating)) and math.isfinite(float(x)) \
@@ -194,9 +197,9 @@ def as_int(x: object, name: str, *, minimum: int | None = None, maximum: int | N
     elif isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "iuf":
         return as_int(x[()], name, minimum=minimum, maximum=maximum, error=error)
     else:
-        raise error(msg)
+        raise refuse()
     if (minimum is not None and v < minimum) or (maximum is not None and v > maximum):
-        raise error(msg)
+        raise refuse()
     return v
 
 
@@ -293,22 +296,27 @@ def guard_numerics(fn: _F) -> _F:
 
     @functools.wraps(fn)
     def guarded(*args: Any, **kwargs: Any) -> Any:
-        if getattr(_guard, "active", False):
-            return fn(*args, **kwargs)
-        _guard.active = True
-        try:
-            with np.errstate(over="raise", invalid="raise", divide="raise"):
-                result = fn(*args, **kwargs)
-        except FloatingPointError as exc:
-            raise ShapeError(
-                f"{what}: {exc} — an input is out of the range double precision can handle "
-                "(magnitudes near 1e300?)") from None
-        finally:
-            _guard.active = False
-        check_finite_result(result, what)
-        return result
+        return call_guarded(what, fn, *args, **kwargs)
 
     return guarded  # type: ignore[return-value]
+
+
+def call_guarded(what: str, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+    """``fn(*args, **kwargs)`` under the checks of :func:`guard_numerics` (``what`` names it)."""
+    if getattr(_guard, "active", False):
+        return fn(*args, **kwargs)
+    _guard.active = True
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            result = fn(*args, **kwargs)
+    except FloatingPointError as exc:
+        raise ShapeError(
+            f"{what}: {exc} — an input is out of the range double precision can handle "
+            "(magnitudes near 1e300?)") from None
+    finally:
+        _guard.active = False
+    check_finite_result(result, what)
+    return result
 
 
 def read_text_file(path: Path, what: str, error: type[Exception]) -> str:

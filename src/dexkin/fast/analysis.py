@@ -28,10 +28,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import EPS, FEASIBILITY_RTOL, RANK_RTOL
-from dexkin._validation import as_float_array
+from dexkin._validation import as_float_array, guard_numerics
 from dexkin.analysis.instantaneous import ForwardSolution, InverseSolution
 from dexkin.analysis.kinematic import DeterminacyTest, ManipulabilityTest
-from dexkin.exceptions import DexkinError
+from dexkin.analysis.linalg import check_tolerance
+from dexkin.exceptions import DexkinError, ShapeError
 from dexkin.fast.compiled import CompiledGrasp, FastKinematics
 
 __all__ = ["Factors", "GraspAnalysis", "analyse", "factorize", "solve_forward", "solve_inverse"]
@@ -96,7 +97,7 @@ def _block_svd(cg: CompiledGrasp, J_pf: F, tol: float | None) -> _BlockSVD:
     keep = s > t[:, None, None]
     rank = keep.sum(axis=(-2, -1))
     allsig = np.zeros((B, min(6 * m, n)))
-    flat = -np.sort(-s.reshape(B, -1), axis=-1)
+    flat = -np.sort(-s.reshape(B, s.shape[1] * s.shape[2]), axis=-1)
     allsig[:, :flat.shape[1]] = flat
     return _BlockSVD(U, s, Vt, cols, t, keep, rank, allsig)
 
@@ -111,14 +112,16 @@ def _norm2(X: F) -> F:
     return np.sqrt(np.maximum(lam, 0.0))
 
 
+@guard_numerics
 def factorize(cg: CompiledGrasp, kin: FastKinematics, tol: float | None = None) -> Factors:
     """The SVDs of J_f and J_oc for a flat batch (see the module docstring)."""
+    tol = check_tolerance(tol)
     J_pf = kin.J_pf.reshape((-1,) + kin.J_pf.shape[-3:])
     J_oc = kin.J_oc.reshape((-1,) + kin.J_oc.shape[-2:])
     if cg.block_diagonal and cg._uniform_blocks:
         fsvd: _SVD | _BlockSVD = _block_svd(cg, J_pf, tol)
     else:
-        fsvd = _svd(J_pf.reshape(J_pf.shape[0], -1, J_pf.shape[-1]), tol)
+        fsvd = _svd(J_pf.reshape(J_pf.shape[0], 6 * J_pf.shape[1], J_pf.shape[-1]), tol)
     return Factors(fsvd, _svd(J_oc, tol))
 
 
@@ -156,6 +159,7 @@ class GraspAnalysis(NamedTuple):
     factors: Factors
 
 
+@guard_numerics
 def analyse(cg: CompiledGrasp, kin: FastKinematics, tol: float | None = None,
             factors: Factors | None = None) -> GraspAnalysis:
     """Manipulable (R(J_oc) ⊆ R(J_f)) and kinematically determined (J_oc full column rank).
@@ -170,6 +174,7 @@ def analyse(cg: CompiledGrasp, kin: FastKinematics, tol: float | None = None,
         factors: reuse factorizations from an earlier call with the same ``kin`` and ``tol``.
     """
     batch = kin.J_oc.shape[:-2]
+    tol = check_tolerance(tol)
     fac = factors if factors is not None else factorize(cg, kin, tol)
     J_oc = kin.J_oc.reshape((-1,) + kin.J_oc.shape[-2:])
     J_f = kin.J_f.reshape((-1,) + kin.J_f.shape[-2:])
@@ -211,7 +216,8 @@ def _block_pinv_apply(f: _BlockSVD, b: F, n: int) -> F:
     inv = np.where(f.keep, 1.0 / np.where(f.keep, f.s, 1.0), 0.0)
     y = _mv(np.swapaxes(f.Vt, -1, -2), inv * _mv(np.swapaxes(f.U, -1, -2), bb))  # (B, m, n_f)
     out = np.zeros((B, n))
-    np.put_along_axis(out, f.cols.reshape(1, -1).repeat(B, 0), y.reshape(B, -1), axis=1)
+    np.put_along_axis(out, f.cols.reshape(1, -1).repeat(B, 0), y.reshape(B, f.cols.size),
+                      axis=1)
     return out
 
 
@@ -225,23 +231,32 @@ def _jf_pinv_apply(cg: CompiledGrasp, kin_flat_Jpf: F, f: _SVD | _BlockSVD, b: F
     Jw = kin_flat_Jpf * s
     if isinstance(f, _BlockSVD):
         return s * _block_pinv_apply(_block_svd(cg, Jw, tol), b, n)
-    return s * _pinv_apply(_svd(Jw.reshape(Jw.shape[0], -1, n), tol), b)
+    return s * _pinv_apply(_svd(Jw.reshape(Jw.shape[0], 6 * Jw.shape[1], n), tol), b)
 
 
 def _weights(weights: ArrayLike | None, n: int) -> F | None:
     if weights is None:
         return None
-    w = as_float_array(weights, (n,), "weights")
+    w = as_float_array(weights, (n,), "weights", batch=False)
     if np.any(w <= 0):
         raise DexkinError(f"weights must be positive; got {w.tolist()}")
     return w
 
 
 def _flat_vec(x: ArrayLike, k: int, name: str, B: int, batch: tuple[int, ...]) -> F:
+    """``x (..., k)`` broadcast to the states' batch and flattened ``(B, k)``."""
     v = as_float_array(x, (k,), name)
+    try:
+        ok = np.broadcast_shapes(v.shape[:-1], batch) == batch
+    except ValueError:
+        ok = False
+    if not ok:
+        raise ShapeError(f"{name} has batch axes {v.shape[:-1]}, which do not broadcast to the "
+                         f"batch {batch} of the states")
     return np.broadcast_to(v, batch + (k,)).reshape(B, k)
 
 
+@guard_numerics
 def solve_inverse(cg: CompiledGrasp, kin: FastKinematics, object_twist: ArrayLike | None = None,
                   contact_rates: ArrayLike | None = None, *, weights: ArrayLike | None = None,
                   tol: float | None = None, factors: Factors | None = None) -> InverseSolution:
@@ -263,6 +278,7 @@ def solve_inverse(cg: CompiledGrasp, kin: FastKinematics, object_twist: ArrayLik
     B = int(np.prod(batch, dtype=np.int64))
     n, c = cg.n, 6 + cg.cdof
     w = _weights(weights, n)
+    tol = check_tolerance(tol)
     if object_twist is None and contact_rates is None:
         raise DexkinError("give the object twist, the contact rates, or both")
     J_oc = kin.J_oc.reshape(B, 6 * cg.m, c)
@@ -322,6 +338,7 @@ def solve_inverse(cg: CompiledGrasp, kin: FastKinematics, object_twist: ArrayLik
     return out("dextrous", th, Vt, res, thr, unique_f)
 
 
+@guard_numerics
 def solve_forward(cg: CompiledGrasp, kin: FastKinematics, joint_velocities: ArrayLike, *,
                   tol: float | None = None, factors: Factors | None = None) -> ForwardSolution:
     """Batched :func:`dexkin.analysis.solve_forward` (``breaking=False, bases=False``).
@@ -331,6 +348,7 @@ def solve_forward(cg: CompiledGrasp, kin: FastKinematics, joint_velocities: Arra
     batch = kin.J_oc.shape[:-2]
     B = int(np.prod(batch, dtype=np.int64))
     n, c, m = cg.n, 6 + cg.cdof, cg.m
+    tol = check_tolerance(tol)
     fac = factors if factors is not None else factorize(cg, kin, tol)
     th = _flat_vec(joint_velocities, n, "joint_velocities", B, batch)
     J_oc = kin.J_oc.reshape(B, 6 * m, c)

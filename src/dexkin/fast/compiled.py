@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import ROTATION_TOL
-from dexkin._validation import as_float_array
+from dexkin._validation import as_float_array, call_guarded
 from dexkin.contact.models import (
     ContactModel,
     FixedContact,
@@ -354,9 +354,16 @@ class CompiledGrasp:
                 input gives NaN or wrong numbers instead of an error).
 
         Raises:
-            ShapeError: wrong shapes or non-finite values (``check``).
+            ShapeError: wrong shapes or non-finite values, or a result beyond double precision
+                (inputs near 1e300) (``check``).
             ChartDomainError: coordinates outside a chart's domain (``check``).
         """
+        if check:
+            return call_guarded("CompiledGrasp.evaluate", self._evaluate, theta, g_po, eta, True)
+        return self._evaluate(theta, g_po, eta, False)
+
+    def _evaluate(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike,
+                  check: bool) -> FastKinematics:
         th, g, e, batch = self._inputs(theta, g_po, eta, check)
         out = self._evaluate_flat(th, g, e, check)
         if batch == (out.J_oc.shape[0],):
@@ -370,7 +377,18 @@ class CompiledGrasp:
         return self.evaluate(*self.state_arrays(state), check=check)
 
     def forward_kinematics(self, th: F) -> tuple[F, F, F]:
-        """Flat ``th (B, n)`` → ``(R_pl (B, m, 3, 3), p_pl (B, m, 3), J_pf (B, m, 6, n))``."""
+        """Flat ``th (B, n)`` → ``(R_pl (B, m, 3, 3), p_pl (B, m, 3), J_pf (B, m, 6, n))``.
+
+        Raises:
+            ShapeError: th not a finite real ``(B, n)`` array.
+        """
+        return call_guarded("CompiledGrasp.forward_kinematics", self._forward_kinematics,
+                            as_float_array(th, (self.n,), "th"))
+
+    def _forward_kinematics(self, th: F) -> tuple[F, F, F]:
+        if th.ndim != 2:
+            raise ShapeError(f"th must be a flat batch of shape (B, {self.n}); got shape "
+                             f"{th.shape}")
         B = th.shape[0]
         m, nmax = self.m, self.n_max
         q = np.einsum("bn,mjn->bmj", th, self._A)  # (B, m, nmax) joint values of each chain
@@ -392,7 +410,7 @@ class CompiledGrasp:
 
     def _evaluate_flat(self, th: F, g_po: F, eta: F, check: bool) -> FastKinematics:
         B, m, n = th.shape[0], self.m, self.n
-        R_pl, p_pl, J_pf = self.forward_kinematics(th)
+        R_pl, p_pl, J_pf = self._forward_kinematics(th)
         # The object in each link frame, from the kinematics (not from η), as the reference.
         Ri, pi = _se3.inverse(R_pl, p_pl)
         R_po, p_po = g_po[:, None, :3, :3], g_po[:, None, :3, 3]

@@ -22,9 +22,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import EPS, FEASIBILITY_RTOL, RANK_RTOL
+from dexkin._validation import as_float_array, as_int, broadcast_batch, call_guarded
 from dexkin.analysis.instantaneous import ForwardSolution, InverseSolution
 from dexkin.analysis.kinematic import DeterminacyTest, ManipulabilityTest
-from dexkin.exceptions import DexkinError
+from dexkin.analysis.linalg import check_tolerance
+from dexkin.exceptions import DexkinError, ShapeError
 from dexkin.fast.analysis import analyse, solve_forward, solve_inverse
 from dexkin.fast.compiled import (
     _FIXED,
@@ -180,7 +182,49 @@ class FastPipeline:
             stage: for timing the stages of the numba backend: 0 stops after the forward
                 kinematics and body Jacobians, 1 after the matrices,
                 2 after the section 4 tests (the later results are then zeros); 3, all.
+
+        With ``check``, every input is validated (dtypes, shapes, finiteness, rigid transform,
+        chart domains, broadcasting batch axes — an empty batch gives empty results) and a
+        result beyond double precision (inputs near 1e300) raises a ShapeError instead of being
+        returned.  ``check=False`` skips all of it (the lean path for a controller feeding
+        states it built itself; bad input then gives NaN or wrong numbers).
         """
+        if not check:
+            return self._run(theta, g_po, eta, V_tilde, theta_dot, tol, False, stage)
+        tol = check_tolerance(tol)
+        stage = as_int(stage, "stage", minimum=0, maximum=3)
+        if self.backend == "numpy":
+            args = self._broadcast(theta, g_po, eta, V_tilde, theta_dot)
+            return call_guarded("FastPipeline", self._run, *args, tol, True, stage)
+        # Numba: one plain state passes the fast scalar test; anything else the validators.
+        single = (self.cg.valid_single(theta, g_po, eta)
+                  and isinstance(V_tilde, np.ndarray) and V_tilde.shape == (self._c,)
+                  and isinstance(theta_dot, np.ndarray) and theta_dot.shape == (self.cg.n,)
+                  and V_tilde.dtype == np.float64 and theta_dot.dtype == np.float64)
+        if not single:
+            theta, g_po, eta, V_tilde, theta_dot = self._broadcast(theta, g_po, eta, V_tilde,
+                                                                  theta_dot)
+        return self._run(theta, g_po, eta, V_tilde, theta_dot, tol, not single, stage,
+                         finite=True)
+
+    def _broadcast(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike, V_tilde: ArrayLike,
+                   theta_dot: ArrayLike) -> tuple[F, F, F, F, F]:
+        """The five inputs validated (dtype, trailing shapes) and broadcast to one batch."""
+        cg = self.cg
+        th = as_float_array(theta, (cg.n,), "theta")
+        g = as_float_array(g_po, (4, 4), "g_po")
+        e = as_float_array(eta, (cg.m, 5), "eta")
+        Vt = as_float_array(V_tilde, (self._c,), "V_tilde")
+        td = as_float_array(theta_dot, (cg.n,), "theta_dot")
+        batch = broadcast_batch((th, 1), (g, 2), (e, 2), (Vt, 1), (td, 1),
+                                names=("theta", "g_po", "eta", "V_tilde", "theta_dot"))
+        return tuple(np.broadcast_to(x, batch + x.shape[x.ndim - k:])  # type: ignore[return-value]
+                     for x, k in ((th, 1), (g, 2), (e, 2), (Vt, 1), (td, 1)))
+
+    def _run(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike, V_tilde: ArrayLike,
+             theta_dot: ArrayLike, tol: float | None, check: bool, stage: int,
+             finite: bool = False) -> PipelineResult:
+        """Both backends; ``check`` validates the states, ``finite`` refuses NaN/inf results."""
         cg = self.cg
         if self.backend == "numpy":
             kin = cg.evaluate(theta, g_po, eta, check=check)
@@ -190,8 +234,6 @@ class FastPipeline:
             fwd = solve_forward(cg, kin, theta_dot, tol=tol, factors=an.factors)
             return PipelineResult(kin.J_oc, kin.J_f, kin.G, kin.J_h, an.manipulability,
                                   an.determinacy, inv, fwd, "numpy")
-        if check and cg.valid_single(theta, g_po, eta):
-            check = False
         th, g, e, batch = cg._inputs(theta, g_po, eta, check)
         if check:
             for grp in cg._obj_groups:
@@ -207,6 +249,8 @@ class FastPipeline:
                      _kernel_array(Vt), _kernel_array(td), *self._consts,
                      -1.0 if tol is None else float(tol), RANK_RTOL, FEASIBILITY_RTOL, EPS,
                      int(stage), *out.arrays())
+        if finite:
+            out.check_finite(Vt, td)
         return out.result(batch, Vt, td, n, c, m)
 
 
@@ -249,6 +293,14 @@ class _Outputs:
         self.Vt_fwd, self.res_fwd, self.thr_fwd = z((B, c)), z(B), z(B)
         self.per_fwd = z((B, m))
         self.used_svd = z(B, dtype=np.bool_)
+
+    def check_finite(self, *inputs: F) -> None:
+        """Refuse NaN or inf in any float output (one pass over all of them)."""
+        floats = [a for a in self.arrays() if a.dtype == np.float64] + list(inputs)
+        if not np.isfinite(np.concatenate([a.ravel() for a in floats])).all():
+            raise ShapeError(
+                "FastPipeline gives a non-finite result: its inputs are out of the range double "
+                "precision can handle (magnitudes near 1e300?)")
 
     def arrays(self) -> tuple[Any, ...]:
         return (self.J_oc, self.J_f, self.G, self.J_h, self.sig_f, self.rank_f, self.man_res,

@@ -16,15 +16,21 @@ least aligned with n, and y = z × x.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array, broadcast_batch, cross, first_index
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    broadcast_batch,
+    cross,
+    first_index,
+    guard_numerics,
+)
 from dexkin.contact.models import ContactModel, get_contact_model
-from dexkin.exceptions import DexkinError, ShapeError
+from dexkin.exceptions import DexkinError, FrictionModelError, ShapeError
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 
@@ -50,14 +56,14 @@ class Friction:
     torsional: float | None = None
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.mu) and self.mu >= 0):
-            raise DexkinError(f"friction mu must be a finite number ≥ 0; got {self.mu!r}")
-        if self.torsional is not None and not (
-                math.isfinite(self.torsional) and self.torsional >= 0):
-            raise DexkinError(
-                f"torsional friction must be a finite number ≥ 0 or None; got {self.torsional!r}")
+        object.__setattr__(self, "mu", as_float(self.mu, "friction mu", nonnegative=True,
+                                                error=FrictionModelError))
+        if self.torsional is not None:
+            object.__setattr__(self, "torsional", as_float(
+                self.torsional, "torsional friction", nonnegative=True, error=FrictionModelError))
 
 
+@guard_numerics
 def frame_from_normal(point: ArrayLike, normal: ArrayLike) -> F:
     """Contact frame at ``point`` with z along ``normal`` (see module doc for x, y).
 
@@ -139,18 +145,15 @@ class GraspContact:
         else:
             if self.point is None or self.normal is None:
                 raise DexkinError(f"{label}: needs a finger surface, or a point and a normal")
-            p = np.asarray(self.point, dtype=np.float64)
-            n = np.asarray(self.normal, dtype=np.float64)
-            if p.shape != (3,) or n.shape != (3,) or not np.all(np.isfinite(p)) \
-                    or not np.all(np.isfinite(n)):
-                raise DexkinError(f"{label}: point and normal must be finite 3-vectors; got "
-                                  f"point {np.asarray(self.point).tolist()}, normal "
-                                  f"{np.asarray(self.normal).tolist()}")
-            nn = float(np.linalg.norm(n))
+            p = as_float_array(self.point, (3,), f"{label}: point", batch=False)
+            n = as_float_array(self.normal, (3,), f"{label}: normal", batch=False)
+            big = float(np.max(np.abs(n)))  # the norm as big·‖n/big‖: no overflow
+            unit = n / big if big > 0 else n
+            nn = big * float(np.linalg.norm(unit))
             if nn < MIN_NORMAL_NORM:
                 raise DexkinError(f"{label}: normal must be non-zero; got {n.tolist()}")
             object.__setattr__(self, "point", p)
-            object.__setattr__(self, "normal", n / nn)
+            object.__setattr__(self, "normal", unit / np.linalg.norm(unit))
 
     @property
     def has_surface(self) -> bool:

@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin._validation import as_matrix
 from dexkin.exceptions import ShapeError
 from dexkin.grasp.grasp import GraspKinematics
 
@@ -111,8 +112,8 @@ def to_blockwise(G: F | PalmAxes, J_h: F | None = None, kinds: Sequence[str] | N
         G, J_h, kinds = G.G, G.J_h, G.kinds
     if J_h is None or kinds is None:
         raise ShapeError("to_blockwise needs (G, J_h, kinds) or a PalmAxes")
-    Gm = np.asarray(G, dtype=np.float64)
-    Jm = np.asarray(J_h, dtype=np.float64)
+    Gm = as_matrix(G, "G")
+    Jm = as_matrix(J_h, "J_h")
     if Gm.ndim < 2 or Gm.shape[-2] != 6:
         raise ShapeError(f"G must have shape (..., 6, k); got shape {Gm.shape}")
     n_cols = Gm.shape[-1]

@@ -30,7 +30,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CLOSURE_TOL
-from dexkin._validation import as_float_array, broadcast_batch
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    as_int,
+    broadcast_batch,
+    guard_numerics,
+)
 from dexkin.contact.location import locate_contact
 from dexkin.contact.montana import contact_jacobian
 from dexkin.contact.pair import ContactPair
@@ -61,6 +67,24 @@ class GraspState:
     object_pose: F
     finger_configs: tuple[F, ...]
     eta: F
+
+    def __post_init__(self) -> None:
+        # Real finite arrays; object_pose and eta broadcast to one batch.
+        g = as_float_array(self.object_pose, (4, 4), "object_pose")
+        e = as_float_array(self.eta, (5,), "eta")
+        if e.ndim < 2:
+            raise ShapeError(f"eta must have shape (..., m, 5); got shape {e.shape}")
+        if not isinstance(self.finger_configs, (tuple, list)):
+            raise ShapeError(f"finger_configs must be a tuple of arrays (one per finger); got "
+                             f"{type(self.finger_configs).__name__}")
+        configs = tuple(as_float_array(c, (), f"finger_configs[{i}]")
+                        for i, c in enumerate(self.finger_configs))
+        batch = broadcast_batch((g, 2), (e, 2), names=("object_pose", "eta"))
+        object.__setattr__(self, "object_pose",
+                           g if g.shape[:-2] == batch else np.broadcast_to(g, batch + (4, 4)))
+        object.__setattr__(self, "eta",
+                           e if e.shape[:-2] == batch else np.broadcast_to(e, batch + e.shape[-2:]))
+        object.__setattr__(self, "finger_configs", configs)
 
     @property
     def batch_shape(self) -> tuple[int, ...]:
@@ -157,7 +181,7 @@ class Grasp:
 
     def pair(self, k: int) -> ContactPair:
         """The ContactPair (object surface, finger surface) of surface contact k."""
-        c = self.contacts[k]
+        c = self.contacts[as_int(k, "contact index k", minimum=0, maximum=self.m - 1)]
         if c.surface is None or self.object_surface is None:
             raise MissingGeometryError(
                 f"contact {k} ({c.label}) is a point contact: it has no surface geometry")
@@ -183,6 +207,7 @@ class Grasp:
         c = self.contacts[k]
         return c.surface_pose @ self.pair(k).g_fo(eta_k) @ se3.inverse(self.object_surface_pose)
 
+    @guard_numerics
     def state(self, object_pose: ArrayLike,
               finger_configs: Mapping[str, ArrayLike] | Sequence[ArrayLike | None] | None = None,
               eta: ArrayLike | None = None, *, check_closure: bool = True,
@@ -205,22 +230,28 @@ class Grasp:
             closure_tol: tolerance on the closure residual.
         """
         g_po = se3.check_transform(object_pose, "object_pose")
+        closure_tol = as_float(closure_tol, "closure_tol", positive=True)
         batch = g_po.shape[:-2]
         configs: list[F | None] = [None] * len(self.fingers)
         if isinstance(finger_configs, Mapping):
             for name, cfg in finger_configs.items():
                 self.finger(name)
-                configs[self._index[name]] = None if cfg is None else np.asarray(cfg, float)
+                configs[self._index[name]] = cfg  # type: ignore[assignment]
         elif finger_configs is not None:
             if len(finger_configs) != len(self.fingers):
                 raise ShapeError(f"finger_configs needs {len(self.fingers)} entries (one per "
                                  f"finger); got {len(finger_configs)}")
-            configs = [None if c is None else np.asarray(c, float) for c in finger_configs]
+            configs = list(finger_configs)  # type: ignore[arg-type]
         if eta is None:
             E = np.full(batch + (self.m, 5), np.nan)
         else:
-            E = np.array(np.broadcast_to(
-                as_float_array(eta, (self.m, 5), "eta", finite=False), batch + (self.m, 5)))
+            E0 = as_float_array(eta, (self.m, 5), "eta", finite=False)
+            if np.any(np.isinf(E0)):
+                raise ShapeError("eta must hold finite numbers, or NaN rows for unknown contact "
+                                 "coordinates; got inf")
+            batch = broadcast_batch((g_po, 2), (E0, 2), names=("object_pose", "eta"))
+            g_po = np.broadcast_to(g_po, batch + (4, 4))
+            E = np.array(np.broadcast_to(E0, batch + (self.m, 5)))
         known_eta = np.all(np.isfinite(E), axis=-1)  # (..., m)
 
         # Fingers whose configuration follows from η.
@@ -289,6 +320,7 @@ class Grasp:
         broadcast_batch((th, 1), (np.zeros(batch + (1,)), 1), names=(fin.name, "object_pose"))
         return th
 
+    @guard_numerics
     def closure_residual(self, state: GraspState) -> F:
         """Residual of the position closure constraint (5) per contact, ``(..., m)``.
 
@@ -306,6 +338,7 @@ class Grasp:
             out[..., k] = np.linalg.norm(se3.log(D), axis=-1)
         return out
 
+    @guard_numerics
     def kinematics(self, state: GraspState) -> GraspKinematics:
         """All matrices of the grasp at ``state`` (see the module docstring)."""
         return GraspKinematics(self, state)
@@ -396,30 +429,36 @@ class GraspKinematics:
             out[..., 6 * k:6 * k + 6, g._cols[c.finger]] = self.J_pf[k]
         return out
 
+    def _k(self, k: object) -> int:
+        """Validate a contact index."""
+        return as_int(k, "contact index k", minimum=0, maximum=self.grasp.m - 1)
+
     def J_c(self, k: int) -> F:
         """``(..., 6, 5)`` J_c of contact k (eq. 4).
 
         It maps η̇_k to V^b of the object relative to the link, in the object frame.
         """
-        Jc = self._J_c[k]
+        Jc = self._J_c[self._k(k)]
         if Jc is None:
             self._missing("J_c")
         return Jc  # type: ignore[return-value]
 
     def J_gc(self, k: int) -> F:
         """``(..., 5, dim_k)`` J_gc of contact k (eq. 1)."""
-        J = self._J_gc[k]
+        J = self._J_gc[self._k(k)]
         if J is None:
             self._missing("J_gc")
         return J  # type: ignore[return-value]
 
     def extended_jacobian(self, k: int) -> F:
         """J_k of eq. (4): ``[Ad_{g_{l o}}⁻¹ J_pl, J_c]``, ``(..., 6, n_k + 5)``."""
+        k = self._k(k)
         Ad_inv = se3.adjoint(se3.inverse(self.g_link_obj[..., k, :, :]))
         return np.concatenate([Ad_inv @ self.J_pf[k], self.J_c(k)], axis=-1)
 
     def extended_jacobian_generalized(self, k: int) -> F:
         """J̃_k of eq. (7): ``[Ad_{g_{l o}}⁻¹ J_pl, J_c J_gc]``, ``(..., 6, n_k + dim_k)``."""
+        k = self._k(k)
         Ad_inv = se3.adjoint(se3.inverse(self.g_link_obj[..., k, :, :]))
         return np.concatenate([Ad_inv @ self.J_pf[k], self.J_c(k) @ self.J_gc(k)], axis=-1)
 
