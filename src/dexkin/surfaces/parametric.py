@@ -1,9 +1,12 @@
 """A surface from the user's own chart: a Python callable or symbolic expressions.
 
 * :meth:`ParametricSurface.from_expressions` takes three expressions in ``u`` and ``v`` (SymPy
-  objects or strings such as ``"u"``, ``"v"``, ``"0.1*u**2"``); SymPy differentiates them exactly
-  and they are compiled with ``lambdify`` (needs the ``symbolic`` extra: ``pip install
-  dexkin[symbolic]``).
+  objects, numbers or strings such as ``"u"``, ``"v"``, ``"0.1*u**2"``); SymPy differentiates
+  them exactly and they are compiled with ``lambdify`` (needs the ``symbolic`` extra: ``pip
+  install dexkin[symbolic]``).  Strings are parsed by a whitelist, never evaluated as Python:
+  numbers, the chart variables, ``pi``, ``E``, ``+ - * / ** ^``, parentheses and the elementary
+  functions of :data:`dexkin.surfaces._expressions.FUNCTIONS`, within bounds on length, nesting
+  and the size of exact numbers (docs/security.md).
 * ``ParametricSurface(func, ...)`` takes ``func(u, v) -> (x, y, z)`` written with NumPy.  dexkin
   differentiates it itself: first derivatives by the complex step (exact to rounding; ``func``
   must then accept complex arrays, i.e. use NumPy functions and no ``abs``), second derivatives by
@@ -16,6 +19,8 @@ The normal is ``c_u × c_v``: order the coordinates so that it points out of the
 
 from __future__ import annotations
 
+import math
+import numbers
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -25,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import SurfaceDefinitionError
 from dexkin.surfaces._checks import positive
+from dexkin.surfaces._expressions import check_variable_names, parse_chart_expression
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 
 __all__ = ["ParametricSurface"]
@@ -39,6 +45,8 @@ _STEP_SECOND = 2e-3
 #: Steps of the real fallback (first and second derivatives).
 _STEP_REAL_FIRST = 1e-3
 _STEP_REAL_SECOND = 5e-3
+#: Largest integer (in bits) of a chart coefficient: float64's range.
+_MAX_COEFFICIENT_BITS = 1023
 
 
 def _stack3(val: Any, shape: tuple[int, ...]) -> NDArray[Any]:
@@ -52,6 +60,47 @@ def _stack3(val: Any, shape: tuple[int, ...]) -> NDArray[Any]:
         raise SurfaceDefinitionError(
             f"the chart must return (x, y, z) or an array of shape (..., 3); got shape {arr.shape}")
     return np.broadcast_to(arr, shape + (3,))
+
+
+def _to_sympy(e: Any, variables: dict[str, Any]) -> Any:
+    """One chart coordinate as a SymPy expression.
+
+    Strings go through the whitelisted parser (:mod:`dexkin.surfaces._expressions`: never
+    ``sympify``, which evaluates Python); real numbers become SymPy numbers; SymPy expressions
+    are taken as they are.
+    """
+    import sympy as sp
+
+    if isinstance(e, str):
+        return parse_chart_expression(e, variables)
+    if isinstance(e, numbers.Real) and not isinstance(e, bool):
+        if not math.isfinite(float(e)):
+            raise SurfaceDefinitionError(f"chart expression {e!r} is not a finite number")
+        return sp.Integer(int(e)) if isinstance(e, numbers.Integral) else sp.Float(float(e))
+    if isinstance(e, sp.Basic):
+        if not isinstance(e, sp.Expr):
+            raise SurfaceDefinitionError(
+                f"chart coordinate {e!r} is not an expression (a {type(e).__name__})")
+        return e
+    raise SurfaceDefinitionError(
+        f"chart expression must be a string, a real number or a SymPy expression; got a "
+        f"{type(e).__name__}")
+
+
+def _check_coefficients(exprs: Sequence[Any]) -> None:
+    """Refuse numbers that lambdify would print as integers float64 cannot hold."""
+    import sympy as sp
+
+    for e in exprs:
+        for n in e.atoms(sp.Rational):
+            if max(abs(int(n.p)).bit_length(), int(n.q).bit_length()) > _MAX_COEFFICIENT_BITS:
+                raise SurfaceDefinitionError(
+                    f"chart expression {str(e)[:60]!r}: a coefficient has "
+                    f"{max(abs(int(n.p)), int(n.q)).bit_length()} bits, beyond float64")
+        for n in e.atoms(sp.Float):
+            if not math.isfinite(float(n)):
+                raise SurfaceDefinitionError(
+                    f"chart expression {str(e)[:60]!r}: the number {n} is beyond float64")
 
 
 def _central(f: Callable[[float], NDArray[Any]], h: float) -> NDArray[Any]:
@@ -89,9 +138,12 @@ class ParametricSurface(Surface):
                          name: str | None = None) -> ParametricSurface:
         """From three symbolic expressions in ``symbols``, differentiated exactly by SymPy.
 
+        Strings are parsed by the whitelisted grammar of :mod:`dexkin.surfaces._expressions`
+        (never evaluated as Python); numbers and SymPy expressions are taken as they are.
+
         Raises:
-            SurfaceDefinitionError: when SymPy is missing, an expression does not parse, or it
-                uses symbols other than ``symbols``.
+            SurfaceDefinitionError: when SymPy is missing, an expression does not parse or falls
+                outside the grammar or its bounds, or it uses symbols other than ``symbols``.
         """
         try:
             import sympy as sp
@@ -103,16 +155,9 @@ class ParametricSurface(Surface):
                 f"need 3 expressions (x, y, z) in {symbols}; got {len(expressions)}")
         from sympy.core.function import AppliedUndef
 
+        check_variable_names(tuple(symbols))  # type: ignore[arg-type]
         u, v = sp.symbols(symbols, real=True)
-        try:
-            exprs = [sp.sympify(e, locals={symbols[0]: u, symbols[1]: v}) for e in expressions]
-        except (sp.SympifyError, TypeError, SyntaxError, ValueError) as exc:
-            raise SurfaceDefinitionError(f"cannot parse chart expressions {expressions!r}: {exc}") \
-                from None
-        for e in exprs:
-            if not isinstance(e, sp.Expr):
-                raise SurfaceDefinitionError(
-                    f"chart coordinate {e!r} is not an expression (a {type(e).__name__})")
+        exprs = [_to_sympy(e, {symbols[0]: u, symbols[1]: v}) for e in expressions]
         # Symbols the user made themselves (possibly with other assumptions) count by name.
         by_name = {s: {symbols[0]: u, symbols[1]: v}[s.name] for e in exprs
                    for s in e.free_symbols if s.name in symbols}
@@ -129,6 +174,7 @@ class ParametricSurface(Surface):
         if complex_parts:
             raise SurfaceDefinitionError(
                 f"chart coordinates must be real; got {complex_parts}")
+        _check_coefficients(exprs)
         X = sp.Matrix(exprs)
         parts = [X, X.diff(u), X.diff(v), X.diff(u, 2), X.diff(u).diff(v), X.diff(v, 2)]
         fns = [sp.lambdify((u, v), list(p), modules="numpy") for p in parts]
