@@ -139,16 +139,18 @@ def test_sweep_runs_and_resumes(tmp_path) -> None:
     assert (s3.computed, s3.skipped, s3.scheduler) == (0, 5, "none")
 
 
-def test_sweep_resumes_an_older_manifest(tmp_path) -> None:
-    """A manifest of before mode/vary (Gaussian joint perturbations) is the default sweep."""
+def test_sweep_refuses_an_older_manifest(tmp_path) -> None:
+    """A manifest of before the inputs' hashes (options only, chunks not projected onto
+    closure) is refused: it cannot vouch for the scenario its chunks came from (issue 13 #9).
+    """
     out = tmp_path / "old"
     run_sweep(_cfg(tmp_path), out, scheduler="inprocess", progress=False)
     old = {"scenario": str(SCENARIO.resolve()), "samples": 50, "chunk_size": 10, "seed": 0,
            "theta_sigma": 0.05, "pose_sigma": 0.0, "eta_sigma": 0.0, "format": "npz"}
     (out / "manifest.json").write_text(json.dumps(old))
     (out / "chunk-000004.npz").unlink()
-    s = run_sweep(_cfg(tmp_path), out, scheduler="inprocess", progress=False)
-    assert (s.computed, s.skipped) == (1, 4)
+    with pytest.raises(DexkinError, match="older dexkin"):
+        run_sweep(_cfg(tmp_path), out, scheduler="inprocess", progress=False)
 
 
 def test_sweep_parameters_are_checked(tmp_path) -> None:
@@ -325,7 +327,7 @@ def test_grid_sweep_samples_the_documented_grid(tmp_path, kw, samples) -> None:
     built = build_scenario(load_scenario(SCENARIO))
     th0, _, eta0 = CompiledGrasp(built.grasp).state_arrays(built.state)
     n, m = th0.size, eta0.shape[0]
-    theta = np.stack([data[f"theta_{j}"] for j in range(n)], axis=1)
+    assert data["closed"].all()  # the requested samples (sampled_*) are projected onto closure
     groups = s.vary.split(",")
     widths: list[float] = []
     for g in groups:
@@ -335,16 +337,18 @@ def test_grid_sweep_samples_the_documented_grid(tmp_path, kw, samples) -> None:
     grid = _product(samples, widths)
     col = 0
     if "joints" in groups:
+        theta = np.stack([data[f"sampled_theta_{j}"] for j in range(n)], axis=1)
         np.testing.assert_array_equal(theta, th0 + grid[:, col:col + n])
         col += n
     else:
-        np.testing.assert_array_equal(theta, np.broadcast_to(th0, theta.shape))
+        assert "sampled_theta_0" not in data
     if "contacts" in groups:
-        eta = np.stack([data[f"eta_{i}_{j}"] for i in range(m) for j in range(5)], axis=1)
+        eta = np.stack([data[f"sampled_eta_{i}_{j}"] for i in range(m) for j in range(5)],
+                       axis=1)
         np.testing.assert_array_equal(eta, eta0.reshape(-1) + grid[:, col:col + 5 * m])
         col += 5 * m
     if "pose" in groups:
-        xi = np.stack([data[f"pose_xi_{j}"] for j in range(6)], axis=1)
+        xi = np.stack([data[f"sampled_pose_xi_{j}"] for j in range(6)], axis=1)
         np.testing.assert_array_equal(xi, grid[:, col:col + 6])
         col += 6
     else:
@@ -359,8 +363,8 @@ def test_random_sweep_of_the_contacts_only(tmp_path) -> None:
                   scheduler="inprocess", progress=False)
     assert (s.vary, s.mode) == ("contacts", "random")
     data = read_sweep(tmp_path / "c")
-    assert np.ptp(data["theta_0"]) == 0 and "pose_xi_0" not in data  # held at the scenario's
-    eta = np.stack([data[f"eta_{i}_{j}"] for i in range(3) for j in range(5)], axis=1)
+    assert "sampled_theta_0" not in data and "pose_xi_0" not in data  # not sampled
+    eta = np.stack([data[f"sampled_eta_{i}_{j}"] for i in range(3) for j in range(5)], axis=1)
     assert 0.001 < np.std(eta - eta.mean(axis=0)) < 0.006
     # the sigmas alone select what varies: the same sweep
     s2 = run_sweep(_cfg(tmp_path, samples=20, theta_sigma=0.0, eta_sigma=0.003),

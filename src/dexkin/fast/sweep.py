@@ -4,10 +4,10 @@
 :class:`~dexkin.fast.pipeline.FastPipeline` on each chunk of ``chunk_size`` states and writes
 one file per chunk into ``out``:
 
-* ``chunk-000123.parquet`` (with pyarrow) or ``chunk-000123.npz``: one row per state — the
-  sample index, θ, the sampled contact coordinates and pose twist when they vary, the decisions
-  (manipulable, determined, ranks) and margins;
-* ``manifest.json``: the sweep's parameters (written first; a resumed sweep must match them).
+* ``chunk-000123.parquet`` (with pyarrow) or ``chunk-000123.npz``: one row per state (columns
+  below);
+* ``manifest.json``: the sweep's parameters, the SHA-256 of the scenario file and of every file
+  it reads, and the dexkin version (written first; a resumed sweep must match all of them).
 
 **What varies.**  Three groups of coordinates can be sampled: ``joints`` (the n joint angles
 θ), ``contacts`` (the 5 contact coordinates η of every contact, contact by contact) and
@@ -34,23 +34,63 @@ for a group outside an explicit ``vary`` is refused (it would be ignored).
 
 Chunk k always covers the sample indices ``[k·chunk_size, min((k+1)·chunk_size, N))``.
 
-**Resumable.**  A chunk file is written under a temporary name and renamed when complete
-(``os.replace``), so an interrupted sweep leaves only whole chunks (and perhaps a temporary
-file, never read); running the same sweep again skips the chunks already there.  The manifest
-records the resolved parameters (mode, varied groups, σ, seed, chunk size, ...); a sweep with
-other parameters in the same directory is refused.
+**Closure.**  A perturbed state violates the position closure constraint (5): the fingertips
+leave the object.  Every sample is therefore projected onto closure before it is evaluated
+(:func:`project_onto_closure`): Gauss–Newton steps ``δx = −S (J S)⁺ r`` on the stacked
+residuals ``r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))`` of all contacts (the quantity whose norm
+:meth:`~dexkin.grasp.Grasp.closure_residual` is), with backtracking, over the joints θ and
+the contact coordinates η — and the object pose when it varies; a pose that does not vary is
+held exactly.  ``S`` scales the columns: 1 for the coordinates that were not sampled, and
+``1 / SAMPLED_STIFFNESS`` for the sampled ones, so that the correction comes first from the
+coordinates that were not sampled and changes the sampled ones only as much as closure needs
+(a joint sample keeps its joints up to the motion normal to the object, and its contacts are
+located again; a contact sample keeps as much of its η as the fingers can follow).  A sample
+is *closed* when the reference closure residual of the projected state, its largest
+per-contact value, is within the scenario's closure tolerance (``tolerances.closure``).
+Samples that cannot be closed (the iteration stalls, or a contact leaves its chart's domain)
+are kept but flagged, and not evaluated: their decisions are False, their ranks −1 and their
+margins NaN.
+
+**Columns** of a chunk: ``sample`` (the index), ``closed`` (bool), ``closure_residual`` (the
+projected state's residual; NaN when a contact lies outside its chart's domain), the
+decisions ``manipulable``, ``determined``, ``any_theta_dot_feasible``, the ranks ``rank_J_f``,
+``rank_J_oc`` and the margins ``manipulability_residual``, ``sigma_min_J_f``,
+``sigma_min_J_oc``; the evaluated (closed) state: ``theta_j``, ``eta_i_j`` (contact i,
+coordinate j) and, when the pose varies, ``pose_xi_j`` with ``g_po = g₀ · exp(ξ)`` (otherwise
+the pose is the scenario's); and the requested sample of each varied group before the
+projection: ``sampled_theta_j``, ``sampled_eta_i_j``, ``sampled_pose_xi_j``.
+
+**Resumable.**  A chunk file is written under a temporary name, flushed to disk and renamed
+when complete (``os.replace``), so an interrupted sweep leaves only whole chunks (and perhaps a
+temporary file, never read); running the same sweep again skips the chunks already there.  The
+manifest records the resolved parameters (mode, varied groups, σ, seed, chunk size, ...), the
+SHA-256 of the scenario's text and of every URDF file it reads, and the dexkin version; a sweep
+in the same directory with other parameters, other file contents or another dexkin version is
+refused, with what differs in the message (a manifest of an older dexkin, which recorded no
+contents, is refused too).  Every chunk checks the files' hashes again before it is computed,
+so a file edited while the sweep runs stops it.
+
+**Bounds.**  ``samples`` ≤ :data:`MAX_SAMPLES`, ``chunk_size`` ≤ :data:`MAX_CHUNK_SIZE` (a
+chunk's states are held in memory at once), at most :data:`MAX_CHUNKS` chunks, ``seed`` ≤
+:data:`MAX_SEED`, ``connect_timeout`` ≤ :data:`MAX_CONNECT_TIMEOUT` seconds.
 
 **Schedulers** (``scheduler=``):
 
 * ``"auto"`` (default): the current ``dask.distributed`` client of this process if there is one,
   else a new local cluster (``distributed.LocalCluster``: min(CPU count, chunks to compute)
-  single-threaded worker processes, each with the default share of memory, no dashboard),
-  closed at the end.  Without ``dask[distributed]`` installed the chunks run in this process,
-  after a one-line note on stderr.
+  single-threaded worker processes, each with the default share of memory), closed at the end.
+  The local cluster listens on the loopback interface only (``host="127.0.0.1"``, scheduler
+  and workers), has no dashboard, and, when ``cryptography`` is installed, speaks TLS with a
+  temporary certificate held by this process (``distributed.security.Security.temporary``),
+  so that other users of the machine cannot submit tasks to it; without ``cryptography`` it is
+  plain TCP on 127.0.0.1, which every local user can reach.  Without ``dask[distributed]``
+  installed the chunks run in this process, after a one-line note on stderr.
 * ``"dask"``: as ``"auto"``, but Dask is required (an error without it).
 * an address such as ``"tcp://host:8786"``: a ``distributed.Client`` connected to that
   scheduler (within ``connect_timeout`` seconds).  Its workers must have dexkin installed and
-  see the scenario file and ``out`` at the same paths (a shared file system).
+  see the scenario file and ``out`` at the same paths (a shared file system).  Whoever can
+  reach a Dask scheduler can run any code on its workers: use an address on a trusted network
+  or ``tls://`` with certificates (set in the Dask configuration, ``distributed.comm.tls``).
 * ``"inprocess"`` (alias ``"local"``): the chunks one after the other in this process, no Dask.
 
 On Dask every chunk is one task (:func:`_compute_chunk`, submitted with ``Client.map``); the
@@ -62,6 +102,7 @@ point with ``if __name__ == "__main__":`` (the worker processes are spawned).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import math
@@ -71,30 +112,46 @@ import re
 import sys
 import threading
 import uuid
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+import dexkin
+from dexkin._numerics import CLOSURE_TOL, EPS
 from dexkin.exceptions import DexkinError
+from dexkin.fast import _se3
 from dexkin.fast.compiled import CompiledGrasp
 from dexkin.fast.pipeline import FastPipeline
+from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 
 __all__ = [
+    "CLOSE_BACKTRACKS",
+    "CLOSE_DAMPING",
+    "CLOSE_MAXITER",
+    "CLOSE_TARGET",
     "DEFAULT_THETA_SIGMA",
+    "MAX_CHUNKS",
+    "MAX_CHUNK_SIZE",
+    "MAX_CONNECT_TIMEOUT",
+    "MAX_SAMPLES",
+    "MAX_SEED",
     "MODES",
+    "SAMPLED_STIFFNESS",
     "SCHEDULERS",
     "VARY_GROUPS",
+    "ClosedSamples",
     "SchedulerError",
     "SweepConfig",
     "SweepSummary",
     "grid_offsets",
     "grid_points_per_axis",
+    "project_onto_closure",
     "read_sweep",
     "run_sweep",
 ]
@@ -109,6 +166,38 @@ VARY_GROUPS = ("joints", "contacts", "pose")
 SCHEDULERS = ("auto", "dask", "inprocess", "local")
 #: The joints' σ when they vary and ``theta_sigma`` is not given.
 DEFAULT_THETA_SIGMA = 0.05
+
+#: Most samples in one sweep.
+MAX_SAMPLES = 10**9
+#: Most states in one chunk: they are held in memory at once, with their matrices and the
+#: closure projection's (some 20–50 kB per state for the shipped hands).
+MAX_CHUNK_SIZE = 100_000
+#: Most chunk files in one sweep (⌈samples / chunk_size⌉).
+MAX_CHUNKS = 100_000
+#: Largest seed (chunk k draws from ``numpy.random.default_rng(seed + k)``).
+MAX_SEED = 2**63 - 1
+#: Longest wait for a scheduler address, seconds (one day).
+MAX_CONNECT_TIMEOUT = 86_400.0
+
+#: Gauss–Newton iterations of the closure projection at most (a sample stops when closed).
+CLOSE_MAXITER = 40
+#: Step halvings tried when a Gauss–Newton step does not lower ‖r‖²; a sample whose step
+#: cannot be made to lower it stops there (a stall: it is closed only if already within the
+#: tolerance).
+CLOSE_BACKTRACKS = 8
+#: The projection iterates until the largest per-contact residual is below this fraction of
+#: the closure tolerance (as :meth:`~dexkin.grasp.Grasp.state` asks its IK for 0.01 of it), so
+#: that the recorded residual is well inside the tolerance.
+CLOSE_TARGET = 0.01
+#: How much stiffer the sampled coordinates are than the others in the projection's metric:
+#: their columns of the closure Jacobian are scaled by 1 / SAMPLED_STIFFNESS, so the
+#: minimum-norm correction changes them about SAMPLED_STIFFNESS² times less wherever the
+#: coordinates that were not sampled can do the correction instead.
+SAMPLED_STIFFNESS = 1e3
+#: Damping of the projection's least-squares step, relative to the mean diagonal of
+#: ``(J S)(J S)ᵀ``: the step is ``δx = −S (J S)ᵀ ((J S)(J S)ᵀ + λ I)⁻¹ r`` (the minimum-norm
+#: step when ``J S`` has full row rank; directions no coordinate can move are left alone).
+CLOSE_DAMPING = 1e-12
 
 _SIGMA_OF = {"joints": "theta_sigma", "contacts": "eta_sigma", "pose": "pose_sigma"}
 _OPTION_OF = {"theta_sigma": "--theta-sigma", "eta_sigma": "--eta-sigma",
@@ -163,10 +252,13 @@ class SweepSummary:
         samples: samples of the sweep.
         manipulable_fraction: fraction of the samples that are manipulable (None: no sample).
         determined_fraction: fraction kinematically determined (None: no sample).
-        scheduler: what ran the chunks (``"inprocess"``, ``"local cluster (N workers)"``, an
-            address, ...; ``"none"`` when there was nothing to compute).
+        scheduler: what ran the chunks (``"inprocess"``, ``"local cluster (N workers, TLS on
+            127.0.0.1)"``, an address, ...; ``"none"`` when there was nothing to compute).
         mode: the sampling mode.
         vary: the varied groups, comma-separated.
+        closed_fraction: fraction of the samples projected onto closure (None: no sample).
+            The manipulable and determined fractions are fractions of the closed samples
+            (None when none is closed).
     """
 
     out: str
@@ -179,6 +271,7 @@ class SweepSummary:
     scheduler: str = "inprocess"
     mode: str = "random"
     vary: str = "joints"
+    closed_fraction: float | None = None
 
 
 def _parquet_available() -> bool:
@@ -196,26 +289,49 @@ def _chunk_path(out: Path, k: int, fmt: str) -> Path:
 # ----------------------------------------------------------------------------- parameters
 
 
+def _bounded_integer(value: object, name: str, low: int, high: int) -> int:
+    """``value`` as an integer in ``[low, high]``, else a DexkinError naming the option."""
+    option = "--" + name.replace("_", "-")
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        v = operator.index(value)  # type: ignore[arg-type]
+    except TypeError:
+        v = None
+    if v is None or not low <= v <= high:
+        raise DexkinError(f"{name} ({option}) must be an integer in [{low}, {high}]; got "
+                          f"{_bounded_repr(value)}")
+    return int(v)
+
+
+def _bounded_repr(value: object, limit: int = 80) -> str:
+    """``repr(value)``, shortened to ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 def _sigma_error(name: str, value: object, expected: str) -> DexkinError:
-    return DexkinError(f"{name} ({_OPTION_OF[name]}) must be {expected}; got {value!r}")
+    return DexkinError(f"{name} ({_OPTION_OF[name]}) must be {expected}; got "
+                       f"{_bounded_repr(value)}")
 
 
 def _resolve(config: SweepConfig) -> SweepConfig:
     """``config`` with everything explicit: mode, the varied groups, every σ (0 when fixed).
 
     Raises:
-        DexkinError: an unknown mode or group, a negative or non-finite σ, a varied group with
-            σ = 0 (or pose/contacts without their σ), a σ > 0 for a group that does not vary.
+        DexkinError: samples, chunk_size or seed not an integer within its bounds (module
+            docstring), too many chunks, an unknown mode or group, a negative or non-finite σ,
+            a varied group with σ = 0 (or pose/contacts without their σ), a σ > 0 for a group
+            that does not vary.
     """
-    try:
-        samples, chunk_size = operator.index(config.samples), operator.index(config.chunk_size)
-        seed = operator.index(config.seed)
-    except TypeError:
-        samples = chunk_size = seed = 0
-    if samples < 1 or chunk_size < 1 or seed < 0:
-        raise DexkinError(f"samples and chunk_size must be integers ≥ 1 and seed an integer "
-                          f"≥ 0; got {config.samples!r}, {config.chunk_size!r}, "
-                          f"{config.seed!r}")
+    samples = _bounded_integer(config.samples, "samples", 1, MAX_SAMPLES)
+    chunk_size = _bounded_integer(config.chunk_size, "chunk_size", 1, MAX_CHUNK_SIZE)
+    seed = _bounded_integer(config.seed, "seed", 0, MAX_SEED)
+    n_chunks = -(-samples // chunk_size)
+    if n_chunks > MAX_CHUNKS:
+        raise DexkinError(f"samples {samples} in chunks of chunk_size {chunk_size} make "
+                          f"{n_chunks} chunk files; a sweep has at most {MAX_CHUNKS} chunks "
+                          f"(--chunk-size ≥ {-(-samples // MAX_CHUNKS)})")
     mode = str(config.mode).strip().lower()
     if mode not in MODES:
         raise DexkinError(f"mode must be one of {', '.join(MODES)}; got {config.mode!r}")
@@ -270,29 +386,136 @@ def _resolve(config: SweepConfig) -> SweepConfig:
                    pose_sigma=sigma["pose"], eta_sigma=sigma["contacts"])
 
 
-def _same_sweep(old: object, cfg: SweepConfig) -> bool:
-    """Whether a manifest's content describes the resolved sweep ``cfg`` (older ones too)."""
-    if not isinstance(old, dict) or not set(old) <= {f.name for f in fields(SweepConfig)}:
-        return False
+# ----------------------------------------------------------------------------- inputs, manifest
+
+#: Version of the manifest and chunk layout (2: inputs' hashes, dexkin version, closure columns).
+MANIFEST_VERSION = 2
+
+
+def _sha256(path: Path) -> str | None:
+    """The SHA-256 (hex) of a regular file's bytes; None when it is missing.
+
+    Raises:
+        DexkinError: the path is not a regular file (a FIFO, a device: never read) or cannot
+            be read.
+    """
     try:
-        return _resolve(SweepConfig(**old)) == cfg
-    except (TypeError, DexkinError):
-        return False
+        if not path.exists():
+            return None
+        if not path.is_file():
+            raise DexkinError(f"{path}: not a regular file")
+        h = hashlib.sha256()
+        with open(path, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+    except OSError as exc:
+        raise DexkinError(f"{path}: cannot read it to record its content ({exc})") from None
+    return h.hexdigest()
 
 
-def _differences(old: object, cfg: SweepConfig) -> str:
-    """The parameters in which a manifest's sweep differs from ``cfg``, for the error."""
-    if not isinstance(old, dict):
-        return f"unreadable manifest: {old!r}"
+def _input_files(scenario: str) -> list[Path]:
+    """The scenario file and every file it reads (its URDFs), resolved, without repeats.
+
+    Raises:
+        ScenarioError: the scenario cannot be read or is invalid.
+    """
+    from dexkin.fingers.urdf import shipped_hand_path
+    from dexkin.io import load_scenario
+    from dexkin.io.scenario import UrdfFingerSpec
+
+    path = Path(scenario).resolve()
+    scn = load_scenario(path)
+    files = [path]
+    for f in scn.fingers:
+        if isinstance(f, UrdfFingerSpec):
+            if f.urdf.startswith("dexkin:"):  # as dexkin.fingers.urdf.load_urdf reads it
+                p = shipped_hand_path(f.urdf[len("dexkin:"):].removeprefix("hands/")).resolve()
+            else:
+                p = (scn.base_dir / f.urdf).resolve()
+            if p not in files:
+                files.append(p)
+    return files
+
+
+def _input_hashes(scenario: str) -> dict[str, str]:
+    """``{path: sha256}`` of the scenario file and of every file it reads (module docstring).
+
+    Raises:
+        DexkinError: the scenario is invalid, or one of the files is missing or unreadable.
+    """
+    out: dict[str, str] = {}
+    for p in _input_files(scenario):
+        digest = _sha256(p)
+        if digest is None:
+            raise DexkinError(f"{p} (read by the scenario {scenario}) not found")
+        out[str(p)] = digest
+    return out
+
+
+def _describe_input(path: str, scenario: str) -> str:
+    return f"the scenario file {path}" if path == scenario else \
+        f"the file {path} read by the scenario"
+
+
+def _manifest(cfg: SweepConfig, inputs: Mapping[str, str]) -> dict[str, Any]:
+    """The manifest of the resolved sweep ``cfg`` with its inputs' hashes."""
+    return {"manifest_version": MANIFEST_VERSION, "dexkin_version": str(dexkin.__version__),
+            "options": asdict(cfg), "inputs": dict(inputs)}
+
+
+def _option_differences(old: object, cfg: SweepConfig) -> list[str]:
+    """The parameters in which a manifest's options differ from ``cfg``."""
+    if not isinstance(old, dict) or not set(old) <= {f.name for f in fields(SweepConfig)}:
+        return [f"unreadable options {_bounded_repr(old)}"]
     try:
         theirs = asdict(_resolve(SweepConfig(**old)))
     except (TypeError, DexkinError):
         theirs = old
     ours = asdict(cfg)
-    diff = [f"{k} {theirs.get(k)!r} there, {v!r} here" for k, v in ours.items()
+    return [f"{k} {theirs.get(k)!r} there, {v!r} here" for k, v in ours.items()
             if theirs.get(k) != v]
-    diff += [f"unknown {k} {v!r} there" for k, v in theirs.items() if k not in ours]
-    return "; ".join(diff) or "manifest differs"
+
+
+def _manifest_differences(old: object, cfg: SweepConfig, inputs: Mapping[str, str]) -> list[str]:
+    """What differs between a manifest's content and this sweep (empty: the same sweep)."""
+    if isinstance(old, dict) and "manifest_version" not in old \
+            and set(old) <= {f.name for f in fields(SweepConfig)}:
+        return ["written by an older dexkin: its manifest records neither the dexkin version "
+                "nor the content of the scenario and the files it reads, and its chunks were "
+                "not projected onto closure"]
+    if not isinstance(old, dict):
+        return [f"unreadable manifest {_bounded_repr(old)}"]
+    if old.get("manifest_version") != MANIFEST_VERSION:
+        return [f"manifest version {_bounded_repr(old.get('manifest_version'))} there, "
+                f"{MANIFEST_VERSION} here"]
+    diff = _option_differences(old.get("options"), cfg)
+    theirs = old.get("inputs")
+    if not isinstance(theirs, dict):
+        diff.append(f"unreadable inputs {_bounded_repr(theirs)}")
+    elif not any(d.startswith("scenario ") for d in diff):
+        for p, h in inputs.items():
+            if p not in theirs:
+                diff.append(f"the scenario now reads {p}, which it did not there")
+            elif theirs[p] != h:
+                diff.append(f"{_describe_input(p, cfg.scenario)} changed (sha256 "
+                            f"{str(theirs[p])[:12]}… there, {h[:12]}… here)")
+        diff += [f"{_describe_input(str(p), cfg.scenario)} is no longer read" for p in theirs
+                 if p not in inputs]
+    if old.get("dexkin_version") != str(dexkin.__version__):
+        diff.append(f"dexkin version {old.get('dexkin_version')!r} there, "
+                    f"{str(dexkin.__version__)!r} here")
+    return diff
+
+
+def _check_inputs(inputs: Mapping[str, str], scenario: str) -> None:
+    """Raise if a recorded input file no longer has its recorded content."""
+    for p, h in inputs.items():
+        now = _sha256(Path(p))
+        if now != h:
+            what = "was removed while the sweep ran" if now is None else \
+                f"changed while the sweep ran (sha256 {h[:12]}… when it started, {now[:12]}… now)"
+            raise DexkinError(f"{_describe_input(p, scenario)} {what}; its chunks would mix two "
+                              "grasps: restore it, or run the sweep in another directory")
 
 
 # ----------------------------------------------------------------------------- sampling
@@ -333,19 +556,38 @@ def grid_offsets(samples: int, half_widths: Sequence[float] | F, start: int, sto
 _LOCAL = threading.local()
 
 
-def _pipeline(scenario: str) -> tuple[Any, Any, CompiledGrasp, FastPipeline]:
-    """The scenario's grasp, state, compiled grasp and pipeline (built once per thread)."""
-    cache: dict[str, tuple[Any, Any, CompiledGrasp, FastPipeline]] | None = getattr(
+class _Built(NamedTuple):
+    grasp: Grasp
+    state: GraspState
+    compiled: CompiledGrasp
+    pipeline: FastPipeline
+    closure_tol: float
+
+
+def _pipeline(scenario: str, inputs: Mapping[str, str]) -> _Built:
+    """The scenario's grasp, state, compiled grasp, pipeline and closure tolerance.
+
+    Built once per thread and per content: the cache is keyed by the inputs' hashes, which are
+    checked against the files before (and, when building, after) every use.
+
+    Raises:
+        DexkinError: an input file differs from its recorded hash, or the scenario is invalid.
+    """
+    cache: dict[tuple[str, tuple[tuple[str, str], ...]], _Built] | None = getattr(
         _LOCAL, "pipelines", None)
     if cache is None:
         cache = _LOCAL.pipelines = {}
-    if scenario not in cache:
+    _check_inputs(inputs, scenario)
+    key = (scenario, tuple(sorted(inputs.items())))
+    if key not in cache:
         from dexkin.io import build_scenario, load_scenario
 
         built = build_scenario(load_scenario(scenario))
+        _check_inputs(inputs, scenario)  # not edited while it was being read
         cg = CompiledGrasp(built.grasp)
-        cache[scenario] = (built.grasp, built.state, cg, FastPipeline(cg))
-    return cache[scenario]
+        cache[key] = _Built(built.grasp, built.state, cg, FastPipeline(cg),
+                            float(built.scenario.tolerances.closure))
+    return cache[key]
 
 
 def _samples(cfg: SweepConfig, cg: CompiledGrasp, state: Any, k: int,
@@ -380,52 +622,296 @@ def _samples(cfg: SweepConfig, cg: CompiledGrasp, state: Any, k: int,
     return th0 + dth, g0 @ se3.exp(xi), e0 + deta, xi
 
 
-def _compute_chunk(cfg: SweepConfig, k: int, out: str | Path) -> str:
+# ----------------------------------------------------------------------------- closure
+
+
+class ClosedSamples(NamedTuple):
+    """States projected onto closure by :func:`project_onto_closure` (B states).
+
+    Attributes:
+        theta: ``(B, n)`` joint angles.
+        g_po: ``(B, 4, 4)`` object poses.
+        eta: ``(B, m, 5)`` contact coordinates.
+        residual: ``(B,)`` the largest per-contact closure residual
+            (:meth:`~dexkin.grasp.Grasp.closure_residual`) of the projected state; NaN where
+            the state is not finite or a contact's coordinates lie outside its chart's domain.
+        closed: ``(B,)`` ``residual ≤ tol``.
+        iterations: ``(B,)`` Gauss–Newton steps taken.
+    """
+
+    theta: F
+    g_po: F
+    eta: F
+    residual: F
+    closed: NDArray[np.bool_]
+    iterations: NDArray[np.int64]
+
+
+def _in_domain(grasp: Grasp, th: F, g: F, eta: F) -> NDArray[np.bool_]:
+    """``(B,)``: the state is finite and every contact's coordinates lie in their charts."""
+    ok = np.all(np.isfinite(th), axis=-1) & np.all(np.isfinite(g), axis=(-2, -1)) \
+        & np.all(np.isfinite(eta), axis=(-2, -1))
+    e = np.where(ok[:, None, None], eta, 0.0)
+    for k in range(grasp.m):
+        pair = grasp.pair(k)
+        ok &= ~pair.object_surface.domain.violation(e[:, k, 0:2])
+        ok &= ~pair.finger_surface.domain.violation(e[:, k, 2:4])
+    return ok
+
+
+def _closure_vectors(grasp: Grasp, cg: CompiledGrasp, th: F, g: F,
+                     eta: F) -> tuple[F, F, F]:
+    """``r (B, m, 6)``, ``r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))``; ``g_lo(θ, g_po)``, ``J_pf``.
+
+    ``g_lo(θ, g_po) (B, m, 4, 4)`` and the links' body Jacobians ``J_pf (B, m, 6, n)`` come
+    from the compiled forward kinematics, ``g_lo(η)`` from the contact pairs (eq. 3); every
+    state must lie in the charts' domains.  ``‖r_i‖`` is
+    :meth:`~dexkin.grasp.Grasp.closure_residual`.
+    """
+    R_pl, p_pl, J_pf = cg.forward_kinematics(th)
+    Ri, pi = _se3.inverse(R_pl, p_pl)
+    L = _se3.homogeneous(*_se3.compose(Ri, pi, g[:, None, :3, :3], g[:, None, :3, 3]))
+    r = np.empty(th.shape[:1] + (grasp.m, 6))
+    os_inv = se3.inverse(grasp.object_surface_pose)
+    for k, c in enumerate(grasp.contacts):
+        X = c.surface_pose @ grasp.pair(k).g_fo(eta[:, k]) @ os_inv
+        r[:, k] = se3.log(se3.inverse(X) @ L[:, k])
+    return r, L, J_pf
+
+
+def _closure_jacobian(grasp: Grasp, L: F, J_pf: F, eta: F, use_pose: bool) -> F:
+    """``(B, 6m, n [+ 6] + 5m)``: ∂r/∂(θ, [ξ,] η) at closure (first order in r).
+
+    ``θ → −Ad_{g_lo}⁻¹ J_pf`` (the link moves), ``ξ → I`` (``g_po exp(ξ)``), ``η_i → −J_c``
+    with ``J_c`` (eq. 4) of the contact pair in the object frame.
+    """
+    B, m, _, n = J_pf.shape
+    p = 6 if use_pose else 0
+    J = np.zeros((B, m, 6, n + p + 5 * m))
+    J[..., :n] = -(se3.adjoint(se3.inverse(L)) @ J_pf)
+    if use_pose:
+        J[..., n:n + 6] = np.eye(6)
+    Ad_os = se3.adjoint(grasp.object_surface_pose)
+    for k in range(m):
+        J[:, k, :, n + p + 5 * k:n + p + 5 * k + 5] = -(Ad_os @ grasp.pair(k).jacobian(eta[:, k]))
+    return J.reshape(B, 6 * m, n + p + 5 * m)
+
+
+def project_onto_closure(grasp: Grasp, theta: F, g_po: F, eta: F, *,
+                         sampled: Sequence[str] = ("joints",), tol: float = CLOSURE_TOL,
+                         compiled: CompiledGrasp | None = None) -> ClosedSamples:
+    """Project states onto the position closure constraint (5) (module docstring, **Closure**).
+
+    Gauss–Newton on the stacked closure residuals, batched over the states (no loop over
+    them), with columns scaled by 1 for the coordinates not sampled and 1 /
+    :data:`SAMPLED_STIFFNESS` for those of the ``sampled`` groups; the object pose moves only
+    when ``"pose"`` is sampled.  Each state stops when its largest per-contact residual is
+    below ``CLOSE_TARGET · tol``, when no halving of its step (:data:`CLOSE_BACKTRACKS`)
+    lowers ‖r‖², when a trial step would leave a chart's domain for every halving, or after
+    :data:`CLOSE_MAXITER` steps.  The residual returned is the largest per-contact value of
+    :meth:`~dexkin.grasp.Grasp.closure_residual` at the final state (computed with the
+    compiled forward kinematics, equal to the reference path's to rounding).
+
+    Args:
+        grasp: the grasp (serial-chain fingers and surface contacts, as :class:`CompiledGrasp`).
+        theta: ``(B, n)`` joint angles.
+        g_po: ``(B, 4, 4)`` object poses.
+        eta: ``(B, m, 5)`` contact coordinates.
+        sampled: the groups, among :data:`VARY_GROUPS`, whose coordinates were sampled.
+        tol: the closure tolerance (> 0; default ``CLOSURE_TOL`` = 1e-6, that of scenarios).
+        compiled: ``grasp`` compiled (compiled here when None).
+
+    Returns:
+        The projected states, their residuals and whether they are closed.
+
+    Raises:
+        DexkinError: unknown groups, tol not > 0, shapes that do not fit the grasp.
+    """
+    from dexkin._validation import as_float_array
+
+    cg = CompiledGrasp(grasp) if compiled is None else compiled
+    groups = [str(v) for v in sampled]
+    unknown = [v for v in groups if v not in VARY_GROUPS]
+    if unknown:
+        raise DexkinError(f"sampled must name groups among {', '.join(VARY_GROUPS)}; got "
+                          f"{_bounded_repr(list(sampled))}")
+    try:
+        tol = float(tol)
+    except (TypeError, ValueError):
+        tol = math.nan
+    if not (math.isfinite(tol) and tol > 0):
+        raise DexkinError(f"tol must be a finite number > 0; got {_bounded_repr(tol)}")
+    n, m = grasp.n, grasp.m
+    th = np.array(as_float_array(theta, (n,), "theta", finite=False), dtype=np.float64)
+    g = np.array(as_float_array(g_po, (4, 4), "g_po", finite=False), dtype=np.float64)
+    e = np.array(as_float_array(eta, (m, 5), "eta", finite=False), dtype=np.float64)
+    if th.ndim != 2 or g.shape[:-2] != th.shape[:1] or e.shape[:-2] != th.shape[:1]:
+        raise DexkinError(f"theta, g_po and eta must be (B, {n}), (B, 4, 4), (B, {m}, 5); got "
+                          f"{th.shape}, {g.shape}, {e.shape}")
+    B = th.shape[0]
+    use_pose = "pose" in groups
+    scale = np.concatenate([
+        np.full(n, 1 / SAMPLED_STIFFNESS if "joints" in groups else 1.0),
+        np.full(6 if use_pose else 0, 1 / SAMPLED_STIFFNESS),
+        np.full(5 * m, 1 / SAMPLED_STIFFNESS if "contacts" in groups else 1.0)])
+    p = 6 if use_pose else 0
+    target = CLOSE_TARGET * tol
+
+    r = np.full((B, m, 6), np.nan)
+    cost = np.full(B, np.inf)
+    J = np.zeros((B, 6 * m, n + p + 5 * m))
+    iterations = np.zeros(B, dtype=np.int64)
+    ok = _in_domain(grasp, th, g, e)
+    idx = np.flatnonzero(ok)
+    if idx.size:
+        r[idx], L, J_pf = _closure_vectors(grasp, cg, th[idx], g[idx], e[idx])
+        J[idx] = _closure_jacobian(grasp, L, J_pf, e[idx], use_pose)
+        cost[idx] = np.sum(r[idx] ** 2, axis=(-2, -1))
+    ok &= np.isfinite(cost)
+    worst = np.full(B, np.inf)
+    worst[ok] = np.max(np.linalg.norm(r[ok], axis=-1), axis=-1)
+    active = ok & (worst > target)
+
+    for _ in range(CLOSE_MAXITER):
+        a = np.flatnonzero(active)
+        if a.size == 0:
+            break
+        A = J[a] * scale
+        M = A @ np.swapaxes(A, -1, -2)  # (Ba, 6m, 6m)
+        lam = CLOSE_DAMPING * np.maximum(np.trace(M, axis1=-2, axis2=-1) / (6 * m), EPS)
+        M[:, range(6 * m), range(6 * m)] += lam[:, None]
+        y = np.linalg.solve(M, r[a].reshape(a.size, 6 * m, 1))
+        step = -scale * (np.swapaxes(A, -1, -2) @ y)[..., 0]
+        accepted = np.zeros(a.size, dtype=bool)
+        pending = np.flatnonzero(np.all(np.isfinite(step), axis=-1))
+        t = 1.0
+        for _ in range(CLOSE_BACKTRACKS + 1):
+            if pending.size == 0:
+                break
+            rows = a[pending]
+            d = t * step[pending]
+            th_t = th[rows] + d[:, :n]
+            g_t = g[rows] @ se3.exp(d[:, n:n + 6]) if use_pose else g[rows]
+            e_t = e[rows] + d[:, n + p:].reshape(-1, m, 5)
+            good = _in_domain(grasp, th_t, g_t, e_t)
+            better = np.zeros(rows.size, dtype=bool)
+            gi = np.flatnonzero(good)
+            if gi.size:
+                r_t, L_t, J_t = _closure_vectors(grasp, cg, th_t[gi], g_t[gi], e_t[gi])
+                c_t = np.sum(r_t ** 2, axis=(-2, -1))
+                win = np.isfinite(c_t) & (c_t < cost[rows[gi]])
+                w, rw = gi[win], rows[gi[win]]
+                th[rw], g[rw], e[rw] = th_t[w], g_t[w], e_t[w]
+                r[rw], cost[rw] = r_t[win], c_t[win]
+                if rw.size:
+                    J[rw] = _closure_jacobian(grasp, L_t[win], J_t[win], e[rw], use_pose)
+                better[w] = True
+            accepted[pending[better]] = True
+            pending = pending[~better]
+            t *= 0.5
+        iterations[a[accepted]] += 1
+        worst[a] = np.max(np.linalg.norm(r[a], axis=-1), axis=-1)
+        active[a] = accepted & (worst[a] > target)
+
+    # r is current for every state in the domain (initial or last accepted step)
+    residual = np.where(ok, np.max(np.linalg.norm(r, axis=-1), axis=-1), np.nan)
+    closed = ok & (np.nan_to_num(residual, nan=np.inf) <= tol)
+    return ClosedSamples(th, g, e, residual, closed, iterations)
+
+
+def _decision_columns(pipe: FastPipeline, cl: ClosedSamples, n: int,
+                      cdof: int) -> dict[str, np.ndarray]:
+    """The pipeline's decisions at the closed states; −1 / NaN / False for the others."""
+    B = cl.closed.shape[0]
+    cols: dict[str, np.ndarray] = {
+        "manipulable": np.zeros(B, dtype=bool),
+        "manipulability_residual": np.full(B, np.nan),
+        "rank_J_f": np.full(B, -1, dtype=np.int64),
+        "sigma_min_J_f": np.full(B, np.nan),
+        "determined": np.zeros(B, dtype=bool),
+        "rank_J_oc": np.full(B, -1, dtype=np.int64),
+        "sigma_min_J_oc": np.full(B, np.nan),
+        "any_theta_dot_feasible": np.zeros(B, dtype=bool),
+    }
+    c = np.flatnonzero(cl.closed)
+    if c.size:
+        r = pipe(cl.theta[c], cl.g_po[c], cl.eta[c], np.zeros(6 + cdof), np.zeros(n))
+        for name, value in (("manipulable", r.manipulability.manipulable),
+                            ("manipulability_residual", r.manipulability.residual),
+                            ("rank_J_f", r.manipulability.rank_J_f),
+                            ("sigma_min_J_f", r.manipulability.sigma_J_f[:, -1]),
+                            ("determined", r.determinacy.determined),
+                            ("rank_J_oc", r.determinacy.rank_J_oc),
+                            ("sigma_min_J_oc", r.determinacy.sigma_min),
+                            ("any_theta_dot_feasible", r.determinacy.any_theta_dot_feasible)):
+            cols[name][c] = value
+    return cols
+
+
+def _compute_chunk(cfg: SweepConfig, k: int, out: str | Path, inputs: Mapping[str, str]) -> str:
     """Compute and write chunk k of the resolved sweep ``cfg`` into ``out``; its path.
 
     Idempotent (returns at once if the chunk file exists).  Top-level and picklable: this is
-    the Dask task.  The file is written under a temporary name and renamed when complete.
+    the Dask task.  ``inputs`` are the hashes recorded in the manifest, checked against the
+    files first.  The file is written under a temporary name, flushed to disk and renamed when
+    complete.
     """
     outp = Path(out)
     path = _chunk_path(outp, k, cfg.format)
     if path.exists():
         return str(path)
-    grasp, state, cg, pipe = _pipeline(cfg.scenario)
+    b = _pipeline(cfg.scenario, inputs)
+    grasp, cg = b.grasp, b.compiled
     start = k * cfg.chunk_size
     B = min(cfg.chunk_size, cfg.samples - start)
-    th, g, eta, xi = _samples(cfg, cg, state, k, B)
-    r = pipe(th, g, eta, np.zeros(6 + grasp.cdof), np.zeros(grasp.n))
-    cols: dict[str, np.ndarray] = {
-        "sample": np.arange(start, start + B),
-        "manipulable": r.manipulability.manipulable,
-        "manipulability_residual": r.manipulability.residual,
-        "rank_J_f": r.manipulability.rank_J_f,
-        "sigma_min_J_f": r.manipulability.sigma_J_f[:, -1],
-        "determined": r.determinacy.determined,
-        "rank_J_oc": r.determinacy.rank_J_oc,
-        "sigma_min_J_oc": r.determinacy.sigma_min,
-        "any_theta_dot_feasible": r.determinacy.any_theta_dot_feasible,
-    }
-    for j in range(grasp.n):
-        cols[f"theta_{j}"] = th[:, j]
+    th, g, eta, xi = _samples(cfg, cg, b.state, k, B)
     varied = str(cfg.vary).split(",")
+    cl = project_onto_closure(grasp, th, g, eta, sampled=varied, tol=b.closure_tol,
+                              compiled=cg)
+    cols: dict[str, np.ndarray] = {"sample": np.arange(start, start + B),
+                                   "closed": cl.closed, "closure_residual": cl.residual}
+    cols.update(_decision_columns(b.pipeline, cl, grasp.n, grasp.cdof))
+    for j in range(grasp.n):
+        cols[f"theta_{j}"] = cl.theta[:, j]
+    for i in range(grasp.m):
+        for j in range(5):
+            cols[f"eta_{i}_{j}"] = cl.eta[:, i, j]
+    if "pose" in varied:
+        g0 = b.state.object_pose
+        fin = np.all(np.isfinite(cl.g_po), axis=(-2, -1))
+        xi_c = np.full((B, 6), np.nan)
+        if fin.any():
+            xi_c[fin] = se3.log(se3.inverse(g0) @ cl.g_po[fin])
+        for j in range(6):
+            cols[f"pose_xi_{j}"] = xi_c[:, j]
+    if "joints" in varied:
+        for j in range(grasp.n):
+            cols[f"sampled_theta_{j}"] = th[:, j]
     if "contacts" in varied:
-        for i in range(eta.shape[1]):
+        for i in range(grasp.m):
             for j in range(5):
-                cols[f"eta_{i}_{j}"] = eta[:, i, j]
+                cols[f"sampled_eta_{i}_{j}"] = eta[:, i, j]
     if "pose" in varied:
         for j in range(6):
-            cols[f"pose_xi_{j}"] = xi[:, j]
+            cols[f"sampled_pose_xi_{j}"] = xi[:, j]
     tmp = path.with_name(path.name + f".tmp{os.getpid()}-{threading.get_ident()}")
-    if cfg.format == "parquet":
-        import pyarrow as pa  # type: ignore[import-untyped,import-not-found,unused-ignore]
-        import pyarrow.parquet as pq  # type: ignore[import-untyped,import-not-found,unused-ignore]
+    try:
+        if cfg.format == "parquet":
+            import pyarrow as pa  # type: ignore[import-untyped,import-not-found,unused-ignore]
+            import pyarrow.parquet as pq  # type: ignore[import-untyped,import-not-found,unused-ignore]
 
-        pq.write_table(pa.table(cols), tmp)
-    else:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **cols)  # type: ignore[arg-type,unused-ignore]
-    os.replace(tmp, path)  # atomic: a killed sweep leaves no partial chunk under the name
+            pq.write_table(pa.table(cols), tmp)
+            with open(tmp, "rb+") as fh:
+                os.fsync(fh.fileno())
+        else:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **cols)  # type: ignore[arg-type,unused-ignore]
+                fh.flush()
+                os.fsync(fh.fileno())
+        os.replace(tmp, path)  # atomic: a killed sweep leaves no partial chunk under the name
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return str(path)
 
 
@@ -548,27 +1034,56 @@ def _dask_client(kind: str, address: str, client: Any, n_tasks: int,
         yield current, "the current Dask client"
         return
     n = max(1, min(os.cpu_count() or 1, n_tasks))
+    security = _local_security()
+    kwargs: dict[str, Any] = {
+        "n_workers": n, "threads_per_worker": 1, "processes": True,
+        "host": LOCAL_HOST,  # scheduler, nannies and workers listen on the loopback only
+        "dashboard_address": None, "worker_dashboard_address": None,  # no dashboards ...
+        # ... but the scheduler always runs an HTTP server (on 8787 unless told otherwise):
+        # an ephemeral loopback port, and (below) no routes at all
+        "scheduler_kwargs": {"dashboard": False, "dashboard_address": f"{LOCAL_HOST}:0"},
+        "memory_limit": "auto", "silence_logs": logging.ERROR}
+    if security is not None:
+        kwargs.update(protocol="tls://", security=security)
     try:
-        cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                           dashboard_address=None, memory_limit="auto",
-                                           silence_logs=logging.ERROR)
+        import dask
+
+        with dask.config.set({"distributed.scheduler.http.routes": [],
+                              "distributed.worker.http.routes": []}):
+            cluster = distributed.LocalCluster(**kwargs)
     except Exception as exc:
         raise SchedulerError(f"cannot start a local Dask cluster: {exc} (use --scheduler "
                              "inprocess)") from None
+    how = "TLS" if security is not None else "TCP"
     try:
-        with distributed.Client(cluster) as cl:
-            yield cl, f"local cluster ({n} workers)"
+        with distributed.Client(cluster, security=security) as cl:
+            yield cl, f"local cluster ({n} workers, {how} on {LOCAL_HOST})"
     finally:
         cluster.close()
 
 
+#: The interface the local cluster listens on.
+LOCAL_HOST = "127.0.0.1"
+
+
+def _local_security() -> Any:
+    """Temporary TLS credentials for the local cluster (None without ``cryptography``)."""
+    try:
+        from distributed.security import Security
+
+        return Security.temporary()
+    except ImportError:
+        return None
+
+
 def _run_on_dask(client: Any, cfg: SweepConfig, todo: list[int], outp: Path,
-                 bar: _Progress) -> None:
+                 bar: _Progress, inputs: Mapping[str, str]) -> None:
     """One task per chunk; the chunks are counted as they finish; errors cancel the rest."""
     from distributed import as_completed
 
     token = uuid.uuid4().hex[:8]
     futures = client.map(_compute_chunk, [cfg] * len(todo), todo, [str(outp)] * len(todo),
+                         [dict(inputs)] * len(todo),
                          key=[f"dexkin-sweep-{token}-chunk-{k:06d}" for k in todo])
     try:
         for fut in as_completed(futures):
@@ -592,13 +1107,16 @@ def run_sweep(config: SweepConfig, out: str | Path, *, scheduler: str = "auto",
         progress: True: a progress display on stderr (a rich bar on a terminal, else one line
             per chunk); False: none; a callable: called with (chunks done, chunks total) after
             each chunk.
-        connect_timeout: seconds to wait for a scheduler address to answer.
+        connect_timeout: seconds to wait for a scheduler address to answer (at most
+            :data:`MAX_CONNECT_TIMEOUT`).
 
     Raises:
-        DexkinError: bad parameters, a different sweep in ``out``, pyarrow missing for
-            Parquet, an error computing a chunk.
+        DexkinError: bad parameters, an invalid scenario or a file it reads missing, a
+            different sweep in ``out`` (other parameters, other contents of the scenario or
+            its files, another dexkin version: the message says which), pyarrow missing for
+            Parquet, an input file edited while the sweep runs, an error computing a chunk.
         SchedulerError: an unknown scheduler, Dask missing for ``"dask"`` or an address, an
-            unreachable address.
+            unreachable address, a connect_timeout out of bounds.
     """
     cfg = _resolve(config)
     if cfg.format not in ("parquet", "npz"):
@@ -609,23 +1127,32 @@ def run_sweep(config: SweepConfig, out: str | Path, *, scheduler: str = "auto",
     if client is not None and kind not in ("auto", "dask"):
         raise SchedulerError(f"a client was given with scheduler {scheduler!r}; use 'auto' or "
                              "'dask' with a client")
-    if not (math.isfinite(connect_timeout) and connect_timeout > 0):
-        raise SchedulerError(f"connect_timeout must be a number of seconds > 0; got "
-                             f"{connect_timeout!r}")
+    try:
+        timeout = float(connect_timeout)
+    except (TypeError, ValueError):
+        timeout = math.nan
+    if not (math.isfinite(timeout) and 0 < timeout <= MAX_CONNECT_TIMEOUT):
+        raise SchedulerError(f"connect_timeout must be a number of seconds in (0, "
+                             f"{MAX_CONNECT_TIMEOUT:g}]; got {_bounded_repr(connect_timeout)}")
+    inputs = _input_hashes(cfg.scenario)
     outp = Path(out).resolve()
     outp.mkdir(parents=True, exist_ok=True)
     manifest = outp / "manifest.json"
     if manifest.exists():
         try:
             old = json.loads(manifest.read_text())
-        except ValueError:
+        except (ValueError, OSError):
             old = None
-        if not _same_sweep(old, cfg):
-            raise DexkinError(f"{outp} holds a different sweep ({_differences(old, cfg)}); use "
-                              "another directory, or the same parameters to resume it")
+        diff = _manifest_differences(old, cfg, inputs)
+        if diff:
+            raise DexkinError(f"{outp} holds a different sweep ({'; '.join(diff)}); use another "
+                              "directory, or the same parameters and inputs to resume it")
     else:
         tmp = manifest.with_name(f"manifest.json.tmp{os.getpid()}")
-        tmp.write_text(json.dumps(asdict(cfg), indent=2))
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(json.dumps(_manifest(cfg, inputs), indent=2))
+            fh.flush()
+            os.fsync(fh.fileno())
         os.replace(tmp, manifest)
     n_chunks = -(-cfg.samples // cfg.chunk_size)
     todo = [k for k in range(n_chunks) if not _chunk_path(outp, k, cfg.format).exists()]
@@ -638,20 +1165,22 @@ def run_sweep(config: SweepConfig, out: str | Path, *, scheduler: str = "auto",
                 used = "inprocess"
             else:
                 with _dask_client(kind, str(scheduler).strip(), client, len(todo),
-                                  connect_timeout) as (cl, used):
+                                  timeout) as (cl, used):
                     if cl is not None:
-                        _run_on_dask(cl, cfg, todo, outp, bar)
+                        _run_on_dask(cl, cfg, todo, outp, bar, inputs)
             if used == "inprocess":
                 for k in todo:
-                    _compute_chunk(cfg, k, outp)
+                    _compute_chunk(cfg, k, outp, inputs)
                     bar.advance()
         finally:
             bar.stop()
     data = read_sweep(outp)
-    man = float(np.mean(data["manipulable"])) if len(data["sample"]) else None
-    det = float(np.mean(data["determined"])) if len(data["sample"]) else None
+    closed = np.asarray(data["closed"], dtype=bool)
+    frac = float(np.mean(closed)) if closed.size else None
+    man = float(np.mean(data["manipulable"][closed])) if closed.any() else None
+    det = float(np.mean(data["determined"][closed])) if closed.any() else None
     return SweepSummary(str(outp), n_chunks, len(todo), n_chunks - len(todo), cfg.samples,
-                        man, det, used, cfg.mode, str(cfg.vary))
+                        man, det, used, cfg.mode, str(cfg.vary), frac)
 
 
 def read_sweep(out: str | Path) -> dict[str, np.ndarray]:
@@ -668,8 +1197,8 @@ def read_sweep(out: str | Path) -> dict[str, np.ndarray]:
             t = pq.read_table(path)
             parts.append({k: t.column(k).to_numpy() for k in t.column_names})
     if not parts:
-        return {"sample": np.zeros(0, dtype=np.int64), "manipulable": np.zeros(0, bool),
-                "determined": np.zeros(0, bool)}
+        return {"sample": np.zeros(0, dtype=np.int64), "closed": np.zeros(0, bool),
+                "manipulable": np.zeros(0, bool), "determined": np.zeros(0, bool)}
     cols = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     order = np.argsort(cols["sample"], kind="stable")
     return {k: v[order] for k, v in cols.items()}
