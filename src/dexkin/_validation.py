@@ -320,18 +320,16 @@ def call_guarded(what: str, fn: Callable[..., Any], *args: Any, **kwargs: Any) -
 
 
 def read_text_file(path: Path, what: str, error: type[Exception]) -> str:
-    """Read a UTF-8 text file, turning every failure into one ``error`` naming the file.
+    """Read a UTF-8 text file (kept for compatibility): :func:`dexkin._files.read_text_file`.
+
+    Only regular files of at most 16 MiB are read; every failure is one ``error`` naming the
+    file.
 
     Args:
         path: the file.
         what: what it should be, for the messages ("scenario file", "URDF file").
         error: the DexkinError subclass to raise.
     """
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise error(f"{what} not found: {path}") from None
-    except IsADirectoryError:
-        raise error(f"{path}: is a directory, not a {what}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"{path}: cannot read the {what}: {exc}") from None
+    from dexkin._files import read_text_file as _read  # the safe reader lives there
+
+    return _read(path, what, error)

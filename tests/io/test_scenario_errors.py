@@ -194,5 +194,5 @@ def test_parametric_expression_that_does_not_parse() -> None:
     pytest.importorskip("sympy")
     text = edit(PAPER, "{type: sphere, radius: 1.0}",
                 "{type: parametric, expressions: [u, v, 'w*u']}")
-    msg = error_of(text)
-    assert msg.startswith("object.surface: ") and "'w'" in msg
+    msg = error_of(text)  # refused when the scenario is validated (the whitelist grammar)
+    assert msg.startswith("bad.yaml: object.surface.expressions[2]: ") and "['w']" in msg

@@ -32,7 +32,8 @@ from __future__ import annotations
 import contextlib
 import difflib
 import math
-from collections.abc import Iterator, Mapping
+import reprlib
+from collections.abc import Hashable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -54,12 +55,13 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
 from dexkin._numerics import CLOSURE_TOL, QUATERNION_NORM_TOL, ROTATION_TOL
-from dexkin._validation import read_text_file
 from dexkin.contact.models import CONTACT_MODELS, get_contact_model
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, SurfaceDefinitionError
 from dexkin.fingers import Finger, FreeFinger, Joint, SerialChain
 from dexkin.grasp import Friction, Grasp, GraspContact, GraspKinematics, GraspState
+from dexkin.grasp.contacts import frame_from_normal
 from dexkin.lie import se3, so3
 from dexkin.surfaces import (
     ChartDomain,
@@ -72,6 +74,7 @@ from dexkin.surfaces import (
     Surface,
     Torus,
 )
+from dexkin.surfaces._expressions import check_chart_expression
 
 __all__ = [
     "FINGER_TYPES",
@@ -136,16 +139,31 @@ def _length(n: int, what: str = "numbers") -> Any:
     return AfterValidator(check)
 
 
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+#: Largest magnitude of a number in a scenario.  Lengths, positions, angles, μ: dexkin computes
+#: in float64, where 1e9 keeps 1e-7 of absolute resolution and its squares and fourth powers
+#: (metrics, curvatures, Montana's equations) stay far from overflow; a radius of 1e308
+#: overflowed to inf inside the contact kinematics.
+MAX_MAGNITUDE = 1e9
+
+
+def _magnitude(x: float) -> float:
+    if abs(x) > MAX_MAGNITUDE:
+        raise ValueError(f"numbers in a scenario must be at most {MAX_MAGNITUDE:g} in magnitude "
+                         "(float64 arithmetic on larger values loses all precision or overflows)")
+    return x
+
+
+_Bounded = AfterValidator(_magnitude)
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False), _Bounded]
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Bounded]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Bounded]
 Vec2 = Annotated[list[FiniteFloat], _length(2)]
 Vec3 = Annotated[list[FiniteFloat], _length(3)]
 Vec4 = Annotated[list[FiniteFloat], _length(4)]
 Mat3 = Annotated[list[Vec3], _length(3, "rows")]
 Link = Annotated[int, Field(strict=True, ge=0)]
 Name = Annotated[str, Field(strict=True, min_length=1)]
-Bound = Annotated[float | None, Field(allow_inf_nan=False)]
+Bound = Annotated[FiniteFloat | None, Field(allow_inf_nan=False)]
 Bounds = Annotated[list[Bound], _length(2, "bounds (low, high; null = unbounded)")]
 
 
@@ -382,9 +400,22 @@ class ParametricSpec(_SurfaceSpec):
     """``{type: parametric, expressions: [x, y, z], domain?, length_scale?}`` (needs SymPy)."""
 
     type: Literal["parametric"]
-    expressions: Annotated[list[str | float], _length(3, "expressions (x, y, z)")]
+    expressions: Annotated[list[str | FiniteFloat], _length(3, "expressions (x, y, z)")]
     domain: ChartDomainSpec = Field(default_factory=lambda: ChartDomainSpec())
     length_scale: PositiveFloat = 1.0
+
+    @field_validator("expressions")
+    @classmethod
+    def _whitelisted(cls, v: list[str | float]) -> list[str | float]:
+        # The whitelist grammar (no SymPy needed): a validated scenario holds no expression
+        # that the parser would refuse, whatever reads it (analyze, render of a trajectory).
+        for i, e in enumerate(v):
+            if isinstance(e, str):
+                try:
+                    check_chart_expression(e)
+                except SurfaceDefinitionError as exc:
+                    raise _fail(str(exc), f"[{i}]") from None
+        return v
 
     def build(self) -> Surface:
         """:meth:`~dexkin.surfaces.ParametricSurface.from_expressions`."""
@@ -587,6 +618,15 @@ class UrdfFingerSpec(_FingerSpec):
     theta: list[FiniteFloat] | None = None
     collision: CollisionSpec | None = None
 
+    @field_validator("urdf")
+    @classmethod
+    def _file_name(cls, v: str) -> str:
+        bad = next((c for c in v if ord(c) < 0x20 or c == "\x7f"), None)
+        if bad is not None:
+            raise _fail(f"a file name must not contain control characters; got {bad!r} in "
+                        f"{_short(v)}")
+        return v
+
     @model_validator(mode="after")
     def _check(self) -> UrdfFingerSpec:
         if self.surface is not None and self.collision is not None:
@@ -771,8 +811,18 @@ class Scenario(_Spec):
 
 # ---------------------------------------------------------------------------- error messages
 
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 3
+_REPR.maxdict = _REPR.maxlist = _REPR.maxtuple = _REPR.maxset = 4
+_REPR.maxstring = _REPR.maxlong = _REPR.maxother = 40
+
+
 def _short(value: Any, limit: int = 60) -> str:
-    text = repr(value)
+    """A bounded repr for messages: never walks a whole (possibly alias-expanded) tree."""
+    try:
+        text = _REPR.repr(value)
+    except Exception:  # e.g. an int beyond Python's str conversion limit
+        text = f"a value of type {type(value).__name__}"
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
@@ -856,8 +906,85 @@ def _validation_message(exc: ValidationError, data: Any) -> str:
 
 # ---------------------------------------------------------------------------- loading
 
+#: Deepest nesting of YAML collections accepted (a scenario needs about 8).
+MAX_YAML_DEPTH = 64
+#: Most values (scalars, lists, mappings) a YAML document may hold after expanding its aliases
+#: (a scenario of a four-finger hand has a few hundred; a 1.2 kB alias bomb has 9⁹).
+MAX_YAML_NODES = 100_000
+#: Longest integer accepted in YAML (digits); numbers in a scenario are float64 values.
+MAX_YAML_INT_DIGITS = 100
+
+
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+    """The YAML loader of dexkin's files: PyYAML's SafeLoader (no Python tags), bounded.
+
+    * duplicate keys are refused (PyYAML silently keeps the last one), and so are keys that are
+      lists or mappings;
+    * collections nested deeper than :data:`MAX_YAML_DEPTH` are refused (no RecursionError);
+    * a document that holds more than :data:`MAX_YAML_NODES` values once its aliases (``*a``)
+      are expanded, or an alias inside its own anchor, is refused before it is constructed
+      (an alias bomb is a few kB of text that expands to billions of values);
+    * integers longer than :data:`MAX_YAML_INT_DIGITS` digits are refused.
+    """
+
+    def __init__(self, stream: Any) -> None:
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        """Compose a node, refusing nesting beyond :data:`MAX_YAML_DEPTH`."""
+        self._depth += 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f"collections nested more than {MAX_YAML_DEPTH} levels deep",
+                    self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def compose_document(self) -> Any:
+        """Compose a document and check its size after alias expansion."""
+        node = super().compose_document()
+        if node is not None:
+            _check_expansion(node)
+        return node
+
+
+def _check_expansion(root: yaml.Node) -> None:
+    """Refuse a node graph that expands to more than MAX_YAML_NODES nodes or has a cycle."""
+    sizes: dict[int, int] = {}
+    open_: set[int] = set()
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+
+    def children(n: yaml.Node) -> list[yaml.Node]:
+        if isinstance(n, yaml.SequenceNode):
+            return list(n.value)
+        if isinstance(n, yaml.MappingNode):
+            return [x for pair in n.value for x in pair]
+        return []
+
+    while stack:
+        node, finished = stack.pop()
+        k = id(node)
+        if finished:
+            open_.discard(k)
+            sizes[k] = 1 + sum(sizes[id(c)] for c in children(node))
+            if sizes[k] > MAX_YAML_NODES:
+                raise yaml.composer.ComposerError(
+                    None, None, f"the document holds more than {MAX_YAML_NODES:,} values once "
+                    "its aliases (*name) are expanded; dexkin files need far fewer",
+                    node.start_mark)
+            continue
+        if k in sizes:
+            continue
+        if k in open_:
+            raise yaml.composer.ComposerError(
+                None, None, "an alias refers to a collection that contains it (a recursive "
+                "structure)", node.start_mark)
+        open_.add(k)
+        stack.append((node, True))
+        stack.extend((c, False) for c in children(node) if id(c) not in sizes)
 
 
 def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[Any, Any]:
@@ -865,15 +992,53 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[
     seen: set[Any] = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=True)
+        if not isinstance(key, Hashable):
+            raise yaml.constructor.ConstructorError(
+                None, None, f"a mapping key must be a plain value (text or a number); got a "
+                f"{type(key).__name__}", key_node.start_mark)
         if key in seen:
             raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r}", key_node.start_mark)
+                None, None, f"duplicate key {_short(key)}", key_node.start_mark)
         seen.add(key)
     return loader.construct_mapping(node, deep=True)
 
 
+def _construct_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> Any:
+    text = str(loader.construct_scalar(node))
+    digits = sum(c.isalnum() for c in text)
+    if digits > MAX_YAML_INT_DIGITS:
+        raise yaml.constructor.ConstructorError(
+            None, None, f"an integer of {digits} digits (at most {MAX_YAML_INT_DIGITS})",
+            node.start_mark)
+    return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
+
+
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
                                  _construct_mapping)
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+
+
+def load_yaml(text: str, source: str, error: type[Exception]) -> Any:
+    """Parse the YAML of a dexkin file (scenario, goal) with the bounded loader.
+
+    Args:
+        text: the YAML text (at most :data:`~dexkin._files.MAX_YAML_FILE_BYTES` characters).
+        source: names the text in messages.
+        error: the exception class to raise.
+
+    Raises:
+        error: ``"<source>: invalid YAML at line L, column C: <problem>"``, or the text is
+            too long.
+    """
+    if not isinstance(text, str):
+        raise error(f"{source}: expected YAML text; got a {type(text).__name__}")
+    if len(text) > MAX_YAML_FILE_BYTES:
+        raise error(f"{source}: the YAML text has {len(text):,} characters, more than the "
+                    f"{MAX_YAML_FILE_BYTES:,} allowed")
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as exc:
+        raise error(f"{source}: {_yaml_message(exc)}") from None
 
 
 def _yaml_message(exc: yaml.YAMLError) -> str:
@@ -915,10 +1080,7 @@ def scenario_from_yaml(text: str, *, source: str = "<string>",
     Raises:
         ScenarioError: for invalid YAML (with line and column) or a schema violation.
     """
-    try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{source}: {_yaml_message(exc)}") from None
+    data = load_yaml(text, source, ScenarioError)
     return scenario_from_dict(data, source=source, base_dir=base_dir)
 
 
@@ -949,7 +1111,7 @@ def load_scenario(path: str | Path) -> Scenario:
             follow the schema; the message names the file.
     """
     p = Path(path)
-    text = read_text_file(p, "scenario file", ScenarioError)
+    text = read_text_file(p, "scenario file", ScenarioError, max_bytes=MAX_YAML_FILE_BYTES)
     return scenario_from_yaml(text, source=str(p), base_dir=p.resolve().parent)
 
 
@@ -957,9 +1119,14 @@ def load_scenario(path: str | Path) -> Scenario:
 
 @contextlib.contextmanager
 def _at(path: str) -> Iterator[None]:
-    """Prefix DexkinErrors raised while building a part with its key path."""
+    """Prefix DexkinErrors raised while building a part with its key path.
+
+    A ScenarioError already names its key path and passes through unchanged.
+    """
     try:
         yield
+    except ScenarioError:
+        raise
     except DexkinError as exc:
         raise ScenarioError(f"{path}: {' '.join(str(exc).split())}") from exc
 
@@ -1004,11 +1171,13 @@ def build_grasp(scenario: Scenario) -> Grasp:
             obj_surface_pose = _pose(s.object.surface.pose)
     fingers: list[Finger] = []
     models: dict[Path | str, Any] = {}
+    owners: dict[tuple[Path | str, str], tuple[int, str]] = {}
     urdf_surfaces: dict[str, Any] = {}
     for i, f in enumerate(s.fingers):
         with _at(f"fingers[{i}]"):
             if isinstance(f, UrdfFingerSpec):
                 fin, fs = _build_urdf_finger(f, s.base_dir, models, f"fingers[{i}]")
+                _claim_joints(fin, f, owners, i)
                 fingers.append(fin)
                 urdf_surfaces[f.name] = fs
             else:
@@ -1027,8 +1196,10 @@ def build_grasp(scenario: Scenario) -> Grasp:
                                if isinstance(fin, SerialChain) else np.eye(4))
                 p = g_link_base[:3, :3] @ np.array(c.point) + g_link_base[:3, 3]
                 n = g_link_base[:3, :3] @ np.array(c.normal)
+                # The tangent axes follow the rule in the frame the file gives (base, θ = 0).
+                x = g_link_base[:3, :3] @ frame_from_normal(c.point, c.normal)[:3, 0]
                 contacts.append(GraspContact(c.finger, model, link=c.link, point=p, normal=n,
-                                             friction=friction, name=c.name))
+                                             friction=friction, name=c.name, tangent=x))
                 continue
             sspec = c.surface if c.surface is not None else fspec.surface
             if sspec is None:  # a URDF finger: its collision primitive
@@ -1059,6 +1230,24 @@ def build_grasp(scenario: Scenario) -> Grasp:
                      object_surface_pose=obj_surface_pose)
 
 
+def _claim_joints(fin: Any, f: UrdfFingerSpec, owners: dict[tuple[Path | str, str],
+                                                           tuple[int, str]], i: int) -> None:
+    """Refuse two URDF fingers that move the same joint of one file (as hand_from_urdf does).
+
+    Two fingers on one chain (e.g. the same tip link twice) would be analysed as independent
+    joints where the hand has one set: 6 joints where it has 3.
+    """
+    key: Path | str = fin.model.path.resolve() if fin.model.path is not None else f.urdf
+    for jn in fin.moving_joint_names:
+        if (key, jn) in owners:
+            k, other = owners[(key, jn)]
+            raise ScenarioError(
+                f"fingers[{i}]: fingers {other!r} (fingers[{k}]) and {f.name!r} share the moving "
+                f"joint {jn!r} of {f.urdf}; a hand's fingers must branch at the palm (or a link "
+                "fixed to it), each joint belongs to one finger")
+        owners[(key, jn)] = (i, f.name)
+
+
 def _build_urdf_finger(f: UrdfFingerSpec, base_dir: Path, models: dict[Path | str, Any],
                        at: str) -> tuple[Finger, Any]:
     """A URDF finger and its collision surface (or None), loading each file once."""
@@ -1067,7 +1256,11 @@ def _build_urdf_finger(f: UrdfFingerSpec, base_dir: Path, models: dict[Path | st
     if f.urdf.startswith("dexkin:"):
         key: Path | str = f.urdf
     else:
-        key = (base_dir / f.urdf).resolve()
+        try:
+            key = (base_dir / f.urdf).resolve()
+        except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, a bad name
+            raise ScenarioError(f"{at}.urdf: cannot resolve the file name {_short(f.urdf)}: "
+                                f"{exc}") from None
     if key not in models:
         with _at(f"{at}.urdf"):
             models[key] = load_urdf(key)

@@ -24,9 +24,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
+from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
 from dexkin.exceptions import DexkinError
 from dexkin.io.scenario import (
     PoseSpec,
@@ -34,11 +34,10 @@ from dexkin.io.scenario import (
     Vec2,
     _fail,
     _Spec,
-    _UniqueKeyLoader,
     _validation_message,
-    _yaml_message,
     build_scenario,
     load_scenario,
+    load_yaml,
 )
 from dexkin.planning.goal import GOAL_TOL, Goal, Tolerance
 from dexkin.planning.plan import Plan
@@ -128,20 +127,14 @@ def load_goal(path: str | Path) -> GoalSpec:
     """Read and validate a goal file.
 
     Raises:
-        GoalFileError: missing file, invalid YAML (line and column) or a schema violation.
+        GoalFileError: missing file, not a regular file or over 1 MiB, invalid YAML (line and
+            column), aliases expanding beyond 100,000 values, or a schema violation.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise GoalFileError(f"goal file not found: {p}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GoalFileError(f"{p}: cannot read the goal file: {exc}") from None
-    try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)
-    except yaml.YAMLError as exc:
-        raise GoalFileError(f"{p}: {_yaml_message(exc)}") from None
-    return goal_from_dict(data, source=str(p))
+    # Regular files of at most 1 MiB, and the scenario files' bounded YAML loader (no alias
+    # bombs, bounded nesting and integers): docs/security.md.
+    text = read_text_file(p, "goal file", GoalFileError, max_bytes=MAX_YAML_FILE_BYTES)
+    return goal_from_dict(load_yaml(text, str(p), GoalFileError), source=str(p))
 
 
 class PlanOutcome(NamedTuple):
