@@ -40,6 +40,7 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
+from dexkin._output import check_output, write_atomic
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.fingers.ik import inverse_kinematics
@@ -271,16 +272,15 @@ class GraspOptimization:
     def write(self, path: str | Path, *, overwrite: bool = False) -> Path:
         """Write :meth:`to_yaml` (relative URDF paths adjusted to the file's folder).
 
+        The file is written atomically (:mod:`dexkin._output`): a failed or interrupted write
+        leaves nothing under ``path``.
+
         Raises:
-            OptimizeError: the file exists and ``overwrite`` is False, or it is a directory.
+            OutputError: the file exists and ``overwrite`` is False, it is a directory or not a
+                regular file, or writing fails (disk full, no permission).
         """
-        p = Path(path)
-        if p.is_dir():
-            raise OptimizeError(f"{p} is a directory")
-        if p.exists() and not overwrite:
-            raise OptimizeError(f"{p} exists; refusing to overwrite it (pass overwrite=True)")
-        p.write_text(self.to_yaml(p.resolve().parent), encoding="utf-8")
-        return p
+        p = check_output(path, overwrite=overwrite)
+        return write_atomic(p, self.to_yaml(p.resolve().parent), overwrite=overwrite)
 
     # ------------------------------------------------------------------ reports
     def _contact_entries(self) -> list[dict[str, Any]]:

@@ -26,15 +26,18 @@ from __future__ import annotations
 import csv
 import json
 import os
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin._output import atomic_output
 from dexkin.exceptions import DexkinError
 
-__all__ = ["ARRAY_KEYS", "Event", "Trajectory"]
+__all__ = ["ARRAY_KEYS", "TRAJECTORY_FORMATS", "Event", "Trajectory"]
 
 F = NDArray[np.float64]
 
@@ -43,6 +46,8 @@ ARRAY_KEYS: tuple[str, ...] = (
     "t", "theta", "object_pose", "tip_pose", "contact_point", "contact_normal", "eta", "chart",
     "closure_residual", "residual_before_correction", "theta_dot",
 )
+#: The file formats of :meth:`Trajectory.save` (``csv`` is write-only).
+TRAJECTORY_FORMATS: tuple[str, ...] = ("npz", "json", "csv")
 
 
 @dataclass(frozen=True)
@@ -98,27 +103,32 @@ class Trajectory:
              fmt: str | None = None) -> Path:
         """Write to ``.npz`` (default), ``.json`` or ``.csv`` (by suffix or ``fmt``).
 
+        The file is written atomically (:mod:`dexkin._output`): under a temporary name in the
+        same folder, synced, then renamed, so an interrupted or failed write never leaves a
+        partial file under ``path``.
+
         Raises:
-            DexkinError: when the file exists and ``overwrite`` is False, or the format is unknown.
+            DexkinError: the format is unknown.
+            OutputError: the file exists and ``overwrite`` is False, it is not a regular file,
+                or writing fails (disk full, no permission); nothing is left under ``path``.
         """
         p = Path(path)
         kind = (fmt or p.suffix.lstrip(".") or "npz").lower()
-        if p.exists() and not overwrite:
-            raise DexkinError(f"{p} exists; refusing to overwrite it (pass overwrite=True / "
-                              "--force)")
+        if kind not in TRAJECTORY_FORMATS:
+            raise DexkinError(f"unknown trajectory format {kind!r}; use npz, json or csv")
         meta = {"events": [e.__dict__ for e in self.events], "finger_names": self.finger_names,
                 "contact_names": self.contact_names, "metadata": self.metadata}
-        if kind == "npz":
-            arrays = {k: getattr(self, k) for k in ARRAY_KEYS}
-            with open(p, "wb") as fh:
-                np.savez_compressed(fh, **arrays, meta=np.array(json.dumps(meta)))
-        elif kind == "json":
-            data = {k: getattr(self, k).tolist() for k in ARRAY_KEYS} | meta
-            p.write_text(json.dumps(data))
-        elif kind == "csv":
-            self._write_csv(p)
-        else:
-            raise DexkinError(f"unknown trajectory format {kind!r}; use npz, json or csv")
+        with atomic_output(p, overwrite=overwrite) as tmp:
+            if kind == "npz":
+                arrays = {k: getattr(self, k) for k in ARRAY_KEYS}
+                with open(tmp, "wb") as fh:
+                    np.savez_compressed(fh, **arrays, meta=np.array(json.dumps(meta)))
+            elif kind == "json":
+                data = {k: getattr(self, k).tolist() for k in ARRAY_KEYS} | meta
+                with open(tmp, "w", encoding="utf-8") as fh:
+                    fh.write(json.dumps(data))
+            else:
+                self._write_csv(tmp)
         return p
 
     def _write_csv(self, p: Path) -> None:
@@ -146,24 +156,93 @@ class Trajectory:
     def load(cls, path: str | os.PathLike[str]) -> Trajectory:
         """Read a ``.npz`` or ``.json`` trajectory written by :meth:`save`.
 
+        Only plain numeric arrays are read (never pickled objects); the arrays' shapes are
+        checked against each other.
+
         Raises:
-            DexkinError: when the file is missing or not a dexkin trajectory.
+            DexkinError: when the file is missing, not a regular file, not a valid ``.npz`` /
+                JSON file (garbage, truncated), or not a dexkin trajectory.
         """
         p = Path(path)
         if not p.exists():
             raise DexkinError(f"no such trajectory file: {p}")
+        if not p.is_file():
+            raise DexkinError(f"{p} is not a regular file (a directory, device or FIFO); "
+                              "expected a trajectory file written by dexkin simulate")
+        suffix = p.suffix.lower()
+        if suffix == ".csv":
+            raise DexkinError(f"{p}: CSV trajectories are for spreadsheets and cannot be read "
+                              "back; write the trajectory as .npz or .json")
         try:
-            if p.suffix == ".json":
-                data = json.loads(p.read_text())
+            if suffix == ".json":
+                try:
+                    data = json.loads(p.read_text(encoding="utf-8"))
+                except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+                    raise _NotATrajectoryError(f"not a valid JSON file ({exc})") from None
+                if not isinstance(data, dict):
+                    raise _NotATrajectoryError(f"a JSON {type(data).__name__}, not an object")
                 arrays = {k: np.asarray(data[k]) for k in ARRAY_KEYS}
                 meta = {k: data[k] for k in ("events", "finger_names", "contact_names",
                                              "metadata")}
             else:
-                with np.load(p, allow_pickle=False) as z:
-                    arrays = {k: np.array(z[k]) for k in ARRAY_KEYS}
-                    meta = json.loads(str(z["meta"]))
-        except (KeyError, ValueError, OSError) as exc:
+                with open(p, "rb") as fh:  # ours to close, whatever np.load raises
+                    if fh.read(4) not in _ZIP_MAGIC:
+                        raise _NotATrajectoryError("not a valid .npz file: it is not a zip "
+                                                   "archive")
+                    fh.seek(0)
+                    try:
+                        with np.load(fh, allow_pickle=False) as z:
+                            arrays = {k: np.array(z[k]) for k in ARRAY_KEYS}
+                            meta = json.loads(str(z["meta"]))
+                    except (zipfile.BadZipFile, zlib.error, EOFError) as exc:
+                        raise _NotATrajectoryError(f"not a valid .npz file: truncated or "
+                                                   f"damaged ({exc})") from None
+                    except ValueError as exc:
+                        if "pickle" not in str(exc):
+                            raise
+                        raise _NotATrajectoryError("it holds object (pickled) arrays, which "
+                                                   "dexkin never writes and never loads"
+                                                   ) from None
+            traj = cls(**_checked_arrays(arrays), events=tuple(Event(**e) for e in meta["events"]),
+                       finger_names=tuple(meta["finger_names"]),
+                       contact_names=tuple(meta["contact_names"]),
+                       metadata=dict(meta["metadata"]))
+        except _NotATrajectoryError as exc:
+            raise DexkinError(f"{p} is not a dexkin trajectory file: {exc}") from None
+        except KeyError as exc:
+            raise DexkinError(f"{p} is not a dexkin trajectory file: no {exc} entry") from None
+        except (ValueError, TypeError, OSError) as exc:
             raise DexkinError(f"{p} is not a dexkin trajectory file ({exc})") from None
-        events = tuple(Event(**e) for e in meta["events"])
-        return cls(**arrays, events=events, finger_names=tuple(meta["finger_names"]),
-                   contact_names=tuple(meta["contact_names"]), metadata=dict(meta["metadata"]))
+        return traj
+
+
+class _NotATrajectoryError(Exception):
+    """Why a file is not a trajectory (turned into a DexkinError naming the file)."""
+
+
+#: The first bytes of a zip archive (an .npz file): a local file header or an empty archive.
+_ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
+
+
+def _checked_arrays(arrays: dict[str, NDArray[np.generic]]) -> dict[str, NDArray[np.generic]]:
+    """The arrays of a loaded file as float64 (``chart`` int64), with consistent shapes."""
+    out: dict[str, NDArray[np.generic]] = {}
+    for k, a in arrays.items():
+        if a.dtype.kind not in "biuf":
+            raise _NotATrajectoryError(f"{k!r} holds {a.dtype} values, not real numbers")
+        out[k] = a.astype(np.int64 if k == "chart" else np.float64)
+    N = out["t"].shape[0] if out["t"].ndim == 1 else -1
+    k = out["eta"].shape[1] if out["eta"].ndim == 3 else -1
+    expected = {"t": (N,), "object_pose": (N, 4, 4), "tip_pose": (N, k, 4, 4),
+                "contact_point": (N, k, 3), "contact_normal": (N, k, 3), "eta": (N, k, 5),
+                "chart": (N, k, 2), "closure_residual": (N,),
+                "residual_before_correction": (N,)}
+    for key, shape in expected.items():
+        if out[key].shape != shape:
+            raise _NotATrajectoryError(f"{key!r} has shape {out[key].shape}, expected {shape}")
+    for key in ("theta", "theta_dot"):
+        if out[key].ndim != 2 or out[key].shape[0] != N:
+            raise _NotATrajectoryError(f"{key!r} has shape {out[key].shape}, expected ({N}, n)")
+    if not np.all(np.isfinite(out["t"])):
+        raise _NotATrajectoryError("the times 't' are not all finite")
+    return out

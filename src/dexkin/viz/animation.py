@@ -7,8 +7,9 @@ the object, dashed on the finger) and the object's velocity at the contacts.  Wi
 points and their paths, contact frames from the normals, the object frame and the link frames.
 
 Frames are drawn on an Agg canvas and written by Pillow (GIF, one shared palette so that the
-file stays small) or piped to ffmpeg (MP4).  The output file is written under a temporary name
-and moved into place at the end; an existing file is never replaced unless ``overwrite=True``.
+file stays small) or piped to ffmpeg (MP4).  The output file is written atomically
+(:mod:`dexkin._output`: a temporary file in the same folder, synced, then renamed; errors name
+the target); an existing file is never replaced unless ``overwrite=True``.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin._output import atomic_output, check_output
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import SerialChain
 from dexkin.grasp import Grasp
@@ -60,7 +62,8 @@ from dexkin.viz.scene import (
     surface_lengths,
 )
 
-__all__ = ["FORMATS", "GIF_COLORS", "frame_indices", "render_trajectory"]
+__all__ = ["FORMATS", "GIF_COLORS", "MAX_FPS", "MAX_FRAMES", "MIN_FPS", "frame_indices",
+           "render_trajectory"]
 
 F = NDArray[np.float64]
 
@@ -70,6 +73,16 @@ FORMATS = (".gif", ".mp4", ".png")
 BARE_ZOOM = 1.3
 #: Colours of the shared GIF palette.
 GIF_COLORS = 128
+#: Frame rates accepted (frames per second): a GIF stores each frame's duration in hundredths
+#: of a second, from 1 (100 fps) to 65535 (0.0015 fps); 0.01 fps is 100 s a frame.
+MIN_FPS = 0.01
+MAX_FPS = 100.0
+#: Largest resolution (dots per inch), figure side (inches) and pixels per frame accepted.
+MAX_DPI = 1000.0
+MAX_FIGSIZE = 100.0
+MAX_PIXELS = 5e7
+#: Most frames drawn (a GIF keeps every frame in memory: 0.9 MB each at the default size).
+MAX_FRAMES = 1000
 
 
 def frame_indices(n_samples: int, max_frames: int) -> NDArray[np.int64]:
@@ -204,9 +217,6 @@ class _Mp4Sink(_Sink):
         super().__init__(path, fig, fps, dpi)
         from matplotlib.animation import FFMpegWriter
 
-        if not FFMpegWriter.isAvailable():
-            raise DexkinError(f"cannot write {path.name}: MP4 output needs the ffmpeg program on "
-                              "the PATH, which was not found; install ffmpeg or write a .gif")
         self.writer = FFMpegWriter(
             fps=cast(Any, fps), codec="libx264",
             extra_args=["-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
@@ -223,6 +233,16 @@ class _Mp4Sink(_Sink):
             self.writer.finish()
         except Exception:  # pragma: no cover - best effort after another error
             pass
+
+
+def _require_ffmpeg(path: Path) -> None:
+    """MP4 output needs ffmpeg: checked before anything is drawn."""
+    require_matplotlib()
+    from matplotlib.animation import FFMpegWriter
+
+    if not FFMpegWriter.isAvailable():
+        raise DexkinError(f"cannot write {path}: MP4 output needs the ffmpeg program on the "
+                          "PATH, which was not found; install ffmpeg or write a .gif")
 
 
 class _PngSink(_Sink):
@@ -250,11 +270,13 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
         grasp: the grasp that made the trajectory.  None: rebuilt from
             ``traj.metadata["scenario_yaml"]`` (the CLI stores the scenario there); if that is
             missing too, only what the arrays hold is drawn (points, frames, paths).
-        fps: frames per second of the animation (each frame is one drawn sample).
-        max_frames: at most this many samples are drawn, evenly spaced, first and last
-            included.
+        fps: frames per second of the animation (each frame is one drawn sample), from
+            :data:`MIN_FPS` to :data:`MAX_FPS`.
+        max_frames: at most this many samples are drawn (1 to :data:`MAX_FRAMES`), evenly
+            spaced, first and last included.
         overwrite: replace an existing ``out``.
-        dpi: dots per inch; frames are ``figsize · dpi`` pixels.
+        dpi: dots per inch, at most :data:`MAX_DPI`; frames are ``figsize · dpi`` pixels
+            (at most :data:`MAX_PIXELS`).
         figsize: (width, height) in inches.
         view: ``(elev, azim)`` in degrees (default :data:`~dexkin.viz.scene.DEFAULT_VIEW`).
         title: the title (default: a description of the grasp and the simulation mode).
@@ -267,17 +289,32 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
 
     Raises:
         DexkinError: an unknown suffix, an existing file without ``overwrite``, a missing
-            directory, ffmpeg missing for MP4, bad ``fps`` / ``max_frames`` / ``dpi``, or a grasp
-            that does not match the trajectory.
+            directory, ffmpeg missing for MP4, bad ``fps`` / ``max_frames`` / ``dpi`` /
+            ``figsize``, or a grasp that does not match the trajectory.
+        OutputError: the file cannot be written (not a regular file, no permission, disk
+            full); nothing is left under ``out``.
         VizDependencyError: matplotlib (or, for GIF, Pillow) is not installed.
     """
     path = check_output_path(out, overwrite=overwrite, suffixes=FORMATS)
+    check_output(path, overwrite=overwrite)
     suffix = path.suffix.lower()
-    for name, value in (("fps", fps), ("dpi", dpi)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise DexkinError(f"{name} must be a positive number; got {value!r}")
-    if not (isinstance(max_frames, int) and max_frames >= 1):
-        raise DexkinError(f"max_frames must be an integer ≥ 1; got {max_frames!r}")
+    for name, value, low, high in (("fps", fps, MIN_FPS, MAX_FPS), ("dpi", dpi, 1.0, MAX_DPI)):
+        if not (isinstance(value, int | float) and not isinstance(value, bool)
+                and math.isfinite(value) and low <= value <= high):
+            raise DexkinError(f"{name} must be a number from {low:g} to {high:g}; got {value!r}")
+    if not (len(figsize) == 2 and all(isinstance(x, int | float) and math.isfinite(x)
+                                      and 0 < x <= MAX_FIGSIZE for x in figsize)):
+        raise DexkinError(f"figsize must be (width, height) in inches, each in (0, "
+                          f"{MAX_FIGSIZE:g}]; got {figsize!r}")
+    if figsize[0] * figsize[1] * dpi * dpi > MAX_PIXELS:
+        raise DexkinError(f"frames of {figsize[0]:g} x {figsize[1]:g} in at {dpi:g} dpi have "
+                          f"more than {MAX_PIXELS:g} pixels; lower dpi or figsize")
+    if isinstance(max_frames, bool) or not (isinstance(max_frames, int)
+                                            and 1 <= max_frames <= MAX_FRAMES):
+        raise DexkinError(f"max_frames must be an integer from 1 to {MAX_FRAMES}; got "
+                          f"{max_frames!r}")
+    if suffix == ".mp4":
+        _require_ffmpeg(path)
     tr = as_trajectory(traj)
     require_matplotlib()
     if suffix == ".gif":
@@ -302,34 +339,29 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
     fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(0.995, 0.93), fontsize=6.5,
                framealpha=0.8)
 
-    tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
-    sink = _SINKS[suffix](tmp, fig, float(fps), float(dpi))
-    try:
-        for n, i in enumerate(idx):
-            ax.cla()
-            ax.view_init(elev=elev, azim=azim)
-            style_axes(ax)
-            draw_snapshot(ax, scene.bodies, scene.snapshot(int(i)),
-                          frame_scale=scene.frame_scale,
-                          velocities=scene.velocity[i] if show_velocities else None,
-                          velocity_scale=scene.velocity_scale, traces=scene.trace_lines(int(i)),
-                          link_radius=scene.link_radius, point_frames=g is None)
-            set_cube_limits(ax, scene.limits, zoom=1.0 if show_axes else BARE_ZOOM)
-            if not show_axes:
-                ax.set_axis_off()
-            clock.set_text(f"t = {tr.t[i]:8.4f}   closure residual "
-                           f"{tr.closure_residual[i]:.1e}")
-            sink.add()
-            if progress is not None:
-                progress((n + 1) / len(idx))
-        sink.finish()
-        if path.exists() and not overwrite:
-            raise DexkinError(f"{path} exists; refusing to overwrite it (pass overwrite=True / "
-                              "--force)")
-        os.replace(tmp, path)
-    except BaseException:
-        sink.abort()
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_output(path, overwrite=overwrite) as tmp:
+        sink = _SINKS[suffix](tmp, fig, float(fps), float(dpi))
+        try:
+            for n, i in enumerate(idx):
+                ax.cla()
+                ax.view_init(elev=elev, azim=azim)
+                style_axes(ax)
+                draw_snapshot(ax, scene.bodies, scene.snapshot(int(i)),
+                              frame_scale=scene.frame_scale,
+                              velocities=scene.velocity[i] if show_velocities else None,
+                              velocity_scale=scene.velocity_scale,
+                              traces=scene.trace_lines(int(i)),
+                              link_radius=scene.link_radius, point_frames=g is None)
+                set_cube_limits(ax, scene.limits, zoom=1.0 if show_axes else BARE_ZOOM)
+                if not show_axes:
+                    ax.set_axis_off()
+                clock.set_text(f"t = {tr.t[i]:8.4f}   closure residual "
+                               f"{tr.closure_residual[i]:.1e}")
+                sink.add()
+                if progress is not None:
+                    progress((n + 1) / len(idx))
+            sink.finish()
+        except BaseException:
+            sink.abort()
+            raise
     return path
-
