@@ -20,46 +20,42 @@ Commands: analyze, solve, simulate, optimize-grasp, render, replay, plan, bench,
   batched pipeline's benchmark and resumable sweeps.
 
 Thin by design: it parses the arguments, calls :mod:`dexkin.io` (load, build, analyse, solve,
-simulate) and prints.  A bad scenario (missing file, invalid YAML, a schema violation, an
-inconsistent state) or a bad option value (a wrong count of numbers, an unparsable number, an
-existing output file) prints one line ``error: ...`` on stderr and exits with status 2, never a
-traceback; an unexpected internal error prints one line too and exits with status 1
-(``--traceback`` shows it).  Only ``simulate`` and ``optimize-grasp`` write a file (their
-``--out``).
+simulate) and prints.  The library is imported when a command runs, not when this module is
+imported, so that ``dexkin --help`` (``-h``) answers at once.
+
+A bad scenario (missing file, invalid YAML, a schema violation, an inconsistent state), a bad
+option value (a wrong count of numbers, an unparsable, non-finite or out-of-range number, an
+existing output file) or a file that cannot be read or written prints one line ``error: ...``
+on stderr and exits with status 2, never a traceback; warnings raised on the way are not
+printed then (after a successful run they follow the output as ``warning: ...`` lines).  An
+unexpected internal error prints one line too and exits with status 1 (``--traceback`` shows
+it).  ``simulate``, ``optimize-grasp``, ``render`` and ``plan`` write their ``--out``
+atomically (:mod:`dexkin._output`): an interrupted or failed run never leaves a partial file
+under that name, and an existing file is replaced only with ``--force``.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import math
+import signal
 import sys
-from collections.abc import Callable, Iterator
+import warnings
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, NoReturn
+from types import FrameType
+from typing import TYPE_CHECKING, Annotated, NoReturn
 
 import typer
 
 from dexkin import __version__
+from dexkin._output import OutputError, check_output
 from dexkin.exceptions import DexkinError
-from dexkin.io import (
-    CONTROLLABILITY_SYSTEMS,
-    MEASURE_ALIASES,
-    OPTIMIZE_MEASURES,
-    MotionInputError,
-    OptimizeError,
-    Scenario,
-    SimulationSummary,
-    analyze,
-    build_scenario,
-    load_scenario,
-    measure_name,
-    motion_input,
-    optimize_grasp,
-    simulate_scenario,
-    solve_motion,
-)
-from dexkin.stability import CONE_METHODS
+
+if TYPE_CHECKING:
+    from dexkin.io import Scenario
 
 __all__ = ["EXIT_INTERNAL_ERROR", "EXIT_SCENARIO_ERROR", "app", "main"]
 
@@ -67,6 +63,31 @@ __all__ = ["EXIT_INTERNAL_ERROR", "EXIT_SCENARIO_ERROR", "app", "main"]
 EXIT_SCENARIO_ERROR = 2
 #: Exit status for an unexpected error (a bug in dexkin).
 EXIT_INTERNAL_ERROR = 1
+
+#: Bounds of the numeric options (a value outside is refused with one line, status 2).
+#: Edges of the linearized friction cones: 64 edges inscribe the cone to within
+#: 1 - cos(pi/64) = 0.12 %; closer needs --cone exact.  (The hulls grow with the edges.)
+MAX_CONE_EDGES = 64
+#: Longest Lie brackets (--depth, --reachability-depth): each level nests finite differences.
+MAX_BRACKET_DEPTH = 8
+#: Most integration steps of simulate (the trajectory holds every sample in memory).
+MAX_SIMULATE_STEPS = 1_000_000
+#: Most ascent steps of optimize-grasp.
+MAX_OPTIMIZE_STEPS = 100_000
+#: Largest seed of sweep (NumPy seeds are unsigned 64-bit; chunk k uses seed + k).
+MAX_SEED = 2**63 - 1
+#: Longest --connect-timeout of sweep, seconds.
+MAX_CONNECT_TIMEOUT = 86_400.0
+
+#: The choices of --cone, --system and --measure.  They are the library's
+#: (dexkin.stability.CONE_METHODS, dexkin.io.CONTROLLABILITY_SYSTEMS, dexkin.io.MEASURE_ALIASES
+#: and OPTIMIZE_MEASURES; a test keeps them equal), written out here so that the help needs no
+#: import of the library.
+CONE_CHOICES: tuple[str, ...] = ("linearized", "exact")
+SYSTEM_CHOICES: tuple[str, ...] = ("eq25", "eq26")
+MEASURE_CHOICES: tuple[str, ...] = ("eps", "epsilon", "epsilon_l1", "epsilon_linf",
+                                    "wrench_volume", "sigma_min", "isotropy", "ellipsoid_volume",
+                                    "margin")
 
 app = typer.Typer(
     name="dexkin",
@@ -76,6 +97,7 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
 
 
@@ -102,14 +124,46 @@ def _root(
     """Kinematics of dextrous manipulation (Han & Trinkle): analyse, solve, simulate."""
 
 
-def _integer(text: str, option: str, minimum: int) -> int:
-    """An integer option given as text; exits 2 (one line) when it is not one or too small."""
+def _integer(text: str, option: str, minimum: int, maximum: int | None = None) -> int:
+    """An integer option given as text; exits 2 (one line) when it is not one or out of range."""
     try:
         value = int(text.strip())
     except ValueError:
-        _fail(f"{option}: cannot read {text!r} as an integer", EXIT_SCENARIO_ERROR)
+        _fail(f"{option}: cannot read {text[:40]!r} as an integer", EXIT_SCENARIO_ERROR)
     if value < minimum:
-        _fail(f"{option} must be an integer >= {minimum}; got {text}", EXIT_SCENARIO_ERROR)
+        _fail(f"{option} must be an integer >= {minimum}; got {text[:40]}", EXIT_SCENARIO_ERROR)
+    if maximum is not None and value > maximum:
+        _fail(f"{option} must be an integer <= {maximum}; got {text[:40]}", EXIT_SCENARIO_ERROR)
+    return value
+
+
+def _count(text: str, option: str, maximum: int) -> int:
+    """A positive integer option, at most ``maximum``."""
+    try:
+        value = int(text.strip())
+    except ValueError:
+        _fail(f"{option}: cannot read {text[:40]!r} as an integer", EXIT_SCENARIO_ERROR)
+    if value < 1:
+        _fail(f"{option} must be positive; got {text[:40]}", EXIT_SCENARIO_ERROR)
+    return _integer(text, option, 1, maximum)
+
+
+def _real(text: str, option: str, low: float = 0.0, high: float = math.inf, *,
+          low_open: bool = True) -> float:
+    """A finite number in (low, high] (or [low, high]); exits 2 (one line) otherwise."""
+    try:
+        value = float(text.strip())
+    except ValueError:
+        _fail(f"{option}: cannot read {text[:40]!r} as a number", EXIT_SCENARIO_ERROR)
+    if not math.isfinite(value):
+        _fail(f"{option} must be a finite number; got {text[:40]}", EXIT_SCENARIO_ERROR)
+    if not (value > low if low_open else value >= low) or value > high:
+        if (low, low_open, high) == (0.0, True, math.inf):
+            span = "positive"
+        else:
+            lo = f"> {low:g}" if low_open else f">= {low:g}"
+            span = f"a number {lo}" + ("" if high == math.inf else f" and <= {high:g}")
+        _fail(f"{option} must be {span}; got {text[:40]}", EXIT_SCENARIO_ERROR)
     return value
 
 
@@ -117,14 +171,153 @@ def _choice(text: str, option: str, choices: tuple[str, ...]) -> str:
     """One of ``choices`` (case-insensitive); exits 2 (one line) listing them otherwise."""
     value = text.strip().lower()
     if value not in choices:
-        _fail(f"{option}: unknown value {text!r}; expected one of: {', '.join(choices)}",
+        _fail(f"{option}: unknown value {text[:40]!r}; expected one of: {', '.join(choices)}",
               EXIT_SCENARIO_ERROR)
     return value
 
 
+def _rank_tol(text: str | None) -> float | None:
+    """--rank-tol: None, or a finite positive number."""
+    if text is None:
+        return None
+    try:
+        value = float(text.strip())
+    except ValueError:
+        _fail(f"--rank-tol: cannot read {text[:40]!r} as a number", EXIT_SCENARIO_ERROR)
+    if not (math.isfinite(value) and value > 0):
+        _fail(f"--rank-tol must be positive and finite; got {text[:40]}", EXIT_SCENARIO_ERROR)
+    return value
+
+
+# ---------------------------------------------------------------------------- errors
+class _Collected(logging.Handler):
+    """Log records of WARNING and above (trimesh, yourdfpy, …), kept until the command ends."""
+
+    def __init__(self, into: list[str]) -> None:
+        super().__init__(logging.WARNING)
+        self.into = into
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            self.into.append(f"{record.name}: {record.getMessage()}")
+        except Exception:  # pragma: no cover - a broken log call must not break the command
+            pass
+
+
+@contextmanager
+def _diagnostics() -> Iterator[list[str]]:
+    """Warnings and log records of a command, collected instead of printed.
+
+    After a successful command they are printed as ``warning: ...`` lines; after an error they
+    are dropped, so that the ``error:`` line is the only one.
+    """
+    found: list[str] = []
+    handler = _Collected(found)
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                yield found
+            finally:
+                found[:0] = [f"{w.category.__name__}: {w.message}" for w in caught]
+    finally:
+        root.removeHandler(handler)
+
+
+def _unexpected(exc: BaseException) -> NoReturn:
+    _fail(f"unexpected {type(exc).__name__}: {exc} (a bug in dexkin; rerun with --traceback "
+          "and report it)", EXIT_INTERNAL_ERROR)
+
+
+def _named(name: str, message: str) -> str:
+    """``name: message``, unless the message names it already."""
+    return message if message.startswith(name) else f"{name}: {message}"
+
+
+@contextmanager
+def _guarded(traceback: bool, scenario: str) -> Iterator[None]:
+    """One ``error:`` line and status 2 for bad input, status 1 for a bug.
+
+    DexkinErrors get the scenario's name in front (unless they name it already); errors naming
+    an option (MotionInputError) and OutputErrors (``--out: ...``) are printed as they are; an
+    OSError (a file that cannot be read or written) and a MemoryError (inputs too large) are
+    bad input too.  Anything else is a bug (status 1).  Warnings are printed only after success.
+    """
+    with _diagnostics() as found:
+        try:
+            yield
+        except (typer.Exit, KeyboardInterrupt, SystemExit):
+            raise
+        except Exception as exc:
+            if traceback:
+                raise
+            _fail(_error_message(exc, scenario), _error_status(exc))
+    for line in dict.fromkeys(found):  # in order, once each
+        typer.echo(f"warning: {_one_line(line)}", err=True)
+
+
+def _error_status(exc: Exception) -> int:
+    return EXIT_SCENARIO_ERROR if isinstance(exc, DexkinError | OSError | MemoryError) \
+        else EXIT_INTERNAL_ERROR
+
+
+def _error_message(exc: Exception, scenario: str) -> str:
+    solve_report = sys.modules.get("dexkin.io.solve_report")
+    if isinstance(exc, OutputError):
+        return _named("--out", str(exc))
+    if solve_report is not None and isinstance(exc, solve_report.MotionInputError):
+        return str(exc)
+    if isinstance(exc, DexkinError):
+        return _named(scenario, str(exc))
+    if isinstance(exc, OSError):
+        where = exc.filename if exc.filename is not None else scenario
+        return f"{where}: {exc.strerror or exc}"
+    if isinstance(exc, MemoryError):
+        return (f"{scenario}: not enough memory for this computation (an option or a scenario "
+                "value too large?)")
+    return (f"unexpected {type(exc).__name__}: {exc} (a bug in dexkin; rerun with --traceback "
+            "and report it)")
+
+
+def _load(scenario: str, traceback: bool) -> Scenario:
+    """Read and validate the scenario; its errors name the file (one line, status 2)."""
+    from dexkin.io import load_scenario
+
+    try:
+        return load_scenario(scenario)
+    except DexkinError as exc:
+        if traceback:
+            raise
+        _fail(str(exc), EXIT_SCENARIO_ERROR)
+
+
+def _read_text(path: str) -> str:
+    """The scenario's text (stored in trajectories and improved scenarios), read once more.
+
+    With the scenario reader's checks (a regular file of bounded size, UTF-8).
+    """
+    from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
+    from dexkin.io import ScenarioError
+
+    return read_text_file(path, "scenario file", ScenarioError, max_bytes=MAX_YAML_FILE_BYTES)
+
+
+def _out_path(out: str | None, force: bool, what: str) -> Path:
+    """--out checked before any work (exists, directory, folder, permission)."""
+    if out is None:
+        _fail(f"--out is required ({what})", EXIT_SCENARIO_ERROR)
+    path = Path(out)
+    try:
+        return check_output(path, overwrite=force)
+    except OutputError as exc:
+        _fail(_named("--out", str(exc)), EXIT_SCENARIO_ERROR)
+
+
 _CONE_HELP = ("Friction cones for the force-closure margin: linearized (inscribed pyramids) or "
               "exact.")
-_EDGES_HELP = "Edges of the linearized friction cones (an integer >= 3)."
+_EDGES_HELP = f"Edges of the linearized friction cones (an integer from 3 to {MAX_CONE_EDGES})."
 
 
 @app.command("analyze")
@@ -132,9 +325,10 @@ def analyze_command(
     scenario: Annotated[str, typer.Argument(help="The scenario file (YAML; docs/scenarios.md).")],
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object instead of the "
                                                          "text report.")] = False,
-    rank_tol: Annotated[float | None, typer.Option(
-        "--rank-tol", help="Absolute rank tolerance (default: the scenario's tolerances.rank, "
-                           "else RANK_RTOL * max(sigma_1, 1)).")] = None,
+    rank_tol: Annotated[str | None, typer.Option(
+        "--rank-tol", metavar="TOL",
+        help="Absolute rank tolerance, a finite number > 0 (default: the scenario's "
+             "tolerances.rank, else RANK_RTOL * max(sigma_1, 1)).")] = None,
     cone: Annotated[str, typer.Option("--cone", metavar="linearized|exact",
                                       help=_CONE_HELP)] = "linearized",
     edges: Annotated[str, typer.Option("--edges", metavar="N", help=_EDGES_HELP)] = "8",
@@ -142,7 +336,8 @@ def analyze_command(
         "--controllability", help="Add the Lie-algebra rank test of eqs. (25)/(26) (section 5; "
                                   "takes seconds).")] = False,
     depth: Annotated[str, typer.Option(
-        "--depth", metavar="N", help="Longest Lie brackets of --controllability (>= 1).")] = "3",
+        "--depth", metavar="N", help="Longest Lie brackets of --controllability (from 1 to "
+                                     f"{MAX_BRACKET_DEPTH}).")] = "3",
     system: Annotated[str, typer.Option(
         "--system", metavar="eq25|eq26", help="The system of --controllability: eq25 (inputs "
                                               "V~_ocg) or eq26 (inputs theta_dot_gf).")] = "eq25",
@@ -156,36 +351,20 @@ def analyze_command(
     closure with its margin and the quality measures; with --controllability, the Lie-algebra
     rank test of section 5.
     """
-    try:
-        if rank_tol is not None and not rank_tol > 0:
-            _fail(f"--rank-tol must be positive; got {rank_tol:g}", EXIT_SCENARIO_ERROR)
-        cone_ = _choice(cone, "--cone", CONE_METHODS)
-        n_edges = _integer(edges, "--edges", 3)
-        depth_ = _integer(depth, "--depth", 1)
-        system_ = _choice(system, "--system", CONTROLLABILITY_SYSTEMS)
-        try:
-            scn = load_scenario(scenario)  # its messages name the file
-        except DexkinError as exc:
-            if traceback:
-                raise
-            _fail(str(exc), EXIT_SCENARIO_ERROR)
-        try:
-            result = analyze(build_scenario(scn), rank_tol=rank_tol, cone=cone_,
-                             n_edges=n_edges, controllability=controllability, depth=depth_,
-                             system=system_)
-            out = result.as_json() if as_json else result.as_text(scenario)
-        except DexkinError as exc:
-            if traceback:
-                raise
-            _fail(f"{scenario}: {exc}", EXIT_SCENARIO_ERROR)
-    except (typer.Exit, KeyboardInterrupt):
-        raise
-    except Exception as exc:
-        if traceback:
-            raise
-        _fail(f"unexpected {type(exc).__name__}: {exc} (a bug in dexkin; rerun with "
-              "--traceback and report it)", EXIT_INTERNAL_ERROR)
-    typer.echo(out, nl=not out.endswith("\n"))
+    out = ""
+    with _guarded(traceback, scenario):
+        tol = _rank_tol(rank_tol)
+        cone_ = _choice(cone, "--cone", CONE_CHOICES)
+        n_edges = _integer(edges, "--edges", 3, MAX_CONE_EDGES)
+        depth_ = _integer(depth, "--depth", 1, MAX_BRACKET_DEPTH)
+        system_ = _choice(system, "--system", SYSTEM_CHOICES)
+        from dexkin.io import analyze, build_scenario
+
+        scn = _load(scenario, traceback)  # its messages name the file
+        result = analyze(build_scenario(scn), rank_tol=tol, cone=cone_, n_edges=n_edges,
+                         controllability=controllability, depth=depth_, system=system_)
+        out = result.as_json() if as_json else result.as_text(scenario)
+    _echo(out)
 
 # ---------------------------------------------------------------------------- solve, simulate
 #: The CLI options that carry the motion inputs, by the argument names of dexkin.io.
@@ -202,7 +381,10 @@ _JOINTS_HELP = ("All n joint velocities in finger order (a free fingertip: its b
 
 
 def _numbers(text: str | None, option: str) -> list[float] | None:
-    """Comma-separated numbers of an option (None when not given); exits 2 on a bad number."""
+    """Comma-separated numbers of an option (None when not given); exits 2 on a bad number.
+
+    Counts and finiteness are checked by :func:`dexkin.io.motion_input`, which knows the grasp.
+    """
     if text is None:
         return None
     items = [t.strip() for t in text.split(",")]
@@ -210,49 +392,13 @@ def _numbers(text: str | None, option: str) -> list[float] | None:
         return []
     out = []
     for i, item in enumerate(items):
+        where = f"item {i + 1} of {len(items)} in {text[:80]!r}"
         try:
             out.append(float(item))
         except ValueError:
-            _fail(f"{option}: cannot read {item!r} (item {i + 1} of {len(items)} in {text!r}) as "
-                  "a number; expected comma-separated numbers, e.g. 0,-1,0,0,0,1",
-                  EXIT_SCENARIO_ERROR)
+            _fail(f"{option}: cannot read {item[:40]!r} ({where}) as a number; expected "
+                  "comma-separated numbers, e.g. 0,-1,0,0,0,1", EXIT_SCENARIO_ERROR)
     return out
-
-
-@contextmanager
-def _guarded(traceback: bool, scenario: str) -> Iterator[None]:
-    """The error handling of ``analyze``: DexkinError → one line, status 2; others → status 1.
-
-    Errors naming an option (MotionInputError) are printed as they are, other DexkinErrors with
-    the scenario's name in front (the errors of reading it already name it: :func:`_load`).
-    """
-    try:
-        yield
-    except (typer.Exit, KeyboardInterrupt):
-        raise
-    except MotionInputError as exc:
-        if traceback:
-            raise
-        _fail(str(exc), EXIT_SCENARIO_ERROR)
-    except DexkinError as exc:
-        if traceback:
-            raise
-        _fail(f"{scenario}: {exc}", EXIT_SCENARIO_ERROR)
-    except Exception as exc:
-        if traceback:
-            raise
-        _fail(f"unexpected {type(exc).__name__}: {exc} (a bug in dexkin; rerun with "
-              "--traceback and report it)", EXIT_INTERNAL_ERROR)
-
-
-def _load(scenario: str, traceback: bool) -> Scenario:
-    """Read and validate the scenario; its errors name the file (one line, status 2)."""
-    try:
-        return load_scenario(scenario)
-    except DexkinError as exc:
-        if traceback:
-            raise
-        _fail(str(exc), EXIT_SCENARIO_ERROR)
 
 
 def _echo(out: str) -> None:
@@ -284,9 +430,10 @@ def solve_command(
                                               "(weighted minimum norm; inverse modes).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object instead of the "
                                                          "text report.")] = False,
-    rank_tol: Annotated[float | None, typer.Option(
-        "--rank-tol", help="Absolute rank tolerance (default: the scenario's tolerances.rank, "
-                           "else RANK_RTOL * max(sigma_1, 1)).")] = None,
+    rank_tol: Annotated[str | None, typer.Option(
+        "--rank-tol", metavar="TOL",
+        help="Absolute rank tolerance, a finite number > 0 (default: the scenario's "
+             "tolerances.rank, else RANK_RTOL * max(sigma_1, 1)).")] = None,
     traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
                                                                 "an error.")] = False,
 ) -> None:
@@ -300,8 +447,7 @@ def solve_command(
     """
     out = ""
     with _guarded(traceback, scenario):
-        if rank_tol is not None and not rank_tol > 0:
-            _fail(f"--rank-tol must be positive; got {rank_tol:g}", EXIT_SCENARIO_ERROR)
+        tol = _rank_tol(rank_tol)
         V = _numbers(object_twist, "--object-twist")
         r = _numbers(contact_rates, "--contact-rates")
         q = _numbers(joint_velocities, "--joint-velocities")
@@ -309,9 +455,11 @@ def solve_command(
         if V is None and r is None and q is None:
             _fail("give --object-twist (optionally with --contact-rates), --contact-rates or "
                   "--joint-velocities", EXIT_SCENARIO_ERROR)
+        from dexkin.io import build_scenario, solve_motion
+
         built = build_scenario(_load(scenario, traceback))
         sol = solve_motion(built, object_twist=V, contact_rates=r, joint_velocities=q,
-                           weights=w, rank_tol=rank_tol, labels=_LABELS)
+                           weights=w, rank_tol=tol, labels=_LABELS)
         out = sol.as_json() if as_json else sol.as_text(scenario)
     _echo(out)
 
@@ -321,17 +469,10 @@ _FORMATS = ("npz", "json", "csv")
 PROGRESS_MIN_STEPS = 50
 
 
-def _positive(text: str | None, option: str, kind: Callable[[str], float]) -> float:
+def _required(text: str | None, option: str) -> str:
     if text is None:
         _fail(f"{option} is required", EXIT_SCENARIO_ERROR)
-    try:
-        value = kind(text.strip())
-    except ValueError:
-        what = "an integer" if kind is int else "a number"
-        _fail(f"{option}: cannot read {text!r} as {what}", EXIT_SCENARIO_ERROR)
-    if not (math.isfinite(value) and value > 0):
-        _fail(f"{option} must be positive; got {text}", EXIT_SCENARIO_ERROR)
-    return value
+    return text
 
 
 def _output_format(out: Path, fmt: str | None) -> str:
@@ -339,7 +480,7 @@ def _output_format(out: Path, fmt: str | None) -> str:
     if fmt is not None:
         f = fmt.strip().lower()
         if f not in _FORMATS:
-            _fail(f"--format: unknown trajectory format {fmt!r}; expected one of: "
+            _fail(f"--format: unknown trajectory format {fmt[:40]!r}; expected one of: "
                   f"{', '.join(_FORMATS)}", EXIT_SCENARIO_ERROR)
         if suffix in _FORMATS and suffix != f:
             _fail(f"--format {f} does not match the suffix of --out {out} (.{suffix}); "
@@ -360,7 +501,8 @@ def simulate_command(
     duration: Annotated[str | None, typer.Option(
         "--duration", metavar="T", help="Final time (> 0). Required.")] = None,
     steps: Annotated[str, typer.Option(
-        "--steps", metavar="N", help="Number of fixed RKMK4 steps.")] = "100",
+        "--steps", metavar="N", help="Number of fixed RKMK4 steps (from 1 to "
+                                     f"{MAX_SIMULATE_STEPS}).")] = "100",
     out: Annotated[str | None, typer.Option(
         "--out", metavar="FILE", help="The trajectory file to write (.npz, .json or .csv). "
                                       "Required; an existing file is kept unless --force.")] = None,
@@ -392,21 +534,16 @@ def simulate_command(
         if V is None and r is None and q is None:
             _fail("give --object-twist (optionally with --contact-rates), --contact-rates or "
                   "--joint-velocities", EXIT_SCENARIO_ERROR)
-        T = _positive(duration, "--duration", float)
-        n_steps = int(_positive(steps, "--steps", int))
+        T = _real(_required(duration, "--duration"), "--duration")
+        n_steps = _count(steps, "--steps", MAX_SIMULATE_STEPS)
         if out is None:
             _fail("--out is required (the trajectory file to write)", EXIT_SCENARIO_ERROR)
-        path = Path(out)
-        kind = _output_format(path, fmt)
-        if path.is_dir():
-            _fail(f"--out: {path} is a directory", EXIT_SCENARIO_ERROR)
-        if path.exists() and not force:
-            _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
-                  EXIT_SCENARIO_ERROR)
-        if not path.parent.is_dir():
-            _fail(f"--out: the directory {path.parent} does not exist", EXIT_SCENARIO_ERROR)
+        kind = _output_format(Path(out), fmt)
+        path = _out_path(out, force, "the trajectory file to write")
+        from dexkin.io import SimulationSummary, build_scenario, motion_input, simulate_scenario
+
         scn = _load(scenario, traceback)
-        yaml_text = Path(scenario).read_text(encoding="utf-8")
+        yaml_text = _read_text(scenario)
         built = build_scenario(scn)
         inputs = motion_input(built.grasp, object_twist=V, contact_rates=r, joint_velocities=q,
                               labels=_LABELS)
@@ -427,16 +564,13 @@ def simulate_command(
         else:
             traj = simulate_scenario(built, inputs, T, steps=n_steps, scenario_yaml=yaml_text,
                                      scenario_path=scenario)
-        try:
-            written = traj.save(path, overwrite=force, fmt=kind)
-        except OSError as exc:
-            _fail(f"--out: cannot write {path}: {exc.strerror or exc}", EXIT_SCENARIO_ERROR)
+        written = traj.save(path, overwrite=force, fmt=kind)
         summary = SimulationSummary(traj, written, kind)
         text = summary.as_json() if as_json else summary.as_text(scenario)
     _echo(text)
 
 
-_MEASURES_HELP = ", ".join([*MEASURE_ALIASES, *OPTIMIZE_MEASURES])
+_MEASURES_HELP = ", ".join(MEASURE_CHOICES)
 
 
 @app.command("optimize-grasp")
@@ -449,7 +583,8 @@ def optimize_command(
         "--out", metavar="IMPROVED.yaml", help="The improved scenario to write. Required; an "
                                                "existing file is kept unless --force.")] = None,
     steps: Annotated[str, typer.Option(
-        "--steps", metavar="N", help="The most ascent steps (>= 0).")] = "50",
+        "--steps", metavar="N", help=f"The most ascent steps (from 0 to {MAX_OPTIMIZE_STEPS})."
+    )] = "50",
     step_size: Annotated[str | None, typer.Option(
         "--step-size", metavar="S", help="Length moved by the fastest contact in a step's "
                                          "first trial (default: 0.1 x the object surface's "
@@ -476,33 +611,23 @@ def optimize_command(
     with _guarded(traceback, scenario):
         if measure is None:
             _fail(f"--measure is required (one of: {_MEASURES_HELP})", EXIT_SCENARIO_ERROR)
+        from dexkin.io import OptimizeError, build_scenario, measure_name, optimize_grasp
+
         try:
             name = measure_name(measure)
         except OptimizeError as exc:
             _fail(f"--measure: {exc}", EXIT_SCENARIO_ERROR)
-        n_steps = _integer(steps, "--steps", 0)
-        h = None if step_size is None else _positive(step_size, "--step-size", float)
-        cone_ = _choice(cone, "--cone", CONE_METHODS)
-        n_edges = _integer(edges, "--edges", 3)
-        if out is None:
-            _fail("--out is required (the improved scenario to write)", EXIT_SCENARIO_ERROR)
-        path = Path(out)
-        if path.is_dir():
-            _fail(f"--out: {path} is a directory", EXIT_SCENARIO_ERROR)
-        if path.exists() and not force:
-            _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
-                  EXIT_SCENARIO_ERROR)
-        if not path.parent.is_dir():
-            _fail(f"--out: the directory {path.parent} does not exist", EXIT_SCENARIO_ERROR)
+        n_steps = _integer(steps, "--steps", 0, MAX_OPTIMIZE_STEPS)
+        h = None if step_size is None else _real(step_size, "--step-size")
+        cone_ = _choice(cone, "--cone", CONE_CHOICES)
+        n_edges = _integer(edges, "--edges", 3, MAX_CONE_EDGES)
+        path = _out_path(out, force, "the improved scenario to write")
         scn = _load(scenario, traceback)
-        yaml_text = Path(scenario).read_text(encoding="utf-8")
+        yaml_text = _read_text(scenario)
         result = optimize_grasp(build_scenario(scn), name, steps=n_steps, step_size=h,
                                 n_edges=n_edges, cone=cone_, source=yaml_text,
                                 source_name=scenario)
-        try:
-            written = result.write(path, overwrite=force)
-        except OSError as exc:
-            _fail(f"--out: cannot write {path}: {exc.strerror or exc}", EXIT_SCENARIO_ERROR)
+        written = result.write(path, overwrite=force)
         text = result.as_json(written) if as_json else result.as_text(written)
     _echo(text)
 
@@ -514,9 +639,11 @@ def render_command(
     out: Annotated[str | None, typer.Option(
         "--out", metavar="FILE", help="The picture to write: .gif, .mp4 (needs ffmpeg) or .png "
                                       "(a still of the last sample). Required.")] = None,
-    fps: Annotated[str, typer.Option("--fps", metavar="F", help="Frames per second.")] = "20",
+    fps: Annotated[str, typer.Option("--fps", metavar="F",
+                                     help="Frames per second (from 0.01 to 100).")] = "20",
     max_frames: Annotated[str, typer.Option("--max-frames", metavar="N",
-                                            help="The most frames drawn.")] = "120",
+                                            help="The most frames drawn (from 1 to 1000).")
+                          ] = "120",
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing --out.")] = False,
     traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of "
                                                                 "an error.")] = False,
@@ -526,18 +653,17 @@ def render_command(
     The surfaces come from the scenario recorded in the trajectory by dexkin simulate. Needs the
     viz extra (pip install 'dexkin[viz]').
     """
-    from dexkin.viz import render_trajectory
-
+    written = None
     with _guarded(traceback, trajectory):
         if out is None:
             _fail("--out is required (the picture to write: .gif, .mp4 or .png)",
                   EXIT_SCENARIO_ERROR)
-        rate = _positive(fps, "--fps", float)
-        frames = _integer(max_frames, "--max-frames", 1)
-        path = Path(out)
-        if path.exists() and not force:
-            _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
-                  EXIT_SCENARIO_ERROR)
+        from dexkin.viz import render_trajectory
+        from dexkin.viz.animation import MAX_FPS, MAX_FRAMES, MIN_FPS
+
+        rate = _real(fps, "--fps", MIN_FPS, MAX_FPS, low_open=False)
+        frames = _integer(max_frames, "--max-frames", 1, MAX_FRAMES)
+        path = _out_path(out, force, "the picture to write: .gif, .mp4 or .png")
         written = render_trajectory(trajectory, path, fps=rate, max_frames=frames,
                                     overwrite=force)
     typer.echo(f"wrote {written}")
@@ -561,12 +687,12 @@ def replay_command(
     contact forces; the report gives the object's and the contacts' deviations relative to their
     travel, and the engine settings used (docs/hands.md). Needs the mujoco extra.
     """
-    from dexkin.physics import replay_file
-
     text = ""
     with _guarded(traceback, trajectory):
+        from dexkin.physics import replay_file
+
         report = replay_file(trajectory, scenario, engine=engine)
-        text = json.dumps(report.as_dict()) if as_json else report.as_text()
+        text = json.dumps(report.as_dict(), allow_nan=False) if as_json else report.as_text()
     _echo(text)
 
 
@@ -583,8 +709,8 @@ def plan_command_cli(
                                                          "text summary.")] = False,
     reachability_depth: Annotated[str, typer.Option(
         "--reachability-depth", metavar="N",
-        help="Deepest Lie brackets of the reachability test, >= 1 (tried from depth 2 up; "
-             "default 3).")] = "3",
+        help=f"Deepest Lie brackets of the reachability test, from 1 to {MAX_BRACKET_DEPTH} "
+             "(tried from depth 2 up; default 3).")] = "3",
     progress: Annotated[bool | None, typer.Option(
         "--progress/--no-progress", help="Print progress lines on stderr (default: when stderr "
                                          "is a terminal).")] = None,
@@ -600,21 +726,17 @@ def plan_command_cli(
     verification succeeds, 3 when the plan was written but failed its verification, 2 for a bad
     scenario, goal or option, or an unreachable goal (with the reason).
     """
-    from dexkin.planning.cli_support import GoalFileError, plan_command
-
     if goal is None:
         _fail("--goal is required (the goal file)", EXIT_SCENARIO_ERROR)
     if out is None:
         _fail("--out is required (the plan file to write)", EXIT_SCENARIO_ERROR)
-    path = Path(out)
-    if path.is_dir():
-        _fail(f"--out: {path} is a directory", EXIT_SCENARIO_ERROR)
-    if path.exists() and not force:
-        _fail(f"--out: {path} exists; refusing to overwrite it (pass --force)",
-              EXIT_SCENARIO_ERROR)
-    depth = _integer(reachability_depth, "--reachability-depth", 1)
+    path = _out_path(out, force, "the plan file to write")
+    depth = _integer(reachability_depth, "--reachability-depth", 1, MAX_BRACKET_DEPTH)
     show = progress if progress is not None else sys.stderr.isatty()
+    res = None
     with _guarded(traceback, scenario):
+        from dexkin.planning.cli_support import GoalFileError, plan_command
+
         try:
             res = plan_command(scenario, goal, path, as_json=as_json, force=force,
                                reachability_depth=depth,
@@ -623,6 +745,7 @@ def plan_command_cli(
             if traceback:
                 raise
             _fail(str(exc), EXIT_SCENARIO_ERROR)
+    assert res is not None
     _echo(res.text)
     if not res.success:
         raise typer.Exit(3)
@@ -640,22 +763,16 @@ def bench_command(
     Prints µs/config and configs/s/core per stage and in total for the shipped 4- and 3-finger
     hands at batch sizes 1, 100 and 10^4, with the ratio to the flop limit (docs/performance.md).
     """
-    from dexkin.fast.cli_support import bench_output
-
     text = ""
     with _guarded(traceback, "bench"):
+        from dexkin.fast.cli_support import bench_output
+
         text = bench_output(json_output=as_json, quick=quick)
     _echo(text)
 
 
 def _nonnegative(text: str, option: str) -> float:
-    try:
-        value = float(text.strip())
-    except ValueError:
-        _fail(f"{option}: cannot read {text!r} as a number", EXIT_SCENARIO_ERROR)
-    if not (math.isfinite(value) and value >= 0):
-        _fail(f"{option} must be a number >= 0; got {text}", EXIT_SCENARIO_ERROR)
-    return value
+    return _real(text, option, 0.0, low_open=False)
 
 
 @app.command("sweep")
@@ -699,9 +816,6 @@ def sweep_command(
                                                                 "an error.")] = False,
 ) -> None:
     """Run the analysis over sampled states in chunks, on Dask by default (resumable)."""
-    from dexkin.fast.cli_support import sweep_output
-    from dexkin.fast.sweep import SchedulerError
-
     text = ""
     with _guarded(traceback, scenario):
         if samples is None:
@@ -709,15 +823,15 @@ def sweep_command(
         n = _integer(samples, "--samples", 1)
         if out is None:
             _fail("--out is required (the output directory)", EXIT_SCENARIO_ERROR)
-        timeout = _nonnegative(connect_timeout, "--connect-timeout")
-        if timeout == 0:
-            _fail(f"--connect-timeout must be a number > 0; got {connect_timeout}",
-                  EXIT_SCENARIO_ERROR)
+        timeout = _real(connect_timeout, "--connect-timeout", 0.0, MAX_CONNECT_TIMEOUT)
+        from dexkin.fast.cli_support import sweep_output
+        from dexkin.fast.sweep import SchedulerError
+
         try:
             text = sweep_output(
                 scenario, samples=n, out=out,
                 chunk_size=_integer(chunk_size, "--chunk-size", 1),
-                seed=_integer(seed, "--seed", 0),
+                seed=_integer(seed, "--seed", 0, MAX_SEED),
                 theta_sigma=None if theta_sigma is None else _nonnegative(theta_sigma,
                                                                           "--theta-sigma"),
                 pose_sigma=None if pose_sigma is None else _nonnegative(pose_sigma,
@@ -734,6 +848,17 @@ def sweep_command(
     _echo(text)
 
 
+#: Exit status after SIGTERM (128 + the signal number, as a shell reports it).
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    """SIGTERM unwinds like Ctrl-C (outputs being written are removed), then exits 143."""
+    raise SystemExit(EXIT_TERMINATED)
+
+
 def main() -> None:
     """Entry point of the ``dexkin`` script."""
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _terminate)
     app(prog_name="dexkin")

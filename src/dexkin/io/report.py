@@ -155,6 +155,20 @@ class GraspAnalysis:
         return None if self.determinacy is None else bool(self.determinacy.determined)
 
     @property
+    def sigma_min_J_oc(self) -> float | None:
+        """The smallest of J_oc's 6 + CDOF singular values (0 when it has fewer rows).
+
+        The determinacy margin: J_oc has full column rank when it exceeds the rank threshold.
+        (:attr:`DeterminacyTest.sigma_min` is 0 whenever the test fails; this is the value
+        itself, e.g. 0.977 for the paper's grasp whatever the tolerance.)  None without J_oc.
+        """
+        if self.rank_J_oc is None or self.J_oc is None:
+            return None
+        s = np.asarray(self.rank_J_oc.singular_values)
+        cols = self.J_oc.shape[-1]
+        return float(s[cols - 1]) if 0 < cols <= s.shape[-1] else 0.0
+
+    @property
     def closure_residual(self) -> float:
         """The largest closure residual over the contacts."""
         r = np.asarray(self.kinematics.closure_residual)
@@ -239,7 +253,8 @@ class GraspAnalysis:
     def as_dict(self) -> dict[str, Any]:
         """Plain-Python (JSON-ready) form: floats, nested lists, None for undefined values.
 
-        Keys: ``scenario``, ``dimensions`` {m, n, cdof, rows, columns_J_oc, wrench_dims},
+        Keys: ``scenario``, ``dimensions`` {m, n, cdof, rows, columns_J_oc, wrench_dims}
+        (cdof and columns_J_oc None for point contacts, which have no η),
         ``matrices`` {J_oc, J_f, G, J_h}, ``ranks`` and ``singular_values`` (same keys),
         ``manipulable``, ``kinematically_determined``, ``any_theta_dot_feasible``, ``margins``,
         ``classification``, ``closure_residual`` (the largest over the contacts),
@@ -256,8 +271,10 @@ class GraspAnalysis:
         g_po = st.object_pose
         return {
             "scenario": {"name": scn.name, "description": scn.description, "units": scn.units},
-            "dimensions": {"m": g.m, "n": g.n, "cdof": g.cdof, "rows": 6 * g.m,
-                           "columns_J_oc": 6 + g.cdof, "wrench_dims": list(g.wrench_dims)},
+            "dimensions": {"m": g.m, "n": g.n,
+                           "cdof": None if self.J_oc is None else g.cdof, "rows": 6 * g.m,
+                           "columns_J_oc": None if self.J_oc is None else 6 + g.cdof,
+                           "wrench_dims": list(g.wrench_dims)},
             "matrices": {"J_oc": None if self.J_oc is None else _list(self.J_oc),
                          "J_f": _list(self.J_f), "G": _list(self.G), "J_h": _list(self.J_h)},
             "ranks": {"J_f": int(self.rank_J_f.rank),
@@ -274,14 +291,15 @@ class GraspAnalysis:
             "margins": {
                 "manipulability_residual": None if mt is None else _num(mt.residual),
                 "manipulability_threshold": None if mt is None else _num(mt.threshold),
-                "sigma_min_J_oc": None if dt is None else _num(dt.sigma_min),
+                "sigma_min_J_oc": None if dt is None else _num(self.sigma_min_J_oc),
                 "determinacy_threshold": None if dt is None else _num(dt.threshold),
             },
             "classification": self.classification.as_dict(),
             "closure_residual": self.closure_residual,
             **self._stability_entries(),
             "controllability": self._controllability_entry(),
-            "tolerances": {"closure": scn.tolerances.closure, "rank": self.rank_tol,
+            "tolerances": {"closure": _num(scn.tolerances.closure),
+                           "rank": None if self.rank_tol is None else _num(self.rank_tol),
                            "rank_rtol": RANK_RTOL},
             "object_pose": {"matrix": _list(g_po), "position": _list(g_po[:3, 3]),
                             "quaternion_wxyz": _list(so3.as_quaternion(g_po[:3, :3]))},
@@ -308,15 +326,24 @@ class GraspAnalysis:
         title = " - ".join(x for x in (source, scn.name) if x)
         if title:
             lines.append(f"scenario        {title}")
-        lines.append(f"dimensions      m = {g.m} contacts, n = {g.n} finger inputs, "
-                     f"CDOF = {g.cdof}")
         shape = lambda A: f"{A.shape[-2]}x{A.shape[-1]}"  # noqa: E731
-        joc = f"{6 * g.m}x{6 + g.cdof}" + ("" if self.J_oc is not None else " (undefined)")
-        lines.append(f"matrices        J_oc {joc}, J_f {shape(self.J_f)}, G {shape(self.G)}, "
-                     f"J_h {shape(self.J_h)}")
-        rj = "-" if self.rank_J_oc is None else f"{int(self.rank_J_oc.rank)}"
-        lines.append(f"ranks           J_f {int(self.rank_J_f.rank)}, J_oc {rj}, "
-                     f"G {int(self.rank_G.rank)}, J_h {int(self.rank_J_h.rank)}")
+        if self.J_oc is None:  # point contacts: no eta, so no CDOF and no J_oc
+            wd = list(g.wrench_dims)
+            lines.append(f"dimensions      m = {g.m} contacts, n = {g.n} finger inputs, wrench "
+                         f"dimensions {' + '.join(map(str, wd))} = {sum(wd)} (CDOF and J_oc "
+                         "do not apply: point contacts)")
+            lines.append(f"matrices        J_f {shape(self.J_f)}, G {shape(self.G)}, "
+                         f"J_h {shape(self.J_h)}")
+            lines.append(f"ranks           J_f {int(self.rank_J_f.rank)}, "
+                         f"G {int(self.rank_G.rank)}, J_h {int(self.rank_J_h.rank)}")
+        else:
+            lines.append(f"dimensions      m = {g.m} contacts, n = {g.n} finger inputs, "
+                         f"CDOF = {g.cdof}")
+            lines.append(f"matrices        J_oc {shape(self.J_oc)}, J_f {shape(self.J_f)}, "
+                         f"G {shape(self.G)}, J_h {shape(self.J_h)}")
+            rj = "-" if self.rank_J_oc is None else f"{int(self.rank_J_oc.rank)}"
+            lines.append(f"ranks           J_f {int(self.rank_J_f.rank)}, J_oc {rj}, "
+                         f"G {int(self.rank_G.rank)}, J_h {int(self.rank_J_h.rank)}")
         if mt is None or dt is None:
             lines.append("section 4 tests not defined: J_oc needs surface geometry (eta and "
                          "curvature) at every contact, and this grasp has point contacts")
@@ -326,9 +353,10 @@ class GraspAnalysis:
             lines.append(f"manipulable     {yes(mt.manipulable)}  ||U2^T J_oc|| = "
                          f"{float(mt.residual):.3g} {op} {float(mt.threshold):.3g}  "
                          "(R(J_oc) in R(J_f))")
+            s_min = self.sigma_min_J_oc
             op = ">" if dt.determined else "<="
             lines.append(f"determined      {yes(dt.determined)}  sigma_min(J_oc) = "
-                         f"{float(dt.sigma_min):.3g} {op} {float(dt.threshold):.3g}  "
+                         f"{_fmt3(s_min)} {op} {float(dt.threshold):.3g}  "
                          f"(rank J_oc = {int(dt.rank_J_oc)} of {dt.columns} columns)")
         classes = [("redundant", "N(J_h)", cl.dim_null_J_h),
                    ("indeterminate", "N(G^T)", cl.dim_null_G_T),
@@ -417,6 +445,11 @@ class GraspAnalysis:
         elif self.controllability_requested:
             lines.append("controllable    not reported (see the notes)")
         return lines
+
+
+def _fmt3(x: float | None) -> str:
+    """3 significant digits (as the other margins of the report), -0 as 0."""
+    return "-" if x is None else f"{x + 0.0:.3g}"
 
 
 def _fmt(x: float) -> str:
