@@ -93,3 +93,75 @@ def test_to_blockwise_takes_the_palm_axes_object() -> None:
     assert sorted(p2.tolist()) == list(range(pa.G.shape[-1]))
     kinds2 = [pa.kinds[i] for i in p2]
     assert kinds2 == sorted(kinds2)  # all 'f' before all 't'
+
+
+# --------------------------------------------------------------------------- item 5
+TIP_SCENARIO = """
+object:
+  pose: {position: [0.05, 0.01, 0.08], rotation: {rpy: [0.1, 0.2, -0.3]}}
+fingers:
+  - name: index
+    type: chain
+    base: {position: [0.03, 0, 0], rotation: {rpy: [0.0, 0.3, 0.5]}}
+    joints:
+      - {type: revolute, axis: [0, 0, 1], point: [0, 0, 0], limits: [-1.6, 1.6]}
+      - {type: revolute, axis: [0, 1, 0], point: [0.02, 0, 0]}
+      - {type: prismatic, axis: [1, 0, 0]}
+    tip: {position: [0.06, 0, 0.01], rotation: {rpy: [0.4, -0.7, 1.1]}}
+    theta: [0.3, -0.4, 0.01]
+contacts:
+  - {finger: index, model: point_with_friction, point: [0.06, 0.0, 0.01],
+     normal: [0.2, 0.3, 0.9]}
+  - {finger: index, link: 2, model: soft_finger, point: [0.03, 0.0, 0.0],
+     normal: [0.9, -0.2, 0.3]}
+"""
+
+
+def test_point_contact_axes_are_chosen_in_the_frame_the_point_is_given_in() -> None:
+    """Scenario point contacts are given in the finger's base frame at θ = 0; their tangent
+    axes are the documented rule applied to those numbers, then carried by the link.  Checked
+    in the palm frame at the grasp state, and through the columns of G."""
+    from dexkin.io import build_scenario, scenario_from_yaml
+    from dexkin.lie import so3
+
+    b = build_scenario(scenario_from_yaml(TIP_SCENARIO))
+    kin = b.kinematics()
+    fin = b.grasp.fingers[0]
+    theta = b.state.finger_configs[0]
+    given = [((0.06, 0.0, 0.01), (0.2, 0.3, 0.9), None), ((0.03, 0.0, 0.0), (0.9, -0.2, 0.3), 2)]
+    col = 0
+    for k, (p, n, link) in enumerate(given):
+        F_base = _rule_frame(np.array(p), np.array(n))  # the rule, in the base frame at θ = 0
+        g_link0 = fin.link_frame_at_zero(link)  # the link's frame at θ = 0, in the base frame
+        g_palm_link = fin.forward_kinematics(theta, link)
+        expected = g_palm_link @ np.linalg.inv(g_link0) @ F_base
+        np.testing.assert_allclose(kin.g_palm_contact[k], expected, atol=1e-12)
+        if link is None:
+            # The other reading (the rule applied in the tip frame) differs here, so the
+            # check can tell the two apart.
+            q = np.linalg.inv(g_link0)
+            F_tip = _rule_frame(q[:3, :3] @ p + q[:3, 3], q[:3, :3] @ n)
+            other = g_palm_link @ F_tip
+            assert np.max(np.abs(other[:3, :2] - expected[:3, :2])) > 1e-2
+        # G's force columns: (R_oc, p̂_oc R_oc) with C in the object frame.
+        g_oc = np.linalg.inv(b.state.object_pose) @ expected
+        R_oc, p_oc = g_oc[:3, :3], g_oc[:3, 3]
+        np.testing.assert_allclose(kin.G[:3, col:col + 3], R_oc, atol=1e-12)
+        np.testing.assert_allclose(kin.G[3:, col:col + 3], so3.hat(p_oc) @ R_oc, atol=1e-12)
+        col += len(b.grasp.contacts[k].model.constraint_matrix())
+
+
+def test_point_contact_takes_an_explicit_tangent() -> None:
+    from dexkin.grasp import GraspContact
+
+    c = GraspContact("f", "point_with_friction", point=[0, 0, 0], normal=[0, 0, 2],
+                     tangent=[0, 3, 0])
+    R = c.frame_in_link()[:3, :3]
+    np.testing.assert_allclose(R, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
+    with pytest.raises(DexkinError, match=r"tangent must be perpendicular to the normal"):
+        GraspContact("f", "point_with_friction", point=[0, 0, 0], normal=[0, 0, 1],
+                     tangent=[1, 0, 0.1])
+    with pytest.raises(DexkinError, match=r"tangent.*point contacts"):
+        from dexkin.surfaces import Sphere
+
+        GraspContact("f", "rolling", surface=Sphere(0.1), tangent=[1, 0, 0])

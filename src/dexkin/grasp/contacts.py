@@ -10,8 +10,11 @@ A contact is either
 
 The contact frame C_f of a point contact has its origin at the point and z along the normal;
 the normal points **into the object** (it is the finger's outward normal, the direction of the
-normal force on the object).  Its x axis is the unit vector of ``e × n`` with e the basis axis
-least aligned with n, and y = z × x.
+normal force on the object).  Its x axis is the given ``tangent``, or else the unit vector of
+``e × n`` with e the basis axis least aligned with n — n as given, in the frame the point and
+normal are given in — and y = z × x.  The frame is then fixed to the link.  (Scenario files give
+point contacts in the finger's base frame at θ = 0; the loader applies the rule there and passes
+the resulting x axis as ``tangent``.)
 """
 
 from __future__ import annotations
@@ -34,12 +37,16 @@ from dexkin.exceptions import DexkinError, FrictionModelError, ShapeError
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 
-__all__ = ["MIN_NORMAL_NORM", "Friction", "GraspContact", "frame_from_normal"]
+__all__ = ["MIN_NORMAL_NORM", "TANGENT_TOL", "Friction", "GraspContact", "frame_from_normal"]
 
 F = NDArray[np.float64]
 
 #: Normals shorter than this are refused (they have no reliable direction).
 MIN_NORMAL_NORM: float = 1e-12
+
+#: A point contact's tangent may deviate from perpendicular to its normal by this much (cosine of
+#: their angle); the remaining component along the normal is then removed.
+TANGENT_TOL: float = 1e-9
 
 
 @dataclass(frozen=True)
@@ -116,8 +123,11 @@ class GraspContact:
         friction: optional friction data.
         name: optional label.
         object_chart: optional chart of the object's surface used for this contact's α_o (the
-            same surface in the same frame, e.g. ``object_surface.rotated(R)`` away from a pole);
-            default: the grasp's object surface.
+            same surface in the same frame, e.g. ``object_surface.second_chart()`` away from a
+            pole); default: the grasp's object surface.
+        tangent: ``(3,)`` x axis of the contact frame in the link frame (point contacts only;
+            perpendicular to the normal, any length); default: the rule of
+            :func:`frame_from_normal` applied to point and normal in the link frame.
     """
 
     finger: str
@@ -130,6 +140,7 @@ class GraspContact:
     friction: Friction | None = None
     name: str | None = None
     object_chart: Surface | None = None
+    tangent: F | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "model", get_contact_model(self.model))
@@ -142,6 +153,9 @@ class GraspContact:
                                   f"{type(self.surface).__name__}")
             object.__setattr__(self, "surface_pose",
                                se3.check_transform(self.surface_pose, f"{label}: surface_pose"))
+            if self.tangent is not None:
+                raise DexkinError(f"{label}: a tangent is for point contacts (a surface "
+                                  "contact's axes are its Gauss frame); got one with a surface")
         else:
             if self.point is None or self.normal is None:
                 raise DexkinError(f"{label}: needs a finger surface, or a point and a normal")
@@ -154,6 +168,26 @@ class GraspContact:
                 raise DexkinError(f"{label}: normal must be non-zero; got {n.tolist()}")
             object.__setattr__(self, "point", p)
             object.__setattr__(self, "normal", unit / np.linalg.norm(unit))
+            if self.tangent is not None:
+                object.__setattr__(self, "tangent", self._unit_tangent(label))
+
+    def _unit_tangent(self, label: str) -> F:
+        """The given tangent as a unit vector perpendicular to the (unit) normal."""
+        t = as_float_array(self.tangent, (3,), f"{label}: tangent", batch=False)
+        n = np.asarray(self.normal)
+        big = float(np.max(np.abs(t)))
+        tt = t / big if big > 0 else t
+        tn = float(np.linalg.norm(tt))
+        if not big * tn >= MIN_NORMAL_NORM:
+            raise DexkinError(f"{label}: tangent must be non-zero; got {t.tolist()}")
+        tt = tt / tn
+        cos = float(tt @ n)
+        if abs(cos) > TANGENT_TOL:
+            raise DexkinError(
+                f"{label}: tangent must be perpendicular to the normal (|cos| ≤ {TANGENT_TOL:g});"
+                f" got tangent {t.tolist()}, normal {n.tolist()}, cos = {cos:.3g}")
+        x = tt - cos * n
+        return x / np.linalg.norm(x)
 
     @property
     def has_surface(self) -> bool:
@@ -171,7 +205,11 @@ class GraspContact:
         For a surface contact it is the Gauss frame at ``alpha_f (..., 2)``.
         """
         if self.surface is None:
-            return frame_from_normal(self.point, self.normal)  # type: ignore[arg-type]
+            if self.tangent is None:
+                return frame_from_normal(self.point, self.normal)  # type: ignore[arg-type]
+            n, x = np.asarray(self.normal), np.asarray(self.tangent)
+            return se3.from_rotation_translation(
+                np.stack([x, np.cross(n, x), n], axis=-1), self.point)  # type: ignore[arg-type]
         if alpha_f is None:
             raise DexkinError(f"{self.label}: a surface contact's frame needs alpha_f")
         return self.surface_pose @ self.surface.contact_frame_pose(alpha_f)
