@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CHART_SINGULAR_MARGIN, CONTACT_NEWTON_MAXITER
-from dexkin._validation import as_float_array, cross, first_index
+from dexkin._validation import as_float, as_float_array, cross, first_index, guard_numerics
 from dexkin.exceptions import ChartDomainError, ContactLocationError
 
 __all__ = ["ChartDomain", "Derivatives", "RotatedChart", "Surface", "SurfaceGeometry",
@@ -92,6 +92,29 @@ class ChartDomain:
     singular: bool = False
     margin: float = CHART_SINGULAR_MARGIN
 
+    def __post_init__(self) -> None:
+        from dexkin.exceptions import ShapeError, SurfaceDefinitionError
+
+        for flag in ("u_periodic", "v_periodic", "singular"):
+            if not isinstance(getattr(self, flag), (bool, np.bool_)):
+                raise SurfaceDefinitionError(
+                    f"ChartDomain: {flag} must be True or False; got {getattr(self, flag)!r}")
+        for coord, per in (("u", self.u_periodic), ("v", self.v_periodic)):
+            try:
+                lo, hi = as_float_array(getattr(self, f"{coord}_bounds"), (2,),
+                                        f"ChartDomain: {coord}_bounds", finite=False,
+                                        batch=False).tolist()
+            except ShapeError as exc:
+                raise SurfaceDefinitionError(str(exc)) from None
+            if not lo < hi or (per and not (math.isfinite(lo) and math.isfinite(hi))):
+                raise SurfaceDefinitionError(
+                    f"ChartDomain: {coord}_bounds must have low < high (finite for a periodic "
+                    f"coordinate); got ({lo!r}, {hi!r})")
+            object.__setattr__(self, f"{coord}_bounds", (lo, hi))
+        object.__setattr__(self, "margin", as_float(self.margin, "ChartDomain: margin",
+                                                    nonnegative=True,
+                                                    error=SurfaceDefinitionError))
+
     def describe(self) -> str:
         """Human-readable description, used in error messages."""
         parts = []
@@ -107,8 +130,8 @@ class ChartDomain:
         return ", ".join(parts)
 
     def wrap(self, alpha: F) -> F:
-        """Wrap periodic coordinates into their canonical period."""
-        out = np.array(alpha, dtype=np.float64, copy=True)
+        """Wrap periodic coordinates of ``alpha (..., 2)`` into their canonical period."""
+        out = np.array(as_float_array(alpha, (2,), "alpha"), copy=True)
         for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
             if per:
                 period = b[1] - b[0]
@@ -117,7 +140,7 @@ class ChartDomain:
 
     def clamp(self, alpha: F) -> F:
         """Clamp non-periodic coordinates into the domain (inside the margin of singular bounds)."""
-        out = np.array(alpha, dtype=np.float64, copy=True)
+        out = np.array(as_float_array(alpha, (2,), "alpha"), copy=True)
         m = 10 * self.margin if self.singular else 0.0
         for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
             if not per:
@@ -126,6 +149,7 @@ class ChartDomain:
 
     def violation(self, alpha: F) -> NDArray[np.bool_]:
         """Boolean mask ``(...)`` of points outside the domain (or inside the margin)."""
+        alpha = as_float_array(alpha, (2,), "alpha")
         bad = np.zeros(alpha.shape[:-1], dtype=bool)
         m = self.margin if self.singular else 0.0
         for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
@@ -177,10 +201,12 @@ class Surface(ABC):
         return a
 
     # ----------------------------------------------------------------- geometry
+    @guard_numerics
     def point(self, alpha: ArrayLike) -> F:
         """``c(α)``, ``(..., 2) -> (..., 3)``."""
         return self.derivatives(self.check_alpha(alpha)).c
 
+    @guard_numerics
     def geometry(self, alpha: ArrayLike, name: str = "alpha") -> SurfaceGeometry:
         """Gauss frame, M, K, T at ``alpha (..., 2)`` (see module docstring for definitions).
 
@@ -195,26 +221,32 @@ class Surface(ABC):
         d = self.derivatives(a)
         return _geometry_from_derivatives(d, self, a)
 
+    @guard_numerics
     def frame(self, alpha: ArrayLike) -> F:
         """Normalized Gauss frame ``(..., 3, 3)`` (columns x, y, z)."""
         return self.geometry(alpha).frame
 
+    @guard_numerics
     def normal(self, alpha: ArrayLike) -> F:
         """Unit normal z ``(..., 3)``."""
         return self.geometry(alpha).frame[..., :, 2]
 
+    @guard_numerics
     def metric(self, alpha: ArrayLike) -> F:
         """Metric M ``(..., 2, 2)``."""
         return self.geometry(alpha).metric
 
+    @guard_numerics
     def curvature(self, alpha: ArrayLike) -> F:
         """Curvature form K ``(..., 2, 2)``."""
         return self.geometry(alpha).curvature
 
+    @guard_numerics
     def torsion(self, alpha: ArrayLike) -> F:
         """Torsion form T ``(..., 2)``."""
         return self.geometry(alpha).torsion
 
+    @guard_numerics
     def contact_frame_pose(self, alpha: ArrayLike) -> F:
         """Pose ``g_{b c}(α) = ([x y z](α), c(α))`` of the Gauss frame in the body.
 
@@ -224,10 +256,12 @@ class Surface(ABC):
         return _pose(geo.frame, geo.point)
 
     # ----------------------------------------------------------------- inverse chart
+    @guard_numerics
     def initial_alpha(self, p: F) -> F:
         """A starting guess ``(..., 2)`` for :meth:`project`; subclasses improve on it."""
-        return np.zeros(p.shape[:-1] + (2,))
+        return np.zeros(as_float_array(p, (3,), "p").shape[:-1] + (2,))
 
+    @guard_numerics
     def project(self, p: ArrayLike, *, strict: bool = True) -> F:
         """Chart coordinates ``(..., 2)`` of the point of the surface nearest to ``p (..., 3)``.
 
@@ -308,7 +342,13 @@ class Surface(ABC):
 
     def transformed(self, pose: ArrayLike) -> TransformedSurface:
         """The surface carried by a fixed pose ``(4, 4)``: ``c'(α) = R c(α) + p``."""
-        g = np.asarray(pose, dtype=np.float64)
+        from dexkin.lie import se3
+
+        g = se3.check_transform(pose, "pose")
+        if g.shape != (4, 4):
+            from dexkin.exceptions import ShapeError
+
+            raise ShapeError(f"pose must be one transform of shape (4, 4); got shape {g.shape}")
         return TransformedSurface(self, g[:3, :3], g[:3, 3])
 
     def rotated(self, R: ArrayLike) -> RotatedChart:
@@ -318,7 +358,7 @@ class Surface(ABC):
         poles): with R a quarter turn about x, the poles of the new chart lie on the old
         chart's equator.
         """
-        return RotatedChart(self, np.asarray(R, dtype=np.float64))
+        return RotatedChart(self, as_float_array(R, (3, 3), "R", batch=False))
 
 
 class TransformedSurface(Surface):
@@ -332,8 +372,8 @@ class TransformedSurface(Surface):
         from dexkin.lie import so3
 
         self.base = base
-        self.R = so3.check_rotation(R, "R").copy()
-        self.p = np.zeros(3) if p is None else as_float_array(p, (3,), "p").copy()
+        self.R = so3.check_rotation(as_float_array(R, (3, 3), "R", batch=False), "R").copy()
+        self.p = np.zeros(3) if p is None else as_float_array(p, (3,), "p", batch=False).copy()
         self.domain = base.domain
 
     @property

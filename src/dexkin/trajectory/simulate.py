@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CLOSURE_TOL
+from dexkin._validation import as_float, as_float_array, as_int, guard_numerics
 from dexkin.analysis.instantaneous import (
     pinv,
     project_joint_velocity,
@@ -106,6 +107,23 @@ class SimulationOptions:
     check_events: bool = True
     record_every: int = 1
 
+    def __post_init__(self) -> None:
+        # Every field validated with the shared validator (ShapeError, a ValueError).
+        for name, top in (("steps", 10_000_000), ("record_every", 10_000_000)):
+            object.__setattr__(self, name, as_int(getattr(self, name), name, minimum=1,
+                                                  maximum=top))
+        object.__setattr__(self, "event_bisections", as_int(
+            self.event_bisections, "event_bisections", minimum=0, maximum=200))
+        object.__setattr__(self, "rtol", as_float(self.rtol, "rtol", positive=True))
+        for name in ("correction_tol", "switch_margin", "singular_tol"):
+            object.__setattr__(self, name, as_float(getattr(self, name), name,
+                                                    nonnegative=True))
+        for name in ("adaptive", "correct", "check_force_closure", "check_events"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise DexkinError(f"{name} must be True or False; got {getattr(self, name)!r:.80}")
+        if isinstance(self.stop_on, str) or not all(isinstance(k, str) for k in self.stop_on):
+            raise DexkinError(f"stop_on must be a tuple of event kinds; got {self.stop_on!r:.80}")
+
 
 # ---------------------------------------------------------------------------- inputs
 def _make_input(u: ArrayLike | Sequence[tuple[float, ArrayLike]] | InputFn | None) -> InputFn:
@@ -115,7 +133,10 @@ def _make_input(u: ArrayLike | Sequence[tuple[float, ArrayLike]] | InputFn | Non
         return u
     if isinstance(u, Sequence) and len(u) > 0 and isinstance(u[0], tuple):
         seq = cast(Sequence[tuple[float, ArrayLike]], u)
-        pieces = sorted(((float(t0), np.asarray(v, dtype=np.float64)) for t0, v in seq),
+        if not all(isinstance(p, tuple) and len(p) == 2 for p in seq):
+            raise DexkinError("piecewise inputs must be (t0, value) pairs")
+        pieces = sorted(((as_float(t0, "input start time t0"),
+                          as_float_array(v, (), "input value")) for t0, v in seq),
                         key=lambda p: p[0])
         starts = np.array([p[0] for p in pieces])
 
@@ -123,7 +144,7 @@ def _make_input(u: ArrayLike | Sequence[tuple[float, ArrayLike]] | InputFn | Non
             i = int(np.searchsorted(starts, t, side="right")) - 1
             return pieces[max(i, 0)][1]
         return piecewise
-    const = np.asarray(u, dtype=np.float64)
+    const = as_float_array(u, (), "inputs")
 
     def constant(t: float, state: GraspState) -> ArrayLike:
         return const
@@ -359,6 +380,7 @@ def _atlas(surface: Surface) -> list[Surface]:
 
 
 # ---------------------------------------------------------------------------- main loop
+@guard_numerics
 def simulate(grasp: Grasp, state: GraspState, mode: str,
              inputs: ArrayLike | Sequence[tuple[float, ArrayLike]] | InputFn,
              duration: float, *, options: SimulationOptions | None = None,
@@ -378,8 +400,7 @@ def simulate(grasp: Grasp, state: GraspState, mode: str,
         The :class:`Trajectory` (ending early at a stopping event).
     """
     opts = options or SimulationOptions()
-    if not (math.isfinite(duration) and duration > 0):
-        raise DexkinError(f"duration must be a positive number; got {duration!r}")
+    duration = as_float(duration, "duration", positive=True)
     if opts.steps < 1 or opts.record_every < 1:
         raise DexkinError(f"steps and record_every must be ≥ 1; got {opts.steps}, "
                           f"{opts.record_every}")
