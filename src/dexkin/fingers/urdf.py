@@ -72,7 +72,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import read_text_file
+from dexkin._files import MAX_URDF_FILE_BYTES, read_text_file
 from dexkin.exceptions import DexkinError, ShapeError, UrdfError
 from dexkin.fingers.chain import SerialChain
 from dexkin.fingers.joint import Joint
@@ -122,6 +122,20 @@ def _etree() -> Any:
     except ImportError:  # pragma: no cover - lxml is a dependency of yourdfpy
         raise DexkinError(f"URDF import needs the lxml package: {_INSTALL_HINT}") from None
     return etree
+
+
+def _xml_parser() -> Any:
+    """The lxml parser for URDF text: no entity expansion, no DTD, no network, bounded tree.
+
+    A URDF may come from anywhere (a scenario names it): external entities would read local
+    files or URLs into the model (XXE), nested internal entities expand exponentially.  The
+    options are given explicitly rather than relying on lxml's defaults, which differ between
+    versions (before lxml 5, external entities were resolved).
+    """
+    etree = _etree()
+    return etree.XMLParser(remove_blank_text=True, resolve_entities=False, no_network=True,
+                           load_dtd=False, dtd_validation=False, huge_tree=False,
+                           remove_pis=True)
 
 
 def shipped_hand_path(name: str) -> Path:
@@ -279,11 +293,21 @@ class UrdfModel:
         """
         yourdfpy = _yourdfpy()
         etree = _etree()
+        if not isinstance(text, str):
+            raise UrdfError(f"{source}: URDF text must be a string; got {type(text).__name__}")
+        if len(text) > MAX_URDF_FILE_BYTES:
+            raise UrdfError(f"{source}: the URDF text has {len(text):,} characters, more than "
+                            f"the {MAX_URDF_FILE_BYTES:,} allowed")
         try:
-            root = etree.fromstring(text.encode("utf-8"),
-                                    parser=etree.XMLParser(remove_blank_text=True))
+            root = etree.fromstring(text.encode("utf-8"), parser=_xml_parser())
         except etree.XMLSyntaxError as exc:
             raise UrdfError(f"{source}: not well-formed XML: {exc}") from None
+        except (ValueError, UnicodeError) as exc:
+            raise UrdfError(f"{source}: not well-formed XML: {exc}") from None
+        docinfo = root.getroottree().docinfo
+        if docinfo.doctype or docinfo.internalDTD is not None or docinfo.externalDTD is not None:
+            raise UrdfError(f"{source}: a URDF must not have a <!DOCTYPE> (dexkin does not load "
+                            "DTDs or expand entities)")
         if root.tag != "robot":
             raise UrdfError(f"{source}: the root element must be <robot>; got <{root.tag}>")
         if not root.get("name"):
@@ -547,7 +571,7 @@ def load_urdf(source: str | Path | UrdfModel) -> UrdfModel:
     else:
         p = Path(source)
     _yourdfpy()
-    text = read_text_file(p, "URDF file", UrdfError)
+    text = read_text_file(p, "URDF file", UrdfError, max_bytes=MAX_URDF_FILE_BYTES)
     return UrdfModel.from_string(text, source=str(p), path=p)
 
 
