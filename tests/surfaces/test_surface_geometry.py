@@ -183,15 +183,26 @@ def test_torus_curvature_sign_outer_and_inner():
 @pytest.mark.parametrize("case", [c for c in CASES if c.name.startswith("rotated")],
                          ids=lambda c: c.name)
 def test_rotated_chart_rotates_frame_only(surfaces, case):
+    """c'(α) = A c(α) (A = R for a sphere, D R D⁻¹ for an ellipsoid: the same point set), so
+    c'_u = A c_u and c'_u × c'_v = cof(A)(c_u × c_v); when A is a rotation the frame turns
+    with it and M, K, T are unchanged."""
     s = surfaces[case.name]
     base = s.base
     a = np.array(case.points)
     g, gb = s.geometry(a), base.geometry(a)
-    np.testing.assert_allclose(g.point, gb.point @ s.R.T, atol=1e-14)
-    np.testing.assert_allclose(g.frame, s.R @ gb.frame, atol=1e-14)
-    np.testing.assert_allclose(g.metric, gb.metric, atol=1e-14)
-    np.testing.assert_allclose(g.curvature, gb.curvature, atol=1e-13)
-    np.testing.assert_allclose(g.torsion, gb.torsion, atol=1e-13)
+    A = s.A
+    np.testing.assert_allclose(g.point, gb.point @ A.T, atol=1e-14)
+    x = gb.frame[..., :, 0] @ A.T
+    z = gb.frame[..., :, 2] @ np.linalg.inv(A)
+    np.testing.assert_allclose(g.frame[..., :, 0], x / np.linalg.norm(x, axis=-1)[..., None],
+                               atol=1e-14)
+    np.testing.assert_allclose(g.frame[..., :, 2], z / np.linalg.norm(z, axis=-1)[..., None],
+                               atol=1e-14)
+    if np.allclose(A.T @ A, np.eye(3), atol=1e-14):  # the sphere: A = R
+        np.testing.assert_allclose(g.frame, s.R @ gb.frame, atol=1e-14)
+        np.testing.assert_allclose(g.metric, gb.metric, atol=1e-14)
+        np.testing.assert_allclose(g.curvature, gb.curvature, atol=1e-13)
+        np.testing.assert_allclose(g.torsion, gb.torsion, atol=1e-13)
 
 
 @pytest.mark.parametrize("case", CASES, ids=CASE_IDS)

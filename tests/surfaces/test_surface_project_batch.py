@@ -106,16 +106,19 @@ def test_project_rejects_wrong_shape():
 
 
 # --------------------------------------------------------------------------- RotatedChart
-@pytest.mark.parametrize("base", [Sphere(0.7), Ellipsoid(1.0, 0.8, 0.6), Torus(1.0, 0.3)],
-                         ids=repr)
+@pytest.mark.parametrize("base", [Sphere(0.7), Ellipsoid(1.0, 0.8, 0.6)], ids=repr)
 def test_rotated_chart_point_is_rotated(base):
+    """c'(α) = A c(α): A = R for the sphere, D R D⁻¹ for the ellipsoid (its parameter sphere
+    turned, not the body; a torus refuses a turn that is not a symmetry: test_surface_rechart)."""
     R = fixed_rotation(7)
     s = base.rotated(R)
+    d = np.array([base.a, base.b, base.c])
+    A = d[:, None] * R / d[None, :]
     rng = np.random.default_rng(42)
     a = np.stack([rng.uniform(-1.3, 1.3, 10), rng.uniform(-np.pi, np.pi, 10)], axis=-1)
     pts = s.point(a)
     for i in range(len(a)):
-        np.testing.assert_allclose(pts[i], R @ base.point(a[i]), atol=1e-14)
+        np.testing.assert_allclose(pts[i], A @ base.point(a[i]), atol=1e-14)
     np.testing.assert_allclose(s.project(pts), base.project(base.point(a)), atol=1e-10)
     assert s.domain == base.domain
     assert s.length_scale == base.length_scale

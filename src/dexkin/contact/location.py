@@ -26,7 +26,7 @@ from dexkin._validation import (
 )
 from dexkin.contact.coordinates import join_eta, psi_from_rotation
 from dexkin.contact.pair import ContactPair
-from dexkin.exceptions import ChartDomainError, ContactLocationError
+from dexkin.exceptions import ChartDomainError, ClosureError, ContactLocationError
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 from dexkin.surfaces.plane import Plane
@@ -284,11 +284,14 @@ def check_consistency(pair: ContactPair, eta: ArrayLike, g_fo: ArrayLike, *,
 def rechart(pair: ContactPair, eta: ArrayLike, new_pair: ContactPair) -> F:
     """Express a contact in other charts of the same two bodies (e.g. away from a pole).
 
-    ``new_pair``'s surfaces must be charts of the same bodies in the same body frames (for
-    example ``Surface.rotated``).  Returns η' with ``new_pair.g_fo(η') == pair.g_fo(η)``.
+    ``new_pair``'s surfaces must be charts of the same point sets in the same body frames (for
+    example ``Surface.second_chart()`` or ``Surface.rotated(R)``).  Returns η' with
+    ``new_pair.g_fo(η') == pair.g_fo(η)``, which is checked (``check_consistency``).
 
     Raises:
         ChartDomainError: where the contact is outside the new charts' domains.
+        ClosureError: ``new_pair.g_fo(η')`` differs from ``pair.g_fo(η)`` by more than
+            ``POSE_CONSISTENCY_TOL`` (the new charts are not charts of the same bodies there).
     """
     cg = pair.geometry(eta)
     ao = new_pair.object_surface.project(cg.obj.point)
@@ -298,4 +301,15 @@ def rechart(pair: ContactPair, eta: ArrayLike, new_pair: ContactPair) -> F:
     # Old contact frames give the relative orientation of the bodies at the contact.
     R_of = np.swapaxes(cg.g_fo[..., :3, :3], -1, -2)
     psi = psi_from_rotation(np.swapaxes(Ro, -1, -2) @ R_of @ Rf)
-    return join_eta(ao, af, psi)
+    out = join_eta(ao, af, psi)
+    check = check_consistency(new_pair, out, cg.g_fo)
+    if not np.all(check.consistent):
+        idx = first_index(~np.asarray(check.consistent))
+        tr, rot = float(check.translation_residual[idx]), float(check.rotation_residual[idx])
+        raise ClosureError(
+            f"rechart: the new charts do not reproduce the contact at batch index {idx} "
+            f"(translation residual {tr:.3g}, rotation residual {rot:.3g}; tolerance "
+            f"{POSE_CONSISTENCY_TOL:g}): {new_pair.object_surface!r} / "
+            f"{new_pair.finger_surface!r} are not charts of the same bodies there",
+            residual=max(tr, rot))
+    return out

@@ -32,10 +32,25 @@ from dexkin._numerics import CHART_SINGULAR_MARGIN, CONTACT_NEWTON_MAXITER
 from dexkin._validation import as_float, as_float_array, cross, first_index, guard_numerics
 from dexkin.exceptions import ChartDomainError, ContactLocationError
 
-__all__ = ["ChartDomain", "Derivatives", "RotatedChart", "Surface", "SurfaceGeometry",
-           "TransformedSurface"]
+__all__ = ["QUARTER_TURN_X", "SYMMETRY_TOL", "ChartDomain", "Derivatives", "RotatedChart",
+           "Surface", "SurfaceGeometry", "TransformedSurface"]
 
 F = NDArray[np.float64]
+
+#: The turn of :meth:`Surface.second_chart`: a quarter turn about x, which moves the poles
+#: u = ±π/2 of a polar chart onto its equator.
+QUARTER_TURN_X: F = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+
+#: How far (relative to the length scale, and in 1 − cos of the normals' angle) the sampled
+#: points of a surface may move under a rotation that :meth:`Surface.rotated` accepts as a
+#: symmetry: rounding level, so that the turned chart's points lie on the surface to ~1e-12.
+SYMMETRY_TOL: float = 1e-12
+
+#: Samples per coordinate of the symmetry check, and the range sampled for unbounded coordinates.
+_SYMMETRY_SAMPLES = 9
+_SYMMETRY_EXTENT = 3.0
+#: Samples per coordinate of the default starting guess of :meth:`Surface.project`.
+_START_GRID = 17
 
 
 class Derivatives(NamedTuple):
@@ -192,8 +207,9 @@ class Surface(ABC):
         bad = self.domain.violation(a)
         if np.any(bad):
             idx = first_index(bad)
-            hint = (" (the chart is singular there; switch to a rotated chart with "
-                    "Surface.rotated and contact.rechart)") if self.domain.singular else ""
+            hint = (" (the chart is singular there; switch to another chart of the surface "
+                    "with Surface.second_chart and contact.rechart)"
+                    ) if self.domain.singular else ""
             raise ChartDomainError(
                 f"{name} = {a[idx].tolist()} at batch index {idx} is outside the chart domain of "
                 f"{self!r}: expected {self.domain.describe()}{hint}"
@@ -258,8 +274,19 @@ class Surface(ABC):
     # ----------------------------------------------------------------- inverse chart
     @guard_numerics
     def initial_alpha(self, p: F) -> F:
-        """A starting guess ``(..., 2)`` for :meth:`project`; subclasses improve on it."""
-        return np.zeros(as_float_array(p, (3,), "p").shape[:-1] + (2,))
+        """A starting guess ``(..., 2)`` for :meth:`project`; subclasses improve on it.
+
+        Default: the nearest point of a 17 × 17 grid over the domain (unbounded coordinates
+        sampled in ±3), so that Newton starts on the right part of a closed surface.
+        """
+        p = as_float_array(p, (3,), "p")
+        starts = self._sample_alphas(_START_GRID)
+        pts = self.derivatives(starts).c
+        flat = p.reshape(-1, 3)
+        diff = flat[:, None, :] - pts[None, :, :]
+        d2 = np.einsum("ijk,ijk->ij", diff, diff)
+        best = np.argmin(np.where(np.isfinite(d2), d2, np.inf), axis=1)
+        return starts[best].reshape(p.shape[:-1] + (2,))
 
     @guard_numerics
     def project(self, p: ArrayLike, *, strict: bool = True) -> F:
@@ -289,12 +316,15 @@ class Surface(ABC):
             raise ChartDomainError(
                 f"the point nearest to p is at alpha = {out[idx].tolist()} (batch index {idx}), "
                 f"on or next to a singular curve of the chart of {self!r} (expected "
-                f"{dom.describe()}); use a rotated chart there (Surface.rotated)")
+                f"{dom.describe()}); use another chart there (Surface.second_chart)")
         return dom.clamp(out)
 
     def _project_raw(self, P: F) -> F:
         """Nearest-point chart coordinates (unwrapped, unclamped); damped Newton by default."""
-        alpha = self.domain.clamp(self.initial_alpha(P))
+        return self._newton_project(P, self.domain.clamp(self.initial_alpha(P)))
+
+    def _newton_project(self, P: F, alpha: F) -> F:
+        """Damped Newton on ½‖c(α) − P‖² from ``alpha`` (inside the domain)."""
         scale = self.length_scale
 
         def cost(a: F) -> F:
@@ -351,21 +381,122 @@ class Surface(ABC):
             raise ShapeError(f"pose must be one transform of shape (4, 4); got shape {g.shape}")
         return TransformedSurface(self, g[:3, :3], g[:3, 3])
 
-    def rotated(self, R: ArrayLike) -> RotatedChart:
-        """The same kind of surface with its chart rotated by ``R`` (3, 3): ``c'(α) = R c(α)``.
+    def rotated(self, R: ArrayLike) -> Surface:
+        """Another chart of the same surface (same points, same body frame, outward normal).
 
-        Used as a second chart of a body whose first chart is singular somewhere (a sphere's
-        poles): with R a quarter turn about x, the poles of the new chart lie on the old
-        chart's equator.
+        The chart's parameter domain is turned by the rotation ``R (3, 3)``, not the body:
+
+        * for the ellipsoid family (sphere, spheroid, ellipsoid), whose chart is ``D s(α)`` with
+          ``s`` the unit sphere's angle chart and ``D = diag(a, b, c)``, the new chart is
+          ``c'(α) = D R s(α) = (D R D⁻¹) c(α)`` — for a sphere ``R c(α)`` — with its poles at
+          ``D R (0, 0, ±1)``;
+        * for other surfaces ``c'(α) = R c(α)``, which is the same surface only when R is a
+          symmetry of it (a rotation about the axis of a plane, cylinder or torus, a half turn
+          that flips the axis of a cylinder or torus): that is checked on a grid of the chart's
+          points (each mapped point must lie on the surface with the same normal, to
+          :data:`SYMMETRY_TOL`; unbounded coordinates are sampled in ±3).
+
+        To move a body use :meth:`transformed` instead.
+
+        Raises:
+            InvalidRotationError: R is not a rotation matrix.
+            SurfaceDefinitionError: R is not a symmetry of a surface outside the ellipsoid
+                family (``R c(α)`` would be another body).
         """
         return RotatedChart(self, as_float_array(R, (3, 3), "R", batch=False))
+
+    def second_chart(self) -> Surface | None:
+        """A chart of the same surface that is regular on this chart's singular curves.
+
+        It is ``self.rotated(QUARTER_TURN_X)``, for charts that have singular curves (the poles
+        u = ±π/2 of the polar charts: its poles lie on this chart's equator), and None for
+        charts without singular curves (none is needed) or when the turn is not a chart of the
+        same surface (a parametric surface without that symmetry: a contact then stops at the
+        pole).  :func:`dexkin.trajectory.simulate` switches to it near a pole.
+        """
+        if not self.domain.singular:
+            return None
+        from dexkin.exceptions import SurfaceDefinitionError
+
+        try:
+            return self.rotated(QUARTER_TURN_X)
+        except SurfaceDefinitionError:
+            return None
+
+    def _turn_map(self, R: F) -> F:
+        """The linear map A ``(3, 3)`` with ``A(S) = S`` of the chart turned by R (see rotated).
+
+        Raises:
+            SurfaceDefinitionError: R is not a symmetry of the surface.
+        """
+        from dexkin.exceptions import SurfaceDefinitionError
+
+        axes = _ellipsoid_axes(self)
+        if axes is not None:
+            return axes[:, None] * R / axes[None, :]  # D R D⁻¹
+        defect = self._symmetry_defect(R)
+        if not defect <= SYMMETRY_TOL:
+            raise SurfaceDefinitionError(
+                f"{self!r}: the turn R = {np.round(R, 6).tolist()} is not a symmetry of the "
+                f"surface (sampled points move {defect:.3g} off it, relative to its length "
+                "scale), so R c(α) would be another body, not another chart of this one; use "
+                "Surface.transformed(pose) to move a body")
+        return R
+
+    def _symmetry_defect(self, R: F) -> float:
+        """How far R moves sampled points of the surface off it (the check of :meth:`rotated`).
+
+        The larger of the distance (relative to the length scale) from ``R c(α)`` to the
+        surface and ``1 − n(α')·R n(α)`` (normals), over a grid of α; inf when a sampled point
+        cannot be projected back.
+        """
+        from dexkin.exceptions import ContactLocationError
+
+        alpha = self._sample_alphas(_SYMMETRY_SAMPLES)
+        d = self.derivatives(alpha)
+        try:
+            geo = _geometry_from_derivatives(d, self, alpha)
+        except ChartDomainError:
+            return math.inf
+        q = geo.point @ R.T
+        nq = geo.frame[..., :, 2] @ R.T
+        if not np.all(np.isfinite(q)):
+            return math.inf
+        try:
+            back = self._project_raw(q)
+        except ContactLocationError:
+            return math.inf
+        back = self.domain.clamp(self.domain.wrap(back))
+        try:
+            geo2 = self.geometry(back)
+        except ChartDomainError:
+            return math.inf
+        dist = np.linalg.norm(geo2.point - q, axis=-1) / self.length_scale
+        turn = 1.0 - np.einsum("ik,ik->i", geo2.frame[..., :, 2], nq)
+        worst = float(np.max(np.maximum(dist, turn)))
+        return worst if math.isfinite(worst) else math.inf
+
+    def _sample_alphas(self, n: int) -> F:
+        """An n × n grid ``(n², 2)`` over the domain (inside singular margins, ±3 if unbounded)."""
+        axes = []
+        dom = self.domain
+        m = 10 * dom.margin if dom.singular else 0.0
+        for b, per in ((dom.u_bounds, dom.u_periodic), (dom.v_bounds, dom.v_periodic)):
+            if per:
+                axes.append(np.linspace(b[0], b[1], n + 1)[:-1])
+            else:
+                lo = b[0] + m if math.isfinite(b[0]) else -_SYMMETRY_EXTENT
+                hi = b[1] - m if math.isfinite(b[1]) else _SYMMETRY_EXTENT
+                axes.append(np.linspace(lo, hi, n))
+        return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
 
 
 class TransformedSurface(Surface):
     """``c'(α) = R c(α) + p``: a base surface carried by a fixed rigid transform (R, p).
 
-    With p = 0 it is another chart of the same body (:class:`RotatedChart`); with a general pose
-    it places a surface given in its own frame into a body frame.
+    It places a surface given in its own frame into a body frame: the same shape, moved — a
+    different point set unless (R, p) is a symmetry of the surface.  (Another chart of the same
+    point set is :meth:`Surface.rotated`.)
     """
 
     def __init__(self, base: Surface, R: F, p: ArrayLike | None = None) -> None:
@@ -391,19 +522,89 @@ class TransformedSurface(Surface):
         """Project through the base surface's (possibly closed-form) projection."""
         return self.base._project_raw(np.einsum("ji,...j->...i", self.R, P - self.p))
 
+    def rotated(self, R: ArrayLike) -> Surface:
+        """Another chart of this placed surface, turned by ``R`` about this surface's frame.
+
+        The base surface's chart turned by ``R₀ᵀ R R₀`` (its own frame), carried by (R₀, p).
+        """
+        from dexkin.lie import so3
+
+        Rm = so3.check_rotation(as_float_array(R, (3, 3), "R", batch=False), "R")
+        return TransformedSurface(self.base.rotated(self.R.T @ Rm @ self.R), self.R, self.p)
+
     def __repr__(self) -> str:
         return (f"{type(self).__name__}({self.base!r}, R={np.round(self.R, 6).tolist()}, "
                 f"p={np.round(self.p, 6).tolist()})")
 
 
-class RotatedChart(TransformedSurface):
-    """``c'(α) = R c(α)`` for a base surface c and a fixed rotation R (same body, new chart)."""
+class RotatedChart(Surface):
+    """Another chart of a base surface: ``c'(α) = A c(α)``, the parameter domain turned by R.
+
+    Made by :meth:`Surface.rotated`.  ``A`` carries the surface onto itself: ``D R D⁻¹`` for the
+    ellipsoid family (chart ``D s(α)``, s the unit sphere's), R itself (a symmetry) for other
+    surfaces.  Same domain and length scale as the base; Gauss frame, M, K, T from the base
+    class's general formulas.
+
+    Attributes:
+        base: the surface whose chart is turned.
+        R: ``(3, 3)`` the turn.
+        A: ``(3, 3)`` the linear map ``c'(α) = A c(α)`` (a rotation unless the base is a
+            non-spherical ellipsoid or spheroid).
+    """
 
     def __init__(self, base: Surface, R: F) -> None:
-        super().__init__(base, R)
+        from dexkin.lie import so3
+
+        self.base = base
+        self.R = so3.check_rotation(as_float_array(R, (3, 3), "R", batch=False), "R").copy()
+        self.A = base._turn_map(self.R)
+        self._A_inv = np.linalg.inv(self.A)
+        self._isometry = bool(np.max(np.abs(self.A.T @ self.A - np.eye(3))) <= 1e-14)
+        self.domain = base.domain
+
+    @property
+    def length_scale(self) -> float:
+        """The base surface's length scale."""
+        return self.base.length_scale
+
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """``A`` times the base chart and its partials."""
+        d = self.base.derivatives(alpha)
+        return Derivatives(*(np.einsum("ij,...j->...i", self.A, x) for x in d))
+
+    def _project_raw(self, P: F) -> F:
+        """Nearest-point coordinates through the base's projection.
+
+        Exact when A is a rotation (a symmetry); otherwise the base's projection of ``A⁻¹ P``
+        (exact for points on the surface) starts Newton for the nearest point.
+        """
+        if self._isometry:
+            return self.base._project_raw(np.einsum("ji,...j->...i", self.A, P))
+        start = self.base._project_raw(np.einsum("ij,...j->...i", self._A_inv, P))
+        return self._newton_project(P, self.domain.clamp(self.domain.wrap(start)))
+
+    def rotated(self, R: ArrayLike) -> Surface:
+        """The base's chart turned by ``R`` after this chart's turn (``R · self.R``)."""
+        from dexkin.lie import so3
+
+        Rm = so3.check_rotation(as_float_array(R, (3, 3), "R", batch=False), "R")
+        return RotatedChart(self.base, Rm @ self.R)
 
     def __repr__(self) -> str:
         return f"RotatedChart({self.base!r}, R={np.round(self.R, 6).tolist()})"
+
+
+def _ellipsoid_axes(surface: Surface) -> F | None:
+    """The semi-axes ``(a, b, c)`` of a built-in ellipsoid chart, else None.
+
+    That is, when the chart is ``diag(a, b, c) s(α)`` (Sphere, Spheroid, Ellipsoid and
+    subclasses that keep its chart).
+    """
+    from dexkin.surfaces.ellipsoid import Ellipsoid  # lazy: ellipsoid imports this module
+
+    if isinstance(surface, Ellipsoid) and type(surface).derivatives is Ellipsoid.derivatives:
+        return np.array([surface.a, surface.b, surface.c], dtype=np.float64)
+    return None
 
 
 def _pose(frame: F, point: F) -> F:
@@ -430,7 +631,7 @@ def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> Su
         raise ChartDomainError(
             f"the chart of {surface!r} is singular at alpha = {alpha[idx].tolist()} (batch index "
             f"{idx}): ‖c_u‖ = {float(nu[idx]):.3g}, ‖c_u × c_v‖ = {float(nn[idx]):.3g}; "
-            "use another chart there (Surface.rotated)"
+            "use another chart there (Surface.second_chart)"
         )
     x = d.c_u / nu[..., None]
     z = n / nn[..., None]

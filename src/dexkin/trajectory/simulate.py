@@ -28,7 +28,8 @@ the vector parts.  ``adaptive=True`` controls the step by step doubling (local e
 After each step the closure constraint (5) is restored by Gauss–Newton (minimum-norm corrections
 of the object pose, the finger configurations and η together), and the residual before and after
 is recorded.  Contacts near a singular curve of a chart (a pole) move to another chart of the
-same surface (``chart_switch`` events).
+same surface, :meth:`~dexkin.surfaces.Surface.second_chart` (``chart_switch`` events); the
+closure residual is checked after every switch (``ClosureError`` if the switch broke it).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ from dexkin.analysis.instantaneous import (
 from dexkin.analysis.kinematic import generalized_bases
 from dexkin.analysis.linalg import svd_rank
 from dexkin.contact.location import rechart
-from dexkin.exceptions import ChartDomainError, DexkinError
+from dexkin.exceptions import ChartDomainError, ClosureError, DexkinError
 from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp.grasp import Grasp, GraspKinematics, GraspState
 from dexkin.lie import se3
@@ -370,13 +371,14 @@ def _singular_event(grasp: Grasp, kin: GraspKinematics, tol: float) -> tuple[flo
 
 # ---------------------------------------------------------------------------- charts
 def _atlas(surface: Surface) -> list[Surface]:
-    """Charts of one surface: the surface itself and, for singular charts, a quarter-turned one."""
-    if not surface.domain.singular:
-        return [surface]
-    Rx = se3.exp(np.array([0, 0, 0, math.pi / 2, 0, 0]))[:3, :3]
-    base = getattr(surface, "base", None)
-    root = base if base is not None else surface
-    return [surface, root.rotated(Rx) if base is None else root]
+    """Charts of one surface: the chart itself and, for singular charts, its second chart.
+
+    The second chart (:meth:`Surface.second_chart`, the parameter domain turned by a quarter
+    turn about x) parametrizes the same points; a singular chart without one (a parametric
+    surface without that symmetry) has no second chart, and a contact stops at its pole.
+    """
+    second = surface.second_chart()
+    return [surface] if second is None else [surface, second]
 
 
 # ---------------------------------------------------------------------------- main loop
@@ -573,11 +575,16 @@ def _switch_charts(sys: _System, y: GraspState, atlases: list[tuple[list[Surface
                     e2 = rechart(pair, eta[k], new.pair(k))
                 except ChartDomainError:
                     continue
+                except ClosureError as exc:
+                    raise ClosureError(
+                        f"chart switch of contact {k} ({c.label}) to {side} chart {j}: {exc}",
+                        residual=exc.residual) from None
                 d = _domain_distance(chart, e2[2 * idx:2 * idx + 2], singular=True)
                 if d > best_d:
                     best, best_d, best_eta = (j, new), d, e2
             if best is not None and best_eta is not None:
                 j, new = best
+                _check_switch(sys.grasp, new, y, k, eta, best_eta, side, j)
                 sys.grasp = new
                 charts[k, idx] = j
                 eta[k] = best_eta
@@ -586,6 +593,27 @@ def _switch_charts(sys: _System, y: GraspState, atlases: list[tuple[list[Surface
                 msgs.append(f"contact {k} ({c.label}): {side} chart {j} (alpha "
                             f"{np.round(a, 4).tolist()} was {gap:.3g} from a singular curve)")
     return GraspState(y.object_pose, y.finger_configs, eta), msgs
+
+
+def _check_switch(old: Grasp, new: Grasp, y: GraspState, k: int, eta: F, eta_k: F, side: str,
+                  chart: int) -> None:
+    """Closure after moving contact k to another chart: the residual must not grow.
+
+    Raises:
+        ClosureError: the new chart's η does not reproduce the contact (a chart of another
+            body, or a failed projection), with both residuals.
+    """
+    before = float(old.closure_residual(GraspState(y.object_pose, y.finger_configs, eta))[k])
+    trial = eta.copy()
+    trial[k] = eta_k
+    after = float(new.closure_residual(GraspState(y.object_pose, y.finger_configs, trial))[k])
+    if not after <= max(CLOSURE_TOL, 10.0 * before):
+        c = old.contacts[k]
+        raise ClosureError(
+            f"chart switch of contact {k} ({c.label}) to {side} chart {chart} breaks closure: "
+            f"residual {after:.3g} after the switch, {before:.3g} before (tolerance "
+            f"{CLOSURE_TOL:g}); the new chart does not parametrize the same surface there",
+            residual=after)
 
 
 def _force_closure_value(grasp: Grasp, state: GraspState) -> tuple[float, str]:
