@@ -20,6 +20,7 @@ the resulting x axis as ``tangent``.)
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -173,7 +174,7 @@ class GraspContact:
 
     def _unit_tangent(self, label: str) -> F:
         """The given tangent as a unit vector perpendicular to the (unit) normal."""
-        t = as_float_array(self.tangent, (3,), f"{label}: tangent", batch=False)
+        t = as_float_array(cast(ArrayLike, self.tangent), (3,), f"{label}: tangent", batch=False)
         n = np.asarray(self.normal)
         big = float(np.max(np.abs(t)))
         tt = t / big if big > 0 else t

@@ -109,7 +109,8 @@ def to_blockwise(G: F | PalmAxes, J_h: F | None = None, kinds: Sequence[str] | N
     if isinstance(G, PalmAxes):
         if J_h is not None or kinds is not None:
             raise ShapeError("to_blockwise: give a PalmAxes alone, or (G, J_h, kinds)")
-        G, J_h, kinds = G.G, G.J_h, G.kinds
+        palm = G
+        G, J_h, kinds = palm.G, palm.J_h, palm.kinds
     if J_h is None or kinds is None:
         raise ShapeError("to_blockwise needs (G, J_h, kinds) or a PalmAxes")
     Gm = as_matrix(G, "G")

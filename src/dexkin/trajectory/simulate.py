@@ -145,7 +145,7 @@ def _make_input(u: ArrayLike | Sequence[tuple[float, ArrayLike]] | InputFn | Non
             i = int(np.searchsorted(starts, t, side="right")) - 1
             return pieces[max(i, 0)][1]
         return piecewise
-    const = as_float_array(u, (), "inputs")
+    const = as_float_array(cast(ArrayLike, u), (), "inputs")
 
     def constant(t: float, state: GraspState) -> ArrayLike:
         return const
