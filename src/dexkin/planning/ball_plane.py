@@ -26,23 +26,24 @@ The plan for the ball (all moves exact in closed form, composed on SO(3) × R²)
 
 **A flat finger on the ball** (a second ``pure_rolling`` contact, a Plane on a
 :class:`~dexkin.fingers.FreeFinger`; the two-contact experiment of the paper's companion).
-With the table fixed, contact 0's rates fix the ball's twist; the free finger follows its own
-contact rates.  Contact 1's coordinates (α_o, α_f, ψ) therefore evolve on their own, by α̇_o of
-contact 1 alone: relative to the finger, the ball is again a sphere rolling on a plane (ball
-orientation R_r in the finger plane's axes, contact point p_r = α_f on that plane), and the
-same closed-form rolls apply.  The system is controllable (Lie-bracket rank 10 of 10), so the
-ball pose, the finger's contact point on the ball (α_o of contact 1) *and* on the finger
-(α_f of contact 1) are all reachable; ψ of contact 1 (the finger's turn about its normal) is
-left free.  The finger is kept above the ball:
+Fingers and contacts may be listed in any order: :func:`table_and_finger` finds which contact
+is the table's and which the finger's.  With the table fixed, the table contact's rates fix
+the ball's twist; the free finger follows its own contact rates.  The finger contact's
+coordinates (α_o, α_f, ψ) therefore evolve on their own, by its own α̇_o alone: relative to
+the finger, the ball is again a sphere rolling on a plane (ball orientation R_r in the finger
+plane's axes, contact point p_r = α_f on that plane), and the same closed-form rolls apply.
+The system is controllable (Lie-bracket rank 10 of 10), so the ball pose, the finger's
+contact point on the ball (its α_o) *and* on the finger (its α_f) are all reachable; its ψ
+(the finger's turn about its normal) is left free.  The finger is kept above the ball:
 
-F1. **To the top** (when the ball moves or α_f of contact 1 is a goal).  With the ball still,
-    the finger rolls on the ball (a geodesic) until it touches the ball's top (world normal
-    +n): ``R_rᵀ(−z) = Rᵀ n``.
+F1. **To the top** (when the ball moves or the finger contact's α_f is a goal).  With the
+    ball still, the finger rolls on the ball (a geodesic) until it touches the ball's top
+    (world normal +n): ``R_rᵀ(−z) = Rᵀ n``.
 F2. **Carried along.**  The ball's plan runs with the finger at the top: a finger there does
     not turn (the ball's angular velocity is horizontal, the finger's must be vertical), so
     each table displacement D comes with the finger-plane displacement ``E = −A D`` (A the
     fixed rotation from table to finger-plane axes), which keeps the contact at the top.
-F3. **α_f loops** (only for an α_f goal of contact 1).  With the ball still, k equal "cap
+F3. **α_f loops** (only for an α_f goal of the finger contact).  With the ball still, k equal "cap
     loops" around the top: a geodesic out by δ, an inscribed geodesic ``CAP_SIDES``-gon on the
     circle at angular distance δ from the top, and back.  Each returns the contact to the same
     point of the ball, turns the finger about its normal by φ(δ) and moves the contact on the
@@ -76,7 +77,8 @@ from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.surfaces import Plane, Sphere
 
 __all__ = ["CAP_SIDES", "FINGER_CAP", "MAX_TURN", "cap_loop", "has_flat_finger",
-           "is_ball_on_plane", "plan_ball_on_plane", "roll", "triangle_loop"]
+           "is_ball_on_plane", "plan_ball_on_plane", "roll", "table_and_finger",
+           "triangle_loop"]
 
 F = NDArray[np.float64]
 Z = np.array([0.0, 0.0, 1.0])
@@ -96,31 +98,55 @@ def _rolling_plane(grasp: Grasp, k: int) -> bool:
             and c.model.name == "pure_rolling")
 
 
+def table_and_finger(grasp: Grasp) -> tuple[int, int | None] | None:
+    """(table contact, flat-finger contact or None) of a ball on a plane, else None.
+
+    A ball on a plane: one pure-rolling sphere–plane contact on a finger without joints (the
+    table), optionally a second pure-rolling contact with a plane on a free fingertip, each on
+    its own finger.  Fingers and contacts may be listed in any order; the indices are the
+    contacts' positions in ``grasp.contacts``.
+    """
+    if grasp.m not in (1, 2) or len(grasp.fingers) != grasp.m:
+        return None
+    if not isinstance(grasp.object_surface, Sphere):
+        return None
+    if len({c.finger for c in grasp.contacts}) != grasp.m:
+        return None
+    tables, fingers = [], []
+    for k, c in enumerate(grasp.contacts):
+        if not _rolling_plane(grasp, k):
+            return None
+        f = grasp.finger(c.finger)
+        if isinstance(f, SerialChain) and f.dof == 0:
+            tables.append(k)
+        elif isinstance(f, FreeFinger):
+            fingers.append(k)
+    if len(tables) != 1 or len(fingers) != grasp.m - 1:
+        return None
+    return tables[0], (fingers[0] if fingers else None)
+
+
 def is_ball_on_plane(grasp: Grasp) -> bool:
     """Is this a ball on a plane, with at most one flat free finger on it?
 
-    One pure-rolling sphere–plane contact on a finger without joints (the table), optionally a
-    second pure-rolling contact with a plane on a free fingertip, each on its own finger.
+    See :func:`table_and_finger` (fingers and contacts in any order).
     """
-    if grasp.m not in (1, 2) or len(grasp.fingers) != grasp.m:
-        return False
-    if not isinstance(grasp.object_surface, Sphere):
-        return False
-    f0 = grasp.finger(grasp.contacts[0].finger)
-    if not (isinstance(f0, SerialChain) and f0.dof == 0 and _rolling_plane(grasp, 0)):
-        return False
-    if grasp.m == 2:
-        c1 = grasp.contacts[1]
-        if c1.finger == grasp.contacts[0].finger:
-            return False
-        if not (isinstance(grasp.finger(c1.finger), FreeFinger) and _rolling_plane(grasp, 1)):
-            return False
-    return True
+    return table_and_finger(grasp) is not None
 
 
 def has_flat_finger(grasp: Grasp) -> bool:
     """A ball on a plane (:func:`is_ball_on_plane`) with a flat free finger on it."""
-    return is_ball_on_plane(grasp) and grasp.m == 2
+    roles = table_and_finger(grasp)
+    return roles is not None and roles[1] is not None
+
+
+def _roles(grasp: Grasp) -> tuple[int, int | None]:
+    roles = table_and_finger(grasp)
+    if roles is None:
+        raise PlanningError("plan_ball_on_plane needs one pure-rolling contact between a "
+                            "spherical object and a plane on a finger without joints, and "
+                            "optionally a second one with a plane on a free fingertip")
+    return roles
 
 
 def roll(R: F, p: F, D: F, rho: float) -> tuple[F, F]:
@@ -205,9 +231,14 @@ def _rot2(a: float) -> F:
 
 
 def table_frame(grasp: Grasp, state: GraspState) -> tuple[F, F]:
-    """(g_palm_table, g_os): the table surface's frame in the palm; the sphere in the object."""
+    """(g_palm_table, g_os): the table surface's frame in the palm; the sphere in the object.
+
+    Raises:
+        PlanningError: not a ball on a plane (:func:`table_and_finger`).
+    """
+    t, _ = _roles(grasp)
     kin = grasp.kinematics(state)
-    return kin.g_palm_link[0] @ grasp.contacts[0].surface_pose, grasp.object_surface_pose
+    return kin.g_palm_link[t] @ grasp.contacts[t].surface_pose, grasp.object_surface_pose
 
 
 def plane_frames(grasp: Grasp, state: GraspState) -> list[F]:
@@ -291,25 +322,32 @@ def _cap_loops(target: F, E_final: F, rho: float, cap: float,
 
 
 def _finger_segments(grasp: Grasp, state: GraspState, goal: Goal, ball_segments: list[F],
-                     R_t0: F, rho: float, max_turn: float, cap: float,
-                     sides: int) -> tuple[list[F], F, F, dict[str, Any]]:
-    """Segments (D, E) ``(4,)`` of the ball and the flat finger (module doc, F1–F4).
+                     R_t0: F, rho: float, max_turn: float, cap: float, sides: int, t: int,
+                     f: int) -> tuple[list[F], F, F, dict[str, Any]]:
+    """Segments ``(4,)`` of the ball and the flat finger (module doc, F1–F4).
 
-    Returns the segments, the finger's final (R_r, p_r) and info.
+    ``t`` and ``f`` are the table's and the finger's contact indices: a segment holds the
+    table displacement D at ``[2t, 2t + 2)`` and the finger-plane displacement E at
+    ``[2f, 2f + 2)``.  Returns the segments, the finger's final (R_r, p_r) and info.
     """
-    g_fs = plane_frames(grasp, state)[1]
+    g_fs = plane_frames(grasp, state)[f]
     R_r, p_r = g_fs[:3, :3], g_fs[:2, 3]
     segs: list[F] = []
     zero = np.zeros(2)
 
+    def seg(D: F, E: F) -> F:
+        out = np.empty(4)
+        out[2 * t:2 * t + 2], out[2 * f:2 * f + 2] = D, E
+        return out
+
     def finger_roll(E: F) -> None:
         nonlocal R_r, p_r
         for piece in _split(E, rho, max_turn):
-            segs.append(np.concatenate([zero, piece]))
+            segs.append(seg(zero, piece))
         R_r, p_r = roll(R_r, p_r, E, rho)
 
     info: dict[str, Any] = {"to_top": 0.0, "cap_loops": 0, "cap_angle": 0.0}
-    a_o, a_f = goal.alpha_o(1), goal.alpha_f(1)
+    a_o, a_f = goal.alpha_o(f), goal.alpha_f(f)
     if ball_segments or a_f is not None:
         # F1: the finger to the top of the ball (the point R_t0ᵀ n), the ball still
         E1 = _roll_to_point(R_r, R_t0.T @ Z, rho)
@@ -319,7 +357,7 @@ def _finger_segments(grasp: Grasp, state: GraspState, goal: Goal, ball_segments:
         A = R_r @ R_t0.T
         for D in ball_segments:
             E = -(A @ np.array([D[0], D[1], 0.0]))[:2]
-            segs.append(np.concatenate([D, E]))
+            segs.append(seg(D, E))
             R_r, p_r = roll(R_r, p_r, E, rho)
     b_goal = None if a_o is None else grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
     E4 = zero if b_goal is None else _roll_to_point(R_r, b_goal, rho)
@@ -345,33 +383,31 @@ def plan_ball_on_plane(grasp: Grasp, state: GraspState, goal: Goal, *,
                        simulate: bool = True) -> Plan:
     """Plan rolls that bring the ball (and the flat finger on it) to ``goal`` (module doc).
 
-    Goals for the ball (contact 0): an object pose (position on the table and orientation,
-    holonomy included), or a contact point α_o on the ball and/or α_f on the table (then the
-    turn about the normal is free and no loop is made).  For a flat finger (contact 1): its
-    contact point α_o on the ball and/or α_f on the finger plane; when the ball moves the
-    finger ends at the top of the ball unless α_o of contact 1 is given.
+    Fingers and contacts may be listed in any order (:func:`table_and_finger`).  Goals for the
+    ball (the table contact): an object pose (position on the table and orientation, holonomy
+    included), or a contact point α_o on the ball and/or α_f on the table (then the turn about
+    the normal is free and no loop is made).  For a flat finger (its contact): its contact
+    point α_o on the ball and/or α_f on the finger plane; when the ball moves the finger ends
+    at the top of the ball unless its α_o is given.
 
     Raises:
         PlanningError: not a ball on a plane.
         UnreachableGoalError: a goal pose that does not rest on the table, or a table contact
-            point (α_o or α_f of contact 0) that disagrees with the goal pose.
+            point (α_o or α_f of the table contact) that disagrees with the goal pose.
     """
-    if not is_ball_on_plane(grasp):
-        raise PlanningError("plan_ball_on_plane needs one pure-rolling contact between a "
-                            "spherical object and a plane on a finger without joints, and "
-                            "optionally a second one with a plane on a free fingertip")
+    t, f = _roles(grasp)
     goal.check_for(grasp.m)
     rho = float(grasp.object_surface.radius)  # type: ignore[union-attr]
-    g_ts = plane_frames(grasp, state)[0]
+    g_ts = plane_frames(grasp, state)[t]
     R0, p0 = g_ts[:3, :3], g_ts[:2, 3]
     g_pt, g_os = table_frame(grasp, state)
     if goal.object_pose is not None:
         g_goal = se3.inverse(g_pt) @ goal.object_pose @ g_os
-        _check_pose_goal(grasp, goal, g_goal, rho)
+        _check_pose_goal(grasp, goal, g_goal, rho, t)
         R_g, p_g = g_goal[:3, :3], g_goal[:2, 3]
         turn_goal = True
     else:
-        a_o, a_f = goal.alpha_o(0), goal.alpha_f(0)
+        a_o, a_f = goal.alpha_o(t), goal.alpha_f(t)
         D = np.zeros(2)
         if a_o is not None:
             b = grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
@@ -385,10 +421,10 @@ def plan_ball_on_plane(grasp: Grasp, state: GraspState, goal: Goal, *,
         ball_segments.extend(_split(D, rho, max_turn))
     pred_err = float(np.linalg.norm(p - p_g)) + float(np.linalg.norm(so3.log(R_g.T @ R)))
     segments: list[F] = ball_segments
-    if grasp.m == 2:
+    if f is not None:
         segments, R_r, p_r, finfo = _finger_segments(
-            grasp, state, goal, ball_segments, R0, rho, max_turn, finger_cap, cap_sides)
-        a_o, a_f = goal.alpha_o(1), goal.alpha_f(1)
+            grasp, state, goal, ball_segments, R0, rho, max_turn, finger_cap, cap_sides, t, f)
+        a_o, a_f = goal.alpha_o(f), goal.alpha_f(f)
         if a_o is not None:
             b = grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
             pred_err += rho * float(np.linalg.norm(R_r.T @ DOWN - b))
@@ -403,33 +439,34 @@ def plan_ball_on_plane(grasp: Grasp, state: GraspState, goal: Goal, *,
                 steps_per_segment=steps_per_segment, switch_margin=0.3, goal=goal,
                 planner="ball_on_plane",
                 info=info | {"closed_form_error": pred_err,
-                             "path_length": float(sum(np.linalg.norm(s[:2]) for s in segments))})
+                             "path_length": float(sum(np.linalg.norm(s[2 * t:2 * t + 2])
+                                                      for s in segments))})
     if simulate:
         plan = replace(plan, trajectory=simulate_plan(grasp, state, plan))
     return plan
 
 
-def _check_pose_goal(grasp: Grasp, goal: Goal, g_goal: F, rho: float) -> None:
-    """A goal pose must rest on the table; table contact goals must agree with it."""
+def _check_pose_goal(grasp: Grasp, goal: Goal, g_goal: F, rho: float, t: int) -> None:
+    """A goal pose must rest on the table; goals of the table contact ``t`` must agree."""
     h = float(g_goal[2, 3])
     if abs(h - rho) > 1e-9 * max(rho, 1.0):
         raise UnreachableGoalError(
             f"goal unreachable: the goal object pose does not rest on the table: its centre is "
             f"at height {h:.9g} above the table, the radius is {rho:.9g}")
     tol = goal.tolerance.contact * rho
-    a_o, a_f = goal.alpha_o(0), goal.alpha_f(0)
+    a_o, a_f = goal.alpha_o(t), goal.alpha_f(t)
     if a_o is not None:
         b = grasp.object_surface.point(a_o) / rho  # type: ignore[union-attr]
         err = rho * float(np.linalg.norm(g_goal[:3, :3] @ b - DOWN))
         if err > tol:
             raise UnreachableGoalError(
-                f"goal unreachable: contact 0 alpha_o {a_o.tolist()} is fixed by the goal "
+                f"goal unreachable: contact {t} alpha_o {a_o.tolist()} is fixed by the goal "
                 f"object pose (the ball's lowest point); the pose puts that point {err:.3g} "
                 f"from the table")
     if a_f is not None:
         err = float(np.linalg.norm(g_goal[:2, 3] - a_f))
         if err > tol:
             raise UnreachableGoalError(
-                f"goal unreachable: contact 0 alpha_f {a_f.tolist()} is fixed by the goal "
+                f"goal unreachable: contact {t} alpha_f {a_f.tolist()} is fixed by the goal "
                 f"object pose (the point of the table under the ball's centre, "
                 f"{g_goal[:2, 3].tolist()}); they are {err:.3g} apart")

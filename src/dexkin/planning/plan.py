@@ -14,9 +14,9 @@ Segments are piecewise constant: ``segments[i] = (t_i, value_i)``, every segment
   in whichever chart of the ball :func:`simulate` has switched to (a rotated chart has the
   same metric function as the grasp's surface), so the same physical roll results (a
   displacement on the plane is a geodesic of the ball of length |E|, whatever the chart).  For
-  contact 0 on a fixed table, E_0 fixes the ball's motion; for a free flat finger, E_k moves the
-  finger's contact on the ball, relative to the ball, and the finger follows.  ``(2,)`` values
-  (one contact) are the original ball-on-a-table form.
+  the contact on a fixed table (whichever its index), its E_k fixes the ball's motion; for a
+  free flat finger, E_k moves the finger's contact on the ball, relative to the ball, and the
+  finger follows.  ``(2,)`` values (one contact) are the original ball-on-a-table form.
 * ``profile="constant"``: the input is the value divided by the segment duration;
   ``"bump"``: the value times ``(π/2) sin(π τ) / segment_duration`` (τ the fraction of the
   segment elapsed), which moves the same path with zero speed at the switches, so that the

@@ -36,6 +36,11 @@ Jacobians are forward differences, all perturbed command sets integrated as one 
 step count are chosen so that the drift stays far below the goal tolerance).  Restarts from
 seeded random commands run until one converges; the result is re-run with :func:`simulate`
 (the plan's own trajectory) and, by :func:`~dexkin.planning.verify_plan`, independently.
+
+**Order.**  The random commands are drawn finger by finger in the order of the finger names
+(:func:`random_commands`), so the fingers and contacts may be listed in any order: the same
+system gives the same plan, its joint commands permuted with the fingers (every other step is
+equivariant under the permutation, up to rounding).
 """
 
 from __future__ import annotations
@@ -60,7 +65,7 @@ from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.planning.verify import has_friction, length_scale
 
 __all__ = ["GOAL_KINDS", "GRASP_COSTS", "ShootingOptions", "ShootingSystem", "is_shooting_grasp",
-           "plan_shooting", "sample_reachable_goal"]
+           "plan_shooting", "random_commands", "sample_reachable_goal"]
 
 F = NDArray[np.float64]
 
@@ -69,6 +74,19 @@ GOAL_KINDS: tuple[str, ...] = ("full", "object", "contacts")
 
 #: Values of :attr:`ShootingOptions.grasp`.
 GRASP_COSTS: tuple[str, ...] = ("keep", "margin", "none")
+
+#: Relative cut-off of the singular values of the forward-difference Jacobians (the
+#: Gauss–Newton step's ``rcond``, the rank of the goal rows in the grasp step).  Forward
+#: differences with step h carry rounding noise of about eps/h relative (2e-10 at the default
+#: h = 1e-6): directions the goal rows do not move in show singular values of that size, and a
+#: cut-off near it lets the noise pick the step (a different one when the fingers or contacts
+#: are listed in another order, or on another machine).  The cut-off is kept 10× above the
+#: noise, and never below this.
+FD_RCOND = 1e-8
+
+
+def _fd_rcond(fd_step: float) -> float:
+    return max(FD_RCOND, 10.0 * float(np.finfo(np.float64).eps) / fd_step)
 
 
 @dataclass(frozen=True)
@@ -152,6 +170,23 @@ def is_shooting_grasp(grasp: Grasp) -> bool:
     except UnsupportedGraspError:
         return False
     return True
+
+
+def random_commands(grasp: Grasp, rng: np.random.Generator, shape: tuple[int, ...],
+                    scale: float) -> F:
+    """Random joint displacements ``(*shape, n)``, independent of the order of the fingers.
+
+    Standard normal draws times ``scale``, taken finger by finger in the order of the finger
+    names (unique in a grasp) and put in the grasp's columns: listing the fingers in another
+    order permutes the columns of the result and changes nothing else.
+    """
+    n = grasp.n
+    cols = np.arange(n)
+    order = np.concatenate([cols[grasp.columns(name)]
+                            for name in sorted(f.name for f in grasp.fingers)]).astype(np.intp)
+    out = np.empty((*shape, n))
+    out[..., order] = scale * rng.standard_normal((*shape, n))
+    return out
 
 
 class _Roll(NamedTuple):
@@ -467,7 +502,8 @@ def _improve(pb: _Problem, W: F, cur: _Eval, steps: int, iters: int,
         if Jq is None:
             break
         _, sv, Vt = np.linalg.svd(Jr, full_matrices=True)
-        rk = int(np.sum(sv > 1e-8 * max(sv[0] if sv.size else 0.0, 1e-300)))
+        rk = int(np.sum(sv > _fd_rcond(pb.opts.fd_step) * max(sv[0] if sv.size else 0.0,
+                                                              1e-300)))
         Nb = Vt[rk:].T
         if not Nb.shape[1]:
             break
@@ -475,8 +511,10 @@ def _improve(pb: _Problem, W: F, cur: _Eval, steps: int, iters: int,
         assert cur.grasp is not None
         q0 = cur.grasp[0]
         # A damped Gauss–Newton step (weak null-space directions are second order: a full
-        # step along them would leave the region where the goal can be restored).
-        mu = 1e-2 * float(np.max(np.sum(A * A, axis=0), initial=0.0)) + 1e-300
+        # step along them would leave the region where the goal can be restored).  The
+        # damping is relative to ‖A‖₂², which, unlike A's column norms, does not depend on
+        # the (arbitrary) basis Nb of the null space.
+        mu = 1e-2 * float(np.linalg.norm(A, 2)) ** 2 + 1e-300
         dq = -np.linalg.solve(A.T @ A + mu * np.eye(A.shape[1]), A.T @ q0)
         improved = False
         while weight > 1e-3:
@@ -523,7 +561,7 @@ def _lm(pb: _Problem, W0: F, steps: int, iters: int, log: list[str]) -> tuple[F,
         steps_: list[F] = []
         for lv in lams:
             if lv == 0.0:
-                d = -np.linalg.lstsq(Jr, r0, rcond=1e-10)[0]
+                d = -np.linalg.lstsq(Jr, r0, rcond=_fd_rcond(pb.opts.fd_step))[0]
             else:
                 d = -np.linalg.solve(JtJ + lv * np.diag(diag), g_)
             steps_.append(_clamp(np.asarray(d, dtype=np.float64), pb.opts.max_step))
@@ -588,14 +626,14 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
     pb = _problem(grasp, state, goal, opts)
     fric, bound, start_margin = pb.friction, pb.margin_bound, pb.start_margin
     rng = np.random.default_rng(opts.seed)
-    N, n = opts.segments, grasp.n
+    N = opts.segments
     log: list[str] = []
     best: tuple[float, str] = (math.inf, "")
     found: F | None = None
     steps_final = opts.final_steps_per_segment
     rs = 0
     for rs in range(opts.restarts):
-        W0 = opts.init_scale * rng.standard_normal((N, n))
+        W0 = random_commands(grasp, rng, (N,), opts.init_scale)
         W, ev, ok = _lm(pb, W0, opts.steps_per_segment, opts.max_iterations, log)
         errs = pb.goal_errors(ev.roll)
         if say is not None:
@@ -670,7 +708,8 @@ def sample_reachable_goal(grasp: Grasp, state: GraspState, rng: np.random.Genera
                           options: ShootingOptions | None = None) -> Goal:
     """A goal reached by random commands that keep every path constraint (for benchmarks).
 
-    Draws ``segments`` random joint-displacement commands (standard deviation ``scale``),
+    Draws ``segments`` random joint-displacement commands (standard deviation ``scale``,
+    :func:`random_commands`: the same goal whatever the order of the fingers and contacts),
     integrates them (``final_steps_per_segment`` steps) and keeps the first draw whose path
     keeps the joint-limit, chart and force-closure constraints of :class:`ShootingOptions`;
     its end state gives the goal: ``"full"`` the object pose and every α_o, ``"object"`` the
@@ -689,7 +728,7 @@ def sample_reachable_goal(grasp: Grasp, state: GraspState, rng: np.random.Genera
     pb = _problem(grasp, state, dummy, opts)
     steps = opts.final_steps_per_segment
     for _ in range(tries):
-        W = scale * rng.standard_normal((1, segments, grasp.n))
+        W = random_commands(grasp, rng, (1, segments), scale)
         ev = _evaluate(pb, W, steps, fc=True)
         if np.any(ev.pen > 0):
             continue
