@@ -21,6 +21,7 @@ usual ``M = diag(‖c_u‖, ‖c_v‖)``, ``K = [x y]ᵀ[z_u/‖c_u‖, z_v/‖c
 from __future__ import annotations
 
 import math
+import weakref
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -49,8 +50,11 @@ SYMMETRY_TOL: float = 1e-12
 #: Samples per coordinate of the symmetry check, and the range sampled for unbounded coordinates.
 _SYMMETRY_SAMPLES = 9
 _SYMMETRY_EXTENT = 3.0
-#: Samples per coordinate of the default starting guess of :meth:`Surface.project`.
+#: Samples per coordinate of the default starting guess of :meth:`Surface.project`, the points
+#: compared at a time, and the grids' chart points per surface (computed once).
 _START_GRID = 17
+_START_CHUNK = 4096
+_START_CACHE: weakref.WeakKeyDictionary[Surface, tuple[F, F]] = weakref.WeakKeyDictionary()
 
 
 class Derivatives(NamedTuple):
@@ -280,12 +284,18 @@ class Surface(ABC):
         sampled in ±3), so that Newton starts on the right part of a closed surface.
         """
         p = as_float_array(p, (3,), "p")
-        starts = self._sample_alphas(_START_GRID)
-        pts = self.derivatives(starts).c
+        grid = _START_CACHE.get(self)
+        if grid is None:
+            starts = self._sample_alphas(_START_GRID)
+            grid = (starts, self.derivatives(starts).c)
+            _START_CACHE[self] = grid
+        starts, pts = grid
         flat = p.reshape(-1, 3)
-        diff = flat[:, None, :] - pts[None, :, :]
-        d2 = np.einsum("ijk,ijk->ij", diff, diff)
-        best = np.argmin(np.where(np.isfinite(d2), d2, np.inf), axis=1)
+        best = np.empty(len(flat), dtype=np.intp)
+        for i in range(0, len(flat), _START_CHUNK):  # bounded memory for large batches
+            diff = flat[i:i + _START_CHUNK, None, :] - pts[None, :, :]
+            d2 = np.einsum("ijk,ijk->ij", diff, diff)
+            best[i:i + _START_CHUNK] = np.argmin(np.where(np.isfinite(d2), d2, np.inf), axis=1)
         return starts[best].reshape(p.shape[:-1] + (2,))
 
     @guard_numerics
