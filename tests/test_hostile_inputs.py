@@ -23,6 +23,7 @@ The ``fast`` calls use the NumPy backend (the Numba kernel compiles for minutes 
 from __future__ import annotations
 
 import faulthandler
+import functools
 import importlib
 import inspect
 import signal
@@ -180,7 +181,7 @@ def _problems(out: Any, ref: dict[str, Any] | None) -> list[str]:
             bad.append(f"object array output at {path or 'result'}")
         elif a.dtype.kind == "f" and ref is not None and not np.all(np.isfinite(a)):
             r = None if ref is None else ref.get(path)
-            if r is None or np.all(np.isfinite(np.asarray(r))) or np.shape(r) != a.shape:
+            if r is None or np.all(np.isfinite(np.asarray(r))):
                 bad.append(f"non-finite output at {path or 'result'}: {np.ravel(a)[:4]}")
     return bad
 
@@ -298,7 +299,9 @@ def _check_case(case: Case, rng: np.random.Generator) -> list[str]:
 # ---------------------------------------------------------------------------------- the table
 
 
+@functools.cache
 def _cases(sub: str) -> list[Case]:
+    """The valid example calls of one subpackage (built once per test session)."""
     return _BUILDERS[sub]()
 
 
@@ -709,6 +712,7 @@ def _analysis_cases() -> list[Case]:
 
 def _stability_cases() -> list[Case]:
     from dexkin import stability as sb
+    from dexkin.grasp import Friction
     from dexkin.surfaces import Sphere
 
     ang = np.array([0.3, 2.0, 4.1])
@@ -719,7 +723,7 @@ def _stability_cases() -> list[Case]:
     system = sb.ContactSystem.from_points(P, N, hard)
     frames = sb.frames_from_normals(P, N)
     A3 = np.array([[0.1, 0.3], [0.2, 2.4], [-0.1, 4.3]])
-    w = np.array([0.1, 0.2, 1.0, 0.0, 0.0, 0.01])
+    w = np.array([0.1, 0.2, 1.0, 0.01])
     P2 = np.array([[1.0, 0.0], [-1.0, 0.1]])
     N2 = -P2 / np.linalg.norm(P2, axis=-1, keepdims=True)
     g, st = _grasps()["section3"]
@@ -746,8 +750,9 @@ def _stability_cases() -> list[Case]:
           unbatched=("n_edges", "tol")),
         C("stability.ForceClosureResult", lambda p: sb.force_closure(
             sb.ContactSystem.from_points(p, N, hard)).margin, P),
-        C("stability.form_closure", sb.form_closure, system, length=1.0, tol=1e-9,
-          unbatched=("length", "tol")),
+        C("stability.form_closure", sb.form_closure, system, tol=1e-9, unbatched=("tol",)),
+        C("stability.form_closure#length", lambda p: sb.form_closure(sb.ContactSystem.from_points(
+            p, N, sb.ContactFrictionModel("frictionless")), tol=1e-9), P),
         C("stability.planar_force_closure", sb.planar_force_closure, P2, N2, 0.5,
           unbatched=(2,)),
         C("stability.two_contact_force_closure", lambda p: sb.two_contact_force_closure(
@@ -762,11 +767,13 @@ def _stability_cases() -> list[Case]:
           mutate=("n_edges", "norm"), unbatched=("n_edges",)),
         C("stability.WrenchHull", lambda p: sb.ferrari_canny(
             sb.ContactSystem.from_points(p, N, hard)).epsilon, P),
-        C("stability.grasp_map_measures", sb.grasp_map_measures, system, length=1.0,
+        C("stability.grasp_map_measures", sb.grasp_map_measures, kin, Friction(0.5, 0.05),
+          length=1.0,
           unbatched=("length",)),
-        C("stability.friction_models", sb.friction_models, g.contacts, None, mutate=()),
-        C("stability.force_closure#grasp", sb.force_closure, kin,
-          sb.ContactFrictionModel("soft_finger", 0.5, 0.05), mutate=()),
+        C("stability.friction_models", sb.friction_models, g.contacts, Friction(0.5, 0.01),
+          mutate=()),
+        C("stability.force_closure#grasp", sb.force_closure, kin, Friction(0.5, 0.05),
+          mutate=()),
         C("stability.quality_of_alpha", sb.quality_of_alpha, Sphere(1.0), A3, soft,
           "sigma_min", psi=np.zeros(3), mutate=(1, 3, "psi")),
         C("stability.quality_gradient", sb.quality_gradient, Sphere(1.0), A3, soft,
@@ -775,7 +782,7 @@ def _stability_cases() -> list[Case]:
           A3, soft, length=1.0, mutate=(1, "length"), unbatched=("length",)),
         C("stability.ascend", sb.ascend, Sphere(1.0), A3, soft, "sigma_min", steps=2,
           step_size=0.1, mutate=(1, "steps", "step_size"),
-          unbatched=(1, "steps", "step_size")),
+          unbatched=(1, "steps", "step_size"), free_shapes=("steps", "step_size")),
         C("stability.AscentPath", lambda a: sb.ascend(Sphere(1.0), a, soft, "isotropy",
                                                        steps=1).values, A3, unbatched=(0,)),
     ]
@@ -863,6 +870,8 @@ def test_every_public_name_is_covered() -> None:
                 covered_fns = {c.name.split(".")[2].split("#")[0] for c in _cases(sub)
                                if c.name.split(".")[1] == name}
                 missing += [f"{sub}.{name}.{f}" for f in obj.__all__ if f not in covered_fns]
+            elif isinstance(obj, type) and issubclass(obj, BaseException):
+                continue  # exception classes are raised, not called
             elif (callable(obj) or isinstance(obj, type)) and name not in covered \
                     and f"{sub}.{name}" not in NOT_CALLED:
                 missing.append(f"{sub}.{name}")
@@ -876,3 +885,98 @@ def test_hostile_inputs_are_refused_or_give_finite_numbers(sub: str) -> None:
     for case in _cases(sub):
         failures += _check_case(case, rng)
     assert not failures, f"{len(failures)} bad outcomes:\n" + "\n".join(failures[:80])
+
+
+# ---------------------------------------------------------------------------------- named cases
+
+
+@pytest.mark.parametrize(("value", "dtype"), [
+    (np.array([1.0 + 2.0j, 0.0, 0.0]), "complex128"),
+    (np.array([1.0, 2.0, 3.0], dtype=object), "object"),
+    (np.array(["1", "2", "3"]), "<U1"),
+    ([b"a", b"b", b"c"], "|S1"),
+])
+def test_as_float_array_refuses_non_real_dtypes_naming_them(value: Any, dtype: str) -> None:
+    from dexkin._validation import as_float_array
+    from dexkin.exceptions import ShapeError
+
+    with pytest.raises(ShapeError, match=rf"v must be .* got .* of dtype {dtype}") as info:
+        as_float_array(value, (3,), "v")
+    assert isinstance(info.value, ValueError)
+
+
+def test_as_float_array_converts_integers_and_booleans_and_keeps_empty_batches() -> None:
+    from dexkin._validation import as_float_array
+
+    got = as_float_array(np.array([[1, 2, 3], [4, 5, 6]], dtype=np.int32), (3,), "v")
+    assert got.dtype == np.float64 and got.tolist() == [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]
+    assert as_float_array([True, False, True], (3,), "v").tolist() == [1.0, 0.0, 1.0]
+    assert as_float_array(np.zeros((0, 4, 3)), (3,), "v").shape == (0, 4, 3)
+
+
+def test_complex_surface_coordinates_are_refused() -> None:
+    """`Sphere(1).geometry(alpha + 1j)` returned plausible numbers (the imaginary part was
+    dropped with a warning)."""
+    from dexkin.exceptions import ShapeError
+    from dexkin.surfaces import Sphere
+
+    with pytest.raises(ShapeError, match=r"alpha must be .* dtype complex128"):
+        Sphere(1.0).geometry(np.array([0.3, 0.4]) + 1j)
+
+
+def test_R_psi_of_nan_raises() -> None:
+    from dexkin.contact import R_psi
+    from dexkin.exceptions import ShapeError
+
+    with pytest.raises(ShapeError, match="psi must be finite"):
+        R_psi(np.nan)
+    assert np.allclose(R_psi(0.0), [[1.0, 0.0], [0.0, -1.0]])
+
+
+def test_pinv_of_a_matrix_with_inf_is_refused_at_once() -> None:
+    """It hung inside LAPACK; now it is refused before any factorization."""
+    import time
+
+    from dexkin.analysis import pinv
+    from dexkin.exceptions import ShapeError
+
+    A = np.ones((6, 5))
+    A[2, 3] = np.inf
+    t0 = time.perf_counter()
+    with pytest.raises(ShapeError, match="A must be finite"):
+        _call(pinv, (A,), {})
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_overflow_raises_a_dexkin_error_instead_of_warnings_and_nan() -> None:
+    """Inputs near 1e300 overflowed to inf/NaN with RuntimeWarnings (manipulability's volume,
+    the rotation vector's norm); now the call is refused."""
+    from dexkin.analysis import manipulability
+    from dexkin.exceptions import ShapeError
+    from dexkin.lie import so3
+
+    with pytest.raises(ShapeError, match="overflow"):
+        _call(so3.exp, (np.array([1e300, 2e300, 0.0]),), {})
+    J = np.arange(12.0).reshape(3, 4) + np.eye(3, 4)
+    with pytest.raises(ShapeError, match=r"non-finite result|overflow"):
+        _call(manipulability, (1e300 * J,), {})
+    assert np.isfinite(manipulability(J).volume)
+
+
+def test_empty_batches_give_empty_results() -> None:
+    """A batch of zero states gives results with a zero batch axis (FastPipeline crashed)."""
+    from dexkin.analysis import pinv
+    from dexkin.contact import contact_jacobian
+    from dexkin.fast import CompiledGrasp
+    from dexkin.fast.pipeline import FastPipeline
+    from helpers import three_joint_hand
+
+    assert pinv(np.zeros((0, 6, 4))).shape == (0, 4, 6)
+    pair, _ = _pairs()[1]
+    assert contact_jacobian(pair, np.zeros((0, 5))).shape == (0, 6, 5)
+    g, st = three_joint_hand()
+    cg = CompiledGrasp(g)
+    _, g_po, eta = cg.state_arrays(st)
+    r = FastPipeline(cg, backend="numpy")(np.zeros((0, g.n)), g_po, eta,
+                                          np.zeros(6 + g.cdof), np.zeros(g.n))
+    assert r.J_oc.shape == (0, 6 * g.m, 6 + g.cdof) and r.inverse.theta_dot.shape == (0, g.n)
