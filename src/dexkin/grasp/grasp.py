@@ -236,7 +236,7 @@ class Grasp:
         if isinstance(finger_configs, Mapping):
             for name, cfg in finger_configs.items():
                 self.finger(name)
-                configs[self._index[name]] = cfg  # type: ignore[assignment]
+                configs[self._index[name]] = cfg  # type: ignore[call-overload]
         elif finger_configs is not None:
             if len(finger_configs) != len(self.fingers):
                 raise ShapeError(f"finger_configs needs {len(self.fingers)} entries (one per "
