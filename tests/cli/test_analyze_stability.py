@@ -70,9 +70,12 @@ def exact_copy(tmp_path: Path) -> Path:
 
 
 def test_the_shipped_paper_grasp_is_within_its_rounding_of_the_boundary() -> None:
-    """μ = 0.5773503 is tan 30° rounded up by 3e-8: force closure by a margin of ~1e-8."""
+    """μ = tan 30° to double precision, the second longitude 2π/3 to 7 digits (2.4e-9 short):
+    on the boundary within the tolerance, not force closure (issue 13 item 14; the file used to
+    give μ = 0.5773503, 3e-8 above tan 30°, which made it force closure by ~1e-8)."""
     d = analyze_json(str(PAPER))
-    assert 0 < d["force_closure_margin"] < 1e-7
+    assert abs(d["internal_force_depth"]) < 1e-9 and d["force_closure_margin"] <= 0
+    assert d["stability"]["on_boundary"] is True and d["force_closure"] is False
 
 
 def test_the_paper_grasp_is_on_the_boundary(tmp_path: Path) -> None:

@@ -31,10 +31,13 @@ def built_of(data: dict):
 
 
 def test_paper_example_is_as_the_issue_wrote_it() -> None:
-    """μ = 0.5773503 (tan 30° to 7 digits) and the second contact at 2.0943951, exactly."""
+    """μ = tan 30° to double precision (issue 13 item 14: it was 0.5773503, 3e-8 above) and
+    the second contact at 2.0943951 (2π/3 to 7 digits)."""
     scn = load_scenario(PAPER)
-    assert all(c.friction is not None and c.friction.mu == 0.5773503 for c in scn.contacts)
-    assert abs(0.5773503 - math.tan(math.pi / 6)) < 1e-7
+    assert all(c.friction is not None and c.friction.mu == math.tan(math.pi / 6)
+               for c in scn.contacts)
+    eta = scn.contacts[1].eta
+    assert eta is not None and eta.alpha_o[1] == 2.0943951
 
 
 def test_values_equal_the_library_called_directly() -> None:

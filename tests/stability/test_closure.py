@@ -92,7 +92,9 @@ def test_three_hard_fingers_on_the_equator() -> None:
             mu / 3 / np.sqrt(1 + mu**2), abs=1e-9)
     r0 = force_closure(point_grasp(P, N, "point_with_friction", Friction(0.0)))
     assert not r0.force_closure and r0.rank_G == 2
-    assert r0.margin == pytest.approx(1 / 3)  # the normal forces alone are balanced
+    # The normal forces alone are balanced (depth 1/3), but the rank fails: margin 0 (issue 13
+    # item 4: a positive margin used to be reported for this grasp, which is not force closure).
+    assert r0.internal_force_depth == pytest.approx(1 / 3) and r0.margin == 0.0
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -108,7 +110,8 @@ def test_two_hard_fingers_are_never_force_closure(seed: int) -> None:
     assert not r.force_closure and r.rank_G == 5
     assert not two_contact_force_closure(kin).force_closure
     if seed == 0:
-        assert r.margin > 0.3  # inside the cones: the rank condition is what fails
+        # Inside the cones (depth > 0.3): the rank condition is what fails, so the margin is 0.
+        assert r.internal_force_depth > 0.3 and r.margin == 0.0
 
 
 def sphere_pair_margin(delta: float, mu: float, gamma: float) -> float:
@@ -384,7 +387,8 @@ def test_bad_inputs() -> None:
     with pytest.raises(DexkinError, match=r"cone must be one of \['linearized', 'exact'\]; got "
                        r"'fuzzy'"):
         force_closure(kin, cone="fuzzy")
-    with pytest.raises(FrictionModelError, match=r"n_edges must be an integer ≥ 3; got 2"):
+    with pytest.raises(FrictionModelError,
+                       match=r"n_edges must be an integer ≥ 3 and ≤ 10000; got 2"):
         force_closure(kin, n_edges=2)
     system = ContactSystem.from_kinematics(kin)
     with pytest.raises(DexkinError, match=r"carries its own friction models and length"):

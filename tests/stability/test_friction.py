@@ -69,15 +69,17 @@ def test_missing_and_unsupported_friction() -> None:
         ContactFrictionModel("sticky")
     with pytest.raises(FrictionModelError, match=r"mu must be a finite number ≥ 0; got -0.1"):
         ContactFrictionModel("point_with_friction", -0.1)
-    with pytest.raises(FrictionModelError, match=r"n_edges must be an integer ≥ 3; got 2"):
+    with pytest.raises(FrictionModelError,
+                       match=r"n_edges must be an integer ≥ 3 and ≤ 10000; got 2"):
         cone_edges(0.5, 2)
-    with pytest.raises(FrictionModelError, match=r"n_edges must be an integer ≥ 3; got 4.0"):
+    with pytest.raises(FrictionModelError,
+                       match=r"n_edges must be an integer ≥ 3 and ≤ 10000; got 4.0"):
         cone_edges(0.5, 4.0)  # type: ignore[arg-type]
 
 
 def test_cone_edges_translate_the_reference_order() -> None:
-    """REFERENCE §4 writes s_k = (1, μ cos, μ sin) with the normal first; dexkin's contact frame
-    has the normal (into the object) last: s_k = (μ cos 2πk/n, μ sin 2πk/n, 1)."""
+    """docs/references.md §4 writes s_k = (1, μ cos, μ sin) with the normal first; dexkin's
+    contact frame has the normal (into the object) last: s_k = (μ cos 2πk/n, μ sin 2πk/n, 1)."""
     mu, n = 0.4, 6
     E = cone_edges(mu, n)
     k = np.arange(n)

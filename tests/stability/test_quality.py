@@ -124,7 +124,9 @@ def test_not_force_closure_gives_epsilon_at_most_zero() -> None:
     q = quality(kin, MEASURES)
     assert q["epsilon_l1"] == 0.0 and q["wrench_volume"] == 0.0 and q["epsilon_linf"] == 0.0
     assert q["sigma_min"] < 1e-12 and q["ellipsoid_volume"] < 1e-12
-    assert q["margin"] > 0  # the squeeze is inside the cones; the rank is what fails
+    # The squeeze is inside the cones, but the rank fails: not force closure, so the margin is 0
+    # (issue 13 item 4: it used to be the positive depth of the squeeze).
+    assert q["margin"] == 0.0 and force_closure(kin).internal_force_depth > 0
     # Three contacts bunched on one side: the origin is outside the hull: ε < 0, but ε_∞ = 0.
     P3, N3 = on_sphere([0.0, 0.4, 0.8], lat=0.2)
     P3[1, 2] = -0.3

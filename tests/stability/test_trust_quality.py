@@ -85,7 +85,8 @@ def test_a_qhull_failure_is_an_error_not_a_quality(monkeypatch: pytest.MonkeyPat
         raise QhullError("QH6271 qhull topology error (simulated)")
 
     monkeypatch.setattr(quality_module, "ConvexHull", broken)
-    with pytest.raises(HullError, match=r"Qhull failed on the 24 wrenches .*joggles.*\(simulated\)"):
+    with pytest.raises(HullError,
+                       match=r"Qhull failed on the 24 wrenches .*joggles.*\(simulated\)"):
         ferrari_canny(system, n_edges=4)
     with pytest.raises(HullError, match=r"Qhull failed"):
         quality(system, ("wrench_volume",), n_edges=4)

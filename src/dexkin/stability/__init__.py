@@ -23,6 +23,8 @@ from dexkin.stability.closure import (
 )
 from dexkin.stability.friction import (
     FRICTION_KINDS,
+    MAX_CONE_EDGES,
+    MU_SATURATION,
     WRENCH_COMPONENTS,
     ContactFrictionModel,
     FrictionSpec,
@@ -41,8 +43,11 @@ from dexkin.stability.gradient import (
 )
 from dexkin.stability.quality import (
     DEFAULT_MEASURES,
+    HULL_FLAT_RTOL,
+    HULL_JOGGLES,
     MAX_HULL_POINTS,
     MEASURES,
+    HullError,
     WrenchHull,
     ferrari_canny,
     grasp_map_measures,
@@ -54,8 +59,12 @@ __all__ = [
     "CONE_METHODS",
     "DEFAULT_MEASURES",
     "FRICTION_KINDS",
+    "HULL_FLAT_RTOL",
+    "HULL_JOGGLES",
+    "MAX_CONE_EDGES",
     "MAX_HULL_POINTS",
     "MEASURES",
+    "MU_SATURATION",
     "SMOOTH_MEASURES",
     "WRENCH_COMPONENTS",
     "AscentPath",
@@ -64,6 +73,7 @@ __all__ = [
     "ContactSystem",
     "ForceClosureResult",
     "FrictionSpec",
+    "HullError",
     "WrenchHull",
     "ascend",
     "cone_distance",

@@ -13,12 +13,18 @@ of every cone.
 
 where ``dist_i`` is the signed distance of contact i's wrench to the boundary of its cone
 (:func:`~dexkin.stability.cone_distance`: the minimum of the normal, Coulomb and torsion slacks).
-So the **margin d*** is the largest distance from the cone boundaries that an internal force can
-keep at every contact, per unit total normal force: it is dimensionless (force per force, torques
-measured as τ/L); positive strictly inside (force closure when also rank G = 6), 0 on the
-boundary, negative when every internal force leaves some cone (−inf when no internal force with
-positive total normal force exists at all).  ``margin > tol`` (``FORCE_CLOSURE_TOL = 1e-9``)
-counts as inside, ``|margin| ≤ tol`` as on the boundary.
+So the **internal-force depth d*** is the largest distance from the cone boundaries that an
+internal force can keep at every contact, per unit total normal force: it is dimensionless
+(force per force, torques measured as τ/L); positive strictly inside, 0 on the boundary, negative
+when every internal force leaves some cone (−inf when no internal force with positive total
+normal force exists at all).
+
+The **force-closure margin** is d* when the grasp is force closure (``rank G = 6`` and
+``d* > tol``, ``FORCE_CLOSURE_TOL = 1e-9``) and ``min(d*, 0)`` otherwise, so that a positive
+margin always means "force closure, with that much room".  ``|d*| ≤ tol`` with ``rank G = 6``
+is "on the boundary".  A grasp whose rank fails has margin 0 (or d* if negative) whatever its
+depth: two hard fingers squeezing a ball keep their internal force deep inside both cones
+(d* > 0), yet nothing resists torque about the line between them.
 
 * ``cone="linearized"`` uses the inscribed n-edge pyramids of :mod:`dexkin.stability.friction`
   (an inner approximation; the margin is the distance to the pyramids' facets, which converges
@@ -28,9 +34,13 @@ counts as inside, ``|margin| ≤ tol`` as on the boundary.
   bound and the exact distance of its solution agree to ``EXACT_CONE_TOL`` (the value returned
   is the exact one, of the internal force returned).
 
-A margin that is positive does **not** alone mean force closure: two hard fingers can squeeze
-inside their cones (margin > 0) yet not resist torque about the line between them
-(``rank G = 5``).  :attr:`ForceClosureResult.force_closure` checks both.
+A positive *depth* does **not** alone mean force closure: two hard fingers can squeeze inside
+their cones (d* > 0) yet not resist torque about the line between them (``rank G = 5``); their
+margin is 0.  :attr:`ForceClosureResult.force_closure` checks both.
+
+**Enormous μ** is saturated at :data:`~dexkin.stability.MU_SATURATION` (1e6,
+:attr:`ContactFrictionModel.effective_mu <dexkin.stability.ContactFrictionModel.effective_mu>`):
+the margin and the verdict are monotone non-decreasing in μ and constant above it.
 
 **Exact tests.**  :func:`two_contact_force_closure`: two contacts with friction, at least one a
 soft finger (γ > 0), are force closure iff the segment joining them lies strictly inside both
@@ -67,7 +77,13 @@ from dexkin.analysis.classification import classify
 from dexkin.analysis.linalg import svd_rank
 from dexkin.exceptions import DexkinError, FrictionModelError, LinearProgramError, ShapeError
 from dexkin.grasp.grasp import GraspKinematics
-from dexkin.stability.friction import ContactFrictionModel, FrictionSpec, cone_distance
+from dexkin.stability.friction import (
+    MU_SATURATION,
+    ContactFrictionModel,
+    FrictionSpec,
+    _check_coefficients,
+    cone_distance,
+)
 from dexkin.stability.wrenches import ContactSystem
 
 __all__ = [
@@ -96,11 +112,12 @@ class ForceClosureResult(NamedTuple):
     """Result of :func:`force_closure` / :func:`form_closure` / :func:`planar_force_closure`.
 
     Attributes:
-        force_closure: ``(...)`` bool: ``rank G`` full and ``margin > tol``.
-        margin: ``(...)`` the LP margin d* (module doc): dimensionless, > 0 inside, 0 on the
-            boundary, < 0 outside, −inf when no internal force has positive total normal force,
-            +inf when every contact is fixed (bilateral).
-        on_boundary: ``(...)`` bool, ``|margin| ≤ tol``.
+        force_closure: ``(...)`` bool: ``rank G`` full and ``internal_force_depth > tol``.
+        margin: ``(...)`` the force-closure margin (module doc): ``internal_force_depth`` where
+            ``force_closure``, else ``min(internal_force_depth, 0)``; so > 0 exactly for force
+            closure, −inf when no internal force has positive total normal force, +inf when
+            every contact is fixed (bilateral).  Dimensionless.
+        on_boundary: ``(...)`` bool: ``rank G`` full and ``|internal_force_depth| ≤ tol``.
         rank_G: ``(...)`` rank of the scaled grasp map on the components the cones can
             transmit (without the tangential columns of μ = 0 contacts and the torsion columns
             of γ = 0 soft fingers).
@@ -110,7 +127,10 @@ class ForceClosureResult(NamedTuple):
         method: ``"linearized"``, ``"exact"``, ``"planar"`` or ``"form"``.
         n_edges: edges of the linearized cones (initial cuts for ``"exact"``); None otherwise.
         dim_hyperstatic: ``(...)`` dim N(G) ∩ N(J_hᵀ) (None unless built from GraspKinematics).
-        tol: the tolerance on the margin.
+        tol: the tolerance on the depth.
+        internal_force_depth: ``(...)`` the LP optimum d* (module doc): how far from every cone's
+            boundary the best internal force stays, per unit total normal force, whatever the
+            rank of G (> 0 does not alone mean force closure).  Dimensionless.
     """
 
     force_closure: B
@@ -123,6 +143,7 @@ class ForceClosureResult(NamedTuple):
     n_edges: int | None
     dim_hyperstatic: I64 | None
     tol: float
+    internal_force_depth: F
 
     @property
     def full_rank(self) -> B:
@@ -144,15 +165,16 @@ class _Cone(NamedTuple):
     circle: tuple[int, int, int, float] | None  # (i_x, i_y, i_z, μ) for exact cuts
 
 
-def _unit_rows(A: F) -> F:
-    return A / np.linalg.norm(A, axis=-1, keepdims=True)
-
-
 def _friction_facets(mu: float, n: int, exact: bool) -> F:
-    """Rows (cos φ_k, sin φ_k, −μ') over (f_x, f_y, f_z), φ_k = 2π(k + ½)/n, normalized."""
+    """Rows (cos φ_k, sin φ_k, −μ') over (f_x, f_y, f_z), φ_k = 2π(k + ½)/n, normalized.
+
+    Divided by ``hypot(1, μ')`` (not the norm of the row, whose square overflows for
+    μ' > 1e154).
+    """
     phi = 2 * np.pi * (np.arange(n) + 0.5) / n
     mu_eff = mu if exact else mu * math.cos(math.pi / n)  # circumscribed : inscribed n-gon
-    return _unit_rows(np.stack([np.cos(phi), np.sin(phi), np.full(n, -mu_eff)], axis=-1))
+    return np.stack([np.cos(phi), np.sin(phi), np.full(n, -mu_eff)], axis=-1) / math.hypot(
+        1.0, mu_eff)
 
 
 def _cone(model: ContactFrictionModel, length: float, n_edges: int, exact: bool) -> _Cone:
@@ -164,11 +186,12 @@ def _cone(model: ContactFrictionModel, length: float, n_edges: int, exact: bool)
     rows = [np.eye(k)[2] * -1.0]
     zero: list[int] = []
     circle = None
-    if model.mu > 0:
+    mu = model.effective_mu
+    if mu > 0:
         fac = np.zeros((n_edges, k))
-        fac[:, :3] = _friction_facets(model.mu, n_edges, exact)
+        fac[:, :3] = _friction_facets(mu, n_edges, exact)
         rows.extend(fac)
-        circle = (0, 1, 2, model.mu) if exact else None
+        circle = (0, 1, 2, mu) if exact else None
     else:
         zero += [0, 1]
     if model.kind == "soft_finger":
@@ -189,7 +212,7 @@ def _exact_distance(model: ContactFrictionModel, x: F, length: float) -> float:
     if model.kind == "frictionless":
         return float(x[0])
     gamma = model.scaled_torsional(length) if model.kind == "soft_finger" else None
-    return float(cone_distance(x, model.mu, gamma))
+    return float(cone_distance(x, model.effective_mu, gamma))
 
 
 def _solve_lp(Gs: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[list[F]],
@@ -252,11 +275,11 @@ def _margin(Gs: F, models: tuple[ContactFrictionModel, ...], slices: tuple[slice
             ix, iy, iz, mu = cone.circle
             ft = x[sl][[ix, iy]]
             nft = float(np.linalg.norm(ft))
-            slack = (mu * x[sl][iz] - nft) / math.sqrt(1 + mu * mu)
+            slack = (mu * x[sl][iz] - nft) / math.hypot(1.0, mu)
             if nft > 0 and slack < d_ub - 0.5 * EXACT_CONE_TOL:
                 a = np.zeros(sl.stop - sl.start)
                 a[ix], a[iy], a[iz] = ft[0] / nft, ft[1] / nft, -mu
-                extra[i].append(a / math.sqrt(1 + mu * mu))
+                extra[i].append(a / math.hypot(1.0, mu))
     raise LinearProgramError(f"the exact-cone margin did not converge in {_MAX_CUT_ROUNDS} "
                              f"rounds of cutting planes (gap {d_ub - d:.3g})")
 
@@ -274,9 +297,37 @@ def _system(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec,
 
 
 def _check_n_edges(n_edges: int) -> int:
-    if isinstance(n_edges, bool) or not isinstance(n_edges, int | np.integer) or n_edges < 3:
-        raise FrictionModelError(f"n_edges must be an integer ≥ 3; got {n_edges!r}")
+    _check_coefficients(0.0, n_edges, None)
     return int(n_edges)
+
+
+def _check_tol(tol: object) -> float:
+    """A decision tolerance: a real, finite number ≥ 0."""
+    if isinstance(tol, bool | np.bool_ | str | bytes) or np.ndim(tol) != 0:  # type: ignore[arg-type]
+        raise DexkinError(f"tol must be a finite number ≥ 0; got {tol!r}")
+    t = float(as_float_array(tol, (), "tol"))  # type: ignore[arg-type]
+    if not t >= 0:
+        raise DexkinError(f"tol must be a finite number ≥ 0; got {tol!r}")
+    return t
+
+
+def _check_cone(cone: object) -> str:
+    if not isinstance(cone, str) or cone not in CONE_METHODS:
+        raise DexkinError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+    return cone
+
+
+def _result(depth: F, rank: I64, full: int, lam: F, L: F, method: str, n_edges: int | None,
+            dim_hyperstatic: I64 | None, tol: float) -> ForceClosureResult:
+    """Verdict, margin and boundary flag from the depth and the rank (module doc)."""
+    depth = np.asarray(depth, dtype=np.float64)
+    full_rank = np.asarray(rank) == full
+    fc = full_rank & (depth > tol)
+    margin = np.where(fc, depth, np.minimum(depth, 0.0))
+    on_boundary = full_rank & (np.abs(depth) <= tol)
+    return ForceClosureResult(np.asarray(fc), np.asarray(margin, dtype=np.float64),
+                              np.asarray(on_boundary), np.asarray(rank), lam, L, method,
+                              n_edges, dim_hyperstatic, tol, depth)
 
 
 def _run(system: ContactSystem, method: str, n_edges: int, tol: float,
@@ -295,10 +346,8 @@ def _run(system: ContactSystem, method: str, n_edges: int, tol: float,
         margin[idx] = d
         lam[idx] = x
     lam = lam * system.column_scale()
-    fc = (rank == 6) & (margin > tol)
-    return ForceClosureResult(np.asarray(fc), margin, np.asarray(np.abs(margin) <= tol),
-                              np.asarray(rank), lam, np.array(L), method,
-                              None if method == "form" else n_edges, dim_hyperstatic, tol)
+    return _result(margin, np.asarray(rank), 6, lam, np.array(L), method,
+                   None if method == "form" else n_edges, dim_hyperstatic, tol)
 
 
 def force_closure(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
@@ -315,18 +364,21 @@ def force_closure(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
         cone: ``"linearized"`` or ``"exact"``.
         length: characteristic length L; default the largest distance of a contact point from
             the object's origin.  Not with a ContactSystem.
-        tol: margin above which the grasp is force closure (``FORCE_CLOSURE_TOL`` = 1e-9).
+        tol: depth above which a full-rank grasp is force closure (``FORCE_CLOSURE_TOL`` =
+            1e-9).
 
     Returns:
-        A :class:`ForceClosureResult`; batch items are solved one at a time.
+        A :class:`ForceClosureResult`; batch items are solved one at a time (an empty batch
+        gives empty arrays).
 
     Raises:
         FrictionModelError: missing friction data, unsupported contact models, bad n_edges.
         LinearProgramError: the LP solver failed (not infeasibility, which gives −inf).
+        DexkinError: a bad ``cone``, ``tol`` or ``length``.
     """
-    if cone not in CONE_METHODS:
-        raise DexkinError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+    _check_cone(cone)
     n = _check_n_edges(n_edges)
+    tol = _check_tol(tol)
     system = _system(grasp, friction, length)
     dh = _hyperstatic(grasp)
     return _run(system, cone, n, tol, dh)
@@ -343,15 +395,17 @@ def form_closure(grasp: GraspKinematics | ContactSystem, *,
                  tol: float = FORCE_CLOSURE_TOL) -> ForceClosureResult:
     """Form closure: force closure with every contact frictionless (normal forces only).
 
-    The margin is the largest smallest normal force of an internal force with unit total
-    normal force (so at most 1/m).  Friction data of the contacts are ignored.
+    The depth is the largest smallest normal force of an internal force with unit total
+    normal force (so at most 1/m); the margin is the depth when form closure, else
+    ``min(depth, 0)``.  Friction data of the contacts are ignored.
 
     Args:
         grasp: the grasp's matrices, or a ContactSystem (its friction models are ignored).
         length: characteristic length L (the margin does not depend on it; the rank decision is
             made on the scaled G).
-        tol: margin above which the grasp is form closure.
+        tol: depth above which a full-rank grasp is form closure.
     """
+    tol = _check_tol(tol)
     if isinstance(grasp, ContactSystem):
         if length is not None:
             raise DexkinError("a ContactSystem carries its own length; do not pass length=")
@@ -403,6 +457,7 @@ def two_contact_force_closure(grasp: GraspKinematics | ContactSystem,
     Raises:
         DexkinError: not exactly two contacts, or coincident contact points.
     """
+    tol = _check_tol(tol)
     system = _system(grasp, friction, None)
     if system.m != 2:
         raise DexkinError(f"two_contact_force_closure needs exactly 2 contacts; got {system.m}")
@@ -442,22 +497,42 @@ def planar_force_closure(points: ArrayLike, inward_normals: ArrayLike, mu: float
     Args:
         points: ``(m, 2)`` contact points in the object's plane frame.
         inward_normals: ``(m, 2)`` normals into the object.
-        mu: μ for all contacts, or ``(m,)``.
+        mu: μ for all contacts, or ``(m,)`` (saturated at MU_SATURATION, like the 3-D tests).
         length: L; default the largest ‖p_i‖.
-        tol: margin tolerance.
+        tol: depth tolerance.
+
+    Raises:
+        ShapeError: points or normals not ``(m, 2)`` with m ≥ 1, not real or not finite; a
+            zero normal.
+        FrictionModelError: μ not real, finite and ≥ 0, or not one per contact.
+        DexkinError: a bad length or tol.
     """
+    tol = _check_tol(tol)
     P = as_float_array(points, (2,), "points")
     Nn = as_float_array(inward_normals, (2,), "inward_normals")
-    if P.ndim != 2 or Nn.shape != P.shape:
-        raise ShapeError(f"points and inward_normals must both have shape (m, 2); got "
-                         f"{P.shape} and {Nn.shape}")
+    if P.ndim != 2 or Nn.shape != P.shape or P.shape[0] == 0:
+        raise ShapeError(f"points and inward_normals must both have shape (m, 2) with m ≥ 1; "
+                         f"got {P.shape} and {Nn.shape}")
     m = P.shape[0]
-    mus = np.broadcast_to(np.asarray(mu, dtype=np.float64), (m,))
-    if np.any(~np.isfinite(mus) | (mus < 0)):
+    try:
+        mus = np.broadcast_to(as_float_array(mu, (), "mu"), (m,))
+    except (ShapeError, ValueError) as exc:
+        raise FrictionModelError(f"mu must be one finite real number ≥ 0 or one per contact "
+                                 f"({m}); got {mu!r} ({exc})") from None
+    if np.any(mus < 0):
         raise FrictionModelError(f"mu must be finite and ≥ 0; got {mus.tolist()}")
-    n = Nn / np.linalg.norm(Nn, axis=-1, keepdims=True)
+    mus = np.minimum(mus, MU_SATURATION)
+    nn = np.linalg.norm(Nn, axis=-1, keepdims=True)
+    if np.any(nn == 0):
+        raise ShapeError(f"inward_normals must be non-zero; got {Nn.tolist()}")
+    n = Nn / nn
     t = np.stack([-n[:, 1], n[:, 0]], axis=-1)
-    L = float(np.max(np.linalg.norm(P, axis=-1))) if length is None else float(length)
+    if length is None:
+        L = float(np.max(np.linalg.norm(P, axis=-1)))
+    elif np.ndim(length) != 0 or isinstance(length, bool | str | bytes):
+        raise DexkinError(f"length must be one finite real number > 0; got {length!r}")
+    else:
+        L = float(as_float_array(length, (), "length"))
     if not (math.isfinite(L) and L > 0):
         raise DexkinError(f"the characteristic length must be finite and > 0; got {L}; give "
                           "length=")
@@ -473,7 +548,7 @@ def planar_force_closure(points: ArrayLike, inward_normals: ArrayLike, mu: float
         rows = [np.array([0.0, -1.0])]
         zero: tuple[int, ...] = ()
         if mus[i] > 0:
-            rows += list(_unit_rows(np.array([[1.0, -mus[i]], [-1.0, -mus[i]]])))
+            rows += list(np.array([[1.0, -mus[i]], [-1.0, -mus[i]]]) / math.hypot(1.0, mus[i]))
         else:
             zero = (0,)
         cones.append(_Cone(1, zero, np.array(rows), None))
@@ -481,6 +556,5 @@ def planar_force_closure(points: ArrayLike, inward_normals: ArrayLike, mu: float
     sol = _solve_lp(Gs, cones, tuple(slices), [[] for _ in range(m)])
     d, x = (-math.inf, np.full(2 * m, np.nan)) if sol is None else sol
     rank = svd_rank(Gs[:, np.repeat(mus > 0, 2) | (np.arange(2 * m) % 2 == 1)]).rank
-    return ForceClosureResult(np.asarray((rank == 3) & (d > tol)), np.asarray(d),
-                              np.asarray(abs(d) <= tol), np.asarray(rank), x, np.asarray(L),
-                              "planar", None, None, tol)
+    return _result(np.asarray(d), np.asarray(rank), 3, x, np.asarray(L), "planar", None, None,
+                   tol)

@@ -40,6 +40,16 @@ has the normal last).  A soft finger's pyramid is the prism over it, with the 2n
 ``(s_k, ±γ)``.  ``outer=True`` gives the circumscribed n-gon instead (μ / cos(π/n)), an outer
 approximation, so that exact quantities can be bracketed.
 
+**Enormous μ.**  As μ grows the Coulomb cone tends to the half-space ``f_z ≥ 0``; past
+:data:`MU_SATURATION` (1e6, a cone within atan(1/μ) ≈ 1e-6 rad of that half-space) no
+measurement of friction tells them apart, but the floating-point hulls and LPs of
+:mod:`dexkin.stability` lose their accuracy (points of size μ beside points of size 1).  So every
+measure of the package (force closure and its margin, ε, wrench volume; through
+:attr:`ContactFrictionModel.effective_mu`) uses ``min(μ, MU_SATURATION)``: it is monotone
+non-decreasing in μ and constant above the saturation.  :func:`cone_edges`,
+:func:`cone_distance` and :func:`in_exact_cone` use μ as given (they are overflow-safe up to the
+largest float).
+
 **Distance to the cone boundary.**  :func:`cone_distance` is, for a wrench inside its cone, its
 Euclidean distance to the cone's boundary (in the space of the transmitted components); it is the
 minimum of the concave slacks ::
@@ -64,11 +74,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array
-from dexkin.exceptions import FrictionModelError
+from dexkin.exceptions import FrictionModelError, ShapeError
 from dexkin.grasp.contacts import Friction, GraspContact
 
 __all__ = [
     "FRICTION_KINDS",
+    "MAX_CONE_EDGES",
+    "MU_SATURATION",
     "WRENCH_COMPONENTS",
     "ContactFrictionModel",
     "FrictionSpec",
@@ -82,6 +94,14 @@ F = NDArray[np.float64]
 
 #: The friction-model kinds, in increasing order of what they transmit.
 FRICTION_KINDS: tuple[str, ...] = ("frictionless", "point_with_friction", "soft_finger", "fixed")
+
+#: μ above which the measures of dexkin.stability treat a contact's μ as this value (module doc):
+#: the cone is then within atan(1e-6) ≈ 1e-6 rad of the half-space f_z ≥ 0, and the hulls of
+#: edge wrenches of size ≤ 1e6 stay accurate to ~1e-10 in ε.
+MU_SATURATION: float = 1e6
+
+#: Most edges a linearized cone may have (a bound on the memory a request can take).
+MAX_CONE_EDGES: int = 10_000
 
 #: Names of the wrench components in the contact frame, in order (like V_c).
 WRENCH_COMPONENTS: tuple[str, ...] = ("fx", "fy", "fz", "tx", "ty", "tz")
@@ -111,14 +131,11 @@ class ContactFrictionModel:
     torsional: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.kind not in FRICTION_KINDS:
+        if not isinstance(self.kind, str) or self.kind not in FRICTION_KINDS:
             raise FrictionModelError(f"unknown friction kind {self.kind!r}; expected one of "
                                      f"{list(FRICTION_KINDS)}")
         for name in ("mu", "torsional"):
-            val = getattr(self, name)
-            if not (isinstance(val, int | float) and math.isfinite(val) and val >= 0):
-                raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {val!r}")
-            object.__setattr__(self, name, float(val))
+            object.__setattr__(self, name, _coefficient(getattr(self, name), name))
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -179,38 +196,48 @@ class ContactFrictionModel:
         """``(dim,)`` True at the torque components."""
         return np.array([c >= 3 for c in self.components])
 
+    @property
+    def effective_mu(self) -> float:
+        """``min(μ, MU_SATURATION)``: the μ every measure of dexkin.stability uses (module doc)."""
+        return min(self.mu, MU_SATURATION)
+
     def scaled_torsional(self, length: float) -> float:
         """γ / L: the torsional coefficient when torques are measured as τ / L."""
-        return self.torsional / length
+        return self.torsional / _length_value(length)
 
     # ------------------------------------------------------------------ cones
     def edges(self, n_edges: int = 8, *, length: float = 1.0, outer: bool = False) -> F:
         """Generators of the linearized cone, ``(n_gen, dim)``, at unit normal force.
 
-        Torque components are in units of τ / ``length``.  ``frictionless``: the single
-        generator (1); ``fixed``: ±e_k for the six components (unit force, unit scaled
-        torque), the cone being all of R⁶.
+        Torque components are in units of τ / ``length``; μ is :attr:`effective_mu`.
+        ``frictionless``: the single generator (1); ``fixed``: ±e_k for the six components
+        (unit force, unit scaled torque), the cone being all of R⁶.
         """
+        _check_coefficients(0.0, n_edges, None)
+        length = _length_value(length)
+        if not isinstance(outer, bool | np.bool_):
+            raise FrictionModelError(f"outer must be True or False; got {outer!r}")
         if self.kind == "frictionless":
             return np.ones((1, 1))
         if self.kind == "fixed":
             return np.concatenate([np.eye(6), -np.eye(6)])
         gamma = self.scaled_torsional(length) if self.kind == "soft_finger" else None
-        return cone_edges(self.mu, n_edges, gamma, outer=outer)
+        return cone_edges(self.effective_mu, n_edges, gamma, outer=bool(outer))
 
     def distance(self, w: ArrayLike, *, length: float = 1.0) -> F:
         """Signed distance ``(...)`` of wrenches ``w (..., dim)`` to the exact cone's boundary.
 
         Torque components of ``w`` are in units of τ / ``length`` (see :func:`cone_distance`);
-        a ``fixed`` contact's cone is all of R⁶: +inf.
+        μ is :attr:`effective_mu`; a ``fixed`` contact's cone is all of R⁶: +inf.
         """
         W = as_float_array(w, (self.dim,), "w")
+        length = _length_value(length)
         if self.kind == "fixed":
             return np.full(W.shape[:-1], np.inf)
         if self.kind == "frictionless":
             return np.array(W[..., 0])
         gamma = self.scaled_torsional(length) if self.kind == "soft_finger" else None
-        return cone_distance(W, self.mu, gamma)
+        return cone_distance(W, self.effective_mu, gamma)
 
 
 #: What a caller may give as friction: one Friction / ContactFrictionModel for every contact,
@@ -237,6 +264,10 @@ def friction_models(contacts: Sequence[GraspContact],
     items: Sequence[Friction | ContactFrictionModel | None]
     if friction is None or isinstance(friction, Friction | ContactFrictionModel):
         items = [friction] * m
+    elif isinstance(friction, str | bytes) or not isinstance(friction, Sequence):
+        raise FrictionModelError(f"friction must be None, a Friction, a ContactFrictionModel or "
+                                 f"a sequence of them (one per contact); got "
+                                 f"{type(friction).__name__}")
     else:
         items = list(friction)
         if len(items) != m:
@@ -251,15 +282,39 @@ def friction_models(contacts: Sequence[GraspContact],
     return tuple(out)
 
 
-def _check_coefficients(mu: float, n_edges: int | None, torsional: float | None) -> None:
-    if not (math.isfinite(mu) and mu >= 0):
-        raise FrictionModelError(f"mu must be a finite number ≥ 0; got {mu!r}")
-    if torsional is not None and not (math.isfinite(torsional) and torsional >= 0):
-        raise FrictionModelError(f"torsional must be a finite number ≥ 0 or None; got "
-                                 f"{torsional!r}")
-    if n_edges is not None and (isinstance(n_edges, bool)
-                                or not isinstance(n_edges, int | np.integer) or n_edges < 3):
-        raise FrictionModelError(f"n_edges must be an integer ≥ 3; got {n_edges!r}")
+def _coefficient(value: object, name: str) -> float:
+    """``value`` as a float, refusing anything but a real, finite number ≥ 0."""
+    if isinstance(value, bool | np.bool_ | str | bytes) or np.ndim(value) != 0:  # type: ignore[arg-type]
+        raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r}")
+    try:
+        x = float(as_float_array(value, (), name))  # type: ignore[arg-type]
+    except ShapeError as exc:
+        raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r} "
+                                 f"({exc})") from None
+    if not x >= 0:
+        raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r}")
+    return x
+
+
+def _length_value(length: object) -> float:
+    """A characteristic length: a real, finite number > 0."""
+    x = _coefficient(length, "length")
+    if x == 0:
+        raise FrictionModelError(f"length must be finite and > 0; got {length!r}")
+    return x
+
+
+def _check_coefficients(mu: object, n_edges: object, torsional: object) -> tuple[float,
+                                                                                  float | None]:
+    """Validated (μ, γ or None); ``n_edges`` (unless None) an integer ≥ 3."""
+    m = _coefficient(mu, "mu")
+    g = None if torsional is None else _coefficient(torsional, "torsional")
+    if n_edges is not None and (isinstance(n_edges, bool | np.bool_)
+                                or not isinstance(n_edges, int | np.integer)
+                                or not 3 <= n_edges <= MAX_CONE_EDGES):
+        raise FrictionModelError(f"n_edges must be an integer ≥ 3 and ≤ {MAX_CONE_EDGES}; got "
+                                 f"{n_edges!r}")
+    return m, g
 
 
 def cone_edges(mu: float, n_edges: int, torsional: float | None = None, *,
@@ -278,11 +333,17 @@ def cone_edges(mu: float, n_edges: int, torsional: float | None = None, *,
         ``(…, +γ)`` for k = 0..n−1 followed by ``(…, −γ)``.
 
     Raises:
-        FrictionModelError: μ or γ negative or not finite, n not an integer ≥ 3.
+        FrictionModelError: μ or γ negative, not finite or not real, n not an integer from 3 to
+            :data:`MAX_CONE_EDGES`, the circumscribed radius not a finite float.
     """
-    _check_coefficients(mu, n_edges, torsional)
+    mu, torsional = _check_coefficients(mu, n_edges, torsional)
+    if not isinstance(outer, bool | np.bool_):
+        raise FrictionModelError(f"outer must be True or False; got {outer!r}")
     n = int(n_edges)
     r = mu / math.cos(math.pi / n) if outer else mu
+    if not math.isfinite(r):
+        raise FrictionModelError(f"the circumscribed radius μ / cos(π/n) overflows for mu = "
+                                 f"{mu!r}")
     th = 2 * np.pi * np.arange(n) / n
     s = np.stack([r * np.cos(th), r * np.sin(th), np.ones(n)], axis=-1)
     if torsional is None:
@@ -293,7 +354,12 @@ def cone_edges(mu: float, n_edges: int, torsional: float | None = None, *,
 
 
 def _slack(a: F, b: F, coef: float) -> F:
-    """``(coef b − |a|)/√(1 + coef²)``, with the degenerate ``coef = 0`` measured in its span."""
+    """``(coef b − |a|)/√(1 + coef²)``, with the degenerate ``coef = 0`` measured in its span.
+
+    For coef ≥ 1 it is evaluated as ``(b − |a|/coef)/√(1 + coef⁻²)``, which cannot overflow.
+    """
+    if coef >= 1:
+        return (b - a / coef) / math.sqrt(1.0 + 1.0 / (coef * coef))
     if coef > 0:
         return (coef * b - a) / math.sqrt(1.0 + coef * coef)
     return np.where(a > 0, -a, np.inf)
@@ -312,10 +378,10 @@ def cone_distance(w: ArrayLike, mu: float, torsional: float | None = None) -> F:
         ``(...)`` the minimum of the slacks of the module doc: the Euclidean distance to the
         boundary inside the cone, 0 on it, negative outside.
     """
-    _check_coefficients(mu, None, torsional)
+    mu, torsional = _check_coefficients(mu, None, torsional)
     W = as_float_array(w, (3 if torsional is None else 4,), "w")
     fn = W[..., 2]
-    d = np.minimum(fn, _slack(np.linalg.norm(W[..., :2], axis=-1), fn, mu))
+    d = np.minimum(fn, _slack(np.hypot(W[..., 0], W[..., 1]), fn, mu))
     if torsional is not None:
         d = np.minimum(d, _slack(np.abs(W[..., 3]), fn, torsional))
     return np.asarray(d, dtype=np.float64)
@@ -333,10 +399,12 @@ def in_exact_cone(w: ArrayLike, mu: float, torsional: float | None = None, *,
         torsional: γ ≥ 0, or None.
         tol: absolute tolerance (force units), ≥ 0.
     """
-    _check_coefficients(mu, None, torsional)
+    mu, torsional = _check_coefficients(mu, None, torsional)
+    tol = _coefficient(tol, "tol")
     W = as_float_array(w, (3 if torsional is None else 4,), "w")
     fn = W[..., 2]
-    ok = (fn >= -tol) & (np.linalg.norm(W[..., :2], axis=-1) <= mu * fn + tol)
-    if torsional is not None:
-        ok &= np.abs(W[..., 3]) <= torsional * fn + tol
+    with np.errstate(over="ignore"):  # μ f_z may overflow to inf: then the test is true
+        ok = (fn >= -tol) & (np.hypot(W[..., 0], W[..., 1]) <= mu * fn + tol)
+        if torsional is not None:
+            ok &= np.abs(W[..., 3]) <= torsional * fn + tol
     return np.asarray(ok)

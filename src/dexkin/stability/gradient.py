@@ -62,7 +62,7 @@ _SURFACE_MEASURES = tuple(m for m in MEASURES if m != "hand_manipulability")
 
 
 def _check_measure(measure: str) -> None:
-    if measure not in _SURFACE_MEASURES:
+    if not isinstance(measure, str) or measure not in _SURFACE_MEASURES:
         raise DexkinError(f"unknown quality measure {measure!r} for contacts on a surface; "
                           f"expected one of {list(_SURFACE_MEASURES)}")
 
@@ -129,7 +129,20 @@ def scaled_grasp_map_derivative(surface: Surface, alphas: ArrayLike, friction: M
     return Gs, dG
 
 
+def _positive(value: object, name: str, *, zero: bool = False) -> float:
+    """A real, finite number > 0 (≥ 0 with ``zero``)."""
+    what = "≥ 0" if zero else "> 0"
+    if isinstance(value, bool | np.bool_ | str | bytes) or np.ndim(value) != 0:  # type: ignore[arg-type]
+        raise DexkinError(f"{name} must be a finite real number {what}; got {value!r}")
+    x = float(as_float_array(value, (), name))  # type: ignore[arg-type]
+    if not (x >= 0 if zero else x > 0):
+        raise DexkinError(f"{name} must be a finite real number {what}; got {value!r}")
+    return x
+
+
 def _analytic_gradient(measure: str, Gs: F, dG: F) -> F:
+    if Gs.shape[-1] < 6:
+        return np.zeros(dG.shape[:-2])
     U, s, Vt = np.linalg.svd(Gs, full_matrices=False)
     if s.shape[-1] < 6:
         return np.zeros(dG.shape[:-2])
@@ -174,16 +187,20 @@ def quality_gradient(surface: Surface, alphas: ArrayLike, friction: Models, meas
         DexkinError: an analytic gradient asked of a measure that has none.
     """
     _check_measure(measure)
-    if method not in ("auto", "analytic", "finite_difference"):
+    if not isinstance(method, str) or method not in ("auto", "analytic", "finite_difference"):
         raise DexkinError(f"method must be 'auto', 'analytic' or 'finite_difference'; got "
                           f"{method!r}")
     if method == "analytic" and measure not in SMOOTH_MEASURES:
         raise DexkinError(f"{measure!r} has no analytic gradient (only {list(SMOOTH_MEASURES)}); "
                           "use method='finite_difference'")
+    step = _positive(step, "step")
     a = as_float_array(alphas, (2,), "alphas")
     if method != "finite_difference" and measure in SMOOTH_MEASURES:
         Gs, dG = scaled_grasp_map_derivative(surface, a, friction, length=length, psi=psi)
-        return _analytic_gradient(measure, Gs, dG)
+        # The measures use the columns the cones can use (dexkin.stability.quality).
+        keep = ContactSystem.from_surface(surface, a, friction, psi=psi,
+                                          length=length).effective_columns()
+        return _analytic_gradient(measure, Gs[..., keep], dG[..., keep])
     dom = surface.domain
     surface.check_alpha(a, "alphas")
     grad = np.zeros(a.shape)
@@ -255,11 +272,17 @@ def ascend(surface: Surface, alphas0: ArrayLike, friction: Models, measure: str,
         max_halvings: give up a step after this many halvings.
     """
     a = as_float_array(alphas0, (2,), "alphas0")
-    if a.ndim != 2:
-        raise DexkinError(f"alphas0 must have shape (m, 2) (one grasp); got {a.shape}")
-    if steps < 0 or not (step_size > 0) or not (0 < armijo < 1):
-        raise DexkinError(f"need steps ≥ 0, step_size > 0 and 0 < armijo < 1; got {steps}, "
-                          f"{step_size}, {armijo}")
+    if a.ndim != 2 or a.shape[0] == 0:
+        raise DexkinError(f"alphas0 must have shape (m, 2) (one grasp); got {a.shape}"
+                          + (" (no contacts)" if a.ndim == 2 else ""))
+    for name, val in (("steps", steps), ("max_halvings", max_halvings)):
+        if isinstance(val, bool | np.bool_) or not isinstance(val, int | np.integer) or val < 0:
+            raise DexkinError(f"{name} must be an integer ≥ 0; got {val!r}")
+    step_size = _positive(step_size, "step_size")
+    armijo = _positive(armijo, "armijo")
+    gtol = _positive(gtol, "gtol", zero=True)
+    if not armijo < 1:
+        raise DexkinError(f"armijo must lie in (0, 1); got {armijo!r}")
     surface.check_alpha(a, "alphas0")
     dom = surface.domain
     L = surface.length_scale if length is None else float(length)

@@ -16,8 +16,8 @@ measure                  definition (units)
                          positive when the origin is strictly inside (then it is ε of
                          Ferrari & Canny), ≤ 0 otherwise — minus the largest distance of the
                          origin beyond a facet's plane, a lower bound of its distance to the
-                         hull — and 0 when the hull is flat (e.g. rank G < 6).
-                         Dimensionless.
+                         hull — and 0 when the hull is flat (its affine span has dimension
+                         < 6, e.g. rank G < 6: no ball fits).  Dimensionless.
 ``epsilon_linf``         the same for the L∞ norm (each normal force ≤ 1):
                          ``W_∞ = ⊕_i conv({0} ∪ {G_s s_ij})`` (Minkowski sum), the hull of the
                          sums of one edge *or nothing* per contact: ``Π_i (n_gen,i + 1)``
@@ -25,16 +25,20 @@ measure                  definition (units)
                          contacts.  W_∞ contains the origin, so ε_∞ ≥ 0 (0 when not force
                          closure), and ``W₁ ⊆ W_∞`` so ``ε_∞ ≥ ε₁``.
 ``wrench_volume``        the 6-D volume of ``W₁`` (0 when flat).  Dimensionless.
-``sigma_min``            smallest singular value σ₆ of ``G_s`` (0 if fewer than 6 columns):
-                         the smallest object wrench per unit contact wrench, in the worst
-                         direction.  Dimensionless.
-``isotropy``             ``σ₆ / σ₁`` of ``G_s`` (1 for an isotropic grasp).  Dimensionless.
-``ellipsoid_volume``     ``Π_{i≤6} σ_i(G_s) = √det(G_s G_sᵀ)``: proportional to the volume of
-                         the wrench ellipsoid ``{G_s λ : ‖λ‖ ≤ 1}``.  Dimensionless.
+``sigma_min``            smallest singular value σ₆ of ``G_s`` on the columns the cones can
+                         use (those of ``rank_G``: without the tangential columns of μ = 0
+                         contacts and the torsion columns of γ = 0 soft fingers; 0 if fewer
+                         than 6): the smallest object wrench per unit contact wrench, in the
+                         worst direction.  Dimensionless.
+``isotropy``             ``σ₆ / σ₁`` of that ``G_s`` (1 for an isotropic grasp).
+                         Dimensionless.
+``ellipsoid_volume``     ``Π_{i≤6} σ_i(G_s) = √det(G_s G_sᵀ)`` (same columns): proportional to
+                         the volume of the wrench ellipsoid ``{G_s λ : ‖λ‖ ≤ 1}``.
+                         Dimensionless.
 ``margin``               the force-closure margin (:func:`~dexkin.stability.force_closure`):
                          the distance of the best internal force to the friction-cone
-                         boundaries per unit total normal force (with ``cone=``).
-                         Dimensionless.
+                         boundaries per unit total normal force when the grasp is force
+                         closure, else ``min(that, 0)`` (with ``cone=``).  Dimensionless.
 ``hand_manipulability``  ``√det(H Hᵀ)`` with ``H = (G_sᵀ)⁺ J_h,s``, the map from joint
                          velocities to object twists ``(v, L ω)`` (velocity units) for the
                          grasp's kinematic contact models (0 when rank G < 6).  Its units are
@@ -44,10 +48,24 @@ measure                  definition (units)
 
 Hull-based measures use ``scipy.spatial.ConvexHull`` (Qhull) on the 6-D points; they and the
 margin are computed one batch item at a time, the singular-value measures for the whole batch.
+
+**When Qhull fails.**  A Qhull error is never read as a value.  A set whose affine span is
+lower-dimensional (σ₆ ≤ ``HULL_FLAT_RTOL`` σ₁ of the centred points, decided by the SVD before
+Qhull is called) is flat: ε = volume = 0.  On a full-dimensional set that Qhull refuses (the
+Minkowski sums of ε_∞ are full of coplanar points and can make it report topology errors), the
+points are joggled by a known, seeded perturbation of relative size ``HULL_JOGGLES`` (growing
+until Qhull succeeds): ε is then the support function of the *original* points in the direction
+of the joggled hull's nearest facet (an upper bound of the exact ε) and
+``WrenchHull.epsilon_error`` bounds its error (the exact ε lies in ``[ε − error, ε]``; 0 for a
+hull of the points themselves).  When every joggle fails, :class:`HullError` is raised.
+
+**Enormous μ** are saturated at :data:`~dexkin.stability.MU_SATURATION` (1e6): every measure is
+monotone non-decreasing in μ and constant above it.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -59,7 +77,7 @@ from dexkin.analysis.instantaneous import pinv
 from dexkin.exceptions import DexkinError
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.stability.closure import (
-    CONE_METHODS,
+    _check_cone,
     _check_n_edges,
     _system,
     force_closure,
@@ -69,8 +87,11 @@ from dexkin.stability.wrenches import ContactSystem
 
 __all__ = [
     "DEFAULT_MEASURES",
+    "HULL_FLAT_RTOL",
+    "HULL_JOGGLES",
     "MAX_HULL_POINTS",
     "MEASURES",
+    "HullError",
     "WrenchHull",
     "ferrari_canny",
     "grasp_map_measures",
@@ -92,6 +113,33 @@ DEFAULT_MEASURES: tuple[str, ...] = ("epsilon_l1", "wrench_volume", "sigma_min",
 #: hull's vertices): Qhull's cost in 6-D grows quickly with the number of points.
 MAX_HULL_POINTS: int = 200_000
 
+#: A point set is flat (its affine span lower-dimensional) when the k-th singular value of the
+#: centred points is at most HULL_FLAT_RTOL times the first: its thickness in the k-th direction is
+#: then below 1e-12 of its size, which round-off alone produces for sets that are exactly flat
+#: (two hard fingers: rank G = 5), and a hull of it is refused by Qhull or meaningless.
+HULL_FLAT_RTOL: float = 1e-12
+
+#: Relative sizes (times the largest coordinate) of the seeded joggles tried, in order, when Qhull
+#: refuses a full-dimensional point set; the last bounds the error of any ε reported (module doc).
+HULL_JOGGLES: tuple[float, ...] = (1e-13, 1e-12, 1e-11, 1e-10)
+
+#: The L∞ partial Minkowski sums are pruned to their hull's vertices when they hold more points.
+_PRUNE_ABOVE: int = 64
+
+
+class HullError(DexkinError, ArithmeticError):
+    """Qhull failed on a full-dimensional set of wrenches, also after every joggle.
+
+    No ε or volume is given for it (a failure is never turned into a value).
+
+    Attributes:
+        n_points: the number of points of the set.
+    """
+
+    def __init__(self, message: str, n_points: int | None = None) -> None:
+        super().__init__(message)
+        self.n_points = n_points
+
 
 class WrenchHull(NamedTuple):
     """Result of :func:`ferrari_canny`.
@@ -104,6 +152,8 @@ class WrenchHull(NamedTuple):
             the hull is flat.
         n_points: ``(...)`` number of points the hull was built from.
         norm: ``"l1"`` or ``"linf"``.
+        epsilon_error: ``(...)`` bound on ε's error: the exact ε lies in
+            ``[epsilon − epsilon_error, epsilon]``; 0 unless Qhull needed a joggle (module doc).
     """
 
     epsilon: F
@@ -111,28 +161,78 @@ class WrenchHull(NamedTuple):
     weakest_direction: F
     n_points: NDArray[np.int64]
     norm: str
+    epsilon_error: F
 
 
-def _hull(points: F) -> tuple[float, float, F]:
-    """(ε, volume, weakest direction) of the hull of ``points (n, 6)``."""
-    nan = np.full(points.shape[-1], np.nan)
-    if points.shape[0] <= points.shape[1] or np.linalg.matrix_rank(points) < points.shape[1]:
-        return 0.0, 0.0, nan
+def _affine_frame(points: F) -> tuple[int, F, F]:
+    """(dimension k of the affine span, centre, ``(dim, dim)`` right singular vectors)."""
+    c = points.mean(axis=0)
+    _, sv, Vt = np.linalg.svd(points - c, full_matrices=False)
+    k = int(np.sum(sv > HULL_FLAT_RTOL * sv[0])) if sv.size and sv[0] > 0 else 0
+    return k, c, Vt.T
+
+
+def _joggled_hull(points: F, first: QhullError) -> tuple[ConvexHull, float]:
+    """Qhull of the points joggled by a seeded uniform perturbation (module doc).
+
+    Returns the hull and the largest displacement of a point (Euclidean).
+    """
+    size = float(np.max(np.abs(points)))
+    rng = np.random.default_rng(0)
+    noise = rng.uniform(-1.0, 1.0, points.shape)
+    last = first
+    for rel in HULL_JOGGLES:
+        delta = rel * size
+        try:
+            return ConvexHull(points + delta * noise), delta * math.sqrt(points.shape[1])
+        except QhullError as exc:
+            last = exc
+    msg = " ".join(str(last).split())[:300]
+    raise HullError(f"Qhull failed on the {points.shape[0]} wrenches (a full-dimensional set), "
+                    f"also after joggles of relative size up to {HULL_JOGGLES[-1]:g}: {msg}",
+                    n_points=points.shape[0])
+
+
+def _hull(points: F) -> tuple[float, float, F, float]:
+    """(ε, volume, weakest direction, ε's error bound) of the hull of ``points (n, 6)``."""
+    dim = points.shape[1]
+    nan = np.full(dim, np.nan)
+    if points.shape[0] <= dim or _affine_frame(points)[0] < dim:
+        return 0.0, 0.0, nan, 0.0  # flat: no ball fits, no volume
     try:
-        hull = ConvexHull(points)
-    except QhullError:
-        return 0.0, 0.0, nan
+        hull, shift = ConvexHull(points), 0.0
+    except QhullError as exc:
+        hull, shift = _joggled_hull(points, exc)
+    normals = hull.equations[:, :-1]
     offsets = -hull.equations[:, -1]  # distance of the origin to each facet plane (inside > 0)
-    k = int(np.argmin(offsets))
-    return float(offsets[k]), float(hull.volume), np.array(hull.equations[k, :-1])
+    if shift == 0.0:
+        k = int(np.argmin(offsets))
+        return float(offsets[k]), float(hull.volume), np.array(normals[k]), 0.0
+    # Joggled: each facet's support value on the original points differs from its offset by at
+    # most `shift`, so the smallest one is among the facets within 2 shift of the nearest.
+    low = float(np.min(offsets)) - shift  # the exact ε is at least this
+    cand = np.flatnonzero(offsets <= low + 3.0 * shift)
+    support = np.max(normals[cand] @ points.T, axis=-1)
+    j = int(np.argmin(support))
+    eps = float(support[j])
+    return eps, float(hull.volume), np.array(normals[cand[j]]), max(eps - low, 0.0)
 
 
 def _prune(points: F) -> F:
-    """The hull's vertices when the points span their space, else the distinct points."""
+    """The vertices of the points' hull (in their affine span when that is lower-dimensional).
+
+    When Qhull refuses the set, every distinct point is kept (exact, only slower).
+    """
+    k, c, V = _affine_frame(points)
+    if k == 0:
+        return points[:1]
+    X = points if k == points.shape[1] else (points - c) @ V[:, :k]
+    if k == 1:
+        return points[[int(np.argmin(X[:, 0])), int(np.argmax(X[:, 0]))]]
     try:
-        return points[ConvexHull(points).vertices]
+        return points[ConvexHull(X).vertices]
     except QhullError:
-        return np.unique(np.round(points, 12), axis=0)
+        return np.unique(points, axis=0)
 
 
 def _linf_points(edges: list[F]) -> F:
@@ -141,7 +241,9 @@ def _linf_points(edges: list[F]) -> F:
         return np.concatenate([np.zeros((1, E.shape[-1])), E])
 
     S = with_origin(edges[0])
-    for E0 in edges[1:]:
+    for i, E0 in enumerate(edges[1:]):
+        if i > 0 and S.shape[0] > _PRUNE_ABOVE:
+            S = _prune(S)
         E = with_origin(E0)
         n = S.shape[0] * E.shape[0]
         if n > MAX_HULL_POINTS:
@@ -149,8 +251,6 @@ def _linf_points(edges: list[F]) -> F:
                 f"the L∞ wrench hull needs {n} points (more than MAX_HULL_POINTS = "
                 f"{MAX_HULL_POINTS}); use fewer cone edges or the L1 measure")
         S = (S[:, None, :] + E[None, :, :]).reshape(-1, S.shape[-1])
-        if S.shape[0] > 64:
-            S = _prune(S)
     return S
 
 
@@ -167,34 +267,46 @@ def ferrari_canny(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
         outer: use the circumscribed pyramids (an upper bound of the exact-cone ε) instead of
             the inscribed ones (a lower bound).
         length: characteristic length L (not with a ContactSystem).
+
+    Raises:
+        HullError: Qhull failed on a full-dimensional set, also after joggling (module doc).
+        DexkinError: a bad argument; the L∞ hull would need more than MAX_HULL_POINTS points.
     """
-    if norm not in ("l1", "linf"):
+    if not isinstance(norm, str) or norm not in ("l1", "linf"):
         raise DexkinError(f"norm must be 'l1' or 'linf'; got {norm!r}")
+    if not isinstance(outer, bool | np.bool_):
+        raise DexkinError(f"outer must be True or False; got {outer!r}")
     n = _check_n_edges(n_edges)
     system = _system(grasp, friction, length)
-    edges = system.edge_wrenches(n, outer=outer)
+    edges = system.edge_wrenches(n, outer=bool(outer))
     batch = system.batch_shape
-    eps, vol = np.zeros(batch), np.zeros(batch)
+    eps, vol, err = np.zeros(batch), np.zeros(batch), np.zeros(batch)
     direction = np.zeros(batch + (6,))
     npts = np.zeros(batch, dtype=np.int64)
     for idx in np.ndindex(*batch):
         E = [e[idx] for e in edges]
         P = np.concatenate(E) if norm == "l1" else _linf_points(E)
-        eps[idx], vol[idx], direction[idx] = _hull(P)
+        eps[idx], vol[idx], direction[idx], err[idx] = _hull(P)
         npts[idx] = P.shape[0]
-    return WrenchHull(eps, vol, direction, npts, norm)
+    return WrenchHull(eps, vol, direction, npts, norm, err)
 
 
 def grasp_map_measures(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
                        length: float | ArrayLike | None = None) -> dict[str, F]:
-    """``sigma_min``, ``isotropy`` and ``ellipsoid_volume`` of the scaled grasp map, batched."""
+    """``sigma_min``, ``isotropy`` and ``ellipsoid_volume`` of the scaled grasp map, batched.
+
+    On the columns the cones can use (module doc), like ``rank_G`` of force closure.
+    """
     system = _system(grasp, friction, length)
-    return _svd_measures(system.scaled_grasp_map())
+    return _svd_measures(system.scaled_grasp_map()[..., system.effective_columns()])
 
 
 def _svd_measures(Gs: F) -> dict[str, F]:
-    s = np.linalg.svd(Gs, compute_uv=False)
     batch = Gs.shape[:-2]
+    if Gs.shape[-1] < 6:
+        z = np.zeros(batch)
+        return {"sigma_min": z, "isotropy": z.copy(), "ellipsoid_volume": z.copy()}
+    s = np.linalg.svd(Gs, compute_uv=False)
     if s.shape[-1] < 6:
         z = np.zeros(batch)
         return {"sigma_min": z, "isotropy": z.copy(), "ellipsoid_volume": z.copy()}
@@ -242,14 +354,21 @@ def quality(grasp: GraspKinematics | ContactSystem, measures: Sequence[str] = DE
 
     Raises:
         DexkinError: an unknown measure (the message lists them), ``hand_manipulability`` of a
-            ContactSystem.
+            ContactSystem, a bad argument.
+        HullError: Qhull failed for ε or the volume (module doc).
     """
-    names = [measures] if isinstance(measures, str) else list(measures)
-    bad = [m for m in names if m not in MEASURES]
+    if isinstance(measures, str):
+        names = [measures]
+    else:
+        try:
+            names = list(measures)
+        except TypeError:
+            raise DexkinError(f"measures must be a measure name or a sequence of them; got "
+                              f"{type(measures).__name__}") from None
+    bad = [m for m in names if not isinstance(m, str) or m not in MEASURES]
     if bad:
         raise DexkinError(f"unknown quality measure(s) {bad}; expected some of {list(MEASURES)}")
-    if cone not in CONE_METHODS:
-        raise DexkinError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+    _check_cone(cone)
     if "hand_manipulability" in names and not isinstance(grasp, GraspKinematics):
         raise DexkinError("hand_manipulability needs the hand Jacobian: give GraspKinematics, "
                           "not a ContactSystem")
@@ -261,7 +380,7 @@ def quality(grasp: GraspKinematics | ContactSystem, measures: Sequence[str] = DE
     for name in names:
         if name in ("sigma_min", "isotropy", "ellipsoid_volume"):
             if svd is None:
-                svd = _svd_measures(system.scaled_grasp_map())
+                svd = _svd_measures(system.scaled_grasp_map()[..., system.effective_columns()])
             out[name] = svd[name]
         elif name in ("epsilon_l1", "wrench_volume", "epsilon_linf"):
             norm = "linf" if name == "epsilon_linf" else "l1"
