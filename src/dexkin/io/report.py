@@ -223,8 +223,8 @@ class GraspAnalysis:
         """The JSON keys of the stability analysis (all None when it is not reported)."""
         fc, q = self.force_closure, self.quality
         if fc is None or q is None:
-            return {"force_closure": None, "force_closure_margin": None, "quality": None,
-                    "stability": None}
+            return {"force_closure": None, "force_closure_margin": None,
+                    "internal_force_depth": None, "quality": None, "stability": None}
         measures: dict[str, float | None] = {}
         if "epsilon_l1" in q:
             measures["epsilon"] = _num(q["epsilon_l1"])
@@ -233,6 +233,7 @@ class GraspAnalysis:
         return {
             "force_closure": bool(fc.force_closure),
             "force_closure_margin": _num(fc.margin),
+            "internal_force_depth": _num(fc.internal_force_depth),
             "quality": measures,
             "stability": {"on_boundary": bool(fc.on_boundary), "rank_G": int(fc.rank_G),
                           "dim_hyperstatic": None if dh is None else int(dh),
@@ -258,8 +259,10 @@ class GraspAnalysis:
         ``matrices`` {J_oc, J_f, G, J_h}, ``ranks`` and ``singular_values`` (same keys),
         ``manipulable``, ``kinematically_determined``, ``any_theta_dot_feasible``, ``margins``,
         ``classification``, ``closure_residual`` (the largest over the contacts),
-        ``force_closure``, ``force_closure_margin``, ``quality``, ``stability``
-        {on_boundary, rank_G, dim_hyperstatic, cone, n_edges, length, method, tol},
+        ``force_closure``, ``force_closure_margin`` (> 0 exactly for force closure),
+        ``internal_force_depth`` (the LP depth d*, docs/stability.md §3), ``quality``,
+        ``stability`` {on_boundary, rank_G, dim_hyperstatic, cone, n_edges, length, method,
+        tol},
         ``controllability`` {system, depth, rank, dimension, ambient, controllable,
         rank_by_depth, unreachable_directions} (None unless asked for), ``tolerances``,
         ``object_pose``, ``fingers``, ``contacts`` (in scenario order: point and the object's
@@ -423,14 +426,16 @@ class GraspAnalysis:
         if fc is None or q is None:
             lines.append("force closure   not reported (see the notes)")
         else:
-            d = float(fc.margin)
+            d, depth = float(fc.margin), float(fc.internal_force_depth)
             cones = (f"{self.cone} cones, {fc.n_edges} edges" if self.cone == "linearized"
                      else "exact cones")
-            where = (f"on the boundary (|margin| <= {fc.tol:g})" if bool(fc.on_boundary) else
-                     "inside the cones" if d > 0 else "outside the cones")
-            extra = "" if int(fc.rank_G) == 6 else f"; rank G = {int(fc.rank_G)} < 6"
+            # The margin is > 0 exactly for force closure (docs/stability.md §3); say why not.
+            where = ("inside the cones" if bool(fc.force_closure) else
+                     f"on the boundary (|depth| <= {fc.tol:g})" if bool(fc.on_boundary) else
+                     f"rank G = {int(fc.rank_G)} < 6 (internal-force depth {_fmt(depth)})"
+                     if int(fc.rank_G) != 6 else "outside the cones")
             lines.append(f"force closure   {'yes' if bool(fc.force_closure) else 'no '}  "
-                         f"margin {_fmt(d)}, {where}{extra}; {cones}, "
+                         f"margin {_fmt(d)}, {where}; {cones}, "
                          f"L = {_fmt(float(fc.length))}")
             lines.append("quality         " + ", ".join(f"{name} {_fmt(float(v))}"
                                                           for name, v in q.items()))
