@@ -125,10 +125,11 @@ import dexkin
 from dexkin._numerics import CLOSURE_TOL, EPS
 from dexkin.exceptions import DexkinError
 from dexkin.fast import _se3
-from dexkin.fast.compiled import CompiledGrasp
+from dexkin.fast.compiled import CompiledGrasp, _frame_velocity_map, _stacked_geometry
 from dexkin.fast.pipeline import FastPipeline
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
+from dexkin.surfaces.base import SurfaceGeometry
 
 __all__ = [
     "CLOSE_BACKTRACKS",
@@ -659,41 +660,72 @@ def _in_domain(grasp: Grasp, th: F, g: F, eta: F) -> NDArray[np.bool_]:
     return ok
 
 
-def _closure_vectors(grasp: Grasp, cg: CompiledGrasp, th: F, g: F,
-                     eta: F) -> tuple[F, F, F]:
-    """``r (B, m, 6)``, ``r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))``; ``g_lo(θ, g_po)``, ``J_pf``.
+class _Closure(NamedTuple):
+    """The closure residuals of a flat batch and what their Jacobian needs."""
 
-    ``g_lo(θ, g_po) (B, m, 4, 4)`` and the links' body Jacobians ``J_pf (B, m, 6, n)`` come
-    from the compiled forward kinematics, ``g_lo(η)`` from the contact pairs (eq. 3); every
-    state must lie in the charts' domains.  ``‖r_i‖`` is
-    :meth:`~dexkin.grasp.Grasp.closure_residual`.
+    r: F  # (B, m, 6) r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))
+    L: F  # (B, m, 4, 4) g_lo(θ, g_po), from the kinematics
+    J_pf: F  # (B, m, 6, n) body Jacobians of the contacts' links
+    obj: SurfaceGeometry  # (B, m, ...) object surface at α_o
+    fin: SurfaceGeometry  # (B, m, ...) finger surface at α_f
+    Rc: F  # (B, m, 3, 3) R_{c_f c_o}(ψ)
+
+    def take(self, rows: NDArray[np.intp]) -> _Closure:
+        return _Closure(self.r[rows], self.L[rows], self.J_pf[rows],
+                        SurfaceGeometry(*(x[rows] for x in self.obj)),
+                        SurfaceGeometry(*(x[rows] for x in self.fin)), self.Rc[rows])
+
+
+def _closure_vectors(cg: CompiledGrasp, th: F, g: F, eta: F) -> _Closure:
+    """The residuals ``r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))`` of a flat batch (B states).
+
+    ``g_lo(θ, g_po)`` and ``J_pf`` come from the compiled forward kinematics, ``g_lo(η) =
+    g_{l s_f} g_{s_f c_f}(α_f) R_{c_f c_o}(ψ) g_{s_o c_o}(α_o)⁻¹ g_{o s_o}⁻¹`` (eq. 3) from the
+    compiled surface geometry, with the formulas of :meth:`CompiledGrasp.evaluate`; ``‖r_i‖``
+    is :meth:`~dexkin.grasp.Grasp.closure_residual`.  Every state must lie in the charts'
+    domains (not checked here).
     """
+    B, m = th.shape[0], cg.m
     R_pl, p_pl, J_pf = cg.forward_kinematics(th)
     Ri, pi = _se3.inverse(R_pl, p_pl)
-    L = _se3.homogeneous(*_se3.compose(Ri, pi, g[:, None, :3, :3], g[:, None, :3, 3]))
-    r = np.empty(th.shape[:1] + (grasp.m, 6))
-    os_inv = se3.inverse(grasp.object_surface_pose)
-    for k, c in enumerate(grasp.contacts):
-        X = c.surface_pose @ grasp.pair(k).g_fo(eta[:, k]) @ os_inv
-        r[:, k] = se3.log(se3.inverse(X) @ L[:, k])
-    return r, L, J_pf
+    R_lo, p_lo = _se3.compose(Ri, pi, g[:, None, :3, :3], g[:, None, :3, 3])
+    obj = _stacked_geometry(cg._obj_groups, eta[..., 0:2], False, "alpha_o")
+    fin = _stacked_geometry(cg._fin_groups, eta[..., 2:4], False, "alpha_f")
+    c, s = np.cos(eta[..., 4]), np.sin(eta[..., 4])
+    Rc = np.zeros((B, m, 3, 3))
+    Rc[..., 0, 0], Rc[..., 0, 1], Rc[..., 1, 0], Rc[..., 1, 1] = c, -s, -s, -c
+    Rc[..., 2, 2] = -1.0
+    R, p = _se3.compose(cg._sp_R, cg._sp_p, fin.frame, fin.point)  # g_{l c_f}
+    R, p = R @ Rc, p  # g_{l c_o}
+    R, p = _se3.compose(R, p, *_se3.inverse(obj.frame, obj.point))  # g_{l s_o}
+    osp = cg.grasp.object_surface_pose
+    R_X, p_X = _se3.compose(R, p, *_se3.inverse(osp[:3, :3], osp[:3, 3]))  # g_lo(η)
+    R_D, p_D = _se3.compose(*_se3.inverse(R_X, p_X), R_lo, p_lo)
+    r = se3.log(_se3.homogeneous(R_D, p_D))
+    return _Closure(r, _se3.homogeneous(R_lo, p_lo), J_pf, obj, fin, Rc)
 
 
-def _closure_jacobian(grasp: Grasp, L: F, J_pf: F, eta: F, use_pose: bool) -> F:
+def _closure_jacobian(cg: CompiledGrasp, cl: _Closure, use_pose: bool) -> F:
     """``(B, 6m, n [+ 6] + 5m)``: ∂r/∂(θ, [ξ,] η) at closure (first order in r).
 
     ``θ → −Ad_{g_lo}⁻¹ J_pf`` (the link moves), ``ξ → I`` (``g_po exp(ξ)``), ``η_i → −J_c``
-    with ``J_c`` (eq. 4) of the contact pair in the object frame.
+    with ``J_c`` (eq. 4) in the object frame, as in :meth:`CompiledGrasp.evaluate`.
     """
-    B, m, _, n = J_pf.shape
+    B, m, _, n = cl.J_pf.shape
     p = 6 if use_pose else 0
     J = np.zeros((B, m, 6, n + p + 5 * m))
-    J[..., :n] = -(se3.adjoint(se3.inverse(L)) @ J_pf)
+    J[..., :n] = -(se3.adjoint(se3.inverse(cl.L)) @ cl.J_pf)
     if use_pose:
         J[..., n:n + 6] = np.eye(6)
-    Ad_os = se3.adjoint(grasp.object_surface_pose)
+    Ad_oco = _se3.adjoint(cl.obj.frame, cl.obj.point)
+    Ad_ocf = _se3.adjoint(cl.obj.frame @ cl.Rc, cl.obj.point)
+    J_c = np.empty((B, m, 6, 5))
+    J_c[..., 0:2] = -(Ad_oco @ _frame_velocity_map(cl.obj))
+    J_c[..., 2:4] = Ad_ocf @ _frame_velocity_map(cl.fin)
+    J_c[..., 4] = Ad_oco[..., :, 5]
+    J_c = cg._Ad_os @ J_c
     for k in range(m):
-        J[:, k, :, n + p + 5 * k:n + p + 5 * k + 5] = -(Ad_os @ grasp.pair(k).jacobian(eta[:, k]))
+        J[:, k, :, n + p + 5 * k:n + p + 5 * k + 5] = -J_c[:, k]
     return J.reshape(B, 6 * m, n + p + 5 * m)
 
 
@@ -710,7 +742,7 @@ def project_onto_closure(grasp: Grasp, theta: F, g_po: F, eta: F, *,
     lowers ‖r‖², when a trial step would leave a chart's domain for every halving, or after
     :data:`CLOSE_MAXITER` steps.  The residual returned is the largest per-contact value of
     :meth:`~dexkin.grasp.Grasp.closure_residual` at the final state (computed with the
-    compiled forward kinematics, equal to the reference path's to rounding).
+    compiled kinematics and surface geometry, equal to the reference path's to rounding).
 
     Args:
         grasp: the grasp (serial-chain fingers and surface contacts, as :class:`CompiledGrasp`).
@@ -764,8 +796,8 @@ def project_onto_closure(grasp: Grasp, theta: F, g_po: F, eta: F, *,
     ok = _in_domain(grasp, th, g, e)
     idx = np.flatnonzero(ok)
     if idx.size:
-        r[idx], L, J_pf = _closure_vectors(grasp, cg, th[idx], g[idx], e[idx])
-        J[idx] = _closure_jacobian(grasp, L, J_pf, e[idx], use_pose)
+        c0 = _closure_vectors(cg, th[idx], g[idx], e[idx])
+        r[idx], J[idx] = c0.r, _closure_jacobian(cg, c0, use_pose)
         cost[idx] = np.sum(r[idx] ** 2, axis=(-2, -1))
     ok &= np.isfinite(cost)
     worst = np.full(B, np.inf)
@@ -797,14 +829,14 @@ def project_onto_closure(grasp: Grasp, theta: F, g_po: F, eta: F, *,
             better = np.zeros(rows.size, dtype=bool)
             gi = np.flatnonzero(good)
             if gi.size:
-                r_t, L_t, J_t = _closure_vectors(grasp, cg, th_t[gi], g_t[gi], e_t[gi])
-                c_t = np.sum(r_t ** 2, axis=(-2, -1))
-                win = np.isfinite(c_t) & (c_t < cost[rows[gi]])
+                ct = _closure_vectors(cg, th_t[gi], g_t[gi], e_t[gi])
+                c_t = np.sum(ct.r ** 2, axis=(-2, -1))
+                win = np.flatnonzero(np.isfinite(c_t) & (c_t < cost[rows[gi]]))
                 w, rw = gi[win], rows[gi[win]]
                 th[rw], g[rw], e[rw] = th_t[w], g_t[w], e_t[w]
-                r[rw], cost[rw] = r_t[win], c_t[win]
+                r[rw], cost[rw] = ct.r[win], c_t[win]
                 if rw.size:
-                    J[rw] = _closure_jacobian(grasp, L_t[win], J_t[win], e[rw], use_pose)
+                    J[rw] = _closure_jacobian(cg, ct.take(win), use_pose)
                 better[w] = True
             accepted[pending[better]] = True
             pending = pending[~better]
