@@ -1,0 +1,8 @@
+object:
+  surface: {type: sphere, radius: 0.02}
+  pose: {position: [0, 0, 0.14]}
+contacts:
+  - {finger: index, model: soft_finger}
+fingers:
+  - {name: index, type: urdf, urdf: models/nope.urdf, base_link: base, tip_link: tip,
+     theta: [0, 0, 0, 0]}
