@@ -245,6 +245,7 @@ def _guarded(traceback: bool, scenario: str) -> Iterator[None]:
     OSError (a file that cannot be read or written) and a MemoryError (inputs too large) are
     bad input too.  Anything else is a bug (status 1).  Warnings are printed only after success.
     """
+    _PENDING_WARNINGS.clear()
     with _diagnostics() as found:
         try:
             yield
@@ -254,8 +255,11 @@ def _guarded(traceback: bool, scenario: str) -> Iterator[None]:
             if traceback:
                 raise
             _fail(_error_message(exc, scenario), _error_status(exc))
-    for line in dict.fromkeys(found):  # in order, once each
-        typer.echo(f"warning: {_one_line(line)}", err=True)
+    _PENDING_WARNINGS.extend(dict.fromkeys(found))  # in order, once each; printed by _echo
+
+
+#: Warnings of the command that succeeded, printed after its output (:func:`_echo`).
+_PENDING_WARNINGS: list[str] = []
 
 
 def _error_status(exc: Exception) -> int:
@@ -402,7 +406,11 @@ def _numbers(text: str | None, option: str) -> list[float] | None:
 
 
 def _echo(out: str) -> None:
+    """The command's output, then its warnings (stderr)."""
     typer.echo(out, nl=not out.endswith("\n"))
+    for line in _PENDING_WARNINGS:
+        typer.echo(f"warning: {_one_line(line)}", err=True)
+    _PENDING_WARNINGS.clear()
 
 
 def _progress_line(line: str) -> None:
@@ -666,7 +674,7 @@ def render_command(
         path = _out_path(out, force, "the picture to write: .gif, .mp4 or .png")
         written = render_trajectory(trajectory, path, fps=rate, max_frames=frames,
                                     overwrite=force)
-    typer.echo(f"wrote {written}")
+    _echo(f"wrote {written}")
 
 
 @app.command("replay")

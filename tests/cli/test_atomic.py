@@ -193,8 +193,8 @@ def _limited(limit: int):
 
 
 @pytest.mark.parametrize("args, name", [
-    (["--format", "csv", "--steps", "200"], "t.csv"),
-    (["--format", "json", "--steps", "200"], "t.json"),
+    (["--format", "csv", "--steps", "5"], "t.csv"),  # 3.8 kB
+    (["--format", "json", "--steps", "5"], "t.json"),  # 11 kB
     (["optimize-grasp"], "o.yaml"),
 ], ids=["csv", "json", "yaml"])
 def test_file_size_limit_leaves_no_partial_file(tmp_path: Path, args: list[str],
@@ -204,11 +204,11 @@ def test_file_size_limit_leaves_no_partial_file(tmp_path: Path, args: list[str],
     if args[0] == "optimize-grasp":
         cli = ["optimize-grasp", str(PAPER), "--measure", "eps", "--steps", "1", "--out",
                str(out)]
-        limit = 512
+        limit = 512  # the improved scenario has 0.9 kB
     else:
         cli = ["simulate", str(PAPER), "--object-twist", CCW, "--duration", "0.1", "--out",
                str(out), *args]
-        limit = 16384
+        limit = 2048
     p = subprocess.run([sys.executable, "-m", "dexkin", *cli], capture_output=True, text=True,
                        timeout=120, preexec_fn=_limited(limit), cwd=tmp_path, check=False)
     assert p.returncode == EXIT_SCENARIO_ERROR, (p.stdout, p.stderr)

@@ -30,6 +30,7 @@ import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -224,13 +225,13 @@ class _NotATrajectoryError(Exception):
 _ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
 
 
-def _checked_arrays(arrays: dict[str, NDArray[np.generic]]) -> dict[str, NDArray[np.generic]]:
+def _checked_arrays(arrays: dict[str, NDArray[Any]]) -> dict[str, Any]:
     """The arrays of a loaded file as float64 (``chart`` int64), with consistent shapes."""
-    out: dict[str, NDArray[np.generic]] = {}
-    for k, a in arrays.items():
+    out: dict[str, NDArray[Any]] = {}
+    for name, a in arrays.items():
         if a.dtype.kind not in "biuf":
-            raise _NotATrajectoryError(f"{k!r} holds {a.dtype} values, not real numbers")
-        out[k] = a.astype(np.int64 if k == "chart" else np.float64)
+            raise _NotATrajectoryError(f"{name!r} holds {a.dtype} values, not real numbers")
+        out[name] = a.astype(np.int64 if name == "chart" else np.float64)
     N = out["t"].shape[0] if out["t"].ndim == 1 else -1
     k = out["eta"].shape[1] if out["eta"].ndim == 3 else -1
     expected = {"t": (N,), "object_pose": (N, 4, 4), "tip_pose": (N, k, 4, 4),
