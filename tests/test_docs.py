@@ -707,3 +707,24 @@ def test_what_the_prose_says_about_the_commands() -> None:
         assert f"| `dexkin {name}" in cli, f"docs/cli.md's table has no row for {name}"
     assert "`--traceback` (every command)" in cli
     assert all("--traceback" in o for o in opts.values())
+
+
+def test_reference_citations_resolve() -> None:
+    """Citations of the reference page name docs/references.md and one of its sections (the
+    tests used to cite a REFERENCE.md that is not in the repository)."""
+    ref = (ROOT / "docs" / "references.md").read_text(encoding="utf-8")
+    sections = {int(n) for n in re.findall(r"^## (\d+)\. ", ref, flags=re.MULTILINE)}
+    files = [*PAGES, *sorted((ROOT / "src").rglob("*.py")), *sorted((ROOT / "tests").rglob("*.py"))]
+    stale, unknown = [], []
+    for f in files:
+        if f == Path(__file__).resolve():
+            continue
+        text = f.read_text(encoding="utf-8")
+        rel = f.relative_to(ROOT).as_posix()
+        for m in re.finditer(r"\bREFERENCE(?:\.md)?\b", text):
+            stale.append(f"{rel}:{text.count(chr(10), 0, m.start()) + 1}")
+        for m in re.finditer(r"references\.md\)?\s*§\s*(\d+)", text):
+            if int(m.group(1)) not in sections:
+                unknown.append(f"{rel}: §{m.group(1)}")
+    assert stale == [], f"cite docs/references.md instead of REFERENCE.md: {stale}"
+    assert unknown == [], f"docs/references.md has no such section: {unknown}"
