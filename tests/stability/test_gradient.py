@@ -187,5 +187,5 @@ def test_bad_inputs() -> None:
     with pytest.raises(DexkinError, match=r"alphas0 must have shape \(m, 2\) \(one grasp\); got "
                        r"\(2, 3, 2\)"):
         ascend(Sphere(1.0), np.stack([A3, A3]), HARD, "sigma_min")
-    with pytest.raises(DexkinError, match=r"step_size must be a finite real number > 0; got 0.0"):
+    with pytest.raises(DexkinError, match=r"step_size must be a finite number > 0; got 0.0"):
         ascend(Sphere(1.0), A3, HARD, "sigma_min", step_size=0.0)

@@ -4,13 +4,15 @@ random grasps; ε, wrench volume and margin are monotone non-decreasing in μ (u
 from __future__ import annotations
 
 import importlib
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from scipy.spatial import QhullError
 
-from dexkin.io import build_scenario, load_scenario
+from dexkin.io import build_scenario, scenario_from_dict
 from dexkin.stability import (
     MU_SATURATION,
     ContactFrictionModel,
@@ -163,8 +165,12 @@ def test_linf_is_at_least_l1_on_a_thousand_random_grasps(monkeypatch: pytest.Mon
 
 
 def section3_with_mu0(mu: float) -> ContactSystem:
-    """The Section 3 grasp (examples/paper_section3.yaml) with contact 0's μ replaced."""
-    kin = build_scenario(load_scenario(PAPER)).kinematics()
+    """The Section 3 grasp (examples/paper_section3.yaml) with the second contact moved to
+    v_o = 2.2 (its chord angle 26.9° is inside its cone, atan μ = 30°) and contact 0's μ
+    replaced: force closure exactly when atan μ₀ > 26.9°."""
+    data = yaml.safe_load(PAPER.read_text())
+    data["contacts"][1]["eta"]["alpha_o"] = [0.0, 2.2]
+    kin = build_scenario(scenario_from_dict(data)).kinematics()
     base = ContactSystem.from_kinematics(kin)
     f = list(base.friction)
     f[0] = ContactFrictionModel(f[0].kind, mu, f[0].torsional)
@@ -190,7 +196,25 @@ def test_quality_is_monotone_in_mu_up_to_1e300() -> None:
     assert np.all(np.diff(R[:, 1]) >= -1e-9 * R[1:, 1]), R[:, 1]
     assert np.all(np.diff(R[:, 2]) >= -1e-12), R[:, 2]
     assert np.all(np.diff(R[:, 3]) >= -1e-12), R[:, 3]
-    assert not R[0, 4] and np.all(R[3:, 4])  # μ = 0.5 < tan 30° is outside; ≥ 1 inside
+    assert not R[0, 4] and np.all(R[1:, 4])  # atan 0.5 = 26.6° < 26.9°: outside; μ ≥ 0.6 inside
     assert R[-1, 1] > 1e9  # the volume grows like μ² up to the saturation, it is not 0
     sat = section3_with_mu0(MU_SATURATION)
     assert float(quality(sat, ("wrench_volume",))["wrench_volume"]) == R[-1, 1]
+
+
+def test_dexkin_analyze_reports_a_hull_failure_as_a_note(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A HullError reaches `dexkin analyze` as null stability values and a note naming it, not
+    as ε = 0 (nor as a traceback)."""
+    from typer.testing import CliRunner
+
+    from dexkin.cli import app
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise QhullError("QH6271 qhull topology error (simulated)")
+
+    monkeypatch.setattr(quality_module, "ConvexHull", broken)
+    r = CliRunner().invoke(app, ["analyze", str(PAPER), "--json"])
+    assert r.exit_code == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["quality"] is None and d["force_closure_margin"] is None
+    assert any("Qhull failed" in n and "simulated" in n for n in d["notes"]), d["notes"]

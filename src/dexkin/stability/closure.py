@@ -77,11 +77,12 @@ from dexkin.analysis.classification import classify
 from dexkin.analysis.linalg import svd_rank
 from dexkin.exceptions import DexkinError, FrictionModelError, LinearProgramError, ShapeError
 from dexkin.grasp.grasp import GraspKinematics
+from dexkin.stability._checks import norm, real_scalar
 from dexkin.stability.friction import (
     MU_SATURATION,
     ContactFrictionModel,
     FrictionSpec,
-    _check_coefficients,
+    _check_n_edges,
     cone_distance,
 )
 from dexkin.stability.wrenches import ContactSystem
@@ -296,19 +297,9 @@ def _system(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec,
     raise DexkinError(f"expected GraspKinematics or ContactSystem; got {type(grasp).__name__}")
 
 
-def _check_n_edges(n_edges: int) -> int:
-    _check_coefficients(0.0, n_edges, None)
-    return int(n_edges)
-
-
 def _check_tol(tol: object) -> float:
     """A decision tolerance: a real, finite number ≥ 0."""
-    if isinstance(tol, bool | np.bool_ | str | bytes) or np.ndim(tol) != 0:  # type: ignore[arg-type]
-        raise DexkinError(f"tol must be a finite number ≥ 0; got {tol!r}")
-    t = float(as_float_array(tol, (), "tol"))  # type: ignore[arg-type]
-    if not t >= 0:
-        raise DexkinError(f"tol must be a finite number ≥ 0; got {tol!r}")
-    return t
+    return real_scalar(tol, "tol", low=0.0)
 
 
 def _check_cone(cone: object) -> str:
@@ -463,8 +454,11 @@ def two_contact_force_closure(grasp: GraspKinematics | ContactSystem,
         raise DexkinError(f"two_contact_force_closure needs exactly 2 contacts; got {system.m}")
     p = system.points
     n = system.inward_normals
-    chord = p[..., 1, :] - p[..., 0, :]
-    cn = np.linalg.norm(chord, axis=-1)
+    with np.errstate(over="ignore"):
+        chord = p[..., 1, :] - p[..., 0, :]
+    if not np.all(np.isfinite(chord)):
+        raise DexkinError("the chord between the contact points overflows the float range")
+    cn = norm(chord)
     if np.any(cn == 0):
         raise DexkinError("the two contact points coincide: the chord test is undefined")
     u = chord / cn[..., None]
@@ -522,17 +516,15 @@ def planar_force_closure(points: ArrayLike, inward_normals: ArrayLike, mu: float
     if np.any(mus < 0):
         raise FrictionModelError(f"mu must be finite and ≥ 0; got {mus.tolist()}")
     mus = np.minimum(mus, MU_SATURATION)
-    nn = np.linalg.norm(Nn, axis=-1, keepdims=True)
+    nn = norm(Nn, keepdims=True)
     if np.any(nn == 0):
         raise ShapeError(f"inward_normals must be non-zero; got {Nn.tolist()}")
     n = Nn / nn
     t = np.stack([-n[:, 1], n[:, 0]], axis=-1)
     if length is None:
-        L = float(np.max(np.linalg.norm(P, axis=-1)))
-    elif np.ndim(length) != 0 or isinstance(length, bool | str | bytes):
-        raise DexkinError(f"length must be one finite real number > 0; got {length!r}")
+        L = float(np.max(norm(P)))
     else:
-        L = float(as_float_array(length, (), "length"))
+        L = real_scalar(length, "length", low=0.0, strict=True)
     if not (math.isfinite(L) and L > 0):
         raise DexkinError(f"the characteristic length must be finite and > 0; got {L}; give "
                           "length=")

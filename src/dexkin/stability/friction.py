@@ -76,6 +76,7 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._validation import as_float_array
 from dexkin.exceptions import FrictionModelError, ShapeError
 from dexkin.grasp.contacts import Friction, GraspContact
+from dexkin.stability._checks import integer, real_scalar
 
 __all__ = [
     "FRICTION_KINDS",
@@ -213,7 +214,7 @@ class ContactFrictionModel:
         ``frictionless``: the single generator (1); ``fixed``: ±e_k for the six components
         (unit force, unit scaled torque), the cone being all of R⁶.
         """
-        _check_coefficients(0.0, n_edges, None)
+        _check_n_edges(n_edges)
         length = _length_value(length)
         if not isinstance(outer, bool | np.bool_):
             raise FrictionModelError(f"outer must be True or False; got {outer!r}")
@@ -284,37 +285,27 @@ def friction_models(contacts: Sequence[GraspContact],
 
 def _coefficient(value: object, name: str) -> float:
     """``value`` as a float, refusing anything but a real, finite number ≥ 0."""
-    if isinstance(value, bool | np.bool_ | str | bytes) or np.ndim(value) != 0:  # type: ignore[arg-type]
-        raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r}")
     try:
-        x = float(as_float_array(value, (), name))  # type: ignore[arg-type]
+        return real_scalar(value, name, low=0.0, error=FrictionModelError)
     except ShapeError as exc:
-        raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r} "
-                                 f"({exc})") from None
-    if not x >= 0:
-        raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r}")
-    return x
+        raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r} ({exc})"
+                                 ) from None
 
 
 def _length_value(length: object) -> float:
     """A characteristic length: a real, finite number > 0."""
-    x = _coefficient(length, "length")
-    if x == 0:
-        raise FrictionModelError(f"length must be finite and > 0; got {length!r}")
-    return x
+    return real_scalar(length, "length", low=0.0, strict=True, error=FrictionModelError)
 
 
-def _check_coefficients(mu: object, n_edges: object, torsional: object) -> tuple[float,
-                                                                                  float | None]:
-    """Validated (μ, γ or None); ``n_edges`` (unless None) an integer ≥ 3."""
+def _check_n_edges(n_edges: object) -> int:
+    """``n_edges`` as an int from 3 to :data:`MAX_CONE_EDGES`."""
+    return integer(n_edges, "n_edges", low=3, high=MAX_CONE_EDGES, error=FrictionModelError)
+
+
+def _check_coefficients(mu: object, torsional: object) -> tuple[float, float | None]:
+    """Validated (μ, γ or None)."""
     m = _coefficient(mu, "mu")
-    g = None if torsional is None else _coefficient(torsional, "torsional")
-    if n_edges is not None and (isinstance(n_edges, bool | np.bool_)
-                                or not isinstance(n_edges, int | np.integer)
-                                or not 3 <= n_edges <= MAX_CONE_EDGES):
-        raise FrictionModelError(f"n_edges must be an integer ≥ 3 and ≤ {MAX_CONE_EDGES}; got "
-                                 f"{n_edges!r}")
-    return m, g
+    return m, None if torsional is None else _coefficient(torsional, "torsional")
 
 
 def cone_edges(mu: float, n_edges: int, torsional: float | None = None, *,
@@ -336,10 +327,10 @@ def cone_edges(mu: float, n_edges: int, torsional: float | None = None, *,
         FrictionModelError: μ or γ negative, not finite or not real, n not an integer from 3 to
             :data:`MAX_CONE_EDGES`, the circumscribed radius not a finite float.
     """
-    mu, torsional = _check_coefficients(mu, n_edges, torsional)
+    mu, torsional = _check_coefficients(mu, torsional)
+    n = _check_n_edges(n_edges)
     if not isinstance(outer, bool | np.bool_):
         raise FrictionModelError(f"outer must be True or False; got {outer!r}")
-    n = int(n_edges)
     r = mu / math.cos(math.pi / n) if outer else mu
     if not math.isfinite(r):
         raise FrictionModelError(f"the circumscribed radius μ / cos(π/n) overflows for mu = "
@@ -378,7 +369,7 @@ def cone_distance(w: ArrayLike, mu: float, torsional: float | None = None) -> F:
         ``(...)`` the minimum of the slacks of the module doc: the Euclidean distance to the
         boundary inside the cone, 0 on it, negative outside.
     """
-    mu, torsional = _check_coefficients(mu, None, torsional)
+    mu, torsional = _check_coefficients(mu, torsional)
     W = as_float_array(w, (3 if torsional is None else 4,), "w")
     fn = W[..., 2]
     d = np.minimum(fn, _slack(np.hypot(W[..., 0], W[..., 1]), fn, mu))
@@ -399,7 +390,7 @@ def in_exact_cone(w: ArrayLike, mu: float, torsional: float | None = None, *,
         torsional: γ ≥ 0, or None.
         tol: absolute tolerance (force units), ≥ 0.
     """
-    mu, torsional = _check_coefficients(mu, None, torsional)
+    mu, torsional = _check_coefficients(mu, torsional)
     tol = _coefficient(tol, "tol")
     W = as_float_array(w, (3 if torsional is None else 4,), "w")
     fn = W[..., 2]

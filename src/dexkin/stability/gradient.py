@@ -36,8 +36,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import QUALITY_FD_STEP
 from dexkin._validation import as_float_array
-from dexkin.exceptions import ChartDomainError, DexkinError
+from dexkin.exceptions import ChartDomainError, DexkinError, ShapeError
 from dexkin.lie import so3
+from dexkin.stability._checks import integer, real_scalar
 from dexkin.stability.friction import ContactFrictionModel
 from dexkin.stability.quality import MEASURES, quality
 from dexkin.stability.wrenches import ContactSystem, _psi_rotation
@@ -129,17 +130,6 @@ def scaled_grasp_map_derivative(surface: Surface, alphas: ArrayLike, friction: M
     return Gs, dG
 
 
-def _positive(value: object, name: str, *, zero: bool = False) -> float:
-    """A real, finite number > 0 (≥ 0 with ``zero``)."""
-    what = "≥ 0" if zero else "> 0"
-    if isinstance(value, bool | np.bool_ | str | bytes) or np.ndim(value) != 0:  # type: ignore[arg-type]
-        raise DexkinError(f"{name} must be a finite real number {what}; got {value!r}")
-    x = float(as_float_array(value, (), name))  # type: ignore[arg-type]
-    if not (x >= 0 if zero else x > 0):
-        raise DexkinError(f"{name} must be a finite real number {what}; got {value!r}")
-    return x
-
-
 def _analytic_gradient(measure: str, Gs: F, dG: F) -> F:
     if Gs.shape[-1] < 6:
         return np.zeros(dG.shape[:-2])
@@ -193,7 +183,7 @@ def quality_gradient(surface: Surface, alphas: ArrayLike, friction: Models, meas
     if method == "analytic" and measure not in SMOOTH_MEASURES:
         raise DexkinError(f"{measure!r} has no analytic gradient (only {list(SMOOTH_MEASURES)}); "
                           "use method='finite_difference'")
-    step = _positive(step, "step")
+    step = real_scalar(step, "step", low=0.0, strict=True)
     a = as_float_array(alphas, (2,), "alphas")
     if method != "finite_difference" and measure in SMOOTH_MEASURES:
         Gs, dG = scaled_grasp_map_derivative(surface, a, friction, length=length, psi=psi)
@@ -227,6 +217,13 @@ def quality_gradient(surface: Surface, alphas: ArrayLike, friction: Models, meas
             grad[..., i, ll] = np.where(both, (qp - qm) / (2 * step),
                                         np.where(ok_p, (qp - q0) / step, (q0 - qm) / step))
     return grad
+
+
+def _count(value: object, name: str) -> int:
+    """A non-negative integer; a number of another type is a ShapeError (a ValueError)."""
+    if not isinstance(value, int | np.integer) or isinstance(value, bool | np.bool_):
+        raise ShapeError(f"{name} must be an integer ≥ 0; got {value!r}")
+    return integer(value, name, low=0)
 
 
 class AscentPath(NamedTuple):
@@ -275,12 +272,11 @@ def ascend(surface: Surface, alphas0: ArrayLike, friction: Models, measure: str,
     if a.ndim != 2 or a.shape[0] == 0:
         raise DexkinError(f"alphas0 must have shape (m, 2) (one grasp); got {a.shape}"
                           + (" (no contacts)" if a.ndim == 2 else ""))
-    for name, val in (("steps", steps), ("max_halvings", max_halvings)):
-        if isinstance(val, bool | np.bool_) or not isinstance(val, int | np.integer) or val < 0:
-            raise DexkinError(f"{name} must be an integer ≥ 0; got {val!r}")
-    step_size = _positive(step_size, "step_size")
-    armijo = _positive(armijo, "armijo")
-    gtol = _positive(gtol, "gtol", zero=True)
+    steps = _count(steps, "steps")
+    max_halvings = _count(max_halvings, "max_halvings")
+    step_size = real_scalar(step_size, "step_size", low=0.0, strict=True)
+    armijo = real_scalar(armijo, "armijo", low=0.0, strict=True)
+    gtol = real_scalar(gtol, "gtol", low=0.0)
     if not armijo < 1:
         raise DexkinError(f"armijo must lie in (0, 1); got {armijo!r}")
     surface.check_alpha(a, "alphas0")

@@ -26,11 +26,17 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array
+from dexkin._validation import as_float_array, broadcast_batch
 from dexkin.exceptions import DexkinError, FrictionModelError, ShapeError
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.lie import se3, so3
-from dexkin.stability.friction import ContactFrictionModel, FrictionSpec, friction_models
+from dexkin.stability._checks import norm
+from dexkin.stability.friction import (
+    ContactFrictionModel,
+    FrictionSpec,
+    _check_n_edges,
+    friction_models,
+)
 from dexkin.surfaces.base import Surface
 
 __all__ = ["ContactSystem", "frames_from_normals"]
@@ -46,16 +52,16 @@ def frames_from_normals(points: ArrayLike, inward_normals: ArrayLike) -> F:
     """
     p = as_float_array(points, (3,), "points")
     n = as_float_array(inward_normals, (3,), "inward_normals")
-    norm = np.linalg.norm(n, axis=-1, keepdims=True)
-    if np.any(norm == 0):
+    batch = broadcast_batch((p, 1), (n, 1), names=("points", "inward_normals"))
+    nn = norm(n, keepdims=True)
+    if np.any(nn == 0):
         raise DexkinError("inward_normals must be non-zero")
-    n = n / norm
+    n = n / nn
     e = np.eye(3)[np.argmin(np.abs(n), axis=-1)]
     x = np.cross(e, n)
     x /= np.linalg.norm(x, axis=-1, keepdims=True)
     y = np.cross(n, x)
     R = np.stack([x, y, n], axis=-1)
-    batch = np.broadcast_shapes(p.shape[:-1], R.shape[:-2])
     return se3.from_rotation_translation(np.broadcast_to(R, batch + (3, 3)),
                                          np.broadcast_to(p, batch + (3,)))
 
@@ -79,14 +85,27 @@ class ContactSystem:
     length: F
 
     def __post_init__(self) -> None:
-        if self.frames.ndim < 3 or self.frames.shape[-2:] != (4, 4):
-            raise ShapeError(f"frames must have shape (..., m, 4, 4); got {self.frames.shape}")
-        if len(self.friction) != self.frames.shape[-3]:
-            raise FrictionModelError(f"one friction model per contact: {self.frames.shape[-3]} "
+        frames = as_float_array(self.frames, (4, 4), "frames")
+        if frames.ndim < 3:
+            raise ShapeError(f"frames must have shape (..., m, 4, 4); got {frames.shape}")
+        if frames.shape[-3] == 0:
+            raise ShapeError(f"a ContactSystem needs at least one contact; got frames of shape "
+                             f"{frames.shape}")
+        if isinstance(self.friction, ContactFrictionModel) or not isinstance(
+                self.friction, tuple | list):
+            raise FrictionModelError(f"friction must be a tuple of ContactFrictionModel (one per "
+                                     f"contact); got {type(self.friction).__name__}")
+        for f in self.friction:
+            if not isinstance(f, ContactFrictionModel):
+                raise FrictionModelError(f"friction must be ContactFrictionModel(s); got "
+                                         f"{type(f).__name__}")
+        if len(self.friction) != frames.shape[-3]:
+            raise FrictionModelError(f"one friction model per contact: {frames.shape[-3]} "
                                      f"contacts, {len(self.friction)} models")
-        if not np.all(np.isfinite(self.length) & (self.length > 0)):
-            raise DexkinError(f"the characteristic length must be finite and > 0; got "
-                              f"{np.asarray(self.length).tolist()}")
+        L = _check_length(self.length, frames.shape[:-3])
+        object.__setattr__(self, "frames", frames)
+        object.__setattr__(self, "friction", tuple(self.friction))
+        object.__setattr__(self, "length", L)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -107,8 +126,13 @@ class ContactSystem:
         if g.ndim < 3:
             raise ShapeError(f"frames must have shape (..., m, 4, 4); got {g.shape}")
         m = g.shape[-3]
-        models = (tuple([friction] * m) if isinstance(friction, ContactFrictionModel)
-                  else tuple(friction))
+        if isinstance(friction, ContactFrictionModel):
+            models: tuple[ContactFrictionModel, ...] = tuple([friction] * m)
+        elif isinstance(friction, tuple | list):
+            models = tuple(friction)
+        else:
+            raise FrictionModelError(f"friction must be a ContactFrictionModel or one per "
+                                     f"contact; got {type(friction).__name__}")
         for f in models:
             if not isinstance(f, ContactFrictionModel):
                 raise FrictionModelError(f"friction must be ContactFrictionModel(s); got "
@@ -136,6 +160,8 @@ class ContactSystem:
             friction: see :func:`~dexkin.stability.friction_models`.
             length: L; default the largest distance of a contact point from the object origin.
         """
+        if not isinstance(kin, GraspKinematics):
+            raise DexkinError(f"expected GraspKinematics; got {type(kin).__name__}")
         models = friction_models(kin.grasp.contacts, friction)
         frames = se3.inverse(kin.g_link_obj) @ kin.g_link_contact
         return cls(frames, models, _length(frames, length))
@@ -161,6 +187,8 @@ class ContactSystem:
             length: L; default ``surface.length_scale`` (independent of the contacts).
             surface_pose: ``(4, 4)`` pose of the surface's frame in the object frame.
         """
+        if not isinstance(surface, Surface):
+            raise DexkinError(f"surface must be a dexkin Surface; got {type(surface).__name__}")
         a = as_float_array(alphas, (2,), "alphas")
         if a.ndim < 2:
             raise ShapeError(f"alphas must have shape (..., m, 2); got {a.shape}")
@@ -255,6 +283,9 @@ class ContactSystem:
         Each is ``G_s`` (contact i's block) times a generator of
         :meth:`ContactFrictionModel.edges` at unit normal force, with torsion γ/L.
         """
+        n_edges = _check_n_edges(n_edges)
+        if not isinstance(outer, bool | np.bool_):
+            raise DexkinError(f"outer must be True or False; got {outer!r}")
         Gs = self.scaled_grasp_map()
         out = []
         L = np.asarray(self.length)
@@ -272,9 +303,21 @@ class ContactSystem:
 
 
 def _psi_rotation(shape: tuple[int, ...], psi: ArrayLike | None) -> F:
-    """``blockdiag(R_ψ, −1)`` ``(*shape, 3, 3)``: C_o axes → C_f axes (docs/conventions.md §4)."""
-    ps = np.zeros(shape) if psi is None else np.broadcast_to(
-        as_float_array(psi, (), "psi"), shape)
+    """``blockdiag(R_ψ, −1)`` ``(*shape, 3, 3)``: C_o axes → C_f axes (docs/conventions.md §4).
+
+    ``psi`` must broadcast to ``shape`` (the contacts' batch and count ``(..., m)``).
+    """
+    if psi is None:
+        ps = np.zeros(shape)
+    else:
+        p = as_float_array(psi, (), "psi")
+        try:
+            if np.broadcast_shapes(p.shape, shape) != tuple(shape):
+                raise ValueError
+        except ValueError:
+            raise ShapeError(f"psi must broadcast to the contacts' shape {tuple(shape)} (one "
+                             f"angle per contact); got shape {p.shape}") from None
+        ps = np.broadcast_to(p, shape)
     c, s = np.cos(ps), np.sin(ps)
     S = np.zeros(shape + (3, 3))
     S[..., 0, 0], S[..., 0, 1] = c, -s
@@ -283,13 +326,33 @@ def _psi_rotation(shape: tuple[int, ...], psi: ArrayLike | None) -> F:
     return S
 
 
+def _check_length(length: object, batch: tuple[int, ...]) -> F:
+    """A characteristic length ``(...)``: real, finite, > 0, broadcasting to ``batch``."""
+    if isinstance(length, bool | np.bool_ | str | bytes) or length is None:
+        raise ShapeError(f"length must be a finite real number > 0 (or one per batch item); "
+                         f"got {length!r}")
+    L = as_float_array(length, (), "length")  # type: ignore[arg-type]
+    try:
+        if np.broadcast_shapes(L.shape, batch) != tuple(batch):
+            raise ValueError
+    except ValueError:
+        raise ShapeError(f"length must be a scalar or broadcast to the batch shape {batch}; got "
+                         f"shape {L.shape}") from None
+    if not np.all(L > 0):
+        raise DexkinError(f"length must be finite and > 0; got {L.tolist()}")
+    return np.array(np.broadcast_to(L, batch))
+
+
 def _length(frames: F, length: float | ArrayLike | None) -> F:
     if length is not None:
-        L = np.asarray(length, dtype=np.float64)
-        if not np.all(np.isfinite(L) & (L > 0)):
-            raise DexkinError(f"length must be finite and > 0; got {L.tolist()}")
-        return np.array(np.broadcast_to(L, frames.shape[:-3]))
-    L = np.max(np.linalg.norm(frames[..., :3, 3], axis=-1), axis=-1)
+        return _check_length(length, frames.shape[:-3])
+    if frames.shape[-3] == 0:
+        raise ShapeError(f"a ContactSystem needs at least one contact; got frames of shape "
+                         f"{frames.shape}")
+    L = np.max(norm(frames[..., :3, 3]), axis=-1)
+    if not np.all(np.isfinite(L)):
+        raise DexkinError("the contact points' distances from the object origin overflow the "
+                          "float range; give smaller coordinates (or a smaller unit)")
     if np.any(L <= 0):
         raise DexkinError("every contact point is at the object origin, so the default "
                           "characteristic length (the largest distance of a contact point from "
