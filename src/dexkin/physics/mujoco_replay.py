@@ -613,6 +613,30 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
         contacts_lost=int(np.sum(~np.isfinite(C[..., 0]))), settings=settings_used)
 
 
+def _check_same_order(given: Any, recorded: Any, scenario: object, trajectory: object) -> None:
+    """Refuse a scenario listing the trajectory's fingers or contacts in another order.
+
+    The trajectory's arrays are per finger (joint columns) and per contact in the order of the
+    scenario it was simulated from; the same fingers and contacts in another order would be
+    driven with each other's joints and contact coordinates.
+
+    Raises:
+        DexkinError: the same fingers (names) or contacts (finger, model, link) in another
+            order.
+    """
+    for what in ("fingers", "contacts"):
+        def key(x: Any, what: str = what) -> str:
+            return str(x.name) if what == "fingers" else f"{x.finger}/{x.model}/{x.link}"
+        a = [key(x) for x in getattr(given, what)]
+        b = [key(x) for x in getattr(recorded, what)]
+        if a != b and sorted(a) == sorted(b):
+            label = "finger names" if what == "fingers" else "contacts (finger/model/link)"
+            raise DexkinError(
+                f"--scenario {scenario} lists its {what} in another order than the scenario "
+                f"{trajectory} was simulated from ({label} {a} vs {b}); the trajectory's joint "
+                f"columns and contact rows follow that order: give the scenario in its order")
+
+
 def replay_file(trajectory: str | os.PathLike[str], scenario: str | os.PathLike[str] | None = None,
                 *, engine: str = "mujoco", settings: MujocoSettings | None = None,
                 options: Mapping[str, Any] | None = None) -> ReplayReport:
@@ -624,13 +648,15 @@ def replay_file(trajectory: str | os.PathLike[str], scenario: str | os.PathLike[
             it — ``metadata["scenario_yaml"]`` (the text, with relative URDF paths resolved
             against the folder of ``metadata["scenario_path"]``), else the file
             ``metadata["scenario_path"]`` (as written by
-            :func:`dexkin.io.simulate_scenario`).
+            :func:`dexkin.io.simulate_scenario`).  A scenario given must list the fingers
+            and contacts in the recorded scenario's order (the arrays follow it).
         engine: one of :data:`ENGINES`.
         settings: the MuJoCo settings; or ``options``, a mapping of MujocoSettings fields.
         options: see settings.
 
     Raises:
-        DexkinError: for an unknown engine, a missing file or scenario, or as
+        DexkinError: for an unknown engine, a missing file or scenario, a scenario listing the
+            recorded scenario's fingers or contacts in another order, or as
             :func:`replay_mujoco`.
     """
     from dexkin.io.scenario import build_scenario, load_scenario, scenario_from_metadata
@@ -641,6 +667,12 @@ def replay_file(trajectory: str | os.PathLike[str], scenario: str | os.PathLike[
     meta = traj.metadata
     if scenario is not None:
         scn = load_scenario(Path(scenario))
+        try:  # the recorded scenario, if it still reads, fixes the order of the arrays
+            recorded = scenario_from_metadata(meta, source=f"{trajectory} (its scenario)")
+        except DexkinError:  # e.g. a URDF moved since: the scenario given replaces it
+            recorded = None
+        if recorded is not None:
+            _check_same_order(scn, recorded, scenario, trajectory)
     else:
         found = scenario_from_metadata(meta, source=f"{trajectory} (its scenario)")
         if found is None:
