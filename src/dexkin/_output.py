@@ -45,6 +45,11 @@ class OutputError(DexkinError, OSError):
     """
 
 
+def _exists(p: Path) -> OutputError:
+    """The refusal to replace a user's file (the CLI's option; in Python ``overwrite=True``)."""
+    return OutputError(f"{p} exists; refusing to overwrite it (pass --force)")
+
+
 def check_output(path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
     """Check before any work that ``path`` can be written.
 
@@ -72,7 +77,7 @@ def check_output(path: str | os.PathLike[str], *, overwrite: bool = False) -> Pa
             raise OutputError(f"{p} exists and is not a regular file (a device, FIFO, socket "
                               "or broken link); refusing to replace it")
         if not overwrite:
-            raise OutputError(f"{p} exists; refusing to overwrite it (pass --force)")
+            raise _exists(p)
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputError(f"cannot write {p}: permission denied (the directory {parent} is not "
                           "writable)")
@@ -118,14 +123,13 @@ def _publish(tmp: Path, target: Path, overwrite: bool) -> None:
     try:  # atomic and never replaces: a file created since check_output is kept
         os.link(tmp, target)
     except FileExistsError:
-        raise OutputError(f"{target} exists; refusing to overwrite it (pass --force)") from None
+        raise _exists(target) from None
     except OSError as exc:
         if exc.errno not in (errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EXDEV,
                              errno.EMLINK, errno.ENOSYS):
             raise
         if os.path.lexists(target):  # no hard links here: the check, then the rename
-            raise OutputError(f"{target} exists; refusing to overwrite it (pass --force)") \
-                from None
+            raise _exists(target) from None
         os.replace(tmp, target)
         return
     os.unlink(tmp)

@@ -226,11 +226,6 @@ def _diagnostics() -> Iterator[list[str]]:
         root.removeHandler(handler)
 
 
-def _unexpected(exc: BaseException) -> NoReturn:
-    _fail(f"unexpected {type(exc).__name__}: {exc} (a bug in dexkin; rerun with --traceback "
-          "and report it)", EXIT_INTERNAL_ERROR)
-
-
 def _named(name: str, message: str) -> str:
     """``name: message``, unless the message names it already."""
     return message if message.startswith(name) else f"{name}: {message}"

@@ -274,3 +274,14 @@ def test_sigma_min_is_the_real_one(tol: str) -> None:
     assert f"sigma_min(J_oc) = {s_min:.3g} {op} {float(tol):.3g}" in line, line
     assert line.split()[1] == ("yes" if s_min > float(tol) else "no")
     assert math.isfinite(d["tolerances"]["rank"])
+
+
+def test_report_vectors_never_print_negative_zero() -> None:
+    """Noise of either sign around 0 prints as 0.000000 (the docs quote the output)."""
+    from dexkin.io.optimize import _pair
+    from dexkin.io.report import _vec
+
+    for x in (-1e-17, -0.0, 1e-17, -4.9e-7):
+        assert _vec([x, -0.5]) == "( 0.000000, -0.500000)"
+        assert _pair([x, 2.0]) == "( 0.000000,  2.000000)"
+    assert _vec([-5.1e-7]) == "(-0.000001)"

@@ -347,7 +347,8 @@ class GraspOptimization:
 
 
 def _pair(v: list[float]) -> str:
-    return "(" + ", ".join(f"{x:9.6f}" for x in v) + ")"
+    """A pair with 6 decimals; values that round to zero are printed as 0 (never -0)."""
+    return "(" + ", ".join(f"{round(float(x), 6) + 0.0:9.6f}" for x in v) + ")"
 
 
 def _ascii(text: str) -> str:

@@ -478,7 +478,8 @@ def _dumps(obj: Any, indent: int | None, level: int = 0) -> str:
 
 
 def _vec(v: Any) -> str:
-    return "(" + ", ".join(f"{float(x) + 0.0:9.6f}" for x in v) + ")"
+    """A vector with 6 decimals; values that round to zero are printed as 0 (never -0)."""
+    return "(" + ", ".join(f"{round(float(x), 6) + 0.0:9.6f}" for x in v) + ")"
 
 
 def _table(rows: list[list[str]]) -> list[str]:
