@@ -255,31 +255,37 @@ def test_optimize_grasp_takes_the_same_ascent(tmp_path) -> None:
 
 
 # ---------------------------------------------------------------------------- sweep
-def test_sweep_gives_the_same_samples(tmp_path) -> None:
-    """Object-pose samples of two chain fingers (projected onto closure): every per-sample
-    result the same, joint columns and contact coordinates permuted."""
+@pytest.mark.parametrize(("options", "orders"), [
+    (("--vary", "all", "--theta-sigma", "0.02", "--eta-sigma", "0.02", "--pose-sigma", "0.01"),
+     ORDERS),
+    (("--mode", "grid", "--vary", "joints", "--theta-sigma", "0.02"), ORDERS[:2]),
+], ids=["random-all", "grid-joints"])
+def test_sweep_gives_the_same_samples(tmp_path, options, orders) -> None:
+    """Seeded samples of two chain fingers (projected onto closure): every per-sample result
+    the same, joint columns and contact coordinates permuted — the random draws and the grid
+    are taken per finger by name and per contact by its finger's name, not in list order."""
     files = write_orders(tmp_path, CHAIN, "chain")
     dof, _, _, _ = structure(CHAIN)
 
     def sweep(path: Path, out: Path) -> dict[str, np.ndarray]:
         run_json("sweep", str(path), "--samples", "5", "--chunk-size", "5", "--out", str(out),
-                 "--scheduler", "inprocess", "--vary", "pose", "--pose-sigma", "0.01",
-                 "--no-progress")
+                 "--scheduler", "inprocess", *options, "--seed", "3", "--no-progress")
         (chunk,) = sorted(out.glob("chunk-*.npz"))
         with np.load(chunk) as z:
             return {k: z[k] for k in z.files}
 
     ref = sweep(files["ref"], tmp_path / "ref")
-    for name, fo, co in ORDERS:
+    assert ref["closed"].all()
+    for name, fo, co in orders:
         got = sweep(files[name], tmp_path / name)
         assert got.keys() == ref.keys()
         for key in ref:
-            if key.startswith("theta_"):
-                j = int(key.split("_")[1])
-                want = ref[f"theta_{blocks(dof, fo)[j]}"]
-            elif key.startswith("eta_"):
-                _, i, j = key.split("_")
-                want = ref[f"eta_{co[int(i)]}_{j}"]
+            if key.startswith(("theta_", "sampled_theta_")):
+                head, j = key.rsplit("_", 1)
+                want = ref[f"{head}_{blocks(dof, fo)[int(j)]}"]
+            elif key.startswith(("eta_", "sampled_eta_")):
+                head, i, j = key.rsplit("_", 2)
+                want = ref[f"{head}_{co[int(i)]}_{j}"]
             else:
                 want = ref[key]
             if want.dtype.kind in "biu":

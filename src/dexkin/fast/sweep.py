@@ -591,18 +591,40 @@ def _pipeline(scenario: str, inputs: Mapping[str, str]) -> _Built:
     return cache[key]
 
 
+def _draw_order(grasp: Any) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Where the draws go: joint columns and contact rows in an order of names.
+
+    Joint columns finger by finger in the order of the finger names, contact rows by their
+    finger's name (then their order on it).  Listing the same fingers or contacts in another
+    order then permutes the samples the same way: a sweep of the permuted scenario is the
+    same sweep.
+    """
+    names = sorted(f.name for f in grasp.fingers)
+    cols = np.arange(grasp.n)
+    joints = np.concatenate([cols[grasp.columns(nm)] for nm in names]).astype(np.intp)
+    rank = {nm: i for i, nm in enumerate(names)}
+    rows = np.array(sorted(range(grasp.m), key=lambda k: rank[grasp.contacts[k].finger]),
+                    dtype=np.intp)  # a stable sort: a finger's contacts keep their order
+    return joints, rows
+
+
 def _samples(cfg: SweepConfig, cg: CompiledGrasp, state: Any, k: int,
              B: int) -> tuple[F, F, F, F]:
-    """θ (B, n), g (B, 4, 4), η (B, m, 5) and the pose twists ξ (B, 6) of chunk k (B states)."""
+    """θ (B, n), g (B, 4, 4), η (B, m, 5) and the pose twists ξ (B, 6) of chunk k (B states).
+
+    Draws and grid axes are in :func:`_draw_order` (independent of the listing order).
+    """
     th0, g0, e0 = cg.state_arrays(state)
     n, m = th0.shape[-1], e0.shape[-2]
+    jo, co = _draw_order(cg.grasp)
+    dth, deta = np.empty((B, n)), np.empty((B, m, 5))
     ts, ps, es = float(cfg.theta_sigma or 0), float(cfg.pose_sigma or 0), \
         float(cfg.eta_sigma or 0)
     if cfg.mode == "random":
         rng = np.random.default_rng(cfg.seed + k)
-        dth = ts * rng.standard_normal((B, n))
+        dth[:, jo] = ts * rng.standard_normal((B, n))
         xi = ps * rng.standard_normal((B, 6))
-        deta = es * rng.standard_normal((B, m, 5))
+        deta[:, co] = es * rng.standard_normal((B, m, 5))
     else:
         varied = str(cfg.vary).split(",")
         widths: list[float] = []
@@ -617,8 +639,8 @@ def _samples(cfg: SweepConfig, cg: CompiledGrasp, state: Any, k: int,
         for group in varied:
             part[group] = off[:, col:col + sizes[group]]
             col += sizes[group]
-        dth = part.get("joints", np.zeros((B, n)))
-        deta = part.get("contacts", np.zeros((B, 5 * m))).reshape(B, m, 5)
+        dth[:, jo] = part.get("joints", np.zeros((B, n)))
+        deta[:, co] = part.get("contacts", np.zeros((B, 5 * m))).reshape(B, m, 5)
         xi = part.get("pose", np.zeros((B, 6)))
     return th0 + dth, g0 @ se3.exp(xi), e0 + deta, xi
 
