@@ -11,7 +11,9 @@ SIGKILL (which no process can catch) can leave a temporary behind, a hidden file
 ``.<target name>.<random>.tmp<suffix>`` next to the target.
 
 Existing files are replaced only with ``overwrite=True`` (the CLI's ``--force``), and only if
-they are regular files: a directory, a device (``/dev/null``), a FIFO or a socket is refused.
+they are regular files: a directory, a device (``/dev/null``), a FIFO or a socket is refused.  A
+symbolic link at the target name (to a regular file) is replaced by the new file; the file it
+pointed to is left as it was.
 """
 
 from __future__ import annotations

@@ -300,8 +300,10 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
     suffix = path.suffix.lower()
     for name, value, low, high in (("fps", fps, MIN_FPS, MAX_FPS), ("dpi", dpi, 1.0, MAX_DPI)):
         if not (isinstance(value, int | float) and not isinstance(value, bool)
-                and math.isfinite(value) and low <= value <= high):
-            raise DexkinError(f"{name} must be a number from {low:g} to {high:g}; got {value!r}")
+                and math.isfinite(value) and value > 0):
+            raise DexkinError(f"{name} must be a positive number; got {value!r}")
+        if not low <= value <= high:
+            raise DexkinError(f"{name} must be from {low:g} to {high:g}; got {value!r}")
     if not (len(figsize) == 2 and all(isinstance(x, int | float) and math.isfinite(x)
                                       and 0 < x <= MAX_FIGSIZE for x in figsize)):
         raise DexkinError(f"figsize must be (width, height) in inches, each in (0, "
@@ -309,10 +311,10 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
     if figsize[0] * figsize[1] * dpi * dpi > MAX_PIXELS:
         raise DexkinError(f"frames of {figsize[0]:g} x {figsize[1]:g} in at {dpi:g} dpi have "
                           f"more than {MAX_PIXELS:g} pixels; lower dpi or figsize")
-    if isinstance(max_frames, bool) or not (isinstance(max_frames, int)
-                                            and 1 <= max_frames <= MAX_FRAMES):
-        raise DexkinError(f"max_frames must be an integer from 1 to {MAX_FRAMES}; got "
-                          f"{max_frames!r}")
+    if isinstance(max_frames, bool) or not (isinstance(max_frames, int) and max_frames >= 1):
+        raise DexkinError(f"max_frames must be an integer ≥ 1; got {max_frames!r}")
+    if max_frames > MAX_FRAMES:
+        raise DexkinError(f"max_frames must be at most {MAX_FRAMES}; got {max_frames!r}")
     if suffix == ".mp4":
         _require_ffmpeg(path)
     tr = as_trajectory(traj)
