@@ -12,8 +12,8 @@ from dexkin.exceptions import UrdfError
 
 pytest.importorskip("yourdfpy")
 
-from dexkin._files import MAX_URDF_FILE_BYTES  # noqa: E402
-from dexkin.fingers.urdf import UrdfModel, load_urdf  # noqa: E402
+from dexkin._files import MAX_URDF_FILE_BYTES
+from dexkin.fingers.urdf import UrdfModel, load_urdf
 
 BODY = """<robot name="{name}">
   <link name="base"/>
