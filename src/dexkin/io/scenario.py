@@ -1091,6 +1091,10 @@ def scenario_from_metadata(metadata: Mapping[str, Any], *, source: str) -> Scena
     URDFs, resolved against the folder of ``metadata["scenario_path"]`` when recorded), else
     the file ``metadata["scenario_path"]``.
 
+    The text goes through the same validated parser and bounds as a scenario file
+    (:func:`scenario_from_yaml`: the bounded YAML loader, at most 1 MiB, chart expressions in
+    the whitelisted grammar), so a downloaded trajectory runs no code (docs/security.md).
+
     Raises:
         ScenarioError: the recorded scenario does not parse (``source`` names it).
     """

@@ -171,6 +171,8 @@ def _tokens(text: str, variables: tuple[str, str]) -> list[str]:
             elif s == "^":
                 s = "**"
         else:
+            if unknown:  # report the names first: they come before it
+                raise _unknown_names(text, variables, unknown)
             what = "string" if kind == tokenize.STRING else "operator or character"
             raise SurfaceDefinitionError(
                 f"cannot parse chart expression {_short(text)}: the {what} {_short(s, 20)} is "
@@ -178,11 +180,16 @@ def _tokens(text: str, variables: tuple[str, str]) -> list[str]:
                 "and whitelisted functions)")
         out.append(s)
     if unknown:
-        raise SurfaceDefinitionError(
-            f"chart expressions may only use the variables {tuple(variables)}, the constants "
-            f"{', '.join(CONSTANTS)} and the functions {', '.join(FUNCTIONS)}; found "
-            f"{sorted(unknown)} in {_short(text)}")
+        raise _unknown_names(text, variables, unknown)
     return out
+
+
+def _unknown_names(text: str, variables: tuple[str, str],
+                   unknown: list[str]) -> SurfaceDefinitionError:
+    return SurfaceDefinitionError(
+        f"chart expressions may only use the variables {tuple(variables)}, the constants "
+        f"{', '.join(CONSTANTS)} and the functions {', '.join(FUNCTIONS)}; found "
+        f"[{', '.join(_short(n, 30) for n in sorted(unknown))}] in {_short(text)}")
 
 
 class _Value:
