@@ -11,8 +11,9 @@ Segments are piecewise constant: ``segments[i] = (t_i, value_i)``, every segment
   segment (the plane surface's axes), converted at each evaluation to the contact rates
   ``α̇_o,k = M_o⁻¹ R_ψk Ė_k`` (the inverse of α̇_f = M_f⁻¹ R_ψ M_o α̇_o with M_f = I).  This is
   chart-robust: a plane's chart is global and never switched, and M_o(α_o), ψ_k are evaluated
-  in whichever chart of the ball :func:`simulate` has switched to (a rotated chart has the
-  same metric function as the grasp's surface), so the same physical roll results (a
+  in whichever chart of the ball :func:`simulate` has switched to (the second chart of a
+  sphere has the same metric function; other objects are refused unless their chart never
+  switches), so the same physical roll results (a
   displacement on the plane is a geodesic of the ball of length |E|, whatever the chart).  For
   the contact on a fixed table (whichever its index), its E_k fixes the ball's motion; for a
   free flat finger, E_k moves the finger's contact on the ball, relative to the ball, and the
@@ -162,6 +163,12 @@ def plan_inputs(grasp: Grasp, plan: Plan) -> Any:
         return native
     m = grasp.m
     surfs = [grasp.pair(k).object_surface for k in range(m)]
+    for k, surf in enumerate(surfs):
+        # simulate may switch a contact to Surface.second_chart, whose metric equals the grasp
+        # surface's own metric function only for a sphere; other charts must never switch.
+        if type(surf) is not Sphere and surf.second_chart() is not None:
+            raise PlanningError(f"table_velocity inputs need a ball (a Sphere) or an object "
+                                f"chart without chart switches; contact {k} is on {surf!r}")
     for i, v in enumerate(vals):
         if v.shape != (2 * m,):
             raise PlanningError(f"table_velocity segment {i} must hold one plane displacement "
@@ -175,8 +182,8 @@ def plan_inputs(grasp: Grasp, plan: Plan) -> Any:
             c, sn = math.cos(eta[4]), math.sin(eta[4])
             ex, ey = s * vals[i][2 * k:2 * k + 2]
             w = np.array([c * ex - sn * ey, -sn * ex - c * ey])  # R_ψ Ė
-            # α_o is in the chart simulate is using; a rotated chart of a surface has the same
-            # metric function M_o(α), so the grasp's own surface gives it.
+            # α_o is in the chart simulate is using; the second chart of a sphere has the same
+            # metric function M_o(α), and other objects never switch (checked above).
             surf = surfs[k]
             if type(surf) is Sphere:  # M_o = diag(ρ, ρ cos u) in closed form
                 r = float(surf.radius)

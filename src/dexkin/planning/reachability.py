@@ -39,7 +39,6 @@ __all__ = ["Reachability", "fixed_contact_conflict", "goal_displacement", "reach
 
 F = NDArray[np.float64]
 
-_QUARTER_X = se3.exp(np.array([0, 0, 0, np.pi / 2, 0, 0]))[:3, :3]
 _OBJ = ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
 
 
@@ -98,7 +97,8 @@ def fixed_contact_conflict(grasp: Grasp, state: GraspState, goal: Goal) -> str:
         g_fo = (se3.inverse(kin.g_palm_link[k] @ c.surface_pose) @ goal.object_pose
                 @ grasp.object_surface_pose)
         loc = None
-        for obj in (pair.object_surface, pair.object_surface.rotated(_QUARTER_X)):
+        second = pair.object_surface.second_chart()
+        for obj in (pair.object_surface, *([second] if second is not None else [])):
             located = ContactPair(obj, pair.finger_surface)
             try:
                 loc = locate_contact(located, g_fo)

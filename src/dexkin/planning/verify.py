@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dexkin._numerics import CLOSURE_TOL
+from dexkin.exceptions import ClosureError
 from dexkin.fingers import FreeFinger
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
@@ -108,9 +109,17 @@ def has_friction(grasp: Grasp) -> bool:
     return all(c.friction is not None for c in grasp.contacts)
 
 
+def _second_chart(surface: Surface) -> Surface:
+    """The chart simulate switches to (a trajectory records chart 1 only where it exists)."""
+    chart = surface.second_chart()
+    if chart is None:
+        raise ClosureError(f"the trajectory records a switch to the second chart of {surface!r}, "
+                           "which has none")
+    return chart
+
+
 def _chart_grasp(grasp: Grasp, charts: NDArray[np.int64]) -> Grasp:
-    """The grasp with the charts :func:`simulate` recorded (1: the quarter-turned chart)."""
-    Rx = se3.exp(np.array([0, 0, 0, math.pi / 2, 0, 0]))[:3, :3]
+    """The grasp with the charts :func:`simulate` recorded (1: ``Surface.second_chart``)."""
     g = grasp
     for k, c in enumerate(grasp.contacts):
         if not c.has_surface:
@@ -118,9 +127,9 @@ def _chart_grasp(grasp: Grasp, charts: NDArray[np.int64]) -> Grasp:
         pair = grasp.pair(k)
         kw = {}
         if charts[k, 0]:
-            kw["object_chart"] = pair.object_surface.rotated(Rx)
+            kw["object_chart"] = _second_chart(pair.object_surface)
         if charts[k, 1]:
-            kw["finger_chart"] = pair.finger_surface.rotated(Rx)
+            kw["finger_chart"] = _second_chart(pair.finger_surface)
         if kw:
             g = g.with_charts(k, **kw)
     return g
