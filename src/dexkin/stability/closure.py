@@ -435,7 +435,7 @@ class ChordTest(NamedTuple):
 def two_contact_force_closure(grasp: GraspKinematics | ContactSystem,
                               friction: FrictionSpec = None, *,
                               tol: float = CHORD_ANGLE_TOL) -> ChordTest:
-    """Exact force-closure test of a two-contact grasp (module doc; REFERENCE §4).
+    """Exact force-closure test of a two-contact grasp (module doc; docs/references.md §4).
 
     Force closure iff the chord lies strictly inside both Coulomb cones **and** some contact
     resists torsion (γ > 0).  A fixed contact alone makes any grasp force closure.
