@@ -55,6 +55,9 @@ def read_text_file(path: str | os.PathLike[str], what: str, error: type[Exceptio
         error: one line naming the file: not found, not a regular file (a directory, a FIFO, a
             device), larger than ``max_bytes``, unreadable, or not UTF-8.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise error(f"a {what} name must be a path (str or os.PathLike); got a "
+                    f"{type(path).__name__}")
     p = Path(path)
     try:
         st = os.stat(p)

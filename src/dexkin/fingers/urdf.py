@@ -64,6 +64,7 @@ from __future__ import annotations
 import importlib.resources
 import io
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -568,8 +569,11 @@ def load_urdf(source: str | Path | UrdfModel) -> UrdfModel:
         return source
     if isinstance(source, str) and source.startswith("dexkin:"):
         p = shipped_hand_path(source[len("dexkin:"):].removeprefix("hands/"))
-    else:
+    elif isinstance(source, str | os.PathLike):
         p = Path(source)
+    else:
+        raise UrdfError(f"a URDF source must be a path, 'dexkin:<hand>' or a UrdfModel; got a "
+                        f"{type(source).__name__}")
     _yourdfpy()
     text = read_text_file(p, "URDF file", UrdfError, max_bytes=MAX_URDF_FILE_BYTES)
     return UrdfModel.from_string(text, source=str(p), path=p)

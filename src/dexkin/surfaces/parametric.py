@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array, guard_numerics
 from dexkin.exceptions import SurfaceDefinitionError
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces._expressions import check_variable_names, parse_chart_expression
@@ -218,9 +219,15 @@ class ParametricSurface(Surface):
                 self.differentiation = "finite-difference"
         return self._complex_ok
 
+    @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
-        """Chart and partials: symbolic, complex-step, or real differences (see module doc)."""
-        al = np.asarray(alpha, dtype=np.float64)
+        """Chart and partials: symbolic, complex-step, or real differences (see module doc).
+
+        Raises:
+            ShapeError: ``alpha`` is not real finite numbers of shape ``(..., 2)``, or the chart
+                overflows or gives NaN there.
+        """
+        al = as_float_array(alpha, (2,), "alpha")
         u, v = al[..., 0], al[..., 1]
         if self._exact is not None:
             return self._exact(u, v)
