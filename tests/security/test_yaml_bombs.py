@@ -176,3 +176,13 @@ def test_the_loader_is_a_safe_loader() -> None:
     assert issubclass(_UniqueKeyLoader, yaml.SafeLoader)
     with pytest.raises(yaml.YAMLError):
         yaml.load("!!python/object/apply:os.getcwd []", Loader=_UniqueKeyLoader)
+
+
+@pytest.mark.parametrize(("old", "new"), [
+    ("name: left, type", "name: " + "L" * 100_000 + ", type"),      # a finger name
+    ("model: pure_rolling", "model: " + "m" * 100_000),             # a contact model
+    ("object:\n", "object:\n  " + "k" * 100_000 + ": 1\n"),          # an unknown key
+])
+def test_long_names_are_quoted_briefly(old: str, new: str) -> None:
+    msg = scenario_error(BASE.replace(old, new, 1))
+    assert len(msg) < 400

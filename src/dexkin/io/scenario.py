@@ -162,7 +162,10 @@ Vec3 = Annotated[list[FiniteFloat], _length(3)]
 Vec4 = Annotated[list[FiniteFloat], _length(4)]
 Mat3 = Annotated[list[Vec3], _length(3, "rows")]
 Link = Annotated[int, Field(strict=True, ge=0)]
-Name = Annotated[str, Field(strict=True, min_length=1)]
+#: Longest name (of a finger, a link, a file) accepted: names are quoted in messages.
+MAX_NAME_LENGTH = 256
+Name = Annotated[str, Field(strict=True, min_length=1, max_length=MAX_NAME_LENGTH)]
+Label = Annotated[str, Field(max_length=MAX_NAME_LENGTH)]
 Bound = Annotated[FiniteFloat | None, Field(allow_inf_nan=False)]
 Bounds = Annotated[list[Bound], _length(2, "bounds (low, high; null = unbounded)")]
 
@@ -175,6 +178,11 @@ def _bounds(b: list[float | None]) -> tuple[float, float]:
     lo = -math.inf if b[0] is None else float(b[0])
     hi = math.inf if b[1] is None else float(b[1])
     return lo, hi
+
+
+def _short_key(key: Any, limit: int = 40) -> str:
+    text = key if isinstance(key, str) else _short(key, limit)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 class _Spec(BaseModel):
@@ -191,9 +199,9 @@ class _Spec(BaseModel):
                 if key not in cls.model_fields:
                     raise PydanticCustomError(
                         "dexkin_unknown_key", "{message}",
-                        {"key": str(key),
-                         "message": f"unknown key{_suggest(str(key), allowed)}; allowed keys: "
-                                    f"{', '.join(allowed)}"})
+                        {"key": _short_key(key),
+                         "message": f"unknown key{_suggest(str(key)[:100], allowed)}; allowed "
+                                    f"keys: {', '.join(allowed)}"})
         return data
 
 
@@ -450,7 +458,7 @@ class JointSpec(_Spec):
     axis: Vec3
     point: Vec3 | None = None
     limits: Bounds | None = None
-    name: str | None = None
+    name: Label | None = None
 
     @model_validator(mode="after")
     def _check(self) -> JointSpec:
@@ -673,7 +681,7 @@ class ContactSpec(_Spec):
 
     finger: Name
     model: str
-    name: str | None = None
+    name: Label | None = None
     link: Link | None = None
     surface: SurfaceSpec | None = None
     eta: EtaSpec | None = None
@@ -686,8 +694,8 @@ class ContactSpec(_Spec):
     def _known_model(cls, v: str) -> str:
         if v not in CONTACT_MODELS:
             known = sorted(CONTACT_MODELS)
-            raise _fail(f"unknown contact model {v!r}{_suggest(v, known)}; expected one of: "
-                        f"{', '.join(known)}")
+            raise _fail(f"unknown contact model {_short(v)}{_suggest(v[:100], known)}; "
+                        f"expected one of: {', '.join(known)}")
         return v
 
     @model_validator(mode="after")
