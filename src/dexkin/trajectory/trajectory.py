@@ -36,7 +36,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dexkin._output import atomic_output
-from dexkin.exceptions import DexkinError
+from dexkin._validation import as_float, as_float_array, short_repr
+from dexkin.exceptions import DexkinError, ShapeError
 
 __all__ = ["ARRAY_KEYS", "TRAJECTORY_FORMATS", "Event", "Trajectory"]
 
@@ -67,6 +68,19 @@ class Event:
     detail: str
     stopped: bool = False
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "time", as_float(self.time, "Event.time"))
+        for name in ("kind", "detail"):
+            if not isinstance(getattr(self, name), str):
+                raise ShapeError(f"Event.{name} must be a string; got "
+                                 f"{short_repr(getattr(self, name))}")
+        object.__setattr__(self, "stopped", bool(self.stopped))
+
+
+#: The float arrays of a trajectory, each with one row per sample.
+_FLOAT_FIELDS = ("theta", "object_pose", "tip_pose", "contact_point", "contact_normal", "eta",
+                 "closure_residual", "residual_before_correction", "theta_dot")
+
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
@@ -87,6 +101,27 @@ class Trajectory:
     finger_names: tuple[str, ...] = ()
     contact_names: tuple[str, ...] = ()
     metadata: dict[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        t = as_float_array(self.t, (), "Trajectory.t")
+        if t.ndim != 1:
+            raise ShapeError(f"Trajectory.t must have shape (N,); got shape {t.shape}")
+        object.__setattr__(self, "t", t)
+        n = t.shape[0]
+        for name in _FLOAT_FIELDS:
+            arr = as_float_array(getattr(self, name), (), f"Trajectory.{name}")
+            if arr.ndim == 0 or arr.shape[0] != n:
+                raise ShapeError(f"Trajectory.{name} must hold one row per sample ({n}); got "
+                                 f"shape {arr.shape}")
+            object.__setattr__(self, name, arr)
+        chart = np.asarray(self.chart)
+        if chart.dtype.kind not in "biu" or chart.ndim == 0 or chart.shape[0] != n:
+            raise ShapeError(f"Trajectory.chart must be integers, one row per sample ({n}); got "
+                             f"dtype {chart.dtype}, shape {chart.shape}")
+        object.__setattr__(self, "chart", chart.astype(np.int64, copy=False))
+        if not all(isinstance(e, Event) for e in self.events):
+            raise ShapeError("Trajectory.events must be Event values")
+        object.__setattr__(self, "events", tuple(self.events))
 
     def __len__(self) -> int:
         return int(self.t.shape[0])

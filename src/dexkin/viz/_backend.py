@@ -134,6 +134,9 @@ def save_figure(fig: Figure, out: str | os.PathLike[str], *, overwrite: bool = F
         DexkinError: unknown suffix, missing directory, or an existing file without
             ``overwrite``.
     """
+    from dexkin._output import atomic_output
+
     p = check_output_path(out, overwrite=overwrite, suffixes=(".png", ".svg", ".pdf"))
-    fig.savefig(p, dpi=dpi if dpi is not None else fig.dpi)
+    with atomic_output(p, overwrite=overwrite) as tmp:  # never a partial file at ``p``
+        fig.savefig(tmp, dpi=dpi if dpi is not None else fig.dpi, format=p.suffix[1:])
     return p
