@@ -30,11 +30,12 @@ import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin._files import read_text_file
 from dexkin._output import atomic_output
 from dexkin._validation import as_float, as_float_array, short_repr
 from dexkin.exceptions import DexkinError, ShapeError
@@ -211,9 +212,13 @@ class Trajectory:
                               "back; write the trajectory as .npz or .json")
         try:
             if suffix == ".json":
+                text = read_text_file(p, "trajectory file", DexkinError,
+                                      max_bytes=MAX_TRAJECTORY_BYTES)
                 try:
-                    data = json.loads(p.read_text(encoding="utf-8"))
-                except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+                    data = json.loads(text)
+                except RecursionError:
+                    raise _NotATrajectoryError("its JSON is nested too deeply") from None
+                except json.JSONDecodeError as exc:
                     raise _NotATrajectoryError(f"not a valid JSON file ({exc})") from None
                 if not isinstance(data, dict):
                     raise _NotATrajectoryError(f"a JSON {type(data).__name__}, not an object")
@@ -225,6 +230,8 @@ class Trajectory:
                     if fh.read(4) not in _ZIP_MAGIC:
                         raise _NotATrajectoryError("not a valid .npz file: it is not a zip "
                                                    "archive")
+                    fh.seek(0)
+                    _check_npz_size(fh)
                     fh.seek(0)
                     try:
                         with np.load(fh, allow_pickle=False) as z:
@@ -250,6 +257,24 @@ class Trajectory:
         except (ValueError, TypeError, OSError) as exc:
             raise DexkinError(f"{p} is not a dexkin trajectory file ({exc})") from None
         return traj
+
+
+#: The largest trajectory read: a JSON file's size, or an npz file's members uncompressed
+#: (a 10⁵-step trajectory of a 20-joint, 5-contact hand is ~100 MB).
+MAX_TRAJECTORY_BYTES = 1024 * 1024 * 1024
+
+
+def _check_npz_size(fh: IO[bytes]) -> None:
+    """Refuse an npz whose members would expand beyond :data:`MAX_TRAJECTORY_BYTES`."""
+    try:
+        with zipfile.ZipFile(fh) as zf:
+            total = sum(info.file_size for info in zf.infolist())
+    except (zipfile.BadZipFile, EOFError, ValueError) as exc:
+        raise _NotATrajectoryError(f"not a valid .npz file: truncated or damaged ({exc})"
+                                   ) from None
+    if total > MAX_TRAJECTORY_BYTES:
+        raise _NotATrajectoryError(f"its arrays would expand to {total} bytes, more than the "
+                                   f"{MAX_TRAJECTORY_BYTES} bytes dexkin reads")
 
 
 class _NotATrajectoryError(Exception):
