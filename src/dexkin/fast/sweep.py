@@ -122,6 +122,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import dexkin
+from dexkin._files import read_text_file
 from dexkin._numerics import CLOSURE_TOL, EPS
 from dexkin.exceptions import DexkinError
 from dexkin.fast import _se3
@@ -1194,8 +1195,8 @@ def run_sweep(config: SweepConfig, out: str | Path, *, scheduler: str = "auto",
     manifest = outp / "manifest.json"
     if manifest.exists():
         try:
-            old = json.loads(manifest.read_text())
-        except (ValueError, OSError):
+            old = json.loads(read_text_file(manifest, "sweep manifest", DexkinError))
+        except (ValueError, RecursionError, DexkinError):
             old = None
         diff = _manifest_differences(old, cfg, inputs)
         if diff:
@@ -1243,7 +1244,7 @@ def read_sweep(out: str | Path) -> dict[str, np.ndarray]:
     parts: list[dict[str, np.ndarray]] = []
     for path in sorted(outp.glob("chunk-*.npz")) + sorted(outp.glob("chunk-*.parquet")):
         if path.suffix == ".npz":
-            with np.load(path) as z:
+            with np.load(path, allow_pickle=False) as z:  # data only, never pickles
                 parts.append({k: z[k] for k in z.files})
         else:
             import pyarrow.parquet as pq  # type: ignore[import-untyped,import-not-found,unused-ignore]

@@ -31,6 +31,7 @@ from dexkin.exceptions import DexkinError
 from dexkin.io.scenario import (
     PoseSpec,
     PositiveFloat,
+    ScenarioError,
     Vec2,
     _fail,
     _Spec,
@@ -190,7 +191,8 @@ def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
     if p.trajectory is not None:
         meta = dict(p.trajectory.metadata) | {
             "success": bool(v.success), "final_errors": json.dumps(v.summary()),
-            "scenario_yaml": Path(scenario).read_text(encoding="utf-8"),
+            "scenario_yaml": read_text_file(scenario, "scenario file", ScenarioError,
+                                            max_bytes=MAX_YAML_FILE_BYTES),
             "scenario_path": str(Path(scenario).resolve())}
         p = dataclasses.replace(p, trajectory=dataclasses.replace(p.trajectory, metadata=meta))
     written = p.save(path, overwrite=force)
