@@ -39,7 +39,7 @@ SCHEMA_CASES = [
                           "surfce: {type: sphere, radius: 1.0}"),
      ["bad.yaml: object.surfce: unknown key", "did you mean 'surface'",
       "allowed keys: surface, pose"]),
-    ("misspelt contact key", edit(PAPER, "friction: {mu: 0.5773503", "fricton: {mu: 0.5773503"),
+    ("misspelt contact key", edit(PAPER, "friction: {mu: 0.5773502691896257", "fricton: {mu: 0.5773502691896257"),
      ["contacts[0].fricton: unknown key", "'friction'"]),
     ("unknown surface type", edit(PAPER, "type: sphere, radius: 1.0", "type: cube, radius: 1.0"),
      ["object.surface.type: unknown surface type 'cube'", "sphere, plane, cylinder, ellipsoid, "
@@ -96,9 +96,9 @@ SCHEMA_CASES = [
     ("scalar document", "42\n", ["bad.yaml: a scenario must be a mapping", "got a int"]),
     ("empty document", "", ["got an empty document"]),
     ("invalid YAML", edit(PAPER, "alpha_f: [0, 0], psi: 0},", "alpha_f: [0, 0, psi: 0},"),
-     ["bad.yaml: invalid YAML at line 9, column"]),
+     ["bad.yaml: invalid YAML at line 14, column"]),
     ("duplicate key", edit(PAPER, "radius: 1.0", "radius: 1.0, radius: 2.0"),
-     ["invalid YAML at line 3", "duplicate key 'radius'"]),
+     ["invalid YAML at line 8", "duplicate key 'radius'"]),
 ]
 
 
