@@ -239,3 +239,24 @@ def test_singular_event_when_a_wrist_aligns_its_axes() -> None:
     end = g.state(tr.object_pose[-1], [tr.theta[-1], None], eta=tr.eta[-1])
     s = np.linalg.svd(g.kinematics(end).J_f, compute_uv=False)
     assert abs(s[-1] - 0.05) < 1e-6 and np.isclose(tr.theta[-1][1], 0.3 - ev[0].time, atol=1e-6)
+
+
+def test_force_closure_lost_event_when_the_rank_fails_inside_the_cones() -> None:
+    """Two hard fingers (point contacts with friction) antipodal on a ball: inside their cones but
+    rank G = 5 (no torque about the line through the contacts), so not force closure with margin
+    0 (issue 13 #4); the event must still fire at the start, not pass as 'margin 0 >= 0'."""
+    from dexkin.grasp import Friction
+    from dexkin.stability import force_closure
+
+    fr = Friction(0.8)
+    g = Grasp([FreeFinger("left"), FreeFinger("right")],
+              [GraspContact(f, "point_with_friction", surface=Sphere(0.2), friction=fr)
+               for f in ("left", "right")], object_surface=Sphere(1.0))
+    st = g.state(np.eye(4), eta=np.array([[0, 0, 0, 0, 0], [0, np.pi, 0, 0, 0]], float))
+    res = force_closure(g.kinematics(st))
+    assert not res.force_closure and res.margin == 0.0
+    tr = simulate(g, st, "object", [0.0, 0.0, 0.0, 0.0, 0.0, 0.1], 0.1,
+                  options=SimulationOptions(steps=2, check_force_closure=True,
+                                            stop_on=("force_closure_lost",)))
+    ev = [e for e in tr.events if e.kind == "force_closure_lost"]
+    assert ev and ev[0].time == 0.0 and ev[0].stopped, tr.events

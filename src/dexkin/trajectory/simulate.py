@@ -616,11 +616,21 @@ def _check_switch(old: Grasp, new: Grasp, y: GraspState, k: int, eta: F, eta_k: 
             residual=after)
 
 
+#: The event value of a grasp that is not force closure although its margin is 0 (any
+#: negative number: the event is a sign test).
+_NOT_CLOSED = float(np.finfo(np.float64).tiny)
+
+
 def _force_closure_value(grasp: Grasp, state: GraspState) -> tuple[float, str]:
     from dexkin.stability import force_closure  # lazy: a later stage of the pipeline
 
     res = force_closure(grasp.kinematics(state))
-    return float(res.margin), f"force closure lost (margin {float(res.margin):.3g})"
+    margin = float(res.margin)
+    if res.force_closure:
+        return margin, f"force closure (margin {margin:.3g})"
+    # Not force closure with margin 0 (a rank loss of G with the cones satisfied, or on the
+    # boundary): the event value must still be negative for the sign test to see it.
+    return min(margin, -_NOT_CLOSED), f"force closure lost (margin {margin:.3g})"
 
 
 def _finish(rec: dict[str, list[NDArray[Any]]], events: list[Event], grasp: Grasp, mode: str,
