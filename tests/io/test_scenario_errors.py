@@ -39,7 +39,8 @@ SCHEMA_CASES = [
                           "surfce: {type: sphere, radius: 1.0}"),
      ["bad.yaml: object.surfce: unknown key", "did you mean 'surface'",
       "allowed keys: surface, pose"]),
-    ("misspelt contact key", edit(PAPER, "friction: {mu: 0.5773502691896257", "fricton: {mu: 0.5773502691896257"),
+    ("misspelt contact key",
+     edit(PAPER, "friction: {mu: 0.5773502691896257", "fricton: {mu: 0.5773502691896257"),
      ["contacts[0].fricton: unknown key", "'friction'"]),
     ("unknown surface type", edit(PAPER, "type: sphere, radius: 1.0", "type: cube, radius: 1.0"),
      ["object.surface.type: unknown surface type 'cube'", "sphere, plane, cylinder, ellipsoid, "

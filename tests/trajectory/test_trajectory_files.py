@@ -32,7 +32,7 @@ def test_oversize_json_is_refused(tmp_path, monkeypatch):
     p = tmp_path / "big.json"
     p.write_text("{" + " " * 2000 + "}")
     monkeypatch.setattr(trajectory_module, "MAX_TRAJECTORY_BYTES", 1000)
-    with pytest.raises(DexkinError, match="big.json"):
+    with pytest.raises(DexkinError, match=r"big\.json"):
         Trajectory.load(p)
 
 
@@ -51,12 +51,12 @@ def test_trajectory_fields_are_validated():
                      ("eta", np.zeros((2, 1, 5))), ("chart", np.zeros((3, 1, 2)))):
         kw = _arrays(3)
         kw[key] = bad
-        with pytest.raises(ShapeError, match=f"Trajectory.{key}"):
+        with pytest.raises(ShapeError, match=rf"Trajectory\.{key}"):
             Trajectory(**kw)
 
 
 def test_event_fields_are_validated():
     assert Event(time=1, kind="joint_limit", detail="x").time == 1.0
     for t in (1j, float("nan"), "soon", None):
-        with pytest.raises(ShapeError, match="Event.time"):
+        with pytest.raises(ShapeError, match=r"Event\.time"):
             Event(time=t, kind="k", detail="d")  # type: ignore[arg-type]
