@@ -92,7 +92,11 @@ def test_models_batch(pair_eta, name, batch) -> None:
         assert np.allclose(J[idx], m.jacobian(pair, etas[idx]), atol=1e-13)
 
 
-def test_user_model_from_free_velocities(pair_eta) -> None:
+def test_user_model_from_free_velocities(pair_eta, monkeypatch) -> None:
+    from dexkin.contact import models
+
+    # the registry is global: register into a copy, so later tests see the shipped models only
+    monkeypatch.setattr(models, "CONTACT_MODELS", dict(models.CONTACT_MODELS))
     pair, eta = pair_eta
     m = ContactModel.from_free_velocities("slide_x_roll_y", ("vx", "wy"))
     eta_dot = m.eta_dot(pair, eta, [0.3, -0.2])
