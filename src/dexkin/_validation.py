@@ -103,16 +103,23 @@ def as_float_array(
             received and expected), batch axes when ``batch`` is False, or, when ``finite``,
             NaN or inf (naming the batch index).
     """
-    arr = _real_array(x, name, f"a numeric array of shape {_fmt_shape(trailing)} (real numbers)")
+    # This runs at every public entry, also on calls made inside the library: the common case
+    # (a float64 array of the right shape) is kept to a few microseconds, and messages are built
+    # only when they are raised.
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        arr = x
+    else:
+        arr = _real_array(x, name,
+                          f"a numeric array of shape {_fmt_shape(trailing)} (real numbers)")
     k = len(trailing)
-    if arr.ndim < k or tuple(arr.shape[arr.ndim - k:]) != tuple(trailing):
+    if arr.ndim < k or arr.shape[arr.ndim - k:] != tuple(trailing):
         raise ShapeError(
             f"{name} must have shape {_fmt_shape(trailing)}; got shape {arr.shape}"
         )
     if not batch and arr.ndim != k:
         raise ShapeError(f"{name} must have shape {tuple(trailing)}; got shape {arr.shape} (no "
                          "batch axes allowed)")
-    if finite and not np.all(np.isfinite(arr)):
+    if finite and not np.isfinite(arr).all():
         bad = np.argwhere(~np.isfinite(arr.reshape(arr.shape[: arr.ndim - k] + (-1,))))
         raise ShapeError(f"{name} must be finite; got NaN or inf at batch index "
                          f"{tuple(int(i) for i in bad[0][:-1])}")
