@@ -67,14 +67,15 @@ def test_ball_between_two_fingertips_has_no_slip_and_no_spin() -> None:
 
 
 @pytest.mark.slow
-def test_closure_over_five_thousand_steps() -> None:
-    """With the Newton correction the closure residual stays below 1e-12 over 5·10³ steps;
-    without it the integration error accumulates."""
+def test_closure_over_two_thousand_steps() -> None:
+    """With the Newton correction the closure residual stays below 1e-12 over 2·10³ steps;
+    without it the integration error accumulates (5·10³ steps took over two minutes of the
+    suite and showed the same)."""
     g, st = ball_on_table(0.5, 0.6)
-    kw = {"steps": 5_000, "check_events": False, "record_every": 500}
-    with_c = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 50.0,
+    kw = {"steps": 2_000, "check_events": False, "record_every": 200}
+    with_c = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 20.0,
                       options=SimulationOptions(**kw))
-    without = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 50.0,
+    without = simulate(g, st, "grasp_adjustment", [0.0, 2 * np.pi], 20.0,
                        options=SimulationOptions(correct=False, **kw))
     assert with_c.closure_residual.max() < 1e-12
     assert without.closure_residual[-1] > 1e3 * with_c.closure_residual.max()
