@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import contextlib
 import difflib
+import hashlib
 import math
 import reprlib
 from collections.abc import Hashable, Iterator, Mapping
@@ -1247,9 +1248,16 @@ def _claim_joints(fin: Any, f: UrdfFingerSpec, owners: dict[tuple[Path | str, st
     """Refuse two URDF fingers that move the same joint of one file (as hand_from_urdf does).
 
     Two fingers on one chain (e.g. the same tip link twice) would be analysed as independent
-    joints where the hand has one set: 6 joints where it has 3.
+    joints where the hand has one set: 6 joints where it has 3.  Files are compared by content
+    (SHA-256), so a file named two ways (a relative path and ``dexkin:<hand>``, which may be
+    an installed copy) is one hand.
     """
-    key: Path | str = fin.model.path.resolve() if fin.model.path is not None else f.urdf
+    key: Path | str = f.urdf
+    if fin.model.path is not None:
+        try:
+            key = hashlib.sha256(Path(fin.model.path).read_bytes()).hexdigest()
+        except OSError:  # read a moment ago: fall back on the name
+            key = Path(fin.model.path).resolve()
     for jn in fin.moving_joint_names:
         if (key, jn) in owners:
             k, other = owners[(key, jn)]
