@@ -93,13 +93,14 @@ def frame_from_normal(point: ArrayLike, normal: ArrayLike) -> F:
     batch = broadcast_batch((p, 1), (n, 1), names=("point", "normal"))
     p = np.broadcast_to(p, batch + (3,))
     n = np.broadcast_to(n, batch + (3,))
-    nn = np.linalg.norm(n, axis=-1)
+    s = np.max(np.abs(n), axis=-1, initial=0.0)  # scaled first: no overflow near 1e308
+    nn = s * np.linalg.norm(n / np.where(s > 0, s, 1.0)[..., None], axis=-1)
     short = ~(nn >= MIN_NORMAL_NORM)
     if np.any(short):
         idx = first_index(short)
         raise ShapeError(f"normal must be non-zero (norm ≥ {MIN_NORMAL_NORM:g}); got "
                          f"{n[idx].tolist()} at batch index {idx}")
-    z = n / nn[..., None]
+    z = (n / s[..., None]) / (nn / s)[..., None]
     e = np.eye(3)[np.argmin(np.abs(z), axis=-1)]
     x = cross(e, z)
     x = x / np.linalg.norm(x, axis=-1)[..., None]

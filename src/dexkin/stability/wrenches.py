@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array, broadcast_batch
 from dexkin.exceptions import DexkinError, FrictionModelError, ShapeError
+from dexkin.grasp.contacts import frame_from_normal
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.lie import se3, so3
 from dexkin.stability._checks import norm
@@ -52,18 +53,10 @@ def frames_from_normals(points: ArrayLike, inward_normals: ArrayLike) -> F:
     """
     p = as_float_array(points, (3,), "points")
     n = as_float_array(inward_normals, (3,), "inward_normals")
-    batch = broadcast_batch((p, 1), (n, 1), names=("points", "inward_normals"))
-    nn = norm(n, keepdims=True)
-    if np.any(nn == 0):
+    broadcast_batch((p, 1), (n, 1), names=("points", "inward_normals"))
+    if np.any(norm(n) == 0):
         raise DexkinError("inward_normals must be non-zero")
-    n = n / nn
-    e = np.eye(3)[np.argmin(np.abs(n), axis=-1)]
-    x = np.cross(e, n)
-    x /= np.linalg.norm(x, axis=-1, keepdims=True)
-    y = np.cross(n, x)
-    R = np.stack([x, y, n], axis=-1)
-    return se3.from_rotation_translation(np.broadcast_to(R, batch + (3, 3)),
-                                         np.broadcast_to(p, batch + (3,)))
+    return frame_from_normal(p, n)  # the one rule for tangent axes
 
 
 @dataclass(frozen=True, eq=False)
