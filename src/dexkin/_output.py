@@ -26,7 +26,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
 
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, OutputError
 
 __all__ = ["TEMP_MARKER", "OutputError", "atomic_output", "check_output", "write_atomic"]
 
@@ -38,13 +38,6 @@ _NAME_KEEP = 100
 #: The temporary name keeps the target's suffix (writers such as ffmpeg and Pillow choose the
 #: format by it) when it is at most this long.
 _SUFFIX_KEEP = 16
-
-
-class OutputError(DexkinError, OSError):
-    """An output file cannot be written (exists, not a regular file, no permission, disk full).
-
-    The message names the target file, never the temporary one.
-    """
 
 
 def _exists(p: Path) -> OutputError:

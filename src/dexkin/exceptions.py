@@ -3,32 +3,64 @@
 Every error dexkin raises on purpose is a :class:`DexkinError`.  The subclasses also inherit
 from the matching built-in (``ValueError``, ``ArithmeticError``) so that generic handlers keep
 working.  Messages state what was received and what was expected.
+
+Every exception class of the package is defined here, once (the modules that raise them import
+them from here).  :class:`ArgumentError` is the error of a bad argument value (also a
+``ValueError``); :class:`NotFoundError` that of an unknown name (also a ``LookupError``).
 """
 
 from __future__ import annotations
 
 __all__ = [
+    "ArgumentError",
     "ChainDefinitionError",
     "ChartDomainError",
     "ClosureError",
     "ContactLocationError",
     "DexkinError",
     "FrictionModelError",
+    "GoalFileError",
+    "HullError",
     "InvalidQuaternionError",
     "InvalidRotationError",
     "JointLimitError",
     "LinearProgramError",
     "MissingGeometryError",
+    "MotionInputError",
+    "NotFoundError",
+    "OptimizeError",
+    "OutputError",
+    "PlanningError",
+    "ScenarioError",
+    "SchedulerError",
     "ShapeError",
     "SingularContactError",
     "SurfaceDefinitionError",
     "UnreachableError",
+    "UnreachableGoalError",
+    "UnsupportedGraspError",
     "UrdfError",
+    "VizDependencyError",
 ]
 
 
 class DexkinError(Exception):
     """Base class of every error raised by dexkin."""
+
+
+class ArgumentError(DexkinError, ValueError):
+    """An argument has a value dexkin cannot use (out of range, wrong kind, inconsistent).
+
+    The message names the argument and states the value received and what was expected.
+    """
+
+
+class NotFoundError(DexkinError, LookupError):
+    """A name (finger, link, contact model, hand, surface kind) is not known.
+
+    The message names what was looked up and lists what is known.
+    """
+
 
 
 class ShapeError(DexkinError, ValueError):
@@ -168,4 +200,87 @@ class UrdfError(DexkinError, ValueError):
     tree with cycles, unsupported joint types (floating, planar), revolute or prismatic joints
     without limits, mimic joints whose leader is not on the finger's path, unknown link names,
     and collision geometry that gives no surface (meshes).
+    """
+
+
+# ---------------------------------------------------------------- raised by the application layers
+
+class GoalFileError(DexkinError, ValueError):
+    """A goal file is missing, not valid YAML, or does not follow the schema (one line)."""
+
+
+class PlanningError(DexkinError):
+    """A goal is malformed, or no planner handles the grasp, or planning failed."""
+
+
+class UnreachableGoalError(PlanningError):
+    """The goal asks for a direction outside the reachable span (Chow's rank test).
+
+    Attributes:
+        reason: one line naming the system, the ranks and the unreachable component.
+    """
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+class OutputError(DexkinError, OSError):
+    """An output file cannot be written (exists, not a regular file, no permission, disk full).
+
+    The message names the target file, never the temporary one.
+    """
+
+
+class HullError(DexkinError, ArithmeticError):
+    """Qhull failed on a full-dimensional set of wrenches, also after every joggle.
+
+    No ε or volume is given for it (a failure is never turned into a value).
+
+    Attributes:
+        n_points: the number of points of the set.
+    """
+
+    def __init__(self, message: str, n_points: int | None = None) -> None:
+        super().__init__(message)
+        self.n_points = n_points
+
+
+class VizDependencyError(DexkinError, ImportError):
+    """A picture was asked for but matplotlib or Pillow (the ``viz`` extra) is not installed."""
+
+
+class UnsupportedGraspError(DexkinError):
+    """The grasp has a part the compiled path does not handle (use the reference path)."""
+
+
+class SchedulerError(DexkinError):
+    """The scheduler cannot be used: unknown name, Dask missing, unreachable address."""
+
+
+class OptimizeError(DexkinError, ValueError):
+    """A scenario cannot be optimized (point contacts, missing friction data, a bad option)."""
+
+
+class MotionInputError(DexkinError, ValueError):
+    """The motion inputs do not fit the grasp (count, combination, numbers, point contacts).
+
+    Attributes:
+        option: the label of the offending input (``"object_twist"``, or the CLI option).
+        received: how many numbers were given (None when the count is not the problem).
+        expected: how many the grasp needs (None likewise).
+    """
+
+    def __init__(self, message: str, option: str, received: int | None = None,
+                 expected: int | None = None) -> None:
+        super().__init__(message)
+        self.option = option
+        self.received = received
+        self.expected = expected
+
+
+class ScenarioError(DexkinError, ValueError):
+    """A scenario file is missing, is not valid YAML, or does not follow the schema.
+
+    The message is one line: ``<file>: <key path>: <problem> (got <value>)``.
     """

@@ -41,7 +41,7 @@ from dexkin.contact.models import (
     Rolling,
 )
 from dexkin.contact.pair import ContactPair
-from dexkin.exceptions import DexkinError, MissingGeometryError, ShapeError
+from dexkin.exceptions import MissingGeometryError, ShapeError, UnsupportedGraspError
 from dexkin.fast import _se3
 from dexkin.fingers import SerialChain
 from dexkin.grasp.grasp import Grasp, GraspState
@@ -54,10 +54,6 @@ F = NDArray[np.float64]
 
 #: ``J`` with ``J a = (−a_2, a_1)`` (as in dexkin.contact.montana).
 _QUARTER = np.array([[0.0, -1.0], [1.0, 0.0]])
-
-
-class UnsupportedGraspError(DexkinError):
-    """The grasp has a part the compiled path does not handle (use the reference path)."""
 
 
 class FastKinematics(NamedTuple):

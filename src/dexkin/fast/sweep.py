@@ -124,7 +124,7 @@ from numpy.typing import NDArray
 import dexkin
 from dexkin._files import read_text_file
 from dexkin._numerics import CLOSURE_TOL, EPS
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, SchedulerError
 from dexkin.fast import _se3
 from dexkin.fast.compiled import CompiledGrasp, _frame_velocity_map, _stacked_geometry
 from dexkin.fast.pipeline import FastPipeline
@@ -205,10 +205,6 @@ _SIGMA_OF = {"joints": "theta_sigma", "contacts": "eta_sigma", "pose": "pose_sig
 _OPTION_OF = {"theta_sigma": "--theta-sigma", "eta_sigma": "--eta-sigma",
               "pose_sigma": "--pose-sigma"}
 _ADDRESS = re.compile(r"^([a-z][a-z0-9+.-]*://.+|[A-Za-z0-9_.\-\[\]:]+:\d+)$")
-
-
-class SchedulerError(DexkinError):
-    """The scheduler cannot be used: unknown name, Dask missing, unreachable address."""
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,7 @@ import yaml
 from numpy.typing import NDArray
 
 from dexkin._output import check_output, write_atomic
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, OptimizeError
 from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.fingers.ik import inverse_kinematics
 from dexkin.grasp import Friction, Grasp, GraspState
@@ -88,10 +88,6 @@ MEASURE_ALIASES: dict[str, str] = {"eps": "epsilon_l1", "epsilon": "epsilon_l1"}
 
 #: Default first trial step of the ascent, as a fraction of the object surface's length scale.
 DEFAULT_STEP_FRACTION = 0.1
-
-
-class OptimizeError(DexkinError, ValueError):
-    """A scenario cannot be optimized (point contacts, missing friction data, a bad option)."""
 
 
 def measure_name(name: str) -> str:

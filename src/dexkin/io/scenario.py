@@ -59,7 +59,7 @@ from pydantic_core import PydanticCustomError
 from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
 from dexkin._numerics import CLOSURE_TOL, QUATERNION_NORM_TOL, ROTATION_TOL
 from dexkin.contact.models import CONTACT_MODELS, get_contact_model
-from dexkin.exceptions import DexkinError, SurfaceDefinitionError
+from dexkin.exceptions import DexkinError, ScenarioError, SurfaceDefinitionError
 from dexkin.fingers import Finger, FreeFinger, Joint, SerialChain
 from dexkin.grasp import Friction, Grasp, GraspContact, GraspKinematics, GraspState
 from dexkin.grasp.contacts import frame_from_normal
@@ -111,13 +111,6 @@ SURFACE_TYPES: tuple[str, ...] = ("sphere", "plane", "cylinder", "ellipsoid", "s
 
 #: Finger types, by their ``type`` key.
 FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed", "urdf")
-
-
-class ScenarioError(DexkinError, ValueError):
-    """A scenario file is missing, is not valid YAML, or does not follow the schema.
-
-    The message is one line: ``<file>: <key path>: <problem> (got <value>)``.
-    """
 
 
 # ---------------------------------------------------------------------------- helpers

@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin.analysis import MotionReport, motion_report, solve_forward, solve_inverse, svd_rank
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import MotionInputError
 from dexkin.fingers import FreeFinger
 from dexkin.grasp import Grasp, GraspKinematics
 from dexkin.io.report import _dumps, _list, _num, _table
@@ -81,23 +81,6 @@ _MODE_TEXT = {
     "forward": ("forward kinematics (sect. 4), joint velocities given",
                 "V~_oc = J_oc^+ J_f theta_dot (eq. 23), feasible iff eq. (21)"),
 }
-
-
-class MotionInputError(DexkinError, ValueError):
-    """The motion inputs do not fit the grasp (count, combination, numbers, point contacts).
-
-    Attributes:
-        option: the label of the offending input (``"object_twist"``, or the CLI option).
-        received: how many numbers were given (None when the count is not the problem).
-        expected: how many the grasp needs (None likewise).
-    """
-
-    def __init__(self, message: str, option: str, received: int | None = None,
-                 expected: int | None = None) -> None:
-        super().__init__(message)
-        self.option = option
-        self.received = received
-        self.expected = expected
 
 
 class MotionInput(NamedTuple):

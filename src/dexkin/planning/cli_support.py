@@ -27,7 +27,7 @@ from typing import Any, NamedTuple
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, GoalFileError
 from dexkin.io.scenario import (
     PoseSpec,
     PositiveFloat,
@@ -47,10 +47,6 @@ from dexkin.planning.verify import Verification, verify_plan
 
 __all__ = ["GoalFileError", "PlanOutcome", "goal_from_dict", "load_goal", "plan_command",
            "summarize"]
-
-
-class GoalFileError(DexkinError, ValueError):
-    """A goal file is missing, not valid YAML, or does not follow the schema (one line)."""
 
 
 class ContactGoalSpec(_Spec):

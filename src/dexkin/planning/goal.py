@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import PlanningError, UnreachableGoalError
 from dexkin.lie import se3
 
 __all__ = ["Goal", "PlanningError", "Tolerance", "UnreachableGoalError"]
@@ -23,22 +23,6 @@ F = NDArray[np.float64]
 
 #: Default goal tolerance: positions / contact points relative to L, angles in rad.
 GOAL_TOL = 1e-6
-
-
-class PlanningError(DexkinError):
-    """A goal is malformed, or no planner handles the grasp, or planning failed."""
-
-
-class UnreachableGoalError(PlanningError):
-    """The goal asks for a direction outside the reachable span (Chow's rank test).
-
-    Attributes:
-        reason: one line naming the system, the ranks and the unreachable component.
-    """
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
-        self.reason = reason
 
 
 @dataclass(frozen=True)

@@ -74,7 +74,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from dexkin.analysis.instantaneous import pinv
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, HullError
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.stability.closure import (
     _check_cone,
@@ -125,20 +125,6 @@ HULL_JOGGLES: tuple[float, ...] = (1e-13, 1e-12, 1e-11, 1e-10)
 
 #: The L∞ partial Minkowski sums are pruned to their hull's vertices when they hold more points.
 _PRUNE_ABOVE: int = 64
-
-
-class HullError(DexkinError, ArithmeticError):
-    """Qhull failed on a full-dimensional set of wrenches, also after every joggle.
-
-    No ε or volume is given for it (a failure is never turned into a value).
-
-    Attributes:
-        n_points: the number of points of the set.
-    """
-
-    def __init__(self, message: str, n_points: int | None = None) -> None:
-        super().__init__(message)
-        self.n_points = n_points
 
 
 class WrenchHull(NamedTuple):

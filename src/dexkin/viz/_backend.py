@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import DexkinError, VizDependencyError
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.figure import Figure
@@ -32,10 +32,6 @@ __all__ = [
 
 #: How to get the optional dependencies.
 INSTALL_HINT = "pip install 'dexkin[viz]'"
-
-
-class VizDependencyError(DexkinError, ImportError):
-    """A picture was asked for but matplotlib or Pillow (the ``viz`` extra) is not installed."""
 
 
 def require_matplotlib() -> Any:
