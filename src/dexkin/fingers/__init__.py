@@ -1,7 +1,8 @@
 """Fingers: forward kinematics ``g_pf(θ)`` and body Jacobians ``J_pf(θ)`` (paper §2.2).
 
-:class:`Finger` is the interface; :class:`SerialChain` is an open chain of revolute and
-prismatic :class:`Joint` s (product of exponentials, or from a DH table with
+:class:`Finger` is the interface (:meth:`Finger.chain_arrays` gives a serial chain's
+screws, coupling and frames as :class:`ChainArrays`); :class:`SerialChain` is an open chain of
+revolute and prismatic :class:`Joint` s (product of exponentials, or from a DH table with
 :meth:`SerialChain.from_dh`); :class:`FreeFinger` is a free-floating fingertip whose joint
 velocity is its body twist.  :func:`inverse_kinematics` places a link frame at a target pose.
 :func:`finger_from_urdf` and :func:`hand_from_urdf` convert URDF chains into
@@ -9,7 +10,7 @@ velocity is its body twist.  :func:`inverse_kinematics` places a link frame at a
 primitives; needs yourdfpy, imported lazily).
 """
 
-from dexkin.fingers.chain import Finger, SerialChain
+from dexkin.fingers.chain import ChainArrays, Finger, SerialChain
 from dexkin.fingers.dh import DH_CONVENTIONS, dh_joints, dh_transform
 from dexkin.fingers.free import FreeFinger
 from dexkin.fingers.ik import IKResult, inverse_kinematics, pose_error, solve_ik
@@ -32,6 +33,7 @@ __all__ = [
     "DH_CONVENTIONS",
     "JOINT_TYPES",
     "SHIPPED_HANDS",
+    "ChainArrays",
     "Finger",
     "FingerSurface",
     "FreeFinger",

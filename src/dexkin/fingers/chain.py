@@ -30,6 +30,7 @@ from __future__ import annotations
 import operator
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -46,7 +47,7 @@ from dexkin.fingers.dh import dh_joints
 from dexkin.fingers.joint import Joint
 from dexkin.lie import se3
 
-__all__ = ["Finger", "SerialChain"]
+__all__ = ["ChainArrays", "Finger", "SerialChain"]
 
 F = NDArray[np.float64]
 
@@ -60,6 +61,40 @@ def _fixed_transform(g: ArrayLike | None, name: str) -> F:
         if out.ndim != 2:
             raise ShapeError(f"{name} must be a single transform of shape (4, 4); got shape "
                              f"{out.shape}")
+    out.flags.writeable = False
+    return out
+
+
+class ChainArrays(NamedTuple):
+    """The product-of-exponentials data of the chain that moves one link (arrays read-only).
+
+    With ``q = coupling · θ`` the k joint values of the chain from the base to the link,
+    ``g_palm_link(θ) = base · exp(ξ_1 q_1) ··· exp(ξ_k q_k) · g0`` and the body Jacobian is
+    ``J_chain(q) · coupling``, ``J_chain`` column j being
+    ``Ad_{(exp(ξ_j q_j) ··· exp(ξ_k q_k) g0)⁻¹} ξ_j`` (module docstring).
+
+    For a URDF finger with mimic joints the chain is its full chain (followers included) and
+    ``coupling`` the first k rows of its mimic matrix A; the mimic offsets b of ``q = b + A θ``
+    do not appear, because the full chain's screws and ``g0`` are already taken at ``q = b``
+    (``θ = 0``), so ``A θ`` is the motion away from that reference — exactly as
+    :class:`~dexkin.fingers.UrdfFinger` evaluates itself.
+
+    Attributes:
+        screws: ``(k, 6)`` the joint screws ``(v, ω)`` in the finger's base frame at θ = 0.
+        coupling: ``(k, dof)`` the matrix from the finger's dof inputs θ to the k joint values
+            (identity rows for a plain chain).
+        g0: ``(4, 4)`` the link's frame at θ = 0 in the base frame (``link_frame_at_zero``).
+        base: ``(4, 4)`` ``g_palm_base``, the base in the palm.
+    """
+
+    screws: F
+    coupling: F
+    g0: F
+    base: F
+
+
+def _read_only(a: ArrayLike) -> F:
+    out = np.array(a, dtype=np.float64)
     out.flags.writeable = False
     return out
 
@@ -136,6 +171,17 @@ class Finger(ABC):
         td = as_float_array(theta_dot, (self.dof,), "theta_dot")
         broadcast_batch((J, 2), (td, 1), names=("theta", "theta_dot"))
         return np.einsum("...ij,...j->...i", J, td)
+
+    def chain_arrays(self, link: int | None = None) -> ChainArrays | None:
+        """The serial chain moving ``link`` as arrays (:class:`ChainArrays`).
+
+        None for fingers that are not serial chains of screws (e.g. a free fingertip); serial
+        chains override it.
+
+        Raises:
+            ChainDefinitionError: for a link the finger does not have.
+        """
+        return None
 
     def _check_config(self, theta: ArrayLike) -> F:
         """Validate a configuration ``(..., *config_shape)``."""
@@ -306,6 +352,24 @@ class SerialChain(Finger):
         coordinates ``inverse(link_frame_at_zero(link)) p``.
         """
         return self._resolve_link(link)[1].copy()
+
+    def chain_arrays(self, link: int | None = None) -> ChainArrays:
+        """The chain from the base to ``link`` as :class:`ChainArrays`.
+
+        Its first k screws, ``I[:k]``, ``link_frame_at_zero(link)`` and ``base`` (k = n for
+        the tip, k = link otherwise).
+
+        Raises:
+            ChainDefinitionError: for a link the chain does not have.
+        """
+        return self._chain_arrays(self, np.eye(self.dof), link)
+
+    def _chain_arrays(self, full: SerialChain, coupling: F, link: int | None) -> ChainArrays:
+        """ChainArrays of ``link`` on ``full`` driven by ``coupling`` (n_full, dof)."""
+        g0 = full.link_frame_at_zero(link)  # validates the link number
+        nk = full.dof if link is None else int(link)
+        return ChainArrays(_read_only(full.screws[:nk]), _read_only(coupling[:nk]),
+                           _read_only(g0), _read_only(self.base))
 
     # ------------------------------------------------------------------ kinematics
 

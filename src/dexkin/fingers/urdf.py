@@ -75,7 +75,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._files import MAX_URDF_FILE_BYTES, read_text_file
 from dexkin.exceptions import DexkinError, ShapeError, UrdfError
-from dexkin.fingers.chain import SerialChain
+from dexkin.fingers.chain import ChainArrays, SerialChain
 from dexkin.fingers.joint import Joint
 from dexkin.lie import se3, so3
 from dexkin.surfaces import Cylinder, Plane, Sphere
@@ -887,6 +887,17 @@ class UrdfFinger(SerialChain):
         return FingerSurface(surf, k, off @ g_link_surf, desc)
 
     # ------------------------------------------------------------------ kinematics
+    def chain_arrays(self, link: int | None = None) -> ChainArrays:
+        """The full chain (mimic followers included) from the base to ``link``.
+
+        Coupled by the first k rows of :attr:`mimic_matrix`; the offsets b are in the screws
+        (see :class:`~dexkin.fingers.ChainArrays`).
+
+        Raises:
+            ChainDefinitionError: for a link the finger does not have.
+        """
+        return self._chain_arrays(self._full, self._A, link)
+
     def _resolve_link(self, link: object) -> tuple[int, F]:
         return self._full._resolve_link(link)
 
