@@ -115,7 +115,7 @@ def run_case(name: str, scratch: Path) -> str:
     text = (f"$ dexkin {' '.join(CASES[name])}\nexit {proc.returncode}\n--- stdout\n"
             f"{proc.stdout}--- stderr\n{proc.stderr}{_files_text(work, before)}\n")
     text = text.replace(str(work), "<work>")
-    return re.sub(r'("planning_time_s": )[0-9.e+-]+', r"\1<seconds>", text)
+    return re.sub(r'(planning_time_s\\?": )[0-9.e+-]+', r"\1<seconds>", text)
 
 
 def main(argv: list[str]) -> int:
