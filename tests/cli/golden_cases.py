@@ -71,9 +71,9 @@ CASES.update({
     "plan_flat_finger": ["plan", "examples/plan_flat_finger.yaml", "--goal",
                          "examples/goals/plan_flat_finger.yaml", "--out", "plan.json",
                          "--no-progress"],
-    "sweep_small": ["sweep", "examples/hand_three_finger_sphere.yaml", "--samples", "24", "--chunk-size",
-                    "10", "--out", "sweep_out", "--scheduler", "inprocess", "--no-progress",
-                    "--json"],
+    "sweep_small": ["sweep", "examples/hand_three_finger_sphere.yaml", "--samples", "24",
+                    "--chunk-size", "10", "--out", "sweep_out", "--scheduler", "inprocess",
+                    "--no-progress", "--json"],
 })
 
 
