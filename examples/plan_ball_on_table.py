@@ -18,7 +18,7 @@ import numpy as np
 
 from dexkin.contact import ContactPair
 from dexkin.fingers import SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3, so3
 from dexkin.planning import Goal, plan, verify_plan
 from dexkin.surfaces import Plane, Sphere
@@ -27,7 +27,7 @@ from dexkin.surfaces import Plane, Sphere
 def ball_on_table(rho: float = 0.5):
     """The grasp and a start state: contact at α_o = (0.3, 0) on the ball, table origin."""
     g = Grasp([SerialChain([], name="table")],
-              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=Sphere(rho))
+              [SurfaceContact("table", "pure_rolling", Plane())], object_surface=Sphere(rho))
     eta0 = np.array([[0.3, 0.0, 0.0, 0.0, 0.0]])
     return g, g.state(ContactPair(Sphere(rho), Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
 

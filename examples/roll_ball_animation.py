@@ -24,7 +24,7 @@ import numpy as np
 
 from dexkin import DexkinError
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.surfaces import Sphere
 from dexkin.trajectory import SimulationOptions, Trajectory, simulate
 
@@ -41,7 +41,7 @@ V_TILDE = np.array([0.0, 0.0, 0.06,                       # v: rise slowly
 def build_grasp() -> tuple[Grasp, object]:
     """The ball and the two fingertips; contacts 110° apart in longitude, facing the viewer."""
     fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2), name=f)
+    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2), name=f)
                 for f in ("left", "right")]
     grasp = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     # eta = (u_o, v_o, u_f, v_f, psi); v_o is minus the longitude on the ball.

@@ -40,7 +40,7 @@ import numpy as np
 from dexkin import DexkinError
 from dexkin.analysis import solve_inverse
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import Friction, Grasp, GraspContact, GraspState
+from dexkin.grasp import Friction, Grasp, GraspState, SurfaceContact
 from dexkin.lie import se3
 from dexkin.stability import (
     ContactFrictionModel,
@@ -61,7 +61,7 @@ STRATEGIES = ("minimum_norm", "dextrous")
 def section3_grasp() -> tuple[Grasp, GraspState]:
     """The paper's grasp: two free spherical fingertips on a unit ball, pure rolling."""
     fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2), friction=FRICTION)
+    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2), friction=FRICTION)
                 for f in ("left", "right")]
     grasp = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     eta = np.array([[0, 0, 0, 0, 0], [0, 2 * np.pi / 3, 0, 0, 0]], float)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from dexkin.fingers import FreeFinger, Joint, SerialChain
-from dexkin.grasp import Grasp, GraspContact, GraspState
+from dexkin.grasp import Grasp, GraspState, SurfaceContact
 from dexkin.lie import se3
 from dexkin.surfaces import Ellipsoid, Sphere, Torus
 
@@ -31,8 +31,8 @@ def articulated_grasp() -> tuple[Grasp, np.ndarray, np.ndarray]:
     fingers = [six_joint_finger("arm", -0.2), FreeFinger("tip")]
     tip_pose = se3.from_rotation_translation(np.eye(3), [0, 0, 0.02])
     contacts = [
-        GraspContact("arm", "pure_rolling", surface=Torus(0.05, 0.02), surface_pose=tip_pose),
-        GraspContact("tip", "rolling", surface=Sphere(0.03)),
+        SurfaceContact("arm", "pure_rolling", surface=Torus(0.05, 0.02), surface_pose=tip_pose),
+        SurfaceContact("tip", "rolling", surface=Sphere(0.03)),
     ]
     obj_surf_pose = se3.exp(np.array([0.01, 0.0, -0.02, 0.1, 0.2, 0.0]))
     grasp = Grasp(fingers, contacts, object_surface=Ellipsoid(0.12, 0.1, 0.08),
@@ -66,7 +66,7 @@ def section3_grasp():
     """The paper's Section 3 grasp: a unit ball, two free spherical fingertips (radius 0.2),
     pure rolling, contacts at α_o = (0, 0) and (0, 2π/3); returns (grasp, state)."""
     fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
+    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     eta = np.array([[0, 0, 0, 0, 0], [0, 2 * np.pi / 3, 0, 0, 0]], float)
     return g, g.state(np.eye(4), eta=eta)
@@ -82,7 +82,7 @@ def three_joint_hand():
         R = np.eye(3) if x < 0 else np.diag([-1.0, -1.0, 1.0])
         fingers.append(SerialChain(joints, base=se3.from_rotation_translation(R, [x, 0, 0]),
                                    name=f"f{i}"))
-        contacts.append(GraspContact(f"f{i}", "pure_rolling", surface=Sphere(0.2)))
+        contacts.append(SurfaceContact(f"f{i}", "pure_rolling", surface=Sphere(0.2)))
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     return g, g.state(np.eye(4), [np.zeros(3), np.zeros(3)])
 
@@ -91,7 +91,7 @@ def two_fingertip_ball():
     """A unit ball between two free spherical fingertips (radius 0.2), pure rolling, at a
     generic contact configuration; returns (grasp, state)."""
     fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
+    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("left", "right")]
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.2, 2.5, 0.1, -0.4, 0.7]])
     return g, g.state(np.eye(4), eta=eta)

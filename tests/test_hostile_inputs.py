@@ -606,12 +606,14 @@ def _grasp_cases() -> list[Case]:
     cases = [
         C("grasp.Friction", gr.Friction, 0.5, 0.01),
         C("grasp.frame_from_normal", gr.frame_from_normal, [0.1, 0.2, 0.3], [0.0, 0.6, 0.8]),
-        C("grasp.GraspContact", gr.GraspContact, "tip", "rolling", None, None, np.eye(4),
-          [0.1, 0.0, 0.0], [0.0, 0.0, 1.0], mutate=(1, 5, 6), unbatched=(5, 6)),
-        C("grasp.GraspContact.surface_pose", lambda g: gr.GraspContact(
+        C("grasp.PointContact", gr.PointContact, "tip", "rolling",
+          [0.1, 0.0, 0.0], [0.0, 0.0, 1.0], mutate=(1, 2, 3), unbatched=(2, 3)),
+        C("grasp.SurfaceContact.surface_pose", lambda g: gr.SurfaceContact(
             "tip", "rolling", surface=Sphere(0.2), surface_pose=g), np.eye(4)),
+        C("grasp.GraspContact.frame_in_link",
+          gr.SurfaceContact("tip", "rolling", surface=Sphere(0.2)).frame_in_link, [0.1, 0.2]),
         C("grasp.Grasp", gr.Grasp, [FreeFinger("tip")],
-          [gr.GraspContact("tip", "rolling", surface=Sphere(0.2))], Sphere(1.0), np.eye(4),
+          [gr.SurfaceContact("tip", "rolling", surface=Sphere(0.2))], Sphere(1.0), np.eye(4),
           unbatched=(3,)),
     ]
     for nm, (g, st) in _grasps().items():

@@ -15,7 +15,7 @@ from dexkin.analysis import (
 )
 from dexkin.exceptions import DexkinError, ShapeError
 from dexkin.fingers import Joint, SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
 from dexkin.surfaces import Sphere
 from helpers import advance, articulated_grasp, section3_grasp, three_joint_hand
@@ -111,7 +111,7 @@ def test_forward_names_the_one_breaking_contact() -> None:
     names = ("a", "b", "c")
     models = ("fixed", "fixed", "pure_rolling")
     g = Grasp([FreeFinger(n) for n in names],
-              [GraspContact(n, m, surface=Sphere(0.2)) for n, m in zip(names, models, strict=True)],
+              [SurfaceContact(n, m, Sphere(0.2)) for n, m in zip(names, models, strict=True)],
               object_surface=Sphere(1.0))
     eta = np.array([[0, v, 0, 0, 0] for v in (0, 2 * np.pi / 3, 4 * np.pi / 3)], float)
     kin = g.kinematics(g.state(np.eye(4), eta=eta))
@@ -151,7 +151,7 @@ def test_redundant_fingers_are_not_unique_and_give_internal_motions() -> None:
         R = np.eye(3) if x < 0 else np.diag([-1.0, -1.0, 1.0])
         return SerialChain(joints, base=se3.from_rotation_translation(R, [x, 0, 0]), name=name)
     g = Grasp([finger("a", 1.2), finger("b", -1.2)],
-              [GraspContact(n, "pure_rolling", surface=Sphere(0.2)) for n in ("a", "b")],
+              [SurfaceContact(n, "pure_rolling", surface=Sphere(0.2)) for n in ("a", "b")],
               object_surface=Sphere(1.0))
     st = g.state(np.eye(4), [np.zeros(7), np.zeros(7)])
     kin = g.kinematics(st)

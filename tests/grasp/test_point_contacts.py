@@ -8,7 +8,7 @@ import pytest
 from dexkin.analysis import classify
 from dexkin.exceptions import ClosureError, DexkinError, MissingGeometryError
 from dexkin.fingers import FreeFinger, Joint, SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, PointContact, SurfaceContact
 from dexkin.grasp.contacts import frame_from_normal
 from dexkin.lie import se3
 from dexkin.surfaces import Sphere
@@ -21,7 +21,7 @@ def fingertips_on_sphere(directions, model: str):
     for i, d in enumerate(directions):
         d = np.asarray(d, float) / np.linalg.norm(d)
         fingers.append(FreeFinger(f"f{i}"))
-        contacts.append(GraspContact(f"f{i}", model, point=[0, 0, 0], normal=[0, 0, 1]))
+        contacts.append(PointContact(f"f{i}", model, point=[0, 0, 0], normal=[0, 0, 1]))
         poses.append(frame_from_normal(d, -d))  # at the surface point, z pointing inward
     return Grasp(fingers, contacts), poses
 
@@ -73,7 +73,7 @@ def test_hyperstatic_with_underactuated_fingers(axis, hyperstatic) -> None:
         base = se3.from_rotation_translation(np.eye(3), [2 * x, 0, 0])
         fingers.append(SerialChain([Joint("prismatic", axis)], name=f"f{i}", base=base,
                                    tip=se3.from_rotation_translation(np.eye(3), [-x, 0, 0])))
-        contacts.append(GraspContact(f"f{i}", "point_with_friction", point=[0, 0, 0],
+        contacts.append(PointContact(f"f{i}", "point_with_friction", point=[0, 0, 0],
                                      normal=[-x, 0, 0]))
     g = Grasp(fingers, contacts)
     kin = g.kinematics(g.state(np.eye(4), [np.zeros(1), np.zeros(1)]))
@@ -93,18 +93,18 @@ def test_point_contacts_have_no_J_oc() -> None:
 
 def test_grasp_definition_errors() -> None:
     with pytest.raises(DexkinError, match=r"names finger 'nope'; known fingers: \['a'\]"):
-        Grasp([FreeFinger("a")], [GraspContact("nope", "soft_finger", point=[0, 0, 0],
+        Grasp([FreeFinger("a")], [PointContact("nope", "soft_finger", point=[0, 0, 0],
                                                normal=[0, 0, 1])])
     with pytest.raises(DexkinError, match="object has no surface"):
-        Grasp([FreeFinger("a")], [GraspContact("a", "pure_rolling", surface=Sphere(0.1))])
+        Grasp([FreeFinger("a")], [SurfaceContact("a", "pure_rolling", surface=Sphere(0.1))])
     with pytest.raises(DexkinError, match="normal must be non-zero"):
-        GraspContact("a", "soft_finger", point=[0, 0, 0], normal=[0, 0, 0])
+        PointContact("a", "soft_finger", point=[0, 0, 0], normal=[0, 0, 0])
     with pytest.raises(DexkinError, match="unknown contact model 'sticky'"):
-        GraspContact("a", "sticky", point=[0, 0, 0], normal=[0, 0, 1])
+        PointContact("a", "sticky", point=[0, 0, 0], normal=[0, 0, 1])
 
 
 def test_closure_violation_is_reported_with_its_residual() -> None:
-    g = Grasp([FreeFinger("a")], [GraspContact("a", "pure_rolling", surface=Sphere(0.2))],
+    g = Grasp([FreeFinger("a")], [SurfaceContact("a", "pure_rolling", surface=Sphere(0.2))],
               object_surface=Sphere(1.0))
     wrong_pose = se3.from_rotation_translation(np.eye(3), [1.5, 0, 0])  # 0.3 too far
     with pytest.raises(ClosureError, match=r"closure constraint \(5\) is violated .* residual"):

@@ -9,7 +9,7 @@ import pytest
 
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.physics import compare_with_pinocchio, replay_mujoco
 from dexkin.surfaces import Sphere
 from dexkin.trajectory import Trajectory
@@ -30,7 +30,7 @@ def without(monkeypatch):
 
 def test_missing_mujoco(without) -> None:
     without("mujoco")
-    g = Grasp([FreeFinger("f")], [GraspContact("f", "pure_rolling", surface=Sphere(0.01))],
+    g = Grasp([FreeFinger("f")], [SurfaceContact("f", "pure_rolling", surface=Sphere(0.01))],
               object_surface=Sphere(0.03))
     n = 2
     tr = Trajectory(t=np.arange(n, dtype=float), theta=np.zeros((n, 0)),

@@ -18,7 +18,7 @@ import pytest
 
 from dexkin.contact import ContactPair
 from dexkin.fingers import FreeFinger, SerialChain
-from dexkin.grasp import Friction, Grasp, GraspContact, GraspState
+from dexkin.grasp import Friction, Grasp, GraspState, SurfaceContact
 from dexkin.lie import se3, so3
 from dexkin.planning import (
     Goal,
@@ -116,8 +116,8 @@ def ball_under_flat_finger(mu: float | None = None) -> tuple[Grasp, GraspState]:
     rolling; listed table first (the order the constructive planner used to need)."""
     fr = None if mu is None else Friction(mu, torsional=0.02)
     g = Grasp([SerialChain([], name="table"), FreeFinger("finger")],
-              [GraspContact("table", "pure_rolling", surface=Plane(), friction=fr),
-               GraspContact("finger", "pure_rolling", surface=Plane(), friction=fr)],
+              [SurfaceContact("table", "pure_rolling", surface=Plane(), friction=fr),
+               SurfaceContact("finger", "pure_rolling", surface=Plane(), friction=fr)],
               object_surface=Sphere(RHO))
     eta0 = np.array([0.3, -0.4, 0.0, 0.0, 0.2])
     g_po = ContactPair(Sphere(RHO), Plane()).g_fo(eta0)
@@ -158,8 +158,8 @@ def test_ball_on_a_plane_needs_one_table_and_one_flat_free_finger_in_any_order()
     """What is refused stays refused in every order: two tables, two free fingers."""
     g, _ = ball_under_flat_finger()
     table, free = g.contacts
-    table2 = GraspContact("t2", "pure_rolling", surface=Plane())
-    free2 = GraspContact("f2", "pure_rolling", surface=Plane())
+    table2 = SurfaceContact("t2", "pure_rolling", surface=Plane())
+    free2 = SurfaceContact("f2", "pure_rolling", surface=Plane())
     for contacts, fingers in (([table, table2], [g.fingers[0], SerialChain([], name="t2")]),
                               ([free, free2], [g.fingers[1], FreeFinger("f2")])):
         for order in ((0, 1), (1, 0)):
@@ -250,7 +250,7 @@ def friction_ball() -> tuple[Grasp, GraspState]:
     rolling with friction (force closure)."""
     fr = Friction(0.5, torsional=0.02)
     g = Grasp([FreeFinger("left"), FreeFinger("right")],
-              [GraspContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
+              [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
                for f in ("left", "right")], object_surface=Sphere(1.0))
     eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.1, np.pi, 0.1, -0.4, 0.3]])
     return g, g.state(np.eye(4), eta=eta)

@@ -7,7 +7,7 @@ import pytest
 
 from dexkin.contact import ContactPair
 from dexkin.fingers import SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.planning import (
     Goal,
     PlanningError,
@@ -23,7 +23,7 @@ from trajectory.test_simulate import ball_on_table
 
 def ball_on_fixed_ball(r_obj: float, r_fixed: float):
     g = Grasp([SerialChain([], name="base")],
-              [GraspContact("base", "pure_rolling", surface=Sphere(r_fixed))],
+              [SurfaceContact("base", "pure_rolling", surface=Sphere(r_fixed))],
               object_surface=Sphere(r_obj))
     eta0 = np.array([[0.3, 0.2, 0.4, -0.1, 0.5]])
     st = g.state(ContactPair(Sphere(r_obj), Sphere(r_fixed)).g_fo(eta0[0]), [np.zeros(0)],

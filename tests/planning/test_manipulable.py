@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import Friction, Grasp, GraspContact
+from dexkin.grasp import Friction, Grasp, SurfaceContact
 from dexkin.lie import se3
 from dexkin.planning.goal import Goal, PlanningError, Tolerance
 from dexkin.planning.manipulable import plan_manipulable
@@ -43,7 +43,7 @@ def test_contact_only_goal_keeps_the_object_still() -> None:
 def _friction_ball(eta):
     fr = Friction(0.5, torsional=0.02)
     fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
+    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
                 for f in ("left", "right")]
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     return g, g.state(np.eye(4), eta=np.asarray(eta, float))

@@ -10,7 +10,7 @@ from scipy.optimize import linprog
 
 from dexkin.exceptions import DexkinError, FrictionModelError, LinearProgramError
 from dexkin.fingers import FreeFinger, Joint, SerialChain
-from dexkin.grasp import Friction, Grasp, GraspContact, frame_from_normal
+from dexkin.grasp import Friction, Grasp, PointContact, frame_from_normal
 from dexkin.lie import se3
 from dexkin.stability import (
     ContactFrictionModel,
@@ -32,7 +32,7 @@ def point_grasp(points, inward_normals, model: str, friction: Friction | None = 
     tip = se3.inverse(frame_from_normal([0, 0, 0], [0, 0, 1]))
     for i, (p, n) in enumerate(zip(points, inward_normals, strict=True)):
         fingers.append(FreeFinger(f"f{i}"))
-        contacts.append(GraspContact(f"f{i}", model, point=[0, 0, 0], normal=[0, 0, 1],
+        contacts.append(PointContact(f"f{i}", model, point=[0, 0, 0], normal=[0, 0, 1],
                                      friction=friction))
         poses.append(frame_from_normal(p, n) @ tip)
     g = Grasp(fingers, contacts)
@@ -367,7 +367,7 @@ def test_rank_and_null_space_conditions_are_reported() -> None:
         base = se3.from_rotation_translation(np.eye(3), [2 * x, 0, 0])
         fingers.append(SerialChain([Joint("prismatic", [0, 1, 0])], name=f"f{i}", base=base,
                                    tip=se3.from_rotation_translation(np.eye(3), [-x, 0, 0])))
-        contacts.append(GraspContact(f"f{i}", "point_with_friction", point=[0, 0, 0],
+        contacts.append(PointContact(f"f{i}", "point_with_friction", point=[0, 0, 0],
                                      normal=[-x, 0, 0], friction=Friction(0.5)))
     g = Grasp(fingers, contacts)
     kin = g.kinematics(g.state(np.eye(4), [np.zeros(1), np.zeros(1)]))

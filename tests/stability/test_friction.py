@@ -7,7 +7,7 @@ import pytest
 
 from dexkin.contact.models import ContactModel
 from dexkin.exceptions import FrictionModelError
-from dexkin.grasp import Friction, GraspContact
+from dexkin.grasp import Friction, GraspContact, SurfaceContact
 from dexkin.stability import (
     ContactFrictionModel,
     cone_distance,
@@ -19,7 +19,7 @@ from dexkin.surfaces import Sphere
 
 
 def contact(model: str, friction: Friction | None = None) -> GraspContact:
-    return GraspContact("f", model, surface=Sphere(0.1), friction=friction)
+    return SurfaceContact("f", model, surface=Sphere(0.1), friction=friction)
 
 
 @pytest.mark.parametrize(("model", "kind", "dim"), [
@@ -64,7 +64,7 @@ def test_missing_and_unsupported_friction() -> None:
         ContactFrictionModel.from_contact(contact("sliding", Friction(0.5)))
     custom = ContactModel.from_free_velocities("spin_only", ("wz",))
     with pytest.raises(FrictionModelError, match=r"no friction model covers"):
-        ContactFrictionModel.from_contact(GraspContact("f", custom, surface=Sphere(0.1)))
+        ContactFrictionModel.from_contact(SurfaceContact("f", custom, surface=Sphere(0.1)))
     with pytest.raises(FrictionModelError, match=r"unknown friction kind 'sticky'; expected"):
         ContactFrictionModel("sticky")
     with pytest.raises(FrictionModelError, match=r"mu must be a finite number ≥ 0; got -0.1"):

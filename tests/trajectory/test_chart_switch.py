@@ -17,7 +17,7 @@ import pytest
 from dexkin.contact import ContactPair
 from dexkin.exceptions import ClosureError
 from dexkin.fingers import SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
 from dexkin.surfaces import Ellipsoid, Plane, Spheroid, TransformedSurface
 from dexkin.trajectory import SimulationOptions, simulate
@@ -34,7 +34,7 @@ ON_BODY_TOL = 1e-9
 
 def ellipsoid_on_table(obj: Ellipsoid, u0: float = 1.0, v0: float = 0.3):
     g = Grasp([SerialChain([], name="table")],
-              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=obj)
+              [SurfaceContact("table", "pure_rolling", surface=Plane())], object_surface=obj)
     eta0 = np.array([[u0, v0, 0.0, 0.0, 0.0]])
     st = g.state(ContactPair(obj, Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
     return g, st

@@ -8,7 +8,7 @@ import pytest
 from dexkin.contact import ContactPair
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import FreeFinger, Joint, SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3, so3
 from dexkin.surfaces import Plane, Sphere
 from dexkin.trajectory import SimulationOptions, Trajectory, simulate
@@ -19,7 +19,7 @@ def ball_on_table(rho: float, u0: float):
     """A ball (the object) on a fixed table (a finger with no joints) at the palm origin, its
     contact at latitude u0 on the ball."""
     g = Grasp([SerialChain([], name="table")],
-              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=Sphere(rho))
+              [SurfaceContact("table", "pure_rolling", Plane())], object_surface=Sphere(rho))
     eta0 = np.array([[u0, 0.0, 0.0, 0.0, 0.0]])
     st = g.state(ContactPair(Sphere(rho), Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
     return g, st
@@ -90,8 +90,8 @@ def test_joint_limit_event_fires_at_the_right_time() -> None:
                          base=se3.from_rotation_translation(np.diag([-1.0, -1.0, 1.0]),
                                                             [1.2, 0, 0]))
     g = Grasp([slider, FreeFinger("free")],
-              [GraspContact("slider", "pure_rolling", surface=Sphere(0.2)),
-               GraspContact("free", "pure_rolling", surface=Sphere(0.2))],
+              [SurfaceContact("slider", "pure_rolling", surface=Sphere(0.2)),
+               SurfaceContact("free", "pure_rolling", surface=Sphere(0.2))],
               object_surface=Sphere(1.0))
     st = g.state(np.eye(4), [np.zeros(1), None],
                  eta=np.array([[0, 0, 0, 0, 0], [0, np.pi, 0, 0, 0.3]], float))
@@ -180,7 +180,7 @@ def test_domain_event_fires_when_a_contact_reaches_the_edge_of_its_chart() -> No
         ["0.5*cos(u)*cos(v)", "-0.5*cos(u)*sin(v)", "0.5*sin(u)"],
         domain=ChartDomain(u_bounds=(-1.0, 1.0), v_bounds=(-1.0, 1.0)), length_scale=0.5)
     g = Grasp([SerialChain([], name="table")],
-              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=cap)
+              [SurfaceContact("table", "pure_rolling", surface=Plane())], object_surface=cap)
     eta0 = np.array([[0.2, 0.0, 0.0, 0.0, 0.0]])
     st = g.state(ContactPair(cap, Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
     tr = simulate(g, st, "grasp_adjustment", [0.0, 1.0], 2.0, options=SimulationOptions(steps=20))
@@ -197,7 +197,7 @@ def test_force_closure_lost_event_at_the_boundary() -> None:
 
     fr = Friction(float(np.tan(np.pi / 6)), 0.05)
     g = Grasp([FreeFinger("left"), FreeFinger("right")],
-              [GraspContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
+              [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2), friction=fr)
                for f in ("left", "right")], object_surface=Sphere(1.0))
     st = g.state(np.eye(4), eta=np.array([[0, 0, 0, 0, 0], [0, 2.2, 0, 0, 0]], float))
     tr = simulate(g, st, "object", [0.0, 1.0, 0.0, 0.0, 0.0, -1.0], 4.0,
@@ -222,8 +222,8 @@ def test_singular_event_when_a_wrist_aligns_its_axes() -> None:
     th0 = np.array([0.0, 0.3, 0.0])
     c = wrist.forward_kinematics(th0)[:3, 3] + np.array([1.1, 0.0, 0.0])
     g = Grasp([wrist, FreeFinger("free")],
-              [GraspContact("wrist", "pure_rolling", surface=Sphere(0.1)),
-               GraspContact("free", "pure_rolling", surface=Sphere(0.2))],
+              [SurfaceContact("wrist", "pure_rolling", surface=Sphere(0.1)),
+               SurfaceContact("free", "pure_rolling", surface=Sphere(0.2))],
               object_surface=Sphere(1.0))
     st = g.state(se3.from_rotation_translation(np.eye(3), c),
                  [th0, se3.from_rotation_translation(np.eye(3), c + [1.2, 0.0, 0.0])])
@@ -251,7 +251,7 @@ def test_force_closure_lost_event_when_the_rank_fails_inside_the_cones() -> None
 
     fr = Friction(0.8)
     g = Grasp([FreeFinger("left"), FreeFinger("right")],
-              [GraspContact(f, "point_with_friction", surface=Sphere(0.2), friction=fr)
+              [SurfaceContact(f, "point_with_friction", surface=Sphere(0.2), friction=fr)
                for f in ("left", "right")], object_surface=Sphere(1.0))
     st = g.state(np.eye(4), eta=np.array([[0, 0, 0, 0, 0], [0, np.pi, 0, 0, 0]], float))
     res = force_closure(g.kinematics(st))

@@ -10,7 +10,7 @@ import pytest
 
 from dexkin import DexkinError
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.surfaces import Sphere
 from dexkin.trajectory import SimulationOptions, simulate
 
@@ -26,7 +26,7 @@ def test_importing_dexkin_viz_does_not_import_matplotlib_or_pillow() -> None:
 @pytest.fixture
 def small_trajectory():
     fingers = [FreeFinger("a"), FreeFinger("b")]
-    contacts = [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")]
+    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")]
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     st = g.state(np.eye(4), eta=np.array([[0.0, 0.0, 0, 0, 0], [0.0, 2.0, 0, 0, 0]]))
     tr = simulate(g, st, "dextrous", np.r_[np.zeros(5), 0.3, np.zeros(4)], 0.1,

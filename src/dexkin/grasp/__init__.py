@@ -1,8 +1,14 @@
 """Hands and grasps: fingers on a palm, an object, contacts; states (θ, g_po, η); the matrices."""
 
-from dexkin.grasp.contacts import Friction, GraspContact, frame_from_normal
+from dexkin.grasp.contacts import (
+    Friction,
+    GraspContact,
+    PointContact,
+    SurfaceContact,
+    frame_from_normal,
+)
 from dexkin.grasp.conversions import PalmAxes, to_blockwise, to_palm_axes
 from dexkin.grasp.grasp import Grasp, GraspKinematics, GraspState
 
 __all__ = ["Friction", "Grasp", "GraspContact", "GraspKinematics", "GraspState", "PalmAxes",
-           "frame_from_normal", "to_blockwise", "to_palm_axes"]
+           "PointContact", "SurfaceContact", "frame_from_normal", "to_blockwise", "to_palm_axes"]

@@ -1,12 +1,14 @@
 """Contacts of a grasp: which finger link touches the object, how, and with what friction.
 
-A contact is either
+A contact (:class:`GraspContact`) is one of two types:
 
-* a **surface contact**: a finger surface attached to a link (with a constant offset
-  ``g_link_surface``) touching the object's surface; its configuration is η = (α_o, α_f, ψ); or
-* a **point contact**: a point and a normal fixed on a link, with no surface geometry — the
-  classic grasp-analysis input.  The grasp map G and hand Jacobian J_h need only these; anything
-  that needs curvature (J_c, J_oc, Montana's equations) raises :class:`MissingGeometryError`.
+* a **surface contact** (:class:`SurfaceContact`): a finger surface attached to a link (with a
+  constant offset ``g_link_surface``) touching the object's surface; its configuration is
+  η = (α_o, α_f, ψ); or
+* a **point contact** (:class:`PointContact`): a point and a normal fixed on a link, with no
+  surface geometry — the classic grasp-analysis input.  The grasp map G and hand Jacobian J_h
+  need only these; anything that needs curvature (J_c, J_oc, Montana's equations) raises
+  :class:`MissingGeometryError`.
 
 The contact frame C_f of a point contact has its origin at the point and z along the normal;
 the normal points **into the object** (it is the finger's outward normal, the direction of the
@@ -15,12 +17,16 @@ normal force on the object).  Its x axis is the given ``tangent``, or else the u
 normal are given in — and y = z × x.  The frame is then fixed to the link.  (Scenario files give
 point contacts in the finger's base frame at θ = 0; the loader applies the rule there and passes
 the resulting x axis as ``tangent``.)
+
+Code that handles both asks ``isinstance(c, SurfaceContact)`` or the class constant
+``c.has_surface`` (which type checkers narrow on); a point contact's ``surface`` is None.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import cast
+from abc import ABC, abstractmethod
+from dataclasses import KW_ONLY, dataclass, field
+from typing import ClassVar, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,11 +40,12 @@ from dexkin._validation import (
     guard_numerics,
 )
 from dexkin.contact.models import ContactModel, get_contact_model
-from dexkin.exceptions import DexkinError, FrictionModelError, ShapeError
+from dexkin.exceptions import ArgumentError, FrictionModelError, ShapeError
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 
-__all__ = ["MIN_NORMAL_NORM", "TANGENT_TOL", "Friction", "GraspContact", "frame_from_normal"]
+__all__ = ["MIN_NORMAL_NORM", "TANGENT_TOL", "Friction", "GraspContact", "PointContact",
+           "SurfaceContact", "frame_from_normal"]
 
 F = NDArray[np.float64]
 
@@ -108,110 +115,188 @@ def frame_from_normal(point: ArrayLike, normal: ArrayLike) -> F:
     return se3.from_rotation_translation(np.stack([x, y, z], axis=-1), p)
 
 
+_ABSTRACT_MESSAGE = (
+    "GraspContact is the common base of the two kinds of contact; construct a "
+    "SurfaceContact(finger, model, surface, ...) (a finger surface touching the object) or a "
+    "PointContact(finger, model, point, normal, ...) (a point and a normal fixed on a link)")
+
+
 @dataclass(frozen=True, eq=False)
-class GraspContact:
-    """One contact of a grasp.
+class GraspContact(ABC):
+    """One contact of a grasp: the fields and behaviour both kinds share.
+
+    The two kinds are :class:`SurfaceContact` and :class:`PointContact`; ``GraspContact`` itself
+    is not constructed (calling it raises ``TypeError`` naming the two), but
+    ``isinstance(c, GraspContact)`` holds for both.  Contacts compare by identity.
 
     Attributes:
         finger: name of the finger that makes it.
         model: contact model (or its name): its J_gc gives the contact's columns of J_oc and
             its constraint rows the transmitted wrenches of G.
         link: the finger link carrying the contact (None: the tip frame; see
-            :class:`~dexkin.fingers.SerialChain` for link numbering).
-        surface: the finger's surface in its own frame (surface contacts).
-        surface_pose: ``(4, 4)`` pose of the surface's frame in the link frame.
-        point: ``(3,)`` contact point in the link frame (point contacts).
-        normal: ``(3,)`` unit normal into the object, in the link frame (point contacts).
-        friction: optional friction data.
-        name: optional label.
-        object_chart: optional chart of the object's surface used for this contact's α_o (the
-            same surface in the same frame, e.g. ``object_surface.second_chart()`` away from a
-            pole); default: the grasp's object surface.
-        tangent: ``(3,)`` x axis of the contact frame in the link frame (point contacts only;
-            perpendicular to the normal, any length); default: the rule of
-            :func:`frame_from_normal` applied to point and normal in the link frame.
+            :class:`~dexkin.fingers.SerialChain` for link numbering).  Keyword only.
+        friction: optional friction data.  Keyword only.
+        name: optional label.  Keyword only.
+        has_surface: True for a :class:`SurfaceContact` (η defined), False for a
+            :class:`PointContact` (a class constant; read only).
     """
 
     finger: str
     model: ContactModel
+    _: KW_ONLY
     link: int | None = None
-    surface: Surface | None = None
-    surface_pose: F = field(default_factory=lambda: np.eye(4))
-    point: F | None = None
-    normal: F | None = None
     friction: Friction | None = None
     name: str | None = None
-    object_chart: Surface | None = None
-    tangent: F | None = None
+
+    has_surface: ClassVar[bool]
+
+    def __new__(cls, *args: object, **kwargs: object) -> GraspContact:  # noqa: D102
+        if cls is GraspContact:
+            raise TypeError(_ABSTRACT_MESSAGE)
+        return super().__new__(cls)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "model", get_contact_model(self.model))
-        label = self.name or f"contact on finger {self.finger!r}"
-        if self.surface is not None:
-            if self.point is not None or self.normal is not None:
-                raise DexkinError(f"{label}: give a surface or a point and normal, not both")
-            if not isinstance(self.surface, Surface):
-                raise DexkinError(f"{label}: surface must be a dexkin Surface; got "
-                                  f"{type(self.surface).__name__}")
-            object.__setattr__(self, "surface_pose",
-                               se3.check_transform(self.surface_pose, f"{label}: surface_pose"))
-            if self.tangent is not None:
-                raise DexkinError(f"{label}: a tangent is for point contacts (a surface "
-                                  "contact's axes are its Gauss frame); got one with a surface")
-        else:
-            if self.point is None or self.normal is None:
-                raise DexkinError(f"{label}: needs a finger surface, or a point and a normal")
-            p = as_float_array(self.point, (3,), f"{label}: point", batch=False)
-            n = as_float_array(self.normal, (3,), f"{label}: normal", batch=False)
-            big = float(np.max(np.abs(n)))  # the norm as big·‖n/big‖: no overflow
-            unit = n / big if big > 0 else n
-            nn = big * float(np.linalg.norm(unit))
-            if nn < MIN_NORMAL_NORM:
-                raise DexkinError(f"{label}: normal must be non-zero; got {n.tolist()}")
-            object.__setattr__(self, "point", p)
-            object.__setattr__(self, "normal", unit / np.linalg.norm(unit))
-            if self.tangent is not None:
-                object.__setattr__(self, "tangent", self._unit_tangent(label))
-
-    def _unit_tangent(self, label: str) -> F:
-        """The given tangent as a unit vector perpendicular to the (unit) normal."""
-        t = as_float_array(cast(ArrayLike, self.tangent), (3,), f"{label}: tangent", batch=False)
-        n = np.asarray(self.normal)
-        big = float(np.max(np.abs(t)))
-        tt = t / big if big > 0 else t
-        tn = float(np.linalg.norm(tt))
-        if not big * tn >= MIN_NORMAL_NORM:
-            raise DexkinError(f"{label}: tangent must be non-zero; got {t.tolist()}")
-        tt = tt / tn
-        cos = float(tt @ n)
-        if abs(cos) > TANGENT_TOL:
-            raise DexkinError(
-                f"{label}: tangent must be perpendicular to the normal (|cos| ≤ {TANGENT_TOL:g});"
-                f" got tangent {t.tolist()}, normal {n.tolist()}, cos = {cos:.3g}")
-        x = tt - cos * n
-        return x / np.linalg.norm(x)
-
-    @property
-    def has_surface(self) -> bool:
-        """True for a surface contact (η defined), False for a point contact."""
-        return self.surface is not None
 
     @property
     def label(self) -> str:
         """The name, or a description, for messages."""
         return self.name or f"contact on finger {self.finger!r}"
 
+    @abstractmethod
     def frame_in_link(self, alpha_f: ArrayLike | None = None) -> F:
         """``g_{link c_f}`` ``(..., 4, 4)``: the contact frame C_f in the link frame.
 
-        For a surface contact it is the Gauss frame at ``alpha_f (..., 2)``.
+        Args:
+            alpha_f: ``(..., 2)`` finger-surface coordinates (surface contacts; ignored by a
+                point contact, whose frame is fixed).
         """
+
+
+@dataclass(frozen=True, eq=False)
+class SurfaceContact(GraspContact):
+    """A finger surface attached to a link, touching the object's surface; η = (α_o, α_f, ψ).
+
+    Constructed as ``SurfaceContact(finger, model, surface, *, link=None, friction=None,
+    name=None, surface_pose=I, object_chart=None)``.
+
+    Attributes:
+        surface: the finger's surface in its own frame.
+        surface_pose: ``(4, 4)`` pose of the surface's frame in the link frame
+            (``g_link_surface``).  Keyword only.
+        object_chart: optional chart of the object's surface used for this contact's α_o (the
+            same surface in the same frame, e.g. ``object_surface.second_chart()`` away from a
+            pole); default: the grasp's object surface.  Keyword only.
+
+    Raises:
+        ArgumentError: ``surface`` is None or not a dexkin Surface.
+        ShapeError, InvalidRotationError: ``surface_pose`` is not a rigid transform.
+        NotFoundError: an unknown contact-model name.
+    """
+
+    surface: Surface
+    _: KW_ONLY
+    surface_pose: F = field(default_factory=lambda: np.eye(4))
+    object_chart: Surface | None = None
+
+    has_surface: ClassVar[Literal[True]] = True
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        label = self.label
         if self.surface is None:
-            if self.tangent is None:
-                return frame_from_normal(self.point, self.normal)  # type: ignore[arg-type]
-            n, x = np.asarray(self.normal), np.asarray(self.tangent)
-            return se3.from_rotation_translation(
-                np.stack([x, np.cross(n, x), n], axis=-1), self.point)  # type: ignore[arg-type]
+            raise ArgumentError(f"{label}: needs a finger surface, or a point and a normal")
+        if not isinstance(self.surface, Surface):
+            raise ArgumentError(f"{label}: surface must be a dexkin Surface; got "
+                                f"{type(self.surface).__name__}")
+        object.__setattr__(self, "surface_pose",
+                           se3.check_transform(self.surface_pose, f"{label}: surface_pose"))
+
+    def frame_in_link(self, alpha_f: ArrayLike | None = None) -> F:
+        """``g_{link c_f}`` ``(..., 4, 4)``: the Gauss frame at ``alpha_f (..., 2)``, in the link.
+
+        Raises:
+            ArgumentError: ``alpha_f`` is None (a surface contact's frame moves with α_f).
+        """
         if alpha_f is None:
-            raise DexkinError(f"{self.label}: a surface contact's frame needs alpha_f")
+            raise ArgumentError(f"{self.label}: a surface contact's frame needs alpha_f")
         return self.surface_pose @ self.surface.contact_frame_pose(alpha_f)
+
+
+@dataclass(frozen=True, eq=False)
+class PointContact(GraspContact):
+    """A point and a normal fixed on a link, with no surface geometry (see the module doc).
+
+    Constructed as ``PointContact(finger, model, point, normal, *, link=None, friction=None,
+    name=None, tangent=None)``.  The grasp map G and hand Jacobian J_h need only these; anything
+    that needs curvature (J_c, J_oc, Montana's equations) raises :class:`MissingGeometryError`.
+
+    Attributes:
+        point: ``(3,)`` contact point in the link frame.
+        normal: ``(3,)`` unit normal into the object, in the link frame (any non-zero length
+            given; stored normalised).
+        tangent: ``(3,)`` x axis of the contact frame in the link frame (perpendicular to the
+            normal, any length; stored as a unit vector); default: the rule of
+            :func:`frame_from_normal` applied to point and normal in the link frame.  Keyword
+            only.
+        surface: always None (a point contact has no finger surface); a class constant.
+        object_chart: always None (no chart of the object either); a class constant.
+
+    Raises:
+        ArgumentError: a missing point or normal, a zero normal or tangent, a tangent not
+            perpendicular to the normal.
+        ShapeError: point, normal or tangent not ``(3,)`` finite reals.
+        NotFoundError: an unknown contact-model name.
+    """
+
+    point: F
+    normal: F
+    _: KW_ONLY
+    tangent: F | None = None
+
+    has_surface: ClassVar[Literal[False]] = False
+    surface: ClassVar[None] = None
+    object_chart: ClassVar[None] = None
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        label = self.label
+        if self.point is None or self.normal is None:
+            raise ArgumentError(f"{label}: needs a finger surface, or a point and a normal")
+        p = as_float_array(self.point, (3,), f"{label}: point", batch=False)
+        n = as_float_array(self.normal, (3,), f"{label}: normal", batch=False)
+        big = float(np.max(np.abs(n)))  # the norm as big·‖n/big‖: no overflow
+        unit = n / big if big > 0 else n
+        nn = big * float(np.linalg.norm(unit))
+        if nn < MIN_NORMAL_NORM:
+            raise ArgumentError(f"{label}: normal must be non-zero; got {n.tolist()}")
+        object.__setattr__(self, "point", p)
+        object.__setattr__(self, "normal", unit / np.linalg.norm(unit))
+        if self.tangent is not None:
+            object.__setattr__(self, "tangent", self._unit_tangent(label))
+
+    def _unit_tangent(self, label: str) -> F:
+        """The given tangent as a unit vector perpendicular to the (unit) normal."""
+        t = as_float_array(cast(ArrayLike, self.tangent), (3,), f"{label}: tangent", batch=False)
+        n = self.normal
+        big = float(np.max(np.abs(t)))
+        tt = t / big if big > 0 else t
+        tn = float(np.linalg.norm(tt))
+        if not big * tn >= MIN_NORMAL_NORM:
+            raise ArgumentError(f"{label}: tangent must be non-zero; got {t.tolist()}")
+        tt = tt / tn
+        cos = float(tt @ n)
+        if abs(cos) > TANGENT_TOL:
+            raise ArgumentError(
+                f"{label}: tangent must be perpendicular to the normal (|cos| ≤ {TANGENT_TOL:g});"
+                f" got tangent {t.tolist()}, normal {n.tolist()}, cos = {cos:.3g}")
+        x = tt - cos * n
+        return x / np.linalg.norm(x)
+
+    def frame_in_link(self, alpha_f: ArrayLike | None = None) -> F:
+        """``g_{link c_f}`` ``(4, 4)``: the fixed contact frame (``alpha_f`` is ignored)."""
+        if self.tangent is None:
+            return frame_from_normal(self.point, self.normal)
+        n, x = self.normal, self.tangent
+        return se3.from_rotation_translation(np.stack([x, np.cross(n, x), n], axis=-1),
+                                             self.point)

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._validation import as_float_array, cross
 from dexkin.exceptions import DexkinError, ShapeError
 from dexkin.fingers import SerialChain
-from dexkin.grasp import Grasp
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 from dexkin.trajectory import Trajectory
@@ -292,7 +292,7 @@ def contact_frames(traj: Trajectory, grasp: Grasp | None = None) -> F:
         return out
     for k, c in enumerate(grasp.contacts):
         g_pl = traj.tip_pose[:, k]
-        if c.surface is None:
+        if not isinstance(c, SurfaceContact):
             out[:, k] = g_pl @ c.frame_in_link()
             continue
         alpha = traj.eta[:, k, 2:4].copy()
