@@ -35,6 +35,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._numerics import IK_TOL
 from dexkin._validation import (
     as_float,
     as_float_array,
@@ -106,6 +107,14 @@ class Finger(ABC):
     :class:`SerialChain`, a pose ``(..., 4, 4)`` for a free fingertip.  A joint velocity has
     shape ``(..., dof)``.  ``link=None`` always means the fingertip frame.
 
+    What differs between kinds of finger is carried by methods, so that callers need no
+    ``isinstance`` tests: :attr:`config_is_pose` and :attr:`num_joints` (what a configuration
+    is), :meth:`check_config`, :meth:`check_contact_link`, :meth:`advance` (a configuration
+    moved by an increment of the inputs), :meth:`config_for_link_pose` (the configuration
+    that places a link at a pose) and, for serial chains, :attr:`serial_chain` and
+    :meth:`chain_arrays`.  The defaults here are those of a finger whose configuration is a
+    vector of ``dof`` joint values.
+
     Attributes:
         name: the finger's name.
     """
@@ -172,6 +181,27 @@ class Finger(ABC):
         broadcast_batch((J, 2), (td, 1), names=("theta", "theta_dot"))
         return np.einsum("...ij,...j->...i", J, td)
 
+    # ------------------------------------------------------------------ kind-specific behaviour
+
+    @property
+    def config_is_pose(self) -> bool:
+        """True when a configuration is the fingertip's pose ``(..., 4, 4)`` (a free fingertip).
+
+        Its velocity inputs are then the body twist and it moves by ``g · exp(ξ)``
+        (:meth:`advance`); False (the default) for a vector of joint values.
+        """
+        return False
+
+    @property
+    def num_joints(self) -> int:
+        """The number of joint values in a configuration: ``dof``, or 0 when it is a pose."""
+        return 0 if self.config_is_pose else self.dof
+
+    @property
+    def serial_chain(self) -> SerialChain | None:
+        """This finger as a :class:`SerialChain` (its joints, screws, tip), or None (default)."""
+        return None
+
     def chain_arrays(self, link: int | None = None) -> ChainArrays | None:
         """The serial chain moving ``link`` as arrays (:class:`ChainArrays`).
 
@@ -182,6 +212,62 @@ class Finger(ABC):
             ChainDefinitionError: for a link the finger does not have.
         """
         return None
+
+    @abstractmethod
+    def check_contact_link(self, link: object, label: str | None = None) -> None:
+        """Validate the link a contact is on (None is the fingertip).
+
+        Args:
+            link: the link number or None.
+            label: what the message names (e.g. ``"contact 0 (c0)"``); default the finger.
+
+        Raises:
+            ChainDefinitionError: for a link the finger has no contacts on.
+        """
+
+    def check_config(self, config: ArrayLike, label: str | None = None) -> F:
+        """A configuration ``(..., *config_shape)``, validated (shape, finiteness).
+
+        Args:
+            config: the configuration.
+            label: its name in the messages (default ``"configuration of finger '<name>'"``).
+
+        Raises:
+            ShapeError: for the wrong trailing shape or non-finite entries.
+        """
+        name = f"configuration of finger {self.name!r}" if label is None else label
+        return as_float_array(config, self.config_shape, name)
+
+    def advance(self, config: F, increment: F) -> F:
+        """The configuration moved by an input increment: ``config + increment`` (default).
+
+        The state update of an integrator (no validation: the caller's own arrays).
+
+        Args:
+            config: ``(..., *config_shape)``.
+            increment: ``(..., dof)`` the integrated inputs (joint displacements; a free
+                fingertip's body twist ξ, moving it to ``g · exp(ξ)``).
+        """
+        return config + increment
+
+    @abstractmethod
+    def config_for_link_pose(self, g_palm_link: ArrayLike, link: int | None = None, *,
+                             tol: float = IK_TOL, theta0: ArrayLike | None = None) -> F:
+        """The configuration that places ``link`` at the palm pose ``g_palm_link``.
+
+        Args:
+            g_palm_link: ``(..., 4, 4)`` the target pose of the link frame in the palm.
+            link: the link (None: the fingertip).
+            tol: the tolerance of an iterative solution (inverse kinematics).
+            theta0: ``(..., *config_shape)`` where an iterative solution starts (default
+                the zero configuration).
+
+        Returns:
+            ``(..., *config_shape)``.
+
+        Raises:
+            UnreachableError: when no configuration reaches the pose within tol.
+        """
 
     def _check_config(self, theta: ArrayLike) -> F:
         """Validate a configuration ``(..., *config_shape)``."""
@@ -353,23 +439,70 @@ class SerialChain(Finger):
         """
         return self._resolve_link(link)[1].copy()
 
+    @property
+    def full_chain(self) -> SerialChain:
+        """The chain of every moving joint, driven by ``coupling · θ`` (itself here)."""
+        return self
+
+    @property
+    def coupling(self) -> F:
+        """``(full_chain.dof, dof)`` the map from θ to the full chain's joint values (I here)."""
+        return np.eye(self.dof)
+
+    @property
+    def serial_chain(self) -> SerialChain:
+        """Itself."""
+        return self
+
     def chain_arrays(self, link: int | None = None) -> ChainArrays:
         """The chain from the base to ``link`` as :class:`ChainArrays`.
 
-        Its first k screws, ``I[:k]``, ``link_frame_at_zero(link)`` and ``base`` (k = n for
+        The first k screws of :attr:`full_chain`, the first k rows of :attr:`coupling`,
+        ``full_chain.link_frame_at_zero(link)`` and ``base`` (k = the full chain's dof for
         the tip, k = link otherwise).
 
         Raises:
             ChainDefinitionError: for a link the chain does not have.
         """
-        return self._chain_arrays(self, np.eye(self.dof), link)
-
-    def _chain_arrays(self, full: SerialChain, coupling: F, link: int | None) -> ChainArrays:
-        """ChainArrays of ``link`` on ``full`` driven by ``coupling`` (n_full, dof)."""
+        full = self.full_chain
         g0 = full.link_frame_at_zero(link)  # validates the link number
         nk = full.dof if link is None else int(link)
-        return ChainArrays(_read_only(full.screws[:nk]), _read_only(coupling[:nk]),
+        return ChainArrays(_read_only(full.screws[:nk]), _read_only(self.coupling[:nk]),
                            _read_only(g0), _read_only(self.base))
+
+    def check_contact_link(self, link: object, label: str | None = None) -> None:
+        """Validate a link number: None (the tip) or 0..num_links − 1 (``label`` unused).
+
+        Raises:
+            ChainDefinitionError: naming the valid links.
+        """
+        self._resolve_link(link)
+
+    def check_config(self, config: ArrayLike, label: str | None = None) -> F:
+        """Joint values ``(..., dof)``, validated.
+
+        The default label is ``"joint angles of finger '<name>'"``.
+
+        Raises:
+            ShapeError: for the wrong trailing shape or non-finite entries.
+        """
+        name = f"joint angles of finger {self.name!r}" if label is None else label
+        return as_float_array(config, (self.dof,), name)
+
+    def config_for_link_pose(self, g_palm_link: ArrayLike, link: int | None = None, *,
+                             tol: float = IK_TOL, theta0: ArrayLike | None = None) -> F:
+        """θ ``(..., dof)`` placing ``link`` at ``g_palm_link``: inverse kinematics.
+
+        :func:`~dexkin.fingers.inverse_kinematics` with ``raise_on_failure=True`` (joint limits
+        respected, from ``theta0``, default zeros).
+
+        Raises:
+            UnreachableError: when the target is not reached within tol.
+        """
+        from dexkin.fingers.ik import inverse_kinematics  # ik builds on this module
+
+        return inverse_kinematics(self, g_palm_link, link=link, theta0=theta0, tol=tol,
+                                  raise_on_failure=True).theta
 
     # ------------------------------------------------------------------ kinematics
 

@@ -12,6 +12,7 @@ import operator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._numerics import IK_TOL
 from dexkin._validation import as_float, as_float_array, broadcast_batch, guard_numerics
 from dexkin.exceptions import ChainDefinitionError
 from dexkin.fingers.chain import Finger
@@ -84,6 +85,49 @@ class FreeFinger(Finger):
 
     def _check_config(self, theta: ArrayLike) -> F:
         return se3.check_transform(theta, "pose")
+
+    # ------------------------------------------------------------------ kind-specific behaviour
+
+    @property
+    def config_is_pose(self) -> bool:
+        """True: a configuration is the fingertip pose ``g_palm_tip``."""
+        return True
+
+    def check_contact_link(self, link: object, label: str | None = None) -> None:
+        """A contact on a free fingertip is on its one link: None or 1.
+
+        Raises:
+            ChainDefinitionError: for any other link (message prefixed by ``label``, default
+                the finger).
+        """
+        if link not in (None, 1):
+            where = f"free finger {self.name!r}" if label is None else label
+            raise ChainDefinitionError(f"{where}: a free fingertip has one link (None or 1); "
+                                       f"got link {link!r}")
+
+    def check_config(self, config: ArrayLike, label: str | None = None) -> F:
+        """A pose ``(..., 4, 4)``, validated (default label ``"pose of free finger '<name>'"``).
+
+        Raises:
+            InvalidRotationError: when it is not a rigid transform.
+            ShapeError: when it is not ``(..., 4, 4)``.
+        """
+        return se3.check_transform(config, f"pose of free finger {self.name!r}"
+                                   if label is None else label)
+
+    def advance(self, config: F, increment: F) -> F:
+        """``g · exp(ξ)``: the pose moved by the body twist increment ξ ``(..., 6)``."""
+        return config @ se3.exp(increment)
+
+    def config_for_link_pose(self, g_palm_link: ArrayLike, link: int | None = None, *,
+                             tol: float = IK_TOL, theta0: ArrayLike | None = None) -> F:
+        """The pose itself (the configuration is the fingertip pose; tol and theta0 unused).
+
+        Raises:
+            ChainDefinitionError: for a link other than None or 1.
+        """
+        self.check_contact_link(link)
+        return np.asarray(g_palm_link, dtype=np.float64)
 
     @guard_numerics
     def forward_kinematics(self, theta: ArrayLike, link: int | None = None) -> F:

@@ -48,7 +48,7 @@ from dexkin._validation import (
     guard_numerics,
 )
 from dexkin.exceptions import DexkinError, ShapeError, UnreachableError
-from dexkin.fingers.chain import SerialChain
+from dexkin.fingers.chain import Finger, SerialChain
 from dexkin.lie import se3, so3
 
 __all__ = ["IKResult", "inverse_kinematics", "pose_error", "solve_ik"]
@@ -167,9 +167,11 @@ def inverse_kinematics(
             weights.
         ShapeError: tol not a positive number, maxiter not an integer in [0, 10⁶].
     """
-    if not isinstance(chain, SerialChain):
+    as_chain = chain.serial_chain if isinstance(chain, Finger) else None
+    if as_chain is None:  # a free fingertip (its configuration is the pose), or not a finger
         raise DexkinError(
             f"inverse_kinematics needs a SerialChain; got {type(chain).__name__}")
+    chain = as_chain
     tol = as_float(tol, "tol", positive=True)
     maxiter = as_int(maxiter, "maxiter", minimum=0, maximum=_MAX_ITERATIONS)
     T = se3.check_transform(target, "target")

@@ -75,7 +75,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._files import MAX_URDF_FILE_BYTES, read_text_file
 from dexkin.exceptions import DexkinError, ShapeError, UrdfError
-from dexkin.fingers.chain import ChainArrays, SerialChain
+from dexkin.fingers.chain import SerialChain
 from dexkin.fingers.joint import Joint
 from dexkin.lie import se3, so3
 from dexkin.surfaces import Cylinder, Plane, Sphere
@@ -787,6 +787,14 @@ class UrdfFinger(SerialChain):
         return self._full
 
     @property
+    def coupling(self) -> F:
+        """``(n_moving, dof)`` the mimic matrix A, which drives :attr:`full_chain`.
+
+        The offsets b are in the full chain's screws (see :class:`~dexkin.fingers.ChainArrays`).
+        """
+        return self._A
+
+    @property
     def num_links(self) -> int:
         """``n_moving + 1``: the base and the body after each moving joint of the path."""
         return self._full.dof + 1
@@ -887,17 +895,6 @@ class UrdfFinger(SerialChain):
         return FingerSurface(surf, k, off @ g_link_surf, desc)
 
     # ------------------------------------------------------------------ kinematics
-    def chain_arrays(self, link: int | None = None) -> ChainArrays:
-        """The full chain (mimic followers included) from the base to ``link``.
-
-        Coupled by the first k rows of :attr:`mimic_matrix`; the offsets b are in the screws
-        (see :class:`~dexkin.fingers.ChainArrays`).
-
-        Raises:
-            ChainDefinitionError: for a link the finger does not have.
-        """
-        return self._chain_arrays(self._full, self._A, link)
-
     def _resolve_link(self, link: object) -> tuple[int, F]:
         return self._full._resolve_link(link)
 

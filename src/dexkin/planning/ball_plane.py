@@ -69,7 +69,6 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
 from dexkin.planning.goal import Goal, PlanningError, UnreachableGoalError
@@ -117,9 +116,9 @@ def table_and_finger(grasp: Grasp) -> tuple[int, int | None] | None:
         if not _rolling_plane(grasp, k):
             return None
         f = grasp.finger(c.finger)
-        if isinstance(f, SerialChain) and f.dof == 0:
+        if f.dof == 0:  # a fixed body (a chain without joints)
             tables.append(k)
-        elif isinstance(f, FreeFinger):
+        elif f.config_is_pose:
             fingers.append(k)
     if len(tables) != 1 or len(fingers) != grasp.m - 1:
         return None

@@ -57,7 +57,6 @@ from numpy.typing import NDArray
 
 from dexkin._numerics import RANK_RTOL
 from dexkin.fast.compiled import CompiledGrasp, UnsupportedGraspError
-from dexkin.fingers import SerialChain
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
 from dexkin.planning.goal import Goal, PlanningError
@@ -161,7 +160,7 @@ class ShootingOptions:
 
 def is_shooting_grasp(grasp: Grasp) -> bool:
     """Can the shooting planner model this grasp (serial chains, surface contacts)?"""
-    if not all(isinstance(f, SerialChain) for f in grasp.fingers) or grasp.n == 0:
+    if not all(f.serial_chain is not None for f in grasp.fingers) or grasp.n == 0:
         return False
     if not all(c.has_surface for c in grasp.contacts):
         return False
@@ -218,7 +217,7 @@ class ShootingSystem:
         self._cols = cols
         lim = np.full((self.n, 2), [-math.inf, math.inf])
         for f in grasp.fingers:
-            if isinstance(f, SerialChain) and f.dof:
+            if f.num_joints:
                 lim[grasp.columns(f.name)] = f.joint_limits
         self.limits = lim
 

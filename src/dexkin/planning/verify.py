@@ -31,7 +31,6 @@ from numpy.typing import NDArray
 
 from dexkin._numerics import CLOSURE_TOL
 from dexkin.exceptions import ClosureError
-from dexkin.fingers import FreeFinger
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
 from dexkin.planning.goal import Goal
@@ -141,7 +140,7 @@ def state_at(grasp: Grasp, tr: Trajectory, i: int) -> tuple[Grasp, GraspState]:
     configs: list[F] = []
     col = 0
     for f in grasp.fingers:
-        if isinstance(f, FreeFinger):
+        if f.config_is_pose:
             k = next(k for k, c in enumerate(grasp.contacts) if c.finger == f.name)
             link_pose = tr.tip_pose[i, k]
             configs.append(link_pose)

@@ -55,7 +55,6 @@ from dexkin.analysis.kinematic import generalized_bases
 from dexkin.analysis.linalg import svd_rank
 from dexkin.contact.location import rechart
 from dexkin.exceptions import ChartDomainError, ClosureError, DexkinError
-from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp.grasp import Grasp, GraspKinematics, GraspState
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
@@ -165,7 +164,7 @@ class _System:
         self._last_kin: GraspKinematics | None = None
         self.lie_cols = np.zeros(grasp.n, dtype=bool)
         for f in grasp.fingers:
-            if isinstance(f, FreeFinger):
+            if f.config_is_pose:
                 self.lie_cols[grasp.columns(f.name)] = True
 
     def velocity(self, t: float, state: GraspState) -> tuple[F, F, dict[str, object]]:
@@ -232,7 +231,7 @@ class _System:
         for i, f in enumerate(g.fingers):
             cfg = state.finger_configs[i]
             inc = d_theta[g.columns(f.name)]
-            configs.append(cfg @ se3.exp(inc) if isinstance(f, FreeFinger) else cfg + inc)
+            configs.append(f.advance(cfg, inc))
         return GraspState(state.object_pose @ se3.exp(u_obj), tuple(configs), state.eta + d_eta)
 
 
@@ -313,7 +312,7 @@ def _event_values(sys: _System, state: GraspState, opts: SimulationOptions,
     out: dict[str, tuple[float, str]] = {}
     worst, desc = math.inf, ""
     for i, f in enumerate(g.fingers):
-        if isinstance(f, SerialChain) and f.dof:
+        if f.num_joints:
             lim = f.joint_limits
             th = state.finger_configs[i]
             margin = np.minimum(th - lim[:, 0], lim[:, 1] - th)

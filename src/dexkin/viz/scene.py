@@ -177,16 +177,19 @@ def chain_columns(grasp: Grasp) -> list[tuple[SerialChain, slice]]:
     out = []
     col = 0
     for f in grasp.fingers:
-        if isinstance(f, SerialChain):
-            if f.dof:
-                out.append((f, slice(col, col + f.dof)))
-            col += f.dof
+        chain = f.serial_chain
+        if chain is not None and chain.dof:
+            out.append((chain, slice(col, col + chain.dof)))
+        col += f.num_joints  # θ holds the joint values of every finger (not poses)
     return out
 
 
 def n_chain_joints(grasp: Grasp) -> int:
-    """Σ dof of the grasp's serial chains (the width of a trajectory's θ)."""
-    return sum(f.dof for f in grasp.fingers if isinstance(f, SerialChain))
+    """The width of a trajectory's θ: Σ :attr:`~dexkin.fingers.Finger.num_joints`.
+
+    That is the serial chains' dof (a free fingertip has no joint values).
+    """
+    return sum(f.num_joints for f in grasp.fingers)
 
 
 def snapshot_from_state(grasp: Grasp, state: GraspState) -> Snapshot:
@@ -197,8 +200,9 @@ def snapshot_from_state(grasp: Grasp, state: GraspState) -> Snapshot:
     kin = grasp.kinematics(state)
     skel = []
     for i, f in enumerate(grasp.fingers):
-        if isinstance(f, SerialChain) and f.dof:
-            skel.append(chain_skeleton(f, state.finger_configs[i]))
+        chain = f.serial_chain
+        if chain is not None and chain.dof:
+            skel.append(chain_skeleton(chain, state.finger_configs[i]))
     return Snapshot(np.asarray(state.object_pose), np.asarray(kin.g_palm_link),
                     np.asarray(kin.g_palm_contact), tuple(skel))
 
