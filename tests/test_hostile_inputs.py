@@ -27,6 +27,7 @@ import functools
 import importlib
 import inspect
 import signal
+import typing
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -874,6 +875,8 @@ def test_every_public_name_is_covered() -> None:
                 missing += [f"{sub}.{name}.{f}" for f in obj.__all__ if f not in covered_fns]
             elif isinstance(obj, type) and issubclass(obj, BaseException):
                 continue  # exception classes are raised, not called
+            elif typing.get_origin(obj) is typing.Literal:
+                continue  # a Literal alias of mode strings: a type, not called
             elif (callable(obj) or isinstance(obj, type)) and name not in covered \
                     and f"{sub}.{name}" not in NOT_CALLED:
                 missing.append(f"{sub}.{name}")

@@ -1,8 +1,17 @@
 """dexkin: kinematics of dextrous manipulation with multifingered hands.
 
-Implements Han & Trinkle, "The Instantaneous Kinematics of Manipulation": contact coordinates on
-Gauss-framed surfaces, Montana's contact kinematics, contact models, and (in later stages) the
-manipulation kinematics of multifingered hands.  Conventions: docs/conventions.md.
+Implements Han & Trinkle, "The Instantaneous Kinematics of Manipulation", and what is built on
+it: contact coordinates on Gauss-framed surfaces and Montana's contact kinematics
+(:mod:`~dexkin.lie`, :mod:`~dexkin.surfaces`, :mod:`~dexkin.contact`); serial-chain, free and URDF
+fingers (:mod:`~dexkin.fingers`); grasps and their matrices J_oc, J_f, G, J_h
+(:mod:`~dexkin.grasp`); the section 4 analysis — manipulable, kinematically determined,
+classification, controllability (:mod:`~dexkin.analysis`, batched in :mod:`~dexkin.fast`);
+force closure and quality measures (:mod:`~dexkin.stability`); simulation of rolling and sliding
+motions (:mod:`~dexkin.trajectory`), planning (:mod:`~dexkin.planning`), physics replay
+(:mod:`~dexkin.physics`) and pictures (:mod:`~dexkin.viz`).  Above this library, :mod:`dexkin.io`
+reads and writes the file formats (scenarios, trajectories), :mod:`dexkin.app` builds scenarios
+and drives reports, optimisation and the commands, and :mod:`dexkin.cli` is the ``dexkin``
+command.  Conventions: docs/conventions.md.
 
 The subpackages are imported when first used (``dexkin.contact``, ``from dexkin import lie``),
 so that ``import dexkin`` (and the command line's ``dexkin --help``) does not load NumPy.

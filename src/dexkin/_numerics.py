@@ -26,6 +26,7 @@ __all__ = [
     "IK_TOL",
     "LP_FEASIBILITY_TOL",
     "MONTANA_SINGULAR_TOL",
+    "NEAR_PI_ANGLE",
     "POSE_CONSISTENCY_TOL",
     "QUALITY_FD_STEP",
     "QUATERNION_NORM_TOL",
@@ -43,6 +44,12 @@ EPS: float = float(np.finfo(np.float64).eps)
 #: truncation error is below 1e-17; the closed forms above it lose at most ~1e-11 relative on
 #: coefficients that multiply (ω^)² ~ θ², i.e. ~1e-15 absolute.
 SMALL_ANGLE: float = 1e-2
+
+#: so3.log reads the rotation axis from the symmetric part of R when the angle is within this
+#: (rad) of π: there θ/sin θ, the scale of the axis read from R − Rᵀ, has a relative error
+#: ~ eps/(π − θ), while (R + Rᵀ)/2 − cos θ I = (1 − cos θ) a aᵀ with 1 − cos θ ≈ 2 is well
+#: conditioned; at 1e-2 rad the first route still loses only ~2e-14.
+NEAR_PI_ANGLE: float = 1e-2
 
 #: Allowed deviation of ‖q‖ from 1 for a quaternion given as a rotation.  Inputs off by more
 #: are rejected (they are almost certainly not rotations); inputs within are renormalised.

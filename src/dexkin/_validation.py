@@ -9,7 +9,10 @@ bad input is refused the same way everywhere, with a :class:`~dexkin.exceptions.
   are refused (naming the dtype), as are ragged lists, non-finite values (unless
   ``finite=False``) and the wrong trailing axes.  Leading batch axes may be empty (``(0, …)``).
 * :func:`as_matrix` — a real ``(..., rows, cols)`` array of any size.
-* :func:`as_float` and :func:`as_int` — one real number (optionally within bounds), one integer.
+* :func:`as_float` and :func:`as_int` — one real number (optionally within bounds), one integer;
+  :func:`as_real_scalar` and :func:`as_strict_int` — the stricter forms of the options of
+  dexkin.stability (no booleans of any kind, no integral floats; "a finite number ≥ low").
+* :func:`scaled_norm` — a Euclidean norm that neither overflows nor underflows.
 * :func:`guard_numerics` — a decorator for public functions: floating-point overflow, invalid
   operations and division by zero inside the call raise a ShapeError instead of warning (inputs
   of magnitude ~1e300 overflow double precision), and a result with NaN or inf is refused
@@ -29,11 +32,11 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin.exceptions import DexkinError, ShapeError
+from dexkin.exceptions import ArgumentError, DexkinError, ShapeError
 
-__all__ = ["as_float", "as_float_array", "as_int", "as_matrix", "broadcast_batch",
-           "call_guarded", "check_finite_result", "cross", "first_index", "guard_numerics",
-           "read_text_file", "short_repr"]
+__all__ = ["as_float", "as_float_array", "as_int", "as_matrix", "as_real_scalar", "as_strict_int",
+           "broadcast_batch", "call_guarded", "check_finite_result", "cross", "first_index",
+           "guard_numerics", "read_text_file", "scaled_norm", "short_repr"]
 
 #: Kinds of NumPy dtypes converted to float64: boolean, signed and unsigned integer, floating.
 _REAL_KINDS = "biuf"
@@ -208,6 +211,63 @@ def as_int(x: object, name: str, *, minimum: int | None = None, maximum: int | N
     if (minimum is not None and v < minimum) or (maximum is not None and v > maximum):
         raise refuse()
     return v
+
+
+def as_real_scalar(value: object, name: str, *, low: float | None = None, strict: bool = False,
+                   error: type[DexkinError] = ArgumentError) -> float:
+    """``value`` as a finite float, at least ``low`` (above it with ``strict``).
+
+    The stricter sibling of :func:`as_float` that dexkin.stability's options use: NumPy booleans
+    are refused too, the conversion is :func:`as_float_array`'s (its messages for complex or
+    non-finite values), and a value out of range is reported as "a finite number ≥ low".
+
+    Raises:
+        ShapeError: not a single real number (complex, bool, str, None, an array of size ≠ 1),
+            or NaN / inf.
+        error: below ``low`` (an :class:`~dexkin.exceptions.ArgumentError` by default).
+    """
+    if (value is None or isinstance(value, bool | np.bool_ | str | bytes)
+            or np.ndim(value) != 0):  # type: ignore[arg-type]
+        raise ShapeError(f"{name} must be a single finite real number; got {value!r}")
+    x = float(as_float_array(value, (), name))  # type: ignore[arg-type]
+    if low is not None and (x <= low if strict else x < low):
+        raise error(f"{name} must be a finite number {'>' if strict else '≥'} {low:g}; got "
+                    f"{value!r}")
+    return x
+
+
+def as_strict_int(value: object, name: str, *, low: int, high: int | None = None,
+                  error: type[DexkinError] = ArgumentError) -> int:
+    """``value`` as an int in ``[low, high]``: the stricter sibling of :func:`as_int`.
+
+    Only Python and NumPy integers are accepted (not integral floats such as ``4.0``, not
+    booleans), as dexkin.stability's counts (cone edges, steps) require.
+
+    Raises:
+        error: not an integer (floats, booleans, None, strings …) or out of range (an
+            :class:`~dexkin.exceptions.ArgumentError` by default).
+    """
+    ok = (isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
+          and value >= low and (high is None or value <= high))
+    if not ok:
+        rng = f"≥ {low}" + ("" if high is None else f" and ≤ {high}")
+        raise error(f"{name} must be an integer {rng}; got {value!r}")
+    return int(value)  # type: ignore[call-overload]
+
+
+def scaled_norm(x: NDArray[np.float64], axis: int = -1,
+                keepdims: bool = False) -> NDArray[np.float64]:
+    """Euclidean norm over ``axis`` without overflow or underflow of the squares.
+
+    Scaled by the largest magnitude first, so that coordinates up to the largest float give a
+    finite norm unless the norm itself exceeds it (then inf, without a warning).
+    """
+    a = np.abs(x)
+    s = np.max(a, axis=axis, keepdims=True, initial=0.0)
+    safe = np.where(s > 0, s, 1.0)
+    with np.errstate(over="ignore"):
+        out = s * np.sqrt(np.sum((a / safe) ** 2, axis=axis, keepdims=True))
+    return out if keepdims else np.squeeze(out, axis=axis)
 
 
 def broadcast_batch(*pairs: tuple[NDArray[Any], int], names: tuple[str, ...]) -> tuple[int, ...]:

@@ -422,3 +422,51 @@ def test_se3_methods_batched_match_elementwise(batch):
         }
         for key, value in expected.items():
             np.testing.assert_allclose(outs[key][0][idx], value, rtol=0, atol=1e-14)
+
+
+# --------------------------------------------------------------------------- one implementation
+
+
+@pytest.mark.parametrize("batch", BATCH_SHAPES, ids=str)
+def test_each_method_is_its_array_function(batch):
+    """SO3/SE3 are the object API over dexkin.lie.so3/se3 (lie/groups.py docstring): each method
+    with an array function returns exactly what that function returns."""
+    from dexkin.lie import se3, so3
+
+    rng = np.random.default_rng(230)
+    g, h = random_transforms(231, batch), random_transforms(232, batch)
+    R = random_rotations(233, batch)
+    w, xi = rng.normal(size=(*batch, 3)), rng.normal(size=(*batch, 6))
+    p = rng.normal(size=(*batch, 3))
+    q = so3.as_quaternion(R)
+    G, H, S = SE3(g), SE3(h), SO3(R)
+    same = np.testing.assert_array_equal
+    same(SO3.exp(w).matrix, so3.exp(w))
+    same(S.log(), so3.log(R))
+    same(SO3.from_quaternion(q).matrix, so3.from_quaternion(q))
+    same(S.as_quaternion(), so3.as_quaternion(R))
+    same(SE3.exp(xi).matrix, se3.exp(xi))
+    same(G.log(), se3.log(g))
+    same(G.adjoint(), se3.adjoint(g))
+    same(G.inverse().matrix, se3.inverse(g))
+    same((G @ H).matrix, se3.compose(g, h))
+    same(G @ p, se3.transform_points(g, p))
+    same(G.rotation().matrix, se3.rotation(g))
+    same(G.translation(), se3.translation(g))
+    same(SE3.from_rotation_translation(S, p).matrix, se3.from_rotation_translation(R, p))
+    same(SE3.from_rotation_translation(R, p).matrix, se3.from_rotation_translation(R, p))
+    same(SE3.from_quaternion_translation(q, p).matrix,
+         se3.from_rotation_translation(so3.from_quaternion(q), p))
+    qt = G.as_quaternion_translation()
+    same(qt[0], so3.as_quaternion(se3.rotation(g)))
+    same(qt[1], se3.translation(g))
+    # What has no array function: the rotation's inverse is its transpose, products are matrix
+    # products, the action is R v.
+    same(S.inverse().matrix, np.swapaxes(R, -1, -2))
+    same((S @ SO3(R)).matrix, R @ R)
+    np.testing.assert_allclose(S @ p, np.einsum("...ij,...j->...i", R, p), rtol=0, atol=0)
+
+
+def test_se3_composition_of_unbroadcastable_batches_is_a_shape_error():
+    with pytest.raises(ShapeError, match="g_ab"):
+        _ = SE3.identity((2,)) @ SE3.identity((3,))

@@ -153,3 +153,21 @@ def test_scene_scale() -> None:
     assert scene_scale(np.array([[0, 0, 0], [3.0, 4.0, 0]])) == pytest.approx(5.0)
     assert scene_scale(np.zeros((2, 3)), [2.0]) == 2.0
     assert scene_scale(np.zeros((0, 3))) == 1.0
+
+
+# ---------------------------------------------------------------------------- argument errors
+def test_bad_arguments_are_value_errors(rolled, tmp_path) -> None:
+    """viz's argument errors are ArgumentErrors (ValueErrors too), messages as before."""
+    from dexkin.exceptions import ArgumentError
+    from dexkin.viz._backend import check_output_path
+
+    _, tr = rolled
+    with pytest.raises(ValueError, match=r"body must be 'object' or 'finger'; got 'palm'") as e:
+        material_velocity(tr, "palm")  # type: ignore[arg-type]
+    assert isinstance(e.value, ArgumentError)
+    with pytest.raises(ValueError, match=r"pad must be a positive length"):
+        chart_window(Plane(), np.zeros((1, 3)), pad=-1.0)
+    with pytest.raises(ValueError, match=r"unknown picture format '.txt'"):
+        check_output_path(tmp_path / "a.txt", overwrite=False, suffixes=(".png",))
+    with pytest.raises(ValueError, match=r"does not exist"):
+        check_output_path(tmp_path / "no" / "a.png", overwrite=False, suffixes=(".png",))

@@ -2,6 +2,16 @@
 
 ``a @ b`` composes, ``a.inverse()`` inverts, ``a @ points`` transforms ``(..., 3)`` points.
 Factories are ``from_*``, accessors ``as_*``.  Batch axes broadcast in compositions.
+
+These are the **user-facing object API** over the array functions of :mod:`dexkin.lie.se3` and
+:mod:`dexkin.lie.so3`, which hold the one implementation: every method that has an array
+function is one call of it (``SE3.exp`` is ``se3.exp``, ``SE3 @ SE3`` is ``se3.compose``,
+``SE3 @ points`` is ``se3.transform_points``, ``SE3.inverse`` is ``se3.inverse``, ...;
+tests/lie/test_groups.py checks each against its function).  Only what has no array function is
+written here: the inverse of a rotation (its transpose), the product of two rotations and a
+rotation acting on vectors.  The package itself works on the arrays (``(..., 4, 4)`` poses are
+what its batched kernels take and return) and uses these types nowhere inside; wrap a result
+with ``SE3(g)`` and unwrap with ``.matrix`` to mix the two.
 """
 
 from __future__ import annotations
@@ -157,16 +167,16 @@ class SE3:
 
     def rotation(self) -> SO3:
         """Rotation part."""
-        return SO3(self.matrix[..., :3, :3])
+        return SO3(se3.rotation(self.matrix))
 
     def translation(self) -> F:
         """Translation ``(..., 3)``."""
-        return np.array(self.matrix[..., :3, 3])
+        return np.array(se3.translation(self.matrix))
 
     @guard_numerics
     def as_quaternion_translation(self) -> tuple[F, F]:
         """(unit quaternions ``(..., 4)`` (w, x, y, z), translations ``(..., 3)``)."""
-        return so3.as_quaternion(self.matrix[..., :3, :3]), self.translation()
+        return so3.as_quaternion(se3.rotation(self.matrix)), self.translation()
 
     @guard_numerics
     def log(self) -> F:
@@ -190,7 +200,7 @@ class SE3:
     def __matmul__(self, other: SE3 | ArrayLike) -> SE3 | F:
         """Compose with another transform, or transform ``(..., 3)`` points."""
         if isinstance(other, SE3):
-            return SE3(self.matrix @ other.matrix)
+            return SE3(se3.compose(self.matrix, other.matrix))
         return se3.transform_points(self.matrix, other)
 
     def __repr__(self) -> str:

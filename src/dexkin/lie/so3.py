@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._numerics import QUATERNION_NORM_TOL, ROTATION_TOL, SMALL_ANGLE
+from dexkin._numerics import NEAR_PI_ANGLE, QUATERNION_NORM_TOL, ROTATION_TOL, SMALL_ANGLE
 from dexkin._validation import as_float, as_float_array, first_index, guard_numerics
 from dexkin.exceptions import InvalidQuaternionError, InvalidRotationError
 
@@ -94,7 +94,7 @@ def log(R: ArrayLike) -> F:
     small = theta < SMALL_ANGLE
     t = np.where(small, 1.0, theta)
     # θ / sin θ, with its series near 0; regular away from π.
-    near_pi = theta > np.pi - 1e-2
+    near_pi = theta > np.pi - NEAR_PI_ANGLE
     safe_sin = np.where(small | near_pi, 1.0, sin_t)
     scale = np.where(small, 1.0 + theta**2 / 6.0 + 7.0 * theta**4 / 360.0
                      + 31.0 * theta**6 / 15120.0, t / safe_sin)

@@ -9,12 +9,16 @@
 * :mod:`~dexkin.stability.gradient` — quality as a function of the contacts' surface coordinates,
   its gradient, and gradient ascent on the surface.
 
-Definitions, units and conventions: docs/stability.md.
+Definitions, units and conventions: docs/stability.md.  The mode strings are typed by ``Literal``
+aliases: :data:`ConeKind` (``cone=``), :data:`QualityMeasure`, :data:`HullNorm`,
+:data:`GradientMethod`, :data:`FrictionKind` and :data:`ClosureMethod`.
 """
 
 from dexkin.stability.closure import (
     CONE_METHODS,
     ChordTest,
+    ClosureMethod,
+    ConeKind,
     ForceClosureResult,
     force_closure,
     form_closure,
@@ -27,6 +31,7 @@ from dexkin.stability.friction import (
     MU_SATURATION,
     WRENCH_COMPONENTS,
     ContactFrictionModel,
+    FrictionKind,
     FrictionSpec,
     cone_distance,
     cone_edges,
@@ -36,6 +41,7 @@ from dexkin.stability.friction import (
 from dexkin.stability.gradient import (
     SMOOTH_MEASURES,
     AscentPath,
+    GradientMethod,
     ascend,
     quality_gradient,
     quality_of_alpha,
@@ -48,6 +54,8 @@ from dexkin.stability.quality import (
     MAX_HULL_POINTS,
     MEASURES,
     HullError,
+    HullNorm,
+    QualityMeasure,
     WrenchHull,
     ferrari_canny,
     grasp_map_measures,
@@ -69,11 +77,17 @@ __all__ = [
     "WRENCH_COMPONENTS",
     "AscentPath",
     "ChordTest",
+    "ClosureMethod",
+    "ConeKind",
     "ContactFrictionModel",
     "ContactSystem",
     "ForceClosureResult",
+    "FrictionKind",
     "FrictionSpec",
+    "GradientMethod",
     "HullError",
+    "HullNorm",
+    "QualityMeasure",
     "WrenchHull",
     "ascend",
     "cone_distance",

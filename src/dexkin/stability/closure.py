@@ -60,7 +60,7 @@ whose internal forces the hand can actively regulate) are reported with every re
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -72,12 +72,11 @@ from dexkin._numerics import (
     FORCE_CLOSURE_TOL,
     LP_FEASIBILITY_TOL,
 )
-from dexkin._validation import as_float_array
+from dexkin._validation import as_float_array, as_real_scalar, scaled_norm
 from dexkin.analysis.classification import classify
 from dexkin.analysis.linalg import svd_rank
-from dexkin.exceptions import DexkinError, FrictionModelError, LinearProgramError, ShapeError
+from dexkin.exceptions import ArgumentError, FrictionModelError, LinearProgramError, ShapeError
 from dexkin.grasp.grasp import GraspKinematics
-from dexkin.stability._checks import norm, real_scalar
 from dexkin.stability.friction import (
     MU_SATURATION,
     ContactFrictionModel,
@@ -90,6 +89,8 @@ from dexkin.stability.wrenches import ContactSystem
 __all__ = [
     "CONE_METHODS",
     "ChordTest",
+    "ClosureMethod",
+    "ConeKind",
     "ForceClosureResult",
     "force_closure",
     "form_closure",
@@ -101,8 +102,16 @@ F = NDArray[np.float64]
 B = NDArray[np.bool_]
 I64 = NDArray[np.int64]
 
-#: Cone treatments accepted by :func:`force_closure`.
-CONE_METHODS: tuple[str, ...] = ("linearized", "exact")
+#: A friction-cone treatment (``cone=`` of :func:`force_closure` and the quality measures):
+#: the inscribed n-edge pyramids, or the exact cones by cutting planes (module doc).
+ConeKind = Literal["linearized", "exact"]
+
+#: How a :class:`ForceClosureResult` was computed: a :data:`ConeKind`, the planar test or form
+#: closure.
+ClosureMethod = Literal["linearized", "exact", "planar", "form"]
+
+#: Cone treatments accepted by :func:`force_closure` (the values of :data:`ConeKind`).
+CONE_METHODS: tuple[ConeKind, ...] = ("linearized", "exact")
 
 #: Rounds of cutting planes before the exact-cone LP gives up (each adds ≤ m cuts; convergence
 #: is fast because the error of a tangent cut is quadratic in its angular distance).
@@ -140,7 +149,7 @@ class ForceClosureResult(NamedTuple):
     rank_G: I64
     internal_force: F
     length: F
-    method: str
+    method: ClosureMethod
     n_edges: int | None
     dim_hyperstatic: I64 | None
     tol: float
@@ -289,27 +298,27 @@ def _system(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec,
             length: float | ArrayLike | None) -> ContactSystem:
     if isinstance(grasp, ContactSystem):
         if friction is not None or length is not None:
-            raise DexkinError("a ContactSystem carries its own friction models and length; do "
-                              "not pass friction= or length= with it")
+            raise ArgumentError("a ContactSystem carries its own friction models and length; do "
+                                "not pass friction= or length= with it")
         return grasp
     if isinstance(grasp, GraspKinematics):
         return ContactSystem.from_kinematics(grasp, friction, length)
-    raise DexkinError(f"expected GraspKinematics or ContactSystem; got {type(grasp).__name__}")
+    raise ArgumentError(f"expected GraspKinematics or ContactSystem; got {type(grasp).__name__}")
 
 
 def _check_tol(tol: object) -> float:
     """A decision tolerance: a real, finite number ≥ 0."""
-    return real_scalar(tol, "tol", low=0.0)
+    return as_real_scalar(tol, "tol", low=0.0)
 
 
-def _check_cone(cone: object) -> str:
+def _check_cone(cone: object) -> ConeKind:
     if not isinstance(cone, str) or cone not in CONE_METHODS:
-        raise DexkinError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+        raise ArgumentError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
     return cone
 
 
-def _result(depth: F, rank: I64, full: int, lam: F, L: F, method: str, n_edges: int | None,
-            dim_hyperstatic: I64 | None, tol: float) -> ForceClosureResult:
+def _result(depth: F, rank: I64, full: int, lam: F, L: F, method: ClosureMethod,
+            n_edges: int | None, dim_hyperstatic: I64 | None, tol: float) -> ForceClosureResult:
     """Verdict, margin and boundary flag from the depth and the rank (module doc)."""
     depth = np.asarray(depth, dtype=np.float64)
     full_rank = np.asarray(rank) == full
@@ -321,7 +330,7 @@ def _result(depth: F, rank: I64, full: int, lam: F, L: F, method: str, n_edges: 
                               n_edges, dim_hyperstatic, tol, depth)
 
 
-def _run(system: ContactSystem, method: str, n_edges: int, tol: float,
+def _run(system: ContactSystem, method: ClosureMethod, n_edges: int, tol: float,
          dim_hyperstatic: I64 | None) -> ForceClosureResult:
     batch = system.batch_shape
     Gs = system.scaled_grasp_map()
@@ -342,7 +351,7 @@ def _run(system: ContactSystem, method: str, n_edges: int, tol: float,
 
 
 def force_closure(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
-                  n_edges: int = 8, cone: str = "linearized",
+                  n_edges: int = 8, cone: ConeKind = "linearized",
                   length: float | ArrayLike | None = None,
                   tol: float = FORCE_CLOSURE_TOL) -> ForceClosureResult:
     """Force closure of a grasp by linear programming, with its margin (module doc).
@@ -365,7 +374,7 @@ def force_closure(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
     Raises:
         FrictionModelError: missing friction data, unsupported contact models, bad n_edges.
         LinearProgramError: the LP solver failed (not infeasibility, which gives −inf).
-        DexkinError: a bad ``cone``, ``tol`` or ``length``.
+        ArgumentError: a bad ``cone``, ``tol`` or ``length``.
     """
     _check_cone(cone)
     n = _check_n_edges(n_edges)
@@ -399,13 +408,14 @@ def form_closure(grasp: GraspKinematics | ContactSystem, *,
     tol = _check_tol(tol)
     if isinstance(grasp, ContactSystem):
         if length is not None:
-            raise DexkinError("a ContactSystem carries its own length; do not pass length=")
+            raise ArgumentError("a ContactSystem carries its own length; do not pass length=")
         system = grasp.frictionless()
     elif isinstance(grasp, GraspKinematics):
         system = ContactSystem.from_kinematics(
             grasp, [ContactFrictionModel("frictionless")] * grasp.grasp.m, length)
     else:
-        raise DexkinError(f"expected GraspKinematics or ContactSystem; got {type(grasp).__name__}")
+        raise ArgumentError(
+            f"expected GraspKinematics or ContactSystem; got {type(grasp).__name__}")
     return _run(system, "form", 3, tol, None)
 
 
@@ -446,21 +456,21 @@ def two_contact_force_closure(grasp: GraspKinematics | ContactSystem,
         tol: angle tolerance (radians) of the boundary.
 
     Raises:
-        DexkinError: not exactly two contacts, or coincident contact points.
+        ArgumentError: not exactly two contacts, or coincident contact points.
     """
     tol = _check_tol(tol)
     system = _system(grasp, friction, None)
     if system.m != 2:
-        raise DexkinError(f"two_contact_force_closure needs exactly 2 contacts; got {system.m}")
+        raise ArgumentError(f"two_contact_force_closure needs exactly 2 contacts; got {system.m}")
     p = system.points
     n = system.inward_normals
     with np.errstate(over="ignore"):
         chord = p[..., 1, :] - p[..., 0, :]
     if not np.all(np.isfinite(chord)):
-        raise DexkinError("the chord between the contact points overflows the float range")
-    cn = norm(chord)
+        raise ArgumentError("the chord between the contact points overflows the float range")
+    cn = scaled_norm(chord)
     if np.any(cn == 0):
-        raise DexkinError("the two contact points coincide: the chord test is undefined")
+        raise ArgumentError("the two contact points coincide: the chord test is undefined")
     u = chord / cn[..., None]
     c0 = np.clip(np.einsum("...k,...k->...", n[..., 0, :], u), -1.0, 1.0)
     c1 = np.clip(np.einsum("...k,...k->...", n[..., 1, :], -u), -1.0, 1.0)
@@ -499,7 +509,7 @@ def planar_force_closure(points: ArrayLike, inward_normals: ArrayLike, mu: float
         ShapeError: points or normals not ``(m, 2)`` with m ≥ 1, not real or not finite; a
             zero normal.
         FrictionModelError: μ not real, finite and ≥ 0, or not one per contact.
-        DexkinError: a bad length or tol.
+        ArgumentError: a bad length or tol.
     """
     tol = _check_tol(tol)
     P = as_float_array(points, (2,), "points")
@@ -516,18 +526,18 @@ def planar_force_closure(points: ArrayLike, inward_normals: ArrayLike, mu: float
     if np.any(mus < 0):
         raise FrictionModelError(f"mu must be finite and ≥ 0; got {mus.tolist()}")
     mus = np.minimum(mus, MU_SATURATION)
-    nn = norm(Nn, keepdims=True)
+    nn = scaled_norm(Nn, keepdims=True)
     if np.any(nn == 0):
         raise ShapeError(f"inward_normals must be non-zero; got {Nn.tolist()}")
     n = Nn / nn
     t = np.stack([-n[:, 1], n[:, 0]], axis=-1)
     if length is None:
-        L = float(np.max(norm(P)))
+        L = float(np.max(scaled_norm(P)))
     else:
-        L = real_scalar(length, "length", low=0.0, strict=True)
+        L = as_real_scalar(length, "length", low=0.0, strict=True)
     if not (math.isfinite(L) and L > 0):
-        raise DexkinError(f"the characteristic length must be finite and > 0; got {L}; give "
-                          "length=")
+        raise ArgumentError(f"the characteristic length must be finite and > 0; got {L}; give "
+                            "length=")
 
     def cross(a: F, b: F) -> F:
         return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]

@@ -69,14 +69,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array
+from dexkin._validation import as_float_array, as_real_scalar, as_strict_int
 from dexkin.exceptions import FrictionModelError, ShapeError
 from dexkin.grasp.contacts import Friction, GraspContact
-from dexkin.stability._checks import integer, real_scalar
 
 __all__ = [
     "FRICTION_KINDS",
@@ -84,6 +84,7 @@ __all__ = [
     "MU_SATURATION",
     "WRENCH_COMPONENTS",
     "ContactFrictionModel",
+    "FrictionKind",
     "FrictionSpec",
     "cone_distance",
     "cone_edges",
@@ -93,8 +94,12 @@ __all__ = [
 
 F = NDArray[np.float64]
 
+#: A friction-model kind (module doc): what a contact transmits.
+FrictionKind = Literal["frictionless", "point_with_friction", "soft_finger", "fixed"]
+
 #: The friction-model kinds, in increasing order of what they transmit.
-FRICTION_KINDS: tuple[str, ...] = ("frictionless", "point_with_friction", "soft_finger", "fixed")
+FRICTION_KINDS: tuple[FrictionKind, ...] = ("frictionless", "point_with_friction", "soft_finger",
+                                            "fixed")
 
 #: μ above which the measures of dexkin.stability treat a contact's μ as this value (module doc):
 #: the cone is then within atan(1e-6) ≈ 1e-6 rad of the half-space f_z ≥ 0, and the hulls of
@@ -107,7 +112,7 @@ MAX_CONE_EDGES: int = 10_000
 #: Names of the wrench components in the contact frame, in order (like V_c).
 WRENCH_COMPONENTS: tuple[str, ...] = ("fx", "fy", "fz", "tx", "ty", "tz")
 
-_COMPONENTS: dict[str, tuple[int, ...]] = {
+_COMPONENTS: dict[FrictionKind, tuple[int, ...]] = {
     "frictionless": (2,),
     "point_with_friction": (0, 1, 2),
     "soft_finger": (0, 1, 2, 5),
@@ -127,7 +132,7 @@ class ContactFrictionModel:
             other kinds); 0 means no torsion can be transmitted.
     """
 
-    kind: str
+    kind: FrictionKind
     mu: float = 0.0
     torsional: float = 0.0
 
@@ -286,7 +291,7 @@ def friction_models(contacts: Sequence[GraspContact],
 def _coefficient(value: object, name: str) -> float:
     """``value`` as a float, refusing anything but a real, finite number ≥ 0."""
     try:
-        return real_scalar(value, name, low=0.0, error=FrictionModelError)
+        return as_real_scalar(value, name, low=0.0, error=FrictionModelError)
     except ShapeError as exc:
         raise FrictionModelError(f"{name} must be a finite number ≥ 0; got {value!r} ({exc})"
                                  ) from None
@@ -294,12 +299,12 @@ def _coefficient(value: object, name: str) -> float:
 
 def _length_value(length: object) -> float:
     """A characteristic length: a real, finite number > 0."""
-    return real_scalar(length, "length", low=0.0, strict=True, error=FrictionModelError)
+    return as_real_scalar(length, "length", low=0.0, strict=True, error=FrictionModelError)
 
 
 def _check_n_edges(n_edges: object) -> int:
     """``n_edges`` as an int from 3 to :data:`MAX_CONE_EDGES`."""
-    return integer(n_edges, "n_edges", low=3, high=MAX_CONE_EDGES, error=FrictionModelError)
+    return as_strict_int(n_edges, "n_edges", low=3, high=MAX_CONE_EDGES, error=FrictionModelError)
 
 
 def _check_coefficients(mu: object, torsional: object) -> tuple[float, float | None]:

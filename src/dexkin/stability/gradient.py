@@ -29,24 +29,25 @@ monotonically and every iterate stays inside the chart's domain.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import QUALITY_FD_STEP
-from dexkin._validation import as_float_array
-from dexkin.exceptions import ChartDomainError, DexkinError, ShapeError
+from dexkin._validation import as_float_array, as_real_scalar, as_strict_int
+from dexkin.exceptions import ArgumentError, ChartDomainError, NotFoundError, ShapeError
 from dexkin.lie import so3
-from dexkin.stability._checks import integer, real_scalar
+from dexkin.stability.closure import ConeKind
 from dexkin.stability.friction import ContactFrictionModel
-from dexkin.stability.quality import MEASURES, quality
+from dexkin.stability.quality import MEASURES, QualityMeasure, quality
 from dexkin.stability.wrenches import ContactSystem, _psi_rotation
 from dexkin.surfaces.base import Surface
 
 __all__ = [
     "SMOOTH_MEASURES",
     "AscentPath",
+    "GradientMethod",
     "ascend",
     "quality_gradient",
     "quality_of_alpha",
@@ -56,21 +57,25 @@ __all__ = [
 F = NDArray[np.float64]
 Models = ContactFrictionModel | list[ContactFrictionModel] | tuple[ContactFrictionModel, ...]
 
+#: How :func:`quality_gradient` differentiates: analytically (only :data:`SMOOTH_MEASURES`), by
+#: central finite differences, or analytically where available.
+GradientMethod = Literal["auto", "analytic", "finite_difference"]
+
 #: Measures with an analytic gradient.
-SMOOTH_MEASURES: tuple[str, ...] = ("sigma_min", "isotropy", "ellipsoid_volume")
+SMOOTH_MEASURES: tuple[QualityMeasure, ...] = ("sigma_min", "isotropy", "ellipsoid_volume")
 
 _SURFACE_MEASURES = tuple(m for m in MEASURES if m != "hand_manipulability")
 
 
-def _check_measure(measure: str) -> None:
+def _check_measure(measure: object) -> None:
     if not isinstance(measure, str) or measure not in _SURFACE_MEASURES:
-        raise DexkinError(f"unknown quality measure {measure!r} for contacts on a surface; "
-                          f"expected one of {list(_SURFACE_MEASURES)}")
+        raise NotFoundError(f"unknown quality measure {measure!r} for contacts on a surface; "
+                            f"expected one of {list(_SURFACE_MEASURES)}")
 
 
-def quality_of_alpha(surface: Surface, alphas: ArrayLike, friction: Models, measure: str, *,
-                     n_edges: int = 8, cone: str = "linearized", length: float | None = None,
-                     psi: ArrayLike | None = None) -> F:
+def quality_of_alpha(surface: Surface, alphas: ArrayLike, friction: Models,
+                     measure: QualityMeasure, *, n_edges: int = 8, cone: ConeKind = "linearized",
+                     length: float | None = None, psi: ArrayLike | None = None) -> F:
     """The quality ``(...)`` of contacts at ``alphas (..., m, 2)`` on ``surface``.
 
     Args:
@@ -130,7 +135,7 @@ def scaled_grasp_map_derivative(surface: Surface, alphas: ArrayLike, friction: M
     return Gs, dG
 
 
-def _analytic_gradient(measure: str, Gs: F, dG: F) -> F:
+def _analytic_gradient(measure: QualityMeasure, Gs: F, dG: F) -> F:
     if Gs.shape[-1] < 6:
         return np.zeros(dG.shape[:-2])
     U, s, Vt = np.linalg.svd(Gs, full_matrices=False)
@@ -154,10 +159,10 @@ def _analytic_gradient(measure: str, Gs: F, dG: F) -> F:
     return np.asarray(np.sum(ds * others, axis=-1))
 
 
-def quality_gradient(surface: Surface, alphas: ArrayLike, friction: Models, measure: str, *,
-                     method: str = "auto", step: float = QUALITY_FD_STEP, n_edges: int = 8,
-                     cone: str = "linearized", length: float | None = None,
-                     psi: ArrayLike | None = None) -> F:
+def quality_gradient(surface: Surface, alphas: ArrayLike, friction: Models,
+                     measure: QualityMeasure, *, method: GradientMethod = "auto",
+                     step: float = QUALITY_FD_STEP, n_edges: int = 8, cone: ConeKind = "linearized",
+                     length: float | None = None, psi: ArrayLike | None = None) -> F:
     """``∂q/∂α`` ``(..., m, 2)`` of :func:`quality_of_alpha` (module doc).
 
     Args:
@@ -174,16 +179,16 @@ def quality_gradient(surface: Surface, alphas: ArrayLike, friction: Models, meas
         psi: ``(..., m)`` angles of the tangent axes.
 
     Raises:
-        DexkinError: an analytic gradient asked of a measure that has none.
+        ArgumentError: an analytic gradient asked of a measure that has none.
     """
     _check_measure(measure)
     if not isinstance(method, str) or method not in ("auto", "analytic", "finite_difference"):
-        raise DexkinError(f"method must be 'auto', 'analytic' or 'finite_difference'; got "
-                          f"{method!r}")
+        raise ArgumentError(f"method must be 'auto', 'analytic' or 'finite_difference'; got "
+                            f"{method!r}")
     if method == "analytic" and measure not in SMOOTH_MEASURES:
-        raise DexkinError(f"{measure!r} has no analytic gradient (only {list(SMOOTH_MEASURES)}); "
-                          "use method='finite_difference'")
-    step = real_scalar(step, "step", low=0.0, strict=True)
+        raise ArgumentError(f"{measure!r} has no analytic gradient (only {list(SMOOTH_MEASURES)}); "
+                            "use method='finite_difference'")
+    step = as_real_scalar(step, "step", low=0.0, strict=True)
     a = as_float_array(alphas, (2,), "alphas")
     if method != "finite_difference" and measure in SMOOTH_MEASURES:
         Gs, dG = scaled_grasp_map_derivative(surface, a, friction, length=length, psi=psi)
@@ -223,7 +228,7 @@ def _count(value: object, name: str) -> int:
     """A non-negative integer; a number of another type is a ShapeError (a ValueError)."""
     if not isinstance(value, int | np.integer) or isinstance(value, bool | np.bool_):
         raise ShapeError(f"{name} must be an integer ≥ 0; got {value!r}")
-    return integer(value, name, low=0)
+    return as_strict_int(value, name, low=0)
 
 
 class AscentPath(NamedTuple):
@@ -242,10 +247,11 @@ class AscentPath(NamedTuple):
     message: str
 
 
-def ascend(surface: Surface, alphas0: ArrayLike, friction: Models, measure: str, *,
-           steps: int = 50, step_size: float = 0.1, n_edges: int = 8, cone: str = "linearized",
-           length: float | None = None, psi: ArrayLike | None = None, gtol: float = 1e-6,
-           method: str = "auto", armijo: float = 1e-4, max_halvings: int = 30) -> AscentPath:
+def ascend(surface: Surface, alphas0: ArrayLike, friction: Models, measure: QualityMeasure, *,
+           steps: int = 50, step_size: float = 0.1, n_edges: int = 8,
+           cone: ConeKind = "linearized", length: float | None = None,
+           psi: ArrayLike | None = None, gtol: float = 1e-6, method: GradientMethod = "auto",
+           armijo: float = 1e-4, max_halvings: int = 30) -> AscentPath:
     """Move contacts on the surface to a local maximum of a quality measure (module doc).
 
     Args:
@@ -270,15 +276,15 @@ def ascend(surface: Surface, alphas0: ArrayLike, friction: Models, measure: str,
     """
     a = as_float_array(alphas0, (2,), "alphas0")
     if a.ndim != 2 or a.shape[0] == 0:
-        raise DexkinError(f"alphas0 must have shape (m, 2) (one grasp); got {a.shape}"
-                          + (" (no contacts)" if a.ndim == 2 else ""))
+        raise ArgumentError(f"alphas0 must have shape (m, 2) (one grasp); got {a.shape}"
+                            + (" (no contacts)" if a.ndim == 2 else ""))
     steps = _count(steps, "steps")
     max_halvings = _count(max_halvings, "max_halvings")
-    step_size = real_scalar(step_size, "step_size", low=0.0, strict=True)
-    armijo = real_scalar(armijo, "armijo", low=0.0, strict=True)
-    gtol = real_scalar(gtol, "gtol", low=0.0)
+    step_size = as_real_scalar(step_size, "step_size", low=0.0, strict=True)
+    armijo = as_real_scalar(armijo, "armijo", low=0.0, strict=True)
+    gtol = as_real_scalar(gtol, "gtol", low=0.0)
     if not armijo < 1:
-        raise DexkinError(f"armijo must lie in (0, 1); got {armijo!r}")
+        raise ArgumentError(f"armijo must lie in (0, 1); got {armijo!r}")
     surface.check_alpha(a, "alphas0")
     dom = surface.domain
     L = surface.length_scale if length is None else float(length)

@@ -67,16 +67,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from dexkin.analysis.instantaneous import pinv
-from dexkin.exceptions import DexkinError, HullError
+from dexkin.exceptions import ArgumentError, HullError, NotFoundError
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.stability.closure import (
+    ConeKind,
     _check_cone,
     _check_n_edges,
     _system,
@@ -92,6 +93,8 @@ __all__ = [
     "MAX_HULL_POINTS",
     "MEASURES",
     "HullError",
+    "HullNorm",
+    "QualityMeasure",
     "WrenchHull",
     "ferrari_canny",
     "grasp_map_measures",
@@ -100,14 +103,22 @@ __all__ = [
 
 F = NDArray[np.float64]
 
-#: Every measure :func:`quality` knows (module doc).
-MEASURES: tuple[str, ...] = ("epsilon_l1", "epsilon_linf", "wrench_volume", "sigma_min",
+#: The name of a quality measure (module doc).
+QualityMeasure = Literal["epsilon_l1", "epsilon_linf", "wrench_volume", "sigma_min", "isotropy",
+                         "ellipsoid_volume", "margin", "hand_manipulability"]
+
+#: The norm bounding the contact forces of a wrench hull: total normal force ≤ 1 (L1) or each
+#: normal force ≤ 1 (L∞).
+HullNorm = Literal["l1", "linf"]
+
+#: Every measure :func:`quality` knows (module doc; the values of :data:`QualityMeasure`).
+MEASURES: tuple[QualityMeasure, ...] = ("epsilon_l1", "epsilon_linf", "wrench_volume", "sigma_min",
                              "isotropy", "ellipsoid_volume", "margin", "hand_manipulability")
 
 #: What :func:`quality` computes when not told: every measure that works for any grasp
 #: (``epsilon_linf`` grows as Π n_gen,i and ``hand_manipulability`` needs fingers).
-DEFAULT_MEASURES: tuple[str, ...] = ("epsilon_l1", "wrench_volume", "sigma_min", "isotropy",
-                                     "ellipsoid_volume", "margin")
+DEFAULT_MEASURES: tuple[QualityMeasure, ...] = ("epsilon_l1", "wrench_volume", "sigma_min",
+                                                "isotropy", "ellipsoid_volume", "margin")
 
 #: The L∞ hull refuses to handle more points than this (after pruning each partial sum to its
 #: hull's vertices): Qhull's cost in 6-D grows quickly with the number of points.
@@ -146,7 +157,7 @@ class WrenchHull(NamedTuple):
     volume: F
     weakest_direction: F
     n_points: NDArray[np.int64]
-    norm: str
+    norm: HullNorm
     epsilon_error: F
 
 
@@ -233,7 +244,7 @@ def _linf_points(edges: list[F]) -> F:
         E = with_origin(E0)
         n = S.shape[0] * E.shape[0]
         if n > MAX_HULL_POINTS:
-            raise DexkinError(
+            raise ArgumentError(
                 f"the L∞ wrench hull needs {n} points (more than MAX_HULL_POINTS = "
                 f"{MAX_HULL_POINTS}); use fewer cone edges or the L1 measure")
         S = (S[:, None, :] + E[None, :, :]).reshape(-1, S.shape[-1])
@@ -241,7 +252,7 @@ def _linf_points(edges: list[F]) -> F:
 
 
 def ferrari_canny(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
-                  norm: str = "l1", n_edges: int = 8, outer: bool = False,
+                  norm: HullNorm = "l1", n_edges: int = 8, outer: bool = False,
                   length: float | ArrayLike | None = None) -> WrenchHull:
     """Ferrari–Canny ε and wrench-hull volume (module doc), with linearized cones.
 
@@ -256,12 +267,12 @@ def ferrari_canny(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
 
     Raises:
         HullError: Qhull failed on a full-dimensional set, also after joggling (module doc).
-        DexkinError: a bad argument; the L∞ hull would need more than MAX_HULL_POINTS points.
+        ArgumentError: a bad argument; the L∞ hull would need more than MAX_HULL_POINTS points.
     """
     if not isinstance(norm, str) or norm not in ("l1", "linf"):
-        raise DexkinError(f"norm must be 'l1' or 'linf'; got {norm!r}")
+        raise ArgumentError(f"norm must be 'l1' or 'linf'; got {norm!r}")
     if not isinstance(outer, bool | np.bool_):
-        raise DexkinError(f"outer must be True or False; got {outer!r}")
+        raise ArgumentError(f"outer must be True or False; got {outer!r}")
     n = _check_n_edges(n_edges)
     system = _system(grasp, friction, length)
     edges = system.edge_wrenches(n, outer=bool(outer))
@@ -322,14 +333,15 @@ def _hand_manipulability(kin: GraspKinematics, length: F) -> F:
     return np.asarray(np.broadcast_to(np.where(full, np.prod(s[..., :6], axis=-1), 0.0), batch))
 
 
-def quality(grasp: GraspKinematics | ContactSystem, measures: Sequence[str] = DEFAULT_MEASURES,
-            *, friction: FrictionSpec = None, n_edges: int = 8, cone: str = "linearized",
+def quality(grasp: GraspKinematics | ContactSystem,
+            measures: QualityMeasure | Sequence[QualityMeasure] = DEFAULT_MEASURES,
+            *, friction: FrictionSpec = None, n_edges: int = 8, cone: ConeKind = "linearized",
             length: float | ArrayLike | None = None) -> dict[str, F]:
     """Several quality measures at once (module doc for each definition).
 
     Args:
         grasp: the grasp's matrices at a (batched) state, or a ContactSystem.
-        measures: names from :data:`MEASURES` (default :data:`DEFAULT_MEASURES`).
+        measures: a name, or names, from :data:`MEASURES` (default :data:`DEFAULT_MEASURES`).
         friction: friction per contact (not with a ContactSystem).
         n_edges: edges of the linearized cones (ε, volume, and the margin when linearized).
         cone: ``"linearized"`` or ``"exact"``, for the margin.
@@ -339,7 +351,8 @@ def quality(grasp: GraspKinematics | ContactSystem, measures: Sequence[str] = DE
         ``{name: (...) array}`` in the order asked.
 
     Raises:
-        DexkinError: an unknown measure (the message lists them), ``hand_manipulability`` of a
+        NotFoundError: an unknown measure (the message lists them).
+        ArgumentError: ``hand_manipulability`` of a
             ContactSystem, a bad argument.
         HullError: Qhull failed for ε or the volume (module doc).
     """
@@ -349,27 +362,27 @@ def quality(grasp: GraspKinematics | ContactSystem, measures: Sequence[str] = DE
         try:
             names = list(measures)
         except TypeError:
-            raise DexkinError(f"measures must be a measure name or a sequence of them; got "
-                              f"{type(measures).__name__}") from None
+            raise ArgumentError(f"measures must be a measure name or a sequence of them; got "
+                                f"{type(measures).__name__}") from None
     bad = [m for m in names if not isinstance(m, str) or m not in MEASURES]
     if bad:
-        raise DexkinError(f"unknown quality measure(s) {bad}; expected some of {list(MEASURES)}")
+        raise NotFoundError(f"unknown quality measure(s) {bad}; expected some of {list(MEASURES)}")
     _check_cone(cone)
     if "hand_manipulability" in names and not isinstance(grasp, GraspKinematics):
-        raise DexkinError("hand_manipulability needs the hand Jacobian: give GraspKinematics, "
-                          "not a ContactSystem")
+        raise ArgumentError("hand_manipulability needs the hand Jacobian: give GraspKinematics, "
+                            "not a ContactSystem")
     n = _check_n_edges(n_edges)
     system = _system(grasp, friction, length)
     out: dict[str, F] = {}
     svd: dict[str, F] | None = None
-    hulls: dict[str, WrenchHull] = {}
+    hulls: dict[HullNorm, WrenchHull] = {}
     for name in names:
         if name in ("sigma_min", "isotropy", "ellipsoid_volume"):
             if svd is None:
                 svd = _svd_measures(system.scaled_grasp_map()[..., system.effective_columns()])
             out[name] = svd[name]
         elif name in ("epsilon_l1", "wrench_volume", "epsilon_linf"):
-            norm = "linf" if name == "epsilon_linf" else "l1"
+            norm: HullNorm = "linf" if name == "epsilon_linf" else "l1"
             if norm not in hulls:
                 hulls[norm] = ferrari_canny(system, norm=norm, n_edges=n)
             h = hulls[norm]

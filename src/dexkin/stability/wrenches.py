@@ -26,12 +26,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._validation import as_float_array, broadcast_batch
-from dexkin.exceptions import DexkinError, FrictionModelError, ShapeError
+from dexkin._validation import as_float_array, broadcast_batch, scaled_norm
+from dexkin.exceptions import ArgumentError, FrictionModelError, ShapeError
 from dexkin.grasp.contacts import frame_from_normal
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.lie import se3, so3
-from dexkin.stability._checks import norm
 from dexkin.stability.friction import (
     ContactFrictionModel,
     FrictionSpec,
@@ -54,8 +53,8 @@ def frames_from_normals(points: ArrayLike, inward_normals: ArrayLike) -> F:
     p = as_float_array(points, (3,), "points")
     n = as_float_array(inward_normals, (3,), "inward_normals")
     broadcast_batch((p, 1), (n, 1), names=("points", "inward_normals"))
-    if np.any(norm(n) == 0):
-        raise DexkinError("inward_normals must be non-zero")
+    if np.any(scaled_norm(n) == 0):
+        raise ArgumentError("inward_normals must be non-zero")
     return frame_from_normal(p, n)  # the one rule for tangent axes
 
 
@@ -113,7 +112,7 @@ class ContactSystem:
             length: L (scalar or ``(...)``); default the largest ‖p_i‖ per batch item.
 
         Raises:
-            DexkinError: the default L is 0 (every contact at the object origin): give length.
+            ArgumentError: the default L is 0 (every contact at the object origin): give length.
         """
         g = se3.check_transform(frames, "frames")
         if g.ndim < 3:
@@ -154,7 +153,7 @@ class ContactSystem:
             length: L; default the largest distance of a contact point from the object origin.
         """
         if not isinstance(kin, GraspKinematics):
-            raise DexkinError(f"expected GraspKinematics; got {type(kin).__name__}")
+            raise ArgumentError(f"expected GraspKinematics; got {type(kin).__name__}")
         models = friction_models(kin.grasp.contacts, friction)
         frames = se3.inverse(kin.g_link_obj) @ kin.g_link_contact
         return cls(frames, models, _length(frames, length))
@@ -181,7 +180,7 @@ class ContactSystem:
             surface_pose: ``(4, 4)`` pose of the surface's frame in the object frame.
         """
         if not isinstance(surface, Surface):
-            raise DexkinError(f"surface must be a dexkin Surface; got {type(surface).__name__}")
+            raise ArgumentError(f"surface must be a dexkin Surface; got {type(surface).__name__}")
         a = as_float_array(alphas, (2,), "alphas")
         if a.ndim < 2:
             raise ShapeError(f"alphas must have shape (..., m, 2); got {a.shape}")
@@ -278,7 +277,7 @@ class ContactSystem:
         """
         n_edges = _check_n_edges(n_edges)
         if not isinstance(outer, bool | np.bool_):
-            raise DexkinError(f"outer must be True or False; got {outer!r}")
+            raise ArgumentError(f"outer must be True or False; got {outer!r}")
         Gs = self.scaled_grasp_map()
         out = []
         L = np.asarray(self.length)
@@ -332,7 +331,7 @@ def _check_length(length: object, batch: tuple[int, ...]) -> F:
         raise ShapeError(f"length must be a scalar or broadcast to the batch shape {batch}; got "
                          f"shape {L.shape}") from None
     if not np.all(L > 0):
-        raise DexkinError(f"length must be finite and > 0; got {L.tolist()}")
+        raise ArgumentError(f"length must be finite and > 0; got {L.tolist()}")
     return np.array(np.broadcast_to(L, batch))
 
 
@@ -342,14 +341,14 @@ def _length(frames: F, length: float | ArrayLike | None) -> F:
     if frames.shape[-3] == 0:
         raise ShapeError(f"a ContactSystem needs at least one contact; got frames of shape "
                          f"{frames.shape}")
-    L = np.max(norm(frames[..., :3, 3]), axis=-1)
+    L = np.max(scaled_norm(frames[..., :3, 3]), axis=-1)
     if not np.all(np.isfinite(L)):
-        raise DexkinError("the contact points' distances from the object origin overflow the "
-                          "float range; give smaller coordinates (or a smaller unit)")
+        raise ArgumentError("the contact points' distances from the object origin overflow the "
+                            "float range; give smaller coordinates (or a smaller unit)")
     if np.any(L <= 0):
-        raise DexkinError("every contact point is at the object origin, so the default "
-                          "characteristic length (the largest distance of a contact point from "
-                          "the origin) is 0; give length=")
+        raise ArgumentError("every contact point is at the object origin, so the default "
+                            "characteristic length (the largest distance of a contact point from "
+                            "the origin) is 0; give length=")
     return np.asarray(L)
 
 

@@ -30,7 +30,7 @@ import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,9 +38,9 @@ from numpy.typing import NDArray
 from dexkin._files import read_text_file
 from dexkin._output import atomic_output
 from dexkin._validation import as_float, as_float_array, short_repr
-from dexkin.exceptions import DexkinError, ShapeError
+from dexkin.exceptions import ArgumentError, NotFoundError, ShapeError
 
-__all__ = ["ARRAY_KEYS", "TRAJECTORY_FORMATS", "Event", "Trajectory"]
+__all__ = ["ARRAY_KEYS", "TRAJECTORY_FORMATS", "Event", "Trajectory", "TrajectoryFormat"]
 
 F = NDArray[np.float64]
 
@@ -49,8 +49,12 @@ ARRAY_KEYS: tuple[str, ...] = (
     "t", "theta", "object_pose", "tip_pose", "contact_point", "contact_normal", "eta", "chart",
     "closure_residual", "residual_before_correction", "theta_dot",
 )
-#: The file formats of :meth:`Trajectory.save` (``csv`` is write-only).
-TRAJECTORY_FORMATS: tuple[str, ...] = ("npz", "json", "csv")
+#: A trajectory file format: NumPy's ``.npz``, JSON, or CSV (one row per sample; write-only).
+TrajectoryFormat = Literal["npz", "json", "csv"]
+
+#: The file formats of :meth:`Trajectory.save` (``csv`` is write-only; the values of
+#: :data:`TrajectoryFormat`).
+TRAJECTORY_FORMATS: tuple[TrajectoryFormat, ...] = ("npz", "json", "csv")
 
 
 @dataclass(frozen=True)
@@ -137,7 +141,7 @@ class Trajectory:
 
     # ------------------------------------------------------------------ files
     def save(self, path: str | os.PathLike[str], *, overwrite: bool = False,
-             fmt: str | None = None) -> Path:
+             fmt: TrajectoryFormat | None = None) -> Path:
         """Write to ``.npz`` (default), ``.json`` or ``.csv`` (by suffix or ``fmt``).
 
         The file is written atomically (:mod:`dexkin._output`): under a temporary name in the
@@ -145,14 +149,14 @@ class Trajectory:
         partial file under ``path``.
 
         Raises:
-            DexkinError: the format is unknown.
+            ArgumentError: the format is unknown.
             OutputError: the file exists and ``overwrite`` is False, it is not a regular file,
                 or writing fails (disk full, no permission); nothing is left under ``path``.
         """
         p = Path(path)
         kind = (fmt or p.suffix.lstrip(".") or "npz").lower()
         if kind not in TRAJECTORY_FORMATS:
-            raise DexkinError(f"unknown trajectory format {kind!r}; use npz, json or csv")
+            raise ArgumentError(f"unknown trajectory format {kind!r}; use npz, json or csv")
         meta = {"events": [e.__dict__ for e in self.events], "finger_names": self.finger_names,
                 "contact_names": self.contact_names, "metadata": self.metadata}
         with atomic_output(p, overwrite=overwrite) as tmp:
@@ -197,22 +201,23 @@ class Trajectory:
         checked against each other.
 
         Raises:
-            DexkinError: when the file is missing, not a regular file, not a valid ``.npz`` /
-                JSON file (garbage, truncated), or not a dexkin trajectory.
+            NotFoundError: the file is missing.
+            ArgumentError: the file is not a regular file, not a valid ``.npz`` / JSON file
+                (garbage, truncated), or not a dexkin trajectory.
         """
         p = Path(path)
         if not p.exists():
-            raise DexkinError(f"no such trajectory file: {p}")
+            raise NotFoundError(f"no such trajectory file: {p}")
         if not p.is_file():
-            raise DexkinError(f"{p} is not a regular file (a directory, device or FIFO); "
-                              "expected a trajectory file written by dexkin simulate")
+            raise ArgumentError(f"{p} is not a regular file (a directory, device or FIFO); "
+                                "expected a trajectory file written by dexkin simulate")
         suffix = p.suffix.lower()
         if suffix == ".csv":
-            raise DexkinError(f"{p}: CSV trajectories are for spreadsheets and cannot be read "
-                              "back; write the trajectory as .npz or .json")
+            raise ArgumentError(f"{p}: CSV trajectories are for spreadsheets and cannot be read "
+                                "back; write the trajectory as .npz or .json")
         try:
             if suffix == ".json":
-                text = read_text_file(p, "trajectory file", DexkinError,
+                text = read_text_file(p, "trajectory file", ArgumentError,
                                       max_bytes=MAX_TRAJECTORY_BYTES)
                 try:
                     data = json.loads(text)
@@ -251,11 +256,11 @@ class Trajectory:
                        contact_names=tuple(meta["contact_names"]),
                        metadata=dict(meta["metadata"]))
         except _NotATrajectoryError as exc:
-            raise DexkinError(f"{p} is not a dexkin trajectory file: {exc}") from None
+            raise ArgumentError(f"{p} is not a dexkin trajectory file: {exc}") from None
         except KeyError as exc:
-            raise DexkinError(f"{p} is not a dexkin trajectory file: no {exc} entry") from None
+            raise ArgumentError(f"{p} is not a dexkin trajectory file: no {exc} entry") from None
         except (ValueError, TypeError, OSError) as exc:
-            raise DexkinError(f"{p} is not a dexkin trajectory file ({exc})") from None
+            raise ArgumentError(f"{p} is not a dexkin trajectory file ({exc})") from None
         return traj
 
 

@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-from dexkin.exceptions import DexkinError, VizDependencyError
+from dexkin.exceptions import ArgumentError, VizDependencyError
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.figure import Figure
@@ -97,19 +97,19 @@ def check_output_path(out: str | os.PathLike[str], *, overwrite: bool,
         The path.
 
     Raises:
-        DexkinError: unknown suffix, missing parent directory, or an existing file without
+        ArgumentError: unknown suffix, missing parent directory, or an existing file without
             ``overwrite``.
     """
     p = Path(out)
     if p.suffix.lower() not in suffixes:
-        raise DexkinError(f"cannot write {p}: unknown picture format {p.suffix or '(none)'!r}; "
-                          f"expected one of {', '.join(suffixes)}")
+        raise ArgumentError(f"cannot write {p}: unknown picture format {p.suffix or '(none)'!r}; "
+                            f"expected one of {', '.join(suffixes)}")
     if not p.parent.is_dir():
-        raise DexkinError(f"cannot write {p}: directory {p.parent} does not exist")
+        raise ArgumentError(f"cannot write {p}: directory {p.parent} does not exist")
     if p.exists() and not overwrite:
-        raise DexkinError(f"{p} exists; refusing to overwrite it (pass overwrite=True / --force)")
+        raise ArgumentError(f"{p} exists; refusing to overwrite it (pass overwrite=True / --force)")
     if p.is_dir():
-        raise DexkinError(f"cannot write {p}: it is a directory")
+        raise ArgumentError(f"cannot write {p}: it is a directory")
     return p
 
 
@@ -127,7 +127,7 @@ def save_figure(fig: Figure, out: str | os.PathLike[str], *, overwrite: bool = F
         The path written.
 
     Raises:
-        DexkinError: unknown suffix, missing directory, or an existing file without
+        ArgumentError: unknown suffix, missing directory, or an existing file without
             ``overwrite``.
     """
     from dexkin._output import atomic_output

@@ -18,12 +18,13 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array, cross
-from dexkin.exceptions import DexkinError, ShapeError
+from dexkin.exceptions import ArgumentError, DexkinError, ShapeError
 from dexkin.fingers import SerialChain
 from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
@@ -33,6 +34,7 @@ from dexkin.trajectory import Trajectory
 __all__ = [
     "BOUNDED_SAMPLES",
     "PERIODIC_SAMPLES",
+    "MaterialBody",
     "Window",
     "capsule_mesh",
     "chain_skeleton",
@@ -48,6 +50,10 @@ __all__ = [
 ]
 
 F = NDArray[np.float64]
+
+#: Whose material point :func:`material_velocity` follows: the object's, or that of the body
+#: carrying the contact (link, fingertip).
+MaterialBody = Literal["object", "finger"]
 
 #: A box in chart coordinates: ``((u_low, u_high), (v_low, v_high))``.
 Window = tuple[tuple[float, float], tuple[float, float]]
@@ -84,7 +90,7 @@ def chart_window(surface: Surface, points: ArrayLike | None = None, *,
     dom = surface.domain
     pad_len = 2.0 * surface.length_scale if pad is None else float(pad)
     if not (math.isfinite(pad_len) and pad_len > 0):
-        raise DexkinError(f"pad must be a positive length; got {pad!r}")
+        raise ArgumentError(f"pad must be a positive length; got {pad!r}")
     bounded = [(dom.u_bounds, dom.u_periodic), (dom.v_bounds, dom.v_periodic)]
     need_window = any(not per and not (math.isfinite(b[0]) and math.isfinite(b[1]))
                       for b, per in bounded)
@@ -132,7 +138,7 @@ def surface_mesh(surface: Surface, window: Window | None = None, *,
         ``(n_u, n_v, 3)`` points ``c(u_i, v_j)``.
 
     Raises:
-        DexkinError: a window that is empty or infinite, or fewer than 2 samples.
+        ArgumentError: a window that is empty or infinite, or fewer than 2 samples.
     """
     win = chart_window(surface) if window is None else window
     dom = surface.domain
@@ -142,10 +148,10 @@ def surface_mesh(surface: Surface, window: Window | None = None, *,
     axes = []
     for name, (low, high), n in zip("uv", win, samples, strict=True):
         if not (math.isfinite(low) and math.isfinite(high) and high > low):
-            raise DexkinError(f"the {name} range of a surface mesh must be a finite interval "
-                              f"low < high; got ({low}, {high}) for {surface!r}")
+            raise ArgumentError(f"the {name} range of a surface mesh must be a finite interval "
+                                f"low < high; got ({low}, {high}) for {surface!r}")
         if int(n) < 2:
-            raise DexkinError(f"a surface mesh needs at least 2 samples along {name}; got {n}")
+            raise ArgumentError(f"a surface mesh needs at least 2 samples along {name}; got {n}")
         axes.append(np.linspace(low, high, int(n)))
     alpha = np.stack(np.meshgrid(axes[0], axes[1], indexing="ij"), axis=-1)
     return surface.point(alpha)
@@ -306,7 +312,7 @@ def contact_frames(traj: Trajectory, grasp: Grasp | None = None) -> F:
     return out
 
 
-def material_velocity(traj: Trajectory, body: str = "object") -> F:
+def material_velocity(traj: Trajectory, body: MaterialBody = "object") -> F:
     """Velocity ``(N, k, 3)`` (palm axes) of a body's material point at each contact point.
 
     ``body="object"``: the object's point (from ``object_pose``); ``body="finger"``: the point
@@ -315,10 +321,10 @@ def material_velocity(traj: Trajectory, body: str = "object") -> F:
     trajectory of one sample.
 
     Raises:
-        DexkinError: for another ``body``.
+        ArgumentError: for another ``body``.
     """
     if body not in ("object", "finger"):
-        raise DexkinError(f"body must be 'object' or 'finger'; got {body!r}")
+        raise ArgumentError(f"body must be 'object' or 'finger'; got {body!r}")
     N, k = traj.contact_point.shape[:2]
     if N < 2:
         return np.zeros((N, k, 3))
