@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from dexkin.analysis import (
+    GeneralizedBases,
     classify,
+    core,
     generalized_bases,
     kinematically_determined,
     left_null_space,
@@ -128,7 +130,19 @@ def test_analysis_batches() -> None:
         ds = kinematically_determined(Joc[i], Jf[i])
         assert mb.manipulable[i] == ms.manipulable and np.isclose(mb.residual[i], ms.residual)
         assert db.rank_J_oc[i] == ds.rank_J_oc
-    bases = generalized_bases(Joc, Jf)
-    assert isinstance(bases, list) and len(bases) == 3
+    # A batch of bases (sizes differ between items) is padded with zero columns to one width;
+    # the public generalized_bases takes one state (one return type, no list).
+    bases = core.generalized_bases(Joc, Jf, None)
+    for field in GeneralizedBases._fields:
+        padded = getattr(bases, field)
+        assert padded.shape[0] == 3
+        for i in range(3):
+            one = getattr(generalized_bases(Joc[i], Jf[i]), field)
+            k = one.shape[1]
+            assert np.array_equal(padded[i, :, :k], one) and not np.any(padded[i, :, k:])
+        assert padded.shape[2] == max(getattr(generalized_bases(a, b), field).shape[1]
+                                      for a, b in zip(Joc, Jf, strict=True))
+    with pytest.raises(ShapeError, match="takes the matrices of one state"):
+        generalized_bases(Joc, Jf)
     with pytest.raises(ShapeError, match="same number of rows"):
         manipulable(np.zeros((12, 8)), np.zeros((6, 3)))

@@ -28,7 +28,7 @@ reported with the result.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,29 +39,36 @@ from dexkin.analysis.instantaneous import (
     feasible_object_projector,
     pinv,
 )
-from dexkin.exceptions import DexkinError
-from dexkin.fingers import FreeFinger, SerialChain
+from dexkin.exceptions import ArgumentError, ShapeError
+from dexkin.fingers import SerialChain
 from dexkin.fingers.ik import _error_and_jacobian
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 
-__all__ = ["ControllabilityReport", "controllability", "input_fields"]
+__all__ = ["ControllabilityReport", "System", "controllability", "input_fields"]
 
 F = NDArray[np.float64]
 
+#: The drift-free systems: eq. (25) (inputs Ṽ_ocg) or eq. (26) (inputs θ̇_gf).
+System = Literal["eq25", "eq26"]
+
 
 @guard_numerics
-def input_fields(grasp: Grasp, state: GraspState, system: str = "eq25") -> F:
-    """The input vector fields at ``state``, as columns ``(6 + 5m, k)``: body twist, then η̇."""
+def input_fields(grasp: Grasp, state: GraspState, system: System = "eq25") -> F:
+    """The input vector fields at ``state``, as columns ``(6 + 5m, k)``: body twist, then η̇.
+
+    Raises:
+        ArgumentError: an unknown system.
+    """
     if system not in ("eq25", "eq26"):
-        raise DexkinError(f"system must be 'eq25' or 'eq26'; got {system!r:.80}")
+        raise ArgumentError(f"system must be 'eq25' or 'eq26'; got {system!r:.80}")
     kin = grasp.kinematics(state)
     J_oc, J_f, J_d = kin.J_oc, kin.J_f, kin.J_d
     if system == "eq25":
         return J_d @ feasible_object_projector(J_oc, J_f)
     if system == "eq26":
         return J_d @ pinv(J_oc) @ J_f @ feasible_joint_projector(J_oc, J_f)
-    raise DexkinError(f"system must be 'eq25' or 'eq26'; got {system!r}")
+    raise ArgumentError(f"system must be 'eq25' or 'eq26'; got {system!r}")
 
 
 def _tangent_dimension(grasp: Grasp, state: GraspState) -> tuple[int, F]:
@@ -114,7 +121,7 @@ Spec = int | tuple["Spec", "Spec"]
 class _Field:
     """Evaluates a field (an input column, or a bracket of two fields) at perturbed states."""
 
-    def __init__(self, grasp: Grasp, system: str, h: float) -> None:
+    def __init__(self, grasp: Grasp, system: System, h: float) -> None:
         self.grasp = grasp
         self.system = system
         self.h = h
@@ -132,10 +139,11 @@ class _Field:
                 continue
             k = ks[0]
             target = g_po @ se3.inverse(g._surface_g_lo(k, eta[k]))
-            if isinstance(fin, FreeFinger):
-                configs.append(target)
-            elif isinstance(fin, SerialChain):
-                configs.append(_close_chain(fin, target, g.contacts[k].link,
+            chain = fin.serial_chain
+            if fin.config_is_pose:  # the configuration is the pose itself
+                configs.append(fin.config_for_link_pose(target, g.contacts[k].link))
+            elif chain is not None:
+                configs.append(_close_chain(chain, target, g.contacts[k].link,
                                             np.asarray(state.finger_configs[i], dtype=float)))
             else:  # pragma: no cover
                 configs.append(state.finger_configs[i])
@@ -185,7 +193,7 @@ class ControllabilityReport(NamedTuple):
 
 
 @guard_numerics
-def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: str = "eq25",
+def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: System = "eq25",
                     h: float = 1e-4, rtol: float = 1e-6) -> ControllabilityReport:
     """Lie-algebra rank test (Chow) for eq. (25) or (26) at one state.
 
@@ -199,17 +207,17 @@ def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: 
             of relative size 1e3·rtol, so rtol ≥ 1e-3 would count none).
 
     Raises:
-        DexkinError: a batched state, or an unknown system.
-        ShapeError: depth not an integer in [1, MAX_DEPTH], h not a positive number, rtol out
-            of range.
+        ShapeError: a batched state; depth not an integer in [1, MAX_DEPTH], h not a positive
+            number, rtol out of range.
+        ArgumentError: an unknown system.
     """
     if state.batch_shape:
-        raise DexkinError("controllability takes one (unbatched) state")
+        raise ShapeError("controllability takes one (unbatched) state")
     depth = as_int(depth, "depth", minimum=1, maximum=MAX_DEPTH)
     h = as_float(h, "h", positive=True)
     rtol = as_float(rtol, "rtol", positive=True, maximum=MAX_RTOL)
     if system not in ("eq25", "eq26"):
-        raise DexkinError(f"system must be 'eq25' or 'eq26'; got {system!r:.80}")
+        raise ArgumentError(f"system must be 'eq25' or 'eq26'; got {system!r:.80}")
     dim, tangent = _tangent_dimension(grasp, state)
     fields = _Field(grasp, system, h)
     base = input_fields(grasp, state, system)
