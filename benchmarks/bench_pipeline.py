@@ -6,7 +6,7 @@ Run:  python benchmarks/bench_pipeline.py [--json] [--quick]
 
 from __future__ import annotations
 
-from dexkin.fast.bench import main
+from dexkin.app.bench import main
 
 if __name__ == "__main__":
     main()

@@ -10,8 +10,9 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+from dexkin.app import build_scenario
 from dexkin.cli import EXIT_SCENARIO_ERROR, app
-from dexkin.io import build_scenario, load_scenario
+from dexkin.io import load_scenario
 from dexkin.stability import DEFAULT_MEASURES, force_closure, quality
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

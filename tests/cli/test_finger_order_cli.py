@@ -22,8 +22,9 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+from dexkin.app import build_scenario
 from dexkin.cli import EXIT_SCENARIO_ERROR, app
-from dexkin.io import build_scenario, load_scenario
+from dexkin.io import load_scenario
 from dexkin.planning import Plan
 from dexkin.trajectory import Trajectory
 

@@ -10,17 +10,10 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+from dexkin.app import OptimizeError, analyze, build_scenario, measure_name, optimize_grasp
 from dexkin.cli import EXIT_SCENARIO_ERROR, app
 from dexkin.exceptions import DexkinError
-from dexkin.io import (
-    OptimizeError,
-    analyze,
-    build_scenario,
-    load_scenario,
-    measure_name,
-    optimize_grasp,
-    scenario_from_dict,
-)
+from dexkin.io import load_scenario, scenario_from_dict
 from dexkin.stability import quality
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from dexkin.app import build_scenario
 from dexkin.cli import EXIT_SCENARIO_ERROR, app
-from dexkin.io import build_scenario, load_scenario, scenario_from_yaml
+from dexkin.io import load_scenario, scenario_from_yaml
 from dexkin.trajectory import ARRAY_KEYS, SimulationOptions, Trajectory, simulate
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -16,8 +16,9 @@ import pytest
 from typer.testing import CliRunner
 
 from dexkin.analysis import motion_report, solve_forward, solve_inverse
+from dexkin.app import MotionInputError, build_scenario, solve_motion
 from dexkin.cli import EXIT_SCENARIO_ERROR, app
-from dexkin.io import MotionInputError, build_scenario, load_scenario, solve_motion
+from dexkin.io import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"

@@ -141,12 +141,12 @@ def _as_json(traj: Path, folder: Path) -> Path:
 
 def test_os_errors_are_one_line_errors(monkeypatch: pytest.MonkeyPatch) -> None:
     """A file that cannot be read on the way (e.g. a URDF without read permission)."""
-    import dexkin.io
+    import dexkin.app
 
     def denied(scn):
         raise PermissionError(13, "Permission denied", "/hands/secret.urdf")
 
-    monkeypatch.setattr(dexkin.io, "build_scenario", denied)
+    monkeypatch.setattr(dexkin.app, "build_scenario", denied)
     for command in (["analyze", str(PAPER)],
                     ["solve", str(PAPER), "--object-twist", CCW]):
         line = error_line(runner.invoke(app, command))
@@ -154,7 +154,7 @@ def test_os_errors_are_one_line_errors(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_warnings_are_not_printed_ahead_of_the_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    import dexkin.io
+    import dexkin.app
     from dexkin.exceptions import DexkinError
 
     def noisy(scn):
@@ -164,21 +164,21 @@ def test_warnings_are_not_printed_ahead_of_the_error(monkeypatch: pytest.MonkeyP
         logging.getLogger("trimesh").warning("a logged warning")
         raise DexkinError("cannot build")
 
-    monkeypatch.setattr(dexkin.io, "build_scenario", noisy)
+    monkeypatch.setattr(dexkin.app, "build_scenario", noisy)
     with np.errstate(over="warn"):
         error_line(runner.invoke(app, ["analyze", str(PAPER)]), "cannot build")
 
 
 def test_warnings_after_success_follow_the_output(monkeypatch: pytest.MonkeyPatch) -> None:
-    import dexkin.io
+    import dexkin.app
 
-    real = dexkin.io.build_scenario
+    real = dexkin.app.build_scenario
 
     def noisy(scn):
         warnings.warn("a library warning", UserWarning, stacklevel=1)
         return real(scn)
 
-    monkeypatch.setattr(dexkin.io, "build_scenario", noisy)
+    monkeypatch.setattr(dexkin.app, "build_scenario", noisy)
     r = runner.invoke(app, ["analyze", str(PAPER), "--json"])
     assert r.exit_code == 0, r.output
     json.loads(r.stdout)
@@ -186,12 +186,12 @@ def test_warnings_after_success_follow_the_output(monkeypatch: pytest.MonkeyPatc
 
 
 def test_a_genuine_bug_still_exits_1(monkeypatch: pytest.MonkeyPatch) -> None:
-    import dexkin.io
+    import dexkin.app
 
     def buggy(scn):
         raise ZeroDivisionError("division by zero")
 
-    monkeypatch.setattr(dexkin.io, "build_scenario", buggy)
+    monkeypatch.setattr(dexkin.app, "build_scenario", buggy)
     r = runner.invoke(app, ["analyze", str(PAPER)])
     assert r.exit_code == 1
     assert r.stderr.splitlines() == ["error: unexpected ZeroDivisionError: division by zero (a "
@@ -200,12 +200,16 @@ def test_a_genuine_bug_still_exits_1(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_choices_written_out_in_the_cli_are_the_librarys() -> None:
     from dexkin import cli
-    from dexkin.io import CONTROLLABILITY_SYSTEMS, MEASURE_ALIASES, OPTIMIZE_MEASURES
+    from dexkin.app import CONTROLLABILITY_SYSTEMS, MEASURE_ALIASES, OPTIMIZE_MEASURES
     from dexkin.stability import CONE_METHODS
 
     assert cli.CONE_CHOICES == CONE_METHODS
     assert cli.SYSTEM_CHOICES == CONTROLLABILITY_SYSTEMS
     assert cli.MEASURE_CHOICES == (*MEASURE_ALIASES, *OPTIMIZE_MEASURES)
+    from dexkin.cli import solve
+    from dexkin.trajectory.trajectory import TRAJECTORY_FORMATS
+
+    assert solve._FORMATS == TRAJECTORY_FORMATS
 
 
 # ---------------------------------------------------------------- item 16
@@ -278,8 +282,8 @@ def test_sigma_min_is_the_real_one(tol: str) -> None:
 
 def test_report_vectors_never_print_negative_zero() -> None:
     """Noise of either sign around 0 prints as 0.000000 (the docs quote the output)."""
-    from dexkin.io.optimize import _pair
-    from dexkin.io.report import _vec
+    from dexkin.app._format import _vec
+    from dexkin.app._format import _vec as _pair
 
     for x in (-1e-17, -0.0, 1e-17, -4.9e-7):
         assert _vec([x, -0.5]) == "( 0.000000, -0.500000)"

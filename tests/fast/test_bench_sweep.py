@@ -17,25 +17,19 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from dexkin.cli import app
-from dexkin.exceptions import DexkinError
-from dexkin.fast import CompiledGrasp
-from dexkin.fast.baselines import (
+from dexkin.app.baselines import (
     PinocchioKinematics,
     dexkin_link_kinematics,
     pinocchio_available,
     straightforward_pipeline,
 )
-from dexkin.fast.bench import bench_hand, format_table, hand_grasp, random_batch
+from dexkin.app.bench import bench_hand, format_table, hand_grasp, random_batch
+from dexkin.app.sweep import SweepConfig, read_sweep, run_sweep
+from dexkin.cli import app
+from dexkin.exceptions import DexkinError, SchedulerError
+from dexkin.fast import CompiledGrasp
 from dexkin.fast.pipeline import FastPipeline
-from dexkin.fast.sweep import (
-    SchedulerError,
-    SweepConfig,
-    grid_offsets,
-    grid_points_per_axis,
-    read_sweep,
-    run_sweep,
-)
+from dexkin.fast.sampling import grid_offsets, grid_points_per_axis
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 runner = CliRunner()
@@ -178,7 +172,7 @@ def test_sweep_resumes_after_being_killed(tmp_path, scheduler) -> None:
     (quicker to start; the distributed resume is tested with a thread cluster below).
     """
     out = tmp_path / "killed"
-    code = ("import sys\nfrom dexkin.fast.sweep import SweepConfig, run_sweep\n"
+    code = ("import sys\nfrom dexkin.app.sweep import SweepConfig, run_sweep\n"
             f"cfg = SweepConfig(scenario={str(SCENARIO)!r}, samples=400, chunk_size=2)\n"
             f"run_sweep(cfg, {str(out)!r}, scheduler={scheduler!r}, "
             "progress=lambda d, n: print(d, flush=True))\n")
@@ -322,7 +316,8 @@ def test_grid_sweep_samples_the_documented_grid(tmp_path, kw, samples) -> None:
     assert s.mode == "grid" and s.chunks == -(-samples // 7)
     data = read_sweep(out)
     np.testing.assert_array_equal(data["sample"], np.arange(samples))
-    from dexkin.io import build_scenario, load_scenario
+    from dexkin.app import build_scenario
+    from dexkin.io import load_scenario
 
     built = build_scenario(load_scenario(SCENARIO))
     th0, _, eta0 = CompiledGrasp(built.grasp).state_arrays(built.state)
@@ -414,7 +409,7 @@ def test_progress_bar_on_a_terminal(tmp_path, monkeypatch) -> None:
 
 
 def test_cli_support_json(tmp_path) -> None:
-    from dexkin.fast.cli_support import sweep_output
+    from dexkin.app.sweep import sweep_output
 
     out = json.loads(sweep_output(str(SCENARIO), samples=20, out=tmp_path / "c", chunk_size=10,
                                   scheduler="inprocess", progress=False, json_output=True))

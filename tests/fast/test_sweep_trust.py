@@ -21,12 +21,13 @@ from typer.testing import CliRunner
 
 import dexkin
 from dexkin.analysis import kinematically_determined, manipulable
+from dexkin.app import build_scenario, sweep
+from dexkin.app.sweep import SweepConfig, read_sweep, run_sweep
 from dexkin.cli import app
-from dexkin.exceptions import DexkinError
-from dexkin.fast import CompiledGrasp, sweep
-from dexkin.fast.sweep import SchedulerError, SweepConfig, read_sweep, run_sweep
+from dexkin.exceptions import DexkinError, SchedulerError
+from dexkin.fast import CompiledGrasp
 from dexkin.grasp.grasp import GraspState
-from dexkin.io import build_scenario, load_scenario
+from dexkin.io import load_scenario
 from dexkin.lie import se3
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -249,7 +250,9 @@ def test_an_edited_scenario_is_read_again_in_the_same_process(tmp_path) -> None:
 
 
 def test_a_chunk_refuses_inputs_changed_during_the_sweep(tmp_path) -> None:
-    from dexkin.fast.sweep import _compute_chunk, _input_hashes, _resolve
+    from dexkin.app.sweep import _compute_chunk
+    from dexkin.app.sweep_config import _resolve
+    from dexkin.app.sweep_manifest import _input_hashes
 
     scn, _ = _copy_scenario(tmp_path)
     cfg = _resolve(SweepConfig(scenario=str(scn), samples=4, chunk_size=2))
@@ -346,7 +349,7 @@ def test_local_cluster_is_loopback_only_without_dashboard(tmp_path, monkeypatch)
 
 
 def _bound(name: str) -> int:
-    """A bound of dexkin.fast.sweep (a stand-in where the module had none: the test fails)."""
+    """A bound of dexkin.app.sweep (a stand-in where the module had none: the test fails)."""
     return int(getattr(sweep, name, 100))
 
 

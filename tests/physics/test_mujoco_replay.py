@@ -26,11 +26,13 @@ from scipy.linalg import null_space, orth
 pytest.importorskip("mujoco", reason="the MuJoCo replay needs MuJoCo: pip install "
                                      "'dexkin[mujoco]'")
 
+from dexkin.app import build_scenario
+from dexkin.app.replay import replay_file
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import Grasp, GraspContact
-from dexkin.io import build_scenario, load_scenario
-from dexkin.physics import MujocoSettings, build_mjcf, replay_file, replay_mujoco
+from dexkin.grasp import Grasp, SurfaceContact
+from dexkin.io import load_scenario
+from dexkin.physics import MujocoSettings, build_mjcf, replay_mujoco
 from dexkin.surfaces import Plane, Sphere
 from dexkin.trajectory import SimulationOptions, simulate
 
@@ -43,7 +45,7 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 def ball_between_fingertips(model="pure_rolling"):
     R, r = 0.03, 0.01
     g = Grasp([FreeFinger("left"), FreeFinger("right")],
-              [GraspContact(f, model, surface=Sphere(r)) for f in ("left", "right")],
+              [SurfaceContact(f, model, surface=Sphere(r)) for f in ("left", "right")],
               object_surface=Sphere(R))
     st = g.state(np.eye(4), eta=np.array([[0, 0, 0, 0, 0], [0, np.pi, 0, 0, 0]], float))
     return g, st
@@ -106,7 +108,7 @@ def test_shipped_hand_rolling_motion_agrees_with_dexkin(tmp_path) -> None:
 
     tr = simulate(g, built.state, "object", rolled, 0.5, options=SimulationOptions(steps=60))
     assert not tr.events
-    # The trajectory file records its scenario as dexkin.io.simulate_scenario does.
+    # The trajectory file records its scenario as dexkin.app.simulate_scenario does.
     tr = replace(tr, metadata=tr.metadata | {"scenario_yaml": scn.read_text(),
                                              "scenario_path": str(scn)})
     path = tr.save(tmp_path / "roll.npz")
@@ -145,7 +147,7 @@ def test_bad_inputs(ball_roll, tmp_path) -> None:
         replay_file(path)
     with pytest.raises(DexkinError, match=r"MujocoSettings\.dt must be a positive number"):
         MujocoSettings(dt=0)
-    plane = Grasp([FreeFinger("f")], [GraspContact("f", "pure_rolling", surface=Plane())],
+    plane = Grasp([FreeFinger("f")], [SurfaceContact("f", "pure_rolling", surface=Plane())],
                   object_surface=Sphere(1.0))
     with pytest.raises(DexkinError, match="spherical finger surfaces only; got Plane"):
         build_mjcf(plane, np.eye(4), (np.eye(4),))

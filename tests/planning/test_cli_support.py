@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
+from dexkin.app.plan import GoalFileError, load_goal, plan_command, summarize
 from dexkin.exceptions import DexkinError
 from dexkin.planning import Plan
-from dexkin.planning.cli_support import GoalFileError, load_goal, plan_command, summarize
 from helpers import PLAN_GOAL as GOAL
 from helpers import PLAN_SCENARIO as SCENARIO
 

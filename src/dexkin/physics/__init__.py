@@ -4,20 +4,17 @@
   with Pinocchio's (``pip install 'dexkin[pinocchio]'``).
 * :mod:`dexkin.physics.mujoco_replay` replays a trajectory in MuJoCo — fingers driven along the
   trajectory's joint path, the object free — and reports how far the simulated object and
-  contacts depart from dexkin's prediction (``pip install 'dexkin[mujoco]'``).
+  contacts depart from dexkin's prediction (``pip install 'dexkin[mujoco]'``); the MuJoCo
+  model of a grasp is built by :mod:`dexkin.physics.mujoco_model`.  Replaying a trajectory
+  *file* (``dexkin replay``) is the application layer's: :func:`dexkin.app.replay.replay_file`.
 
 Importing this package imports neither library; each function imports what it needs and raises
 a one-line :class:`~dexkin.exceptions.DexkinError` naming the extra to install when it is
 missing.
 """
 
-from dexkin.physics.mujoco_replay import (
-    MujocoSettings,
-    ReplayReport,
-    build_mjcf,
-    replay_file,
-    replay_mujoco,
-)
+from dexkin.physics.mujoco_model import MujocoSettings, build_mjcf
+from dexkin.physics.mujoco_replay import ReplayReport, replay_mujoco
 from dexkin.physics.pinocchio import (
     PinocchioComparison,
     compare_with_pinocchio,
@@ -31,6 +28,5 @@ __all__ = [
     "build_mjcf",
     "compare_with_pinocchio",
     "pinocchio_kinematics",
-    "replay_file",
     "replay_mujoco",
 ]

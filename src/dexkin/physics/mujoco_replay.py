@@ -1,137 +1,45 @@
 """Replay a trajectory in MuJoCo and measure how far physics departs from dexkin's prediction.
 
-``dexkin replay TRAJ.npz --engine mujoco`` (``pip install 'dexkin[mujoco]'``) builds a MuJoCo
-model of the hand and the object (:func:`build_mjcf`), drives the fingers along the
-trajectory's joint path, lets MuJoCo move the object through the contacts alone, and compares
-the simulated object pose and contact points with the trajectory (:class:`ReplayReport`).
+``dexkin replay TRAJ.npz --engine mujoco`` (``pip install 'dexkin[mujoco]'``;
+:func:`dexkin.app.replay.replay_file` reads the files) builds a MuJoCo model of the hand and
+the object (:func:`~dexkin.physics.mujoco_model.build_mjcf`, whose docstring describes the
+model and its contacts), drives the fingers along the trajectory's joint path, lets MuJoCo move
+the object through the contacts alone, and compares the simulated object pose and contact
+points with the trajectory (:class:`ReplayReport`; :func:`replay_mujoco`).
 
-The model (built from dexkin's own description of the grasp, not from the URDF, so that it has
-exactly dexkin's kinematics):
-
-* **object**: one free body with the object's surface as a geom (sphere, ellipsoid — spheroids
-  included — or cylinder; a cylinder without a half-length gets 20 radii); mass
-  ``object_mass``, the inertia of a solid of that shape; gravity off.
-* **serial chains**: a body per moving joint, nested, every body frame at the base frame at
-  θ = 0 (dexkin's link frames), with a hinge or slide joint on dexkin's screw axis; so MuJoCo's
-  forward kinematics is dexkin's product of exponentials.  Mimic joints of a URDF finger are
-  joints of their own, driven with ``A θ``.  **Free fingertips** are free bodies.  Every finger
-  surface of a contact is a sphere geom on the body carrying it (other finger surfaces are not
-  supported).
 * **driving**: the fingers are driven by prescribed velocities, not mocap: before every step
   their velocities are set to ``(q_desired(t + dt) − q(t)) / dt`` (joint values, or the
-  twist taking a free fingertip's pose to the desired one), with an armature (chains) or a mass
-  (free fingertips) ``driven_inertia`` times the object's so large that contact forces do not
-  disturb them.  The trajectory is interpolated with cubic splines (joints) and geodesically
-  (poses); the object starts with the trajectory's initial velocity.
-* **contacts** (explicit pairs object–fingertip only; nothing else collides): MuJoCo's contacts
-  are soft, so pure rolling is approximated by ``condim = 4`` (tangential and torsional friction,
-  no rolling friction) for the no-spin models (``pure_rolling``, ``soft_finger``) and
-  ``condim = 3`` for the models that allow spin (``rolling``, ``point_with_friction``);
-  ``cone = "elliptic"``, ``impratio``, normal and friction ``solref = (solref_factor · dt,
-  dampratio)`` (time constant twice the step by default, the smallest MuJoCo keeps stable),
-  ``solimp``, ``noslip_iterations`` of the no-slip solver, and a squeeze: each fingertip sphere
-  is enlarged by ``squeeze`` × its radius, so that every contact starts with that small
-  interpenetration and carries a normal force for friction to act on.
+  twist taking a free fingertip's pose to the desired one).  The trajectory is interpolated
+  with cubic splines (joints) and geodesically (poses); the object starts with the
+  trajectory's initial velocity.
+* **comparison**: MuJoCo's contact point lies halfway into the interpenetration; the report
+  moves it to the object's surface (half the penetration depth along the contact normal)
+  before comparing.
 
 Only motions that can be rolled are replayed: every contact model must be one of the rolling
-models above, and a trajectory stopped by an ``infeasible`` or ``contact_mode`` event is
-refused.  MuJoCo's contact point lies halfway into the interpenetration; the report moves it to
-the object's surface (half the penetration depth along the contact normal) before comparing.
+models of :data:`~dexkin.physics.mujoco_model.ROLLING_CONDIM`, and a trajectory stopped by an
+``infeasible`` or ``contact_mode`` event is refused.
 """
 
 from __future__ import annotations
 
 import math
-import os
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dexkin.exceptions import DexkinError
-from dexkin.fingers import FreeFinger, SerialChain
+from dexkin.exceptions import ArgumentError, DexkinError
+from dexkin.fingers import SerialChain
 from dexkin.grasp.grasp import Grasp
 from dexkin.lie import se3, so3
-from dexkin.surfaces import Cylinder, Ellipsoid, Sphere
-from dexkin.surfaces.base import Surface
+from dexkin.physics.mujoco_model import MujocoSettings, _condims, _mujoco, build_mjcf
 from dexkin.trajectory.trajectory import Trajectory
 
-__all__ = ["ENGINES", "MujocoSettings", "ReplayReport", "build_mjcf", "replay_file",
-           "replay_mujoco"]
+__all__ = ["MujocoSettings", "ReplayReport", "build_mjcf", "replay_mujoco"]
 
 F = NDArray[np.float64]
-
-#: Replay engines, by name.
-ENGINES: tuple[str, ...] = ("mujoco",)
-
-#: Contact models MuJoCo can approximate, with the condim used: no spin (4) or spin allowed (3).
-ROLLING_CONDIM: dict[str, int] = {"pure_rolling": 4, "soft_finger": 4, "rolling": 3,
-                                  "point_with_friction": 3}
-
-
-def _mujoco() -> Any:
-    try:
-        import mujoco
-    except ImportError:
-        raise DexkinError("the MuJoCo replay needs MuJoCo: pip install 'dexkin[mujoco]'") \
-            from None
-    return mujoco
-
-
-@dataclass(frozen=True)
-class MujocoSettings:
-    """The MuJoCo settings of a replay (module docstring); all are reported.
-
-    Attributes:
-        dt: time step (s).
-        friction: sliding friction coefficient μ of every contact.
-        torsional_friction: torsional coefficient (length units) of condim-4 contacts.
-        solref_factor: the constraint time constant in steps (solref = (factor · dt, dampratio)).
-        dampratio: the constraint damping ratio.
-        solimp: MuJoCo's ``(d0, d_width, width)`` impedance (width in length units).
-        impratio: friction-to-normal impedance ratio (elliptic cones).
-        noslip_iterations: iterations of the no-slip post-processing.
-        iterations: main solver iterations; ``tolerance`` its tolerance.
-        tolerance: main solver tolerance.
-        squeeze: interpenetration at the start, as a fraction of each fingertip radius.
-        object_mass: the object's mass (a solid of its shape).
-        driven_inertia: armature / mass of the driven fingers relative to the object's mass.
-    """
-
-    dt: float = 1e-4
-    friction: float = 1.0
-    torsional_friction: float = 0.01
-    solref_factor: float = 2.0
-    dampratio: float = 1.0
-    solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
-    impratio: float = 10.0
-    noslip_iterations: int = 20
-    iterations: int = 100
-    tolerance: float = 1e-10
-    squeeze: float = 2e-4
-    object_mass: float = 0.05
-    driven_inertia: float = 1e4
-
-    def __post_init__(self) -> None:
-        for name in ("dt", "friction", "solref_factor", "dampratio", "object_mass",
-                     "driven_inertia", "impratio"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
-                raise DexkinError(f"MujocoSettings.{name} must be a positive number; got {v!r}")
-        if not 0 <= self.squeeze < 0.5:
-            raise DexkinError(f"MujocoSettings.squeeze must be in [0, 0.5); got {self.squeeze!r}")
-        if self.noslip_iterations < 0 or self.iterations < 1:
-            raise DexkinError("MujocoSettings: iterations must be ≥ 1 and noslip_iterations ≥ 0;"
-                              f" got {self.iterations}, {self.noslip_iterations}")
-
-    @property
-    def solref(self) -> tuple[float, float]:
-        """``(time constant, damping ratio)``."""
-        return (self.solref_factor * self.dt, self.dampratio)
-
 
 @dataclass(frozen=True, eq=False)
 class ReplayReport:
@@ -235,171 +143,6 @@ class ReplayReport:
         return "\n".join(lines) + "\n"
 
 
-# ---------------------------------------------------------------------------- the model
-
-def _fmt(x: Any) -> str:
-    return " ".join(repr(float(v)) for v in np.ravel(x))
-
-
-def _pos_quat(g: F) -> str:
-    q = so3.as_quaternion(g[:3, :3])
-    return f'pos="{_fmt(g[:3, 3])}" quat="{_fmt(q)}"'
-
-
-def _object_geom(surface: Surface) -> tuple[str, float, F]:
-    """(MJCF geom attributes, volume, diagonal inertia per unit mass) of the object's surface."""
-    if isinstance(surface, Sphere):
-        r = float(surface.radius)
-        return f'type="sphere" size="{r!r}"', 4 / 3 * math.pi * r**3, np.full(3, 0.4 * r * r)
-    if isinstance(surface, Ellipsoid):
-        a, b, c = float(surface.a), float(surface.b), float(surface.c)
-        inertia = np.array([b * b + c * c, a * a + c * c, a * a + b * b]) / 5
-        return f'type="ellipsoid" size="{_fmt([a, b, c])}"', 4 / 3 * math.pi * a * b * c, inertia
-    if isinstance(surface, Cylinder):
-        r = float(surface.radius)
-        h = 20 * r if surface.half_length is None else float(surface.half_length)
-        inertia = np.array([(3 * r * r + 4 * h * h) / 12, (3 * r * r + 4 * h * h) / 12, r * r / 2])
-        return f'type="cylinder" size="{_fmt([r, h])}"', 2 * math.pi * r * r * h, inertia
-    raise DexkinError(f"the MuJoCo replay supports sphere, ellipsoid, spheroid and cylinder "
-                      f"objects; got {type(surface).__name__}")
-
-
-def _condims(grasp: Grasp) -> list[int]:
-    out = []
-    for k, c in enumerate(grasp.contacts):
-        if not c.has_surface:
-            raise DexkinError(f"contact {k} ({c.label}) is a point contact: the MuJoCo replay "
-                              "needs a spherical finger surface at every contact")
-        if c.model.name not in ROLLING_CONDIM:
-            raise DexkinError(
-                f"contact {k} ({c.label}) uses the {c.model.name!r} model, which is not a "
-                f"rolling motion; the MuJoCo replay reports only motions that can be rolled "
-                f"(models: {', '.join(ROLLING_CONDIM)})")
-        if not isinstance(c.surface, Sphere):
-            raise DexkinError(f"contact {k} ({c.label}): the MuJoCo replay supports spherical "
-                              f"finger surfaces only; got {type(c.surface).__name__}")
-    for c in grasp.contacts:
-        out.append(ROLLING_CONDIM[c.model.name])
-    return out
-
-
-def _chain_of(fin: SerialChain) -> tuple[SerialChain, F]:
-    """(the chain of every moving joint, A) — A maps θ to its joint values (mimic joints)."""
-    full = getattr(fin, "full_chain", None)
-    if isinstance(full, SerialChain):
-        return full, np.asarray(fin.mimic_matrix)  # type: ignore[attr-defined]
-    return fin, np.eye(fin.dof)
-
-
-def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
-               settings: MujocoSettings | None = None) -> str:
-    """The MJCF text of a grasp at a configuration (module docstring).
-
-    Args:
-        grasp: the grasp (fingers: serial chains and free fingertips).
-        object_pose: ``(4, 4)`` g_po at the start.
-        finger_configs: per finger, θ ``(dof,)`` or a free fingertip's pose ``(4, 4)``.
-        settings: the MuJoCo settings (default :class:`MujocoSettings`).
-
-    Raises:
-        DexkinError: for unsupported surfaces or contact models.
-    """
-    s = settings or MujocoSettings()
-    condim = _condims(grasp)
-    if grasp.object_surface is None:
-        raise DexkinError("the MuJoCo replay needs the object's surface")
-    geom, _, inertia = _object_geom(grasp.object_surface)
-    m_obj = s.object_mass
-    driven = s.driven_inertia * m_obj
-    scale = grasp.object_surface.length_scale
-    g_os = grasp.object_surface_pose
-    lines = [
-        '<mujoco model="dexkin_replay">',
-        f'  <option timestep="{s.dt!r}" gravity="0 0 0" cone="elliptic" impratio='
-        f'"{s.impratio!r}" noslip_iterations="{s.noslip_iterations}" iterations='
-        f'"{s.iterations}" tolerance="{s.tolerance!r}" integrator="Euler"/>',
-        '  <default><geom contype="0" conaffinity="0"/></default>',
-        "  <worldbody>",
-        f'    <body name="object" {_pos_quat(object_pose)}>',
-        "      <freejoint name=\"object_free\"/>",
-        f'      <inertial {_pos_quat(g_os)} mass="{m_obj!r}" diaginertia='
-        f'"{_fmt(m_obj * inertia)}"/>',
-        f'      <geom name="object_geom" {geom} {_pos_quat(g_os)}/>',
-        "    </body>",
-    ]
-    by_finger: dict[str, list[int]] = {}
-    for k, c in enumerate(grasp.contacts):
-        by_finger.setdefault(c.finger, []).append(k)
-
-    def tip_geoms(indent: str, ks: list[int], g_pre: F | None) -> list[str]:
-        out = []
-        for k in ks:
-            c = grasp.contacts[k]
-            r = float(c.surface.radius) * (1 + s.squeeze)  # type: ignore[union-attr]
-            g = c.surface_pose if g_pre is None else g_pre @ c.surface_pose
-            out.append(f'{indent}<geom name="contact{k}" type="sphere" size="{r!r}" '
-                       f'{_pos_quat(g)}/>')
-        return out
-
-    for i, fin in enumerate(grasp.fingers):
-        ks = by_finger.get(fin.name, [])
-        tag = f"finger{i}"
-        if isinstance(fin, FreeFinger):
-            inertia_f = [driven * scale * scale] * 3
-            lines += [f'    <body name="{tag}" {_pos_quat(np.asarray(finger_configs[i]))}>',
-                      f'      <freejoint name="{tag}_free"/>',
-                      f'      <inertial pos="0 0 0" mass="{driven!r}" '
-                      f'diaginertia="{_fmt(inertia_f)}"/>']
-            lines += tip_geoms("      ", ks, None)
-            lines.append("    </body>")
-            continue
-        if not isinstance(fin, SerialChain):
-            raise DexkinError(f"finger {fin.name!r}: the MuJoCo replay supports serial chains "
-                              f"and free fingertips; got {type(fin).__name__}")
-        chain, _ = _chain_of(fin)
-        n = chain.dof
-        lines.append(f'    <body name="{tag}_base" {_pos_quat(np.asarray(fin.base))}>')
-        on_link: dict[int, list[int]] = {}
-        for k in ks:
-            lk = grasp.contacts[k].link
-            on_link.setdefault(n if lk is None else int(lk), []).append(k)
-        # Link 0: the base (fixed).  Tip contacts (link None) are on link n, placed via tip.
-        zero = on_link.get(0, [])
-        lines += tip_geoms("      ", [k for k in zero if grasp.contacts[k].link is not None], None)
-        lines += tip_geoms("      ", [k for k in zero if grasp.contacts[k].link is None],
-                           np.asarray(chain.tip))
-        indent = "      "
-        for j, jt in enumerate(chain.joints):
-            kind = "hinge" if jt.type == "revolute" else "slide"
-            pos = jt.point if jt.type == "revolute" else np.zeros(3)
-            lines += [f'{indent}<body name="{tag}_link{j + 1}" pos="0 0 0">',
-                      f'{indent}  <joint name="{tag}_joint{j}" type="{kind}" pos="{_fmt(pos)}" '
-                      f'axis="{_fmt(jt.axis)}" armature="{driven * scale * scale!r}" '
-                      'limited="false"/>',
-                      f'{indent}  <inertial pos="0 0 0" mass="{m_obj!r}" diaginertia='
-                      f'"{_fmt([m_obj * scale * scale] * 3)}"/>']
-            here = on_link.get(j + 1, [])
-            tips = [k for k in here if grasp.contacts[k].link is None]
-            others = [k for k in here if grasp.contacts[k].link is not None]
-            lines += tip_geoms(indent + "  ", others, None)
-            lines += tip_geoms(indent + "  ", tips, np.asarray(chain.tip))
-            indent += "  "
-        for _ in range(n):
-            indent = indent[:-2]
-            lines.append(f"{indent}</body>")
-        lines.append("    </body>")
-    lines.append("  </worldbody>")
-    lines.append("  <contact>")
-    tc, dr = s.solref
-    for k in range(grasp.m):
-        mu, tor = s.friction, s.torsional_friction
-        lines.append(
-            f'    <pair geom1="object_geom" geom2="contact{k}" condim="{condim[k]}" '
-            f'friction="{_fmt([mu, mu, tor, 0.0, 0.0])}" solref="{_fmt([tc, dr])}" '
-            f'solreffriction="{_fmt([tc, dr])}" solimp="{_fmt(s.solimp)}"/>')
-    lines += ["  </contact>", "</mujoco>"]
-    return "\n".join(lines) + "\n"
-
 
 # ---------------------------------------------------------------------------- interpolation
 
@@ -444,28 +187,29 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
         the :class:`ReplayReport`.
 
     Raises:
-        DexkinError: when MuJoCo is missing, the trajectory does not fit the grasp or stopped
-            at a motion that cannot be rolled, or the grasp has unsupported parts.
+        ArgumentError: the trajectory does not fit the grasp or stopped at a motion that
+            cannot be rolled, or the grasp has unsupported parts.
+        DexkinError: MuJoCo is missing.
     """
     mujoco = _mujoco()
     s = settings or MujocoSettings()
     ev = traj.stopped_early
     if ev is not None and ev.kind in ("infeasible", "contact_mode"):
-        raise DexkinError(f"the trajectory stopped at t = {ev.time:.6g} because its motion "
-                          f"cannot be followed with the contacts kept ({ev.detail}); only "
-                          "motions that can be rolled are replayed")
+        raise ArgumentError(f"the trajectory stopped at t = {ev.time:.6g} because its motion "
+                            f"cannot be followed with the contacts kept ({ev.detail}); only "
+                            "motions that can be rolled are replayed")
     if len(traj) < 2:
-        raise DexkinError(f"the trajectory has {len(traj)} sample; a replay needs at least 2")
+        raise ArgumentError(f"the trajectory has {len(traj)} sample; a replay needs at least 2")
     if traj.eta.shape[1] != grasp.m:
-        raise DexkinError(f"the trajectory has {traj.eta.shape[1]} contacts; the grasp has "
-                          f"{grasp.m}")
-    n_chain = sum(f.dof for f in grasp.fingers if isinstance(f, SerialChain))
+        raise ArgumentError(f"the trajectory has {traj.eta.shape[1]} contacts; the grasp has "
+                            f"{grasp.m}")
+    n_chain = sum(f.num_joints for f in grasp.fingers)
     if traj.theta.shape[1] != n_chain:
-        raise DexkinError(f"the trajectory has {traj.theta.shape[1]} joint angles; the grasp's "
-                          f"chains have {n_chain}")
+        raise ArgumentError(f"the trajectory has {traj.theta.shape[1]} joint angles; the grasp's "
+                            f"chains have {n_chain}")
     t = np.asarray(traj.t, dtype=np.float64)
     if np.any(np.diff(t) <= 0):
-        raise DexkinError("the trajectory's times must increase strictly")
+        raise ArgumentError("the trajectory's times must increase strictly")
     from scipy.interpolate import CubicSpline
 
     # Driven coordinates of each finger.
@@ -474,20 +218,21 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
     free_tracks: list[_PoseTrack | None] = []
     col = 0
     for fin in grasp.fingers:
-        if isinstance(fin, FreeFinger):
+        if fin.config_is_pose:  # a free fingertip: driven along its recorded pose
             ks = [k for k, c in enumerate(grasp.contacts) if c.finger == fin.name]
             if not ks:
-                raise DexkinError(f"free finger {fin.name!r} has no contact, so the trajectory "
-                                  "does not record its pose")
+                raise ArgumentError(f"free finger {fin.name!r} has no contact, so the trajectory "
+                                    "does not record its pose")
             track = _PoseTrack(t, traj.tip_pose[:, ks[0]])
             free_tracks.append(track)
             chains.append(None)
             configs0.append(track(t[0]))
             continue
-        assert isinstance(fin, SerialChain)
+        serial = fin.serial_chain
+        assert serial is not None  # build_mjcf refuses other fingers
         th = traj.theta[:, col:col + fin.dof]
         col += fin.dof
-        chain, A = _chain_of(fin)
+        chain, A = serial.full_chain, serial.coupling
         spline = CubicSpline(t, th @ A.T, axis=0) if chain.dof else None
         chains.append((0, chain, A, spline))
         free_tracks.append(None)
@@ -613,73 +358,3 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
         contacts_lost=int(np.sum(~np.isfinite(C[..., 0]))), settings=settings_used)
 
 
-def _check_same_order(given: Any, recorded: Any, scenario: object, trajectory: object) -> None:
-    """Refuse a scenario listing the trajectory's fingers or contacts in another order.
-
-    The trajectory's arrays are per finger (joint columns) and per contact in the order of the
-    scenario it was simulated from; the same fingers and contacts in another order would be
-    driven with each other's joints and contact coordinates.
-
-    Raises:
-        DexkinError: the same fingers (names) or contacts (finger, model, link) in another
-            order.
-    """
-    for what in ("fingers", "contacts"):
-        def key(x: Any, what: str = what) -> str:
-            return str(x.name) if what == "fingers" else f"{x.finger}/{x.model}/{x.link}"
-        a = [key(x) for x in getattr(given, what)]
-        b = [key(x) for x in getattr(recorded, what)]
-        if a != b and sorted(a) == sorted(b):
-            label = "finger names" if what == "fingers" else "contacts (finger/model/link)"
-            raise DexkinError(
-                f"--scenario {scenario} lists its {what} in another order than the scenario "
-                f"{trajectory} was simulated from ({label} {a} vs {b}); the trajectory's joint "
-                f"columns and contact rows follow that order: give the scenario in its order")
-
-
-def replay_file(trajectory: str | os.PathLike[str], scenario: str | os.PathLike[str] | None = None,
-                *, engine: str = "mujoco", settings: MujocoSettings | None = None,
-                options: Mapping[str, Any] | None = None) -> ReplayReport:
-    """Replay a trajectory file: what ``dexkin replay TRAJ.npz --engine mujoco`` runs.
-
-    Args:
-        trajectory: a ``.npz`` / ``.json`` file written by :meth:`Trajectory.save`.
-        scenario: the scenario it was simulated from.  Default: the trajectory's own record of
-            it — ``metadata["scenario_yaml"]`` (the text, with relative URDF paths resolved
-            against the folder of ``metadata["scenario_path"]``), else the file
-            ``metadata["scenario_path"]`` (as written by
-            :func:`dexkin.io.simulate_scenario`).  A scenario given must list the fingers
-            and contacts in the recorded scenario's order (the arrays follow it).
-        engine: one of :data:`ENGINES`.
-        settings: the MuJoCo settings; or ``options``, a mapping of MujocoSettings fields.
-        options: see settings.
-
-    Raises:
-        DexkinError: for an unknown engine, a missing file or scenario, a scenario listing the
-            recorded scenario's fingers or contacts in another order, or as
-            :func:`replay_mujoco`.
-    """
-    from dexkin.io.scenario import build_scenario, load_scenario, scenario_from_metadata
-
-    if engine not in ENGINES:
-        raise DexkinError(f"unknown replay engine {engine!r}; engines: {', '.join(ENGINES)}")
-    traj = Trajectory.load(trajectory)
-    meta = traj.metadata
-    if scenario is not None:
-        scn = load_scenario(Path(scenario))
-        try:  # the recorded scenario, if it still reads, fixes the order of the arrays
-            recorded = scenario_from_metadata(meta, source=f"{trajectory} (its scenario)")
-        except DexkinError:  # e.g. a URDF moved since: the scenario given replaces it
-            recorded = None
-        if recorded is not None:
-            _check_same_order(scn, recorded, scenario, trajectory)
-    else:
-        found = scenario_from_metadata(meta, source=f"{trajectory} (its scenario)")
-        if found is None:
-            raise DexkinError(f"{trajectory}: the trajectory does not name its scenario; give "
-                              "the scenario it was simulated from (--scenario FILE)")
-        scn = found
-    built = build_scenario(scn)
-    if settings is None:
-        settings = MujocoSettings(**dict(options or {}))
-    return replay_mujoco(traj, built.grasp, settings=settings)

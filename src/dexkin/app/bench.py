@@ -1,5 +1,8 @@
 """The pipeline benchmark behind ``dexkin bench``: fast path against the per-config baselines.
 
+:func:`run_benchmark` measures, :func:`format_table` formats, :func:`bench_output` is what
+``dexkin bench [--json] [--quick]`` prints (also ``python -m dexkin.app.bench``).
+
 For each shipped hand (the 16-joint four-finger hand on an ellipsoid, the three-finger hand on a
 ball; the grasps of ``examples/hand_*.yaml``) and batch sizes 1, 100 and 10⁴ it measures, in
 one run:
@@ -9,7 +12,7 @@ one run:
   (plus contact geometry, J_c, J_gc and J_oc, J_f, G, J_h), ``full`` (plus the section 4 tests
   and the dextrous inverse and forward solves) — stages are cumulative;
 * (a) the straightforward per-configuration NumPy/SciPy implementation of eqs. (10)–(23)
-  (:func:`~dexkin.fast.baselines.straightforward_pipeline`) with dexkin's chains;
+  (:func:`~dexkin.app.baselines.straightforward_pipeline`) with dexkin's chains;
 * (b) the same with Pinocchio's kinematics, when Pinocchio is installed;
 * a single call (one state, through the public API, with and without input validation).
 
@@ -34,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from dexkin.fast.baselines import (
+from dexkin.app.baselines import (
     PinocchioKinematics,
     dexkin_link_kinematics,
     pinocchio_available,
@@ -45,7 +48,7 @@ from dexkin.fast.pipeline import FastPipeline
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 
-__all__ = ["HAND_SCENARIOS", "format_table", "hand_grasp", "run_benchmark"]
+__all__ = ["HAND_SCENARIOS", "bench_output", "format_table", "hand_grasp", "run_benchmark"]
 
 #: The benchmark grasps (the scenarios of examples/hand_*.yaml, with the shipped URDFs).
 HAND_SCENARIOS: dict[str, dict[str, Any]] = {
@@ -91,7 +94,8 @@ HAND_SCENARIOS: dict[str, dict[str, Any]] = {
 @cache
 def hand_grasp(name: str) -> tuple[Grasp, GraspState]:
     """The benchmark grasp and its closed state for a shipped hand name."""
-    from dexkin.io.scenario import build_scenario, scenario_from_dict
+    from dexkin.app.scenario import build_scenario
+    from dexkin.io import scenario_from_dict
 
     b = build_scenario(scenario_from_dict(HAND_SCENARIOS[name], source=f"<bench:{name}>"))
     return b.grasp, b.state
@@ -305,16 +309,25 @@ def format_table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def bench_output(*, json_output: bool = False, quick: bool = False) -> str:
+    """``dexkin bench [--json] [--quick]``: the table, or the JSON document.
+
+    JSON: ``{"hands": [{"name", "fingers", "joints", "batch_us_per_config", "single_call_us",
+    "reference_us_per_config", "pinocchio_us_per_config", ...}], "machine": {...}}``.
+    """
+    res = run_benchmark(quick=quick)
+    return json.dumps(res, indent=2) if json_output else format_table(res)
+
+
 def main(argv: list[str] | None = None) -> None:
-    """``python -m dexkin.fast.bench [--json] [--quick]``."""
+    """``python -m dexkin.app.bench [--json] [--quick]``."""
     import argparse
 
     ap = argparse.ArgumentParser(description="dexkin pipeline benchmark")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
-    res = run_benchmark(quick=args.quick)
-    print(json.dumps(res, indent=2) if args.json else format_table(res))
+    print(bench_output(json_output=args.json, quick=args.quick))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,14 @@
-"""What ``dexkin plan SCENARIO --goal GOAL.yaml --out plan.npz [--json] [--force]`` does.
+"""The driver of ``dexkin plan``: goal files, and plan → verify → write → summarise.
 
-The CLI command is thin: it calls :func:`plan_command` and prints its text.  Goal files:
+``dexkin plan SCENARIO --goal GOAL.yaml --out plan.npz [--json] [--force]`` calls
+:func:`plan_command` and prints its text (:mod:`dexkin.cli.plan`).  :func:`load_goal` reads and
+validates a goal file (:func:`goal_from_dict` a mapping) into a :class:`GoalSpec`, whose
+:meth:`~GoalSpec.build` gives the :class:`~dexkin.planning.Goal` the planners take;
+:func:`plan_command` plans (:func:`dexkin.planning.plan`), verifies the plan by an independent
+run (:func:`dexkin.planning.verify_plan`), writes the plan file (a trajectory file with the
+verdict, the final errors and the scenario's text) and summarises (:func:`summarize`).
+
+Goal files:
 
 ```yaml
 object_pose:                 # optional: the goal g_po (as a scenario pose)
@@ -27,19 +35,11 @@ from typing import Any, NamedTuple
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
-from dexkin.exceptions import DexkinError, GoalFileError
-from dexkin.io.scenario import (
-    PoseSpec,
-    PositiveFloat,
-    ScenarioError,
-    Vec2,
-    _fail,
-    _Spec,
-    _validation_message,
-    build_scenario,
-    load_scenario,
-    load_yaml,
-)
+from dexkin.app.scenario import build_scenario
+from dexkin.exceptions import GoalFileError, OutputError
+from dexkin.io.scenario_file import ScenarioError, _validation_message, load_scenario
+from dexkin.io.scenario_values import PoseSpec, PositiveFloat, Vec2, _fail, _Spec
+from dexkin.io.yaml_file import load_yaml
 from dexkin.planning.goal import GOAL_TOL, Goal, Tolerance
 from dexkin.planning.plan import Plan
 from dexkin.planning.planner import PLANNERS, REACHABILITY_DEPTH, plan
@@ -162,14 +162,16 @@ def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
     Raises:
         GoalFileError: a bad goal file, or one whose contacts do not match the scenario.
         ScenarioError: a bad scenario.
-        DexkinError: ``out`` exists without ``force`` (checked before planning), the goal is
-            unreachable (:class:`UnreachableGoalError`) or no plan was found.
+        OutputError: ``out`` exists without ``force``, or its folder does not (checked before
+            planning).
+        PlanningError: the goal is unreachable (:class:`UnreachableGoalError`) or no plan was
+            found.
     """
     path = Path(out)
     if path.exists() and not force:
-        raise DexkinError(f"--out: {path} exists; refusing to overwrite it (pass --force)")
+        raise OutputError(f"--out: {path} exists; refusing to overwrite it (pass --force)")
     if not path.parent.is_dir():
-        raise DexkinError(f"--out: the directory {path.parent} does not exist")
+        raise OutputError(f"--out: the directory {path.parent} does not exist")
     spec = load_goal(goal)
     built = build_scenario(load_scenario(scenario))
     m = built.grasp.m

@@ -11,7 +11,7 @@ same code measures
 * (b) Pinocchio's (:class:`PinocchioKinematics`), when Pinocchio is installed.
 
 Rank tolerances and feasibility thresholds are dexkin's (``RANK_RTOL``, ``FEASIBILITY_RTOL``),
-so the results equal the fast path's (tests/fast/test_baselines.py).
+so the results equal the fast path's (tests/fast/test_bench_sweep.py).
 """
 
 from __future__ import annotations
@@ -25,8 +25,9 @@ from numpy.typing import NDArray
 
 from dexkin._numerics import EPS, FEASIBILITY_RTOL, RANK_RTOL
 from dexkin.contact.montana import contact_jacobian
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import ArgumentError
 from dexkin.fingers.urdf import UrdfFinger
+from dexkin.grasp.contacts import SurfaceContact
 from dexkin.grasp.grasp import Grasp
 from dexkin.lie import se3
 
@@ -82,7 +83,8 @@ class PinocchioKinematics:
     Uses :mod:`dexkin.physics.pinocchio`'s conversions (frames, columns, the tip offset).
 
     Raises:
-        DexkinError: Pinocchio missing, non-URDF fingers, or contacts on links other than tips.
+        ArgumentError: non-URDF fingers, or contacts on links other than tips.
+        DexkinError: Pinocchio missing (from :mod:`dexkin.physics.pinocchio`).
     """
 
     def __init__(self, grasp: Grasp) -> None:
@@ -90,9 +92,9 @@ class PinocchioKinematics:
 
         fingers = list(grasp.fingers)
         if not all(isinstance(f, UrdfFinger) for f in fingers):
-            raise DexkinError("the Pinocchio baseline needs URDF fingers")
+            raise ArgumentError("the Pinocchio baseline needs URDF fingers")
         if any(c.link is not None for c in grasp.contacts):
-            raise DexkinError("the Pinocchio baseline handles fingertip contacts (link None)")
+            raise ArgumentError("the Pinocchio baseline handles fingertip contacts (link None)")
         self._hand = _PinHand(fingers[0].model)  # type: ignore[attr-defined]
         self._fingers = cast(list[UrdfFinger], fingers)
         self._cols = [grasp.columns(f.name) for f in fingers]
@@ -131,7 +133,7 @@ def straightforward_pipeline(grasp: Grasp, link_kinematics: LinkKinematics, thet
         J_oc[6 * k:6 * k + 6, col:col + d] = -Ad_lo @ J_c @ J_gc
         col += d
         J_f[6 * k:6 * k + 6, cols] = J_pf
-        g_lc = c.surface_pose @ cg.g_f_cf
+        g_lc = cast(SurfaceContact, c).surface_pose @ cg.g_f_cf  # grasp.pair(k) needs surfaces
         H = c.model.constraint_matrix()
         GT_rows.append(H @ se3.adjoint(se3.inverse(g_lc) @ g_lo))
         row = np.zeros((H.shape[0], n))

@@ -1,0 +1,84 @@
+"""``dexkin plan SCENARIO --goal GOAL.yaml --out PLAN``: plan, verify and write a motion.
+
+Runs :func:`dexkin.app.plan.plan_command` (goal file, planner, independent verification, plan
+file) and prints its summary; exit status 3 when the plan was written but failed its
+verification.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Annotated
+
+import typer
+
+from dexkin.cli._common import (
+    EXIT_SCENARIO_ERROR,
+    MAX_BRACKET_DEPTH,
+    ForceOption,
+    ScenarioArgument,
+    TracebackOption,
+    _echo,
+    _fail,
+    _guarded,
+    _integer,
+    _out_path,
+    _progress_line,
+    _rethrow_or_fail,
+)
+
+__all__ = ["EXIT_VERIFICATION_FAILED", "plan_command"]
+
+#: Exit status when the plan was written but failed its independent verification.
+EXIT_VERIFICATION_FAILED = 3
+
+
+def plan_command(
+    scenario: ScenarioArgument,
+    goal: Annotated[str | None, typer.Option(
+        "--goal", metavar="GOAL.yaml", help="The goal file (docs/planning.md). Required.")] = None,
+    out: Annotated[str | None, typer.Option(
+        "--out", metavar="FILE", help="The plan file to write (.npz or .json). Required; an "
+                                      "existing file is kept unless --force.")] = None,
+    force: ForceOption = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary instead of the "
+                                                         "text summary.")] = False,
+    reachability_depth: Annotated[str, typer.Option(
+        "--reachability-depth", metavar="N",
+        help=f"Deepest Lie brackets of the reachability test, from 1 to {MAX_BRACKET_DEPTH} "
+             "(tried from depth 2 up; default 3).")] = "3",
+    progress: Annotated[bool | None, typer.Option(
+        "--progress/--no-progress", help="Print progress lines on stderr (default: when stderr "
+                                         "is a terminal).")] = None,
+    traceback: TracebackOption = False,
+) -> None:
+    """Plan a motion to a goal object pose and/or goal contacts, verify it, write the plan.
+
+    Progress (reachability by Lie-bracket depth, the planner's restarts, the verification) goes
+    to stderr when it is a terminal (or with --progress).
+
+    The plan is verified by an independent re-integration of its inputs. Exit status 0 when the
+    verification succeeds, 3 when the plan was written but failed its verification, 2 for a bad
+    scenario, goal or option, or an unreachable goal (with the reason).
+    """
+    if goal is None:
+        _fail("--goal is required (the goal file)", EXIT_SCENARIO_ERROR)
+    if out is None:
+        _fail("--out is required (the plan file to write)", EXIT_SCENARIO_ERROR)
+    path = _out_path(out, force, "the plan file to write")
+    depth = _integer(reachability_depth, "--reachability-depth", 1, MAX_BRACKET_DEPTH)
+    show = progress if progress is not None else sys.stderr.isatty()
+    res = None
+    with _guarded(traceback, scenario):
+        from dexkin.app.plan import plan_command as run_plan
+        from dexkin.exceptions import GoalFileError
+
+        try:
+            res = run_plan(scenario, goal, path, as_json=as_json, force=force,
+                           reachability_depth=depth, progress=_progress_line if show else None)
+        except GoalFileError as exc:  # names the goal file already
+            _rethrow_or_fail(exc, traceback)
+    assert res is not None
+    _echo(res.text)
+    if not res.success:
+        raise typer.Exit(EXIT_VERIFICATION_FAILED)

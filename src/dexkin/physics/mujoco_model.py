@@ -1,0 +1,276 @@
+"""The MuJoCo model of a grasp (:func:`build_mjcf`) and the settings of a replay.
+
+Used by :func:`dexkin.physics.replay_mujoco` (see :mod:`dexkin.physics.mujoco_replay`; ``pip
+install 'dexkin[mujoco]'``).  The model is built from dexkin's own description of the grasp,
+not from the URDF, so that it has exactly dexkin's kinematics:
+
+* **object**: one free body with the object's surface as a geom (sphere, ellipsoid — spheroids
+  included — or cylinder; a cylinder without a half-length gets 20 radii); mass
+  ``object_mass``, the inertia of a solid of that shape; gravity off.
+* **serial chains**: a body per moving joint, nested, every body frame at the base frame at
+  θ = 0 (dexkin's link frames), with a hinge or slide joint on dexkin's screw axis; so MuJoCo's
+  forward kinematics is dexkin's product of exponentials.  Mimic joints of a URDF finger are
+  joints of their own (the finger's :attr:`~dexkin.fingers.SerialChain.full_chain`), driven
+  with ``A θ`` (its :attr:`~dexkin.fingers.SerialChain.coupling`).  **Free fingertips** (whose
+  configuration is a pose) are free bodies.  Every finger surface of a contact is a sphere geom
+  on the body carrying it (other finger surfaces are not supported).  The driven fingers get an
+  armature (chains) or a mass (free fingertips) ``driven_inertia`` times the object's, so large
+  that contact forces do not disturb them.
+* **contacts** (explicit pairs object–fingertip only; nothing else collides): MuJoCo's contacts
+  are soft, so pure rolling is approximated by ``condim = 4`` (tangential and torsional friction,
+  no rolling friction) for the no-spin models (``pure_rolling``, ``soft_finger``) and
+  ``condim = 3`` for the models that allow spin (``rolling``, ``point_with_friction``);
+  ``cone = "elliptic"``, ``impratio``, normal and friction ``solref = (solref_factor · dt,
+  dampratio)`` (time constant twice the step by default, the smallest MuJoCo keeps stable),
+  ``solimp``, ``noslip_iterations`` of the no-slip solver, and a squeeze: each fingertip sphere
+  is enlarged by ``squeeze`` × its radius, so that every contact starts with that small
+  interpenetration and carries a normal force for friction to act on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dexkin.exceptions import ArgumentError, DexkinError
+from dexkin.grasp.contacts import SurfaceContact
+from dexkin.grasp.grasp import Grasp
+from dexkin.lie import so3
+from dexkin.surfaces import Cylinder, Ellipsoid, Sphere
+from dexkin.surfaces.base import Surface
+
+__all__ = ["ROLLING_CONDIM", "MujocoSettings", "build_mjcf"]
+
+F = NDArray[np.float64]
+
+#: Contact models MuJoCo can approximate, with the condim used: no spin (4) or spin allowed (3).
+ROLLING_CONDIM: dict[str, int] = {"pure_rolling": 4, "soft_finger": 4, "rolling": 3,
+                                  "point_with_friction": 3}
+
+
+def _mujoco() -> Any:
+    try:
+        import mujoco
+    except ImportError:
+        raise DexkinError("the MuJoCo replay needs MuJoCo: pip install 'dexkin[mujoco]'") \
+            from None
+    return mujoco
+
+
+@dataclass(frozen=True)
+class MujocoSettings:
+    """The MuJoCo settings of a replay (module docstring); all are reported.
+
+    Attributes:
+        dt: time step (s).
+        friction: sliding friction coefficient μ of every contact.
+        torsional_friction: torsional coefficient (length units) of condim-4 contacts.
+        solref_factor: the constraint time constant in steps (solref = (factor · dt, dampratio)).
+        dampratio: the constraint damping ratio.
+        solimp: MuJoCo's ``(d0, d_width, width)`` impedance (width in length units).
+        impratio: friction-to-normal impedance ratio (elliptic cones).
+        noslip_iterations: iterations of the no-slip post-processing.
+        iterations: main solver iterations; ``tolerance`` its tolerance.
+        tolerance: main solver tolerance.
+        squeeze: interpenetration at the start, as a fraction of each fingertip radius.
+        object_mass: the object's mass (a solid of its shape).
+        driven_inertia: armature / mass of the driven fingers relative to the object's mass.
+    """
+
+    dt: float = 1e-4
+    friction: float = 1.0
+    torsional_friction: float = 0.01
+    solref_factor: float = 2.0
+    dampratio: float = 1.0
+    solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
+    impratio: float = 10.0
+    noslip_iterations: int = 20
+    iterations: int = 100
+    tolerance: float = 1e-10
+    squeeze: float = 2e-4
+    object_mass: float = 0.05
+    driven_inertia: float = 1e4
+
+    def __post_init__(self) -> None:
+        for name in ("dt", "friction", "solref_factor", "dampratio", "object_mass",
+                     "driven_inertia", "impratio"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise ArgumentError(f"MujocoSettings.{name} must be a positive number; got {v!r}")
+        if not 0 <= self.squeeze < 0.5:
+            raise ArgumentError(f"MujocoSettings.squeeze must be in [0, 0.5); got {self.squeeze!r}")
+        if self.noslip_iterations < 0 or self.iterations < 1:
+            raise ArgumentError("MujocoSettings: iterations must be ≥ 1 and noslip_iterations ≥ 0;"
+                                f" got {self.iterations}, {self.noslip_iterations}")
+
+    @property
+    def solref(self) -> tuple[float, float]:
+        """``(time constant, damping ratio)``."""
+        return (self.solref_factor * self.dt, self.dampratio)
+
+
+
+# ---------------------------------------------------------------------------- the model
+
+def _fmt(x: Any) -> str:
+    return " ".join(repr(float(v)) for v in np.ravel(x))
+
+
+def _pos_quat(g: F) -> str:
+    q = so3.as_quaternion(g[:3, :3])
+    return f'pos="{_fmt(g[:3, 3])}" quat="{_fmt(q)}"'
+
+
+def _object_geom(surface: Surface) -> tuple[str, float, F]:
+    """(MJCF geom attributes, volume, diagonal inertia per unit mass) of the object's surface."""
+    if isinstance(surface, Sphere):
+        r = float(surface.radius)
+        return f'type="sphere" size="{r!r}"', 4 / 3 * math.pi * r**3, np.full(3, 0.4 * r * r)
+    if isinstance(surface, Ellipsoid):
+        a, b, c = float(surface.a), float(surface.b), float(surface.c)
+        inertia = np.array([b * b + c * c, a * a + c * c, a * a + b * b]) / 5
+        return f'type="ellipsoid" size="{_fmt([a, b, c])}"', 4 / 3 * math.pi * a * b * c, inertia
+    if isinstance(surface, Cylinder):
+        r = float(surface.radius)
+        h = 20 * r if surface.half_length is None else float(surface.half_length)
+        inertia = np.array([(3 * r * r + 4 * h * h) / 12, (3 * r * r + 4 * h * h) / 12, r * r / 2])
+        return f'type="cylinder" size="{_fmt([r, h])}"', 2 * math.pi * r * r * h, inertia
+    raise ArgumentError(f"the MuJoCo replay supports sphere, ellipsoid, spheroid and cylinder "
+                        f"objects; got {type(surface).__name__}")
+
+
+def _condims(grasp: Grasp) -> list[int]:
+    out = []
+    for k, c in enumerate(grasp.contacts):
+        if not isinstance(c, SurfaceContact):
+            raise ArgumentError(f"contact {k} ({c.label}) is a point contact: the MuJoCo replay "
+                                "needs a spherical finger surface at every contact")
+        if c.model.name not in ROLLING_CONDIM:
+            raise ArgumentError(
+                f"contact {k} ({c.label}) uses the {c.model.name!r} model, which is not a "
+                f"rolling motion; the MuJoCo replay reports only motions that can be rolled "
+                f"(models: {', '.join(ROLLING_CONDIM)})")
+        if not isinstance(c.surface, Sphere):
+            raise ArgumentError(f"contact {k} ({c.label}): the MuJoCo replay supports spherical "
+                                f"finger surfaces only; got {type(c.surface).__name__}")
+    for c in grasp.contacts:
+        out.append(ROLLING_CONDIM[c.model.name])
+    return out
+
+
+
+def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
+               settings: MujocoSettings | None = None) -> str:
+    """The MJCF text of a grasp at a configuration (module docstring).
+
+    Args:
+        grasp: the grasp (fingers: serial chains and free fingertips).
+        object_pose: ``(4, 4)`` g_po at the start.
+        finger_configs: per finger, θ ``(dof,)`` or a free fingertip's pose ``(4, 4)``.
+        settings: the MuJoCo settings (default :class:`MujocoSettings`).
+
+    Raises:
+        ArgumentError: for unsupported surfaces, contact models or fingers.
+    """
+    s = settings or MujocoSettings()
+    condim = _condims(grasp)
+    if grasp.object_surface is None:
+        raise ArgumentError("the MuJoCo replay needs the object's surface")
+    geom, _, inertia = _object_geom(grasp.object_surface)
+    m_obj = s.object_mass
+    driven = s.driven_inertia * m_obj
+    scale = grasp.object_surface.length_scale
+    g_os = grasp.object_surface_pose
+    lines = [
+        '<mujoco model="dexkin_replay">',
+        f'  <option timestep="{s.dt!r}" gravity="0 0 0" cone="elliptic" impratio='
+        f'"{s.impratio!r}" noslip_iterations="{s.noslip_iterations}" iterations='
+        f'"{s.iterations}" tolerance="{s.tolerance!r}" integrator="Euler"/>',
+        '  <default><geom contype="0" conaffinity="0"/></default>',
+        "  <worldbody>",
+        f'    <body name="object" {_pos_quat(object_pose)}>',
+        "      <freejoint name=\"object_free\"/>",
+        f'      <inertial {_pos_quat(g_os)} mass="{m_obj!r}" diaginertia='
+        f'"{_fmt(m_obj * inertia)}"/>',
+        f'      <geom name="object_geom" {geom} {_pos_quat(g_os)}/>',
+        "    </body>",
+    ]
+    by_finger: dict[str, list[int]] = {}
+    for k, c in enumerate(grasp.contacts):
+        by_finger.setdefault(c.finger, []).append(k)
+
+    def tip_geoms(indent: str, ks: list[int], g_pre: F | None) -> list[str]:
+        out = []
+        for k in ks:
+            c = grasp.contacts[k]
+            assert isinstance(c, SurfaceContact) and isinstance(c.surface, Sphere)  # _condims
+            r = float(c.surface.radius) * (1 + s.squeeze)
+            g = c.surface_pose if g_pre is None else g_pre @ c.surface_pose
+            out.append(f'{indent}<geom name="contact{k}" type="sphere" size="{r!r}" '
+                       f'{_pos_quat(g)}/>')
+        return out
+
+    for i, fin in enumerate(grasp.fingers):
+        ks = by_finger.get(fin.name, [])
+        tag = f"finger{i}"
+        if fin.config_is_pose:  # a free fingertip: a free body
+            inertia_f = [driven * scale * scale] * 3
+            lines += [f'    <body name="{tag}" {_pos_quat(np.asarray(finger_configs[i]))}>',
+                      f'      <freejoint name="{tag}_free"/>',
+                      f'      <inertial pos="0 0 0" mass="{driven!r}" '
+                      f'diaginertia="{_fmt(inertia_f)}"/>']
+            lines += tip_geoms("      ", ks, None)
+            lines.append("    </body>")
+            continue
+        serial = fin.serial_chain
+        if serial is None:
+            raise ArgumentError(f"finger {fin.name!r}: the MuJoCo replay supports serial chains "
+                                f"and free fingertips; got {type(fin).__name__}")
+        chain = serial.full_chain  # every moving joint (mimic joints too), driven by coupling θ
+        n = chain.dof
+        lines.append(f'    <body name="{tag}_base" {_pos_quat(np.asarray(fin.base))}>')
+        on_link: dict[int, list[int]] = {}
+        for k in ks:
+            lk = grasp.contacts[k].link
+            on_link.setdefault(n if lk is None else int(lk), []).append(k)
+        # Link 0: the base (fixed).  Tip contacts (link None) are on link n, placed via tip.
+        zero = on_link.get(0, [])
+        lines += tip_geoms("      ", [k for k in zero if grasp.contacts[k].link is not None], None)
+        lines += tip_geoms("      ", [k for k in zero if grasp.contacts[k].link is None],
+                           np.asarray(chain.tip))
+        indent = "      "
+        for j, jt in enumerate(chain.joints):
+            kind = "hinge" if jt.type == "revolute" else "slide"
+            pos = jt.point if jt.type == "revolute" else np.zeros(3)
+            lines += [f'{indent}<body name="{tag}_link{j + 1}" pos="0 0 0">',
+                      f'{indent}  <joint name="{tag}_joint{j}" type="{kind}" pos="{_fmt(pos)}" '
+                      f'axis="{_fmt(jt.axis)}" armature="{driven * scale * scale!r}" '
+                      'limited="false"/>',
+                      f'{indent}  <inertial pos="0 0 0" mass="{m_obj!r}" diaginertia='
+                      f'"{_fmt([m_obj * scale * scale] * 3)}"/>']
+            here = on_link.get(j + 1, [])
+            tips = [k for k in here if grasp.contacts[k].link is None]
+            others = [k for k in here if grasp.contacts[k].link is not None]
+            lines += tip_geoms(indent + "  ", others, None)
+            lines += tip_geoms(indent + "  ", tips, np.asarray(chain.tip))
+            indent += "  "
+        for _ in range(n):
+            indent = indent[:-2]
+            lines.append(f"{indent}</body>")
+        lines.append("    </body>")
+    lines.append("  </worldbody>")
+    lines.append("  <contact>")
+    tc, dr = s.solref
+    for k in range(grasp.m):
+        mu, tor = s.friction, s.torsional_friction
+        lines.append(
+            f'    <pair geom1="object_geom" geom2="contact{k}" condim="{condim[k]}" '
+            f'friction="{_fmt([mu, mu, tor, 0.0, 0.0])}" solref="{_fmt([tc, dr])}" '
+            f'solreffriction="{_fmt([tc, dr])}" solimp="{_fmt(s.solimp)}"/>')
+    lines += ["  </contact>", "</mujoco>"]
+    return "\n".join(lines) + "\n"
+
