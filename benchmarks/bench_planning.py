@@ -143,7 +143,8 @@ def three_finger_hand() -> System:
     limits, charts and force closure; the planner is not told them), tolerance 1e-5."""
     from pathlib import Path
 
-    from dexkin.io.scenario import build_scenario, load_scenario
+    from dexkin.app import build_scenario
+    from dexkin.io import load_scenario
 
     root = Path(__file__).resolve().parents[1]
     b = build_scenario(load_scenario(root / "examples" / "hand_three_finger_rolling.yaml"))

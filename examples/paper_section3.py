@@ -28,8 +28,9 @@ import numpy as np
 
 from dexkin import DexkinError
 from dexkin.analysis import MotionReport, motion_report, solve_inverse
+from dexkin.app import build_scenario
 from dexkin.grasp import Grasp, GraspState
-from dexkin.io import build_scenario, load_scenario
+from dexkin.io import load_scenario
 
 HERE = Path(__file__).resolve().parent
 

@@ -587,14 +587,11 @@ def check_synopsis(block: Block) -> None:
 def check_yaml(block: Block) -> None:
     from pydantic import TypeAdapter
 
-    from dexkin.io import build_scenario, scenario_from_dict
-    from dexkin.io.scenario import (
-        ContactSpec,
-        ObjectSpec,
-        PoseSpec,
-        Scenario,
-        _UniqueKeyLoader,
-    )
+    from dexkin.app.scenario import build_scenario, surface_from_spec
+    from dexkin.io import Scenario, scenario_from_dict
+    from dexkin.io.scenario_schema import ContactSpec, ObjectSpec
+    from dexkin.io.scenario_values import PoseSpec
+    from dexkin.io.yaml_file import _UniqueKeyLoader
 
     docs = list(yaml.load_all(block.text, Loader=_UniqueKeyLoader))
     assert docs, f"{block.id}: an empty YAML block"
@@ -613,7 +610,7 @@ def check_yaml(block: Block) -> None:
             if key == "pose":
                 PoseSpec.model_validate(value)
             elif key == "surface":
-                ObjectSpec.model_validate({"surface": value}).surface.build()  # type: ignore[union-attr]
+                surface_from_spec(ObjectSpec.model_validate({"surface": value}).surface)
             elif key == "object":
                 ObjectSpec.model_validate(value)
             elif key == "fingers":

@@ -85,8 +85,9 @@ def test_chain_closure_in_brackets_matches_a_converged_inverse_kinematics(monkey
     from pathlib import Path
 
     ctl = importlib.import_module("dexkin.analysis.controllability")
+    from dexkin.app import build_scenario
     from dexkin.fingers.ik import inverse_kinematics
-    from dexkin.io.scenario import build_scenario, load_scenario
+    from dexkin.io import load_scenario
 
     root = Path(__file__).resolve().parents[2]
     b = build_scenario(load_scenario(root / "examples" / "hand_three_finger_rolling.yaml"))

@@ -15,7 +15,8 @@ from dexkin.analysis import (
     project_joint_velocity,
     project_object_velocity,
 )
-from dexkin.io.scenario import build_scenario, load_scenario
+from dexkin.app import build_scenario
+from dexkin.io import load_scenario
 from dexkin.trajectory import SimulationOptions, simulate
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

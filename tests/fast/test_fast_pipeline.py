@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 from dexkin import analysis as ref
+from dexkin.app import build_scenario
 from dexkin.exceptions import ChartDomainError, DexkinError, InvalidRotationError, ShapeError
 from dexkin.fast import CompiledGrasp, UnsupportedGraspError
 from dexkin.fast.analysis import analyse, solve_forward, solve_inverse
 from dexkin.fast.pipeline import FastPipeline, numba_available
 from dexkin.grasp import Grasp, GraspContact, GraspState
-from dexkin.io.scenario import build_scenario, load_scenario
+from dexkin.io import load_scenario
 from dexkin.lie import se3
 from dexkin.surfaces import Ellipsoid, Sphere, Torus
 from helpers import articulated_grasp, six_joint_finger

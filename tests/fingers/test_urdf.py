@@ -14,6 +14,7 @@ from scipy.spatial.transform import Rotation
 
 pytest.importorskip("yourdfpy", reason="URDF import needs yourdfpy: pip install 'dexkin[urdf]'")
 
+from dexkin.app import analyze, build_scenario
 from dexkin.exceptions import DexkinError, UrdfError
 from dexkin.fingers import (
     SHIPPED_HANDS,
@@ -27,7 +28,7 @@ from dexkin.fingers import (
     load_urdf,
     shipped_hand_path,
 )
-from dexkin.io import ScenarioError, analyze, build_scenario, load_scenario
+from dexkin.io import ScenarioError, load_scenario
 from dexkin.lie import se3
 from dexkin.surfaces import Cylinder, Plane, Sphere
 

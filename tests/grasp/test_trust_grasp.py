@@ -121,7 +121,8 @@ def test_point_contact_axes_are_chosen_in_the_frame_the_point_is_given_in() -> N
     """Scenario point contacts are given in the finger's base frame at θ = 0; their tangent
     axes are the documented rule applied to those numbers, then carried by the link.  Checked
     in the palm frame at the grasp state, and through the columns of G."""
-    from dexkin.io import build_scenario, scenario_from_yaml
+    from dexkin.app import build_scenario
+    from dexkin.io import scenario_from_yaml
     from dexkin.lie import so3
 
     b = build_scenario(scenario_from_yaml(TIP_SCENARIO))

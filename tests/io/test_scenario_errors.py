@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
+from dexkin.app import build_scenario
 from dexkin.exceptions import ClosureError, DexkinError, UnreachableError
-from dexkin.io import ScenarioError, build_scenario, load_scenario, scenario_from_yaml
+from dexkin.io import ScenarioError, load_scenario, scenario_from_yaml
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 PAPER = (EXAMPLES / "paper_section3.yaml").read_text()

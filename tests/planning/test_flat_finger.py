@@ -233,7 +233,8 @@ def test_the_shipped_flat_finger_example_goal_is_planned_in_closed_form() -> Non
     the goal (the plan's verification is the CLI's and is tested on other goals above)."""
     from pathlib import Path
 
-    from dexkin.io.scenario import build_scenario, load_scenario
+    from dexkin.app import build_scenario
+    from dexkin.io import load_scenario
     from dexkin.planning import plan
     from dexkin.planning.cli_support import load_goal
 

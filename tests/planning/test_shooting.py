@@ -7,9 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dexkin.app import build_scenario
 from dexkin.fingers import FreeFinger
 from dexkin.grasp import Grasp, GraspContact
-from dexkin.io.scenario import build_scenario, load_scenario
+from dexkin.io import load_scenario
 from dexkin.planning import Goal, PlanningError, Tolerance, verify_plan
 from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.planning.shooting import (

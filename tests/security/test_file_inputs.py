@@ -19,9 +19,10 @@ import pytest
 from typer.testing import CliRunner
 
 from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
+from dexkin.app import build_scenario
 from dexkin.cli import app
 from dexkin.exceptions import DexkinError
-from dexkin.io import ScenarioError, build_scenario, load_scenario, scenario_from_yaml
+from dexkin.io import ScenarioError, load_scenario, scenario_from_yaml
 from dexkin.planning.cli_support import GoalFileError, load_goal
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="POSIX special files")
@@ -185,7 +186,8 @@ def test_endless_devices_are_refused_in_a_bounded_child(tmp_path: Path) -> None:
         from typer.testing import CliRunner
         from dexkin.cli import app
         from dexkin.exceptions import DexkinError
-        from dexkin.io import build_scenario, load_scenario
+        from dexkin.app import build_scenario
+        from dexkin.io import load_scenario
         from dexkin.planning.cli_support import load_goal
         tmp = Path(sys.argv[1])
         calls = [lambda: load_scenario("/dev/zero"), lambda: load_scenario("/dev/urandom"),

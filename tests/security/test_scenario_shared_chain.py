@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
+from dexkin.app import build_scenario
 from dexkin.exceptions import UrdfError
-from dexkin.io import ScenarioError, build_scenario, load_scenario, scenario_from_yaml
+from dexkin.io import ScenarioError, load_scenario, scenario_from_yaml
 
 pytest.importorskip("yourdfpy")
 

@@ -11,8 +11,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from dexkin.io import ScenarioError, build_scenario, scenario_from_yaml
-from dexkin.io.scenario import MAX_YAML_DEPTH, MAX_YAML_NODES
+from dexkin.app import build_scenario
+from dexkin.io import ScenarioError, scenario_from_yaml
+from dexkin.io.yaml_file import MAX_YAML_DEPTH, MAX_YAML_NODES
 from dexkin.planning.cli_support import GoalFileError, load_goal
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -125,7 +126,7 @@ def test_python_and_unknown_tags_are_refused(tmp_path: Path, tagged: str) -> Non
 def test_error_messages_use_a_bounded_repr() -> None:
     """The message quotes a few dozen characters of a bad value, without walking all of it: a
     value sharing its lists (what aliases build) of 9⁸ ≈ 4.3e7 leaves is quoted at once."""
-    from dexkin.io.scenario import _short
+    from dexkin.io._messages import _short
 
     value: object = ["x"] * 9
     for _ in range(7):
@@ -171,7 +172,7 @@ def test_goal_files_refuse_bombs_nesting_keys_and_tags(tmp_path: Path) -> None:
 
 
 def test_the_loader_is_a_safe_loader() -> None:
-    from dexkin.io.scenario import _UniqueKeyLoader
+    from dexkin.io.yaml_file import _UniqueKeyLoader
 
     assert issubclass(_UniqueKeyLoader, yaml.SafeLoader)
     with pytest.raises(yaml.YAMLError):

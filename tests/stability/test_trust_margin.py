@@ -13,8 +13,9 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+from dexkin.app import build_scenario
 from dexkin.cli import app
-from dexkin.io import build_scenario, load_scenario
+from dexkin.io import load_scenario
 from dexkin.stability import (
     ContactFrictionModel,
     ContactSystem,

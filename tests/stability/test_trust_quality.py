@@ -12,7 +12,8 @@ import pytest
 import yaml
 from scipy.spatial import QhullError
 
-from dexkin.io import build_scenario, scenario_from_dict
+from dexkin.app import build_scenario
+from dexkin.io import scenario_from_dict
 from dexkin.stability import (
     MU_SATURATION,
     ContactFrictionModel,

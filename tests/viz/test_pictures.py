@@ -14,9 +14,10 @@ from helpers import two_fingertip_ball
 pytest.importorskip("matplotlib")
 Image = pytest.importorskip("PIL.Image")
 
+from dexkin.app import build_scenario  # noqa: E402
 from dexkin.exceptions import DexkinError, ShapeError  # noqa: E402
 from dexkin.grasp import Grasp, GraspContact  # noqa: E402
-from dexkin.io import build_scenario, load_scenario  # noqa: E402
+from dexkin.io import load_scenario  # noqa: E402
 from dexkin.surfaces import Plane, Sphere  # noqa: E402
 from dexkin.trajectory import SimulationOptions, Trajectory, simulate  # noqa: E402
 from dexkin.viz import (  # noqa: E402
@@ -189,6 +190,8 @@ def test_render_png_still_and_refusal_to_overwrite(rolled, tmp_path) -> None:
 
 
 def test_render_rebuilds_the_grasp_from_the_scenario_metadata(paper_trajectory, tmp_path) -> None:
+    from dexkin.app.render import plot_traces, render_trajectory  # rebuilds the grasp
+
     out = render_trajectory(paper_trajectory, tmp_path / "paper.gif", max_frames=3, dpi=50)
     with Image.open(out) as im:
         assert im.n_frames == 3 and im.size == (320, 240)

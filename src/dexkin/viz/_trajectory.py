@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import ArgumentError
 from dexkin.grasp import Grasp
 from dexkin.lie import se3
 from dexkin.trajectory import Trajectory
@@ -20,47 +20,32 @@ __all__ = ["Traces", "as_trajectory", "body_traces", "resolve_grasp"]
 
 F = NDArray[np.float64]
 
-#: Key of ``Trajectory.metadata`` holding the scenario's YAML text (written by the CLI).
-SCENARIO_KEY = "scenario_yaml"
-
 
 def as_trajectory(traj: Trajectory | str | os.PathLike[str]) -> Trajectory:
     """The trajectory itself, or the one in a ``.npz`` / ``.json`` file; at least one sample."""
     t = traj if isinstance(traj, Trajectory) else Trajectory.load(Path(traj))
     if len(t) < 1:
-        raise DexkinError("the trajectory has no samples; nothing to draw")
+        raise ArgumentError("the trajectory has no samples; nothing to draw")
     return t
 
 
 def resolve_grasp(traj: Trajectory, grasp: Grasp | None) -> Grasp | None:
-    """The grasp to draw a trajectory with.
+    """The grasp to draw a trajectory with: the given one, checked against the trajectory.
 
-    The given one, else the one rebuilt from ``traj.metadata["scenario_yaml"]`` (with
-    :func:`dexkin.io.scenario_from_yaml` and :func:`dexkin.io.build_scenario`; relative file
-    paths in it, e.g. URDFs, are resolved against the folder of
-    ``traj.metadata["scenario_path"]`` when it is recorded), else None.
+    None draws only what the arrays hold (points, frames, paths).  The grasp a trajectory file
+    records as its scenario (``traj.metadata["scenario_yaml"]``) is rebuilt by the application
+    layer (:func:`dexkin.app.render.trajectory_grasp`), which then calls the functions here.
 
     Raises:
-        DexkinError: when the grasp does not match the trajectory (number of contacts, of
-            chain joints), or the stored scenario does not build.
+        ArgumentError: when the grasp does not match the trajectory (number of contacts, of
+            chain joints).
     """
     if grasp is None:
-        text = traj.metadata.get(SCENARIO_KEY)
-        if text is None:
-            return None
-        if not isinstance(text, str):
-            raise DexkinError(f"trajectory metadata {SCENARIO_KEY!r} must be the scenario's "
-                              f"YAML text; got {type(text).__name__}")
-        from dexkin.io import build_scenario, scenario_from_metadata  # lazy: pydantic, yaml
-
-        scn = scenario_from_metadata(traj.metadata,
-                                     source=f"trajectory metadata {SCENARIO_KEY!r}")
-        assert scn is not None  # the text is there
-        grasp = build_scenario(scn).grasp
+        return None
     k = traj.contact_point.shape[1]
     n = traj.theta.shape[1]
     if grasp.m != k or n_chain_joints(grasp) != n:
-        raise DexkinError(
+        raise ArgumentError(
             f"the grasp does not match the trajectory: the grasp has {grasp.m} contacts and "
             f"{n_chain_joints(grasp)} chain joints, the trajectory {k} contacts and {n} joint "
             "angles")

@@ -2,9 +2,10 @@
 
 :func:`render_trajectory` draws each chosen sample with the 3-D scene of
 :mod:`dexkin.viz.scene`, plus the contact traces so far painted on the moving bodies (solid on
-the object, dashed on the finger) and the object's velocity at the contacts.  Without a grasp
-(none given, none stored in the trajectory's metadata) it draws what the arrays hold: contact
-points and their paths, contact frames from the normals, the object frame and the link frames.
+the object, dashed on the finger) and the object's velocity at the contacts.  Without a grasp it
+draws what the arrays hold: contact points and their paths, contact frames from the normals, the
+object frame and the link frames (:mod:`dexkin.app.render` rebuilds the grasp a trajectory file
+records).
 
 Frames are drawn on an Agg canvas and written by Pillow (GIF, one shared palette so that the
 file stays small) or piped to ffmpeg (MP4).  The output file is written atomically
@@ -267,9 +268,10 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
         traj: the trajectory, or a trajectory file (``.npz`` / ``.json``).
         out: output file; the suffix chooses the format: ``.gif`` (Pillow), ``.mp4`` (ffmpeg
             through matplotlib), ``.png`` (a still of the last sample).
-        grasp: the grasp that made the trajectory.  None: rebuilt from
-            ``traj.metadata["scenario_yaml"]`` (the CLI stores the scenario there); if that is
-            missing too, only what the arrays hold is drawn (points, frames, paths).
+        grasp: the grasp that made the trajectory.  None: only what the arrays hold is drawn
+            (points, frames, paths); :func:`dexkin.app.render.render_trajectory` passes the
+            grasp rebuilt from ``traj.metadata["scenario_yaml"]`` (where the CLI stores the
+            scenario).
         fps: frames per second of the animation (each frame is one drawn sample), from
             :data:`MIN_FPS` to :data:`MAX_FPS`.
         max_frames: at most this many samples are drawn (1 to :data:`MAX_FRAMES`), evenly

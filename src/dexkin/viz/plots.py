@@ -64,8 +64,9 @@ def plot_traces(grasp: Grasp | None, traj: Trajectory | str | os.PathLike[str], 
     end: filled circle.
 
     Args:
-        grasp: the grasp (None: rebuilt from ``traj.metadata["scenario_yaml"]`` when present;
-            otherwise the traces are drawn without surfaces).
+        grasp: the grasp (None: the traces are drawn without surfaces;
+            :func:`dexkin.app.render.plot_traces` passes the grasp rebuilt from
+            ``traj.metadata["scenario_yaml"]``).
         traj: the trajectory (or a trajectory file).
         dpi: dots per inch.
         surface_alpha: opacity of the surfaces.

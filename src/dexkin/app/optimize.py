@@ -41,19 +41,13 @@ import yaml
 from numpy.typing import NDArray
 
 from dexkin._output import check_output, write_atomic
-from dexkin.exceptions import DexkinError, OptimizeError
-from dexkin.fingers import FreeFinger, SerialChain
+from dexkin.app._format import _dumps, _fmt, _list, _num, _table, _vec
+from dexkin.app.scenario import BuiltScenario, build_scenario
+from dexkin.exceptions import DexkinError, OptimizeError, ScenarioError, UnreachableError
 from dexkin.fingers.ik import inverse_kinematics
 from dexkin.grasp import Friction, Grasp, GraspState
-from dexkin.io.report import _dumps, _fmt, _list, _num
-from dexkin.io.scenario import (
-    BuiltScenario,
-    FixedFingerSpec,
-    Scenario,
-    UrdfFingerSpec,
-    build_scenario,
-    scenario_from_dict,
-)
+from dexkin.io.scenario_file import scenario_from_dict
+from dexkin.io.scenario_schema import FixedFingerSpec, Scenario, UrdfFingerSpec
 from dexkin.lie import se3, so3
 from dexkin.stability import (
     CONE_METHODS,
@@ -143,7 +137,8 @@ def _rebuild(built: BuiltScenario, previous: GraspState, eta: F) -> GraspState:
     """The state with contact coordinates ``eta (m, 5)``, the fingers following (module doc).
 
     Raises:
-        DexkinError: a finger cannot follow (UnreachableError, ClosureError, …).
+        UnreachableError: a finger cannot follow (out of reach, or a fixed body).
+        DexkinError: another failure to follow (ClosureError, JointLimitError, …).
     """
     g, scn = built.grasp, built.scenario
     tol = scn.tolerances.closure
@@ -153,24 +148,25 @@ def _rebuild(built: BuiltScenario, previous: GraspState, eta: F) -> GraspState:
         ks = [k for k, c in enumerate(g.contacts) if c.finger == fin.name]
         moved = [k for k in ks if not np.array_equal(eta[k], previous.eta[k])]
         if isinstance(spec, FixedFingerSpec) and moved:
-            raise DexkinError(f"contact {moved[0]} ({g.contacts[moved[0]].label}) is on the "
-                              f"fixed body {fin.name!r}, which cannot follow it")
+            raise UnreachableError(f"contact {moved[0]} ({g.contacts[moved[0]].label}) is on "
+                                   f"the fixed body {fin.name!r}, which cannot follow it")
         if not ks or isinstance(spec, FixedFingerSpec):
             configs.append(previous.finger_configs[i])  # nothing to follow, or cannot move
-        elif isinstance(fin, FreeFinger):
+        elif fin.config_is_pose:  # a free fingertip
             configs.append(None)  # closure through its first contact
-        elif isinstance(fin, SerialChain) and _theta_given(spec):
+        elif (chain := fin.serial_chain) is not None and _theta_given(spec):
             k = ks[0]
             target = g_po @ se3.inverse(g._surface_g_lo(k, eta[k]))
-            res = inverse_kinematics(fin, target, link=g.contacts[k].link,
+            res = inverse_kinematics(chain, target, link=g.contacts[k].link,
                                      theta0=previous.finger_configs[i], tol=0.01 * tol)
             if not bool(res.converged):
-                raise DexkinError(
+                raise UnreachableError(
                     f"chain finger {fin.name!r} cannot reach contact {k} "
                     f"({g.contacts[k].label}) at its new position: inverse kinematics stopped "
                     f"at residual {float(res.residual):.3g} (translation "
                     f"{float(res.translation_residual):.3g}, rotation "
-                    f"{float(res.rotation_residual):.3g} rad), tolerance {0.01 * tol:g}")
+                    f"{float(res.rotation_residual):.3g} rad), tolerance {0.01 * tol:g}",
+                    residual=res.residual, theta=res.theta)
             configs.append(res.theta)
         else:
             configs.append(None)  # inverse kinematics from theta = 0, as when loading
@@ -332,19 +328,12 @@ class GraspOptimization:
         rows = [["#", "name", "finger", "alpha_o before", "alpha_o after"]]
         for c in self._contact_entries():
             rows.append([str(c["index"]), c["name"] or "-", c["finger"],
-                         _pair(c["alpha_o_before"]), _pair(c["alpha_o_after"])])
-        widths = [max(len(r[j]) for r in rows) for j in range(len(rows[0]))]
-        lines += ["  " + "  ".join(x.ljust(w) for x, w in zip(r, widths, strict=True)).rstrip()
-                  for r in rows]
+                         _vec(c["alpha_o_before"]), _vec(c["alpha_o_after"])])
+        lines += _table(rows)
         if self.notes:
             lines.append("")
             lines += [f"note: {_ascii(n)}" for n in self.notes]
         return "\n".join(lines) + "\n"
-
-
-def _pair(v: list[float]) -> str:
-    """A pair with 6 decimals; values that round to zero are printed as 0 (never -0)."""
-    return "(" + ", ".join(f"{round(float(x), 6) + 0.0:9.6f}" for x in v) + ")"
 
 
 def _ascii(text: str) -> str:
@@ -358,7 +347,7 @@ def _follow_note(built: BuiltScenario, last: int, exc: DexkinError) -> str:
     text = (f"the fingers cannot follow the contacts beyond step {last}, so the improved scenario "
             f"is the state of step {last}")
     short = [f for f in built.grasp.fingers
-             if isinstance(f, SerialChain) and 0 < f.dof < 6 and repr(f.name) in str(exc)]
+             if f.serial_chain is not None and 0 < f.dof < 6 and repr(f.name) in str(exc)]
     if short:
         f = short[0]
         text += (f"; finger {f.name!r} has {f.dof} joints, and with the contacts' alpha_f and psi "
@@ -384,7 +373,7 @@ def _improved_data(built: BuiltScenario, state: GraspState,
                     "alpha_f": [float(x) + 0.0 for x in e[2:4]], "psi": float(e[4]) + 0.0}
     for i, (fin, f) in enumerate(zip(g.fingers, data["fingers"], strict=True)):
         cfg = state.finger_configs[i]
-        if isinstance(fin, FreeFinger) and f.get("pose") is not None:
+        if fin.config_is_pose and f.get("pose") is not None:
             f["pose"] = {"position": [float(x) + 0.0 for x in cfg[:3, 3]],
                          "rotation": {"quaternion_wxyz": [float(x) + 0.0 for x in
                                                           so3.as_quaternion(cfg[:3, :3])]}}
@@ -416,7 +405,7 @@ def optimize_grasp(built: BuiltScenario, measure: str, *, steps: int = 50,
         OptimizeError: point contacts, missing friction data, a contact on another chart, bad
             options.
         FrictionModelError: a contact model without a friction model (e.g. ``sliding``).
-        DexkinError: the improved scenario does not build (a bug: it is checked).
+        ScenarioError: the improved scenario does not build (a bug: it is checked).
     """
     name = measure_name(measure)
     if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
@@ -476,7 +465,7 @@ def optimize_grasp(built: BuiltScenario, measure: str, *, steps: int = 50,
                                                     base_dir=built.scenario.base_dir)
         improved = build_scenario(improved_scn)
     except DexkinError as exc:  # pragma: no cover - the state was built with the same data
-        raise DexkinError(f"the improved scenario does not build: {exc}") from exc
+        raise ScenarioError(f"the improved scenario does not build: {exc}") from exc
     after = float(quality(improved.kinematics(), (name,), n_edges=int(n_edges), cone=cone)[name])
     if after < before:
         notes.append(f"the measure went down ({_fmt(before)} -> {_fmt(after)}): the ascent holds "

@@ -22,14 +22,13 @@ note, not an error.  On request it adds the Lie-algebra rank test of eqs. (25)/(
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from dexkin._numerics import RANK_RTOL
 from dexkin.analysis import (
@@ -44,16 +43,12 @@ from dexkin.analysis import (
 )
 from dexkin.analysis.controllability import ControllabilityReport
 from dexkin.analysis.controllability import controllability as lie_rank_test
-from dexkin.exceptions import DexkinError, FrictionModelError, MissingGeometryError
-from dexkin.fingers import FreeFinger
+from dexkin.app._format import _dumps, _fmt, _fmt3, _list, _num, _table, _vec
+from dexkin.app.scenario import BuiltScenario, build_scenario
+from dexkin.exceptions import ArgumentError, DexkinError, FrictionModelError, MissingGeometryError
 from dexkin.grasp import Friction, GraspKinematics
-from dexkin.io.scenario import (
-    BuiltScenario,
-    FixedFingerSpec,
-    FreeFingerSpec,
-    build_scenario,
-    load_scenario,
-)
+from dexkin.io.scenario_file import load_scenario
+from dexkin.io.scenario_schema import FixedFingerSpec, FreeFingerSpec
 from dexkin.lie import so3
 from dexkin.stability import (
     CONE_METHODS,
@@ -73,20 +68,6 @@ CONTROLLABILITY_SYSTEMS: tuple[str, ...] = ("eq25", "eq26")
 
 #: Friction kinds whose cones need a friction coefficient μ (the others need no data).
 _NEEDS_MU = ("point_with_friction", "soft_finger")
-
-
-def _num(x: Any) -> float | None:
-    """A JSON number: a Python float (−0 as 0), None for NaN or inf."""
-    v = float(x)
-    return v + 0.0 if math.isfinite(v) else None
-
-
-def _list(a: ArrayLike) -> Any:
-    """Nested lists of JSON numbers."""
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim == 0:
-        return _num(arr)
-    return [_list(x) for x in arr]
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,7 +164,7 @@ class GraspAnalysis:
             entry: dict[str, Any] = {"name": fin.name, "type": spec.type, "dof": fin.dof,
                                      "columns": [cols.start, cols.stop]}
             cfg = st.finger_configs[i]
-            if isinstance(fin, FreeFinger):
+            if fin.config_is_pose:  # a free fingertip: its pose
                 entry["pose"] = _list(cfg)
                 given = isinstance(spec, FreeFingerSpec) and spec.pose is not None
                 entry["source"] = "given" if given else "closure"
@@ -452,42 +433,6 @@ class GraspAnalysis:
         return lines
 
 
-def _fmt3(x: float | None) -> str:
-    """3 significant digits (as the other margins of the report), -0 as 0."""
-    return "-" if x is None else f"{x + 0.0:.3g}"
-
-
-def _fmt(x: float) -> str:
-    """A number in a text report: 4 significant digits, inf as 'inf', -0 as 0."""
-    return f"{x + 0.0:.4g}" if math.isfinite(x) else ("inf" if x > 0 else "-inf")
-
-
-def _dumps(obj: Any, indent: int | None, level: int = 0) -> str:
-    """JSON with nested containers indented, but lists of scalars kept on one line."""
-    if indent is None:
-        return json.dumps(obj, allow_nan=False, ensure_ascii=False)
-    pad, inner = " " * (indent * level), " " * (indent * (level + 1))
-    if isinstance(obj, dict) and obj:
-        items = [f"{inner}{json.dumps(str(k))}: {_dumps(v, indent, level + 1)}"
-                 for k, v in obj.items()]
-        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
-    if isinstance(obj, list) and any(isinstance(x, dict | list) for x in obj):
-        items = [f"{inner}{_dumps(v, indent, level + 1)}" for v in obj]
-        return "[\n" + ",\n".join(items) + "\n" + pad + "]"
-    return json.dumps(obj, allow_nan=False, ensure_ascii=False)
-
-
-def _vec(v: Any) -> str:
-    """A vector with 6 decimals; values that round to zero are printed as 0 (never -0)."""
-    return "(" + ", ".join(f"{round(float(x), 6) + 0.0:9.6f}" for x in v) + ")"
-
-
-def _table(rows: list[list[str]]) -> list[str]:
-    widths = [max(len(r[j]) for r in rows) for j in range(len(rows[0]))]
-    return ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
-            for r in rows]
-
-
 def _contact_list(built: BuiltScenario, ks: list[int]) -> str:
     return ", ".join(f"{k} ({built.grasp.contacts[k].label})" for k in ks)
 
@@ -553,14 +498,14 @@ def _lie_rank(built: BuiltScenario, depth: int, system: str,
 
 def _check_options(cone: str, n_edges: int, depth: int, system: str) -> None:
     if cone not in CONE_METHODS:
-        raise DexkinError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
+        raise ArgumentError(f"cone must be one of {list(CONE_METHODS)}; got {cone!r}")
     if isinstance(n_edges, bool) or not isinstance(n_edges, int | np.integer) or n_edges < 3:
-        raise DexkinError(f"n_edges must be an integer >= 3; got {n_edges!r}")
+        raise ArgumentError(f"n_edges must be an integer >= 3; got {n_edges!r}")
     if isinstance(depth, bool) or not isinstance(depth, int | np.integer) or depth < 1:
-        raise DexkinError(f"depth must be an integer >= 1; got {depth!r}")
+        raise ArgumentError(f"depth must be an integer >= 1; got {depth!r}")
     if system not in CONTROLLABILITY_SYSTEMS:
-        raise DexkinError(f"system must be one of {list(CONTROLLABILITY_SYSTEMS)}; got "
-                          f"{system!r}")
+        raise ArgumentError(f"system must be one of {list(CONTROLLABILITY_SYSTEMS)}; got "
+                            f"{system!r}")
 
 
 def analyze(built: BuiltScenario, *, rank_tol: float | None = None, cone: str = "linearized",
@@ -569,7 +514,7 @@ def analyze(built: BuiltScenario, *, rank_tol: float | None = None, cone: str = 
     """Analyse a built scenario at its state.
 
     Args:
-        built: from :func:`~dexkin.io.build_scenario`.
+        built: from :func:`~dexkin.app.build_scenario`.
         rank_tol: absolute rank tolerance for every rank decision; default the scenario's
             ``tolerances.rank``, and if that is null the default of :mod:`dexkin.analysis.linalg`
             (``RANK_RTOL · max(σ_1, 1)``).
@@ -589,7 +534,7 @@ def analyze(built: BuiltScenario, *, rank_tol: float | None = None, cone: str = 
     are None and a note says why.
 
     Raises:
-        DexkinError: a bad ``cone``, ``n_edges``, ``depth`` or ``system``.
+        ArgumentError: a bad ``cone``, ``n_edges``, ``depth`` or ``system``.
     """
     _check_options(cone, n_edges, depth, system)
     tol = rank_tol if rank_tol is not None else built.scenario.tolerances.rank
@@ -627,7 +572,7 @@ def analyze(built: BuiltScenario, *, rank_tol: float | None = None, cone: str = 
 
 def analyze_file(path: str | Path, *, rank_tol: float | None = None,
                  **options: Any) -> GraspAnalysis:
-    """:func:`~dexkin.io.load_scenario`, :func:`~dexkin.io.build_scenario` and :func:`analyze`.
+    """:func:`~dexkin.io.load_scenario`, :func:`~dexkin.app.build_scenario` and :func:`analyze`.
 
     ``options`` are those of :func:`analyze` (``cone``, ``n_edges``, ``controllability``, …).
     """

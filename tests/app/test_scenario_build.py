@@ -10,15 +10,9 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
-from dexkin.io import (
-    analyze,
-    build_grasp,
-    build_scenario,
-    rpy_to_matrix,
-    scenario_from_dict,
-    scenario_from_yaml,
-)
-from dexkin.io.scenario import PoseSpec, RotationSpec
+from dexkin.app import analyze, build_grasp, build_scenario
+from dexkin.io import rpy_to_matrix, scenario_from_dict, scenario_from_yaml
+from dexkin.io.scenario_values import PoseSpec, RotationSpec
 from dexkin.lie import se3
 from dexkin.surfaces import (
     Cylinder,

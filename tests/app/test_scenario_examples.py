@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexkin.io import analyze, analyze_file, build_scenario, load_scenario
+from dexkin.app import analyze, analyze_file, build_scenario
+from dexkin.io import load_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 SCENARIOS = sorted(EXAMPLES.glob("*.yaml"))

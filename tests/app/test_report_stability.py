@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 import yaml
 
+from dexkin.app import analyze, build_scenario
 from dexkin.exceptions import DexkinError
-from dexkin.io import analyze, build_scenario, load_scenario, scenario_from_dict
+from dexkin.io import load_scenario, scenario_from_dict
 from dexkin.stability import DEFAULT_MEASURES, force_closure, quality
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

@@ -1,0 +1,380 @@
+"""Building a scenario: the grasp and a consistent state from a validated scenario file.
+
+:func:`build_scenario` turns a :class:`~dexkin.io.Scenario` (read and validated by
+:mod:`dexkin.io`) into a :class:`~dexkin.grasp.Grasp` and a consistent
+:class:`~dexkin.grasp.GraspState`: a free finger without a ``pose`` gets it from closure
+(eq. 5), a chain finger without ``theta`` gets it by inverse kinematics, a surface contact
+without ``eta`` is located from the poses, and closure is checked (a violation beyond
+``tolerances.closure`` raises :class:`~dexkin.exceptions.ClosureError` with the residual).
+:func:`build_grasp` builds the grasp alone; :func:`surface_from_spec` and
+:func:`finger_from_spec` the parts.  :mod:`dexkin.app.report` analyses the result.
+
+A finger of ``type: urdf`` is read from its URDF file (needs ``pip install 'dexkin[urdf]'``):
+the chain from ``base_link`` to ``tip_link`` (docs/hands.md).  Fingers naming the same file and
+base link share a palm: together they are a hand.  Point contacts are converted from the
+finger's base frame at θ = 0 (the scenario's frame for them) to the link frame.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dexkin.contact.models import get_contact_model
+from dexkin.exceptions import DexkinError, ScenarioError
+from dexkin.fingers import Finger, FreeFinger, Joint, SerialChain
+from dexkin.grasp import (
+    Friction,
+    Grasp,
+    GraspContact,
+    GraspKinematics,
+    GraspState,
+    PointContact,
+    SurfaceContact,
+)
+from dexkin.grasp.contacts import frame_from_normal
+from dexkin.io._messages import _short
+from dexkin.io.scenario_schema import (
+    ChainFingerSpec,
+    ChartDomainSpec,
+    CollisionSpec,
+    CylinderSpec,
+    EllipsoidSpec,
+    FixedFingerSpec,
+    FreeFingerSpec,
+    FrictionSpec,
+    JointSpec,
+    ParametricSpec,
+    PlaneSpec,
+    Scenario,
+    SphereSpec,
+    SpheroidSpec,
+    TorusSpec,
+    UrdfFingerSpec,
+)
+from dexkin.io.scenario_values import PoseSpec, _bounds
+from dexkin.lie import se3
+from dexkin.surfaces import (
+    ChartDomain,
+    Cylinder,
+    Ellipsoid,
+    ParametricSurface,
+    Plane,
+    Sphere,
+    Spheroid,
+    Surface,
+    Torus,
+)
+
+__all__ = [
+    "BuiltScenario",
+    "build_grasp",
+    "build_scenario",
+    "finger_from_spec",
+    "surface_from_spec",
+]
+
+F = NDArray[np.float64]
+
+
+# ---------------------------------------------------------------------------- parts
+
+def _pose(p: PoseSpec | None) -> F:
+    return np.eye(4) if p is None else p.as_matrix()
+
+
+def _chart_domain(spec: ChartDomainSpec) -> ChartDomain:
+    return ChartDomain(u_bounds=_bounds(spec.u), v_bounds=_bounds(spec.v),
+                       u_periodic=spec.u_periodic, v_periodic=spec.v_periodic,
+                       singular=spec.singular)
+
+
+def _parametric(spec: ParametricSpec) -> Surface:
+    return ParametricSurface.from_expressions([str(e) for e in spec.expressions],
+                                              _chart_domain(spec.domain),
+                                              length_scale=spec.length_scale)
+
+
+#: The surface each surface spec describes, by the spec's class.
+_SURFACES: dict[type, Callable[[Any], Surface]] = {
+    SphereSpec: lambda s: Sphere(s.radius),
+    PlaneSpec: lambda s: Plane(s.length_scale),
+    CylinderSpec: lambda s: Cylinder(s.radius, s.half_length),
+    EllipsoidSpec: lambda s: Ellipsoid(*s.semi_axes),
+    SpheroidSpec: lambda s: Spheroid(s.a, s.c),
+    TorusSpec: lambda s: Torus(s.major, s.minor),
+    ParametricSpec: _parametric,
+}
+
+
+def surface_from_spec(spec: Any) -> Surface:
+    """The :class:`~dexkin.surfaces.Surface` a surface spec of the schema describes.
+
+    Its ``pose`` and ``link`` place it (:func:`build_grasp`); they are not part of the surface.
+    A ``parametric`` surface needs SymPy.
+    """
+    return _SURFACES[type(spec)](spec)
+
+
+def _joint(spec: JointSpec) -> Joint:
+    lim = None if spec.limits is None else _bounds(spec.limits)
+    if spec.type == "revolute":
+        return Joint.revolute(spec.axis, spec.point or [0.0, 0.0, 0.0], limits=lim,
+                              name=spec.name)
+    return Joint.prismatic(spec.axis, limits=lim, name=spec.name)
+
+
+def _chain(spec: ChainFingerSpec) -> SerialChain:
+    base, tip = _pose(spec.base), _pose(spec.tip)
+    if spec.dh is not None:
+        lim = None if spec.dh.limits is None else [
+            None if b is None else _bounds(b) for b in spec.dh.limits]
+        return SerialChain.from_dh(np.array(spec.dh.rows), convention=spec.dh.convention,
+                                   joint_types=spec.dh.joint_types, limits=lim,
+                                   base=base, tip=tip, name=spec.name)
+    return SerialChain([_joint(j) for j in spec.joints or []], tip=tip, base=base,
+                       name=spec.name)
+
+
+#: The finger each finger spec describes, by the spec's class (URDF fingers: _build_urdf_finger).
+_FINGERS: dict[type, Callable[[Any], Finger]] = {
+    FreeFingerSpec: lambda s: FreeFinger(s.name),
+    ChainFingerSpec: _chain,
+    # a body fixed in the palm: a zero-joint chain whose base is the pose
+    FixedFingerSpec: lambda s: SerialChain([], base=_pose(s.pose), name=s.name),
+}
+
+
+def finger_from_spec(spec: FreeFingerSpec | ChainFingerSpec | FixedFingerSpec) -> Finger:
+    """The :class:`~dexkin.fingers.Finger` of a free, chain or fixed finger spec.
+
+    A free finger is a 6-DOF fingertip, a chain a :class:`~dexkin.fingers.SerialChain` (screw
+    axes or a DH table), a fixed body a zero-joint chain whose base is its pose.  A URDF
+    finger needs its file: :func:`build_grasp` reads it.
+    """
+    return _FINGERS[type(spec)](spec)
+
+
+def _friction(spec: FrictionSpec | None) -> Friction | None:
+    return None if spec is None else Friction(spec.mu, spec.torsional)
+
+
+# ---------------------------------------------------------------------------- building
+
+
+@contextlib.contextmanager
+def _at(path: str) -> Iterator[None]:
+    """Prefix DexkinErrors raised while building a part with its key path.
+
+    A ScenarioError already names its key path and passes through unchanged.
+    """
+    try:
+        yield
+    except ScenarioError:
+        raise
+    except DexkinError as exc:
+        raise ScenarioError(f"{path}: {' '.join(str(exc).split())}") from exc
+
+
+@dataclass(frozen=True, eq=False)
+class BuiltScenario:
+    """A scenario turned into a grasp and a consistent state.
+
+    Attributes:
+        scenario: the validated scenario.
+        grasp: the :class:`~dexkin.grasp.Grasp` (fingers, contacts, object surface in scenario
+            order).
+        state: the :class:`~dexkin.grasp.GraspState` (poses from closure, θ from IK and η from
+            contact location filled in).
+    """
+
+    scenario: Scenario
+    grasp: Grasp
+    state: GraspState
+
+    def kinematics(self) -> GraspKinematics:
+        """The grasp's matrices at the state."""
+        return self.grasp.kinematics(self.state)
+
+
+def build_grasp(scenario: Scenario) -> Grasp:
+    """The :class:`~dexkin.grasp.Grasp` of a validated scenario, without its state.
+
+    Fingers, contacts and the object surface are in scenario order.
+
+    Point contacts are converted from the finger's base frame at θ = 0 to the link frame.
+
+    Raises:
+        ScenarioError: when a part cannot be built (the message names its key path).
+    """
+    s = scenario
+    obj_surface: Surface | None = None
+    obj_surface_pose = np.eye(4)
+    if s.object.surface is not None:
+        with _at("object.surface"):
+            obj_surface = surface_from_spec(s.object.surface)
+            obj_surface_pose = _pose(s.object.surface.pose)
+    fingers: list[Finger] = []
+    models: dict[Path | str, Any] = {}
+    owners: dict[tuple[Path | str, str], tuple[int, str]] = {}
+    urdf_surfaces: dict[str, Any] = {}
+    for i, f in enumerate(s.fingers):
+        with _at(f"fingers[{i}]"):
+            if isinstance(f, UrdfFingerSpec):
+                fin, fs = _build_urdf_finger(f, s.base_dir, models, f"fingers[{i}]")
+                _claim_joints(fin, f, owners, i)
+                fingers.append(fin)
+                urdf_surfaces[f.name] = fs
+            else:
+                fingers.append(finger_from_spec(f))
+    by_name = {f.name: (i, f) for i, f in enumerate(s.fingers)}
+    contacts: list[GraspContact] = []
+    for k, c in enumerate(s.contacts):
+        i, fspec = by_name[c.finger]
+        fin = fingers[i]
+        with _at(f"contacts[{k}]"):
+            friction = _friction(c.friction)
+            model = get_contact_model(c.model)
+            if c.point is not None and c.normal is not None:
+                chain = fin.serial_chain
+                g_link_base = (se3.inverse(chain.link_frame_at_zero(c.link))
+                               if chain is not None else np.eye(4))
+                p = g_link_base[:3, :3] @ np.array(c.point) + g_link_base[:3, 3]
+                n = g_link_base[:3, :3] @ np.array(c.normal)
+                # The tangent axes follow the rule in the frame the file gives (base, θ = 0).
+                x = g_link_base[:3, :3] @ frame_from_normal(c.point, c.normal)[:3, 0]
+                contacts.append(PointContact(c.finger, model, link=c.link, point=p, normal=n,
+                                             friction=friction, name=c.name, tangent=x))
+                continue
+            sspec = c.surface if c.surface is not None else fspec.surface
+            if sspec is None:  # a URDF finger: its collision primitive
+                fs = urdf_surfaces.get(fspec.name)
+                if fs is None:
+                    raise ScenarioError(
+                        f"contacts[{k}]: finger {fspec.name!r} has no surface: its tip link "
+                        f"{getattr(fspec, 'tip_link', '?')!r} has no <collision> element; give "
+                        f"fingers[{i}].surface, fingers[{i}].collision or contacts[{k}].surface")
+                if c.link is not None and c.link != fs.link:
+                    raise ScenarioError(
+                        f"contacts[{k}].link: the surface of finger {fspec.name!r} ({fs.source}) "
+                        f"is on link {fs.link if fs.link is not None else 'None (the tip)'}; "
+                        f"got link {c.link}")
+                contacts.append(SurfaceContact(c.finger, model, link=fs.link, surface=fs.surface,
+                                               surface_pose=fs.pose, friction=friction,
+                                               name=c.name))
+                continue
+            where = f"contacts[{k}].surface" if c.surface is not None else f"fingers[{i}].surface"
+            with _at(where):
+                surface = surface_from_spec(sspec)
+            contacts.append(SurfaceContact(c.finger, model,
+                                           link=c.link if c.link is not None else sspec.link,
+                                           surface=surface, surface_pose=_pose(sspec.pose),
+                                           friction=friction, name=c.name))
+    with _at("contacts"):
+        return Grasp(fingers, contacts, object_surface=obj_surface,
+                     object_surface_pose=obj_surface_pose)
+
+
+def _claim_joints(fin: Any, f: UrdfFingerSpec, owners: dict[tuple[Path | str, str],
+                                                           tuple[int, str]], i: int) -> None:
+    """Refuse two URDF fingers that move the same joint of one file (as hand_from_urdf does).
+
+    Two fingers on one chain (e.g. the same tip link twice) would be analysed as independent
+    joints where the hand has one set: 6 joints where it has 3.  Files are compared by content
+    (SHA-256), so a file named two ways (a relative path and ``dexkin:<hand>``, which may be
+    an installed copy) is one hand.
+    """
+    key: Path | str = f.urdf
+    if fin.model.path is not None:
+        try:
+            key = hashlib.sha256(Path(fin.model.path).read_bytes()).hexdigest()
+        except OSError:  # read a moment ago: fall back on the name
+            key = Path(fin.model.path).resolve()
+    for jn in fin.moving_joint_names:
+        if (key, jn) in owners:
+            k, other = owners[(key, jn)]
+            raise ScenarioError(
+                f"fingers[{i}]: fingers {other!r} (fingers[{k}]) and {f.name!r} share the moving "
+                f"joint {jn!r} of {f.urdf}; a hand's fingers must branch at the palm (or a link "
+                "fixed to it), each joint belongs to one finger")
+        owners[(key, jn)] = (i, f.name)
+
+
+def _build_urdf_finger(f: UrdfFingerSpec, base_dir: Path, models: dict[Path | str, Any],
+                       at: str) -> tuple[Finger, Any]:
+    """A URDF finger and its collision surface (or None), loading each file once."""
+    from dexkin.fingers.urdf import load_urdf  # yourdfpy is imported only for URDF fingers
+
+    if f.urdf.startswith("dexkin:"):
+        key: Path | str = f.urdf
+    else:
+        try:
+            key = (base_dir / f.urdf).resolve()
+        except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, a bad name
+            raise ScenarioError(f"{at}.urdf: cannot resolve the file name {_short(f.urdf)}: "
+                                f"{exc}") from None
+    if key not in models:
+        with _at(f"{at}.urdf"):
+            models[key] = load_urdf(key)
+    model = models[key]
+    with _at(at):
+        fin = model.finger(f.base_link, f.tip_link, name=f.name,
+                           base=None if f.base is None else f.base.as_matrix(),
+                           tip_offset=None if f.tip is None else f.tip.as_matrix())
+    fs = None
+    if f.surface is None:
+        col = f.collision or CollisionSpec()
+        link = col.link if col.link is not None else f.tip_link
+        has = len(model.collisions(link)) > 0 if link in model.link_names else True
+        if f.collision is not None or has:
+            with _at(f"{at}.collision"):
+                fs = fin.collision_surface(
+                    col.link, col.index, face=col.face, end=col.end,
+                    rotation=None if col.rotation is None else col.rotation.as_matrix())
+    return fin, fs
+
+
+def build_scenario(scenario: Scenario) -> BuiltScenario:
+    """Build the grasp and its state from a validated scenario.
+
+    Free fingers without ``pose`` get it from closure, chain fingers without ``theta`` get it by
+    inverse kinematics, surface contacts without ``eta`` are located from the poses, and the
+    closure constraint (5) is checked with ``tolerances.closure`` (see
+    :meth:`~dexkin.grasp.Grasp.state`).
+
+    Raises:
+        ScenarioError: when a part cannot be built or a given θ lies outside the joint limits
+            (the message names the key path).
+        ClosureError: when the closure constraint (5) is violated beyond ``tolerances.closure``
+            or a contact located from the poses does not touch (the message gives the residual).
+        UnreachableError: when inverse kinematics cannot place a chain finger.
+    """
+    s = scenario
+    grasp = build_grasp(s)
+    configs: dict[str, Any] = {}
+    for i, (f, fin) in enumerate(zip(s.fingers, grasp.fingers, strict=True)):
+        if isinstance(f, FreeFingerSpec):
+            if f.pose is not None:
+                configs[f.name] = f.pose.as_matrix()
+        elif isinstance(f, FixedFingerSpec):
+            configs[f.name] = np.zeros(0)
+        elif f.theta is not None:
+            if len(f.theta) != fin.dof:
+                raise ScenarioError(
+                    f"fingers[{i}].theta: needs one value per joint ({fin.dof}: "
+                    f"{', '.join(getattr(fin, 'joint_names', ()))}); got {len(f.theta)}")
+            with _at(f"fingers[{i}].theta"):
+                configs[f.name] = fin.check_limits(np.array(f.theta, dtype=np.float64))
+    eta = np.full((len(s.contacts), 5), np.nan)
+    for k, c in enumerate(s.contacts):
+        if c.eta is not None:
+            eta[k] = c.eta.as_array()
+    state = grasp.state(_pose(s.object.pose), configs, eta, closure_tol=s.tolerances.closure)
+    return BuiltScenario(s, grasp, state)

@@ -1,0 +1,552 @@
+"""The scenario schema: the object, fingers and contacts of a scenario file as frozen models.
+
+A scenario is a YAML mapping with the keys ``object``, ``fingers`` and ``contacts`` (and the
+optional ``version``, ``name``, ``description``, ``units``, ``tolerances``); docs/scenarios.md
+describes every key.  :class:`Scenario` and the models below (pydantic, frozen) validate it:
+types, bounds, the valid names (with a did-you-mean hint), and the cross-references (a
+contact's finger and link, what a free or chain finger needs for its state to be derived).
+They describe the file and build nothing: :mod:`dexkin.app.scenario` turns a scenario into a
+grasp; :mod:`dexkin.io.scenario_file` reads one.
+
+Frames.  Point contacts and the surfaces of intermediate links are given in the finger's base
+frame at θ = 0 (for a chain, every link frame coincides with the base frame there); a surface on
+the fingertip (the default) is placed by its ``pose`` in the tip frame.
+
+A finger of ``type: urdf`` names a URDF file (``urdf:`` a path relative to the scenario file,
+or ``dexkin:<name>`` for a hand shipped with dexkin) and the chain from ``base_link`` to
+``tip_link`` in it (docs/hands.md); its links are checked when the file is read.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Discriminator, Field, PrivateAttr, Tag, field_validator, model_validator
+
+from dexkin._numerics import CLOSURE_TOL
+from dexkin.contact.models import CONTACT_MODELS
+from dexkin.exceptions import SurfaceDefinitionError
+from dexkin.io._messages import _short, _suggest
+from dexkin.io.scenario_values import (
+    Bounds,
+    FiniteFloat,
+    Label,
+    Link,
+    Name,
+    NonNegativeFloat,
+    PoseSpec,
+    PositiveFloat,
+    RotationSpec,
+    Vec2,
+    Vec3,
+    Vec4,
+    _bounds,
+    _fail,
+    _length,
+    _Spec,
+    _unbounded,
+)
+from dexkin.surfaces._expressions import check_chart_expression
+
+__all__ = [
+    "FINGER_TYPES",
+    "SCHEMA_VERSION",
+    "SURFACE_TYPES",
+    "ChainFingerSpec",
+    "ChartDomainSpec",
+    "CollisionSpec",
+    "ContactSpec",
+    "CylinderSpec",
+    "DHSpec",
+    "EllipsoidSpec",
+    "EtaSpec",
+    "FixedFingerSpec",
+    "FreeFingerSpec",
+    "FrictionSpec",
+    "JointSpec",
+    "ObjectSpec",
+    "ParametricSpec",
+    "PlaneSpec",
+    "Scenario",
+    "SphereSpec",
+    "SpheroidSpec",
+    "TolerancesSpec",
+    "TorusSpec",
+    "UrdfFingerSpec",
+]
+
+F = NDArray[np.float64]
+
+#: The version of the scenario schema this module reads (the optional top-level ``version``).
+SCHEMA_VERSION = 1
+
+#: Surface types, by their ``type`` key.
+SURFACE_TYPES: tuple[str, ...] = ("sphere", "plane", "cylinder", "ellipsoid", "spheroid", "torus",
+                                  "parametric")
+
+#: Finger types, by their ``type`` key.
+FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed", "urdf")
+
+
+# ---------------------------------------------------------------------------- surfaces
+
+class _SurfaceSpec(_Spec):
+    pose: PoseSpec | None = None
+    link: Link | None = None
+
+
+class SphereSpec(_SurfaceSpec):
+    """``{type: sphere, radius}``."""
+
+    type: Literal["sphere"]
+    radius: PositiveFloat
+
+
+class PlaneSpec(_SurfaceSpec):
+    """``{type: plane, length_scale?}``: the plane z = 0 of its frame, normal +z."""
+
+    type: Literal["plane"]
+    length_scale: PositiveFloat = 1.0
+
+
+class CylinderSpec(_SurfaceSpec):
+    """``{type: cylinder, radius, half_length?}`` about the frame's z axis."""
+
+    type: Literal["cylinder"]
+    radius: PositiveFloat
+    half_length: PositiveFloat | None = None
+
+
+class EllipsoidSpec(_SurfaceSpec):
+    """``{type: ellipsoid, semi_axes: [a, b, c]}``."""
+
+    type: Literal["ellipsoid"]
+    semi_axes: Annotated[list[PositiveFloat], _length(3, "semi-axes")]
+
+
+class SpheroidSpec(_SurfaceSpec):
+    """``{type: spheroid, a, c}``: semi-axes (a, a, c)."""
+
+    type: Literal["spheroid"]
+    a: PositiveFloat
+    c: PositiveFloat
+
+
+class TorusSpec(_SurfaceSpec):
+    """``{type: torus, major, minor}`` with major > minor, about the frame's z axis."""
+
+    type: Literal["torus"]
+    major: PositiveFloat
+    minor: PositiveFloat
+
+    @model_validator(mode="after")
+    def _ring(self) -> TorusSpec:
+        if not self.major > self.minor:
+            raise _fail(f"a ring torus needs major > minor; got major = {self.major:g}, "
+                        f"minor = {self.minor:g}", "minor")
+        return self
+
+
+class ChartDomainSpec(_Spec):
+    """``{u: [lo, hi], v: [lo, hi], u_periodic, v_periodic, singular}`` (null = unbounded)."""
+
+    u: Bounds = Field(default_factory=lambda: _unbounded())
+    v: Bounds = Field(default_factory=lambda: _unbounded())
+    u_periodic: bool = False
+    v_periodic: bool = False
+    singular: bool = False
+
+    @model_validator(mode="after")
+    def _check(self) -> ChartDomainSpec:
+        for name, b, per in (("u", self.u, self.u_periodic), ("v", self.v, self.v_periodic)):
+            lo, hi = _bounds(b)
+            if not lo < hi:
+                raise _fail(f"need low < high; got {b}", name)
+            if per and not (math.isfinite(lo) and math.isfinite(hi)):
+                raise _fail(f"a periodic coordinate needs finite bounds (one period); got {b}",
+                            name)
+        return self
+
+
+class ParametricSpec(_SurfaceSpec):
+    """``{type: parametric, expressions: [x, y, z], domain?, length_scale?}`` (needs SymPy)."""
+
+    type: Literal["parametric"]
+    expressions: Annotated[list[str | FiniteFloat], _length(3, "expressions (x, y, z)")]
+    domain: ChartDomainSpec = Field(default_factory=lambda: ChartDomainSpec())
+    length_scale: PositiveFloat = 1.0
+
+    @field_validator("expressions")
+    @classmethod
+    def _whitelisted(cls, v: list[str | float]) -> list[str | float]:
+        # The whitelist grammar (no SymPy needed): a validated scenario holds no expression
+        # that the parser would refuse, whatever reads it (analyze, render of a trajectory).
+        for i, e in enumerate(v):
+            if isinstance(e, str):
+                try:
+                    check_chart_expression(e)
+                except SurfaceDefinitionError as exc:
+                    raise _fail(str(exc), f"[{i}]") from None
+        return v
+
+
+def _type_tag(v: Any) -> str | None:
+    if isinstance(v, Mapping):
+        t = v.get("type")
+        return t if isinstance(t, str) else None
+    return None
+
+
+SurfaceSpec = Annotated[
+    Annotated[SphereSpec, Tag("sphere")] | Annotated[PlaneSpec, Tag("plane")]
+    | Annotated[CylinderSpec, Tag("cylinder")] | Annotated[EllipsoidSpec, Tag("ellipsoid")]
+    | Annotated[SpheroidSpec, Tag("spheroid")] | Annotated[TorusSpec, Tag("torus")]
+    | Annotated[ParametricSpec, Tag("parametric")],
+    Discriminator(_type_tag, custom_error_type="dexkin_surface_type",
+                  custom_error_message="unknown surface type"),
+]
+
+
+# ---------------------------------------------------------------------------- fingers
+
+class JointSpec(_Spec):
+    """``{type: revolute|prismatic, axis, point?, limits?, name?}`` in the base frame at θ = 0."""
+
+    type: Literal["revolute", "prismatic"]
+    axis: Vec3
+    point: Vec3 | None = None
+    limits: Bounds | None = None
+    name: Label | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> JointSpec:
+        if not float(np.linalg.norm(self.axis)) > 1e-12:
+            raise _fail(f"the joint axis must be a non-zero vector; got {self.axis}", "axis")
+        if self.type == "prismatic" and self.point is not None:
+            raise _fail("a prismatic joint has no point (its axis is a direction)", "point")
+        if self.limits is not None:
+            lo, hi = _bounds(self.limits)
+            if not lo < hi:
+                raise _fail(f"need low < high; got {self.limits}", "limits")
+        return self
+
+
+class DHSpec(_Spec):
+    """``{convention: standard|modified, rows: [[d, theta_offset, a, alpha], ...], ...}``."""
+
+    convention: Literal["standard", "modified"] = "standard"
+    rows: Annotated[list[Vec4], Field(min_length=1)]
+    joint_types: list[Literal["revolute", "prismatic"]] | None = None
+    limits: list[Bounds | None] | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> DHSpec:
+        n = len(self.rows)
+        for key in ("joint_types", "limits"):
+            v = getattr(self, key)
+            if v is not None and len(v) != n:
+                raise _fail(f"needs one entry per DH row ({n}); got {len(v)}", key)
+        for j, b in enumerate(self.limits or []):
+            if b is not None and not _bounds(b)[0] < _bounds(b)[1]:
+                raise _fail(f"need low < high; got {b}", f"limits[{j}]")
+        return self
+
+
+class _FingerSpec(_Spec):
+    name: Name
+    surface: SurfaceSpec | None = None
+
+    @property
+    def dof(self) -> int:
+        """Number of velocity inputs (columns of J_f)."""
+        raise NotImplementedError  # pragma: no cover
+
+    def link_range(self) -> tuple[int, ...]:
+        """The integer links a contact may name."""
+        return ()
+
+
+class FreeFingerSpec(_FingerSpec):
+    """``{type: free, name, surface?, pose?}``: a 6-DOF fingertip (its body twist)."""
+
+    type: Literal["free"]
+    pose: PoseSpec | None = None
+
+    @property
+    def dof(self) -> int:
+        """6."""
+        return 6
+
+    def link_range(self) -> tuple[int, ...]:
+        """A free fingertip has one body, link 1 (the same as no link)."""
+        return (1,)
+
+
+class ChainFingerSpec(_FingerSpec):
+    """``{type: chain, name, joints | dh, base?, tip?, theta?, surface?}``."""
+
+    type: Literal["chain"]
+    base: PoseSpec | None = None
+    tip: PoseSpec | None = None
+    joints: list[JointSpec] | None = None
+    dh: DHSpec | None = None
+    theta: list[FiniteFloat] | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> ChainFingerSpec:
+        if (self.joints is None) == (self.dh is None):
+            raise _fail("give exactly one of joints (screw axes) and dh (a DH table)")
+        if self.theta is not None and len(self.theta) != self.dof:
+            raise _fail(f"needs one value per joint ({self.dof}); got {len(self.theta)}",
+                        "theta")
+        return self
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return len(self.joints) if self.joints is not None else len(self.dh.rows)  # type: ignore[union-attr]
+
+    def link_range(self) -> tuple[int, ...]:
+        """0 (the base) to n."""
+        return tuple(range(self.dof + 1))
+
+
+class FixedFingerSpec(_FingerSpec):
+    """``{type: fixed, name, pose?, surface?}``: a body fixed in the palm (a table, a wall)."""
+
+    type: Literal["fixed"]
+    pose: PoseSpec | None = None
+
+    @property
+    def dof(self) -> int:
+        """0."""
+        return 0
+
+
+_BOX_FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
+
+
+class CollisionSpec(_Spec):
+    """``{link?, index?, face?, end?, rotation?}``: a URDF collision primitive as the surface.
+
+    ``link`` is a URDF link name (default: the finger's tip link), ``index`` which of its
+    ``<collision>`` elements (default 0); ``face`` picks a box face, ``end`` a capsule's end cap;
+    ``rotation`` turns the surface frame (e.g. a sphere chart's poles away from the contacts).
+    """
+
+    link: Name | None = None
+    index: Annotated[int, Field(strict=True, ge=0)] = 0
+    face: Literal["+x", "-x", "+y", "-y", "+z", "-z"] = "+z"
+    end: Literal["+z", "-z"] = "+z"
+    rotation: RotationSpec | None = None
+
+
+class UrdfFingerSpec(_FingerSpec):
+    """``{type: urdf, name, urdf, base_link, tip_link, base?, tip?, theta?, surface?, collision?}``.
+
+    The chain from ``base_link`` (fixed in the palm) to ``tip_link`` of a URDF file; ``urdf`` is
+    a path relative to the scenario file or ``dexkin:<shipped hand>``.  ``base`` is the pose of
+    ``base_link`` in the palm, ``tip`` an extra transform after the tip link frame.  The
+    fingertip surface is ``surface`` (placed as for a chain finger) or, without it, the URDF
+    collision primitive chosen by ``collision`` (default: the tip link's first one).
+    """
+
+    type: Literal["urdf"]
+    urdf: Name
+    base_link: Name
+    tip_link: Name
+    base: PoseSpec | None = None
+    tip: PoseSpec | None = None
+    theta: list[FiniteFloat] | None = None
+    collision: CollisionSpec | None = None
+
+    @field_validator("urdf")
+    @classmethod
+    def _file_name(cls, v: str) -> str:
+        bad = next((c for c in v if ord(c) < 0x20 or c == "\x7f"), None)
+        if bad is not None:
+            raise _fail(f"a file name must not contain control characters; got {bad!r} in "
+                        f"{_short(v)}")
+        return v
+
+    @model_validator(mode="after")
+    def _check(self) -> UrdfFingerSpec:
+        if self.surface is not None and self.collision is not None:
+            raise _fail("give surface or collision (a URDF collision primitive), not both",
+                        "collision")
+        return self
+
+
+FingerSpec = Annotated[
+    Annotated[FreeFingerSpec, Tag("free")] | Annotated[ChainFingerSpec, Tag("chain")]
+    | Annotated[FixedFingerSpec, Tag("fixed")] | Annotated[UrdfFingerSpec, Tag("urdf")],
+    Discriminator(_type_tag, custom_error_type="dexkin_finger_type",
+                  custom_error_message="unknown finger type"),
+]
+
+
+# ---------------------------------------------------------------------------- contacts
+
+class EtaSpec(_Spec):
+    """``{alpha_o: [u_o, v_o], alpha_f: [u_f, v_f], psi}``: η in the paper's section 2 order."""
+
+    alpha_o: Vec2
+    alpha_f: Vec2
+    psi: FiniteFloat
+
+    def as_array(self) -> F:
+        """``(5,)`` ``(u_o, v_o, u_f, v_f, ψ)``."""
+        return np.array([*self.alpha_o, *self.alpha_f, self.psi], dtype=np.float64)
+
+
+class FrictionSpec(_Spec):
+    """``{mu, torsional?}``."""
+
+    mu: NonNegativeFloat
+    torsional: NonNegativeFloat | None = None
+
+
+class ContactSpec(_Spec):
+    """One contact: a surface contact (η) or a point contact (``point`` and ``normal``)."""
+
+    finger: Name
+    model: str
+    name: Label | None = None
+    link: Link | None = None
+    surface: SurfaceSpec | None = None
+    eta: EtaSpec | None = None
+    point: Vec3 | None = None
+    normal: Vec3 | None = None
+    friction: FrictionSpec | None = None
+
+    @field_validator("model")
+    @classmethod
+    def _known_model(cls, v: str) -> str:
+        if v not in CONTACT_MODELS:
+            known = sorted(CONTACT_MODELS)
+            raise _fail(f"unknown contact model {_short(v)}{_suggest(v[:100], known)}; "
+                        f"expected one of: {', '.join(known)}")
+        return v
+
+    @model_validator(mode="after")
+    def _check(self) -> ContactSpec:
+        if (self.point is None) != (self.normal is None):
+            missing = "normal" if self.normal is None else "point"
+            raise _fail("a point contact needs both point and normal", missing)
+        if self.point is not None:
+            for key in ("surface", "eta"):
+                if getattr(self, key) is not None:
+                    raise _fail(f"a point contact (point and normal) has no {key}; give either "
+                                "point and normal, or a surface contact", key)
+            if not float(np.linalg.norm(np.asarray(self.normal))) > 1e-12:
+                raise _fail(f"the normal must be a non-zero vector; got {self.normal}", "normal")
+        if (self.surface is not None and self.surface.link is not None
+                and self.link is not None and self.surface.link != self.link):
+            raise _fail(f"contradicts surface.link = {self.surface.link}; give the link once",
+                        "link")
+        return self
+
+    @property
+    def is_point_contact(self) -> bool:
+        """True when the contact is given by point and normal."""
+        return self.point is not None
+
+
+class TolerancesSpec(_Spec):
+    """``{closure, rank}``: closure tolerance (eq. 5) and absolute rank tolerance (or null)."""
+
+    closure: PositiveFloat = CLOSURE_TOL
+    rank: PositiveFloat | None = None
+
+
+class ObjectSpec(_Spec):
+    """``{surface?, pose?}``: the grasped object."""
+
+    surface: SurfaceSpec | None = None
+    pose: PoseSpec | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> ObjectSpec:
+        if self.surface is not None and self.surface.link is not None:
+            raise _fail("the object is a single body; remove link", "surface.link")
+        return self
+
+
+# ---------------------------------------------------------------------------- the scenario
+
+class Scenario(_Spec):
+    """A validated scenario (see docs/scenarios.md); :func:`dexkin.app.build_scenario` builds it."""
+
+    version: Literal[1] = 1
+    name: str | None = None
+    description: str | None = None
+    units: str | None = None
+    object: ObjectSpec
+    fingers: Annotated[list[FingerSpec], Field(min_length=1)]
+    contacts: Annotated[list[ContactSpec], Field(min_length=1)]
+    tolerances: TolerancesSpec = Field(default_factory=lambda: TolerancesSpec())
+    # The folder that relative file names (URDF files) are resolved against: the scenario file's
+    # folder when read by load_scenario, else the base_dir given, else the working directory.
+    _base_dir: Path | None = PrivateAttr(default=None)
+
+    @property
+    def base_dir(self) -> Path:
+        """The folder that relative file names in the scenario are resolved against."""
+        return self._base_dir if self._base_dir is not None else Path.cwd()
+
+    @model_validator(mode="after")
+    def _cross_check(self) -> Scenario:
+        names: dict[str, int] = {}
+        for i, f in enumerate(self.fingers):
+            if f.name in names:
+                raise _fail(f"duplicate finger name {f.name!r} (also fingers[{names[f.name]}])",
+                            f"fingers[{i}].name")
+            names[f.name] = i
+        derivable: set[str] = set()
+        for k, c in enumerate(self.contacts):
+            at = f"contacts[{k}]"
+            if c.finger not in names:
+                raise _fail(f"no finger named {c.finger!r}{_suggest(c.finger, list(names))}; "
+                            f"fingers: {', '.join(names)}", f"{at}.finger")
+            fin = self.fingers[names[c.finger]]
+            link = c.link if c.link is not None else (
+                c.surface.link if c.surface is not None else None)
+            # A URDF finger's links are known once its file is read (checked when building).
+            if (link is not None and not isinstance(fin, UrdfFingerSpec)
+                    and link not in fin.link_range()):
+                links = fin.link_range()
+                have = (f"links {links[0]}..{links[-1]} (0 the base, {links[-1]} the last "
+                        "moving link; omit link for the tip)" if len(links) > 1 else
+                        f"link {links[0]}" if links else "no numbered links (omit link)")
+                raise _fail(f"finger {fin.name!r} ({fin.type}) has {have}; got {link}",
+                            f"{at}.link")
+            if c.is_point_contact:
+                continue
+            surf = c.surface if c.surface is not None else fin.surface
+            if surf is None and not isinstance(fin, UrdfFingerSpec):
+                raise _fail(f"finger {fin.name!r} has no surface: give fingers[{names[fin.name]}]"
+                            f".surface or {at}.surface for a surface contact, or point and "
+                            "normal for a point contact", at)
+            if self.object.surface is None:
+                raise _fail("a surface contact needs the object's surface (object.surface); "
+                            "or give point and normal for a point contact", at)
+            if (c.surface is None and c.link is not None and fin.surface is not None
+                    and fin.surface.link is not None and fin.surface.link != c.link):
+                raise _fail(f"the surface of finger {fin.name!r} is on link "
+                            f"{fin.surface.link}; got link {c.link}", f"{at}.link")
+            if c.eta is not None:
+                derivable.add(fin.name)
+        for i, f in enumerate(self.fingers):
+            if isinstance(f, FreeFingerSpec) and f.pose is None and f.name not in derivable:
+                raise _fail("a free finger needs a pose, or a surface contact with eta from "
+                            "which closure gives the pose", f"fingers[{i}]")
+            if (isinstance(f, ChainFingerSpec | UrdfFingerSpec) and f.theta is None
+                    and f.name not in derivable):
+                raise _fail("a chain finger needs theta, or a surface contact with eta from "
+                            "which inverse kinematics finds theta", f"fingers[{i}]")
+        return self
