@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,6 +32,7 @@ __all__ = [
     "SOLVE_MODES",
     "MotionInput",
     "MotionInputError",
+    "SolveMode",
     "contact_rate_layout",
     "joint_velocity_layout",
     "motion_input",
@@ -40,7 +41,11 @@ __all__ = [
 F = NDArray[np.float64]
 
 #: The tasks, named as the simulation modes of :mod:`dexkin.trajectory`.
-SOLVE_MODES: tuple[str, ...] = ("object", "dextrous", "grasp_adjustment", "forward")
+#: A task of :func:`motion_input` (:data:`SOLVE_MODES`).
+SolveMode = Literal["object", "dextrous", "grasp_adjustment", "forward"]
+
+#: The tasks, in the order of the table of :mod:`dexkin.app.solve`.
+SOLVE_MODES: tuple[SolveMode, ...] = ("object", "dextrous", "grasp_adjustment", "forward")
 
 #: The names of the inputs in messages (the Python argument names); the CLI passes its options.
 DEFAULT_LABELS: Mapping[str, str] = {
@@ -62,7 +67,7 @@ class MotionInput(NamedTuple):
             (V_po, η̇_gc) (dextrous), η̇_gc (grasp adjustment) or θ̇ (forward).
     """
 
-    mode: str
+    mode: SolveMode
     object_twist: F | None
     contact_rates: F | None
     joint_velocities: F | None

@@ -34,7 +34,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import yaml
@@ -45,15 +45,17 @@ from dexkin.app._format import _dumps, _fmt, _list, _num, _table, _vec
 from dexkin.app.scenario import BuiltScenario, build_scenario
 from dexkin.exceptions import DexkinError, OptimizeError, ScenarioError, UnreachableError
 from dexkin.fingers.ik import inverse_kinematics
-from dexkin.grasp import Friction, Grasp, GraspState
+from dexkin.grasp import Friction, Grasp, GraspState, SurfaceContact
 from dexkin.io.scenario_file import scenario_from_dict
 from dexkin.io.scenario_schema import FixedFingerSpec, Scenario, UrdfFingerSpec
 from dexkin.lie import se3, so3
 from dexkin.stability import (
     CONE_METHODS,
     AscentPath,
+    ConeKind,
     ContactFrictionModel,
     ContactSystem,
+    QualityMeasure,
     ascend,
     friction_models,
     quality,
@@ -84,7 +86,7 @@ MEASURE_ALIASES: dict[str, str] = {"eps": "epsilon_l1", "epsilon": "epsilon_l1"}
 DEFAULT_STEP_FRACTION = 0.1
 
 
-def measure_name(name: str) -> str:
+def measure_name(name: str) -> QualityMeasure:
     """The canonical name of a measure (aliases: ``eps``, ``epsilon`` → ``epsilon_l1``).
 
     Raises:
@@ -95,7 +97,7 @@ def measure_name(name: str) -> str:
     if key not in OPTIMIZE_MEASURES:
         options = ", ".join([*MEASURE_ALIASES, *OPTIMIZE_MEASURES])
         raise OptimizeError(f"unknown measure {name!r}; expected one of: {options}")
-    return key
+    return cast(QualityMeasure, key)  # one of OPTIMIZE_MEASURES, checked above
 
 
 def _labels(grasp: Grasp, ks: list[int]) -> str:
@@ -111,7 +113,8 @@ def _check_grasp(built: BuiltScenario) -> tuple[ContactFrictionModel, ...]:
             "optimize-grasp moves the contacts over the object's surface, so every contact "
             f"needs surfaces; contact{'s' if len(point) > 1 else ''} {_labels(g, point)} "
             f"{'are point contacts' if len(point) > 1 else 'is a point contact'}")
-    charted = [k for k, c in enumerate(g.contacts) if c.object_chart is not None]
+    charted = [k for k, c in enumerate(g.contacts)
+               if isinstance(c, SurfaceContact) and c.object_chart is not None]
     if charted:
         raise OptimizeError(f"contacts {_labels(g, charted)} use another chart of the object's "
                             "surface; optimize-grasp needs every α_o on the object's own chart")
@@ -200,7 +203,7 @@ class GraspOptimization:
 
     original: BuiltScenario
     improved: BuiltScenario
-    measure: str
+    measure: QualityMeasure
     before: float
     after: float
     steps: int
@@ -209,7 +212,7 @@ class GraspOptimization:
     path: AscentPath
     message: str
     stopped_early: bool
-    cone: str
+    cone: ConeKind
     n_edges: int
     length: float
     data: dict[str, Any]
@@ -383,7 +386,7 @@ def _improved_data(built: BuiltScenario, state: GraspState,
 
 
 def optimize_grasp(built: BuiltScenario, measure: str, *, steps: int = 50,
-                   step_size: float | None = None, n_edges: int = 8, cone: str = "linearized",
+                   step_size: float | None = None, n_edges: int = 8, cone: ConeKind = "linearized",
                    source: Mapping[str, Any] | str | None = None,
                    source_name: str | None = None) -> GraspOptimization:
     """Move the contacts over the object's surface by gradient ascent of a measure (module doc).

@@ -41,7 +41,7 @@ from dexkin.analysis import (
     manipulable,
     svd_rank,
 )
-from dexkin.analysis.controllability import ControllabilityReport
+from dexkin.analysis.controllability import ControllabilityReport, System
 from dexkin.analysis.controllability import controllability as lie_rank_test
 from dexkin.app._format import _dumps, _fmt, _fmt3, _list, _num, _table, _vec
 from dexkin.app.scenario import BuiltScenario, build_scenario
@@ -53,6 +53,7 @@ from dexkin.lie import so3
 from dexkin.stability import (
     CONE_METHODS,
     DEFAULT_MEASURES,
+    ConeKind,
     ContactFrictionModel,
     ForceClosureResult,
     force_closure,
@@ -118,10 +119,10 @@ class GraspAnalysis:
     notes: tuple[str, ...]
     force_closure: ForceClosureResult | None = None
     quality: dict[str, F] | None = None
-    cone: str = "linearized"
+    cone: ConeKind = "linearized"
     n_edges: int = 8
     controllability: ControllabilityReport | None = None
-    controllability_system: str = "eq25"
+    controllability_system: System = "eq25"
     controllability_depth: int = 3
     controllability_requested: bool = False
 
@@ -437,7 +438,7 @@ def _contact_list(built: BuiltScenario, ks: list[int]) -> str:
     return ", ".join(f"{k} ({built.grasp.contacts[k].label})" for k in ks)
 
 
-def _stability(built: BuiltScenario, kin: GraspKinematics, cone: str, n_edges: int,
+def _stability(built: BuiltScenario, kin: GraspKinematics, cone: ConeKind, n_edges: int,
                notes: list[str]) -> tuple[ForceClosureResult | None, dict[str, F] | None]:
     """Force closure and the default quality measures, or (None, None) with a note."""
     missing = []
@@ -465,7 +466,8 @@ def _stability(built: BuiltScenario, kin: GraspKinematics, cone: str, n_edges: i
                      f"{' '.join(str(exc).split())}")
         return None, None
     # quality's margin is force_closure's margin: reuse it rather than solve the LP twice.
-    q = {m: (np.asarray(fc.margin) if m == "margin" else q0[m]) for m in DEFAULT_MEASURES}
+    q: dict[str, F] = {m: (np.asarray(fc.margin) if m == "margin" else q0[m])
+                       for m in DEFAULT_MEASURES}
     d = float(fc.margin)
     if d == -math.inf:
         notes.append("the force-closure margin is -inf (reported as null): no internal force "
@@ -477,7 +479,7 @@ def _stability(built: BuiltScenario, kin: GraspKinematics, cone: str, n_edges: i
     return fc, q
 
 
-def _lie_rank(built: BuiltScenario, depth: int, system: str,
+def _lie_rank(built: BuiltScenario, depth: int, system: System,
               notes: list[str]) -> ControllabilityReport | None:
     """The rank test of section 5, or None with a note."""
     point = [k for k, c in enumerate(built.grasp.contacts) if not c.has_surface]
@@ -508,9 +510,9 @@ def _check_options(cone: str, n_edges: int, depth: int, system: str) -> None:
                             f"{system!r}")
 
 
-def analyze(built: BuiltScenario, *, rank_tol: float | None = None, cone: str = "linearized",
+def analyze(built: BuiltScenario, *, rank_tol: float | None = None, cone: ConeKind = "linearized",
             n_edges: int = 8, controllability: bool = False, depth: int = 3,
-            system: str = "eq25") -> GraspAnalysis:
+            system: System = "eq25") -> GraspAnalysis:
     """Analyse a built scenario at its state.
 
     Args:
