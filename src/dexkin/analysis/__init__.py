@@ -1,9 +1,19 @@
-"""Analysis of grasps (sect. 4): ranks, manipulability, determinacy, bases, classification."""
+"""Analysis of grasps (sect. 4): ranks, manipulability, determinacy, bases, classification.
+
+The tests and solves are written once, in :mod:`dexkin.analysis.core` (on arrays, batched);
+these functions are its validated fronts, and :mod:`dexkin.fast.analysis` its batch front.
+"""
 
 from dexkin.analysis.classification import Classification, Manipulability, classify, manipulability
-from dexkin.analysis.controllability import ControllabilityReport, controllability, input_fields
+from dexkin.analysis.controllability import (
+    ControllabilityReport,
+    System,
+    controllability,
+    input_fields,
+)
 from dexkin.analysis.instantaneous import (
     ForwardSolution,
+    InverseMode,
     InverseSolution,
     MotionReport,
     feasible_joint_projector,
@@ -31,11 +41,13 @@ __all__ = [
     "DeterminacyTest",
     "ForwardSolution",
     "GeneralizedBases",
+    "InverseMode",
     "InverseSolution",
     "Manipulability",
     "ManipulabilityTest",
     "MotionReport",
     "SVDRank",
+    "System",
     "classify",
     "controllability",
     "feasible_joint_projector",

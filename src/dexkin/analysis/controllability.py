@@ -193,8 +193,9 @@ class ControllabilityReport(NamedTuple):
 
 
 @guard_numerics
-def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3, system: System = "eq25",
-                    h: float = 1e-4, rtol: float = 1e-6) -> ControllabilityReport:
+def controllability(grasp: Grasp, state: GraspState, *, depth: int = 3,
+                    system: System = "eq25", h: float = 1e-4,
+                    rtol: float = 1e-6) -> ControllabilityReport:
     """Lie-algebra rank test (Chow) for eq. (25) or (26) at one state.
 
     Args:
