@@ -32,7 +32,7 @@ import numpy as np
 
 from dexkin.contact import ContactPair
 from dexkin.fingers import FreeFinger, SerialChain
-from dexkin.grasp import Friction, Grasp, GraspContact, GraspState
+from dexkin.grasp import Friction, Grasp, GraspState, SurfaceContact
 from dexkin.lie import se3, so3
 from dexkin.planning import Goal, Tolerance, plan, sample_reachable_goal, verify_plan
 from dexkin.surfaces import Plane, Sphere, Surface
@@ -76,7 +76,7 @@ def _random_table_pose(rng: np.random.Generator, rho: float) -> np.ndarray:
 def ball_on_plane(rho: float = 0.5) -> System:
     """A ball on a table (one pure-rolling contact); goals: any pose on the table."""
     g = Grasp([SerialChain([], name="table")],
-              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=Sphere(rho))
+              [SurfaceContact("table", "pure_rolling", Plane())], object_surface=Sphere(rho))
     eta0 = np.array([[0.3, -0.4, 0.0, 0.0, 0.2]])
     st = g.state(ContactPair(Sphere(rho), Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
 
@@ -91,8 +91,8 @@ def flat_finger_plane(rho: float = 0.5, mu: float = 0.8) -> System:
     normal is within 60° of the vertical at the goal."""
     fr = Friction(mu, torsional=0.02)
     g = Grasp([SerialChain([], name="table"), FreeFinger("finger")],
-              [GraspContact("table", "pure_rolling", surface=Plane(), friction=fr),
-               GraspContact("finger", "pure_rolling", surface=Plane(), friction=fr)],
+              [SurfaceContact("table", "pure_rolling", surface=Plane(), friction=fr),
+               SurfaceContact("finger", "pure_rolling", surface=Plane(), friction=fr)],
               object_surface=Sphere(rho))
     eta0 = np.array([0.3, -0.4, 0.0, 0.0, 0.2])
     g_po = ContactPair(Sphere(rho), Plane()).g_fo(eta0)  # the table frame is the palm
@@ -115,7 +115,7 @@ def two_fingertips(friction: bool = False, tip: Surface | None = None) -> System
     fr = Friction(0.5, torsional=0.02) if friction else None
     tip = tip or Sphere(0.2)
     fingers = [FreeFinger("left"), FreeFinger("right")]
-    contacts = [GraspContact(f, "pure_rolling", surface=tip, friction=fr)
+    contacts = [SurfaceContact(f, "pure_rolling", surface=tip, friction=fr)
                 for f in ("left", "right")]
     g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
     eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.1, np.pi, 0.1, -0.4, 0.7]])

@@ -9,7 +9,7 @@ from dexkin.analysis.controllability import controllability, input_fields
 from dexkin.contact import ContactPair
 from dexkin.exceptions import DexkinError
 from dexkin.fingers import SerialChain
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
 from dexkin.surfaces import Plane, Sphere
 from helpers import section3_grasp, three_joint_hand
@@ -17,7 +17,7 @@ from helpers import section3_grasp, three_joint_hand
 
 def ball_on_fixed(finger_surface, radius: float = 1.0):
     g = Grasp([SerialChain([], name="table")],
-              [GraspContact("table", "pure_rolling", surface=finger_surface)],
+              [SurfaceContact("table", "pure_rolling", surface=finger_surface)],
               object_surface=Sphere(radius))
     eta0 = np.array([[0.3, 0.2, 0.1, 0.2, 0.4]])
     st = g.state(ContactPair(Sphere(radius), finger_surface).g_fo(eta0[0]), [np.zeros(0)],

@@ -13,7 +13,7 @@ from dexkin.exceptions import ChartDomainError, DexkinError, InvalidRotationErro
 from dexkin.fast import CompiledGrasp, UnsupportedGraspError
 from dexkin.fast.analysis import analyse, solve_forward, solve_inverse
 from dexkin.fast.pipeline import FastPipeline, numba_available
-from dexkin.grasp import Grasp, GraspContact, GraspState
+from dexkin.grasp import Grasp, GraspState, SurfaceContact
 from dexkin.io import load_scenario
 from dexkin.lie import se3
 from dexkin.surfaces import Ellipsoid, Sphere, Torus
@@ -37,8 +37,8 @@ def _mixed_grasp() -> tuple[Grasp, GraspState]:
     (sliding, through Montana's equations) — non-uniform models, generic surfaces."""
     fingers = [six_joint_finger("a", -0.2), six_joint_finger("b", 0.2)]
     tip = se3.from_rotation_translation(np.eye(3), [0, 0, 0.02])
-    contacts = [GraspContact("a", "pure_rolling", surface=Torus(0.05, 0.02), surface_pose=tip),
-                GraspContact("b", "sliding", surface=Sphere(0.03))]
+    contacts = [SurfaceContact("a", "pure_rolling", surface=Torus(0.05, 0.02), surface_pose=tip),
+                SurfaceContact("b", "sliding", surface=Sphere(0.03))]
     g = Grasp(fingers, contacts, object_surface=Ellipsoid(0.12, 0.1, 0.08),
               object_surface_pose=se3.exp(np.array([0.01, 0.0, -0.02, 0.1, 0.2, 0.0])))
     th = np.array([0.1, 0.4, 0.05, 0.3, -0.2, 0.6])

@@ -153,16 +153,18 @@ def test_point_contact_axes_are_chosen_in_the_frame_the_point_is_given_in() -> N
 
 
 def test_point_contact_takes_an_explicit_tangent() -> None:
-    from dexkin.grasp import GraspContact
+    from dexkin.grasp import PointContact, SurfaceContact
 
-    c = GraspContact("f", "point_with_friction", point=[0, 0, 0], normal=[0, 0, 2],
+    c = PointContact("f", "point_with_friction", point=[0, 0, 0], normal=[0, 0, 2],
                      tangent=[0, 3, 0])
     R = c.frame_in_link()[:3, :3]
     np.testing.assert_allclose(R, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
     with pytest.raises(DexkinError, match=r"tangent must be perpendicular to the normal"):
-        GraspContact("f", "point_with_friction", point=[0, 0, 0], normal=[0, 0, 1],
+        PointContact("f", "point_with_friction", point=[0, 0, 0], normal=[0, 0, 1],
                      tangent=[1, 0, 0.1])
-    with pytest.raises(DexkinError, match=r"tangent.*point contacts"):
+    # A tangent is for point contacts (a surface contact's axes are its Gauss frame): the
+    # surface-contact type has no such field.
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'tangent'"):
         from dexkin.surfaces import Sphere
 
-        GraspContact("f", "rolling", surface=Sphere(0.1), tangent=[1, 0, 0])
+        SurfaceContact("f", "rolling", surface=Sphere(0.1), tangent=[1, 0, 0])  # type: ignore[call-arg]

@@ -11,7 +11,7 @@ import pytest
 
 from dexkin.contact import ContactPair
 from dexkin.fingers import FreeFinger, SerialChain
-from dexkin.grasp import Friction, Grasp, GraspContact
+from dexkin.grasp import Friction, Grasp, SurfaceContact
 from dexkin.lie import se3, so3
 from dexkin.planning import (
     Goal,
@@ -50,8 +50,8 @@ def ball_under_flat_finger(mu: float | None = 0.8, off_top: float = 0.35):
     normal is ``off_top`` rad from the vertical; pure rolling, friction μ (None: none)."""
     fr = None if mu is None else Friction(mu, torsional=0.02)
     g = Grasp([SerialChain([], name="table"), FreeFinger("finger")],
-              [GraspContact("table", "pure_rolling", surface=Plane(), friction=fr),
-               GraspContact("finger", "pure_rolling", surface=Plane(), friction=fr)],
+              [SurfaceContact("table", "pure_rolling", surface=Plane(), friction=fr),
+               SurfaceContact("finger", "pure_rolling", surface=Plane(), friction=fr)],
               object_surface=Sphere(RHO))
     eta0 = np.array([0.3, -0.4, 0.0, 0.0, 0.2])
     g_po = ContactPair(Sphere(RHO), Plane()).g_fo(eta0)
@@ -81,8 +81,8 @@ def test_dispatch_and_shape_predicates() -> None:
     # a round fingertip on the ball: no constructive planner, and the table makes it
     # non-manipulable
     g2 = Grasp([SerialChain([], name="table"), FreeFinger("finger")],
-               [GraspContact("table", "pure_rolling", surface=Plane()),
-                GraspContact("finger", "pure_rolling", surface=Sphere(0.1))],
+               [SurfaceContact("table", "pure_rolling", surface=Plane()),
+                SurfaceContact("finger", "pure_rolling", surface=Sphere(0.1))],
                object_surface=Sphere(RHO))
     assert not is_ball_on_plane(g2)
 
@@ -201,7 +201,7 @@ def test_table_velocity_values_need_one_displacement_per_contact() -> None:
 def two_flat_fingertips():
     fr = Friction(0.5, torsional=0.02)
     g = Grasp([FreeFinger("left"), FreeFinger("right")],
-              [GraspContact(f, "pure_rolling", surface=Plane(), friction=fr)
+              [SurfaceContact(f, "pure_rolling", surface=Plane(), friction=fr)
                for f in ("left", "right")], object_surface=Sphere(1.0))
     eta = np.array([[0.1, 0.0, 0.2, 0.3, 0.0], [-0.1, np.pi, 0.1, -0.4, 0.7]])
     return g, g.state(np.eye(4), eta=eta)
@@ -234,9 +234,9 @@ def test_the_shipped_flat_finger_example_goal_is_planned_in_closed_form() -> Non
     from pathlib import Path
 
     from dexkin.app import build_scenario
+    from dexkin.app.plan import load_goal
     from dexkin.io import load_scenario
     from dexkin.planning import plan
-    from dexkin.planning.cli_support import load_goal
 
     ex = Path(__file__).resolve().parents[2] / "examples"
     b = build_scenario(load_scenario(ex / "plan_flat_finger.yaml"))

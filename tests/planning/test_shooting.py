@@ -9,7 +9,7 @@ import pytest
 
 from dexkin.app import build_scenario
 from dexkin.fingers import FreeFinger
-from dexkin.grasp import Grasp, GraspContact
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.io import load_scenario
 from dexkin.planning import Goal, PlanningError, Tolerance, verify_plan
 from dexkin.planning.plan import Plan, simulate_plan
@@ -109,7 +109,7 @@ def test_options_and_grasps_are_checked(hand):
     with pytest.raises(PlanningError, match=r"need 0 < converge <= accept <= 0\.7"):
         ShootingOptions(converge=0.2, accept=0.1)
     free = Grasp([FreeFinger("a"), FreeFinger("b")],
-                 [GraspContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")],
+                 [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")],
                  object_surface=Sphere(1.0))
     assert is_shooting_grasp(grasp) and not is_shooting_grasp(free)
     with pytest.raises(PlanningError, match="serial-chain fingers"):

@@ -16,7 +16,7 @@ Image = pytest.importorskip("PIL.Image")
 
 from dexkin.app import build_scenario  # noqa: E402
 from dexkin.exceptions import DexkinError, ShapeError  # noqa: E402
-from dexkin.grasp import Grasp, GraspContact  # noqa: E402
+from dexkin.grasp import Grasp, SurfaceContact  # noqa: E402
 from dexkin.io import load_scenario  # noqa: E402
 from dexkin.surfaces import Plane, Sphere  # noqa: E402
 from dexkin.trajectory import SimulationOptions, Trajectory, simulate  # noqa: E402
@@ -90,7 +90,7 @@ def test_a_plane_is_drawn_over_a_window_around_the_contact(tmp_path) -> None:
     from dexkin.fingers import SerialChain
 
     g = Grasp([SerialChain([], name="table")],
-              [GraspContact("table", "pure_rolling", surface=Plane())], object_surface=Sphere(0.5))
+              [SurfaceContact("table", "pure_rolling", Plane())], object_surface=Sphere(0.5))
     eta = np.array([[0.4, 0.0, 3.0, -2.0, 0.0]])
     st = g.state(ContactPair(Sphere(0.5), Plane()).g_fo(eta[0]), [np.zeros(0)], eta=eta)
     fig = new_figure((4, 4), 80)

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dexkin._output import atomic_output, check_output
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import ArgumentError, VizDependencyError
 from dexkin.fingers import SerialChain
 from dexkin.grasp import Grasp
 from dexkin.trajectory import Trajectory
@@ -89,7 +89,7 @@ MAX_FRAMES = 1000
 def frame_indices(n_samples: int, max_frames: int) -> NDArray[np.int64]:
     """Samples to draw: ``min(n_samples, max_frames)`` evenly spaced, first and last included."""
     if n_samples < 1:
-        raise DexkinError(f"a trajectory to animate needs samples; got {n_samples}")
+        raise ArgumentError(f"a trajectory to animate needs samples; got {n_samples}")
     n = min(n_samples, max_frames)
     return np.unique(np.round(np.linspace(0, n_samples - 1, n)).astype(np.int64))
 
@@ -149,7 +149,7 @@ class _Scene:
             g_o = tr.object_pose[i]
             out.append((transform(g_o, T.object_points[:i + 1, k]),
                         T.object_normals[:i + 1, k] @ g_o[:3, :3].T, colour, "-"))
-            if self.grasp.contacts[k].surface is not None:
+            if self.grasp.contacts[k].has_surface:
                 g_l = tr.tip_pose[i, k]
                 out.append((transform(g_l, T.finger_points[:i + 1, k]),
                             T.finger_normals[:i + 1, k] @ g_l[:3, :3].T, colour, "--"))
@@ -242,8 +242,8 @@ def _require_ffmpeg(path: Path) -> None:
     from matplotlib.animation import FFMpegWriter
 
     if not FFMpegWriter.isAvailable():
-        raise DexkinError(f"cannot write {path}: MP4 output needs the ffmpeg program on the "
-                          "PATH, which was not found; install ffmpeg or write a .gif")
+        raise VizDependencyError(f"cannot write {path}: MP4 output needs the ffmpeg program on the "
+                                 "PATH, which was not found; install ffmpeg or write a .gif")
 
 
 class _PngSink(_Sink):
@@ -290,9 +290,10 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
         The path written.
 
     Raises:
-        DexkinError: an unknown suffix, an existing file without ``overwrite``, a missing
-            directory, ffmpeg missing for MP4, bad ``fps`` / ``max_frames`` / ``dpi`` /
-            ``figsize``, or a grasp that does not match the trajectory.
+        ArgumentError: an unknown suffix, an existing file without ``overwrite``, a missing
+            directory, bad ``fps`` / ``max_frames`` / ``dpi`` / ``figsize``.
+        VizDependencyError: matplotlib missing, or ffmpeg missing for MP4.
+        DexkinError: a grasp that does not match the trajectory.
         OutputError: the file cannot be written (not a regular file, no permission, disk
             full); nothing is left under ``out``.
         VizDependencyError: matplotlib (or, for GIF, Pillow) is not installed.
@@ -303,20 +304,20 @@ def render_trajectory(traj: Trajectory | str | os.PathLike[str], out: str | os.P
     for name, value, low, high in (("fps", fps, MIN_FPS, MAX_FPS), ("dpi", dpi, 1.0, MAX_DPI)):
         if not (isinstance(value, int | float) and not isinstance(value, bool)
                 and math.isfinite(value) and value > 0):
-            raise DexkinError(f"{name} must be a positive number; got {value!r}")
+            raise ArgumentError(f"{name} must be a positive number; got {value!r}")
         if not low <= value <= high:
-            raise DexkinError(f"{name} must be from {low:g} to {high:g}; got {value!r}")
+            raise ArgumentError(f"{name} must be from {low:g} to {high:g}; got {value!r}")
     if not (len(figsize) == 2 and all(isinstance(x, int | float) and math.isfinite(x)
                                       and 0 < x <= MAX_FIGSIZE for x in figsize)):
-        raise DexkinError(f"figsize must be (width, height) in inches, each in (0, "
-                          f"{MAX_FIGSIZE:g}]; got {figsize!r}")
+        raise ArgumentError(f"figsize must be (width, height) in inches, each in (0, "
+                            f"{MAX_FIGSIZE:g}]; got {figsize!r}")
     if figsize[0] * figsize[1] * dpi * dpi > MAX_PIXELS:
-        raise DexkinError(f"frames of {figsize[0]:g} x {figsize[1]:g} in at {dpi:g} dpi have "
-                          f"more than {MAX_PIXELS:g} pixels; lower dpi or figsize")
+        raise ArgumentError(f"frames of {figsize[0]:g} x {figsize[1]:g} in at {dpi:g} dpi have "
+                            f"more than {MAX_PIXELS:g} pixels; lower dpi or figsize")
     if isinstance(max_frames, bool) or not (isinstance(max_frames, int) and max_frames >= 1):
-        raise DexkinError(f"max_frames must be an integer ≥ 1; got {max_frames!r}")
+        raise ArgumentError(f"max_frames must be an integer ≥ 1; got {max_frames!r}")
     if max_frames > MAX_FRAMES:
-        raise DexkinError(f"max_frames must be at most {MAX_FRAMES}; got {max_frames!r}")
+        raise ArgumentError(f"max_frames must be at most {MAX_FRAMES}; got {max_frames!r}")
     if suffix == ".mp4":
         _require_ffmpeg(path)
     tr = as_trajectory(traj)

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import ShapeError
-from dexkin.grasp import Grasp
+from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import so3
 from dexkin.trajectory import Trajectory
 from dexkin.viz._backend import new_figure
@@ -82,7 +82,7 @@ def plot_traces(grasp: Grasp | None, traj: Trajectory | str | os.PathLike[str], 
     g = resolve_grasp(tr, grasp)
     k = tr.contact_point.shape[1]
     traces = body_traces(tr)
-    finger_panels = [i for i in range(k) if g is None or g.contacts[i].surface is not None]
+    finger_panels = [i for i in range(k) if g is None or g.contacts[i].has_surface]
     n = 1 + len(finger_panels)
     ncols = min(n, 3)
     nrows = math.ceil(n / ncols)
@@ -131,9 +131,8 @@ def plot_traces(grasp: Grasp | None, traj: Trajectory | str | os.PathLike[str], 
 def _lengths(g: Grasp | None) -> list[float]:
     if g is None:
         return []
-    out = [s.length_scale for s in [g.object_surface, *[c.surface for c in g.contacts]]
-           if s is not None]
-    return out
+    surfaces = [c.surface for c in g.contacts if isinstance(c, SurfaceContact)]
+    return [s.length_scale for s in [g.object_surface, *surfaces] if s is not None]
 
 
 def _same_body(g: Grasp | None, a: int, b: int) -> bool:
@@ -141,8 +140,12 @@ def _same_body(g: Grasp | None, a: int, b: int) -> bool:
     if g is None:
         return a == b
     ca, cb = g.contacts[a], g.contacts[b]
-    return a == b or (ca.finger == cb.finger and ca.link == cb.link and ca.surface is cb.surface
-                      and np.array_equal(ca.surface_pose, cb.surface_pose))
+    if a == b:
+        return True
+    if not (isinstance(ca, SurfaceContact) and isinstance(cb, SurfaceContact)):
+        return False  # (the bodies drawn are surface contacts' only)
+    return (ca.finger == cb.finger and ca.link == cb.link and ca.surface is cb.surface
+            and np.array_equal(ca.surface_pose, cb.surface_pose))
 
 
 def _contact_names(tr: Trajectory, g: Grasp | None) -> list[str]:
