@@ -118,6 +118,17 @@ def run_case(name: str, scratch: Path) -> str:
     return re.sub(r'(planning_time_s\\?": )[0-9.e+-]+', r"\1<seconds>", text)
 
 
+def read_golden(path: Path) -> str:
+    """A golden file's text, line endings as written (a CSV output has ``\\r\\n``)."""
+    with open(path, encoding="utf-8", newline="") as f:
+        return f.read()
+
+
+def write_golden(path: Path, text: str) -> None:
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        f.write(text)
+
+
 def main(argv: list[str]) -> int:
     import tempfile
     update = "--update" in argv
@@ -129,8 +140,8 @@ def main(argv: list[str]) -> int:
             path = GOLDEN / f"{name}.txt"
             if update:
                 GOLDEN.mkdir(exist_ok=True)
-                path.write_text(got)
-            elif not path.exists() or path.read_text() != got:
+                write_golden(path, got)
+            elif not path.exists() or read_golden(path) != got:
                 bad += 1
                 print(f"DIFFERS: {name}")
     return 1 if bad else 0

@@ -29,7 +29,7 @@ def _golden_module():  # type: ignore[no-untyped-def]
 
 
 _G = _golden_module()
-CASES, GOLDEN, run_case = _G.CASES, _G.GOLDEN, _G.run_case
+CASES, GOLDEN, run_case, read_golden = _G.CASES, _G.GOLDEN, _G.run_case, _G.read_golden
 
 DEFAULT_CASES = ("analyze_paper_section3", "analyze_hand_four_finger_ellipsoid_json",
                  "analyze_classic_point_contacts", "solve_twist_json", "simulate_csv")
@@ -45,7 +45,7 @@ def test_every_default_case_is_a_case() -> None:
 @pytest.mark.parametrize("name", SELECTED)
 def test_output_unchanged(name: str, tmp_path: Path) -> None:
     got = run_case(name, tmp_path)
-    want = (GOLDEN / f"{name}.txt").read_text()
+    want = read_golden(GOLDEN / f"{name}.txt")
     if got != want:
         diff = "\n".join(difflib.unified_diff(want.splitlines(), got.splitlines(), "golden",
                                               "now", lineterm="", n=1))
