@@ -121,7 +121,6 @@ def _bounded_integer(value: object, name: str, low: int, high: int) -> int:
     return int(v)
 
 
-
 def _sigma_error(name: str, value: object, expected: str) -> ArgumentError:
     return ArgumentError(f"{name} ({_OPTION_OF[name]}) must be {expected}; got "
                          f"{_bounded_repr(value)}")

@@ -25,7 +25,10 @@ __all__ = ["LOCAL_HOST", "SCHEDULERS"]
 
 #: The named schedulers (anything else is taken as a scheduler address).
 SCHEDULERS = ("auto", "dask", "inprocess", "local")
+#: The interface the local cluster listens on.
+LOCAL_HOST = "127.0.0.1"
 _ADDRESS = re.compile(r"^([a-z][a-z0-9+.-]*://.+|[A-Za-z0-9_.\-\[\]:]+:\d+)$")
+
 
 # ----------------------------------------------------------------------------- progress
 
@@ -172,10 +175,6 @@ def _dask_client(kind: str, address: str, client: Any, n_tasks: int,
             yield cl, f"local cluster ({n} workers, {how} on {LOCAL_HOST})"
     finally:
         cluster.close()
-
-
-#: The interface the local cluster listens on.
-LOCAL_HOST = "127.0.0.1"
 
 
 def _local_security() -> Any:

@@ -106,7 +106,6 @@ def _bounded_repr(value: object, limit: int = 80) -> str:
     return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
-
 # ----------------------------------------------------------------------------- sampling
 
 
@@ -140,7 +139,6 @@ def grid_offsets(samples: int, half_widths: Sequence[float] | F, start: int, sto
         out[:, j] = np.linspace(-h[j], h[j], p)[rem % p]
         rem //= p
     return out
-
 
 
 def _draw_order(grasp: Grasp) -> tuple[NDArray[np.intp], NDArray[np.intp]]:

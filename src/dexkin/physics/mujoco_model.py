@@ -113,7 +113,6 @@ class MujocoSettings:
         return (self.solref_factor * self.dt, self.dampratio)
 
 
-
 # ---------------------------------------------------------------------------- the model
 
 def _fmt(x: Any) -> str:
@@ -160,7 +159,6 @@ def _condims(grasp: Grasp) -> list[int]:
     for c in grasp.contacts:
         out.append(ROLLING_CONDIM[c.model.name])
     return out
-
 
 
 def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],

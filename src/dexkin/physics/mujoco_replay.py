@@ -143,7 +143,6 @@ class ReplayReport:
         return "\n".join(lines) + "\n"
 
 
-
 # ---------------------------------------------------------------------------- interpolation
 
 class _PoseTrack:
