@@ -601,7 +601,7 @@ def check_yaml(block: Block) -> None:
             build_scenario(scenario_from_dict(doc, source=block.id, base_dir=Path("examples")))
             continue
         if set(doc) & {"object_pose", "planner", "tolerance"}:  # a goal file (dexkin plan)
-            from dexkin.planning.cli_support import goal_from_dict
+            from dexkin.app.plan import goal_from_dict
 
             goal_from_dict(doc, source=block.id).build()
             continue

@@ -20,10 +20,10 @@ from typer.testing import CliRunner
 
 from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
 from dexkin.app import build_scenario
+from dexkin.app.plan import GoalFileError, load_goal
 from dexkin.cli import app
 from dexkin.exceptions import DexkinError
 from dexkin.io import ScenarioError, load_scenario, scenario_from_yaml
-from dexkin.planning.cli_support import GoalFileError, load_goal
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="POSIX special files")
 
@@ -188,7 +188,7 @@ def test_endless_devices_are_refused_in_a_bounded_child(tmp_path: Path) -> None:
         from dexkin.exceptions import DexkinError
         from dexkin.app import build_scenario
         from dexkin.io import load_scenario
-        from dexkin.planning.cli_support import load_goal
+        from dexkin.app.plan import load_goal
         tmp = Path(sys.argv[1])
         calls = [lambda: load_scenario("/dev/zero"), lambda: load_scenario("/dev/urandom"),
                  lambda: load_scenario(tmp / "zero.yaml"), lambda: load_goal("/dev/zero")]

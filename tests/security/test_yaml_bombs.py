@@ -12,9 +12,9 @@ import pytest
 import yaml
 
 from dexkin.app import build_scenario
+from dexkin.app.plan import GoalFileError, load_goal
 from dexkin.io import ScenarioError, scenario_from_yaml
 from dexkin.io.yaml_file import MAX_YAML_DEPTH, MAX_YAML_NODES
-from dexkin.planning.cli_support import GoalFileError, load_goal
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
