@@ -10,14 +10,17 @@ velocity is its body twist.  :func:`inverse_kinematics` places a link frame at a
 primitives; needs yourdfpy, imported lazily).
 """
 
-from dexkin.fingers.chain import ChainArrays, Finger, SerialChain
-from dexkin.fingers.dh import DH_CONVENTIONS, dh_joints, dh_transform
+from dexkin.fingers.chain import SerialChain
+from dexkin.fingers.dh import DH_CONVENTIONS, DHConvention, dh_joints, dh_transform
+from dexkin.fingers.finger import ChainArrays, Finger
 from dexkin.fingers.free import FreeFinger
 from dexkin.fingers.ik import IKResult, inverse_kinematics, pose_error, solve_ik
-from dexkin.fingers.joint import JOINT_TYPES, Joint
+from dexkin.fingers.joint import JOINT_TYPES, Joint, JointType
 from dexkin.fingers.urdf import (
     BOX_FACES,
     SHIPPED_HANDS,
+    BoxFace,
+    CapsuleEnd,
     FingerSurface,
     UrdfCollision,
     UrdfFinger,
@@ -33,12 +36,16 @@ __all__ = [
     "DH_CONVENTIONS",
     "JOINT_TYPES",
     "SHIPPED_HANDS",
+    "BoxFace",
+    "CapsuleEnd",
     "ChainArrays",
+    "DHConvention",
     "Finger",
     "FingerSurface",
     "FreeFinger",
     "IKResult",
     "Joint",
+    "JointType",
     "SerialChain",
     "UrdfCollision",
     "UrdfFinger",

@@ -29,34 +29,37 @@ of frame i (modified) at q = 0.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Literal, cast, get_args
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array, broadcast_batch, guard_numerics
 from dexkin.exceptions import ChainDefinitionError, ShapeError
-from dexkin.fingers.joint import Joint
+from dexkin.fingers.joint import Joint, JointType
 
-__all__ = ["DH_CONVENTIONS", "dh_joints", "dh_transform"]
+__all__ = ["DH_CONVENTIONS", "DHConvention", "dh_joints", "dh_transform"]
 
 F = NDArray[np.float64]
 
+#: A Denavit–Hartenberg convention: standard (distal) or modified (Craig's proximal).
+DHConvention = Literal["standard", "modified"]
+
 #: The DH conventions, by name.
-DH_CONVENTIONS: tuple[str, ...] = ("standard", "modified")
+DH_CONVENTIONS: tuple[str, ...] = get_args(DHConvention)
 
 
-def _check_convention(convention: object) -> str:
+def _check_convention(convention: object) -> DHConvention:
     if not isinstance(convention, str) or convention not in DH_CONVENTIONS:
         raise ChainDefinitionError(
             f"DH convention must be one of {', '.join(repr(c) for c in DH_CONVENTIONS)}; "
             f"got {convention!r}")
-    return convention
+    return cast(DHConvention, convention)
 
 
 @guard_numerics
 def dh_transform(d: ArrayLike, theta: ArrayLike, a: ArrayLike, alpha: ArrayLike, *,
-                 convention: str = "standard") -> F:
+                 convention: DHConvention = "standard") -> F:
     """The link transform ``T_{i-1,i}`` of one DH row (see the module docstring).
 
     Args:
@@ -104,8 +107,8 @@ def _check_rows(rows: ArrayLike) -> F:
 def dh_joints(
     rows: ArrayLike,
     *,
-    convention: str = "standard",
-    joint_types: Sequence[str] | None = None,
+    convention: DHConvention = "standard",
+    joint_types: Sequence[JointType] | None = None,
     limits: Sequence[tuple[float, float] | None] | None = None,
 ) -> tuple[tuple[Joint, ...], F]:
     """Screw-axis joints (in frame 0) and the last DH frame, from a DH table.
@@ -140,7 +143,8 @@ def dh_joints(
         if types[i] == "prismatic":
             joints.append(Joint("prismatic", z, np.zeros(3), lims[i], f"joint{i + 1}"))
         else:
-            joints.append(Joint(str(types[i]), z, o, lims[i], f"joint{i + 1}"))
+            # str(): a non-string type is refused by Joint with its str in the message.
+            joints.append(Joint(cast(JointType, str(types[i])), z, o, lims[i], f"joint{i + 1}"))
         if conv == "standard":
             g = g @ M[i]
     return tuple(joints), g

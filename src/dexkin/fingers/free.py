@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._numerics import IK_TOL
 from dexkin._validation import as_float, as_float_array, broadcast_batch, guard_numerics
 from dexkin.exceptions import ChainDefinitionError
-from dexkin.fingers.chain import Finger
+from dexkin.fingers.finger import Finger
 from dexkin.lie import se3
 
 __all__ = ["FreeFinger"]

@@ -47,8 +47,9 @@ from dexkin._validation import (
     first_index,
     guard_numerics,
 )
-from dexkin.exceptions import DexkinError, ShapeError, UnreachableError
-from dexkin.fingers.chain import Finger, SerialChain
+from dexkin.exceptions import ArgumentError, ShapeError, UnreachableError
+from dexkin.fingers.chain import SerialChain
+from dexkin.fingers.finger import Finger
 from dexkin.lie import se3, so3
 
 __all__ = ["IKResult", "inverse_kinematics", "pose_error", "solve_ik"]
@@ -114,7 +115,7 @@ def _check_weights(weights: ArrayLike | None) -> F:
     if w.ndim != 1:
         raise ShapeError(f"weights must have shape (6,); got shape {w.shape}")
     if np.any(w < 0) or not np.any(w > 0):
-        raise DexkinError(
+        raise ArgumentError(
             f"weights must be non-negative with at least one positive entry; got {w.tolist()}")
     return w
 
@@ -163,13 +164,13 @@ def inverse_kinematics(
             minimum.
         ShapeError: for target or theta0 of the wrong shape, or weights not ``(6,)``.
         InvalidRotationError: when target is not a rigid transform.
-        DexkinError: for a chain that is not a :class:`SerialChain`, or negative or all-zero
+        ArgumentError: for a chain that is not a :class:`SerialChain`, or negative or all-zero
             weights.
         ShapeError: tol not a positive number, maxiter not an integer in [0, 10⁶].
     """
     as_chain = chain.serial_chain if isinstance(chain, Finger) else None
     if as_chain is None:  # a free fingertip (its configuration is the pose), or not a finger
-        raise DexkinError(
+        raise ArgumentError(
             f"inverse_kinematics needs a SerialChain; got {type(chain).__name__}")
     chain = as_chain
     tol = as_float(tol, "tol", positive=True)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal, get_args
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -22,12 +23,15 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._validation import as_float_array, guard_numerics, short_repr
 from dexkin.exceptions import ChainDefinitionError, ShapeError
 
-__all__ = ["JOINT_TYPES", "Joint"]
+__all__ = ["JOINT_TYPES", "Joint", "JointType"]
 
 F = NDArray[np.float64]
 
+#: A joint type.
+JointType = Literal["revolute", "prismatic"]
+
 #: The joint types, by name.
-JOINT_TYPES: tuple[str, ...] = ("revolute", "prismatic")
+JOINT_TYPES: tuple[str, ...] = get_args(JointType)
 
 
 def _vector3(x: ArrayLike, name: str) -> F:
@@ -51,7 +55,7 @@ class Joint:
         ShapeError: when axis or point is not a finite ``(3,)`` vector.
     """
 
-    type: str
+    type: JointType
     axis: F
     point: F = field(default_factory=lambda: np.zeros(3))
     limits: tuple[float, float] | None = None

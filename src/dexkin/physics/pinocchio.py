@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import ArgumentError, DexkinError, NotFoundError
 from dexkin.fingers.urdf import UrdfFinger, UrdfModel
 from dexkin.lie import se3
 
@@ -53,7 +53,7 @@ class _PinHand:
     def __init__(self, model: UrdfModel) -> None:
         pin = _pin()
         if not model.xml:
-            raise DexkinError(f"{model.source}: the URDF text is not available to Pinocchio")
+            raise ArgumentError(f"{model.source}: the URDF text is not available to Pinocchio")
         self.pin = pin
         self.urdf = model
         self.model = pin.buildModelFromXML(model.xml)
@@ -62,13 +62,13 @@ class _PinHand:
     def joint(self, name: str) -> Any:
         jid = self.model.getJointId(name)
         if jid >= self.model.njoints:
-            raise DexkinError(f"Pinocchio's model of {self.urdf.source} has no joint {name!r}")
+            raise NotFoundError(f"Pinocchio's model of {self.urdf.source} has no joint {name!r}")
         return self.model.joints[jid]
 
     def frame(self, name: str) -> int:
         fid = self.model.getFrameId(name)
         if fid >= self.model.nframes:
-            raise DexkinError(f"Pinocchio's model of {self.urdf.source} has no frame {name!r}")
+            raise NotFoundError(f"Pinocchio's model of {self.urdf.source} has no frame {name!r}")
         return int(fid)
 
     def configuration(self, fingers: Sequence[UrdfFinger], thetas: Sequence[F]) -> F:
@@ -119,10 +119,11 @@ def pinocchio_kinematics(finger: UrdfFinger, theta: ArrayLike,
         link: a URDF link name, or None for the tip frame.
 
     Raises:
-        DexkinError: when Pinocchio is not installed, or the finger is not a UrdfFinger.
+        DexkinError: when Pinocchio is not installed.
+        ArgumentError: when the finger is not a UrdfFinger.
     """
     if not isinstance(finger, UrdfFinger):
-        raise DexkinError(f"pinocchio_kinematics needs a UrdfFinger; got "
+        raise ArgumentError(f"pinocchio_kinematics needs a UrdfFinger; got "
                           f"{type(finger).__name__}")
     hand = _PinHand(finger.model)
     hand.update(hand.configuration([finger], [np.asarray(theta, dtype=np.float64)]))
@@ -165,14 +166,15 @@ def compare_with_pinocchio(fingers: UrdfFinger | Sequence[UrdfFinger], *, sample
         links: also compare every URDF link on each finger's path (not only the tip frame).
 
     Raises:
-        DexkinError: when Pinocchio is missing, or the fingers are not from one URDF model.
+        DexkinError: when Pinocchio is missing.
+        ArgumentError: when the fingers are not UrdfFingers from one URDF model.
     """
     fs = [fingers] if isinstance(fingers, UrdfFinger) else list(fingers)
     if not fs or not all(isinstance(f, UrdfFinger) for f in fs):
-        raise DexkinError("compare_with_pinocchio needs UrdfFinger s (from finger_from_urdf or "
+        raise ArgumentError("compare_with_pinocchio needs UrdfFinger s (from finger_from_urdf or "
                           "hand_from_urdf)")
     if len({id(f.model) for f in fs}) != 1:
-        raise DexkinError("compare_with_pinocchio: the fingers must come from one UrdfModel "
+        raise ArgumentError("compare_with_pinocchio: the fingers must come from one UrdfModel "
                           "(use hand_from_urdf)")
     hand = _PinHand(fs[0].model)
     rng = np.random.default_rng(seed)

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin.exceptions import DexkinError, ShapeError
+from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.fingers import SerialChain
 from dexkin.grasp import Grasp, GraspState
 from dexkin.lie import se3
@@ -269,7 +269,7 @@ def style_axes(ax: Any, *, labels: bool = True) -> None:
 def check_axes3d(ax: Any) -> None:
     """Raise unless ``ax`` is a matplotlib 3-D axes."""
     if not (hasattr(ax, "get_zlim") and hasattr(ax, "add_collection3d")):
-        raise DexkinError("draw_grasp needs a matplotlib 3-D axes "
+        raise ArgumentError("draw_grasp needs a matplotlib 3-D axes "
                           "(fig.add_subplot(projection='3d')); got "
                           f"{type(ax).__name__}")
 
@@ -460,8 +460,8 @@ def draw_grasp(ax: Any, grasp: Grasp, state: GraspState, *, velocities: ArrayLik
 
     Raises:
         VizDependencyError: when matplotlib is not installed.
-        DexkinError: when ``ax`` is not a 3-D axes or the state is batched.
-        ShapeError: when ``velocities`` is not ``(m, 3)``.
+        ArgumentError: when ``ax`` is not a 3-D axes.
+        ShapeError: when the state is batched, or ``velocities`` is not ``(m, 3)``.
     """
     require_matplotlib()
     check_axes3d(ax)
@@ -553,5 +553,5 @@ def surface_lengths(grasp: Grasp) -> list[float]:
 def _positive(x: float, name: str) -> float:
     v = float(x)
     if not (math.isfinite(v) and v > 0):
-        raise DexkinError(f"{name} must be a positive number; got {x!r}")
+        raise ArgumentError(f"{name} must be a positive number; got {x!r}")
     return v

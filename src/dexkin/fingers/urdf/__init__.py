@@ -60,7 +60,14 @@ Sphere charts have their poles on ±z of the surface frame: ``rotation`` turns t
 """
 
 
-from dexkin.fingers.urdf.collision import BOX_FACES, FingerSurface, UrdfCollision
+from dexkin.fingers.urdf.collision import (
+    BOX_FACES,
+    BoxFace,
+    CapsuleEnd,
+    CollisionKind,
+    FingerSurface,
+    UrdfCollision,
+)
 from dexkin.fingers.urdf.finger import UrdfFinger
 from dexkin.fingers.urdf.model import (
     SHIPPED_HANDS,
@@ -74,6 +81,9 @@ from dexkin.fingers.urdf.model import (
 __all__ = [
     "BOX_FACES",
     "SHIPPED_HANDS",
+    "BoxFace",
+    "CapsuleEnd",
+    "CollisionKind",
     "FingerSurface",
     "UrdfCollision",
     "UrdfFinger",

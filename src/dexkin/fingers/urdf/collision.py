@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,12 +19,22 @@ from dexkin.lie import se3, so3
 from dexkin.surfaces import Cylinder, Plane, Sphere
 from dexkin.surfaces.base import Surface
 
-__all__ = ["BOX_FACES", "FingerSurface", "UrdfCollision", "surface_of"]
+__all__ = ["BOX_FACES", "BoxFace", "CapsuleEnd", "CollisionKind", "FingerSurface", "UrdfCollision",
+           "surface_of"]
 
 F = NDArray[np.float64]
 
+#: A face of a box, by the outward axis of the box frame.
+BoxFace = Literal["+x", "-x", "+y", "-y", "+z", "-z"]
+
+#: An end cap of a capsule, on its axis (z of the geometry).
+CapsuleEnd = Literal["+z", "-z"]
+
+#: What a ``<collision>`` element holds (``"none"``: no geometry).
+CollisionKind = Literal["sphere", "capsule", "cylinder", "box", "mesh", "none"]
+
 #: Faces of a box, by the outward axis of the box frame.
-BOX_FACES: tuple[str, ...] = ("+x", "-x", "+y", "-y", "+z", "-z")
+BOX_FACES: tuple[str, ...] = get_args(BoxFace)
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,7 +44,8 @@ class UrdfCollision:
     Attributes:
         link: the URDF link's name.
         index: its position among the link's collision elements (0-based).
-        kind: ``"sphere"``, ``"capsule"``, ``"cylinder"``, ``"box"`` or ``"mesh"``.
+        kind: ``"sphere"``, ``"capsule"``, ``"cylinder"``, ``"box"``, ``"mesh"`` or ``"none"``
+            (no geometry).
         origin: ``(4, 4)`` pose of the geometry in the URDF link frame.
         radius: sphere, capsule and cylinder radius (else None).
         length: capsule and cylinder length along the geometry's z axis (else None).
@@ -43,7 +55,7 @@ class UrdfCollision:
 
     link: str
     index: int
-    kind: str
+    kind: CollisionKind
     origin: F
     radius: float | None = None
     length: float | None = None
@@ -83,7 +95,8 @@ def _face_transform(face: str, size: F) -> F:
     return se3.from_rotation_translation(so3.exp(rot), p)
 
 
-def surface_of(col: UrdfCollision, *, face: str, end: str) -> tuple[Surface, F, str]:
+def surface_of(col: UrdfCollision, *, face: BoxFace,
+               end: CapsuleEnd) -> tuple[Surface, F, str]:
     """(surface, pose of the surface frame in the URDF link frame, description)."""
     where = f"collision {col.index} of link {col.link!r}"
     if col.kind == "sphere":

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin.exceptions import ShapeError, UrdfError
 from dexkin.fingers.chain import SerialChain
 from dexkin.fingers.joint import Joint
-from dexkin.fingers.urdf.collision import FingerSurface, surface_of
+from dexkin.fingers.urdf.collision import BoxFace, CapsuleEnd, FingerSurface, surface_of
 from dexkin.fingers.urdf.model import _MOVING, UrdfModel, _motion, _origin
 from dexkin.lie import se3, so3
 
@@ -174,8 +174,9 @@ class UrdfFinger(SerialChain):
         k, off = self.link_frame(link)
         return se3.adjoint(se3.inverse(off)) @ self.body_jacobian(theta, k)
 
-    def collision_surface(self, link: str | None = None, index: int = 0, *, face: str = "+z",
-                          end: str = "+z", rotation: ArrayLike | None = None) -> FingerSurface:
+    def collision_surface(self, link: str | None = None, index: int = 0, *,
+                          face: BoxFace = "+z", end: CapsuleEnd = "+z",
+                          rotation: ArrayLike | None = None) -> FingerSurface:
         """A finger surface from a URDF collision primitive (table in :mod:`dexkin.fingers.urdf`).
 
         Args:

@@ -1,0 +1,162 @@
+"""The shooting planner's dynamics: the ``projected_joint`` system integrated in batches.
+
+:class:`ShootingSystem` evaluates, for B states at once through
+:class:`~dexkin.fast.CompiledGrasp`, the velocities of the system :mod:`dexkin.planning.shooting`
+plans with (``θ̇ = P_θ u``, ``Ṽ_oc = J_oc⁺ J_f θ̇``) and integrates command sets with the RKMK4
+scheme of :func:`~dexkin.trajectory.simulate`; :func:`random_commands` draws commands
+independently of the order of the fingers.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dexkin._numerics import RANK_RTOL
+from dexkin.fast.compiled import CompiledGrasp, UnsupportedGraspError
+from dexkin.grasp.grasp import Grasp, GraspState
+from dexkin.lie import se3
+from dexkin.planning.goal import PlanningError
+
+__all__ = ["Roll", "ShootingSystem", "is_shooting_grasp", "random_commands"]
+
+F = NDArray[np.float64]
+
+
+def is_shooting_grasp(grasp: Grasp) -> bool:
+    """Can the shooting planner model this grasp (serial chains, surface contacts)?"""
+    if not all(f.serial_chain is not None for f in grasp.fingers) or grasp.n == 0:
+        return False
+    if not all(c.has_surface for c in grasp.contacts):
+        return False
+    try:
+        CompiledGrasp(grasp)
+    except UnsupportedGraspError:
+        return False
+    return True
+
+
+def random_commands(grasp: Grasp, rng: np.random.Generator, shape: tuple[int, ...],
+                    scale: float) -> F:
+    """Random joint displacements ``(*shape, n)``, independent of the order of the fingers.
+
+    Standard normal draws times ``scale``, taken finger by finger in the order of the finger
+    names (unique in a grasp) and put in the grasp's columns: listing the fingers in another
+    order permutes the columns of the result and changes nothing else.
+    """
+    n = grasp.n
+    cols = np.arange(n)
+    order = np.concatenate([cols[grasp.columns(name)]
+                            for name in sorted(f.name for f in grasp.fingers)]).astype(np.intp)
+    out = np.empty((*shape, n))
+    out[..., order] = scale * rng.standard_normal((*shape, n))
+    return out
+
+
+class Roll(NamedTuple):
+    """A batch of integrated command sets (B trajectories, S + 1 samples each)."""
+
+    th: F  # (B, S+1, n)
+    g: F  # (B, S+1, 4, 4)
+    eta: F  # (B, S+1, m, 5)
+
+
+class ShootingSystem:
+    """Batched integration of the ``projected_joint`` system of a grasp (module doc).
+
+    Args:
+        grasp: serial-chain fingers, surface contacts (see :func:`is_shooting_grasp`).
+    """
+
+    def __init__(self, grasp: Grasp) -> None:
+        if not is_shooting_grasp(grasp):
+            raise PlanningError("the shooting planner needs serial-chain fingers with at least "
+                                "one joint and surface contacts on every finger")
+        self.grasp = grasp
+        self.cg = CompiledGrasp(grasp)
+        self.n, self.m = grasp.n, grasp.m
+        cols, c0 = [], 6
+        for c in grasp.contacts:
+            cols.append(slice(c0, c0 + c.model.dim))
+            c0 += c.model.dim
+        self._cols = cols
+        lim = np.full((self.n, 2), [-math.inf, math.inf])
+        for f in grasp.fingers:
+            if f.num_joints:
+                lim[grasp.columns(f.name)] = f.joint_limits
+        self.limits = lim
+
+    # ------------------------------------------------------------------ dynamics
+    def velocity(self, th: F, g: F, eta: F, u: F) -> tuple[F, F, F]:
+        """``(θ̇ (B, n), V^b_po (B, 6), η̇ (B, m, 5))`` for desired joint velocities ``u``."""
+        kin = self.cg.evaluate(th, g, eta, check=False)
+        A, Bf = kin.J_oc, kin.J_f
+        U, s, Vt = np.linalg.svd(A, full_matrices=False)
+        keep = s > (RANK_RTOL * np.maximum(s[:, :1], 1.0))
+        Uk = U * keep[:, None, :]
+        C = Bf - Uk @ (np.swapaxes(Uk, -1, -2) @ Bf)
+        _, sc, Vc = np.linalg.svd(C, full_matrices=False)
+        kc = sc > (RANK_RTOL * np.maximum(sc[:, :1], 1.0))
+        Vk = Vc * kc[:, :, None]
+        thd = u - np.einsum("bki,bk->bi", Vk, np.einsum("bkj,bj->bk", Vk, u))
+        b = np.einsum("bij,bj->bi", Bf, thd)
+        inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
+        Vtil = np.einsum("bki,bk->bi", Vt, inv * np.einsum("bjk,bj->bk", U, b))
+        eta_dot = np.zeros(eta.shape)
+        for k, sl in enumerate(self._cols):
+            if sl.stop > sl.start:
+                eta_dot[:, k] = np.einsum("bij,bj->bi", kin.J_gc[k], Vtil[:, sl])
+        return thd, Vtil[:, :6], eta_dot
+
+    def rollout(self, th0: F, g0: F, eta0: F, W: F, steps: int) -> Roll:
+        """Integrate command sets ``W (B, N, n)`` from one start; samples at every step."""
+        B, N, n = W.shape
+        h = 1.0 / steps
+        S = N * steps
+        th = np.empty((B, S + 1, n))
+        g = np.empty((B, S + 1, 4, 4))
+        eta = np.empty((B, S + 1) + eta0.shape)
+        th[:, 0], g[:, 0], eta[:, 0] = th0, g0, eta0
+        y = (th[:, 0].copy(), g[:, 0].copy(), eta[:, 0].copy())
+        for i in range(N):
+            w = W[:, i]
+            for j in range(steps):
+                t = j * h
+                y = self._rkmk4(y, w, t, h)
+                idx = i * steps + j + 1
+                th[:, idx], g[:, idx], eta[:, idx] = y
+        return Roll(th, g, eta)
+
+    def _rkmk4(self, y: tuple[F, F, F], w: F, t: float, h: float) -> tuple[F, F, F]:
+        def prof(tt: float) -> float:
+            return 0.5 * math.pi * math.sin(math.pi * min(max(tt, 0.0), 1.0))
+
+        def move(y0: tuple[F, F, F], d: tuple[F, F, F]) -> tuple[F, F, F]:
+            return y0[0] + d[0], y0[1] @ se3.exp(d[1]), y0[2] + d[2]
+
+        def stage(yy: tuple[F, F, F], tt: float, U_obj: F | None) -> tuple[F, F, F]:
+            thd, Vo, ed = self.velocity(*yy, prof(tt) * w)
+            if U_obj is not None:
+                a = se3.ad(U_obj)
+                bb = np.einsum("bij,bj->bi", a, Vo)
+                Vo = Vo + 0.5 * bb + np.einsum("bij,bj->bi", a, bb) / 12.0
+            return thd, Vo, ed
+
+        k1 = stage(y, t, None)
+        U1 = tuple(0.5 * h * k for k in k1)
+        k2 = stage(move(y, U1), t + 0.5 * h, U1[1])  # type: ignore[arg-type]
+        U2 = tuple(0.5 * h * k for k in k2)
+        k3 = stage(move(y, U2), t + 0.5 * h, U2[1])  # type: ignore[arg-type]
+        U3 = tuple(h * k for k in k3)
+        k4 = stage(move(y, U3), t + h, U3[1])  # type: ignore[arg-type]
+        inc = tuple(h / 6.0 * (a + 2.0 * b + 2.0 * c + d)
+                    for a, b, c, d in zip(k1, k2, k3, k4, strict=True))
+        return move(y, inc)  # type: ignore[arg-type]
+
+    def state(self, th: F, g: F, eta: F) -> GraspState:
+        """One sample as a :class:`GraspState`."""
+        configs = tuple(th[self.grasp.columns(f.name)] for f in self.grasp.fingers)
+        return GraspState(g, configs, eta)
