@@ -25,6 +25,7 @@ starting ``Size:`` that says why.
 from __future__ import annotations
 
 import ast
+import textwrap
 from pathlib import Path
 from typing import NamedTuple
 
@@ -162,14 +163,39 @@ def test_the_layer_rules_themselves() -> None:
     assert not allowed("_output", "io") and allowed("grasp", "root")
 
 
+def test_the_reader_sees_every_kind_of_import(tmp_path: Path) -> None:
+    """Module level, in a function, under TYPE_CHECKING, importlib literals, relative imports."""
+    pkg = tmp_path / "lie"
+    pkg.mkdir()
+    path = pkg / "fake.py"
+    path.write_text(textwrap.dedent("""\
+        import importlib
+        from typing import TYPE_CHECKING
+
+        import dexkin.grasp
+        from dexkin.fast import sampling
+        from . import so3
+
+        if TYPE_CHECKING:
+            from dexkin.io import Scenario
+
+        def f():
+            from dexkin.app.plan import load_goal
+            return importlib.import_module("dexkin.cli"), __import__("numpy")
+        """))
+    known = modules()
+    got = {e.target: e.line for e in imports("dexkin.lie.fake", path, known)}
+    assert got == {"dexkin.grasp": 4, "dexkin.fast.sampling": 5, "dexkin.lie.so3": 6,
+                   "dexkin.io": 9, "dexkin.app.plan": 12, "dexkin.cli": 13}, got
+    assert [allowed("lie", layer(t)) for t in got] == [False, False, True, False, False, False]
+
+
 def test_the_import_graph_is_found() -> None:
-    """The reader sees the kinds of import the rules are about."""
     known = modules()
     edges = {(e.source, e.target) for n, p in known.items() for e in imports(n, p, known)}
-    assert ("dexkin.grasp.grasp", "dexkin.lie") in edges or any(
-        s.startswith("dexkin.grasp") and t.startswith("dexkin.lie") for s, t in edges)
-    assert any(s == "dexkin" and t == "dexkin.exceptions" for s, t in edges)
-    assert len(edges) > 200
+    assert ("dexkin", "dexkin.exceptions") in edges
+    assert ("dexkin.cli.analyze", "dexkin.app") in edges  # an import inside the command
+    assert len(edges) > 200, len(edges)
 
 
 def test_imports_flow_one_way() -> None:
