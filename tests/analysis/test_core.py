@@ -14,7 +14,7 @@ import pytest
 
 from dexkin.analysis import core, solve_inverse
 from dexkin.analysis.controllability import System, controllability, input_fields
-from dexkin.analysis.factored import Blocks, Factored, Route, spectral_norm, thin_factor
+from dexkin.analysis.factored import Blocks, Factored, Route, spectral_norm, svd_factor
 from dexkin.analysis.linalg import basis, padded_bases
 from dexkin.exceptions import ArgumentError, ShapeError
 from helpers import section3_grasp
@@ -115,7 +115,7 @@ def test_spectral_norms_of_both_routes_equal_lapack(shape) -> None:
 def test_full_factor_is_the_reference_complement() -> None:
     rng = np.random.default_rng(14)
     A = _low_rank(rng, (2, 10, 6), 4)
-    f = thin_factor(A, None, full=True)
+    f = svd_factor(A, None, full=True)
     assert f.U.shape == (2, 10, 10) and f.rank.tolist() == [4, 4]
     U2 = f.U[..., 4:]
     X = rng.normal(size=(2, 10, 3))

@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 
 from dexkin.analysis.linalg import rank_by_svd, threshold
 
-__all__ = ["Blocks", "Factor", "Factored", "Route", "matvec", "spectral_norm", "thin_factor"]
+__all__ = ["Blocks", "Factor", "Factored", "Route", "matvec", "spectral_norm", "svd_factor"]
 
 F = NDArray[np.float64]
 B = NDArray[np.bool_]
@@ -108,7 +108,7 @@ class Factor(NamedTuple):
     blocks: Blocks | None
 
 
-def thin_factor(A: F, tol: float | None, blocks: Blocks | None = None, *,
+def svd_factor(A: F, tol: float | None, blocks: Blocks | None = None, *,
                 full: bool = False) -> Factor:
     """The SVD of ``A (..., r, c)`` with the rank decision at ``tol`` (None: the default rule).
 
@@ -185,12 +185,12 @@ class Factored:
     @cached_property
     def thin(self) -> Factor:
         """The thin SVD (by blocks when given), shared by every lean step and A⁺."""
-        return thin_factor(self.A, self.tol, self.blocks)
+        return svd_factor(self.A, self.tol, self.blocks)
 
     @cached_property
     def complement_factor(self) -> Factor:
         """The factor whose U₁ :meth:`complement` removes (full SVD for the reference)."""
-        return thin_factor(self.A, self.tol, full=True) if self.route == "reference" \
+        return svd_factor(self.A, self.tol, full=True) if self.route == "reference" \
             else self.thin
 
     @cached_property
