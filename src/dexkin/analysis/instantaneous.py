@@ -36,7 +36,7 @@ from dexkin.analysis import core
 from dexkin.analysis.core import ForwardSolution, InverseMode, InverseSolution
 from dexkin.analysis.factored import Factored
 from dexkin.analysis.kinematic import _pair
-from dexkin.analysis.linalg import check_tolerance
+from dexkin.analysis.linalg import check_tolerance, check_weights
 from dexkin.exceptions import ArgumentError
 from dexkin.grasp.grasp import GraspKinematics
 from dexkin.lie import se3
@@ -140,15 +140,6 @@ def project_object_velocity(J_oc: ArrayLike, J_f: ArrayLike, V_tilde: ArrayLike,
     return th, Vt
 
 
-def _weights(weights: ArrayLike | None, n: int) -> F | None:
-    if weights is None:
-        return None
-    w = as_float_array(weights, (n,), "weights", batch=False)
-    if np.any(w <= 0):
-        raise ArgumentError(f"weights must be positive; got {w.tolist()}")
-    return w
-
-
 @guard_numerics
 def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
                   contact_rates: ArrayLike | None = None, *, weights: ArrayLike | None = None,
@@ -169,7 +160,7 @@ def solve_inverse(kin: GraspKinematics, object_twist: ArrayLike | None = None,
         MissingGeometryError: contact rates for point contacts (no η).
     """
     g = kin.grasp
-    w = _weights(weights, g.n)
+    w = check_weights(weights, g.n)
     tol = check_tolerance(tol)
     J_f = kin.J_f
     if object_twist is None and contact_rates is None:

@@ -18,10 +18,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import RANK_RTOL
-from dexkin._validation import as_float, as_matrix, guard_numerics
-from dexkin.exceptions import ShapeError
+from dexkin._validation import as_float, as_float_array, as_matrix, guard_numerics
+from dexkin.exceptions import ArgumentError, ShapeError
 
-__all__ = ["SVDRank", "Subspace", "basis", "check_tolerance", "default_tolerance",
+__all__ = ["SVDRank", "Subspace", "basis", "check_tolerance", "check_weights", "default_tolerance",
            "left_null_space", "null_space", "padded_bases", "range_space", "rank", "rank_by_svd",
            "svd_rank", "threshold"]
 
@@ -56,6 +56,21 @@ def check_tolerance(tol: object, name: str = "tol") -> float | None:
         ShapeError: for anything else.
     """
     return None if tol is None else as_float(tol, name, nonnegative=True)
+
+
+def check_weights(weights: ArrayLike | None, n: int) -> F | None:
+    """Weights ``(n,)`` of a joint-velocity norm ``Σ w_j θ̇_j²``: None, or positive numbers.
+
+    Raises:
+        ShapeError: not ``n`` finite numbers.
+        ArgumentError: a weight ≤ 0.
+    """
+    if weights is None:
+        return None
+    w = as_float_array(weights, (n,), "weights", batch=False)
+    if np.any(w <= 0):
+        raise ArgumentError(f"weights must be positive; got {w.tolist()}")
+    return w
 
 
 def default_tolerance(singular_values: F) -> F:

@@ -36,7 +36,7 @@ from dexkin.analysis.core import (
     ManipulabilityTest,
 )
 from dexkin.analysis.factored import Blocks, Factored
-from dexkin.analysis.linalg import check_tolerance
+from dexkin.analysis.linalg import check_tolerance, check_weights
 from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.fast.compiled import CompiledGrasp, FastKinematics
 
@@ -123,15 +123,6 @@ def analyse(cg: CompiledGrasp, kin: FastKinematics, tol: float | None = None,
                          core.determinacy_test(fac.J_oc, fac.J_f), fac)
 
 
-def _weights(weights: ArrayLike | None, n: int) -> F | None:
-    if weights is None:
-        return None
-    w = as_float_array(weights, (n,), "weights", batch=False)
-    if np.any(w <= 0):
-        raise ArgumentError(f"weights must be positive; got {w.tolist()}")
-    return w
-
-
 def _batch_vec(x: ArrayLike, k: int, name: str, batch: tuple[int, ...]) -> F:
     """``x (..., k)`` broadcast to the states' batch ``(*batch, k)``."""
     v = as_float_array(x, (k,), name)
@@ -164,7 +155,7 @@ def solve_inverse(cg: CompiledGrasp, kin: FastKinematics, object_twist: ArrayLik
         ArgumentError: when neither input is given, or a weight is not positive.
     """
     batch = kin.J_oc.shape[:-2]
-    w = _weights(weights, cg.n)
+    w = check_weights(weights, cg.n)
     tol = check_tolerance(tol)
     if object_twist is None and contact_rates is None:
         raise ArgumentError("give the object twist, the contact rates, or both")
