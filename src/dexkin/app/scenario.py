@@ -45,33 +45,17 @@ from dexkin.io.scenario_schema import (
     ChainFingerSpec,
     ChartDomainSpec,
     CollisionSpec,
-    CylinderSpec,
-    EllipsoidSpec,
     FixedFingerSpec,
     FreeFingerSpec,
     FrictionSpec,
     JointSpec,
-    ParametricSpec,
-    PlaneSpec,
     Scenario,
-    SphereSpec,
-    SpheroidSpec,
-    TorusSpec,
+    SurfaceSpec,
     UrdfFingerSpec,
 )
 from dexkin.io.scenario_values import PoseSpec, _bounds
 from dexkin.lie import se3
-from dexkin.surfaces import (
-    ChartDomain,
-    Cylinder,
-    Ellipsoid,
-    ParametricSurface,
-    Plane,
-    Sphere,
-    Spheroid,
-    Surface,
-    Torus,
-)
+from dexkin.surfaces import ChartDomain, Surface
 
 __all__ = [
     "BuiltScenario",
@@ -96,31 +80,29 @@ def _chart_domain(spec: ChartDomainSpec) -> ChartDomain:
                        singular=spec.singular)
 
 
-def _parametric(spec: ParametricSpec) -> Surface:
-    return ParametricSurface.from_expressions([str(e) for e in spec.expressions],
-                                              _chart_domain(spec.domain),
-                                              length_scale=spec.length_scale)
-
-
-#: The surface each surface spec describes, by the spec's class.
-_SURFACES: dict[type, Callable[[Any], Surface]] = {
-    SphereSpec: lambda s: Sphere(s.radius),
-    PlaneSpec: lambda s: Plane(s.length_scale),
-    CylinderSpec: lambda s: Cylinder(s.radius, s.half_length),
-    EllipsoidSpec: lambda s: Ellipsoid(*s.semi_axes),
-    SpheroidSpec: lambda s: Spheroid(s.a, s.c),
-    TorusSpec: lambda s: Torus(s.major, s.minor),
-    ParametricSpec: _parametric,
+#: A parameter value as the surface's builder takes it, by the parameter's kind (the others as
+#: validated: numbers, lists of numbers).
+_ARGUMENTS: dict[str, Callable[[Any], Any]] = {
+    "expression": lambda v: [str(e) for e in v] if isinstance(v, list) else str(v),
+    "chart_domain": _chart_domain,
 }
 
 
-def surface_from_spec(spec: Any) -> Surface:
+def surface_from_spec(spec: SurfaceSpec) -> Surface:
     """The :class:`~dexkin.surfaces.Surface` a surface spec of the schema describes.
 
-    Its ``pose`` and ``link`` place it (:func:`build_grasp`); they are not part of the surface.
-    A ``parametric`` surface needs SymPy.
+    The builder its type registered (:mod:`dexkin.surfaces.registry`) called with its
+    parameters.  Its ``pose`` and ``link`` place it (:func:`build_grasp`); they are not part of
+    the surface.  A ``parametric`` surface needs SymPy.
     """
-    return _SURFACES[type(spec)](spec)
+    entry = type(spec).surface_type
+    values = spec.parameters()
+    return entry.build(**{p.name: _ARGUMENTS.get(p.kind, _same)(values[p.name])
+                          for p in entry.params})
+
+
+def _same(v: Any) -> Any:
+    return v
 
 
 def _joint(spec: JointSpec) -> Joint:

@@ -19,7 +19,7 @@ from pydantic import ValidationError
 from dexkin._files import MAX_YAML_FILE_BYTES, read_text_file
 from dexkin.exceptions import ScenarioError
 from dexkin.io._messages import _short, _suggest
-from dexkin.io.scenario_schema import FINGER_TYPES, SURFACE_TYPES, Scenario
+from dexkin.io.scenario_schema import FINGER_TYPES, Scenario, surface_types
 from dexkin.io.yaml_file import load_yaml
 
 __all__ = [
@@ -35,13 +35,14 @@ __all__ = [
 
 def _clean_loc(loc: tuple[int | str, ...], data: Any) -> list[int | str]:
     """Drop the parts of a pydantic location that are not keys of the input (union tags)."""
+    tags = surface_types() + FINGER_TYPES
     out: list[int | str] = []
     cur = data
     tag_skipped: object = None
     for i, part in enumerate(loc):
         last = i == len(loc) - 1
         if (isinstance(cur, Mapping) and cur is not tag_skipped and cur.get("type") == part
-                and part in SURFACE_TYPES + FINGER_TYPES):
+                and part in tags):
             # The tag pydantic puts after a discriminated union's location (a finger type
             # may also be a key of its mapping: {type: urdf, urdf: ...}).
             tag_skipped = cur
@@ -52,8 +53,7 @@ def _clean_loc(loc: tuple[int | str, ...], data: Any) -> list[int | str]:
         elif isinstance(cur, list) and isinstance(part, int) and 0 <= part < len(cur):
             cur = cur[part]
             out.append(part)
-        elif last and isinstance(part, str) and isinstance(cur, Mapping) and part not in (
-                SURFACE_TYPES + FINGER_TYPES):
+        elif last and isinstance(part, str) and isinstance(cur, Mapping) and part not in tags:
             out.append(part)  # a missing key
     return out
 
@@ -65,8 +65,9 @@ def _join(parts: list[int | str]) -> str:
     return s
 
 
-_TAGS = {"dexkin_surface_type": ("surface", SURFACE_TYPES),
-         "dexkin_finger_type": ("finger", FINGER_TYPES)}
+#: The union tag errors: what is named, and the valid names (surfaces: those registered now).
+_TAGS = {"dexkin_surface_type": ("surface", surface_types),
+         "dexkin_finger_type": ("finger", lambda: FINGER_TYPES)}
 
 
 def _describe(err: Mapping[str, Any], data: Any) -> str:
@@ -82,7 +83,8 @@ def _describe(err: Mapping[str, Any], data: Any) -> str:
             path = f"{path}.{sub}" if path and not sub.startswith("[") else path + sub
         return f"{path or '<top level>'}: {ctx['message']}"
     if kind in _TAGS:
-        what, options = _TAGS[kind]
+        what, listing = _TAGS[kind]
+        options = listing()
         inp = err.get("input")
         path = _join(parts)
         listed = ", ".join(options)

@@ -19,10 +19,8 @@ or ``dexkin:<name>`` for a hand shipped with dexkin) and the chain from ``base_l
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,8 +28,14 @@ from pydantic import Discriminator, Field, PrivateAttr, Tag, field_validator, mo
 
 from dexkin._numerics import CLOSURE_TOL
 from dexkin.contact.models import CONTACT_MODELS
-from dexkin.exceptions import SurfaceDefinitionError
 from dexkin.io._messages import _short, _suggest
+from dexkin.io.scenario_surfaces import (
+    ChartDomainSpec,
+    SurfaceSpec,
+    _type_tag,
+    surface_spec,
+    surface_types,
+)
 from dexkin.io.scenario_values import (
     Bounds,
     FiniteFloat,
@@ -47,11 +51,9 @@ from dexkin.io.scenario_values import (
     Vec4,
     _bounds,
     _fail,
-    _length,
     _Spec,
-    _unbounded,
 )
-from dexkin.surfaces._expressions import check_chart_expression
+from dexkin.surfaces.registry import on_registry_change
 
 __all__ = [
     "FINGER_TYPES",
@@ -61,23 +63,19 @@ __all__ = [
     "ChartDomainSpec",
     "CollisionSpec",
     "ContactSpec",
-    "CylinderSpec",
     "DHSpec",
-    "EllipsoidSpec",
     "EtaSpec",
     "FixedFingerSpec",
     "FreeFingerSpec",
     "FrictionSpec",
     "JointSpec",
     "ObjectSpec",
-    "ParametricSpec",
-    "PlaneSpec",
     "Scenario",
-    "SphereSpec",
-    "SpheroidSpec",
+    "SurfaceSpec",
     "TolerancesSpec",
-    "TorusSpec",
     "UrdfFingerSpec",
+    "surface_spec",
+    "surface_types",
 ]
 
 F = NDArray[np.float64]
@@ -85,131 +83,12 @@ F = NDArray[np.float64]
 #: The version of the scenario schema this module reads (the optional top-level ``version``).
 SCHEMA_VERSION = 1
 
-#: Surface types, by their ``type`` key.
-SURFACE_TYPES: tuple[str, ...] = ("sphere", "plane", "cylinder", "ellipsoid", "spheroid", "torus",
-                                  "parametric")
+#: Surface types, by their ``type`` key: those registered when dexkin.io was imported (the
+#: built-in ones, :mod:`dexkin.surfaces.registry`); :func:`surface_types` also lists later ones.
+SURFACE_TYPES: tuple[str, ...] = surface_types()
 
 #: Finger types, by their ``type`` key.
 FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed", "urdf")
-
-
-# ---------------------------------------------------------------------------- surfaces
-
-class _SurfaceSpec(_Spec):
-    pose: PoseSpec | None = None
-    link: Link | None = None
-
-
-class SphereSpec(_SurfaceSpec):
-    """``{type: sphere, radius}``."""
-
-    type: Literal["sphere"]
-    radius: PositiveFloat
-
-
-class PlaneSpec(_SurfaceSpec):
-    """``{type: plane, length_scale?}``: the plane z = 0 of its frame, normal +z."""
-
-    type: Literal["plane"]
-    length_scale: PositiveFloat = 1.0
-
-
-class CylinderSpec(_SurfaceSpec):
-    """``{type: cylinder, radius, half_length?}`` about the frame's z axis."""
-
-    type: Literal["cylinder"]
-    radius: PositiveFloat
-    half_length: PositiveFloat | None = None
-
-
-class EllipsoidSpec(_SurfaceSpec):
-    """``{type: ellipsoid, semi_axes: [a, b, c]}``."""
-
-    type: Literal["ellipsoid"]
-    semi_axes: Annotated[list[PositiveFloat], _length(3, "semi-axes")]
-
-
-class SpheroidSpec(_SurfaceSpec):
-    """``{type: spheroid, a, c}``: semi-axes (a, a, c)."""
-
-    type: Literal["spheroid"]
-    a: PositiveFloat
-    c: PositiveFloat
-
-
-class TorusSpec(_SurfaceSpec):
-    """``{type: torus, major, minor}`` with major > minor, about the frame's z axis."""
-
-    type: Literal["torus"]
-    major: PositiveFloat
-    minor: PositiveFloat
-
-    @model_validator(mode="after")
-    def _ring(self) -> TorusSpec:
-        if not self.major > self.minor:
-            raise _fail(f"a ring torus needs major > minor; got major = {self.major:g}, "
-                        f"minor = {self.minor:g}", "minor")
-        return self
-
-
-class ChartDomainSpec(_Spec):
-    """``{u: [lo, hi], v: [lo, hi], u_periodic, v_periodic, singular}`` (null = unbounded)."""
-
-    u: Bounds = Field(default_factory=lambda: _unbounded())
-    v: Bounds = Field(default_factory=lambda: _unbounded())
-    u_periodic: bool = False
-    v_periodic: bool = False
-    singular: bool = False
-
-    @model_validator(mode="after")
-    def _check(self) -> ChartDomainSpec:
-        for name, b, per in (("u", self.u, self.u_periodic), ("v", self.v, self.v_periodic)):
-            lo, hi = _bounds(b)
-            if not lo < hi:
-                raise _fail(f"need low < high; got {b}", name)
-            if per and not (math.isfinite(lo) and math.isfinite(hi)):
-                raise _fail(f"a periodic coordinate needs finite bounds (one period); got {b}",
-                            name)
-        return self
-
-
-class ParametricSpec(_SurfaceSpec):
-    """``{type: parametric, expressions: [x, y, z], domain?, length_scale?}`` (needs SymPy)."""
-
-    type: Literal["parametric"]
-    expressions: Annotated[list[str | FiniteFloat], _length(3, "expressions (x, y, z)")]
-    domain: ChartDomainSpec = Field(default_factory=lambda: ChartDomainSpec())
-    length_scale: PositiveFloat = 1.0
-
-    @field_validator("expressions")
-    @classmethod
-    def _whitelisted(cls, v: list[str | float]) -> list[str | float]:
-        # The whitelist grammar (no SymPy needed): a validated scenario holds no expression
-        # that the parser would refuse, whatever reads it (analyze, render of a trajectory).
-        for i, e in enumerate(v):
-            if isinstance(e, str):
-                try:
-                    check_chart_expression(e)
-                except SurfaceDefinitionError as exc:
-                    raise _fail(str(exc), f"[{i}]") from None
-        return v
-
-
-def _type_tag(v: Any) -> str | None:
-    if isinstance(v, Mapping):
-        t = v.get("type")
-        return t if isinstance(t, str) else None
-    return None
-
-
-SurfaceSpec = Annotated[
-    Annotated[SphereSpec, Tag("sphere")] | Annotated[PlaneSpec, Tag("plane")]
-    | Annotated[CylinderSpec, Tag("cylinder")] | Annotated[EllipsoidSpec, Tag("ellipsoid")]
-    | Annotated[SpheroidSpec, Tag("spheroid")] | Annotated[TorusSpec, Tag("torus")]
-    | Annotated[ParametricSpec, Tag("parametric")],
-    Discriminator(_type_tag, custom_error_type="dexkin_surface_type",
-                  custom_error_message="unknown surface type"),
-]
 
 
 # ---------------------------------------------------------------------------- fingers
@@ -550,3 +429,13 @@ class Scenario(_Spec):
                 raise _fail("a chain finger needs theta, or a surface contact with eta from "
                             "which inverse kinematics finds theta", f"fingers[{i}]")
         return self
+
+
+def _rebuild() -> None:
+    """Rebuild the models holding surfaces (in definition order) for the registry's types."""
+    for model in [v for v in list(globals().values()) if isinstance(v, type)
+                  and issubclass(v, _Spec) and v.__module__ == __name__]:
+        model.model_rebuild(force=True)
+
+
+on_registry_change(_rebuild)

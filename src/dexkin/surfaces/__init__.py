@@ -1,4 +1,8 @@
-"""Surfaces: charts with their normalized Gauss frames, metric M, curvature K and torsion T."""
+"""Surfaces: charts with their normalized Gauss frames, metric M, curvature K and torsion T.
+
+Each surface type is one module, whose class also declares its scenario ``type`` and parameters
+(:mod:`dexkin.surfaces.registry`); importing the package registers the built-in types.
+"""
 
 from dexkin.surfaces.base import (
     ChartDomain,
@@ -12,6 +16,7 @@ from dexkin.surfaces.cylinder import Cylinder
 from dexkin.surfaces.ellipsoid import Ellipsoid
 from dexkin.surfaces.parametric import ParametricSurface
 from dexkin.surfaces.plane import Plane
+from dexkin.surfaces.registry import Param, register_surface, scenario_surface, unregister_surface
 from dexkin.surfaces.sphere import Sphere
 from dexkin.surfaces.spheroid import Spheroid
 from dexkin.surfaces.torus import Torus
@@ -21,6 +26,7 @@ __all__ = [
     "Cylinder",
     "Derivatives",
     "Ellipsoid",
+    "Param",
     "ParametricSurface",
     "Plane",
     "RotatedChart",
@@ -30,4 +36,7 @@ __all__ = [
     "SurfaceGeometry",
     "Torus",
     "TransformedSurface",
+    "register_surface",
+    "scenario_surface",
+    "unregister_surface",
 ]

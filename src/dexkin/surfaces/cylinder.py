@@ -14,12 +14,15 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._validation import as_float_array, guard_numerics
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+from dexkin.surfaces.registry import Param, scenario_surface
 
 __all__ = ["Cylinder"]
 
 F = NDArray[np.float64]
 
 
+@scenario_surface("cylinder", Param("radius", "positive"),
+                  Param("half_length", "positive", default=None), order=3)
 class Cylinder(Surface):
     """Cylinder of radius ``radius``; optionally limited to ``|z| ≤ half_length``."""
 

@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._validation import as_float_array, guard_numerics
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+from dexkin.surfaces.registry import Param, scenario_surface
 
 __all__ = ["Ellipsoid"]
 
@@ -25,6 +26,8 @@ _POLAR = ChartDomain(u_bounds=(-math.pi / 2, math.pi / 2), v_bounds=(-math.pi, m
                      v_periodic=True, singular=True)
 
 
+@scenario_surface("ellipsoid", Param("semi_axes", "positive", size=3, items="semi-axes"),
+                  build=lambda semi_axes: Ellipsoid(*semi_axes), order=4)
 class Ellipsoid(Surface):
     """Ellipsoid ``x²/a² + y²/b² + z²/c² = 1`` centred at the body origin."""
 

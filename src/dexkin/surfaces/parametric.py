@@ -33,6 +33,7 @@ from dexkin.exceptions import SurfaceDefinitionError
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces._expressions import check_variable_names, parse_chart_expression
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+from dexkin.surfaces.registry import Param, scenario_surface
 
 __all__ = ["ParametricSurface"]
 
@@ -109,6 +110,12 @@ def _central(f: Callable[[float], NDArray[Any]], h: float) -> NDArray[Any]:
     return (-f(2 * h) + 8 * f(h) - 8 * f(-h) + f(-2 * h)) / (12 * h)
 
 
+@scenario_surface(
+    "parametric", Param("expressions", "expression", size=3, items="expressions (x, y, z)"),
+    Param("domain", "chart_domain", default={}), Param("length_scale", "positive", default=1.0),
+    build=lambda expressions, domain, length_scale: ParametricSurface.from_expressions(
+        expressions, domain, length_scale=length_scale),
+    order=7, summary="Your chart: three expressions in u and v (needs SymPy).")
 class ParametricSurface(Surface):
     """A surface given by the user's chart ``c(u, v)``.
 

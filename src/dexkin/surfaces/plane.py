@@ -11,12 +11,14 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._validation import as_float_array, guard_numerics
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+from dexkin.surfaces.registry import Param, scenario_surface
 
 __all__ = ["Plane"]
 
 F = NDArray[np.float64]
 
 
+@scenario_surface("plane", Param("length_scale", "positive", default=1.0), order=2)
 class Plane(Surface):
     """The plane z = 0 with outward normal +z."""
 

@@ -11,12 +11,14 @@ from numpy.typing import NDArray
 
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.ellipsoid import Ellipsoid
+from dexkin.surfaces.registry import Param, scenario_surface
 
 __all__ = ["Sphere"]
 
 F = NDArray[np.float64]
 
 
+@scenario_surface("sphere", Param("radius", "positive"), order=1)
 class Sphere(Ellipsoid):
     """Sphere of the given radius."""
 

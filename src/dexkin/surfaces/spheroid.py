@@ -9,10 +9,12 @@ from __future__ import annotations
 
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.ellipsoid import Ellipsoid
+from dexkin.surfaces.registry import Param, scenario_surface
 
 __all__ = ["Spheroid"]
 
 
+@scenario_surface("spheroid", Param("a", "positive"), Param("c", "positive"), order=5)
 class Spheroid(Ellipsoid):
     """Spheroid with semi-axes (a, a, c)."""
 

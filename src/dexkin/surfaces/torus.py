@@ -16,12 +16,22 @@ from dexkin._validation import as_float_array, guard_numerics
 from dexkin.exceptions import SurfaceDefinitionError
 from dexkin.surfaces._checks import positive
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+from dexkin.surfaces.registry import Param, scenario_surface
 
 __all__ = ["Torus"]
 
 F = NDArray[np.float64]
 
 
+def _ring(major: float, minor: float) -> tuple[str, str] | None:
+    """A scenario torus needs major > minor (the message names the scenario's keys)."""
+    if major > minor:
+        return None
+    return "minor", f"a ring torus needs major > minor; got major = {major:g}, minor = {minor:g}"
+
+
+@scenario_surface("torus", Param("major", "positive"), Param("minor", "positive"),
+                  build=lambda major, minor: Torus(major, minor), check=_ring, order=6)
 class Torus(Surface):
     """Ring torus with ``R > r``."""
 

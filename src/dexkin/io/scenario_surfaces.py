@@ -1,0 +1,190 @@
+"""The surface part of the scenario schema: one model per registered surface type.
+
+Each surface class declares its scenario ``type`` and parameters in its own file
+(:mod:`dexkin.surfaces.registry`); :func:`surface_spec` turns a declaration into a frozen model
+(``pose``, ``link``, ``type``, then the parameters, each of the kind's bounded value type), and
+:class:`SurfaceSpec` validates a surface of any registered type, told apart by ``type``.
+:mod:`dexkin.io.scenario_schema` uses it wherever a scenario holds a surface.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+import operator
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
+
+from pydantic import (
+    AfterValidator,
+    Discriminator,
+    Field,
+    GetCoreSchemaHandler,
+    Tag,
+    TypeAdapter,
+    create_model,
+    model_validator,
+)
+
+from dexkin.exceptions import SurfaceDefinitionError
+from dexkin.io.scenario_values import (
+    Bounds,
+    FiniteFloat,
+    Link,
+    NonNegativeFloat,
+    PoseSpec,
+    PositiveFloat,
+    _bounds,
+    _fail,
+    _length,
+    _Spec,
+    _unbounded,
+)
+from dexkin.surfaces._expressions import check_chart_expression
+from dexkin.surfaces.registry import Param, ScenarioSurface, registered_surface, scenario_surfaces
+
+__all__ = ["ChartDomainSpec", "SurfaceSpec", "surface_spec", "surface_types"]
+
+
+class _SurfaceSpec(_Spec):
+    """Base of the surface models: ``pose``, ``link``, then ``type`` and the type's parameters.
+
+    One model per registered surface type (:mod:`dexkin.surfaces.registry`), made by
+    :func:`surface_spec` from the declaration in the surface's own file.
+    """
+
+    pose: PoseSpec | None = None
+    link: Link | None = None
+    #: The registered type this model validates.
+    surface_type: ClassVar[ScenarioSurface]
+
+    @model_validator(mode="after")
+    def _together(self) -> _SurfaceSpec:
+        entry = type(self).surface_type
+        if entry.check is not None:
+            bad = entry.check(**self.parameters())
+            if bad is not None:
+                raise _fail(bad[1], bad[0])
+        return self
+
+    def parameters(self) -> dict[str, Any]:
+        """The type's parameters as validated, by :attr:`~dexkin.surfaces.registry.Param.name`."""
+        return {p.name: getattr(self, p.name) for p in type(self).surface_type.params}
+
+
+class ChartDomainSpec(_Spec):
+    """``{u: [lo, hi], v: [lo, hi], u_periodic, v_periodic, singular}`` (null = unbounded)."""
+
+    u: Bounds = Field(default_factory=lambda: _unbounded())
+    v: Bounds = Field(default_factory=lambda: _unbounded())
+    u_periodic: bool = False
+    v_periodic: bool = False
+    singular: bool = False
+
+    @model_validator(mode="after")
+    def _check(self) -> ChartDomainSpec:
+        for name, b, per in (("u", self.u, self.u_periodic), ("v", self.v, self.v_periodic)):
+            lo, hi = _bounds(b)
+            if not lo < hi:
+                raise _fail(f"need low < high; got {b}", name)
+            if per and not (math.isfinite(lo) and math.isfinite(hi)):
+                raise _fail(f"a periodic coordinate needs finite bounds (one period); got {b}",
+                            name)
+        return self
+
+
+def _whitelisted(v: Any) -> Any:
+    # The whitelist grammar (no SymPy needed): a validated scenario holds no expression that
+    # the parser would refuse, whatever reads it (analyze, render of a trajectory).
+    for i, e in enumerate(v if isinstance(v, list) else [v]):
+        if isinstance(e, str):
+            try:
+                check_chart_expression(e)
+            except SurfaceDefinitionError as exc:
+                raise _fail(str(exc), f"[{i}]" if isinstance(v, list) else "") from None
+    return v
+
+
+#: The value type of each kind of surface parameter (see ParamKind).
+_KIND_TYPES: dict[str, Any] = {
+    "positive": PositiveFloat,
+    "non_negative": NonNegativeFloat,
+    "real": FiniteFloat,
+    "expression": str | FiniteFloat,
+    "chart_domain": ChartDomainSpec,
+}
+
+
+def _field(p: Param) -> tuple[Any, Any]:
+    """The annotation and default of a parameter's field."""
+    t = _KIND_TYPES[p.kind]
+    if p.size is not None:
+        t = Annotated[list[t], _length(p.size, p.items)]  # type: ignore[valid-type]
+    if p.kind == "expression":
+        t = Annotated[t, AfterValidator(_whitelisted)]
+    if p.required:
+        return t, ...
+    if p.default is None:
+        return t | None, None
+    if isinstance(p.default, Mapping | list):  # validated afresh for each spec
+        adapter, given = TypeAdapter(t), copy.deepcopy(p.default)
+        return t, Field(default_factory=lambda: adapter.validate_python(copy.deepcopy(given)))
+    return t, p.default
+
+
+_MODELS: dict[str, type[_SurfaceSpec]] = {}
+
+
+def surface_spec(name: str) -> type[_SurfaceSpec]:
+    """The model of the registered surface type ``name`` (``{type: name, ...}``).
+
+    Raises:
+        NotFoundError: no surface type of that name is registered.
+    """
+    entry = registered_surface(name)
+    model = _MODELS.get(name)
+    if model is None or model.surface_type is not entry:
+        keys = ", ".join(p.name + ("" if p.required else "?") for p in entry.params)
+        fields: dict[str, Any] = {"type": (Literal[name], ...)}
+        fields.update((p.name, _field(p)) for p in entry.params)
+        model = create_model(
+            "".join(w.capitalize() for w in name.split("_")) + "Spec",
+            __base__=_SurfaceSpec, __module__=__name__,
+            __doc__=f"``{{type: {name}{', ' if keys else ''}{keys}}}``: {entry.summary}",
+            **fields)
+        model.surface_type = entry
+        _MODELS[name] = model
+    return model
+
+
+def surface_types() -> tuple[str, ...]:
+    """The ``type`` names of the registered surface types, in their listed order."""
+    return tuple(e.name for e in scenario_surfaces())
+
+
+def _type_tag(v: Any) -> str | None:
+    if isinstance(v, Mapping):
+        t = v.get("type")
+        return t if isinstance(t, str) else None
+    return None
+
+
+if TYPE_CHECKING:
+    SurfaceSpec = _SurfaceSpec
+else:
+    class SurfaceSpec:
+        """A surface of any registered type, told apart by its ``type`` key.
+
+        Its validator is the discriminated union of the registered types' models, made when
+        a model holding a surface is built (and again when the registry changes).
+        """
+
+        @classmethod
+        def __get_pydantic_core_schema__(cls, source: Any,
+                                         handler: GetCoreSchemaHandler) -> Any:
+            choices = [Annotated[surface_spec(t), Tag(t)] for t in surface_types()]
+            union = functools.reduce(operator.or_, choices)
+            return handler.generate_schema(Annotated[
+                union, Discriminator(_type_tag, custom_error_type="dexkin_surface_type",
+                                     custom_error_message="unknown surface type")])
