@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._validation import as_float_array
 from dexkin.app import analyze, build_scenario
 from dexkin.exceptions import ArgumentError, NotFoundError, ScenarioError
+from dexkin.grasp import SurfaceContact
 from dexkin.io import SURFACE_TYPES, scenario_from_yaml
 from dexkin.io.scenario_schema import surface_spec, surface_types
 from dexkin.surfaces import ChartDomain, Derivatives, Param, Sphere, Surface, scenario_surface
@@ -84,8 +85,9 @@ def test_a_surface_declared_in_its_own_file_loads_builds_and_analyses(
         paraboloid: type[Surface]) -> None:
     pytest.importorskip("sympy")
     built = build_scenario(scenario_from_yaml(scenario("{type: paraboloid, radius: 0.3}")))
-    tip = built.grasp.contacts[0].surface
-    assert type(tip) is Paraboloid and tip.radius == 0.3
+    contact = built.grasp.contacts[0]
+    assert isinstance(contact, SurfaceContact)
+    assert isinstance(contact.surface, Paraboloid) and contact.surface.radius == 0.3
     ours = analyze(built)
     # The same chart through the parametric type: SymPy differentiates the expressions.
     same = analyze(build_scenario(scenario_from_yaml(scenario(
@@ -142,7 +144,8 @@ def test_a_declaration_is_checked() -> None:
 
 def test_built_in_types_are_their_classes() -> None:
     assert registered_surface("sphere").cls is Sphere
-    assert registered_surface("sphere").build(radius=2.0).radius == 2.0
+    built = registered_surface("sphere").build(radius=2.0)
+    assert isinstance(built, Sphere) and built.radius == 2.0
 
 
 def test_the_docs_table_lists_the_registered_types() -> None:
@@ -155,3 +158,13 @@ def test_the_docs_table_lists_the_registered_types() -> None:
         row = next(line for line in section.splitlines() if line.startswith(f"| `{name}` |"))
         for p in registered_surface(name).params:
             assert re.search(rf"`{p.name}\b", row), (name, p.name)
+
+
+def test_an_expression_parameter_is_whitelisted_when_read() -> None:
+    with surface_registered(Paraboloid, "graph", Param("z", "expression"),
+                            Param("domain", "chart_domain", default={"u": [-1, 1]})):
+        spec = surface_spec("graph").model_validate({"type": "graph", "z": "u*v"})
+        assert spec.parameters()["z"] == "u*v"
+        assert spec.parameters()["domain"].u == [-1.0, 1.0]
+        with pytest.raises(ScenarioError, match=re.escape("fingers[0].surface.z: ") + ".*import"):
+            scenario_from_yaml(scenario("{type: graph, z: \"__import__('os')\"}"))

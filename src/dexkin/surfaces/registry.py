@@ -107,9 +107,11 @@ class ScenarioSurface:
     """A registered surface type: its ``type`` name, class, parameters, builder and check.
 
     ``build(**values)`` makes the surface from the parameter values (keyed by
-    :attr:`Param.name`); ``check(**values)``, when given, returns None or ``(key, message)``
-    for values that are valid one by one but not together (a torus's major > minor).  Types
-    are listed by ``order`` and then by registration.
+    :attr:`Param.name`; an ``expression`` as a string, a ``chart_domain`` as a
+    :class:`~dexkin.surfaces.ChartDomain`).  ``check(**values)``, when given, runs on the values
+    as the schema validated them and returns None or ``(key, message)`` for values valid one by
+    one but not together (a torus's major > minor).  Types are listed by ``order`` and then by
+    registration.
     """
 
     name: str
