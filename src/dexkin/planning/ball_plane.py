@@ -69,6 +69,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from dexkin.grasp.contacts import SurfaceContact
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
 from dexkin.planning.goal import Goal, PlanningError, UnreachableGoalError
@@ -93,8 +94,15 @@ CAP_SIDES = 8
 
 def _rolling_plane(grasp: Grasp, k: int) -> bool:
     c = grasp.contacts[k]
-    return (isinstance(c.surface, Plane) and c.object_chart is None
-            and c.model.name == "pure_rolling")
+    return (isinstance(c, SurfaceContact) and isinstance(c.surface, Plane)
+            and c.object_chart is None and c.model.name == "pure_rolling")
+
+
+def _plane_contact(grasp: Grasp, k: int) -> SurfaceContact:
+    """Contact k of a ball on a plane (a surface contact: :func:`table_and_finger`)."""
+    c = grasp.contacts[k]
+    assert isinstance(c, SurfaceContact)
+    return c
 
 
 def table_and_finger(grasp: Grasp) -> tuple[int, int | None] | None:
@@ -237,15 +245,15 @@ def table_frame(grasp: Grasp, state: GraspState) -> tuple[F, F]:
     """
     t, _ = _roles(grasp)
     kin = grasp.kinematics(state)
-    return kin.g_palm_link[t] @ grasp.contacts[t].surface_pose, grasp.object_surface_pose
+    return kin.g_palm_link[t] @ _plane_contact(grasp, t).surface_pose, grasp.object_surface_pose
 
 
 def plane_frames(grasp: Grasp, state: GraspState) -> list[F]:
     """Per contact, the pose of the sphere's frame in that contact's plane frame."""
     kin = grasp.kinematics(state)
     g_ps = state.object_pose @ grasp.object_surface_pose
-    return [se3.inverse(kin.g_palm_link[k] @ c.surface_pose) @ g_ps
-            for k, c in enumerate(grasp.contacts)]
+    return [se3.inverse(kin.g_palm_link[k] @ _plane_contact(grasp, k).surface_pose) @ g_ps
+            for k in range(grasp.m)]
 
 
 def _ball_moves(R0: F, p0: F, R_g: F, p_g: F, turn_goal: bool,

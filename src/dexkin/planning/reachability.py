@@ -30,6 +30,7 @@ from dexkin.analysis.controllability import ControllabilityReport, controllabili
 from dexkin.contact import ContactPair
 from dexkin.contact.location import locate_contact
 from dexkin.exceptions import DexkinError
+from dexkin.grasp.contacts import SurfaceContact
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 from dexkin.planning.goal import Goal
@@ -90,7 +91,7 @@ def fixed_contact_conflict(grasp: Grasp, state: GraspState, goal: Goal) -> str:
     tol = goal.tolerance
     for k, c in enumerate(grasp.contacts):
         f = grasp.finger(c.finger)
-        if not (c.has_surface and f.dof == 0):  # fixed bodies only
+        if not (isinstance(c, SurfaceContact) and f.dof == 0):  # fixed bodies only
             continue
         pair = grasp.pair(k)
         g_fo = (se3.inverse(kin.g_palm_link[k] @ c.surface_pose) @ goal.object_pose

@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from dexkin._numerics import CLOSURE_TOL
 from dexkin.exceptions import ClosureError
+from dexkin.grasp.contacts import SurfaceContact
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
 from dexkin.planning.goal import Goal
@@ -234,7 +235,7 @@ def verify_plan(grasp: Grasp, state: GraspState, plan: Plan, *, refine: int = 2,
             c_err.append(e)
             if e > tol.contact * L:
                 reasons.append(f"contact {k} α_o error {e:.3g} > {tol.contact:g}·L")
-        if a_f is None or not c.has_surface:
+        if a_f is None or not isinstance(c, SurfaceContact):
             f_err.append(None)
         else:
             fs = grasp.pair(k).finger_surface

@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.fingers import SerialChain
-from dexkin.grasp import Grasp, GraspState
+from dexkin.grasp import Grasp, GraspState, SurfaceContact
 from dexkin.lie import se3
 from dexkin.viz._backend import new_figure, require_matplotlib
 from dexkin.viz.geometry import (
@@ -146,7 +146,7 @@ def make_bodies(grasp: Grasp, object_points: F, finger_points: Sequence[F],
     finger_index = {f.name: i for i, f in enumerate(grasp.fingers)}
     seen: set[tuple[str, object, int, bytes]] = set()
     for k, c in enumerate(grasp.contacts):
-        if c.surface is None:
+        if not isinstance(c, SurfaceContact):
             continue
         key = (c.finger, c.link, id(c.surface), np.asarray(c.surface_pose).tobytes())
         if key in seen:
@@ -523,7 +523,7 @@ def plot_grasp(grasp: Grasp, state: GraspState, *, velocities: ArrayLike | None 
 def link_radius(grasp: Grasp, scale: float) -> float:
     """Capsule radius: :data:`LINK_FRACTION` of the scene, at most half the smallest fingertip."""
     r = LINK_FRACTION * scale
-    tips = [c.surface.length_scale for c in grasp.contacts if c.surface is not None]
+    tips = [c.surface.length_scale for c in grasp.contacts if isinstance(c, SurfaceContact)]
     return min([r, *(0.5 * t for t in tips)])
 
 
@@ -539,7 +539,8 @@ def describe_grasp(grasp: Grasp) -> str:
 def surface_lengths(grasp: Grasp) -> list[float]:
     """2 × length scale of each bounded surface (unbounded ones are sized by the scene)."""
     out = []
-    surfaces = [grasp.object_surface] + [c.surface for c in grasp.contacts]
+    surfaces = [grasp.object_surface] + [c.surface for c in grasp.contacts
+                                         if isinstance(c, SurfaceContact)]
     for s in surfaces:
         if s is None:
             continue
