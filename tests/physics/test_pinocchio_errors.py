@@ -26,7 +26,7 @@ def test_unknown_frames_and_joints_are_lookup_errors() -> None:
     from dexkin.physics.pinocchio import _PinHand
 
     hand = _PinHand(load_urdf("dexkin:three_finger"))
-    with pytest.raises(LookupError, match="Pinocchio's model of .* has no frame 'nowhere'"):
+    with pytest.raises(LookupError, match=r"Pinocchio's model of .* has no frame 'nowhere'"):
         hand.frame("nowhere")
-    with pytest.raises(NotFoundError, match="Pinocchio's model of .* has no joint 'nothing'"):
+    with pytest.raises(NotFoundError, match=r"Pinocchio's model of .* has no joint 'nothing'"):
         hand.joint("nothing")
