@@ -220,3 +220,32 @@ def test_accessors_agree_with_geometry(surfaces, case):
     np.testing.assert_array_equal(g[:3, 3], geo.point)
     np.testing.assert_array_equal(g[3], [0, 0, 0, 1])
 
+
+
+# --------------------------------------------------------------------------- the check flag
+@pytest.mark.parametrize("case", CASES, ids=CASE_IDS)
+def test_unchecked_geometry_is_the_same_formula(surfaces, case):
+    """``geometry(α, check=False)`` (the lean path of the batched grasp kinematics) gives the
+    numbers of the validated call to the last bit, over a batch of the case's points."""
+    from dexkin.surfaces.base import frame_pose
+    from dexkin.lie import se3
+
+    s = surfaces[case.name]
+    alpha = np.array([p for c, p in CASE_POINTS if c.name == case.name])
+    checked, lean = s.geometry(alpha), s.geometry(alpha, check=False)
+    for a, b in zip(checked, lean, strict=True):
+        assert a.shape == b.shape and a.tobytes() == b.tobytes()
+    assert frame_pose(lean.frame, lean.point).tobytes() == se3.from_rotation_translation(
+        lean.frame, lean.point).tobytes()
+
+
+def test_unchecked_geometry_skips_the_domain_check():
+    from dexkin.exceptions import ChartDomainError
+
+    s = Sphere(0.5)
+    alpha = np.array([[1.5707963, 0.2], [0.3, 0.1]])  # the first inside the pole's margin
+    with pytest.raises(ChartDomainError, match=r"alpha = \[1.5707963, 0.2\] at batch index \(0,\)"):
+        s.geometry(alpha)
+    geo = s.geometry(alpha, check=False)
+    assert np.all(np.isfinite(geo.metric))
+    np.testing.assert_allclose(geo.metric[1], s.geometry(alpha[1]).metric, rtol=0, atol=0)

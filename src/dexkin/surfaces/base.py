@@ -30,11 +30,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CHART_SINGULAR_MARGIN, CONTACT_NEWTON_MAXITER
-from dexkin._validation import as_float, as_float_array, cross, first_index, guard_numerics
+from dexkin._validation import (
+    as_float,
+    as_float_array,
+    call_guarded,
+    cross,
+    first_index,
+    guard_numerics,
+)
 from dexkin.exceptions import ChartDomainError, ContactLocationError
 
 __all__ = ["QUARTER_TURN_X", "SYMMETRY_TOL", "ChartDomain", "Derivatives", "RotatedChart",
-           "Surface", "SurfaceGeometry", "TransformedSurface"]
+           "Surface", "SurfaceGeometry", "TransformedSurface", "frame_pose",
+           "gauss_frame_geometry"]
 
 F = NDArray[np.float64]
 
@@ -199,6 +207,15 @@ class Surface(ABC):
     def length_scale(self) -> float:
         """A characteristic length (for relative tolerances and curvature scales)."""
 
+    def kernel_chart(self) -> tuple[str, tuple[float, float, float]] | None:
+        """The closed-form chart the compiled kernel evaluates for this surface, if any.
+
+        ``(name, params)`` with a chart name of ``dexkin.fast.kernels.constants.CHART_CODES``
+        and its three parameters; None (this default) when the kernel has no closed form for
+        the surface: a grasp with it then runs on the NumPy path of :mod:`dexkin.fast`.
+        """
+        return None
+
     # ----------------------------------------------------------------- validation
     def check_alpha(self, alpha: ArrayLike, name: str = "alpha") -> F:
         """Validate surface coordinates: shape ``(..., 2)``, finite, inside :attr:`domain`.
@@ -226,17 +243,27 @@ class Surface(ABC):
         """``c(α)``, ``(..., 2) -> (..., 3)``."""
         return self.derivatives(self.check_alpha(alpha)).c
 
-    @guard_numerics
-    def geometry(self, alpha: ArrayLike, name: str = "alpha") -> SurfaceGeometry:
+    def geometry(self, alpha: ArrayLike, name: str = "alpha", *,
+                 check: bool = True) -> SurfaceGeometry:
         """Gauss frame, M, K, T at ``alpha (..., 2)`` (see module docstring for definitions).
 
         Args:
             alpha: ``(..., 2)`` chart coordinates.
             name: how ``alpha`` is called in error messages.
+            check: validate ``alpha`` (shape, finiteness, the chart's domain) and refuse points
+                where the chart is singular, under the numeric guard of the public API.  False
+                is the lean path for callers that built ``alpha`` themselves (a float64
+                ``(..., 2)`` array): the same formulas, no checks (a bad point gives NaN or inf).
 
         Raises:
-            ChartDomainError: outside the domain, or where ``c_u × c_v`` vanishes.
+            ChartDomainError: (check) outside the domain, or where ``c_u × c_v`` vanishes.
         """
+        if not check:
+            a = np.asarray(alpha, dtype=np.float64)
+            return gauss_frame_geometry(self.derivatives(a), a.shape[:-1])
+        return call_guarded("Surface.geometry", self._checked_geometry, alpha, name)
+
+    def _checked_geometry(self, alpha: ArrayLike, name: str) -> SurfaceGeometry:
         a = self.check_alpha(alpha, name)
         d = self.derivatives(a)
         return _geometry_from_derivatives(d, self, a)
@@ -273,7 +300,7 @@ class Surface(ABC):
         ``(..., 2) -> (..., 4, 4)``.
         """
         geo = self.geometry(alpha)
-        return _pose(geo.frame, geo.point)
+        return frame_pose(geo.frame, geo.point)
 
     # ----------------------------------------------------------------- inverse chart
     @guard_numerics
@@ -617,7 +644,13 @@ def _ellipsoid_axes(surface: Surface) -> F | None:
     return None
 
 
-def _pose(frame: F, point: F) -> F:
+def frame_pose(frame: F, point: F) -> F:
+    """The pose ``(frame, point)`` ``(..., 4, 4)`` of a Gauss frame (no validation).
+
+    Args:
+        frame: ``(..., 3, 3)`` the frame's axes (columns x, y, z).
+        point: ``(..., 3)`` its origin.
+    """
     g = np.zeros(frame.shape[:-2] + (4, 4))
     g[..., :3, :3] = frame
     g[..., :3, 3] = point
@@ -630,10 +663,9 @@ def _dot(a: F, b: F) -> F:
 
 
 def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> SurfaceGeometry:
-    """The general (non-orthogonal) Gauss frame, M, K, T from the chart's derivatives."""
+    """:func:`gauss_frame_geometry`, refusing points where the chart is singular."""
     nu = np.linalg.norm(d.c_u, axis=-1)
-    n = cross(d.c_u, d.c_v)
-    nn = np.linalg.norm(n, axis=-1)
+    nn = np.linalg.norm(cross(d.c_u, d.c_v), axis=-1)
     scale = surface.length_scale
     bad = (nu < CHART_SINGULAR_MARGIN * scale) | (nn < CHART_SINGULAR_MARGIN * scale**2)
     if np.any(bad):
@@ -643,10 +675,26 @@ def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> Su
             f"{idx}): ‖c_u‖ = {float(nu[idx]):.3g}, ‖c_u × c_v‖ = {float(nn[idx]):.3g}; "
             "use another chart there (Surface.second_chart)"
         )
+    return gauss_frame_geometry(d, alpha.shape[:-1])
+
+
+def gauss_frame_geometry(d: Derivatives, batch: tuple[int, ...]) -> SurfaceGeometry:
+    """The general (non-orthogonal) Gauss frame, M, K, T from the chart's derivatives.
+
+    The one implementation of the formulas of the module docstring (no checks: a singular
+    point gives inf or NaN); :meth:`Surface.geometry` calls it.
+
+    Args:
+        d: the chart and its partials at α, each ``(*batch, 3)``.
+        batch: the batch axes of α.
+    """
+    nu = np.linalg.norm(d.c_u, axis=-1)
+    n = cross(d.c_u, d.c_v)
+    nn = np.linalg.norm(n, axis=-1)
     x = d.c_u / nu[..., None]
     z = n / nn[..., None]
     y = cross(z, x)
-    M = np.zeros(alpha.shape[:-1] + (2, 2))
+    M = np.zeros(batch + (2, 2))
     M[..., 0, 0] = nu
     M[..., 0, 1] = _dot(x, d.c_v)
     M[..., 1, 1] = _dot(y, d.c_v)
