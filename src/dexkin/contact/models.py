@@ -25,22 +25,32 @@ singular.  ``sliding`` and user models built with
 
 Add a model by subclassing :class:`ContactModel` or with :meth:`ContactModel.from_free_velocities`,
 and make it known by name with :func:`register_contact_model`.
+
+Each model computes J_gc from the contact geometry in one place,
+:meth:`ContactModel.jacobian_from_geometry` (batched over any leading axes);
+:meth:`ContactModel.jacobian` evaluates the pair's geometry and calls it, and the batched grasp
+kinematics (:mod:`dexkin.grasp.batched`) calls it on many contacts at once.  The class attribute
+:attr:`ContactModel.jgc_kind` names the formula (the compiled kernel of :mod:`dexkin.fast`
+evaluates the built-in ones); a subclass that overrides ``jacobian`` or
+``jacobian_from_geometry`` without declaring its own ``jgc_kind`` is ``"custom"``.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array, broadcast_batch, guard_numerics
-from dexkin.contact.montana import montana_matrix
-from dexkin.contact.pair import ContactPair
-from dexkin.exceptions import DexkinError
+from dexkin.contact.montana import montana_matrix, montana_matrix_from_geometry
+from dexkin.contact.pair import ContactGeometry, ContactPair
+from dexkin.exceptions import ArgumentError, NotFoundError
 
 __all__ = [
     "CONTACT_MODELS",
+    "JGC_KINDS",
     "VELOCITY_COMPONENTS",
     "ContactModel",
     "FixedContact",
@@ -52,6 +62,7 @@ __all__ = [
     "Sliding",
     "SoftFinger",
     "VelocityConstraintModel",
+    "JgcKind",
     "get_contact_model",
     "register_contact_model",
 ]
@@ -60,6 +71,15 @@ F = NDArray[np.float64]
 
 #: Names of the components of V_c, in order.
 VELOCITY_COMPONENTS: tuple[str, ...] = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+#: How a model computes J_gc (:attr:`ContactModel.jgc_kind`): ``pure_rolling`` (eq. 2),
+#: ``rolling`` (eq. 2 and the spin column), ``identity`` (I₅), ``empty`` (no columns),
+#: ``montana`` (columns of Montana's matrix) or ``custom`` (the model's own ``jacobian``).
+JgcKind = Literal["pure_rolling", "rolling", "identity", "empty", "montana", "custom"]
+
+#: The J_gc kinds in code order (a kind's code is its index; dexkin.grasp.layout).
+JGC_KINDS: tuple[JgcKind, ...] = ("pure_rolling", "rolling", "identity", "empty", "montana",
+                                  "custom")
 
 
 class ContactModel(ABC):
@@ -74,6 +94,15 @@ class ContactModel(ABC):
     name: str = ""
     parameter_names: tuple[str, ...] = ()
     free_velocities: tuple[str, ...] = ()
+    #: The formula of J_gc (:data:`JgcKind`); ``"custom"`` for a model with its own jacobian.
+    jgc_kind: ClassVar[JgcKind] = "custom"
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        # A subclass with its own J_gc is "custom" unless it says which formula it is.
+        overrides = "jacobian" in cls.__dict__ or "jacobian_from_geometry" in cls.__dict__
+        if overrides and "jgc_kind" not in cls.__dict__:
+            cls.jgc_kind = "custom"
 
     @property
     def dim(self) -> int:
@@ -83,6 +112,18 @@ class ContactModel(ABC):
     @abstractmethod
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """``J_gc(η)`` ``(..., 5, dim)``."""
+
+    def jacobian_from_geometry(self, cg: ContactGeometry, pair: ContactPair | None) -> F:
+        """``J_gc`` ``(..., 5, dim)`` from the contact geometry ``cg`` (at ``cg.eta``).
+
+        The built-in models compute it from ``cg`` alone (``pair`` may be None, except for
+        ``montana`` models, whose singularity test uses the pair's length scales); this
+        default, for models with their own :meth:`jacobian`, calls ``jacobian(pair, cg.eta)``.
+        """
+        if pair is None:
+            raise ArgumentError(f"{self!r}: a custom contact model's J_gc needs the contact "
+                                "pair")
+        return self.jacobian(pair, cg.eta)
 
     @guard_numerics
     def eta_dot(self, pair: ContactPair, eta: ArrayLike, eta_gc: ArrayLike) -> F:
@@ -116,11 +157,15 @@ class PureRolling(ContactModel):
     name = "pure_rolling"
     parameter_names: tuple[str, ...] = ("du_o", "dv_o")
     free_velocities: tuple[str, ...] = ("wx", "wy")
+    jgc_kind: ClassVar[JgcKind] = "pure_rolling"
 
     @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
-        """``[I; M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]``."""
-        cg = pair.geometry(eta)
+        """``[I; M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]`` (:meth:`jacobian_from_geometry`)."""
+        return self.jacobian_from_geometry(pair.geometry(eta), pair)
+
+    def jacobian_from_geometry(self, cg: ContactGeometry, pair: ContactPair | None = None) -> F:
+        """``[I; M_f⁻¹ R_ψ M_o; (T_f R_ψ + T_o) M_o]`` ``(..., 5, 2)`` (eq. 2)."""
         Mo = cg.obj.metric
         J = np.zeros(cg.eta.shape[:-1] + (5, 2))
         J[..., 0:2, :] = np.eye(2)
@@ -136,11 +181,11 @@ class Rolling(PureRolling):
     name = "rolling"
     parameter_names: tuple[str, ...] = ("du_o", "dv_o", "wz")
     free_velocities: tuple[str, ...] = ("wx", "wy", "wz")
+    jgc_kind: ClassVar[JgcKind] = "rolling"
 
-    @guard_numerics
-    def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
-        """Pure rolling's columns plus ``e_5`` for the spin."""
-        Jp = super().jacobian(pair, eta)
+    def jacobian_from_geometry(self, cg: ContactGeometry, pair: ContactPair | None = None) -> F:
+        """Pure rolling's columns plus ``e_5`` for the spin, ``(..., 5, 3)``."""
+        Jp = super().jacobian_from_geometry(cg, pair)
         J = np.zeros(Jp.shape[:-1] + (3,))
         J[..., :2] = Jp
         J[..., 4, 2] = 1.0
@@ -165,13 +210,17 @@ class GeneralContact(ContactModel):
     name = "general"
     parameter_names = ("du_o", "dv_o", "du_f", "dv_f", "dpsi")
     free_velocities = ("vx", "vy", "wx", "wy", "wz")
+    jgc_kind: ClassVar[JgcKind] = "identity"
 
     @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
-        """``I₅`` broadcast over the batch."""
+        """``I₅`` broadcast over the batch (the coordinates validated against the charts)."""
         e = as_float_array(eta, (5,), "eta")
-        pair.geometry(e)  # validate the coordinates against the charts
-        return np.broadcast_to(np.eye(5), e.shape[:-1] + (5, 5)).copy()
+        return self.jacobian_from_geometry(pair.geometry(e), pair)
+
+    def jacobian_from_geometry(self, cg: ContactGeometry, pair: ContactPair | None = None) -> F:
+        """``I₅`` ``(..., 5, 5)``."""
+        return np.broadcast_to(np.eye(5), cg.eta.shape[:-1] + (5, 5)).copy()
 
 
 class Frictionless(GeneralContact):
@@ -186,12 +235,17 @@ class FixedContact(ContactModel):
     name = "fixed"
     parameter_names = ()
     free_velocities = ()
+    jgc_kind: ClassVar[JgcKind] = "empty"
 
     @guard_numerics
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
-        """An empty ``(..., 5, 0)`` array."""
+        """An empty ``(..., 5, 0)`` array (η needs no geometry here: only its shape is checked)."""
         e = as_float_array(eta, (5,), "eta")
         return np.zeros(e.shape[:-1] + (5, 0))
+
+    def jacobian_from_geometry(self, cg: ContactGeometry, pair: ContactPair | None = None) -> F:
+        """An empty ``(..., 5, 0)`` array."""
+        return np.zeros(cg.eta.shape[:-1] + (5, 0))
 
 
 class VelocityConstraintModel(ContactModel):
@@ -202,16 +256,18 @@ class VelocityConstraintModel(ContactModel):
         free: V_c components left free, a subset of ``("vx", "vy", "wx", "wy", "wz")``.
     """
 
+    jgc_kind: ClassVar[JgcKind] = "montana"
+
     def __init__(self, name: str, free: tuple[str, ...]) -> None:
         allowed = ("vx", "vy", "wx", "wy", "wz")
         if not isinstance(name, str) or not name:
-            raise DexkinError(f"a contact model's name must be a non-empty string; got {name!r}")
+            raise ArgumentError(f"a contact model's name must be a non-empty string; got {name!r}")
         if isinstance(free, str) or not isinstance(free, (tuple, list)):
-            raise DexkinError(f"free velocity components must be a tuple of names from "
+            raise ArgumentError(f"free velocity components must be a tuple of names from "
                               f"{allowed}; got {free!r:.80}")
         bad = [f for f in free if not isinstance(f, str) or f not in allowed]
         if bad or len(set(free)) != len(free):
-            raise DexkinError(
+            raise ArgumentError(
                 f"free velocity components must be distinct names from {allowed}; got {free!r}")
         self.name = str(name)
         self.free_velocities = tuple(free)
@@ -222,6 +278,18 @@ class VelocityConstraintModel(ContactModel):
     def jacobian(self, pair: ContactPair, eta: ArrayLike) -> F:
         """Columns of Montana's matrix for the free components."""
         return montana_matrix(pair, eta)[..., :, self._cols]
+
+    def jacobian_from_geometry(self, cg: ContactGeometry, pair: ContactPair | None) -> F:
+        """Columns of Montana's matrix (from ``cg``) for the free components.
+
+        Raises:
+            ArgumentError: ``pair`` is None (the singularity test needs its length scales).
+            SingularContactError: where Montana's equations are singular.
+        """
+        if pair is None:
+            raise ArgumentError(f"{self!r}: Montana's J_gc needs the contact pair (its length "
+                                "scales set the singularity test)")
+        return montana_matrix_from_geometry(pair, cg)[..., :, self._cols]
 
 
 class Sliding(VelocityConstraintModel):
@@ -239,13 +307,14 @@ def register_contact_model(model: ContactModel, *, replace: bool = False) -> Non
     """Make ``model`` known to :func:`get_contact_model` by its name.
 
     Raises:
-        DexkinError: when the name is taken and ``replace`` is False.
+        ArgumentError: when the name is taken and ``replace`` is False, or ``model`` is not a
+            ContactModel.
     """
     if not isinstance(model, ContactModel):
-        raise DexkinError(f"register_contact_model needs a ContactModel; got "
+        raise ArgumentError(f"register_contact_model needs a ContactModel; got "
                           f"{type(model).__name__}")
     if model.name in CONTACT_MODELS and not replace:
-        raise DexkinError(f"a contact model named {model.name!r} exists; pass replace=True")
+        raise ArgumentError(f"a contact model named {model.name!r} exists; pass replace=True")
     CONTACT_MODELS[model.name] = model
 
 
@@ -253,18 +322,19 @@ def get_contact_model(name: str | ContactModel) -> ContactModel:
     """The model of that name (a model is returned as is).
 
     Raises:
-        DexkinError: for an unknown name, listing the known ones.
+        NotFoundError: for an unknown name, listing the known ones.
+        ArgumentError: for something that is neither a name nor a model.
     """
     if isinstance(name, ContactModel):
         return name
     if not isinstance(name, str):
-        raise DexkinError(f"a contact model is a ContactModel or one of the names "
+        raise ArgumentError(f"a contact model is a ContactModel or one of the names "
                           f"{', '.join(sorted(CONTACT_MODELS))}; got {type(name).__name__} "
                           f"{name!r:.80}")
     try:
         return CONTACT_MODELS[name]
     except KeyError:
-        raise DexkinError(
+        raise NotFoundError(
             f"unknown contact model {name!r}; known models: {', '.join(sorted(CONTACT_MODELS))}"
         ) from None
 

@@ -36,8 +36,7 @@ from dexkin._validation import (
     first_index,
     guard_numerics,
 )
-from dexkin.contact.coordinates import pose_cf_co
-from dexkin.contact.pair import ContactGeometry, ContactPair
+from dexkin.contact.pair import ContactGeometry, ContactPair, g_cf_co
 from dexkin.exceptions import SingularContactError
 from dexkin.lie import se3
 from dexkin.surfaces.base import SurfaceGeometry
@@ -45,9 +44,11 @@ from dexkin.surfaces.base import SurfaceGeometry
 __all__ = [
     "MontanaSolution",
     "contact_jacobian",
+    "contact_jacobian_from_geometry",
     "contact_velocity",
     "montana",
     "montana_matrix",
+    "montana_matrix_from_geometry",
     "relative_velocity",
     "relative_velocity_matrix",
 ]
@@ -59,7 +60,11 @@ _QUARTER = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
 def _frame_velocity_map(geo: SurfaceGeometry) -> F:
-    """Γ(α) ``(..., 6, 2)``: body velocity of the Gauss frame per unit α̇ (base module doc)."""
+    """Γ(α) ``(..., 6, 2)``: body velocity of the Gauss frame per unit α̇ (base module doc).
+
+    ``(v, ω) = (M α̇, 0; −(K M α̇)_y, (K M α̇)_x, T M α̇)`` — the one definition, used by J_c
+    here and by every batched caller (dexkin.grasp.batched, dexkin.fast).
+    """
     KM = geo.curvature @ geo.metric
     TM = np.einsum("...i,...ij->...j", geo.torsion, geo.metric)
     G = np.zeros(geo.metric.shape[:-2] + (6, 2))
@@ -79,12 +84,17 @@ def contact_jacobian(pair: ContactPair, eta: ArrayLike) -> F:
     g_{c_o c_f}`` and Γ the body velocity of a Gauss frame per unit α̇.
     """
     cg = pair.geometry(eta)
-    return _contact_jacobian(cg)
+    return contact_jacobian_from_geometry(cg)
 
 
-def _contact_jacobian(cg: ContactGeometry) -> F:
+def contact_jacobian_from_geometry(cg: ContactGeometry) -> F:
+    """J_c (eq. 4) ``(..., 6, 5)`` from a (batched) :class:`ContactGeometry` (no validation).
+
+    The formula of :func:`contact_jacobian`; the batched grasp kinematics calls it on the
+    geometry of all contacts at once.
+    """
     Ad_oco = se3.adjoint(cg.g_o_co)
-    Ad_ocf = se3.adjoint(cg.g_o_co @ pose_cf_co(cg.eta[..., 4]))
+    Ad_ocf = se3.adjoint(cg.g_o_co @ g_cf_co(cg.R_psi))
     J = np.zeros(cg.eta.shape[:-1] + (6, 5))
     J[..., :, 0:2] = -Ad_oco @ _frame_velocity_map(cg.obj)
     J[..., :, 2:4] = Ad_ocf @ _frame_velocity_map(cg.fin)
@@ -162,6 +172,16 @@ def montana_matrix(pair: ContactPair, eta: ArrayLike, *,
     tol = as_float(singular_tol, "singular_tol", nonnegative=True)
     cg = pair.geometry(eta)
     return _montana_matrix(pair, cg, tol)[0]
+
+
+def montana_matrix_from_geometry(pair: ContactPair, cg: ContactGeometry, *,
+                                 singular_tol: float = MONTANA_SINGULAR_TOL) -> F:
+    """:func:`montana_matrix` ``(..., 5, 6)`` from the contact geometry ``cg`` of ``pair``.
+
+    Raises:
+        SingularContactError: as :func:`montana_matrix`.
+    """
+    return _montana_matrix(pair, cg, singular_tol)[0]
 
 
 def _montana_matrix(pair: ContactPair, cg: ContactGeometry, singular_tol: float) -> tuple[F, F]:

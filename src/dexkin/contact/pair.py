@@ -15,12 +15,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array, guard_numerics
-from dexkin.contact.coordinates import R_psi, pose_cf_co, split_eta
-from dexkin.exceptions import DexkinError
+from dexkin.contact.coordinates import R_psi, split_eta
+from dexkin.exceptions import ArgumentError
 from dexkin.lie import se3
-from dexkin.surfaces.base import Surface, SurfaceGeometry
+from dexkin.surfaces.base import Surface, SurfaceGeometry, frame_pose
 
-__all__ = ["ContactGeometry", "ContactPair"]
+__all__ = ["ContactGeometry", "ContactPair", "contact_geometry", "g_cf_co"]
 
 F = NDArray[np.float64]
 
@@ -49,6 +49,41 @@ class ContactGeometry(NamedTuple):
     g_fo: F
 
 
+def contact_geometry(eta: F, obj: SurfaceGeometry, fin: SurfaceGeometry) -> ContactGeometry:
+    """The derived contact quantities from both surfaces' geometry (batched, no validation).
+
+    The one formula behind :meth:`ContactPair.geometry` and the batched grasp kinematics
+    (:mod:`dexkin.grasp.batched`), which evaluates the surfaces of many contacts at once.
+
+    Args:
+        eta: ``(..., 5)`` contact coordinates (α_o, α_f, ψ).
+        obj: the object surface's geometry at α_o, batched like ``eta[..., 0]``.
+        fin: the finger surface's geometry at α_f.
+
+    Returns:
+        The :class:`ContactGeometry` (``g_fo`` by eq. 3).
+    """
+    Rp = R_psi(eta[..., 4])
+    Kt = Rp @ obj.curvature @ Rp
+    g_o_co = frame_pose(obj.frame, obj.point)
+    g_f_cf = frame_pose(fin.frame, fin.point)
+    g_fo = g_f_cf @ g_cf_co(Rp) @ se3.inverse(g_o_co)
+    return ContactGeometry(eta, obj, fin, Rp, Kt, g_o_co, g_f_cf, g_fo)
+
+
+def g_cf_co(Rp: F) -> F:
+    """``g_{c_f c_o} = (blockdiag(R_ψ, −1), 0)`` ``(..., 4, 4)`` from ``R_ψ (..., 2, 2)``.
+
+    :func:`~dexkin.contact.coordinates.pose_cf_co` without evaluating R_ψ again (the same
+    entries: tests/contact).
+    """
+    g = np.zeros(Rp.shape[:-2] + (4, 4))
+    g[..., :2, :2] = Rp
+    g[..., 2, 2] = -1.0
+    g[..., 3, 3] = 1.0
+    return g
+
+
 #: Number of evaluations a ContactPair keeps.
 _CACHE_SIZE = 8
 
@@ -63,8 +98,6 @@ def _arrays(cg: ContactGeometry) -> list[F]:
     return out
 
 
-def _pose(frame: F, point: F) -> F:
-    return se3.from_rotation_translation(frame, point)
 
 
 @dataclass(frozen=True)
@@ -83,7 +116,7 @@ class ContactPair:
         for name in ("object_surface", "finger_surface"):
             s = getattr(self, name)
             if not isinstance(s, Surface):
-                raise DexkinError(
+                raise ArgumentError(
                     f"ContactPair.{name} must be a dexkin Surface (e.g. surfaces.Sphere(0.1)); "
                     f"got {type(s).__name__}")
 
@@ -112,12 +145,7 @@ class ContactPair:
         parts = split_eta(eta)
         obj = self.object_surface.geometry(parts.alpha_o, "alpha_o (eta[..., 0:2])")
         fin = self.finger_surface.geometry(parts.alpha_f, "alpha_f (eta[..., 2:4])")
-        Rp = R_psi(parts.psi)
-        Kt = Rp @ obj.curvature @ Rp
-        g_o_co = _pose(obj.frame, obj.point)
-        g_f_cf = _pose(fin.frame, fin.point)
-        g_fo = g_f_cf @ pose_cf_co(parts.psi) @ se3.inverse(g_o_co)
-        return ContactGeometry(eta, obj, fin, Rp, Kt, g_o_co, g_f_cf, g_fo)
+        return contact_geometry(eta, obj, fin)
 
     @guard_numerics
     def g_fo(self, eta: ArrayLike) -> F:

@@ -33,13 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import ROTATION_TOL
 from dexkin._validation import as_float_array, call_guarded
-from dexkin.contact.models import (
-    ContactModel,
-    FixedContact,
-    GeneralContact,
-    PureRolling,
-    Rolling,
-)
+from dexkin.contact.models import ContactModel
 from dexkin.contact.pair import ContactPair
 from dexkin.exceptions import MissingGeometryError, ShapeError, UnsupportedGraspError
 from dexkin.fast import _se3
@@ -162,22 +156,14 @@ def _stacked_geometry(groups: tuple[_SurfaceGroup, ...], alpha: F, check: bool,
     return out
 
 
-# J_gc kinds: the built-in models' jacobian methods, recognised by identity so that a subclass
-# overriding jacobian falls back to calling it.
+# J_gc kinds as codes: each model declares its formula (ContactModel.jgc_kind; a subclass with
+# its own jacobian is "custom" and falls back to calling it).
 _PURE, _ROLL, _GENERAL, _FIXED, _OTHER = range(5)
+_KIND_CODES = {"pure_rolling": _PURE, "rolling": _ROLL, "identity": _GENERAL, "empty": _FIXED}
 
 
 def _jgc_kind(model: ContactModel) -> int:
-    j = type(model).jacobian
-    if j is PureRolling.jacobian:
-        return _PURE
-    if j is Rolling.jacobian:
-        return _ROLL
-    if j is GeneralContact.jacobian:
-        return _GENERAL
-    if j is FixedContact.jacobian:
-        return _FIXED
-    return _OTHER
+    return _KIND_CODES.get(model.jgc_kind, _OTHER)
 
 
 def _in_domain(dom: ChartDomain, u: float, v: float) -> bool:
