@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, NoReturn
+from typing import TYPE_CHECKING, Annotated, NoReturn, TypeVar
 
 import typer
 
@@ -30,7 +30,9 @@ from dexkin._output import OutputError, check_output
 from dexkin.exceptions import DexkinError, MotionInputError
 
 if TYPE_CHECKING:
+    from dexkin.analysis.controllability import System
     from dexkin.io import Scenario
+    from dexkin.stability.closure import ConeKind
 
 #: Exit status for a bad scenario or an inconsistent grasp.
 EXIT_SCENARIO_ERROR = 2
@@ -54,8 +56,8 @@ MAX_OPTIMIZE_STEPS = 100_000
 #: (dexkin.stability.CONE_METHODS, dexkin.app.CONTROLLABILITY_SYSTEMS, dexkin.app.MEASURE_ALIASES
 #: and OPTIMIZE_MEASURES; a test keeps them equal), written out here so that the help needs no
 #: import of the library.
-CONE_CHOICES: tuple[str, ...] = ("linearized", "exact")
-SYSTEM_CHOICES: tuple[str, ...] = ("eq25", "eq26")
+CONE_CHOICES: tuple[ConeKind, ...] = ("linearized", "exact")
+SYSTEM_CHOICES: tuple[System, ...] = ("eq25", "eq26")
 MEASURE_CHOICES: tuple[str, ...] = ("eps", "epsilon", "epsilon_l1", "epsilon_linf",
                                     "wrench_volume", "sigma_min", "isotropy", "ellipsoid_volume",
                                     "margin")
@@ -144,7 +146,10 @@ def _nonnegative(text: str, option: str) -> float:
     return _real(text, option, 0.0, low_open=False)
 
 
-def _choice(text: str, option: str, choices: tuple[str, ...]) -> str:
+_Choice = TypeVar("_Choice", bound=str)
+
+
+def _choice(text: str, option: str, choices: tuple[_Choice, ...]) -> _Choice:
     """One of ``choices`` (case-insensitive); exits 2 (one line) listing them otherwise."""
     value = text.strip().lower()
     if value not in choices:
