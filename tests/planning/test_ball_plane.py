@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -125,6 +126,10 @@ def test_plan_file_round_trip_and_refusal(tmp_path) -> None:
     assert np.allclose(back.trajectory.object_pose, plan.trajectory.object_pose)
     with pytest.raises(Exception, match="refusing to overwrite"):
         plan.save(path)
+    # A plan file whose mode is not a simulate mode is refused when read (file contents are data).
+    bad = replace(plan, mode="teleport")  # type: ignore[arg-type]
+    with pytest.raises(PlanningError, match=r"the plan's mode must be one of .*got 'teleport'"):
+        Plan.load(bad.save(tmp_path / "bad.npz"))
 
 
 def test_goal_off_the_table_is_refused() -> None:

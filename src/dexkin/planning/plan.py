@@ -32,7 +32,7 @@ import math
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +41,7 @@ from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.planning.goal import Goal, PlanningError
 from dexkin.surfaces import Sphere
 from dexkin.trajectory import SimulationOptions, Trajectory, simulate
+from dexkin.trajectory.integrator import MODES, SimulationMode
 
 __all__ = ["INPUT_KINDS", "PROFILES", "Plan", "plan_inputs", "simulate_plan"]
 
@@ -68,7 +69,7 @@ class Plan:
         info: planner details (JSON-able).
     """
 
-    mode: str
+    mode: SimulationMode
     segments: tuple[tuple[float, F], ...]
     segment_duration: float
     input_kind: str
@@ -132,7 +133,10 @@ class Plan:
         if "plan" not in tr.metadata:
             raise PlanningError(f"{path} is a trajectory file without a plan")
         d = json.loads(str(tr.metadata["plan"]))
-        return cls(mode=d["mode"],
+        if d.get("mode") not in MODES:
+            raise PlanningError(f"{path}: the plan's mode must be one of {', '.join(MODES)}; got "
+                                f"{d.get('mode')!r}")
+        return cls(mode=cast(SimulationMode, d["mode"]),
                    segments=tuple((float(t), np.asarray(v, dtype=np.float64))
                                   for t, v in d["segments"]),
                    segment_duration=float(d["segment_duration"]), input_kind=d["input_kind"],
