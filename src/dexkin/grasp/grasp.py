@@ -19,12 +19,19 @@ The matrices of sections 2.2–2.3 of the paper, for m contacts and n finger vel
 * ``J_d`` ``(6 + 5m, 6 + CDOF)`` (eq. 24): ``blockdiag(I₆, J_gc1, …, J_gcm)``.
 
 Row and column order follows the order of fingers, joints and contacts given to :class:`Grasp`.
+
+The grasp is compiled once into a :class:`~dexkin.grasp.layout.GraspLayout` (``Grasp.layout``)
+and every matrix here comes from the one batched implementation over it,
+:mod:`dexkin.grasp.batched` — the same code as :class:`~dexkin.fast.CompiledGrasp`;
+:class:`GraspKinematics` is its validated front.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,12 +45,18 @@ from dexkin._validation import (
     guard_numerics,
 )
 from dexkin.contact.location import locate_contact
-from dexkin.contact.montana import contact_jacobian
 from dexkin.contact.pair import ContactPair
-from dexkin.exceptions import ClosureError, DexkinError, MissingGeometryError, ShapeError
-from dexkin.fingers import Finger, FreeFinger, SerialChain
-from dexkin.fingers.ik import inverse_kinematics
-from dexkin.grasp.contacts import GraspContact
+from dexkin.exceptions import (
+    ArgumentError,
+    ClosureError,
+    MissingGeometryError,
+    NotFoundError,
+    ShapeError,
+)
+from dexkin.fingers import Finger
+from dexkin.grasp import batched
+from dexkin.grasp.contacts import GraspContact, SurfaceContact
+from dexkin.grasp.layout import GraspLayout
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 
@@ -111,7 +124,10 @@ class Grasp:
         object_surface_pose: ``(4, 4)`` pose of the surface's frame in the object frame.
 
     Raises:
-        DexkinError: unknown finger names, bad links, surface contacts without an object surface.
+        ArgumentError: repeated finger names, no contacts, surface contacts without an object
+            surface.
+        NotFoundError: a contact naming an unknown finger.
+        ChainDefinitionError: a contact on a link its finger does not have.
     """
 
     def __init__(self, fingers: Sequence[Finger], contacts: Sequence[GraspContact],
@@ -121,10 +137,10 @@ class Grasp:
         self.contacts = tuple(contacts)
         names = [f.name for f in self.fingers]
         if len(set(names)) != len(names):
-            raise DexkinError(f"finger names must be unique; got {names}")
+            raise ArgumentError(f"finger names must be unique; got {names}")
         self._index = {n: i for i, n in enumerate(names)}
         if not self.contacts:
-            raise DexkinError("a grasp needs at least one contact")
+            raise ArgumentError("a grasp needs at least one contact")
         self.object_surface = object_surface
         self.object_surface_pose = se3.check_transform(
             np.eye(4) if object_surface_pose is None else object_surface_pose,
@@ -134,19 +150,20 @@ class Grasp:
                       for i, f in enumerate(self.fingers)}
         for k, c in enumerate(self.contacts):
             if c.finger not in self._index:
-                raise DexkinError(f"contact {k} ({c.label}) names finger {c.finger!r}; known "
-                                  f"fingers: {names}")
+                raise NotFoundError(f"contact {k} ({c.label}) names finger {c.finger!r}; known "
+                                    f"fingers: {names}")
             fin = self.fingers[self._index[c.finger]]
-            if isinstance(fin, SerialChain):
-                fin.link_frame_at_zero(c.link)  # validates the link number
-            elif c.link not in (None, 1):
-                raise DexkinError(f"contact {k} ({c.label}): a free fingertip has one link "
-                                  f"(None or 1); got link {c.link!r}")
+            fin.check_contact_link(c.link, f"contact {k} ({c.label})")
             if c.has_surface and object_surface is None:
-                raise DexkinError(f"contact {k} ({c.label}) is a surface contact but the object "
-                                  "has no surface")
+                raise ArgumentError(f"contact {k} ({c.label}) is a surface contact but the "
+                                    "object has no surface")
 
     # ------------------------------------------------------------------ sizes
+    @cached_property
+    def layout(self) -> GraspLayout:
+        """The grasp compiled into arrays (:class:`~dexkin.grasp.layout.GraspLayout`), once."""
+        return GraspLayout.from_grasp(self)
+
     @property
     def m(self) -> int:
         """Number of contacts."""
@@ -172,7 +189,7 @@ class Grasp:
         try:
             return self.fingers[self._index[name]]
         except KeyError:
-            raise DexkinError(f"no finger named {name!r}; known: {list(self._index)}") from None
+            raise NotFoundError(f"no finger named {name!r}; known: {list(self._index)}") from None
 
     def columns(self, name: str) -> slice:
         """Columns of J_f / J_h (entries of θ̇) belonging to a finger."""
@@ -182,10 +199,11 @@ class Grasp:
     def pair(self, k: int) -> ContactPair:
         """The ContactPair (object surface, finger surface) of surface contact k."""
         c = self.contacts[as_int(k, "contact index k", minimum=0, maximum=self.m - 1)]
-        if c.surface is None or self.object_surface is None:
+        if not c.has_surface or self.object_surface is None:
             raise MissingGeometryError(
                 f"contact {k} ({c.label}) is a point contact: it has no surface geometry")
-        return ContactPair(c.object_chart or self.object_surface, c.surface)
+        sc = cast(SurfaceContact, c)
+        return ContactPair(sc.object_chart or self.object_surface, sc.surface)
 
     def with_charts(self, k: int, *, object_chart: Surface | None = None,
                     finger_chart: Surface | None = None) -> Grasp:
@@ -195,7 +213,7 @@ class Grasp:
         """
         import dataclasses
 
-        c = self.contacts[k]
+        c = cast(SurfaceContact, self.contacts[k])
         new = dataclasses.replace(c, object_chart=object_chart or c.object_chart,
                                   surface=finger_chart or c.surface)
         contacts = self.contacts[:k] + (new,) + self.contacts[k + 1:]
@@ -204,7 +222,7 @@ class Grasp:
     # ------------------------------------------------------------------ states
     def _surface_g_lo(self, k: int, eta_k: F) -> F:
         """g_{l o}(η) ``(..., 4, 4)``: the object in the link frame predicted by η (eq. 3)."""
-        c = self.contacts[k]
+        c = cast(SurfaceContact, self.contacts[k])
         return c.surface_pose @ self.pair(k).g_fo(eta_k) @ se3.inverse(self.object_surface_pose)
 
     @guard_numerics
@@ -263,21 +281,16 @@ class Grasp:
             ks = [k for k, c in enumerate(self.contacts) if c.finger == fin.name and c.has_surface]
             usable = [k for k in ks if np.all(known_eta[..., k])]
             if not usable:
-                raise DexkinError(
+                raise ArgumentError(
                     f"finger {fin.name!r} has no configuration and no surface contact with a "
                     "known eta to derive it from")
             k = usable[0]
             g_lo = self._surface_g_lo(k, E[..., k, :])
             target = g_po @ se3.inverse(g_lo)  # g_p,link
-            if isinstance(fin, FreeFinger):
-                configs[i] = target
-            elif isinstance(fin, SerialChain):
-                # IK to well inside the closure tolerance (η given to ~10 digits must do).
-                configs[i] = inverse_kinematics(fin, target, link=self.contacts[k].link,
-                                                tol=0.01 * closure_tol,
-                                                raise_on_failure=True).theta
-            else:  # pragma: no cover - other finger kinds
-                raise DexkinError(f"cannot solve the configuration of finger {fin.name!r}")
+            # A pose is the configuration itself; a chain's comes from IK, to well inside the
+            # closure tolerance (η given to ~10 digits must do).
+            configs[i] = fin.config_for_link_pose(target, self.contacts[k].link,
+                                                  tol=0.01 * closure_tol)
 
         cfg_t = tuple(c for c in configs if c is not None)
         # Surface contacts whose η follows from the poses.
@@ -290,7 +303,8 @@ class Grasp:
             fin = self.fingers[self._index[c.finger]]
             g_pl = fin.forward_kinematics(cfg_t[self._index[c.finger]], c.link)
             g_lo = se3.inverse(g_pl) @ g_po
-            g_sf_so = se3.inverse(c.surface_pose) @ g_lo @ self.object_surface_pose
+            g_sf_so = (se3.inverse(cast(SurfaceContact, c).surface_pose) @ g_lo
+                       @ self.object_surface_pose)
             loc = locate_contact(self.pair(k), g_sf_so)
             scale = self.pair(k).object_surface.length_scale
             if np.any(np.abs(loc.separation) > closure_tol * scale):
@@ -312,13 +326,11 @@ class Grasp:
         return state
 
     def _check_config(self, fin: Finger, cfg: F, batch: tuple[int, ...]) -> F:
-        if isinstance(fin, FreeFinger):
-            g = se3.check_transform(cfg, f"pose of free finger {fin.name!r}")
-            broadcast_batch((g, 2), (np.zeros(batch + (4, 4)), 2), names=(fin.name, "object_pose"))
-            return g
-        th = as_float_array(cfg, (fin.dof,), f"joint angles of finger {fin.name!r}")
-        broadcast_batch((th, 1), (np.zeros(batch + (1,)), 1), names=(fin.name, "object_pose"))
-        return th
+        c = fin.check_config(cfg)
+        core = len(fin.config_shape)
+        broadcast_batch((c, core), (np.zeros(batch + (1,) * core), core),
+                        names=(fin.name, "object_pose"))
+        return c
 
     @guard_numerics
     def closure_residual(self, state: GraspState) -> F:
@@ -327,16 +339,12 @@ class Grasp:
         ``‖log(g_lo(η)⁻¹ g_lo(θ, g_po))‖`` (translation and rotation parts together) for surface
         contacts; 0 for point contacts, whose location is part of the finger.
         """
-        out = np.zeros(state.batch_shape + (self.m,))
-        for k, c in enumerate(self.contacts):
-            if not c.has_surface:
-                continue
-            fin = self.fingers[self._index[c.finger]]
-            g_pl = fin.forward_kinematics(state.finger_configs[self._index[c.finger]], c.link)
-            g_lo = se3.inverse(g_pl) @ state.object_pose
-            D = se3.inverse(self._surface_g_lo(k, state.eta[..., k, :])) @ g_lo
-            out[..., k] = np.linalg.norm(se3.log(D), axis=-1)
-        return out
+        return self._batched(state).closure_residual
+
+    def _batched(self, state: GraspState) -> batched.BatchedKinematics:
+        """The batched kinematics at ``state``, validated (``check=True``)."""
+        return batched.evaluate(self.layout, state.finger_configs, state.object_pose,
+                                state.eta, check=True)
 
     @guard_numerics
     def kinematics(self, state: GraspState) -> GraspKinematics:
@@ -347,10 +355,14 @@ class Grasp:
 class GraspKinematics:
     """The matrices of a grasp at one (batched) state.  Build with :meth:`Grasp.kinematics`.
 
+    A validated front of the batched kinematics (:mod:`dexkin.grasp.batched`): the arrays are
+    computed at construction, the matrices on first use.
+
     Attributes:
         grasp: the grasp.
         state: the state.
         g_palm_link: ``(..., m, 4, 4)`` pose of each contact's link in the palm.
+        g_link_contact: ``(..., m, 4, 4)`` each contact frame C_f in its link.
         g_link_obj: ``(..., m, 4, 4)`` the object in each contact's link frame.
         g_palm_contact: ``(..., m, 4, 4)`` each contact frame C_f in the palm (z into the object).
         J_pf: per contact, ``(..., 6, n_i)`` body Jacobian of its link.
@@ -359,45 +371,21 @@ class GraspKinematics:
     def __init__(self, grasp: Grasp, state: GraspState) -> None:
         self.grasp = grasp
         self.state = state
-        g, st = grasp, state
-        batch = st.batch_shape
-        m = g.m
-        self.g_palm_link = np.zeros(batch + (m, 4, 4))
-        self.g_link_contact = np.zeros(batch + (m, 4, 4))
-        self.J_pf: list[F] = []
-        self._J_c: list[F | None] = []
-        self._J_gc: list[F | None] = []
-        for k, c in enumerate(g.contacts):
-            i = g._index[c.finger]
-            fin = g.fingers[i]
-            cfg = st.finger_configs[i]
-            self.g_palm_link[..., k, :, :] = fin.forward_kinematics(cfg, c.link)
-            J = fin.body_jacobian(cfg, c.link)
-            self.J_pf.append(np.broadcast_to(J, batch + J.shape[-2:]))
-            if c.has_surface:
-                eta_k = st.eta[..., k, :]
-                pair = g.pair(k)
-                cg = pair.geometry(eta_k)
-                self.g_link_contact[..., k, :, :] = c.surface_pose @ cg.g_f_cf
-                # J_c of the pair maps η̇ to V^b of the object surface frame relative to the
-                # finger surface frame; in the object frame it is Ad_{g_{O S_o}} J_c.
-                Jc = se3.adjoint(g.object_surface_pose) @ contact_jacobian(pair, eta_k)
-                self._J_c.append(Jc)
-                self._J_gc.append(c.model.jacobian(pair, eta_k))
-            else:
-                self.g_link_contact[..., k, :, :] = c.frame_in_link()
-                self._J_c.append(None)
-                self._J_gc.append(None)
-        self.g_link_obj = se3.inverse(self.g_palm_link) @ st.object_pose[..., None, :, :]
-        self.g_palm_contact = self.g_palm_link @ self.g_link_contact
-        self._closure: F | None = None
+        core = grasp._batched(state)
+        self._core = core
+        self.g_palm_link = core.g_palm_link
+        self.g_link_contact = core.g_link_contact
+        self.J_pf: list[F] = list(core.J_link)
+        self.g_link_obj = core.g_link_obj
+        self.g_palm_contact = core.g_palm_contact
+        if grasp.layout.surface_contacts.size:  # J_c and J_gc at construction, as always
+            core.J_c  # noqa: B018
+            core.J_gc  # noqa: B018
 
     @property
     def closure_residual(self) -> F:
         """``(..., m)`` closure residual (5) per contact (computed on first use)."""
-        if self._closure is None:
-            self._closure = self.grasp.closure_residual(self.state)
-        return self._closure
+        return self._core.closure_residual
 
     # ------------------------------------------------------------------ contacts
     @property
@@ -411,7 +399,7 @@ class GraspKinematics:
         return -np.array(self.g_palm_contact[..., :3, 2])
 
     def _missing(self, what: str) -> None:
-        bad = [k for k, c in enumerate(self.grasp.contacts) if not c.has_surface]
+        bad = [int(k) for k in self.grasp.layout.point_contacts]
         if bad:
             labels = ", ".join(f"{k} ({self.grasp.contacts[k].label})" for k in bad)
             raise MissingGeometryError(
@@ -423,32 +411,29 @@ class GraspKinematics:
     @property
     def J_f(self) -> F:
         """``(..., 6m, n)`` eq. (10)."""
-        g = self.grasp
-        out = np.zeros(self.state.batch_shape + (6 * g.m, g.n))
-        for k, c in enumerate(g.contacts):
-            out[..., 6 * k:6 * k + 6, g._cols[c.finger]] = self.J_pf[k]
-        return out
+        return np.array(self._core.J_f)
 
     def _k(self, k: object) -> int:
         """Validate a contact index."""
         return as_int(k, "contact index k", minimum=0, maximum=self.grasp.m - 1)
+
+    def _surface(self, k: object, what: str) -> int:
+        """A validated surface-contact index (a point contact raises MissingGeometryError)."""
+        i = self._k(k)
+        if not self.grasp.contacts[i].has_surface:
+            self._missing(what)
+        return i
 
     def J_c(self, k: int) -> F:
         """``(..., 6, 5)`` J_c of contact k (eq. 4).
 
         It maps η̇_k to V^b of the object relative to the link, in the object frame.
         """
-        Jc = self._J_c[self._k(k)]
-        if Jc is None:
-            self._missing("J_c")
-        return Jc  # type: ignore[return-value]
+        return np.array(self._core.J_c_of(self._surface(k, "J_c")))
 
     def J_gc(self, k: int) -> F:
         """``(..., 5, dim_k)`` J_gc of contact k (eq. 1)."""
-        J = self._J_gc[self._k(k)]
-        if J is None:
-            self._missing("J_gc")
-        return J  # type: ignore[return-value]
+        return np.array(self._core.J_gc_of(self._surface(k, "J_gc")))
 
     def extended_jacobian(self, k: int) -> F:
         """J_k of eq. (4): ``[Ad_{g_{l o}}⁻¹ J_pl, J_c]``, ``(..., 6, n_k + 5)``."""
@@ -470,53 +455,20 @@ class GraspKinematics:
             MissingGeometryError: when a contact is a point contact.
         """
         self._missing("J_oc")
-        g = self.grasp
-        out = np.zeros(self.state.batch_shape + (6 * g.m, 6 + g.cdof))
-        Ad = se3.adjoint(self.g_link_obj)  # (..., m, 6, 6)
-        col = 6
-        for k, c in enumerate(g.contacts):
-            d = c.model.dim
-            out[..., 6 * k:6 * k + 6, 0:6] = Ad[..., k, :, :]
-            out[..., 6 * k:6 * k + 6, col:col + d] = -Ad[..., k, :, :] @ self.J_c(k) @ self.J_gc(k)
-            col += d
-        return out
+        return np.array(self._core.J_oc)
 
     @property
     def J_d(self) -> F:
         """``(..., 6 + 5m, 6 + CDOF)`` eq. (24): ``blockdiag(I₆, J_gc1, …)``."""
         self._missing("J_d")
-        g = self.grasp
-        out = np.zeros(self.state.batch_shape + (6 + 5 * g.m, 6 + g.cdof))
-        out[..., :6, :6] = np.eye(6)
-        col = 6
-        for k, c in enumerate(g.contacts):
-            d = c.model.dim
-            out[..., 6 + 5 * k:11 + 5 * k, col:col + d] = self.J_gc(k)
-            col += d
-        return out
+        return np.array(self._core.J_d)
 
     @property
     def G(self) -> F:
         """``(..., 6, Σk_i)`` grasp map (eq. 12): contact wrenches in C_f → object wrench in O."""
-        rows = self._GT_rows()
-        return np.swapaxes(np.concatenate(rows, axis=-2), -1, -2)
-
-    def _GT_rows(self) -> list[F]:
-        g_contact_obj = se3.inverse(self.g_link_contact) @ self.g_link_obj
-        Ad = se3.adjoint(g_contact_obj)
-        return [c.model.constraint_matrix() @ Ad[..., k, :, :]
-                for k, c in enumerate(self.grasp.contacts)]
+        return np.array(self._core.G)
 
     @property
     def J_h(self) -> F:
         """``(..., Σk_i, n)`` hand Jacobian (eq. 12): ``Gᵀ V^b_po = J_h θ̇``."""
-        g = self.grasp
-        dims = g.wrench_dims
-        out = np.zeros(self.state.batch_shape + (sum(dims), g.n))
-        Ad = se3.adjoint(se3.inverse(self.g_link_contact))
-        row = 0
-        for k, c in enumerate(g.contacts):
-            H = c.model.constraint_matrix()
-            out[..., row:row + dims[k], g._cols[c.finger]] = H @ Ad[..., k, :, :] @ self.J_pf[k]
-            row += dims[k]
-        return out
+        return np.array(self._core.J_h)
