@@ -227,8 +227,8 @@ def test_accessors_agree_with_geometry(surfaces, case):
 def test_unchecked_geometry_is_the_same_formula(surfaces, case):
     """``geometry(α, check=False)`` (the lean path of the batched grasp kinematics) gives the
     numbers of the validated call to the last bit, over a batch of the case's points."""
-    from dexkin.surfaces.base import frame_pose
     from dexkin.lie import se3
+    from dexkin.surfaces.base import frame_pose
 
     s = surfaces[case.name]
     alpha = np.array([p for c, p in CASE_POINTS if c.name == case.name])
@@ -249,3 +249,12 @@ def test_unchecked_geometry_skips_the_domain_check():
     geo = s.geometry(alpha, check=False)
     assert np.all(np.isfinite(geo.metric))
     np.testing.assert_allclose(geo.metric[1], s.geometry(alpha[1]).metric, rtol=0, atol=0)
+
+
+def test_value_types_and_domain_are_importable_from_base():
+    """surfaces.base re-exports what moved to surfaces.geometry and surfaces.domain."""
+    from dexkin.surfaces import base, domain, geometry
+
+    for name in ("Derivatives", "SurfaceGeometry", "frame_pose", "gauss_frame_geometry"):
+        assert getattr(base, name) is getattr(geometry, name) and name in base.__all__
+    assert base.ChartDomain is domain.ChartDomain and "ChartDomain" in base.__all__

@@ -1,21 +1,16 @@
-"""The Surface base class: a chart c(α) with its normalized Gauss frame, M, K and T.
+"""The Surface base class: a chart c(α) on a body, with its Gauss frame, M, K and T.
 
 A surface is one chart ``c : U ⊂ R² → R³``, ``α = (u, v)``, in the frame of the body that
-carries it.  From ``c`` and its first and second partial derivatives the base class computes,
-for any chart (orthogonal or not; see docs/conventions.md §3):
+carries it.  Subclasses give ``c`` and its first and second partials (:meth:`Surface.derivatives`)
+and the chart's :class:`~dexkin.surfaces.domain.ChartDomain`; :class:`Surface` computes the rest —
+the normalized Gauss frame, the metric M, the curvature form K and the torsion form T by the
+general (non-orthogonal) formulas of :mod:`dexkin.surfaces.geometry`, the contact frame poses,
+the nearest-point projection and other charts of the same surface (:meth:`Surface.rotated`,
+:meth:`Surface.second_chart`).  :class:`TransformedSurface` carries a surface by a fixed pose;
+:class:`RotatedChart` is another chart of the same point set.
 
-* the normalized Gauss frame ``[x y z]``: ``x = c_u/‖c_u‖``, ``z = c_u × c_v/‖c_u × c_v‖`` (the
-  outward normal for the built-in charts), ``y = z × x``;
-* the metric ``M``, defined by ``[x y]ᵀ dc = M dα``: ``M = [[‖c_u‖, x·c_v], [0, y·c_v]]``, upper
-  triangular and diagonal exactly when the chart is orthogonal;
-* the curvature form ``K = [x y]ᵀ [z_u z_v] M⁻¹`` (symmetric, positive for convex surfaces);
-* the torsion form ``T = yᵀ [x_u x_v] M⁻¹`` (a row, stored as shape ``(..., 2)``).
-
-With these definitions the body velocity of the Gauss frame moving along the surface at rate α̇
-is ``(v, ω) = (M α̇, 0; −(K M α̇)_y, (K M α̇)_x, T M α̇)``, which is all that Montana's equations
-use; so they hold for non-orthogonal charts too.  For orthogonal charts these reduce to the
-usual ``M = diag(‖c_u‖, ‖c_v‖)``, ``K = [x y]ᵀ[z_u/‖c_u‖, z_v/‖c_v‖]`` and
-``T = yᵀ[x_u/‖c_u‖, x_v/‖c_v‖]``.
+The value types and the domain live in :mod:`dexkin.surfaces.geometry` and
+:mod:`dexkin.surfaces.domain` and are importable from here.
 """
 
 from __future__ import annotations
@@ -23,22 +18,21 @@ from __future__ import annotations
 import math
 import weakref
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._numerics import CHART_SINGULAR_MARGIN, CONTACT_NEWTON_MAXITER
-from dexkin._validation import (
-    as_float,
-    as_float_array,
-    call_guarded,
-    cross,
-    first_index,
-    guard_numerics,
-)
+from dexkin._numerics import CONTACT_NEWTON_MAXITER
+from dexkin._validation import as_float_array, call_guarded, first_index, guard_numerics
 from dexkin.exceptions import ChartDomainError, ContactLocationError
+from dexkin.surfaces.domain import ChartDomain
+from dexkin.surfaces.geometry import (
+    Derivatives,
+    SurfaceGeometry,
+    frame_pose,
+    gauss_frame_geometry,
+    regular_geometry,
+)
 
 __all__ = ["QUARTER_TURN_X", "SYMMETRY_TOL", "ChartDomain", "Derivatives", "RotatedChart",
            "Surface", "SurfaceGeometry", "TransformedSurface", "frame_pose",
@@ -63,127 +57,6 @@ _SYMMETRY_EXTENT = 3.0
 _START_GRID = 17
 _START_CHUNK = 4096
 _START_CACHE: weakref.WeakKeyDictionary[Surface, tuple[F, F]] = weakref.WeakKeyDictionary()
-
-
-class Derivatives(NamedTuple):
-    """The chart and its partial derivatives at α, each ``(..., 3)``."""
-
-    c: F
-    c_u: F
-    c_v: F
-    c_uu: F
-    c_uv: F
-    c_vv: F
-
-
-class SurfaceGeometry(NamedTuple):
-    """Differential geometry of a surface at α (all batched over α's leading axes).
-
-    Attributes:
-        point: ``(..., 3)`` c(α), in the body frame.
-        frame: ``(..., 3, 3)`` normalized Gauss frame, columns ``x, y, z`` (z the normal).
-        metric: ``(..., 2, 2)`` M.
-        curvature: ``(..., 2, 2)`` K.
-        torsion: ``(..., 2)`` T (a 1×2 row).
-    """
-
-    point: F
-    frame: F
-    metric: F
-    curvature: F
-    torsion: F
-
-
-@dataclass(frozen=True)
-class ChartDomain:
-    """Where a chart is defined.
-
-    A periodic coordinate accepts any value (``bounds`` is then one period, used to wrap).  A
-    non-periodic coordinate must lie in its bounds; an infinite bound is no bound.  Finite bounds
-    flagged ``singular`` are singular curves of the chart (e.g. a sphere's poles): points closer
-    than ``margin`` to them are refused.
-
-    Attributes:
-        u_bounds: (low, high) for u.
-        v_bounds: (low, high) for v.
-        u_periodic: u is an angle of period ``u_bounds[1] − u_bounds[0]``.
-        v_periodic: likewise for v.
-        singular: True when the finite non-periodic bounds are singular curves of the chart.
-        margin: distance from a singular bound below which points are refused.
-    """
-
-    u_bounds: tuple[float, float] = (-math.inf, math.inf)
-    v_bounds: tuple[float, float] = (-math.inf, math.inf)
-    u_periodic: bool = False
-    v_periodic: bool = False
-    singular: bool = False
-    margin: float = CHART_SINGULAR_MARGIN
-
-    def __post_init__(self) -> None:
-        from dexkin.exceptions import ShapeError, SurfaceDefinitionError
-
-        for flag in ("u_periodic", "v_periodic", "singular"):
-            if not isinstance(getattr(self, flag), (bool, np.bool_)):
-                raise SurfaceDefinitionError(
-                    f"ChartDomain: {flag} must be True or False; got {getattr(self, flag)!r}")
-        for coord, per in (("u", self.u_periodic), ("v", self.v_periodic)):
-            try:
-                lo, hi = as_float_array(getattr(self, f"{coord}_bounds"), (2,),
-                                        f"ChartDomain: {coord}_bounds", finite=False,
-                                        batch=False).tolist()
-            except ShapeError as exc:
-                raise SurfaceDefinitionError(str(exc)) from None
-            if not lo < hi or (per and not (math.isfinite(lo) and math.isfinite(hi))):
-                raise SurfaceDefinitionError(
-                    f"ChartDomain: {coord}_bounds must have low < high (finite for a periodic "
-                    f"coordinate); got ({lo!r}, {hi!r})")
-            object.__setattr__(self, f"{coord}_bounds", (lo, hi))
-        object.__setattr__(self, "margin", as_float(self.margin, "ChartDomain: margin",
-                                                    nonnegative=True,
-                                                    error=SurfaceDefinitionError))
-
-    def describe(self) -> str:
-        """Human-readable description, used in error messages."""
-        parts = []
-        for name, b, per in (("u", self.u_bounds, self.u_periodic),
-                             ("v", self.v_bounds, self.v_periodic)):
-            if per:
-                parts.append(f"{name} periodic (period {b[1] - b[0]:.6g})")
-            elif math.isinf(b[0]) and math.isinf(b[1]):
-                parts.append(f"{name} any real")
-            else:
-                m = self.margin if self.singular else 0.0
-                parts.append(f"{b[0] + m:.9g} ≤ {name} ≤ {b[1] - m:.9g}")
-        return ", ".join(parts)
-
-    def wrap(self, alpha: F) -> F:
-        """Wrap periodic coordinates of ``alpha (..., 2)`` into their canonical period."""
-        out = np.array(as_float_array(alpha, (2,), "alpha"), copy=True)
-        for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
-            if per:
-                period = b[1] - b[0]
-                out[..., k] = (out[..., k] - b[0]) % period + b[0]
-        return out
-
-    def clamp(self, alpha: F) -> F:
-        """Clamp non-periodic coordinates into the domain (inside the margin of singular bounds)."""
-        out = np.array(as_float_array(alpha, (2,), "alpha"), copy=True)
-        m = 10 * self.margin if self.singular else 0.0
-        for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
-            if not per:
-                out[..., k] = np.clip(out[..., k], b[0] + m, b[1] - m)
-        return out
-
-    def violation(self, alpha: F) -> NDArray[np.bool_]:
-        """Boolean mask ``(...)`` of points outside the domain (or inside the margin)."""
-        alpha = as_float_array(alpha, (2,), "alpha")
-        bad = np.zeros(alpha.shape[:-1], dtype=bool)
-        m = self.margin if self.singular else 0.0
-        for k, b, per in ((0, self.u_bounds, self.u_periodic), (1, self.v_bounds, self.v_periodic)):
-            if per:
-                continue
-            bad |= (alpha[..., k] < b[0] + m) | (alpha[..., k] > b[1] - m)
-        return bad
 
 
 class Surface(ABC):
@@ -266,7 +139,7 @@ class Surface(ABC):
     def _checked_geometry(self, alpha: ArrayLike, name: str) -> SurfaceGeometry:
         a = self.check_alpha(alpha, name)
         d = self.derivatives(a)
-        return _geometry_from_derivatives(d, self, a)
+        return regular_geometry(d, self, a)
 
     @guard_numerics
     def frame(self, alpha: ArrayLike) -> F:
@@ -492,7 +365,7 @@ class Surface(ABC):
         alpha = self._sample_alphas(_SYMMETRY_SAMPLES)
         d = self.derivatives(alpha)
         try:
-            geo = _geometry_from_derivatives(d, self, alpha)
+            geo = regular_geometry(d, self, alpha)
         except ChartDomainError:
             return math.inf
         q = geo.point @ R.T
@@ -642,78 +515,3 @@ def _ellipsoid_axes(surface: Surface) -> F | None:
     if isinstance(surface, Ellipsoid) and type(surface).derivatives is Ellipsoid.derivatives:
         return np.array([surface.a, surface.b, surface.c], dtype=np.float64)
     return None
-
-
-def frame_pose(frame: F, point: F) -> F:
-    """The pose ``(frame, point)`` ``(..., 4, 4)`` of a Gauss frame (no validation).
-
-    Args:
-        frame: ``(..., 3, 3)`` the frame's axes (columns x, y, z).
-        point: ``(..., 3)`` its origin.
-    """
-    g = np.zeros(frame.shape[:-2] + (4, 4))
-    g[..., :3, :3] = frame
-    g[..., :3, 3] = point
-    g[..., 3, 3] = 1.0
-    return g
-
-
-def _dot(a: F, b: F) -> F:
-    return np.einsum("...k,...k->...", a, b)
-
-
-def _geometry_from_derivatives(d: Derivatives, surface: Surface, alpha: F) -> SurfaceGeometry:
-    """:func:`gauss_frame_geometry`, refusing points where the chart is singular."""
-    nu = np.linalg.norm(d.c_u, axis=-1)
-    nn = np.linalg.norm(cross(d.c_u, d.c_v), axis=-1)
-    scale = surface.length_scale
-    bad = (nu < CHART_SINGULAR_MARGIN * scale) | (nn < CHART_SINGULAR_MARGIN * scale**2)
-    if np.any(bad):
-        idx = first_index(bad)
-        raise ChartDomainError(
-            f"the chart of {surface!r} is singular at alpha = {alpha[idx].tolist()} (batch index "
-            f"{idx}): ‖c_u‖ = {float(nu[idx]):.3g}, ‖c_u × c_v‖ = {float(nn[idx]):.3g}; "
-            "use another chart there (Surface.second_chart)"
-        )
-    return gauss_frame_geometry(d, alpha.shape[:-1])
-
-
-def gauss_frame_geometry(d: Derivatives, batch: tuple[int, ...]) -> SurfaceGeometry:
-    """The general (non-orthogonal) Gauss frame, M, K, T from the chart's derivatives.
-
-    The one implementation of the formulas of the module docstring (no checks: a singular
-    point gives inf or NaN); :meth:`Surface.geometry` calls it.
-
-    Args:
-        d: the chart and its partials at α, each ``(*batch, 3)``.
-        batch: the batch axes of α.
-    """
-    nu = np.linalg.norm(d.c_u, axis=-1)
-    n = cross(d.c_u, d.c_v)
-    nn = np.linalg.norm(n, axis=-1)
-    x = d.c_u / nu[..., None]
-    z = n / nn[..., None]
-    y = cross(z, x)
-    M = np.zeros(batch + (2, 2))
-    M[..., 0, 0] = nu
-    M[..., 0, 1] = _dot(x, d.c_v)
-    M[..., 1, 1] = _dot(y, d.c_v)
-    Minv = np.zeros_like(M)
-    Minv[..., 0, 0] = 1.0 / M[..., 0, 0]
-    Minv[..., 1, 1] = 1.0 / M[..., 1, 1]
-    Minv[..., 0, 1] = -M[..., 0, 1] / (M[..., 0, 0] * M[..., 1, 1])
-    # Derivatives of x and z (y is not needed: K and T only use x_α and z_α).
-    x_u = (d.c_uu - x * _dot(x, d.c_uu)[..., None]) / nu[..., None]
-    x_v = (d.c_uv - x * _dot(x, d.c_uv)[..., None]) / nu[..., None]
-    n_u = cross(d.c_uu, d.c_v) + cross(d.c_u, d.c_uv)
-    n_v = cross(d.c_uv, d.c_v) + cross(d.c_u, d.c_vv)
-    z_u = (n_u - z * _dot(z, n_u)[..., None]) / nn[..., None]
-    z_v = (n_v - z * _dot(z, n_v)[..., None]) / nn[..., None]
-    dz = np.stack([z_u, z_v], axis=-1)  # (..., 3, 2)
-    xy = np.stack([x, y], axis=-1)  # (..., 3, 2)
-    K = np.einsum("...ki,...kj->...ij", xy, dz) @ Minv
-    K = 0.5 * (K + np.swapaxes(K, -1, -2))  # symmetric in exact arithmetic
-    T = np.einsum("...k,...kj->...j", y, np.stack([x_u, x_v], axis=-1))
-    T = np.einsum("...j,...ji->...i", T, Minv)
-    frame = np.stack([x, y, z], axis=-1)
-    return SurfaceGeometry(point=d.c, frame=frame, metric=M, curvature=K, torsion=T)
