@@ -855,6 +855,14 @@ NOT_CALLED = {
     "fingers.Finger": "abstract; SerialChain's and FreeFinger's methods are called",
     "contact.ContactModel": "abstract; every built-in model's methods are called",
     "contact.ETA_SIZE": "a constant",
+    "fingers.ChainArrays": "the value type Finger.chain_arrays returns (no validation of its "
+                           "own; tests/fingers/test_chain_arrays.py)",
+    "surfaces.Param": "a scenario parameter's declaration (a name and a kind, no numbers); "
+                      "refused declarations in tests/surfaces/test_registry.py",
+    "surfaces.register_surface": "takes a surface class and names; tests/surfaces/test_registry.py",
+    "surfaces.scenario_surface": "a class decorator (names, declarations); "
+                                 "tests/surfaces/test_registry.py",
+    "surfaces.unregister_surface": "takes a name; tests/surfaces/test_registry.py",
 }
 
 
