@@ -4,14 +4,16 @@
 motion to solve for, and returns everything the controller or the sweep needs.  Two backends
 compute the same numbers:
 
-* ``"numba"`` — one compiled loop over the batch (:mod:`dexkin.fast._kernels`), used when
-  Numba is installed and the grasp fits it (ellipsoid/sphere/spheroid, plane and cylinder
-  charts, built-in contact models, one contact per finger, blocks with n_f ≤ 6 columns and
-  ``6 + CDOF ≤ 6m``);
+* ``"numba"`` — one compiled loop over the batch (:mod:`dexkin.fast.kernels`), used when
+  Numba is installed and the grasp fits it: surfaces whose
+  :meth:`~dexkin.surfaces.Surface.kernel_chart` names a closed-form chart (ellipsoid, sphere,
+  spheroid, plane, cylinder), built-in contact models, one contact per finger, blocks with
+  n_f ≤ 6 columns and ``6 + CDOF ≤ 6m``;
 * ``"numpy"`` — :meth:`CompiledGrasp.evaluate`, :func:`~dexkin.fast.analysis.analyse` and the
   batched solves, for everything else.
 
-``backend="auto"`` picks the first that applies.
+``backend="auto"`` picks the first that applies.  :func:`kernel_layout` is the one place the
+kernel's arguments are built, from the grasp's :class:`~dexkin.grasp.layout.GraspLayout`.
 """
 
 from __future__ import annotations
@@ -21,24 +23,25 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._numerics import EPS, FEASIBILITY_RTOL, RANK_RTOL
+from dexkin._numerics import FEASIBILITY_RTOL, RANK_RTOL
 from dexkin._validation import as_float_array, as_int, broadcast_batch, call_guarded
 from dexkin.analysis.instantaneous import ForwardSolution, InverseSolution
 from dexkin.analysis.kinematic import DeterminacyTest, ManipulabilityTest
 from dexkin.analysis.linalg import check_tolerance
-from dexkin.exceptions import DexkinError, ShapeError
+from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.fast.analysis import analyse, solve_forward, solve_inverse
-from dexkin.fast.compiled import (
-    _FIXED,
-    _GENERAL,
-    _PURE,
-    _ROLL,
-    CompiledGrasp,
+from dexkin.fast.compiled import CompiledGrasp
+from dexkin.fast.kernels import constants as kc
+from dexkin.fast.kernels.arguments import (
+    KernelInputs,
+    KernelLayout,
+    KernelOutputs,
+    KernelSettings,
 )
-from dexkin.surfaces import Cylinder, Ellipsoid, Plane
+from dexkin.grasp.layout import GraspLayout
 from dexkin.surfaces.base import Surface
 
-__all__ = ["FastPipeline", "PipelineResult", "numba_available", "run_pipeline"]
+__all__ = ["FastPipeline", "PipelineResult", "kernel_layout", "numba_available", "run_pipeline"]
 
 F = NDArray[np.float64]
 
@@ -78,17 +81,51 @@ class PipelineResult(NamedTuple):
     backend: str
 
 
-def _surface_code(s: Surface) -> tuple[int, list[float]] | None:
-    from dexkin.fast import _kernel_codes as kc
+def _kernel_chart(s: Surface | None) -> tuple[int, tuple[float, float, float]]:
+    """The kernel's chart code and parameters of ``s``; code −1 when it has no closed form."""
+    chart = None if s is None else s.kernel_chart()
+    if chart is None or chart[0] not in kc.CHART_CODES:
+        return -1, (0.0, 0.0, 0.0)
+    return kc.CHART_CODES[chart[0]], chart[1]
 
-    d = type(s).derivatives
-    if d is Ellipsoid.derivatives and isinstance(s, Ellipsoid):
-        return kc.ELLIPSOID, [s.a, s.b, s.c]
-    if d is Plane.derivatives and isinstance(s, Plane):
-        return kc.PLANE, [0.0, 0.0, 0.0]
-    if d is Cylinder.derivatives and isinstance(s, Cylinder):
-        return kc.CYLINDER, [s.radius, 0.0, 0.0]
-    return None
+
+def kernel_layout(layout: GraspLayout) -> KernelLayout:
+    """The kernel's constant arrays of a grasp, from its layout — the one place they are built.
+
+    Every array is a fresh writeable C-contiguous copy (the GraspLayout's are read-only; the
+    kernel is compiled for one signature, see :func:`_kernel_array`).  A surface without a
+    closed-form chart (:meth:`~dexkin.surfaces.Surface.kernel_chart`) gets chart code −1, a
+    contact model whose :attr:`~dexkin.contact.ContactModel.jgc_kind` the kernel does not
+    evaluate J_gc code −1: :meth:`FastPipeline._numba_unfit` refuses such a grasp before the
+    kernel sees it.
+    """
+    m = layout.m
+    obj = [_kernel_chart(s) for s in layout.object_charts]
+    fin = [_kernel_chart(s) for s in layout.finger_surfaces]
+    h_rows = np.zeros((m, 6), dtype=np.int64)
+    for i, h in enumerate(layout.wrench_rows):
+        h_rows[i, :len(h)] = h
+
+    def f64(a: ArrayLike) -> F:
+        return np.array(a, dtype=np.float64, order="C")
+
+    def i64(a: ArrayLike) -> NDArray[np.int64]:
+        return np.array(a, dtype=np.int64, order="C")
+
+    return KernelLayout(
+        screws=f64(layout.screws), coupling=f64(layout.coupling),
+        g0_R=f64(layout.g0[:, :3, :3]), g0_p=f64(layout.g0[:, :3, 3]),
+        base_R=f64(layout.base[:, :3, :3]), base_p=f64(layout.base[:, :3, 3]),
+        surface_R=f64(layout.surface_pose[:, :3, :3]),
+        surface_p=f64(layout.surface_pose[:, :3, 3]), Ad_os=f64(layout.Ad_object_surface),
+        obj_chart=i64([o[0] for o in obj]), obj_par=f64([o[1] for o in obj]),
+        fin_chart=i64([f[0] for f in fin]), fin_par=f64([f[1] for f in fin]),
+        jgc_kind=i64([kc.JGC_CODES.get(k, -1) for k in layout.jgc_kinds]),
+        dims=i64(layout.dims), colofs=i64([s.start for s in layout.gc_columns]),
+        h_rows=h_rows, h_count=i64([len(h) for h in layout.wrench_rows]),
+        h_ofs=i64([s.start for s in layout.wrench_columns]),
+        fcol0=i64([s.start for s in layout.finger_columns]),
+        fcol1=i64([s.stop for s in layout.finger_columns]))
 
 
 class FastPipeline:
@@ -99,7 +136,8 @@ class FastPipeline:
         backend: ``"auto"``, ``"numba"`` or ``"numpy"``.
 
     Raises:
-        DexkinError: ``backend="numba"`` when Numba is missing or the grasp does not fit it.
+        ArgumentError: an unknown backend, or ``backend="numba"`` when Numba is missing or the
+            grasp does not fit it.
     """
 
     def __init__(self, compiled: CompiledGrasp, backend: str = "auto") -> None:
@@ -107,64 +145,40 @@ class FastPipeline:
             compiled = CompiledGrasp(compiled)
         self.cg = cg = compiled
         if backend not in ("auto", "numba", "numpy"):
-            raise DexkinError(f"backend must be 'auto', 'numba' or 'numpy'; got {backend!r}")
+            raise ArgumentError(f"backend must be 'auto', 'numba' or 'numpy'; got {backend!r}")
+        self._layout: KernelLayout | None = None
         why = self._numba_unfit()
         if backend == "numba" and why:
-            raise DexkinError(f"the numba backend is not available: {why}")
+            raise ArgumentError(f"the numba backend is not available: {why}")
         self.backend = "numba" if backend != "numpy" and not why else "numpy"
-        self._consts: tuple[object, ...] = ()
         if self.backend == "numba":
             self._prepare_numba()
         self._c = 6 + cg.cdof
         self._W = int(sum(cg.wrench_dims))
 
     def _numba_unfit(self) -> str:
-        cg = self.cg
+        """Why the kernel cannot run this grasp ("" when it can; then ``self._layout`` is set)."""
+        layout = self.cg.layout
         if not numba_available():
             return "Numba is not installed (pip install numba)"
-        if not cg.block_diagonal:
+        if not layout.block_diagonal:
             return "a finger carries several contacts (J_f is not block diagonal)"
-        if any(len(c) > 6 for c in cg._cols_idx):
+        if any(s.stop - s.start > 6 for s in layout.finger_columns):
             return "a finger has more than 6 joints"
-        if 6 + cg.cdof > 6 * cg.m:
+        if 6 + layout.cdof > 6 * layout.m:
             return "6 + CDOF exceeds 6m (J_oc cannot have full column rank)"
-        if any(k not in (_PURE, _ROLL, _GENERAL, _FIXED) for k in cg._kinds):
+        lay = kernel_layout(layout)
+        if (lay.jgc_kind < 0).any():
             return "a contact model's J_gc is not built in"
-        surfs = [grp.surface for grp in cg._obj_groups + cg._fin_groups]
-        if any(_surface_code(s) is None for s in surfs):
+        if (lay.obj_chart < 0).any() or (lay.fin_chart < 0).any():
             return "a surface is not an ellipsoid, sphere, spheroid, plane or cylinder"
+        self._layout = lay
         return ""
 
     def _prepare_numba(self) -> None:
-        cg = self.cg
-        g = cg.grasp
-        m = cg.m
-        obj = [c.object_chart or g.object_surface for c in g.contacts]
-        oc = [_surface_code(s) for s in obj]  # type: ignore[arg-type]
-        fc = [_surface_code(c.surface) for c in g.contacts]  # type: ignore[arg-type]
-        okind = np.array([o[0] for o in oc], dtype=np.int64)  # type: ignore[index]
-        opar = np.array([o[1] for o in oc], dtype=np.float64)  # type: ignore[index]
-        fkind = np.array([f[0] for f in fc], dtype=np.int64)  # type: ignore[index]
-        fpar = np.array([f[1] for f in fc], dtype=np.float64)  # type: ignore[index]
-        kind_map = {_PURE: 0, _ROLL: 1, _GENERAL: 2, _FIXED: 3}
-        jkind = np.array([kind_map[k] for k in cg._kinds], dtype=np.int64)
-        dims = np.array(cg.dims, dtype=np.int64)
-        colofs = 6 + np.concatenate([[0], np.cumsum(dims)[:-1]]).astype(np.int64)
-        hcount = np.array([len(h) for h in cg._H_rows], dtype=np.int64)
-        hrows = np.zeros((m, 6), dtype=np.int64)
-        for i, h in enumerate(cg._H_rows):
-            hrows[i, :len(h)] = h
-        hofs = np.concatenate([[0], np.cumsum(hcount)[:-1]]).astype(np.int64)
-        fcol0 = np.array([s.start for s in cg.finger_columns], dtype=np.int64)
-        fcol1 = np.array([s.stop for s in cg.finger_columns], dtype=np.int64)
-        self._consts = (np.ascontiguousarray(cg._screws), np.ascontiguousarray(cg._A),
-                        cg._g0_R.copy(), cg._g0_p.copy(), cg._base_R.copy(), cg._base_p.copy(),
-                        np.ascontiguousarray(cg._sp_R), np.ascontiguousarray(cg._sp_p),
-                        np.ascontiguousarray(cg._Ad_os), okind, opar, fkind, fpar, jkind, dims,
-                        colofs, hrows, hcount, hofs, fcol0, fcol1)
-        from dexkin.fast import _kernels
+        from dexkin.fast.kernels.driver import pipeline_batch
 
-        self._kernel: Any = _kernels.pipeline_batch
+        self._kernel: Any = pipeline_batch
 
     def __call__(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike,
                  V_tilde: ArrayLike, theta_dot: ArrayLike, *, tol: float | None = None,
@@ -236,22 +250,23 @@ class FastPipeline:
                                   an.determinacy, inv, fwd, "numpy")
         th, g, e, batch = cg._inputs(theta, g_po, eta, check)
         if check:
-            for grp in cg._obj_groups:
+            for grp in cg.layout.object_groups:
                 grp.surface.check_alpha(e[:, grp.contacts, 0:2], "alpha_o (eta[..., 0:2])")
-            for grp in cg._fin_groups:
+            for grp in cg.layout.finger_groups:
                 grp.surface.check_alpha(e[:, grp.contacts, 2:4], "alpha_f (eta[..., 2:4])")
         B = th.shape[0]
         c, n, m, W = self._c, cg.n, cg.m, self._W
         Vt = _flat(V_tilde, batch, B, c)
         td = _flat(theta_dot, batch, B, n)
-        out = _Outputs(B, m, n, c, W)
-        self._kernel(_kernel_array(th), _kernel_array(g), _kernel_array(e),
-                     _kernel_array(Vt), _kernel_array(td), *self._consts,
-                     -1.0 if tol is None else float(tol), RANK_RTOL, FEASIBILITY_RTOL, EPS,
-                     int(stage), *out.arrays())
+        out = _allocate_outputs(B, m, n, c, W)
+        inp = KernelInputs(_kernel_array(th), _kernel_array(g), _kernel_array(e),
+                           _kernel_array(Vt), _kernel_array(td))
+        settings = KernelSettings(-1.0 if tol is None else float(tol), RANK_RTOL,
+                                  FEASIBILITY_RTOL, int(stage))
+        self._kernel(self._layout, inp, settings, out)
         if finite:
-            out.check_finite(Vt, td)
-        return out.result(batch, Vt, td, n, c, m)
+            _check_finite(out, Vt, td)
+        return _result(out, batch, Vt, td, n, c, m)
 
 
 def _kernel_array(a: F) -> F:
@@ -273,62 +288,51 @@ def _flat(x: ArrayLike, batch: tuple[int, ...], B: int, k: int) -> F:
     return np.ascontiguousarray(np.broadcast_to(a, batch + (k,)).reshape(B, k))
 
 
-class _Outputs:
-    """The kernel's output arrays (flat batch)."""
+def _allocate_outputs(B: int, m: int, n: int, c: int, W: int) -> KernelOutputs:
+    """The kernel's output arrays for a flat batch of B states."""
+    z: Any = np.zeros
+    # The kernel writes every entry of the four matrices (zeros included) at every stage, so
+    # they need no zero-filled allocation (that would write the ~9 KB per state twice).
+    e: Any = np.empty
+    return KernelOutputs(
+        J_oc=e((B, 6 * m, c)), J_f=e((B, 6 * m, n)), G=e((B, 6, W)), J_h=e((B, W, n)),
+        sig_f=z((B, min(6 * m, n))), rank_f=z(B, dtype=np.int64), man_res=z(B), man_thr=z(B),
+        rank_oc=z(B, dtype=np.int64), smin_oc=z(B), tol_oc=z(B), feasB=z(B, dtype=np.bool_),
+        th_inv=z((B, n)), res_inv=z(B), thr_inv=z(B), Vt_fwd=z((B, c)), res_fwd=z(B),
+        thr_fwd=z(B), per_fwd=z((B, m)), used_svd=z(B, dtype=np.bool_))
 
-    def __init__(self, B: int, m: int, n: int, c: int, W: int) -> None:
-        z: Any = np.zeros
-        # The kernel writes every entry of the four matrices (zeros included) at every stage, so
-        # they need no zero-filled allocation (that would write the ~9 KB per state twice).
-        e: Any = np.empty
-        self.J_oc, self.J_f, self.G, self.J_h = e((B, 6 * m, c)), e((B, 6 * m, n)), e((B, 6, W)), \
-            e((B, W, n))
-        self.sig_f = z((B, min(6 * m, n)))
-        self.rank_f = z(B, dtype=np.int64)
-        self.man_res, self.man_thr = z(B), z(B)
-        self.rank_oc = z(B, dtype=np.int64)
-        self.smin_oc, self.tol_oc = z(B), z(B)
-        self.feasB = z(B, dtype=np.bool_)
-        self.th_inv, self.res_inv, self.thr_inv = z((B, n)), z(B), z(B)
-        self.Vt_fwd, self.res_fwd, self.thr_fwd = z((B, c)), z(B), z(B)
-        self.per_fwd = z((B, m))
-        self.used_svd = z(B, dtype=np.bool_)
 
-    def check_finite(self, *inputs: F) -> None:
-        """Refuse NaN or inf in any float output (one pass over all of them)."""
-        floats = [a for a in self.arrays() if a.dtype == np.float64] + list(inputs)
-        if not np.isfinite(np.concatenate([a.ravel() for a in floats])).all():
-            raise ShapeError(
-                "FastPipeline gives a non-finite result: its inputs are out of the range double "
-                "precision can handle (magnitudes near 1e300?)")
+def _check_finite(out: KernelOutputs, *inputs: F) -> None:
+    """Refuse NaN or inf in any float output (one pass over all of them)."""
+    floats = [a for a in out if a.dtype == np.float64] + list(inputs)
+    if not np.isfinite(np.concatenate([a.ravel() for a in floats])).all():
+        raise ShapeError(
+            "FastPipeline gives a non-finite result: its inputs are out of the range double "
+            "precision can handle (magnitudes near 1e300?)")
 
-    def arrays(self) -> tuple[Any, ...]:
-        return (self.J_oc, self.J_f, self.G, self.J_h, self.sig_f, self.rank_f, self.man_res,
-                self.man_thr, self.rank_oc, self.smin_oc, self.tol_oc, self.feasB, self.th_inv,
-                self.res_inv, self.thr_inv, self.Vt_fwd, self.res_fwd, self.thr_fwd,
-                self.per_fwd, self.used_svd)
 
-    def result(self, batch: tuple[int, ...], Vt: Any, td: Any, n: int, c: int,
-               m: int) -> PipelineResult:
-        flat = len(batch) == 1
+def _result(out: KernelOutputs, batch: tuple[int, ...], Vt: Any, td: Any, n: int, c: int,
+            m: int) -> PipelineResult:
+    """The kernel's outputs as a :class:`PipelineResult` with the batch axes ``batch``."""
+    flat = len(batch) == 1
 
-        def r(x: Any) -> Any:
-            return x if flat else x.reshape(batch + x.shape[1:])
+    def r(x: Any) -> Any:
+        return x if flat else x.reshape(batch + x.shape[1:])
 
-        man = ManipulabilityTest(r(self.man_res <= self.man_thr), r(self.man_res),
-                                 r(self.man_thr), r(self.rank_f), r(self.sig_f))
-        det = DeterminacyTest(r(self.rank_oc == c), r(self.rank_oc), c, r(self.smin_oc),
-                              r(self.tol_oc), r(self.feasB))
-        unique_f = self.rank_f == n
-        inv = InverseSolution("dextrous", r(self.th_inv), r(Vt), r(self.res_inv <= self.thr_inv),
-                              r(self.res_inv), r(self.thr_inv), r(unique_f), np.zeros((n, 0)),
-                              np.zeros((c, 0)))
-        feas = self.res_fwd <= self.thr_fwd
-        fwd = ForwardSolution(r(self.Vt_fwd), r(feas), r(self.res_fwd), r(self.thr_fwd),
-                              r(self.per_fwd), r(np.repeat(~feas[:, None], m, axis=1)),
-                              r(self.rank_oc == c), np.zeros((c, 0)))
-        return PipelineResult(r(self.J_oc), r(self.J_f), r(self.G), r(self.J_h), man, det, inv,
-                              fwd, "numba")
+    man = ManipulabilityTest(r(out.man_res <= out.man_thr), r(out.man_res), r(out.man_thr),
+                             r(out.rank_f), r(out.sig_f))
+    det = DeterminacyTest(r(out.rank_oc == c), r(out.rank_oc), c, r(out.smin_oc),
+                          r(out.tol_oc), r(out.feasB))
+    unique_f = out.rank_f == n
+    inv = InverseSolution("dextrous", r(out.th_inv), r(Vt), r(out.res_inv <= out.thr_inv),
+                          r(out.res_inv), r(out.thr_inv), r(unique_f), np.zeros((n, 0)),
+                          np.zeros((c, 0)))
+    feas = out.res_fwd <= out.thr_fwd
+    fwd = ForwardSolution(r(out.Vt_fwd), r(feas), r(out.res_fwd), r(out.thr_fwd),
+                          r(out.per_fwd), r(np.repeat(~feas[:, None], m, axis=1)),
+                          r(out.rank_oc == c), np.zeros((c, 0)))
+    return PipelineResult(r(out.J_oc), r(out.J_f), r(out.G), r(out.J_h), man, det, inv, fwd,
+                          "numba")
 
 
 def run_pipeline(compiled: CompiledGrasp, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike,

@@ -58,6 +58,15 @@ class Cylinder(Surface):
             c_vv=zero.copy(),
         )
 
+    def kernel_chart(self) -> tuple[str, tuple[float, float, float]] | None:
+        """``("cylinder", (radius, 0, 0))``: the compiled kernel evaluates this chart (closed form).
+
+        None for a subclass with its own ``derivatives``.
+        """
+        if type(self).derivatives is not Cylinder.derivatives:
+            return None
+        return "cylinder", (self.radius, 0.0, 0.0)
+
     def _project_raw(self, P: F) -> F:
         """Closed form: (atan2(y, x), z)."""
         return np.stack([np.arctan2(P[..., 1], P[..., 0]), P[..., 2]], axis=-1)

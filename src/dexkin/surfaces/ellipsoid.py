@@ -62,6 +62,15 @@ class Ellipsoid(Surface):
             c_vv=s(-a * cu * cv, b * cu * sv, z0),
         )
 
+    def kernel_chart(self) -> tuple[str, tuple[float, float, float]] | None:
+        """``("ellipsoid", (a, b, c))``: the compiled kernel evaluates this chart in closed form.
+
+        Also for Sphere and Spheroid; None for a subclass with its own ``derivatives``.
+        """
+        if type(self).derivatives is not Ellipsoid.derivatives:
+            return None
+        return "ellipsoid", (self.a, self.b, self.c)
+
     @guard_numerics
     def angles(self, p: ArrayLike) -> F:
         """Chart angles ``(..., 2)`` of ``p (..., 3)`` scaled onto the unit sphere.

@@ -44,6 +44,15 @@ class Plane(Surface):
         cv[..., 1] = 1.0
         return Derivatives(c, cu, cv, z, z.copy(), z.copy())
 
+    def kernel_chart(self) -> tuple[str, tuple[float, float, float]] | None:
+        """``("plane", (0, 0, 0))``: the compiled kernel evaluates this chart in closed form.
+
+        None for a subclass with its own ``derivatives``.
+        """
+        if type(self).derivatives is not Plane.derivatives:
+            return None
+        return "plane", (0.0, 0.0, 0.0)
+
     def _project_raw(self, P: F) -> F:
         """Closed form: (x, y)."""
         return np.array(P[..., :2])

@@ -1,0 +1,92 @@
+"""The compiled kernel (Numba, optional): the whole pipeline for a batch of states.
+
+Imported by :mod:`dexkin.fast.pipeline` only when Numba is installed (``pip install numba``)
+and the grasp fits the kernel; it falls back to the batched NumPy path otherwise.  One call of
+:func:`dexkin.fast.kernels.driver.pipeline_batch` loops over the batch in compiled code; for
+each state it computes forward kinematics and body Jacobians, the contact geometry in closed
+form, J_c, J_gc, J_oc, J_f, G, J_h, the section 4 tests and the dextrous inverse and forward
+solves — the same numbers as the NumPy path (tested equal to 1e-10, tests/fast).
+
+Small-matrix linear algebra is written here (LAPACK's per-call overhead and Numba's small
+allocations would dominate at these sizes; LAPACK's SVD is still used near rank tolerances,
+so that those decisions are the reference path's).  Modules, in import order:
+
+* :mod:`~dexkin.fast.kernels.constants` — every tolerance and integer code (no Numba);
+* :mod:`~dexkin.fast.kernels.arguments` — the grouped arguments: :class:`KernelLayout` (the
+  grasp's constant arrays), :class:`KernelInputs`, :class:`KernelSettings`,
+  :class:`KernelOutputs` (no Numba);
+* linear algebra: :mod:`~dexkin.fast.kernels.qr` (Householder QR, reflectors, back
+  substitution), :mod:`~dexkin.fast.kernels.jacobi` (cyclic Jacobi eigenvalues),
+  :mod:`~dexkin.fast.kernels.tridiag` (tridiagonalization, Sturm counts, Laguerre /
+  bisection extremes), :mod:`~dexkin.fast.kernels.gram` (J_ocᵀ J_oc, its Cholesky factor and
+  solves) — tested against LAPACK in tests/fast/kernels;
+* :mod:`~dexkin.fast.kernels.charts` — surface chart geometry in closed form;
+* :mod:`~dexkin.fast.kernels.matrices` — J_oc, J_f, G, J_h per state;
+* :mod:`~dexkin.fast.kernels.joc` — J_oc's structured QR;
+* :mod:`~dexkin.fast.kernels.section4` — the section 4 tests; :mod:`~dexkin.fast.kernels.solves`
+  — the inverse and forward solves;
+* :mod:`~dexkin.fast.kernels.driver` — :func:`pipeline_batch`, the batch loop.
+
+The functions that take the grouped arguments and are reached only through the driver (the
+matrices, section 4, the solves, the scratch makers) are compiled with
+``no_cpython_wrapper=True``: a Python wrapper unboxing named tuples of ~90 arrays would cost ~2 s
+of compile time each, for a call that never comes from Python.  The linear algebra keeps its
+wrappers (tests/fast/kernels call it directly).
+
+Numba's on-disk cache (``@njit(cache=True)``, files ``*.nbi``/``*.nbc`` in this package's
+``__pycache__``) keys each function on its own source file only, not on those of the
+functions it calls: after an edit of, say, qr.py, the driver's cached machine code would still
+hold the old QR.  :func:`_drop_stale_cache` (run on import of this package) therefore deletes
+every cache file of the package older than its newest source file, and the next call
+recompiles.  A process that was already running during the edit can still write stale code;
+with ``NUMBA_CACHE_DIR`` set the cache is in that directory (also checked).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+__all__: list[str] = []
+
+
+def _cache_dirs(here: Path) -> list[Path]:
+    """Where Numba keeps the cache of the sources in ``here``: in the tree, or elsewhere.
+
+    With ``NUMBA_CACHE_DIR`` set, Numba's directory is ``<dir name>_<sha1 of its path>`` in it.
+    """
+    dirs = [here / "__pycache__"]
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        dirs.append(Path(user) / f"{here.name}_{hashlib.sha1(str(here).encode()).hexdigest()}")
+    return dirs
+
+
+def _drop_stale_cache(source_dir: str | None = None) -> None:
+    """Delete the Numba cache files older than the newest source (the package docstring).
+
+    Args:
+        source_dir: the directory of the sources (default: this package's).
+
+    Best effort: a file that cannot be read or removed is left (Numba then checks it as usual).
+    """
+    here = Path(os.path.abspath(source_dir or os.path.dirname(__file__)))
+    try:
+        newest = max(p.stat().st_mtime_ns for p in here.glob("*.py"))
+    except (OSError, ValueError):
+        return
+    for d in _cache_dirs(here):
+        try:
+            files = [f for f in d.iterdir() if f.suffix in (".nbi", ".nbc")]
+        except OSError:
+            continue
+        for f in files:
+            try:
+                if f.stat().st_mtime_ns < newest:
+                    f.unlink()
+            except OSError:
+                pass
+
+
+_drop_stale_cache()
