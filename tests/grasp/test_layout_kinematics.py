@@ -15,7 +15,6 @@ from dexkin.exceptions import (
     NotFoundError,
 )
 from dexkin.fast import CompiledGrasp
-from dexkin.fast.compiled import CHUNK
 from dexkin.fingers import FreeFinger
 from dexkin.grasp import Grasp, GraspState, SurfaceContact, batched
 from dexkin.lie import se3
@@ -196,22 +195,20 @@ def test_compiled_and_reference_are_one_code() -> None:
             _bits(fk.J_pf[:, k], J)
 
 
-def test_large_batches_are_evaluated_in_chunks_with_the_same_numbers() -> None:
-    g, _ = _chain_grasp()
-    full = mixed_grasp()
-    keep = [k for k, c in enumerate(full.contacts) if c.finger in ("arm", "mim")]
-    st = mixed_state(full, (CHUNK + 7,), seed=11)
-    st = GraspState(st.object_pose, st.finger_configs[:2], st.eta[:, keep])
+def test_compiled_errors_name_the_contact_and_batch_index() -> None:
+    """With check=True a chart-domain violation is the reference's message (the first contact
+    in order, the object's chart first), at the index in the caller's batch."""
+    g, st = _chain_grasp()
     cg = CompiledGrasp(g)
-    fk = cg.evaluate_state(st, check=False)
-    kin = g.kinematics(st)
-    for name in ("J_oc", "J_f", "G", "J_h", "g_palm_contact"):
-        _bits(getattr(fk, name), getattr(kin, name))
     th, g_po, eta = cg.state_arrays(st)
     bad = np.array(eta)
-    bad[CHUNK + 3, 1, 0] = 2.0  # beyond the pole, in the second chunk
-    with pytest.raises(ChartDomainError, match=r"alpha_o .* at batch index \(1027,\)"):
+    bad[3, 1, 0] = 2.0  # beyond the pole of the object's chart, contact 1
+    bad[4, 2, 2] = 2.0  # and of a finger's, contact 2
+    first = r"^alpha_o \(eta\[\.\.\., 0:2\]\) = \[2\.0, .*at batch index \(3,\)"
+    with pytest.raises(ChartDomainError, match=first):
         cg.evaluate(th, g_po, bad)
+    with pytest.raises(ChartDomainError, match=r"alpha_o .* at batch index \(3,\)"):
+        g.kinematics(GraspState(st.object_pose, st.finger_configs, bad))
 
 
 def test_compiled_refuses_what_its_consumers_cannot_take() -> None:

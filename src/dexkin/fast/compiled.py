@@ -23,7 +23,7 @@ other finger kinds) or MissingGeometryError (point contacts), and go through
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,12 +32,7 @@ from dexkin._numerics import ROTATION_TOL
 from dexkin._validation import as_float_array, call_guarded
 from dexkin.contact.montana import _frame_velocity_map
 from dexkin.contact.pair import ContactPair
-from dexkin.exceptions import (
-    ChartDomainError,
-    MissingGeometryError,
-    ShapeError,
-    UnsupportedGraspError,
-)
+from dexkin.exceptions import MissingGeometryError, ShapeError, UnsupportedGraspError
 from dexkin.grasp import batched
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.grasp.layout import GraspLayout, SurfaceGroup
@@ -47,11 +42,6 @@ from dexkin.surfaces.base import ChartDomain, SurfaceGeometry
 __all__ = ["CompiledGrasp", "FastKinematics", "UnsupportedGraspError"]
 
 F = NDArray[np.float64]
-
-#: States evaluated at a time: the batched formulas make many temporaries per state, which stay
-#: in the processor's caches for about this many states (a batch of 10,000 runs ~1.5x faster
-#: in chunks of 1,024 than at once; the results are the same, state by state).
-CHUNK = 1024
 
 # J_gc kinds as the kernel's integer codes (the index in dexkin.contact.JGC_KINDS; the
 # ``montana`` and ``custom`` kinds are both "other" here: the kernel evaluates neither).
@@ -354,30 +344,6 @@ class CompiledGrasp:
                 J_pf)
 
     def _evaluate_flat(self, th: F, g_po: F, eta: F, check: bool) -> FastKinematics:
-        B = th.shape[0]
-        if B <= CHUNK:
-            return self._evaluate_chunk(th, g_po, eta, check)
-        try:
-            first = self._evaluate_chunk(th[:CHUNK], g_po[:CHUNK], eta[:CHUNK], check)
-            out = FastKinematics(*(  # type: ignore[arg-type]
-                np.empty((B,) + x.shape[1:]) if isinstance(x, np.ndarray)
-                else tuple(np.empty((B,) + y.shape[1:]) for y in x) for x in first))
-            for i in range(0, B, CHUNK):
-                part = first if i == 0 else self._evaluate_chunk(
-                    th[i:i + CHUNK], g_po[i:i + CHUNK], eta[i:i + CHUNK], check)
-                dst: Any
-                for dst, src in zip(out, part, strict=True):
-                    if isinstance(dst, np.ndarray):
-                        dst[i:i + CHUNK] = src
-                    else:
-                        for d, s in zip(dst, src, strict=True):
-                            d[i:i + CHUNK] = s
-        except ChartDomainError:
-            batched.contact_geometries(self.layout, eta, check=True)  # the whole batch's message
-            raise
-        return out
-
-    def _evaluate_chunk(self, th: F, g_po: F, eta: F, check: bool) -> FastKinematics:
         core = batched.evaluate(self.layout, self._configs(th), g_po, eta, check=check)
         return FastKinematics(core.J_oc, core.J_f, core.G, core.J_h, core.J_pf, core.g_palm_link,
                               core.g_link_obj, core.g_palm_contact, core.J_c, tuple(core.J_gc))

@@ -42,6 +42,7 @@ from dexkin._validation import (
     as_float_array,
     as_int,
     broadcast_batch,
+    call_guarded,
     guard_numerics,
 )
 from dexkin.contact.location import locate_contact
@@ -385,7 +386,7 @@ class GraspKinematics:
     @property
     def closure_residual(self) -> F:
         """``(..., m)`` closure residual (5) per contact (computed on first use)."""
-        return self._core.closure_residual
+        return call_guarded("Grasp.closure_residual", lambda: self._core.closure_residual)
 
     # ------------------------------------------------------------------ contacts
     @property
