@@ -51,7 +51,7 @@ def test_montana_and_custom_models_need_the_pair() -> None:
     class Custom(ContactModel):
         name, parameter_names = "custom_one", ("a",)
 
-        def jacobian(self, pair, eta):  # noqa: D102
+        def jacobian(self, pair, eta):
             return np.ones(np.shape(eta)[:-1] + (5, 1))
 
     assert Custom.jgc_kind == "custom"
@@ -90,6 +90,6 @@ def test_model_argument_errors_are_value_errors_and_unknown_names_lookup_errors(
         get_contact_model("nope")
     with pytest.raises(ValueError, match="a contact model is a ContactModel or one of the names"):
         get_contact_model(3)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="ContactPair.finger_surface must be a dexkin Surface"):
+    with pytest.raises(ValueError, match=r"ContactPair\.finger_surface must be a dexkin Surface"):
         ContactPair(Sphere(1.0), "sphere")  # type: ignore[arg-type]
     assert issubclass(NotFoundError, LookupError) and isinstance(GeneralContact(), ContactModel)
