@@ -161,14 +161,22 @@ def _chains(layout: GraspLayout, configs: Sequence[F], batch: tuple[int, ...],
     for j in range(nmax):
         before[..., j, :, :] = g
         moved = g @ E[..., j, :, :]
-        live = layout.chain_live[j]
-        g = moved if live.all() else np.where(live[:, None, None], moved, g)
+        g = moved if layout.chain_full[j] else np.where(layout.chain_live[j][:, None, None],
+                                                         moved, g)
     # Spatial columns in the base frame, (*batch, mc, 6, nmax): S_j = Ad(before_j) ξ_j.
     S = np.ascontiguousarray(np.swapaxes(
         np.einsum("...ij,...j->...i", se3.adjoint(before), screws), -1, -2))
     g = g @ layout.chain_g0  # g_{b l}
     g_palm = layout.chain_base @ g
     Ad_inv = se3.adjoint(se3.inverse(g))
+    if layout.chain_uniform:  # every chain k joints, uncoupled: one stacked product
+        k = int(k_of[0])
+        AS = Ad_inv @ S[..., :k]
+        for j, i in enumerate(chain):
+            Ji = np.zeros(batch + (6, layout.finger_dofs[int(layout.contact_finger[i])]))
+            Ji[..., :k] = AS[..., j, :, :]
+            J[i] = Ji
+        return g_palm
     for j, i in enumerate(chain):
         k, C = int(k_of[j]), layout.chain_coupling[i]
         dof = layout.finger_dofs[int(layout.contact_finger[i])]

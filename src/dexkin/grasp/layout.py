@@ -142,7 +142,9 @@ class GraspLayout:
         g0: ``(m, 4, 4)`` g_{b_i l_i}(0), the link's frame at θ = 0 in the base.
         base: ``(m, 4, 4)`` g_{P b_i}, the finger's base in the palm.
         chain_screws: ``(m_c, n_max, 6)``, chain_g0 and chain_base ``(m_c, 4, 4)``: the same
-            for the chain contacts only; chain_live: ``(n_max, m_c)`` joint j moves chain c.
+            for the chain contacts only; chain_live: ``(n_max, m_c)`` joint j moves chain c;
+            chain_full: per joint j, whether it moves every chain; chain_uniform: every chain
+            has the same number of joints and no coupling.
 
     Surfaces and frames:
 
@@ -207,6 +209,8 @@ class GraspLayout:
     chain_g0: F
     chain_base: F
     chain_live: NDArray[np.bool_]
+    chain_full: tuple[bool, ...]
+    chain_uniform: bool
     has_surface: NDArray[np.bool_]
     surface_contacts: Ix
     surface_index: Ix
@@ -310,6 +314,9 @@ class GraspLayout:
             chain_g0=_read_only(g0[chain]), chain_base=_read_only(base[chain]),
             chain_live=_read_only(np.arange(n_max)[:, None] < joints[chain][None, :],
                                   np.bool_),
+            chain_full=tuple(bool(np.all(joints[chain] > j)) for j in range(n_max)),
+            chain_uniform=len({int(joints[k]) for k in chain}) <= 1
+            and all(local[k] is None for k in chain),
             has_surface=_read_only(has, np.bool_),
             surface_contacts=_read_only(surf, np.intp),
             surface_index=_read_only([surf.index(k) if has[k] else -1 for k in range(m)],
