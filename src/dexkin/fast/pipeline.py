@@ -176,9 +176,9 @@ class FastPipeline:
         return ""
 
     def _prepare_numba(self) -> None:
-        from dexkin.fast.kernels.driver import pipeline_batch
+        from dexkin.fast.kernels.driver import pipeline_batch_flat
 
-        self._kernel: Any = pipeline_batch
+        self._kernel: Any = pipeline_batch_flat
 
     def __call__(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike,
                  V_tilde: ArrayLike, theta_dot: ArrayLike, *, tol: float | None = None,
@@ -263,7 +263,7 @@ class FastPipeline:
                            _kernel_array(Vt), _kernel_array(td))
         settings = KernelSettings(-1.0 if tol is None else float(tol), RANK_RTOL,
                                   FEASIBILITY_RTOL, int(stage))
-        self._kernel(self._layout, inp, settings, out)
+        self._kernel(*self._layout, *inp, *settings, *out)  # type: ignore[misc]
         if finite:
             _check_finite(out, Vt, td)
         return _result(out, batch, Vt, td, n, c, m)

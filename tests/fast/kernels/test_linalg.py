@@ -434,7 +434,7 @@ def test_gram_cholesky_and_solves(dims, kind) -> None:
     J = _joc(rng, dims, kind)
     lay = _layout(dims)
     M = np.zeros((c + 2, c + 2))
-    gram.joc_gram_into(lay, J, cdof, M)
+    gram.joc_gram_into(J, m, lay.dims, lay.colofs, cdof, M)
     P = _permuted(J, cdof)
     np.testing.assert_allclose(M[:c, :c], P.T @ P, rtol=0,
                                atol=C * 6 * m * EPS * (np.abs(P).T @ np.abs(P)).max())

@@ -22,16 +22,28 @@ so that those decisions are the reference path's).  Modules, in import order:
   solves) — tested against LAPACK in tests/fast/kernels;
 * :mod:`~dexkin.fast.kernels.charts` — surface chart geometry in closed form;
 * :mod:`~dexkin.fast.kernels.matrices` — J_oc, J_f, G, J_h per state;
-* :mod:`~dexkin.fast.kernels.joc` — J_oc's structured QR;
-* :mod:`~dexkin.fast.kernels.section4` — the section 4 tests; :mod:`~dexkin.fast.kernels.solves`
-  — the inverse and forward solves;
-* :mod:`~dexkin.fast.kernels.driver` — :func:`pipeline_batch`, the batch loop.
+* :mod:`~dexkin.fast.kernels.joc` — J_oc's structured QR and products;
+* :mod:`~dexkin.fast.kernels.driver` — ``pipeline_batch``: the batch loop, the section 4 tests
+  and the inverse and forward solves of each state.
 
-The functions that take the grouped arguments and are reached only through the driver (the
-matrices, section 4, the solves, the scratch makers) are compiled with
-``no_cpython_wrapper=True``: a Python wrapper unboxing named tuples of ~90 arrays would cost ~2 s
-of compile time each, for a call that never comes from Python.  The linear algebra keeps its
-wrappers (tests/fast/kernels call it directly).
+Performance notes (each measured against the single-file kernel this package replaced, which
+the package matches to within a few per cent):
+
+* the scratch arrays are allocated by ``inline="always"`` functions, so that the compiler sees
+  distinct fresh arrays where they are used (allocated behind a call, the matrices took 20 %
+  longer);
+* named tuples cost reference-count updates where their arrays are taken out, and a compiled
+  function taking them costs more at each call: the per-state work of the driver and of
+  :func:`~dexkin.fast.kernels.matrices.matrices` is one loop body each, over arrays unpacked
+  once (a function per step of section 4 and the solves measured +30–40 % per state as
+  separate functions, +8–20 % inlined);
+* Python calls enter through ``driver.pipeline_batch_flat`` with the tuples' fields as
+  positional arguments (four named tuples cost ~7 µs more per call to type);
+* the functions reached only from compiled code are compiled with
+  ``no_cpython_wrapper=True`` (a wrapper unboxing tuples of ~90 arrays costs ~2 s of compile
+  time each), and the tridiagonal routines called with literal arguments from several places
+  for one explicit signature; the first compile takes as long as the single file's (~90 s of
+  CPU).  The linear algebra keeps its wrappers (tests/fast/kernels call it directly).
 
 Numba's on-disk cache (``@njit(cache=True)``, files ``*.nbi``/``*.nbc`` in this package's
 ``__pycache__``) keys each function on its own source file only, not on those of the

@@ -119,16 +119,13 @@ def gram_solve(Lf, Li, m, dims, colofs, cdof, y, x):
             x[r0 + j] = s * Li[r0 + j]
 
 
-@njit(cache=True)
-def joc_gram_into(lay, Joc, cdof, Ae):
+@njit(cache=True, inline="always")
+def joc_gram_into(Joc, m, dims, colofs, cdof, Ae):
     """``Ae[:c, :c]`` ← J_ocᵀ J_oc in the permuted order (contact columns, then object columns).
 
     C_iᵀ C_i blocks on the diagonal, C_iᵀ A_i beside them, Σ A_iᵀ A_i in the corner (the
     other entries are zero).
     """
-    dims = lay.dims
-    colofs = lay.colofs
-    m = dims.shape[0]
     c = cdof + 6
     R6 = 6 * m
     for a in range(c):

@@ -1,16 +1,19 @@
 # mypy: ignore-errors
 """The per-state matrices J_oc, J_f, G, J_h (eqs. 9–12), row block by row block.
 
-For each state and contact i: the forward kinematics of the contact's chain (product of
-exponentials) and its body Jacobian J_pf = J_chain A_i (:func:`_chain`), the object in the
-link frame (:func:`_link_object`), the contact geometry of both surfaces in closed form
-(:mod:`dexkin.fast.kernels.charts`), ``Ad_lo Ad_os J_c`` (eq. 9) and J_gc (eq. 1)
-(:func:`_contact_jacobian`, :func:`_jgc_into`), and the rows of G and J_h through the
-constraint matrix H (:func:`_wrench_rows`).  The formulas are those of the reference path
-(dexkin.fingers, dexkin.contact, dexkin.grasp), written out on 3 × 3 blocks.
+For each state and contact i (:func:`matrices`): (1–2) the forward kinematics of the
+contact's chain (product of exponentials) and its body Jacobian J_pf = J_chain A_i; (3) the
+object in the link frame; (4) the contact geometry of both surfaces in closed form
+(:mod:`dexkin.fast.kernels.charts`); (5) ``Ad_lo Ad_os J_c`` (eq. 9); (6) J_gc (eq. 1);
+(7) the row blocks of J_oc and J_f (eq. 10); (8) the rows of G and J_h through the constraint
+matrix H (eq. 12).  The formulas are those of the reference path (dexkin.fingers,
+dexkin.contact, dexkin.grasp), written out on 3 × 3 blocks.
 
-No allocation in the loop: :class:`RowScratch` is made once per call, and the loops over
-states and contacts are in :func:`matrices` (the helpers are inlined).
+No allocation in the loop: :class:`RowScratch` is made once per call (inlined, see
+:mod:`dexkin.fast.kernels`) and unpacked once, and the eight steps are one loop body, marked
+by comments.  Reason: a version with a helper function per step (taking the tuples, or their
+arrays) measured 12–30 % slower per state on the 4-finger hand (reference-count updates at
+each call); only the branch-free 3 × 3 helpers below are separate.
 """
 
 from __future__ import annotations
@@ -60,7 +63,7 @@ class RowScratch(NamedTuple):
     pos: object  # (3,)
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, inline="always")
 def row_scratch(nmax, n):
     """A :class:`RowScratch` for chains of ``nmax`` joints and ``n`` joints in all."""
     return RowScratch(
@@ -121,235 +124,6 @@ def _object_surface_pose(Ad_os, Ros, pos):
     pos[2] = 0.5 * (ph[1, 0] - ph[0, 1])
 
 
-@njit(cache=True, inline="always")
-def _chain(lay, i, th, sc):
-    """Contact i's chain at θ: ``sc.R, sc.p`` ← g_{b l}(θ), ``sc.Jpf[:, fcol0:fcol1]`` ← J_pf.
-
-    Product of exponentials ``g_{b l} = exp(ξ₁q₁) ⋯ exp(ξ_k q_k) g_{b l}(0)`` with
-    q = A_i θ; the spatial screws S, then the body Jacobian ``Ad_{g⁻¹} S`` and J_pf =
-    J_chain A_i (only the finger's columns are non-zero).
-    """
-    screws = lay.screws
-    Amap = lay.coupling
-    R, p, Re, S, Jch, R3, Jpf = sc.R, sc.p, sc.Re, sc.S, sc.Jch, sc.R3, sc.Jpf
-    nmax = screws.shape[1]
-    k0 = lay.fcol0[i]  # the finger's columns: A_i and J_pf are zero elsewhere
-    k1 = lay.fcol1[i]
-    for a in range(3):
-        p[a] = 0.0
-        for b in range(3):
-            R[a, b] = 1.0 if a == b else 0.0
-    for j in range(nmax):
-        q = 0.0
-        for k in range(k0, k1):
-            q += Amap[i, j, k] * th[k]
-        v0, v1, v2 = screws[i, j, 0], screws[i, j, 1], screws[i, j, 2]
-        w0, w1, w2 = screws[i, j, 3], screws[i, j, 4], screws[i, j, 5]
-        Rw0 = R[0, 0] * w0 + R[0, 1] * w1 + R[0, 2] * w2
-        Rw1 = R[1, 0] * w0 + R[1, 1] * w1 + R[1, 2] * w2
-        Rw2 = R[2, 0] * w0 + R[2, 1] * w1 + R[2, 2] * w2
-        S[0, j] = R[0, 0] * v0 + R[0, 1] * v1 + R[0, 2] * v2 + p[1] * Rw2 - p[2] * Rw1
-        S[1, j] = R[1, 0] * v0 + R[1, 1] * v1 + R[1, 2] * v2 + p[2] * Rw0 - p[0] * Rw2
-        S[2, j] = R[2, 0] * v0 + R[2, 1] * v1 + R[2, 2] * v2 + p[0] * Rw1 - p[1] * Rw0
-        S[3, j] = Rw0
-        S[4, j] = Rw1
-        S[5, j] = Rw2
-        sq, cq = np.sin(q), np.cos(q)
-        ww = w0 * w0 + w1 * w1 + w2 * w2
-        oc = 1.0 - cq
-        Re[0, 0] = 1.0 + oc * (w0 * w0 - ww)
-        Re[1, 1] = 1.0 + oc * (w1 * w1 - ww)
-        Re[2, 2] = 1.0 + oc * (w2 * w2 - ww)
-        Re[0, 1] = -sq * w2 + oc * w0 * w1
-        Re[1, 0] = sq * w2 + oc * w0 * w1
-        Re[0, 2] = sq * w1 + oc * w0 * w2
-        Re[2, 0] = -sq * w1 + oc * w0 * w2
-        Re[1, 2] = -sq * w0 + oc * w1 * w2
-        Re[2, 1] = sq * w0 + oc * w1 * w2
-        c0 = w1 * v2 - w2 * v1
-        c1 = w2 * v0 - w0 * v2
-        c2 = w0 * v1 - w1 * v0
-        wv = (w0 * v0 + w1 * v1 + w2 * v2) * q
-        pr = (1.0 - ww) * q
-        pe0 = c0 - (Re[0, 0] * c0 + Re[0, 1] * c1 + Re[0, 2] * c2) + w0 * wv + v0 * pr
-        pe1 = c1 - (Re[1, 0] * c0 + Re[1, 1] * c1 + Re[1, 2] * c2) + w1 * wv + v1 * pr
-        pe2 = c2 - (Re[2, 0] * c0 + Re[2, 1] * c1 + Re[2, 2] * c2) + w2 * wv + v2 * pr
-        for a in range(3):
-            p[a] += R[a, 0] * pe0 + R[a, 1] * pe1 + R[a, 2] * pe2
-        mm33_into(R, Re, R3)
-        copy33(R3, R)
-    g0p = lay.g0_p
-    for a in range(3):
-        p[a] += R[a, 0] * g0p[i, 0] + R[a, 1] * g0p[i, 1] + R[a, 2] * g0p[i, 2]
-    mm33_into(R, lay.g0_R[i], R3)
-    copy33(R3, R)
-    # Ad_{g⁻¹} S → chain Jacobian; J_pf = J_chain A_i.
-    for j in range(nmax):
-        s0, s1, s2, s3, s4, s5 = S[0, j], S[1, j], S[2, j], S[3, j], S[4, j], S[5, j]
-        u0 = s0 - (p[1] * s5 - p[2] * s4)
-        u1 = s1 - (p[2] * s3 - p[0] * s5)
-        u2 = s2 - (p[0] * s4 - p[1] * s3)
-        for a in range(3):
-            Jch[a, j] = R[0, a] * u0 + R[1, a] * u1 + R[2, a] * u2
-            Jch[3 + a, j] = R[0, a] * s3 + R[1, a] * s4 + R[2, a] * s5
-    for a in range(6):
-        for k in range(k0, k1):
-            s_ = 0.0
-            for j in range(nmax):
-                s_ += Jch[a, j] * Amap[i, j, k]
-            Jpf[a, k] = s_
-
-
-@njit(cache=True, inline="always")
-def _link_object(lay, i, Rpo, ppo, sc):
-    """The object in contact i's link frame: ``sc.Rlo, sc.plo`` ← g_{l o}, ``sc.Ad_lo``.
-
-    g_{p l} = g_{p b} g_{b l} (the chain's pose in ``sc.R, sc.p``), g_{l o} = g_{p l}⁻¹ g_{p o}.
-    """
-    R, p, tmp3, R3, Rlo, plo = sc.R, sc.p, sc.tmp3, sc.R3, sc.Rlo, sc.plo
-    bR = lay.base_R[i]
-    basep = lay.base_p
-    for a in range(3):
-        tmp3[a] = bR[a, 0] * p[0] + bR[a, 1] * p[1] + bR[a, 2] * p[2] + basep[i, a]
-    mm33_into(bR, R, R3)  # R_pl
-    for a in range(3):
-        for b in range(3):
-            Rlo[a, b] = R3[0, a] * Rpo[0, b] + R3[1, a] * Rpo[1, b] + R3[2, a] * Rpo[2, b]
-    dp0, dp1, dp2 = ppo[0] - tmp3[0], ppo[1] - tmp3[1], ppo[2] - tmp3[2]
-    for a in range(3):
-        tmp3[a] = R3[0, a] * dp0 + R3[1, a] * dp1 + R3[2, a] * dp2
-    for a in range(3):
-        plo[a] = tmp3[a]
-    adjoint_into(Rlo, plo, sc.Ad_lo)
-
-
-@njit(cache=True, inline="always")
-def _contact_jacobian(lay, i, e, sc):
-    """Contact geometry of both surfaces at η = ``e`` and ``sc.Jc2`` ← Ad_lo Ad_os J_c.
-
-    J_c of eq. (9) in the link frame, from composed frames: Ad_lo Ad_os Ad(F_o, p_o) =
-    Ad(R_c, p_c), and the finger side's frame is F_o · R_{c_f c_o}, columns
-    (cψ x − sψ y, −sψ x − cψ y, −z); Ad(R, p) (v; w) = (R v + p × R w; R w).  Returns
-    ``(cos ψ, sin ψ)``.
-    """
-    d, po, Fo, Mo, Ko, To = sc.d, sc.po, sc.Fo, sc.Mo, sc.Ko, sc.To
-    pf, Ff, Mf, Kf, Tf = sc.pf, sc.Ff, sc.Mf, sc.Kf, sc.Tf
-    Rlo, plo, Ros, pos, R3, Rc, Rcf, pc, tmp3, Jc2 = (sc.Rlo, sc.plo, sc.Ros, sc.pos, sc.R3,
-                                                      sc.Rc, sc.Rcf, sc.pc, sc.tmp3, sc.Jc2)
-    geometry_into(lay.obj_chart[i], lay.obj_par[i], e[0], e[1], d, po, Fo, Mo, Ko, To)
-    geometry_into(lay.fin_chart[i], lay.fin_par[i], e[2], e[3], d, pf, Ff, Mf, Kf, Tf)
-    cps, sps = np.cos(e[4]), np.sin(e[4])
-    mm33_into(Rlo, Ros, R3)
-    mm33_into(R3, Fo, Rc)
-    for a in range(3):
-        tmp3[a] = Ros[a, 0] * po[0] + Ros[a, 1] * po[1] + Ros[a, 2] * po[2] + pos[a]
-    for a in range(3):
-        pc[a] = (Rlo[a, 0] * tmp3[0] + Rlo[a, 1] * tmp3[1] + Rlo[a, 2] * tmp3[2]
-                 + plo[a])
-    for a in range(3):
-        Rcf[a, 0] = cps * Rc[a, 0] - sps * Rc[a, 1]
-        Rcf[a, 1] = -sps * Rc[a, 0] - cps * Rc[a, 1]
-        Rcf[a, 2] = -Rc[a, 2]
-    for side in range(2):
-        Rs = Rc if side == 0 else Rcf
-        Ms = Mo if side == 0 else Mf
-        Ks = Ko if side == 0 else Kf
-        Ts = To if side == 0 else Tf
-        sg = -1.0 if side == 0 else 1.0
-        for j in range(2):
-            # Γ's column: top (M_0j, M_1j, 0), bottom (−(KM)_1j, (KM)_0j, (TM)_j).
-            t0 = Ms[0, j]
-            t1 = Ms[1, j]
-            b0 = -(Ks[1, 0] * t0 + Ks[1, 1] * t1)
-            b1 = Ks[0, 0] * t0 + Ks[0, 1] * t1
-            b2 = Ts[0] * t0 + Ts[1] * t1
-            w0 = Rs[0, 0] * b0 + Rs[0, 1] * b1 + Rs[0, 2] * b2
-            w1 = Rs[1, 0] * b0 + Rs[1, 1] * b1 + Rs[1, 2] * b2
-            w2 = Rs[2, 0] * b0 + Rs[2, 1] * b1 + Rs[2, 2] * b2
-            col = 2 * side + j
-            Jc2[0, col] = sg * (Rs[0, 0] * t0 + Rs[0, 1] * t1 + pc[1] * w2 - pc[2] * w1)
-            Jc2[1, col] = sg * (Rs[1, 0] * t0 + Rs[1, 1] * t1 + pc[2] * w0 - pc[0] * w2)
-            Jc2[2, col] = sg * (Rs[2, 0] * t0 + Rs[2, 1] * t1 + pc[0] * w1 - pc[1] * w0)
-            Jc2[3, col] = sg * w0
-            Jc2[4, col] = sg * w1
-            Jc2[5, col] = sg * w2
-    w0, w1, w2 = Rc[0, 2], Rc[1, 2], Rc[2, 2]
-    Jc2[0, 4] = pc[1] * w2 - pc[2] * w1
-    Jc2[1, 4] = pc[2] * w0 - pc[0] * w2
-    Jc2[2, 4] = pc[0] * w1 - pc[1] * w0
-    Jc2[3, 4] = w0
-    Jc2[4, 4] = w1
-    Jc2[5, 4] = w2
-    return cps, sps
-
-
-@njit(cache=True, inline="always")
-def _jgc_into(kd, cps, sps, Mo, Mf, To, Tf, Jgc):
-    """``Jgc (5, d)`` ← J_gc (eq. 1) of a built-in model of kind ``kd`` (constants)."""
-    Jgc[:, :] = 0.0
-    if kd == GENERAL:
-        for r in range(5):
-            Jgc[r, r] = 1.0
-    elif kd == PURE or kd == ROLL:
-        Jgc[0, 0] = 1.0
-        Jgc[1, 1] = 1.0
-        for j in range(2):
-            X0 = cps * Mo[0, j] - sps * Mo[1, j]
-            X1 = -sps * Mo[0, j] - cps * Mo[1, j]
-            r1 = X1 / Mf[1, 1]
-            Jgc[3, j] = r1
-            Jgc[2, j] = (X0 - Mf[0, 1] * r1) / Mf[0, 0]
-        row0 = Tf[0] * cps + Tf[1] * (-sps) + To[0]
-        row1 = Tf[0] * (-sps) + Tf[1] * (-cps) + To[1]
-        Jgc[4, 0] = row0 * Mo[0, 0] + row1 * Mo[1, 0]
-        Jgc[4, 1] = row0 * Mo[0, 1] + row1 * Mo[1, 1]
-        if kd == ROLL:
-            Jgc[4, 2] = 1.0
-
-
-@njit(cache=True, inline="always")
-def _wrench_rows(lay, i, sc, G, J_h):
-    """Contact i's columns of G and rows of J_h: H Ad_{g_{c o}}, H Ad_{g_{l c}}⁻¹ J_pf.
-
-    g_{l c} = g_{l s} g_{s c_f} (the finger surface's pose in its link, then its Gauss frame).
-    """
-    Ff, pf, R3, tmp3, Rlo, plo, pc = sc.Ff, sc.pf, sc.R3, sc.tmp3, sc.Rlo, sc.plo, sc.pc
-    Adlc, Aco, Jpf = sc.Adlc, sc.Aco, sc.Jpf
-    k0 = lay.fcol0[i]
-    k1 = lay.fcol1[i]
-    spp = lay.surface_p
-    sR = lay.surface_R[i]
-    mm33_into(sR, Ff, R3)  # R_lc
-    for a in range(3):
-        tmp3[a] = sR[a, 0] * pf[0] + sR[a, 1] * pf[1] + sR[a, 2] * pf[2] + spp[i, a]
-    # Ad of the inverse: (R_lcᵀ, −R_lcᵀ p_lc)
-    Rt = sc.Re
-    for a in range(3):
-        for b in range(3):
-            Rt[a, b] = R3[b, a]
-    pinv0 = -(Rt[0, 0] * tmp3[0] + Rt[0, 1] * tmp3[1] + Rt[0, 2] * tmp3[2])
-    pinv1 = -(Rt[1, 0] * tmp3[0] + Rt[1, 1] * tmp3[1] + Rt[1, 2] * tmp3[2])
-    pinv2 = -(Rt[2, 0] * tmp3[0] + Rt[2, 1] * tmp3[1] + Rt[2, 2] * tmp3[2])
-    tmp3[0], tmp3[1], tmp3[2] = pinv0, pinv1, pinv2
-    adjoint_into(Rt, tmp3, Adlc)
-    # Ad_{g_lc}⁻¹ Ad_lo = Ad(R_lcᵀ R_lo, R_lcᵀ p_lo − R_lcᵀ p_lc)
-    mm33_into(Rt, Rlo, R3)
-    for a in range(3):
-        pc[a] = Rt[a, 0] * plo[0] + Rt[a, 1] * plo[1] + Rt[a, 2] * plo[2] + tmp3[a]
-    adjoint_into(R3, pc, Aco)
-    hrows = lay.h_rows
-    hofs = lay.h_ofs
-    for h in range(lay.h_count[i]):
-        rr = hrows[i, h]
-        for b in range(6):
-            G[b, hofs[i] + h] = Aco[rr, b]
-        for k in range(k0, k1):
-            s_ = 0.0
-            for b in range(6):
-                s_ += Adlc[rr, b] * Jpf[b, k]
-            J_h[hofs[i] + h, k] = s_
-
-
 @njit(cache=True, no_cpython_wrapper=True)
 def matrices(lay, inp, out, b0, b1, stage):
     """J_oc, J_f, G, J_h of states ``b0 … b1 − 1`` into ``out`` (every entry written).
@@ -357,34 +131,187 @@ def matrices(lay, inp, out, b0, b1, stage):
     ``lay``: :class:`~dexkin.fast.kernels.arguments.KernelLayout`; ``inp``:
     :class:`~dexkin.fast.kernels.arguments.KernelInputs`; ``out``:
     :class:`~dexkin.fast.kernels.arguments.KernelOutputs`.  ``stage`` 0 stops after each
-    chain's forward kinematics and body Jacobian (the four matrices are then zeros).
+    chain's forward kinematics and body Jacobian (the four matrices are then zeros).  The
+    steps for each state and contact are the module docstring's, in one loop body (why: the
+    module docstring).
     """
-    sc = row_scratch(lay.screws.shape[1], inp.theta.shape[1])
-    _object_surface_pose(lay.Ad_os, sc.Ros, sc.pos)
-    m = lay.screws.shape[0]
-    dims = lay.dims
-    colofs = lay.colofs
-    Jc2, Jgc, Jpf, Ad_lo = sc.Jc2, sc.Jgc, sc.Jpf, sc.Ad_lo
+    (screws, Amap, g0R, g0p, baseR, basep, spR, spp, Ad_os, okind, opar, fkind, fpar, jkind,
+     dims, colofs, hrows, hcount, hofs, fcol0, fcol1) = lay
+    theta, g_po, eta = inp.theta, inp.g_po, inp.eta
+    J_oc_all, J_f_all, G_all, J_h_all = out.J_oc, out.J_f, out.G, out.J_h
+    (R, p, Re, tmp3, S, Jch, d, Fo, po, Mo, Ko, To, Ff, pf, Mf, Kf, Tf, Jc2, Jgc, Adlc, Aco, R3,
+     Jpf, Ad_lo, Rlo, plo, Rc, Rcf, pc, Ros, pos) = row_scratch(screws.shape[1], theta.shape[1])
+    _object_surface_pose(Ad_os, Ros, pos)
+    m = screws.shape[0]
     for bi in range(b0, b1):
-        th = inp.theta[bi]
-        Rpo = inp.g_po[bi, :3, :3]
-        ppo = inp.g_po[bi, :3, 3]
-        J_oc = out.J_oc[bi]
-        J_f = out.J_f[bi]
-        G = out.G[bi]
-        J_h = out.J_h[bi]
+        th = theta[bi]
+        Rpo = g_po[bi, :3, :3]
+        ppo = g_po[bi, :3, 3]
+        J_oc = J_oc_all[bi]
+        J_f = J_f_all[bi]
+        G = G_all[bi]
+        J_h = J_h_all[bi]
         J_oc[:, :] = 0.0
         J_f[:, :] = 0.0
         G[:, :] = 0.0
         J_h[:, :] = 0.0
         for i in range(m):
-            _chain(lay, i, th, sc)
+            e = eta[bi, i]
+            nmax = screws.shape[1]
+            k0 = fcol0[i]  # the finger's columns: A_i and J_pf are zero elsewhere
+            k1 = fcol1[i]
+            # ---- 1. the chain: g_{b l} = exp(ξ₁q₁) ⋯ exp(ξ_k q_k) g_{b l}(0), q = A_i θ, and the
+            # spatial screws S of the joints
+            for a in range(3):
+                p[a] = 0.0
+                for b in range(3):
+                    R[a, b] = 1.0 if a == b else 0.0
+            for j in range(nmax):
+                q = 0.0
+                for k in range(k0, k1):
+                    q += Amap[i, j, k] * th[k]
+                v0, v1, v2 = screws[i, j, 0], screws[i, j, 1], screws[i, j, 2]
+                w0, w1, w2 = screws[i, j, 3], screws[i, j, 4], screws[i, j, 5]
+                Rw0 = R[0, 0] * w0 + R[0, 1] * w1 + R[0, 2] * w2
+                Rw1 = R[1, 0] * w0 + R[1, 1] * w1 + R[1, 2] * w2
+                Rw2 = R[2, 0] * w0 + R[2, 1] * w1 + R[2, 2] * w2
+                S[0, j] = R[0, 0] * v0 + R[0, 1] * v1 + R[0, 2] * v2 + p[1] * Rw2 - p[2] * Rw1
+                S[1, j] = R[1, 0] * v0 + R[1, 1] * v1 + R[1, 2] * v2 + p[2] * Rw0 - p[0] * Rw2
+                S[2, j] = R[2, 0] * v0 + R[2, 1] * v1 + R[2, 2] * v2 + p[0] * Rw1 - p[1] * Rw0
+                S[3, j] = Rw0
+                S[4, j] = Rw1
+                S[5, j] = Rw2
+                sq, cq = np.sin(q), np.cos(q)
+                ww = w0 * w0 + w1 * w1 + w2 * w2
+                oc = 1.0 - cq
+                Re[0, 0] = 1.0 + oc * (w0 * w0 - ww)
+                Re[1, 1] = 1.0 + oc * (w1 * w1 - ww)
+                Re[2, 2] = 1.0 + oc * (w2 * w2 - ww)
+                Re[0, 1] = -sq * w2 + oc * w0 * w1
+                Re[1, 0] = sq * w2 + oc * w0 * w1
+                Re[0, 2] = sq * w1 + oc * w0 * w2
+                Re[2, 0] = -sq * w1 + oc * w0 * w2
+                Re[1, 2] = -sq * w0 + oc * w1 * w2
+                Re[2, 1] = sq * w0 + oc * w1 * w2
+                c0 = w1 * v2 - w2 * v1
+                c1 = w2 * v0 - w0 * v2
+                c2 = w0 * v1 - w1 * v0
+                wv = (w0 * v0 + w1 * v1 + w2 * v2) * q
+                pr = (1.0 - ww) * q
+                pe0 = c0 - (Re[0, 0] * c0 + Re[0, 1] * c1 + Re[0, 2] * c2) + w0 * wv + v0 * pr
+                pe1 = c1 - (Re[1, 0] * c0 + Re[1, 1] * c1 + Re[1, 2] * c2) + w1 * wv + v1 * pr
+                pe2 = c2 - (Re[2, 0] * c0 + Re[2, 1] * c1 + Re[2, 2] * c2) + w2 * wv + v2 * pr
+                for a in range(3):
+                    p[a] += R[a, 0] * pe0 + R[a, 1] * pe1 + R[a, 2] * pe2
+                mm33_into(R, Re, R3)
+                copy33(R3, R)
+            for a in range(3):
+                p[a] += R[a, 0] * g0p[i, 0] + R[a, 1] * g0p[i, 1] + R[a, 2] * g0p[i, 2]
+            mm33_into(R, g0R[i], R3)
+            copy33(R3, R)
+            # ---- 2. Ad_{g⁻¹} S → the chain's body Jacobian; J_pf = J_chain A_i.
+            for j in range(nmax):
+                s0, s1, s2, s3, s4, s5 = S[0, j], S[1, j], S[2, j], S[3, j], S[4, j], S[5, j]
+                u0 = s0 - (p[1] * s5 - p[2] * s4)
+                u1 = s1 - (p[2] * s3 - p[0] * s5)
+                u2 = s2 - (p[0] * s4 - p[1] * s3)
+                for a in range(3):
+                    Jch[a, j] = R[0, a] * u0 + R[1, a] * u1 + R[2, a] * u2
+                    Jch[3 + a, j] = R[0, a] * s3 + R[1, a] * s4 + R[2, a] * s5
+            for a in range(6):
+                for k in range(k0, k1):
+                    s_ = 0.0
+                    for j in range(nmax):
+                        s_ += Jch[a, j] * Amap[i, j, k]
+                    Jpf[a, k] = s_
             if stage == 0:
                 continue
-            _link_object(lay, i, Rpo, ppo, sc)
-            cps, sps = _contact_jacobian(lay, i, inp.eta[bi, i], sc)
-            _jgc_into(lay.jgc_kind[i], cps, sps, sc.Mo, sc.Mf, sc.To, sc.Tf, Jgc)
+            # ---- 3. palm pose of the link, the object in the link frame g_{l o} and its adjoint
+            bR = baseR[i]
+            for a in range(3):
+                tmp3[a] = bR[a, 0] * p[0] + bR[a, 1] * p[1] + bR[a, 2] * p[2] + basep[i, a]
+            mm33_into(bR, R, R3)  # R_pl
+            for a in range(3):
+                for b in range(3):
+                    Rlo[a, b] = R3[0, a] * Rpo[0, b] + R3[1, a] * Rpo[1, b] + R3[2, a] * Rpo[2, b]
+            dp0, dp1, dp2 = ppo[0] - tmp3[0], ppo[1] - tmp3[1], ppo[2] - tmp3[2]
+            for a in range(3):
+                tmp3[a] = R3[0, a] * dp0 + R3[1, a] * dp1 + R3[2, a] * dp2
+            for a in range(3):
+                plo[a] = tmp3[a]
+            adjoint_into(Rlo, plo, Ad_lo)
+            # ---- 4. contact geometry of both surfaces (charts in closed form)
+            geometry_into(okind[i], opar[i], e[0], e[1], d, po, Fo, Mo, Ko, To)
+            geometry_into(fkind[i], fpar[i], e[2], e[3], d, pf, Ff, Mf, Kf, Tf)
+            cps, sps = np.cos(e[4]), np.sin(e[4])
+            # ---- 5. Ad_lo Ad_os J_c (eq. 9 in the link frame) from composed frames:
+            # Ad_lo Ad_os Ad(F_o, p_o) = Ad(R_c, p_c), and the finger side's frame is
+            # F_o · R_{c_f c_o}, columns (cψ x − sψ y, −sψ x − cψ y, −z); Ad(R, p) (v; w) =
+            # (R v + p × R w; R w).
+            mm33_into(Rlo, Ros, R3)
+            mm33_into(R3, Fo, Rc)
+            for a in range(3):
+                tmp3[a] = Ros[a, 0] * po[0] + Ros[a, 1] * po[1] + Ros[a, 2] * po[2] + pos[a]
+            for a in range(3):
+                pc[a] = (Rlo[a, 0] * tmp3[0] + Rlo[a, 1] * tmp3[1] + Rlo[a, 2] * tmp3[2]
+                         + plo[a])
+            for a in range(3):
+                Rcf[a, 0] = cps * Rc[a, 0] - sps * Rc[a, 1]
+                Rcf[a, 1] = -sps * Rc[a, 0] - cps * Rc[a, 1]
+                Rcf[a, 2] = -Rc[a, 2]
+            for side in range(2):
+                Rs = Rc if side == 0 else Rcf
+                Ms = Mo if side == 0 else Mf
+                Ks = Ko if side == 0 else Kf
+                Ts = To if side == 0 else Tf
+                sg = -1.0 if side == 0 else 1.0
+                for j in range(2):
+                    # Γ's column: top (M_0j, M_1j, 0), bottom (−(KM)_1j, (KM)_0j, (TM)_j).
+                    t0 = Ms[0, j]
+                    t1 = Ms[1, j]
+                    b0 = -(Ks[1, 0] * t0 + Ks[1, 1] * t1)
+                    b1 = Ks[0, 0] * t0 + Ks[0, 1] * t1
+                    b2 = Ts[0] * t0 + Ts[1] * t1
+                    w0 = Rs[0, 0] * b0 + Rs[0, 1] * b1 + Rs[0, 2] * b2
+                    w1 = Rs[1, 0] * b0 + Rs[1, 1] * b1 + Rs[1, 2] * b2
+                    w2 = Rs[2, 0] * b0 + Rs[2, 1] * b1 + Rs[2, 2] * b2
+                    col = 2 * side + j
+                    Jc2[0, col] = sg * (Rs[0, 0] * t0 + Rs[0, 1] * t1 + pc[1] * w2 - pc[2] * w1)
+                    Jc2[1, col] = sg * (Rs[1, 0] * t0 + Rs[1, 1] * t1 + pc[2] * w0 - pc[0] * w2)
+                    Jc2[2, col] = sg * (Rs[2, 0] * t0 + Rs[2, 1] * t1 + pc[0] * w1 - pc[1] * w0)
+                    Jc2[3, col] = sg * w0
+                    Jc2[4, col] = sg * w1
+                    Jc2[5, col] = sg * w2
+            w0, w1, w2 = Rc[0, 2], Rc[1, 2], Rc[2, 2]
+            Jc2[0, 4] = pc[1] * w2 - pc[2] * w1
+            Jc2[1, 4] = pc[2] * w0 - pc[0] * w2
+            Jc2[2, 4] = pc[0] * w1 - pc[1] * w0
+            Jc2[3, 4] = w0
+            Jc2[4, 4] = w1
+            Jc2[5, 4] = w2
+            # ---- 6. J_gc (eq. 1) of the built-in model kinds
             dd = dims[i]
+            kd = jkind[i]
+            Jgc[:, :] = 0.0
+            if kd == GENERAL:
+                for r in range(5):
+                    Jgc[r, r] = 1.0
+            elif kd == PURE or kd == ROLL:
+                Jgc[0, 0] = 1.0
+                Jgc[1, 1] = 1.0
+                for j in range(2):
+                    X0 = cps * Mo[0, j] - sps * Mo[1, j]
+                    X1 = -sps * Mo[0, j] - cps * Mo[1, j]
+                    r1 = X1 / Mf[1, 1]
+                    Jgc[3, j] = r1
+                    Jgc[2, j] = (X0 - Mf[0, 1] * r1) / Mf[0, 0]
+                row0 = Tf[0] * cps + Tf[1] * (-sps) + To[0]
+                row1 = Tf[0] * (-sps) + Tf[1] * (-cps) + To[1]
+                Jgc[4, 0] = row0 * Mo[0, 0] + row1 * Mo[1, 0]
+                Jgc[4, 1] = row0 * Mo[0, 1] + row1 * Mo[1, 1]
+                if kd == ROLL:
+                    Jgc[4, 2] = 1.0
+            # ---- 7. the row block of J_oc (eq. 10): [Ad_lo | −Ad_lo Ad_os J_c J_gc], and of J_f
             r0 = 6 * i
             for a in range(6):
                 for b in range(6):
@@ -398,6 +325,35 @@ def matrices(lay, inp, out, b0, b1, stage):
                             s_ += Jc2[a, b] * Jgc[b, j]
                         J_oc[r0 + a, colofs[i] + j] = -s_
             for a in range(6):
-                for k in range(lay.fcol0[i], lay.fcol1[i]):
+                for k in range(k0, k1):
                     J_f[r0 + a, k] = Jpf[a, k]
-            _wrench_rows(lay, i, sc, G, J_h)
+            # ---- 8. G, J_h rows (eq. 12): H Ad_{g_{c o}}, H Ad_{g_{l c}}⁻¹ J_pf;
+            # g_{l c} = g_{l s} g_{s c_f}.
+            sR = spR[i]
+            mm33_into(sR, Ff, R3)  # R_lc
+            for a in range(3):
+                tmp3[a] = sR[a, 0] * pf[0] + sR[a, 1] * pf[1] + sR[a, 2] * pf[2] + spp[i, a]
+            # Ad of the inverse: (R_lcᵀ, −R_lcᵀ p_lc)
+            Rt = Re
+            for a in range(3):
+                for b in range(3):
+                    Rt[a, b] = R3[b, a]
+            pinv0 = -(Rt[0, 0] * tmp3[0] + Rt[0, 1] * tmp3[1] + Rt[0, 2] * tmp3[2])
+            pinv1 = -(Rt[1, 0] * tmp3[0] + Rt[1, 1] * tmp3[1] + Rt[1, 2] * tmp3[2])
+            pinv2 = -(Rt[2, 0] * tmp3[0] + Rt[2, 1] * tmp3[1] + Rt[2, 2] * tmp3[2])
+            tmp3[0], tmp3[1], tmp3[2] = pinv0, pinv1, pinv2
+            adjoint_into(Rt, tmp3, Adlc)
+            # Ad_{g_lc}⁻¹ Ad_lo = Ad(R_lcᵀ R_lo, R_lcᵀ p_lo − R_lcᵀ p_lc)
+            mm33_into(Rt, Rlo, R3)
+            for a in range(3):
+                pc[a] = Rt[a, 0] * plo[0] + Rt[a, 1] * plo[1] + Rt[a, 2] * plo[2] + tmp3[a]
+            adjoint_into(R3, pc, Aco)
+            for h in range(hcount[i]):
+                rr = hrows[i, h]
+                for b in range(6):
+                    G[b, hofs[i] + h] = Aco[rr, b]
+                for k in range(k0, k1):
+                    s_ = 0.0
+                    for b in range(6):
+                        s_ += Adlc[rr, b] * Jpf[b, k]
+                    J_h[hofs[i] + h, k] = s_
