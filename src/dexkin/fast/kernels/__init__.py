@@ -38,7 +38,8 @@ the package matches to within a few per cent):
   once (a function per step of section 4 and the solves measured +30–40 % per state as
   separate functions, +8–20 % inlined);
 * Python calls enter through ``driver.pipeline_batch_flat`` with the tuples' fields as
-  positional arguments (four named tuples cost ~7 µs more per call to type);
+  positional arguments (four named tuples cost ~7 µs more per call to type), into which
+  ``pipeline_batch`` is inlined;
 * the functions reached only from compiled code are compiled with
   ``no_cpython_wrapper=True`` (a wrapper unboxing tuples of ~90 arrays costs ~2 s of compile
   time each), and the tridiagonal routines called with literal arguments from several places

@@ -56,7 +56,7 @@ from dexkin.fast.kernels.qr import back_sub, house_cols, q_mat, qt_vec
 from dexkin.fast.kernels.tridiag import extremes3, gram_rows_max, tridiag
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, inline="always")
 def pipeline_batch(lay, inp, st, out):
     """The full pipeline for every state of the flat batch (module docstring).
 
@@ -498,7 +498,9 @@ def pipeline_batch_flat(*args):
     ``pipeline_batch_flat(*layout, *inputs, *settings, *outputs)``.  Numba's dispatcher
     resolves the type of each array argument in C but that of a named tuple in Python: four
     tuples of 50 arrays cost ~7 µs more per call than their 50 arrays (measured), which is a
-    sixth of a one-state call.  The tuples are rebuilt here, in compiled code, for free.
+    sixth of a one-state call.  The tuples are rebuilt here, in compiled code, for free, and
+    :func:`pipeline_batch` is inlined (compiled behind a call, its code would be optimised a
+    second time when linked here: +20 s of compile time).
     """
     pipeline_batch(KernelLayout(*args[:_INP]), KernelInputs(*args[_INP:_SET]),
                    KernelSettings(*args[_SET:_OUT]), KernelOutputs(*args[_OUT:]))
