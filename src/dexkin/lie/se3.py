@@ -146,10 +146,12 @@ def transform_points(g_ab: ArrayLike, p_b: ArrayLike) -> F:
 def exp(xi: ArrayLike) -> F:
     """Exponential ``exp(ξ^)`` of a twist ``(v, ω)``.  ``(..., 6) -> (..., 4, 4)``."""
     x = as_float_array(xi, (6,), "xi")
-    v, w = x[..., :3], x[..., 3:]
-    R = so3.exp(w)
-    p = np.einsum("...ij,...j->...i", so3.left_jacobian(w), v)
-    return from_rotation_translation(R, p)
+    R, V = so3.exp_and_left_jacobian(x[..., 3:])
+    out = np.zeros(x.shape[:-1] + (4, 4))
+    out[..., :3, :3] = R
+    out[..., :3, 3] = np.einsum("...ij,...j->...i", V, x[..., :3])
+    out[..., 3, 3] = 1.0
+    return out
 
 
 @guard_numerics

@@ -33,7 +33,11 @@ F = NDArray[np.float64]
 @guard_numerics
 def hat(omega: ArrayLike) -> F:
     """Skew-symmetric matrix ``ω^`` with ``ω^ x = ω × x``.  ``(..., 3) -> (..., 3, 3)``."""
-    w = as_float_array(omega, (3,), "omega")
+    return _hat(as_float_array(omega, (3,), "omega"))
+
+
+def _hat(w: F) -> F:
+    """:func:`hat` without the input checks."""
     out = np.zeros(w.shape[:-1] + (3, 3))
     out[..., 0, 1] = -w[..., 2]
     out[..., 0, 2] = w[..., 1]
@@ -55,28 +59,46 @@ def vee(omega_hat: ArrayLike) -> F:
 
 
 def _coefficients(theta: F) -> tuple[F, F, F]:
-    """A = sin θ/θ, B = (1 − cos θ)/θ², C = (θ − sin θ)/θ³, with Taylor branches near 0."""
+    """A = sin θ/θ, B = (1 − cos θ)/θ², C = (θ − sin θ)/θ³, with Taylor branches near 0.
+
+    The series are evaluated only where θ < SMALL_ANGLE (same values as evaluating both
+    branches everywhere and selecting, at a third of the operations when no angle is small).
+    """
     small = theta < SMALL_ANGLE
-    t = np.where(small, 1.0, theta)
-    t2 = theta * theta
-    t4 = t2 * t2
-    A = np.where(small, 1.0 - t2 / 6.0 + t4 / 120.0 - t4 * t2 / 5040.0, np.sin(t) / t)
+    any_small = bool(np.any(small))
+    t = np.where(small, 1.0, theta) if any_small else theta
+    s = np.sin(t)
+    A = s / t
     # 1 − cos θ = 2 sin²(θ/2): no cancellation.
-    B = np.where(small, 0.5 - t2 / 24.0 + t4 / 720.0 - t4 * t2 / 40320.0,
-                 2.0 * np.sin(0.5 * t) ** 2 / (t * t))
-    C = np.where(small, 1.0 / 6.0 - t2 / 120.0 + t4 / 5040.0 - t4 * t2 / 362880.0,
-                 (t - np.sin(t)) / (t * t * t))
+    B = 2.0 * np.sin(0.5 * t) ** 2 / (t * t)
+    C = (t - s) / (t * t * t)
+    if any_small:
+        t2 = theta * theta
+        t4 = t2 * t2
+        A = np.where(small, 1.0 - t2 / 6.0 + t4 / 120.0 - t4 * t2 / 5040.0, A)
+        B = np.where(small, 0.5 - t2 / 24.0 + t4 / 720.0 - t4 * t2 / 40320.0, B)
+        C = np.where(small, 1.0 / 6.0 - t2 / 120.0 + t4 / 5040.0 - t4 * t2 / 362880.0, C)
     return A, B, C
+
+
+def exp_and_left_jacobian(w: F) -> tuple[F, F]:
+    """``(exp(ω^), J_l(ω))`` from one evaluation of the coefficients (no input checks).
+
+    The formulas of :func:`exp` and :func:`left_jacobian`; ``se3.exp`` needs both.
+    ``w (..., 3)`` float -> two ``(..., 3, 3)``.
+    """
+    A, B, C = _coefficients(np.linalg.norm(w, axis=-1))
+    K = _hat(w)
+    K2 = K @ K
+    eye = np.eye(3)
+    return (eye + A[..., None, None] * K + B[..., None, None] * K2,
+            eye + B[..., None, None] * K + C[..., None, None] * K2)
 
 
 @guard_numerics
 def exp(omega: ArrayLike) -> F:
-    """Rodrigues' formula ``exp(ω^)``.  ``(..., 3) -> (..., 3, 3)``."""
-    w = as_float_array(omega, (3,), "omega")
-    theta = np.linalg.norm(w, axis=-1)
-    A, B, _ = _coefficients(theta)
-    K = hat(w)
-    return np.eye(3) + A[..., None, None] * K + B[..., None, None] * (K @ K)
+    """Rodrigues' formula ``exp(ω^) = I + A ω^ + B (ω^)²``.  ``(..., 3) -> (..., 3, 3)``."""
+    return exp_and_left_jacobian(as_float_array(omega, (3,), "omega"))[0]
 
 
 @guard_numerics
@@ -118,15 +140,12 @@ def log(R: ArrayLike) -> F:
 
 @guard_numerics
 def left_jacobian(omega: ArrayLike) -> F:
-    """Left Jacobian of SO(3), ``J_l(ω) = Σ (ω^)^k/(k+1)!``.  ``(..., 3) -> (..., 3, 3)``.
+    """Left Jacobian of SO(3), ``J_l(ω) = Σ (ω^)^k/(k+1)! = I + B ω^ + C (ω^)²``.
 
     ``d/dt exp(ω^) = (J_l(ω) ω̇)^ exp(ω^)``; it is also the V matrix of the SE(3) exponential.
+    ``(..., 3) -> (..., 3, 3)``.
     """
-    w = as_float_array(omega, (3,), "omega")
-    theta = np.linalg.norm(w, axis=-1)
-    _, B, C = _coefficients(theta)
-    K = hat(w)
-    return np.eye(3) + B[..., None, None] * K + C[..., None, None] * (K @ K)
+    return exp_and_left_jacobian(as_float_array(omega, (3,), "omega"))[1]
 
 
 @guard_numerics
