@@ -148,13 +148,13 @@ def flops_per_config(cg: CompiledGrasp) -> float:
     matrix–vector products of the solves.  An estimate, good to a factor of about 2.
     """
     m, n, c = cg.m, cg.n, 6 + cg.cdof
-    nf = max(len(ix) for ix in cg._cols_idx)
+    nf = max(len(ix) for ix in cg.layout.column_indices)
     fk = m * cg.n_max * 150 + m * 2 * 6 * cg.n_max * nf
     contact = m * 1500
     def qr(r: int, k: int) -> float:
         return 2 * r * k * k - 2 * k ** 3 / 3
     sec4 = qr(6 * m, c) + m * qr(6, nf) + 9 * c ** 3 + m * 9 * nf ** 3
-    k_man = sum(6 - len(ix) for ix in cg._cols_idx)
+    k_man = sum(6 - len(ix) for ix in cg.layout.column_indices)
     sec4 += 2 * k_man * 6 * c + 9 * min(k_man, c) ** 3  # U₂ᵀ J_oc and its norm
     sec4 += 4 * c * 6 * m * n + 9 * min(6 * m - c, n) ** 3  # W₂ᵀ J_f and its norm
     solves = 2 * 6 * m * c * 3 + 2 * 6 * m * n * 3 + 4 * 6 * m * c

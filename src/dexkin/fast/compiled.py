@@ -30,27 +30,17 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import ROTATION_TOL
 from dexkin._validation import as_float_array, call_guarded
-from dexkin.contact.montana import _frame_velocity_map
 from dexkin.contact.pair import ContactPair
 from dexkin.exceptions import MissingGeometryError, ShapeError, UnsupportedGraspError
 from dexkin.grasp import batched
 from dexkin.grasp.grasp import Grasp, GraspState
-from dexkin.grasp.layout import GraspLayout, SurfaceGroup
+from dexkin.grasp.layout import GraspLayout
 from dexkin.lie import se3
-from dexkin.surfaces.base import ChartDomain, SurfaceGeometry
+from dexkin.surfaces.base import ChartDomain
 
 __all__ = ["CompiledGrasp", "FastKinematics", "UnsupportedGraspError"]
 
 F = NDArray[np.float64]
-
-# J_gc kinds as the kernel's integer codes (the index in dexkin.contact.JGC_KINDS; the
-# ``montana`` and ``custom`` kinds are both "other" here: the kernel evaluates neither).
-_PURE, _ROLL, _GENERAL, _FIXED, _OTHER = range(5)
-
-# dexkin.fast.sweep imports _frame_velocity_map (Γ of dexkin.contact.montana, re-exported) and
-# _stacked_geometry from here.
-_REEXPORTED = (_frame_velocity_map,)
-
 
 class FastKinematics(NamedTuple):
     """The grasp matrices at a batch of states (shapes with the caller's batch axes ``...``).
@@ -79,15 +69,6 @@ class FastKinematics(NamedTuple):
     g_palm_contact: F
     J_c: F
     J_gc: tuple[F, ...]
-
-
-def _stacked_geometry(groups: tuple[SurfaceGroup, ...], alpha: F, check: bool,
-                      name: str) -> SurfaceGeometry:
-    """Geometry of every contact ``(B, m, ...)``, one batched call per surface group.
-
-    :func:`dexkin.grasp.batched.stacked_surface_geometry` (kept for dexkin.fast.sweep).
-    """
-    return batched.stacked_surface_geometry(groups, alpha, name, check=check)
 
 
 def _in_domain(dom: ChartDomain, u: float, v: float) -> bool:
@@ -147,72 +128,6 @@ class CompiledGrasp:
     def from_grasp(cls, grasp: Grasp) -> CompiledGrasp:
         """Compile ``grasp`` (see the class docstring)."""
         return cls(grasp)
-
-    # ------------------------------------------------------------------ layout views
-    # The layout's arrays under the names dexkin.fast's other modules read (read-only).
-    @property
-    def _screws(self) -> F:
-        return self.layout.screws
-
-    @property
-    def _A(self) -> F:
-        return self.layout.coupling
-
-    @property
-    def _g0_R(self) -> F:
-        return self.layout.g0[:, :3, :3]
-
-    @property
-    def _g0_p(self) -> F:
-        return self.layout.g0[:, :3, 3]
-
-    @property
-    def _base_R(self) -> F:
-        return self.layout.base[:, :3, :3]
-
-    @property
-    def _base_p(self) -> F:
-        return self.layout.base[:, :3, 3]
-
-    @property
-    def _sp_R(self) -> F:
-        return self.layout.surface_pose[:, :3, :3]
-
-    @property
-    def _sp_p(self) -> F:
-        return self.layout.surface_pose[:, :3, 3]
-
-    @property
-    def _Ad_os(self) -> F:
-        return self.layout.Ad_object_surface
-
-    @property
-    def _obj_groups(self) -> tuple[SurfaceGroup, ...]:
-        return self.layout.object_groups
-
-    @property
-    def _fin_groups(self) -> tuple[SurfaceGroup, ...]:
-        return self.layout.finger_groups
-
-    @property
-    def _pairs(self) -> tuple[ContactPair, ...]:
-        return self.layout.pairs  # type: ignore[return-value]
-
-    @property
-    def _kinds(self) -> tuple[int, ...]:
-        return tuple(min(int(c), _OTHER) for c in self.layout.jgc_codes)
-
-    @property
-    def _H_rows(self) -> tuple[NDArray[np.intp], ...]:
-        return self.layout.wrench_rows
-
-    @property
-    def _cols_idx(self) -> tuple[NDArray[np.intp], ...]:
-        return self.layout.column_indices
-
-    @property
-    def _uniform_blocks(self) -> bool:
-        return self.layout.uniform_blocks
 
     # ------------------------------------------------------------------ inputs
     def state_arrays(self, state: GraspState) -> tuple[F, F, F]:
@@ -350,4 +265,4 @@ class CompiledGrasp:
 
     def pair(self, k: int) -> ContactPair:
         """The reference ContactPair of contact k."""
-        return self._pairs[k]
+        return self.layout.pairs[k]  # type: ignore[return-value]

@@ -51,11 +51,10 @@ from numpy.typing import NDArray
 
 from dexkin._numerics import CLOSURE_TOL, EPS
 from dexkin.exceptions import ArgumentError, ShapeError
-from dexkin.fast import _se3
-from dexkin.fast.compiled import CompiledGrasp, _frame_velocity_map, _stacked_geometry
+from dexkin.fast.compiled import CompiledGrasp
+from dexkin.grasp import batched
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
-from dexkin.surfaces.base import SurfaceGeometry
 
 __all__ = [
     "CLOSE_BACKTRACKS",
@@ -261,50 +260,29 @@ class _Closure(NamedTuple):
     r: F  # (B, m, 6) r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))
     L: F  # (B, m, 4, 4) g_lo(θ, g_po), from the kinematics
     J_pf: F  # (B, m, 6, n) body Jacobians of the contacts' links
-    obj: SurfaceGeometry  # (B, m, ...) object surface at α_o
-    fin: SurfaceGeometry  # (B, m, ...) finger surface at α_f
-    Rc: F  # (B, m, 3, 3) R_{c_f c_o}(ψ)
+    J_c: F  # (B, m, 6, 5) J_c (eq. 4) in the object frame
 
     def take(self, rows: NDArray[np.intp]) -> _Closure:
-        return _Closure(self.r[rows], self.L[rows], self.J_pf[rows],
-                        SurfaceGeometry(*(x[rows] for x in self.obj)),
-                        SurfaceGeometry(*(x[rows] for x in self.fin)), self.Rc[rows])
+        return _Closure(self.r[rows], self.L[rows], self.J_pf[rows], self.J_c[rows])
 
 
 def _closure_vectors(cg: CompiledGrasp, th: F, g: F, eta: F) -> _Closure:
     """The residuals ``r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))`` of a flat batch (B states).
 
-    ``g_lo(θ, g_po)`` and ``J_pf`` come from the compiled forward kinematics, ``g_lo(η) =
-    g_{l s_f} g_{s_f c_f}(α_f) R_{c_f c_o}(ψ) g_{s_o c_o}(α_o)⁻¹ g_{o s_o}⁻¹`` (eq. 3) from the
-    compiled surface geometry, with the formulas of :meth:`CompiledGrasp.evaluate`; ``‖r_i‖``
-    is :meth:`~dexkin.grasp.Grasp.closure_residual`.  Every state must lie in the charts'
-    domains (not checked here).
+    From the batched core (:attr:`~dexkin.grasp.batched.BatchedKinematics.closure_twist`, the
+    twists whose norms are :meth:`~dexkin.grasp.Grasp.closure_residual`).  Every state must lie
+    in the charts' domains (not checked here).
     """
-    B, m = th.shape[0], cg.m
-    R_pl, p_pl, J_pf = cg.forward_kinematics(th)
-    Ri, pi = _se3.inverse(R_pl, p_pl)
-    R_lo, p_lo = _se3.compose(Ri, pi, g[:, None, :3, :3], g[:, None, :3, 3])
-    obj = _stacked_geometry(cg._obj_groups, eta[..., 0:2], False, "alpha_o")
-    fin = _stacked_geometry(cg._fin_groups, eta[..., 2:4], False, "alpha_f")
-    c, s = np.cos(eta[..., 4]), np.sin(eta[..., 4])
-    Rc = np.zeros((B, m, 3, 3))
-    Rc[..., 0, 0], Rc[..., 0, 1], Rc[..., 1, 0], Rc[..., 1, 1] = c, -s, -s, -c
-    Rc[..., 2, 2] = -1.0
-    R, p = _se3.compose(cg._sp_R, cg._sp_p, fin.frame, fin.point)  # g_{l c_f}
-    R, p = R @ Rc, p  # g_{l c_o}
-    R, p = _se3.compose(R, p, *_se3.inverse(obj.frame, obj.point))  # g_{l s_o}
-    osp = cg.grasp.object_surface_pose
-    R_X, p_X = _se3.compose(R, p, *_se3.inverse(osp[:3, :3], osp[:3, 3]))  # g_lo(η)
-    R_D, p_D = _se3.compose(*_se3.inverse(R_X, p_X), R_lo, p_lo)
-    r = se3.log(_se3.homogeneous(R_D, p_D))
-    return _Closure(r, _se3.homogeneous(R_lo, p_lo), J_pf, obj, fin, Rc)
+    with batched.trusted():
+        core = batched.evaluate(cg.layout, cg._configs(th), g, eta, check=False)
+        return _Closure(core.closure_twist, core.g_link_obj, core.J_pf, core.J_c)
 
 
 def _closure_jacobian(cg: CompiledGrasp, cl: _Closure, use_pose: bool) -> F:
     """``(B, 6m, n [+ 6] + 5m)``: ∂r/∂(θ, [ξ,] η) at closure (first order in r).
 
     ``θ → −Ad_{g_lo}⁻¹ J_pf`` (the link moves), ``ξ → I`` (``g_po exp(ξ)``), ``η_i → −J_c``
-    with ``J_c`` (eq. 4) in the object frame, as in :meth:`CompiledGrasp.evaluate`.
+    with ``J_c`` (eq. 4) in the object frame.
     """
     B, m, _, n = cl.J_pf.shape
     p = 6 if use_pose else 0
@@ -312,15 +290,8 @@ def _closure_jacobian(cg: CompiledGrasp, cl: _Closure, use_pose: bool) -> F:
     J[..., :n] = -(se3.adjoint(se3.inverse(cl.L)) @ cl.J_pf)
     if use_pose:
         J[..., n:n + 6] = np.eye(6)
-    Ad_oco = _se3.adjoint(cl.obj.frame, cl.obj.point)
-    Ad_ocf = _se3.adjoint(cl.obj.frame @ cl.Rc, cl.obj.point)
-    J_c = np.empty((B, m, 6, 5))
-    J_c[..., 0:2] = -(Ad_oco @ _frame_velocity_map(cl.obj))
-    J_c[..., 2:4] = Ad_ocf @ _frame_velocity_map(cl.fin)
-    J_c[..., 4] = Ad_oco[..., :, 5]
-    J_c = cg._Ad_os @ J_c
     for k in range(m):
-        J[:, k, :, n + p + 5 * k:n + p + 5 * k + 5] = -J_c[:, k]
+        J[:, k, :, n + p + 5 * k:n + p + 5 * k + 5] = -cl.J_c[:, k]
     return J.reshape(B, 6 * m, n + p + 5 * m)
 
 

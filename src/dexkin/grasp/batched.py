@@ -483,17 +483,22 @@ class BatchedKinematics:
         return out
 
     @_lazy
-    def closure_residual(self) -> F:
-        """``(..., m)`` the position closure residual (5): ``‖log(g_lo(η)⁻¹ g_lo(θ, g_po))‖``.
+    def closure_twist(self) -> F:
+        """``(..., m, 6)`` the closure error twists ``log(g_lo(η)⁻¹ g_lo(θ, g_po))`` of (5).
 
-        ``g_lo(η) = g_{l s} g_fo(η) g_{O S_o}⁻¹`` (eq. 3); 0 for point contacts.
+        ``g_lo(η) = g_{l s} g_fo(η) g_{O S_o}⁻¹`` (eq. 3); rows of point contacts are 0.
         """
         lay = self.layout
-        out = np.zeros(self.batch_shape + (lay.m,))
+        out = np.zeros(self.batch_shape + (lay.m, 6))
         pos = lay.surface_contacts
         if pos.size:
             g_lo_eta = (lay.surface_pose[pos] @ self.geometry.g_fo  # type: ignore[union-attr]
                         @ se3.inverse(lay.object_surface_pose))
             D = se3.inverse(g_lo_eta) @ self.g_link_obj[..., pos, :, :]
-            out[..., pos] = np.linalg.norm(se3.log(D), axis=-1)
+            out[..., pos, :] = se3.log(D)
         return out
+
+    @_lazy
+    def closure_residual(self) -> F:
+        """``(..., m)`` the position closure residual (5): the norms of :attr:`closure_twist`."""
+        return np.linalg.norm(self.closure_twist, axis=-1)
