@@ -273,3 +273,24 @@ def test_a_subclass_with_its_own_jacobian_is_custom() -> None:
     assert Declared.jgc_kind == "pure_rolling"  # it says which formula it is
     assert Renamed.jgc_kind == "rolling"
     assert DoubledRolling.jgc_kind == "custom"
+
+
+def test_surfaces_group_by_class_and_parameter_values() -> None:
+    from dexkin.grasp.layout import _surface_key
+
+    assert _surface_key(Sphere(0.03)) == _surface_key(Sphere(0.03))
+    assert _surface_key(Sphere(0.03)) != _surface_key(Sphere(0.0300001))
+    assert _surface_key(Ellipsoid(1, 2, 3)) != _surface_key(Ellipsoid(1, 3, 2))
+    assert _surface_key(Sphere(0.03)) != _surface_key(Ellipsoid(0.03, 0.03, 0.03))
+
+
+def test_from_grasp_refuses_what_is_not_a_grasp() -> None:
+    import dexkin.grasp
+    from dexkin.exceptions import ArgumentError
+
+    assert dexkin.grasp.GraspLayout is GraspLayout
+    for bad in (None, "grasp", object()):
+        with pytest.raises(ArgumentError, match="needs a Grasp; got"):
+            GraspLayout.from_grasp(bad)  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        GraspLayout.from_grasp(3)  # type: ignore[arg-type]

@@ -9,6 +9,8 @@ from dexkin.grasp.contacts import (
 )
 from dexkin.grasp.conversions import PalmAxes, to_blockwise, to_palm_axes
 from dexkin.grasp.grasp import Grasp, GraspKinematics, GraspState
+from dexkin.grasp.layout import GraspLayout, SurfaceGroup
 
-__all__ = ["Friction", "Grasp", "GraspContact", "GraspKinematics", "GraspState", "PalmAxes",
-           "PointContact", "SurfaceContact", "frame_from_normal", "to_blockwise", "to_palm_axes"]
+__all__ = ["Friction", "Grasp", "GraspContact", "GraspKinematics", "GraspLayout", "GraspState",
+           "PalmAxes", "PointContact", "SurfaceContact", "SurfaceGroup", "frame_from_normal",
+           "to_blockwise", "to_palm_axes"]

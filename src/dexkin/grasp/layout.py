@@ -18,15 +18,16 @@ contact frame on the finger (z into the object).  Every array is read-only.
 
 from __future__ import annotations
 
-import pickle
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
+from dexkin._validation import short_repr
 from dexkin.contact.models import JGC_KINDS, ContactModel, JgcKind
 from dexkin.contact.pair import ContactPair
+from dexkin.exceptions import ArgumentError
 from dexkin.lie import se3
 from dexkin.surfaces.base import Surface
 
@@ -73,11 +74,22 @@ def _read_only(a: object, dtype: type = np.float64) -> Any:
     return out
 
 
+def _value_key(v: object) -> object:
+    """A hashable key equal for equal parameter values (TypeError for other kinds of value)."""
+    if v is None or isinstance(v, (bool, int, float, str)):
+        return v
+    if isinstance(v, np.ndarray):
+        return ("ndarray", v.dtype.str, v.shape, v.tobytes())
+    if isinstance(v, (tuple, list)):
+        return (type(v).__name__, tuple(_value_key(x) for x in v))
+    raise TypeError(type(v).__name__)
+
+
 def _surface_key(s: Surface) -> object:
     """Equal surfaces (same class and parameters) share a key; others fall back to identity."""
     try:
-        return (type(s), pickle.dumps(s.__dict__, protocol=4))
-    except Exception:
+        return (type(s), tuple(sorted((k, _value_key(v)) for k, v in vars(s).items())))
+    except TypeError:
         return (type(s), id(s))
 
 
@@ -232,7 +244,16 @@ class GraspLayout:
 
     @classmethod
     def from_grasp(cls, grasp: Grasp) -> GraspLayout:
-        """Compile ``grasp`` (its fingers, contacts and object surface; not its state)."""
+        """Compile ``grasp`` (its fingers, contacts and object surface; not its state).
+
+        Raises:
+            ArgumentError: ``grasp`` is not a :class:`~dexkin.grasp.Grasp`.
+        """
+        from dexkin.grasp.grasp import Grasp
+
+        if not isinstance(grasp, Grasp):
+            raise ArgumentError(f"GraspLayout.from_grasp needs a Grasp; got "
+                                f"{type(grasp).__name__} {short_repr(grasp)}")
         fingers, contacts = grasp.fingers, grasp.contacts
         m, n = len(contacts), int(sum(f.dof for f in fingers))
         index = {f.name: i for i, f in enumerate(fingers)}
