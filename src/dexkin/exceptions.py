@@ -25,6 +25,7 @@ __all__ = [
     "InvalidRotationError",
     "JointLimitError",
     "LinearProgramError",
+    "MissingDependencyError",
     "MissingGeometryError",
     "MotionInputError",
     "NotFoundError",
@@ -246,7 +247,11 @@ class HullError(DexkinError, ArithmeticError):
         self.n_points = n_points
 
 
-class VizDependencyError(DexkinError, ImportError):
+class MissingDependencyError(DexkinError, ImportError):
+    """An optional package a feature needs is not installed (the message names the extra)."""
+
+
+class VizDependencyError(MissingDependencyError):
     """A picture was asked for but matplotlib or Pillow (the ``viz`` extra) is not installed."""
 
 

@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 pytest.importorskip("yourdfpy", reason="URDF import needs yourdfpy: pip install 'dexkin[urdf]'")
 
 from dexkin.app import analyze, build_scenario
-from dexkin.exceptions import DexkinError, UrdfError
+from dexkin.exceptions import MissingDependencyError, UrdfError
 from dexkin.fingers import (
     SHIPPED_HANDS,
     Joint,
@@ -458,8 +458,9 @@ def test_missing_yourdfpy_gives_a_one_line_install_hint(monkeypatch) -> None:
             raise ImportError("no yourdfpy")
         return real(name, *args, **kwargs)
     monkeypatch.setattr(builtins, "__import__", fake)
-    with pytest.raises(DexkinError, match=r"URDF import needs the yourdfpy package: pip install "
-                                          r"'dexkin\[urdf\]'"):
+    with pytest.raises(MissingDependencyError,
+                       match=r"URDF import needs the yourdfpy package: pip install "
+                             r"'dexkin\[urdf\]'"):
         UrdfModel.from_string(TEST_URDF)
 
 

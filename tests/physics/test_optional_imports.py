@@ -7,7 +7,7 @@ import builtins
 import numpy as np
 import pytest
 
-from dexkin.exceptions import DexkinError
+from dexkin.exceptions import MissingDependencyError
 from dexkin.fingers import FreeFinger
 from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.physics import compare_with_pinocchio, replay_mujoco
@@ -39,7 +39,7 @@ def test_missing_mujoco(without) -> None:
                     contact_normal=np.zeros((n, 1, 3)), eta=np.zeros((n, 1, 5)),
                     chart=np.zeros((n, 1, 2), dtype=np.int64), closure_residual=np.zeros(n),
                     residual_before_correction=np.zeros(n), theta_dot=np.zeros((n, 6)))
-    with pytest.raises(DexkinError, match=r"the MuJoCo replay needs MuJoCo: pip install "
+    with pytest.raises(MissingDependencyError, match=r"the MuJoCo replay needs MuJoCo: pip install "
                                           r"'dexkin\[mujoco\]'"):
         replay_mujoco(tr, g)
 
@@ -50,5 +50,6 @@ def test_missing_pinocchio(without) -> None:
 
     f = finger_from_urdf("dexkin:three_finger", "palm", "f1_tip")
     without("pinocchio")
-    with pytest.raises(DexkinError, match=r"needs Pinocchio: pip install 'dexkin\[pinocchio\]'"):
+    with pytest.raises(MissingDependencyError,
+                       match=r"needs Pinocchio: pip install 'dexkin\[pinocchio\]'"):
         compare_with_pinocchio(f)

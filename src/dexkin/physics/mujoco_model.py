@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dexkin.exceptions import ArgumentError, DexkinError
+from dexkin.exceptions import ArgumentError, MissingDependencyError
 from dexkin.grasp.contacts import SurfaceContact
 from dexkin.grasp.grasp import Grasp
 from dexkin.lie import so3
@@ -56,8 +56,8 @@ def _mujoco() -> Any:
     try:
         import mujoco
     except ImportError:
-        raise DexkinError("the MuJoCo replay needs MuJoCo: pip install 'dexkin[mujoco]'") \
-            from None
+        raise MissingDependencyError(
+            "the MuJoCo replay needs MuJoCo: pip install 'dexkin[mujoco]'") from None
     return mujoco
 
 

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin.exceptions import ArgumentError, DexkinError, NotFoundError
+from dexkin.exceptions import ArgumentError, MissingDependencyError, NotFoundError
 from dexkin.fingers.urdf import UrdfFinger, UrdfModel
 from dexkin.lie import se3
 
@@ -42,7 +42,7 @@ def _pin() -> Any:
     try:
         import pinocchio
     except ImportError:
-        raise DexkinError("the Pinocchio cross-check needs Pinocchio: pip install "
+        raise MissingDependencyError("the Pinocchio cross-check needs Pinocchio: pip install "
                           "'dexkin[pinocchio]' (the PyPI package is named pin)") from None
     return pinocchio
 
@@ -119,7 +119,7 @@ def pinocchio_kinematics(finger: UrdfFinger, theta: ArrayLike,
         link: a URDF link name, or None for the tip frame.
 
     Raises:
-        DexkinError: when Pinocchio is not installed.
+        MissingDependencyError: when Pinocchio is not installed.
         ArgumentError: when the finger is not a UrdfFinger.
     """
     if not isinstance(finger, UrdfFinger):
@@ -166,7 +166,7 @@ def compare_with_pinocchio(fingers: UrdfFinger | Sequence[UrdfFinger], *, sample
         links: also compare every URDF link on each finger's path (not only the tip frame).
 
     Raises:
-        DexkinError: when Pinocchio is missing.
+        MissingDependencyError: when Pinocchio is missing.
         ArgumentError: when the fingers are not UrdfFingers from one URDF model.
     """
     fs = [fingers] if isinstance(fingers, UrdfFinger) else list(fingers)

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._files import MAX_URDF_FILE_BYTES, read_text_file
-from dexkin.exceptions import DexkinError, UrdfError
+from dexkin.exceptions import MissingDependencyError, UrdfError
 from dexkin.fingers.urdf.collision import UrdfCollision
 from dexkin.lie import se3, so3
 
@@ -51,7 +51,8 @@ def _yourdfpy() -> Any:
     try:
         import yourdfpy
     except ImportError:
-        raise DexkinError(f"URDF import needs the yourdfpy package: {_INSTALL_HINT}") from None
+        raise MissingDependencyError(
+            f"URDF import needs the yourdfpy package: {_INSTALL_HINT}") from None
     return yourdfpy
 
 
@@ -59,7 +60,8 @@ def _etree() -> Any:
     try:
         from lxml import etree
     except ImportError:  # pragma: no cover - lxml is a dependency of yourdfpy
-        raise DexkinError(f"URDF import needs the lxml package: {_INSTALL_HINT}") from None
+        raise MissingDependencyError(
+            f"URDF import needs the lxml package: {_INSTALL_HINT}") from None
     return etree
 
 
@@ -416,7 +418,7 @@ def load_urdf(source: str | Path | UrdfModel) -> UrdfModel:
 
     Raises:
         UrdfError: when the file is missing or unreadable, or is not a valid URDF.
-        DexkinError: when yourdfpy is not installed (``pip install 'dexkin[urdf]'``).
+        MissingDependencyError: when yourdfpy is not installed (``pip install 'dexkin[urdf]'``).
     """
     if isinstance(source, UrdfModel):
         return source
