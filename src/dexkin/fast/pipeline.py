@@ -31,6 +31,7 @@ from dexkin.analysis.linalg import check_tolerance
 from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.fast.analysis import analyse, solve_forward, solve_inverse
 from dexkin.fast.compiled import CompiledGrasp
+from dexkin.fast.kernels import announce_first_compile
 from dexkin.fast.kernels import constants as kc
 from dexkin.fast.kernels.arguments import (
     KernelInputs,
@@ -263,6 +264,8 @@ class FastPipeline:
                            _kernel_array(Vt), _kernel_array(td))
         settings = KernelSettings(-1.0 if tol is None else float(tol), RANK_RTOL,
                                   FEASIBILITY_RTOL, int(stage))
+        if not self._kernel.signatures:  # the first call in this process
+            announce_first_compile(self._kernel)
         self._kernel(*self._layout, *inp, *settings, *out)  # type: ignore[misc]
         if finite:
             _check_finite(out, Vt, td)

@@ -59,9 +59,11 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
+from typing import TextIO
 
-__all__: list[str] = []
+__all__ = ["FIRST_COMPILE_CPU_S", "announce_first_compile"]
 
 
 def _cache_dirs(here: Path) -> list[Path]:
@@ -103,3 +105,41 @@ def _drop_stale_cache(source_dir: str | None = None) -> None:
 
 
 _drop_stale_cache()
+
+#: CPU seconds of the kernel's first compile, as measured (docs/performance.md); the estimate
+#: the first-use message gives.
+FIRST_COMPILE_CPU_S = 90
+
+_announced = False
+
+
+def announce_first_compile(dispatcher: object, stream: TextIO | None = None) -> bool:
+    """Say on stderr, once per process, that the kernel is about to be compiled.
+
+    Called before the first call of the driver in a process: when no machine code for it is
+    loaded yet and Numba's cache holds none either, one line tells the user that the wait
+    ahead is a one-time compile.  Silent when the cache has the kernel (it only loads).
+
+    Args:
+        dispatcher: the Numba dispatcher of ``driver.pipeline_batch_flat``.
+        stream: where to write (default ``sys.stderr``).
+
+    Returns:
+        True when the line was written.
+    """
+    global _announced
+    if _announced or getattr(dispatcher, "signatures", None):
+        return False
+    _announced = True
+    cache = getattr(dispatcher, "_cache", None)
+    where = getattr(cache, "cache_path", None)
+    fn = getattr(dispatcher, "py_func", None)
+    name = getattr(fn, "__qualname__", "")
+    stem = str(getattr(fn, "__module__", "")).rsplit(".", 1)[-1]
+    if where and name and any(Path(where).glob(f"{stem}.{name}-*.nbi")):
+        return False
+    out = sys.stderr if stream is None else stream
+    out.write(f"dexkin: compiling the fast kernel once, about {FIRST_COMPILE_CPU_S} s of CPU "
+              f"(cached afterwards{' in ' + str(where) if where else ''})\n")
+    out.flush()
+    return True
