@@ -19,6 +19,7 @@ from dexkin._numerics import CLOSURE_TOL
 from dexkin.analysis.linalg import svd_rank
 from dexkin.contact.location import rechart
 from dexkin.exceptions import ChartDomainError, ClosureError
+from dexkin.grasp.batched import BatchedKinematics
 from dexkin.grasp.grasp import Grasp, GraspKinematics, GraspState
 from dexkin.surfaces.base import Surface
 from dexkin.trajectory.integrator import System
@@ -84,7 +85,8 @@ def domain_distance(surf: Surface, a: F, *, singular: bool) -> float:
     return d
 
 
-def singular_event(grasp: Grasp, kin: GraspKinematics, tol: float) -> tuple[float, str]:
+def singular_event(grasp: Grasp, kin: GraspKinematics | BatchedKinematics,
+                   tol: float) -> tuple[float, str]:
     """The ``singular`` event: ``min(σ_min(J_f), σ_min(J_oc)) − tol`` and its description."""
     sf = svd_rank(kin.J_f).singular_values
     smin_f = float(sf[min(grasp.n, 6 * grasp.m) - 1]) if sf.size else math.inf
@@ -142,6 +144,8 @@ def switch_charts(sys: System, y: GraspState, atlases: list[tuple[list[Surface],
                 gap = domain_distance(surf, a, singular=True)
                 msgs.append(f"contact {k} ({c.label}): {side} chart {j} (alpha "
                             f"{np.round(a, 4).tolist()} was {gap:.3g} from a singular curve)")
+    if not msgs:
+        return y, msgs  # the same state (its kinematics, kept by the System, still applies)
     return GraspState(y.object_pose, y.finger_configs, eta), msgs
 
 

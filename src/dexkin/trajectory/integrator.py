@@ -1,38 +1,52 @@
-"""The integrator of :func:`~dexkin.trajectory.simulate` (RKMK4, closure correction).
+"""The integrator of :func:`~dexkin.trajectory.simulate` (RKMK4, closure correction), batched.
 
 The velocity of each input mode, RKMK4 steps on SE(3) × joints × charts, step doubling and
-the closure correction.
+the closure correction, for states with any leading batch axes ``...``: the reference
+:func:`~dexkin.trajectory.simulate` runs them on one state (batch ``()``),
+:func:`~dexkin.trajectory.simulate_batch` on B states at once (batch ``(B,)``) — the same code.
 
 :class:`System` evaluates (θ̇, Ṽ_oc) for the input modes of :data:`MODES` (the module
-docstring of :mod:`dexkin.trajectory.simulate` defines them) and moves states
-(:meth:`~dexkin.fingers.Finger.advance`: joints added, free fingertips and the object moved by
-``exp`` on the right); :func:`rkmk4` is one Runge–Kutta–Munthe-Kaas step of order 4 with
-``dexp⁻¹_{−u}(ξ) ≈ ξ + ½[u, ξ] + 1/12 [u, [u, ξ]]``; :func:`correct` restores the closure
-constraint (5) by Gauss–Newton.
+docstring of :mod:`dexkin.trajectory.simulate` defines them) from one evaluation of the
+batched kinematics core (:func:`dexkin.grasp.batched.evaluate`) and the section 4 solves of
+:mod:`dexkin.analysis.core`, and moves states (:meth:`~dexkin.fingers.Finger.advance`: joints
+added, free fingertips and the object moved by ``exp`` on the right); :func:`rkmk4` is one
+Runge–Kutta–Munthe-Kaas step of order 4 with ``dexp⁻¹_{−u}(ξ) ≈ ξ + ½[u, ξ] + 1/12 [u, [u, ξ]]``;
+:func:`correct` restores the closure constraint (5) by Gauss–Newton with the analytic closure
+Jacobian (:func:`closure_rows`).
+
+Routes (``System(route=...)``): ``"reference"`` — the solves of :mod:`dexkin.analysis` (the
+``"reference"`` factorizations) and ``numpy.linalg.lstsq`` in the correction, the numbers the
+CLI prints; ``"lean"`` — one thin (J_f: block) SVD per matrix and a batched SVD least-squares
+solve with lstsq's cutoff (equal to the reference to rounding; tests/trajectory).  The
+kinematics of a state is evaluated once and kept while the state is in use (the event checks,
+the record and the next step's first stage reuse it).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Literal, get_args
+from typing import Any, Literal, get_args
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array
+from dexkin.analysis import core
+from dexkin.analysis.factored import Blocks, Factored
 from dexkin.analysis.instantaneous import (
     pinv,
     project_joint_velocity,
     project_object_velocity,
-    solve_forward,
-    solve_inverse,
 )
 from dexkin.analysis.kinematic import generalized_bases
-from dexkin.exceptions import ArgumentError, ChartDomainError
-from dexkin.grasp.grasp import Grasp, GraspKinematics, GraspState
+from dexkin.exceptions import ArgumentError, ChartDomainError, MissingGeometryError
+from dexkin.grasp import batched
+from dexkin.grasp.batched import BatchedKinematics
+from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 
-__all__ = ["MODES", "InputFn", "SimulationMode", "System", "adaptive_step", "correct",
-           "domain_exit", "rkmk4"]
+__all__ = ["MODES", "InputFn", "Route", "SimulationMode", "System", "adaptive_step",
+           "closure_rows", "correct", "domain_exit", "rkmk4"]
 
 F = NDArray[np.float64]
 InputFn = Callable[[float, GraspState], ArrayLike]
@@ -44,115 +58,205 @@ SimulationMode = Literal["forward", "dextrous", "object", "grasp_adjustment", "g
 #: The input modes, in the order messages list them.
 MODES: tuple[str, ...] = get_args(SimulationMode)
 
+#: How the solves are computed (module docstring).
+Route = Literal["reference", "lean"]
+
+#: States whose kinematics and velocity a :class:`System` keeps (the last ones evaluated).
+_KEEP = 4
+
 
 class System:
-    """Evaluates velocities and moves states for one grasp (whose charts may change)."""
+    """Evaluates velocities and moves states for one grasp (whose charts may change).
 
-    def __init__(self, grasp: Grasp, mode: SimulationMode, u: InputFn) -> None:
+    Args:
+        grasp: the grasp.
+        mode: one of :data:`MODES`.
+        u: the input, ``u(t, state) -> (..., k)``.
+        check: validate states and inputs as the public fronts do (their messages; a state off
+            its charts raises ChartDomainError); False: the caller vouches for them.
+        route: ``"reference"`` or ``"lean"`` (module docstring).
+    """
+
+    def __init__(self, grasp: Grasp, mode: SimulationMode, u: InputFn, *, check: bool = True,
+                 route: Route = "reference") -> None:
         if mode not in MODES:
             raise ArgumentError(f"unknown simulation mode {mode!r}; modes: {', '.join(MODES)}")
-        self.grasp = grasp
+        if route not in get_args(Route):
+            raise ArgumentError(f"route must be 'reference' or 'lean'; got {route!r:.80}")
         self.mode = mode
         self.u = u
-        self._last_kin: GraspKinematics | None = None
-        self.lie_cols = np.zeros(grasp.n, dtype=bool)
-        for f in grasp.fingers:
+        self.check = check
+        self.route: Route = route
+        self.grasp = grasp
+
+    @property
+    def grasp(self) -> Grasp:
+        """The grasp (setting it, e.g. after a chart switch, drops what was kept)."""
+        return self._grasp
+
+    @grasp.setter
+    def grasp(self, grasp: Grasp) -> None:
+        self._grasp = grasp
+        lay = self.layout = grasp.layout
+        self._kin: dict[int, tuple[GraspState, BatchedKinematics]] = {}
+        self._vel: dict[tuple[float, int], tuple[GraspState, tuple[F, F, dict[str, Any]]]] = {}
+        self.lie_cols = np.zeros(lay.n, dtype=bool)
+        for f, s in zip(lay.fingers, _finger_slices(lay), strict=True):
             if f.config_is_pose:
-                self.lie_cols[grasp.columns(f.name)] = True
+                self.lie_cols[s] = True
+        self._blocks = (Blocks.from_columns(lay.finger_columns, lay.n)
+                        if lay.block_diagonal and self.route == "lean" else None)
 
-    def velocity(self, t: float, state: GraspState) -> tuple[F, F, dict[str, object]]:
-        """(θ̇, Ṽ_oc, info) at a state; info carries feasibility and the kinematics."""
-        th, Vt, info = self._velocity(t, state)
-        return th, Vt, info
+    # ------------------------------------------------------------------ evaluation
+    def kinematics(self, state: GraspState) -> BatchedKinematics:
+        """The batched kinematics at ``state`` (kept for the last few states)."""
+        hit = self._kin.get(id(state))
+        if hit is not None and hit[0] is state:
+            return hit[1]
+        core_ = self._evaluate(state)
+        _remember(self._kin, id(state), (state, core_))
+        return core_
 
-    def _velocity(self, t: float, state: GraspState) -> tuple[F, F, dict[str, object]]:
-        g = self.grasp
-        kin = g.kinematics(state)
-        self._last_kin = kin
+    def _evaluate(self, state: GraspState) -> BatchedKinematics:
+        return batched.evaluate(self.layout, state.finger_configs, state.object_pose, state.eta,
+                                check=self.check)
+
+    def velocity(self, t: float, state: GraspState) -> tuple[F, F, dict[str, Any]]:
+        """(θ̇ ``(..., n)``, Ṽ_oc ``(..., 6 + CDOF)``, info); info holds feasibility arrays."""
+        key = (t, id(state))
+        hit = self._vel.get(key)
+        if hit is not None and hit[0] is state:
+            return hit[1]
+        out = self._velocity(t, state)
+        _remember(self._vel, key, (state, out))
+        return out
+
+    def _factored(self, A: F, blocks: Blocks | None = None) -> Factored:
+        return Factored(A, None, self.route, blocks if self.route == "lean" else None)
+
+    def _input(self, val: F, k: int, name: str) -> F:
+        return as_float_array(val, (k,), name) if self.check else val
+
+    def _velocity(self, t: float, state: GraspState) -> tuple[F, F, dict[str, Any]]:
+        kin = self.kinematics(state)
+        lay = self.layout
         val = np.asarray(self.u(t, state), dtype=np.float64)
-        info: dict[str, object] = {}
-        if self.mode == "forward":
-            fw = solve_forward(kin, val, breaking=False, bases=False)
-            info = {"feasible": bool(fw.feasible), "residual": float(fw.residual),
-                    "threshold": float(fw.threshold), "violated": np.asarray(fw.violated)}
+        mode = self.mode
+        if mode != "object" and lay.point_contacts.size:
+            self._missing_geometry("J_oc")
+        if mode == "forward":
+            th = self._input(val, lay.n, "joint_velocities")
+            fw = core.solve_forward(self._factored(kin.J_oc), self._factored(kin.J_f, self._blocks),
+                                    th, lay.m, breaking=False, bases=False)
+            info = {"feasible": fw.feasible, "residual": fw.residual,
+                    "threshold": fw.threshold, "violated": fw.violated}
             return val, fw.V_tilde, info
-        if self.mode == "generalized_joint":
-            b = generalized_bases(kin.J_oc, kin.J_f)
-            assert not isinstance(b, list)
-            theta_dot = b.J_fgf @ val
-            return theta_dot, b.J_ocgf @ val, {"feasible": True}
-        if self.mode == "projected_joint":
-            theta_dot, Vt = project_joint_velocity(kin.J_oc, kin.J_f, val)
-            return theta_dot, Vt, {"feasible": True}
-        if self.mode == "projected":
-            theta_dot, Vt = project_object_velocity(kin.J_oc, kin.J_f, val)
-            return theta_dot, Vt, {"feasible": True}
-        if self.mode == "generalized":
-            b = generalized_bases(kin.J_oc, kin.J_f)
-            assert not isinstance(b, list)
-            Vt = b.J_ocg @ val
-            theta_dot = pinv(kin.J_f) @ kin.J_oc @ Vt
-            return theta_dot, Vt, {"feasible": True}
-        if self.mode == "object":
-            sol = solve_inverse(kin, val, bases=False)
-        elif self.mode == "grasp_adjustment":
-            sol = solve_inverse(kin, contact_rates=val, bases=False)
+        if mode in ("generalized_joint", "projected_joint", "projected", "generalized"):
+            return self._projected(kin, val)
+        if mode == "object":
+            V = self._input(val, 6, "object_twist")
+            f_J_oc = self._factored(kin.J_oc) if not lay.point_contacts.size else None
+            sol = core.object_manipulation(kin.G, self._factored(kin.J_h), kin.J_f, f_J_oc, V,
+                                           lay.cdof, None, False)
+        elif mode == "grasp_adjustment":
+            rates = self._input(val, lay.cdof, "contact_rates")
+            sol = core.grasp_adjustment(self._factored(kin.J_oc),
+                                        self._factored(kin.J_f, self._blocks), rates, None, False)
         else:
-            sol = solve_inverse(kin, val[:6], val[6:], bases=False)
-        info = {"feasible": bool(sol.feasible), "residual": float(sol.residual),
-                "threshold": float(sol.threshold)}
+            V = self._input(val[..., :6], 6, "object_twist")
+            rates = self._input(val[..., 6:], lay.cdof, "contact_rates")
+            sol = core.dextrous_manipulation(self._factored(kin.J_oc),
+                                             self._factored(kin.J_f, self._blocks), V, rates,
+                                             None, False)
+        info = {"feasible": sol.feasible, "residual": sol.residual, "threshold": sol.threshold}
         return sol.theta_dot, sol.V_tilde, info
 
+    def _missing_geometry(self, what: str) -> None:
+        """The error of :class:`~dexkin.grasp.GraspKinematics` for a matrix needing η."""
+        labels = ", ".join(f"{k} ({self.grasp.contacts[k].label})"
+                           for k in self.layout.point_contacts)
+        raise MissingGeometryError(
+            f"{what} needs the contact coordinates and curvature of every contact, but "
+            f"contacts {labels} are point contacts without surface geometry; give the finger "
+            "and object surfaces, or use G and J_h")
+
+    def _projected(self, kin: BatchedKinematics, val: F) -> tuple[F, F, dict[str, Any]]:
+        """The modes of eqs. 25–26 (SVD bases, or the projectors of the feasible sets)."""
+        J_oc, J_f = kin.J_oc, kin.J_f
+        if self.mode == "projected_joint":
+            theta_dot, Vt = project_joint_velocity(J_oc, J_f, val)
+        elif self.mode == "projected":
+            theta_dot, Vt = project_object_velocity(J_oc, J_f, val)
+        elif self.mode == "generalized_joint":
+            b = generalized_bases(J_oc, J_f)
+            theta_dot, Vt = b.J_fgf @ val, b.J_ocgf @ val
+        else:
+            b = generalized_bases(J_oc, J_f)
+            Vt = b.J_ocg @ val
+            theta_dot = pinv(J_f) @ J_oc @ Vt
+        return theta_dot, Vt, {"feasible": np.ones(theta_dot.shape[:-1], dtype=bool)}
+
     def rates(self, state: GraspState, V_tilde: F) -> F:
-        """η̇ ``(m, 5)`` from the generalized contact velocities in Ṽ_oc (at the last state)."""
-        kin = self._last_kin
-        if kin is None or kin.state is not state:
-            kin = self.grasp.kinematics(state)
-        out = np.zeros((self.grasp.m, 5))
-        col = 6
-        for k, c in enumerate(self.grasp.contacts):
-            if c.has_surface:
-                d = c.model.dim
-                out[k] = kin.J_gc(k) @ V_tilde[col:col + d]
-                col += d
+        """η̇ ``(..., m, 5)`` = J_gc η̇_gc of each surface contact (zero rows: point contacts)."""
+        kin = self.kinematics(state)
+        lay = self.layout
+        batch = V_tilde.shape[:-1]
+        out = np.zeros(batch + (lay.m, 5))
+        pos = lay.surface_contacts
+        for idx, Jg in kin.J_gc_groups:  # contacts of one J_gc formula at once
+            ks = pos[idx]
+            cols = np.stack([np.arange(lay.gc_columns[k].start, lay.gc_columns[k].stop)
+                             for k in ks])
+            out[..., ks, :] = (Jg @ V_tilde[..., cols][..., None])[..., 0]
         return out
 
     def move(self, state: GraspState, d_theta: F, u_obj: F, d_eta: F) -> GraspState:
         """State ⊕ increment: joints and η added, SE(3) parts multiplied by exp on the right."""
-        g = self.grasp
-        configs = []
-        for i, f in enumerate(g.fingers):
-            cfg = state.finger_configs[i]
-            inc = d_theta[g.columns(f.name)]
-            configs.append(f.advance(cfg, inc))
-        return GraspState(state.object_pose @ se3.exp(u_obj), tuple(configs), state.eta + d_eta)
+        lay = self.layout
+        configs = tuple(f.advance(state.finger_configs[i], d_theta[..., s])
+                        for i, (f, s) in enumerate(zip(lay.fingers, _finger_slices(lay),
+                                                       strict=True)))
+        return GraspState(state.object_pose @ se3.exp(u_obj), configs, state.eta + d_eta)
+
+
+def _finger_slices(lay: Any) -> tuple[slice, ...]:
+    """Each finger's columns of θ̇ (in finger order)."""
+    offsets = np.cumsum((0,) + tuple(lay.finger_dofs))
+    return tuple(slice(int(offsets[i]), int(offsets[i + 1])) for i in range(len(lay.fingers)))
+
+
+def _remember(cache: dict[Any, Any], key: Any, value: Any) -> None:
+    if len(cache) >= _KEEP:
+        cache.pop(next(iter(cache)))
+    cache[key] = value
 
 
 def _dexpinv(u: F, xi: F) -> F:
-    """dexp⁻¹_{−u}(ξ) to third order: ξ + ½[u, ξ] + 1/12 [u, [u, ξ]] (twists (v, ω))."""
+    """dexp⁻¹_{−u}(ξ) to third order: ξ + ½[u, ξ] + 1/12 [u, [u, ξ]] (twists ``(..., 6)``)."""
     a = se3.ad(u)
-    b = a @ xi
-    return xi + 0.5 * b + (a @ b) / 12.0
+    b = (a @ xi[..., None])[..., 0]
+    return xi + 0.5 * b + (a @ b[..., None])[..., 0] / 12.0
 
 
-def rkmk4(sys: System, t: float, y: GraspState, h: float) -> tuple[GraspState, dict[str, object]]:
-    """One RKMK4 step; returns the new state and the info of the first stage."""
+def rkmk4(sys: System, t: float, y: GraspState, h: float) -> tuple[GraspState, dict[str, Any]]:
+    """One RKMK4 step of every state of ``y``; returns the new states and the first stage's info."""
     lie = sys.lie_cols
     n_free = int(lie.sum() // 6)
+    batch = y.batch_shape
 
     def stage_velocity(tt: float, state: GraspState, U_th: F,
-                       U_obj: F) -> tuple[F, F, F, dict[str, object]]:
+                       U_obj: F) -> tuple[F, F, F, dict[str, Any]]:
         th, Vt, info = sys.velocity(tt, state)
         th = th.copy()
         # Lie corrections for the free fingertips' twists and the object twist.
         if n_free:
-            blocks = th[lie].reshape(-1, 6)
-            ub = U_th[lie].reshape(-1, 6)
-            th[lie] = np.concatenate([_dexpinv(ub[i], blocks[i]) for i in range(len(blocks))])
-        return th, _dexpinv(U_obj, Vt[:6]), sys.rates(state, Vt), info
+            blocks = th[..., lie].reshape(batch + (n_free, 6))
+            ub = U_th[..., lie].reshape(batch + (n_free, 6))
+            th[..., lie] = _dexpinv(ub, blocks).reshape(batch + (6 * n_free,))
+        return th, _dexpinv(U_obj, Vt[..., :6]), sys.rates(state, Vt), info
 
-    zeros_th = np.zeros(sys.grasp.n)
-    k1 = stage_velocity(t, y, zeros_th, np.zeros(6))
+    zeros_th = np.zeros(batch + (sys.layout.n,))
+    k1 = stage_velocity(t, y, zeros_th, np.zeros(batch + (6,)))
     info = k1[3]
     U = [h / 2 * k1[0], h / 2 * k1[1], h / 2 * k1[2]]
     k2 = stage_velocity(t + h / 2, sys.move(y, *U), U[0], U[1])
@@ -165,36 +269,81 @@ def rkmk4(sys: System, t: float, y: GraspState, h: float) -> tuple[GraspState, d
     return sys.move(y, inc[0], inc[1], inc[2]), info  # type: ignore[arg-type]
 
 
-def _closure_rows(grasp: Grasp, state: GraspState) -> tuple[F, F]:
-    """Residuals r (6 per surface contact) and their Jacobian in (δθ, δv_obj, δη)."""
-    kin = grasp.kinematics(state)
-    rows, res = [], []
-    m = grasp.m
-    for k, c in enumerate(grasp.contacts):
-        if not c.has_surface:
-            continue
-        D = se3.inverse(grasp._surface_g_lo(k, state.eta[k])) @ kin.g_link_obj[k]
-        res.append(se3.log(D))
-        J = np.zeros((6, grasp.n + 6 + 5 * m))
-        J[:, grasp.columns(c.finger)] = -se3.adjoint(se3.inverse(kin.g_link_obj[k])) @ kin.J_pf[k]
-        J[:, grasp.n:grasp.n + 6] = np.eye(6)
-        J[:, grasp.n + 6 + 5 * k:grasp.n + 11 + 5 * k] = -kin.J_c(k)
-        rows.append(J)
-    if not rows:
-        return np.zeros(0), np.zeros((0, grasp.n + 6 + 5 * m))
-    return np.concatenate(res), np.vstack(rows)
+def closure_rows(kin: BatchedKinematics) -> tuple[F, F]:
+    """Residuals r ``(..., 6 m_s)`` of (5) and their Jacobian ``(..., 6 m_s, n + 6 + 5m)``.
+
+    ``r_i = log(g_lo(η_i)⁻¹ g_lo(θ, g_po))`` (:attr:`~dexkin.grasp.batched.BatchedKinematics.
+    closure_twist`) of the surface contacts, in (δθ, δv_obj, δη): θ → ``−Ad_{g_lo}⁻¹ J_{p l}``
+    (the link moves), the object twist → I₆ (``g_po exp(ξ)``), η_i → ``−J_c`` (eq. 4).
+    """
+    lay = kin.layout
+    pos = lay.surface_contacts
+    batch = kin.batch_shape
+    n, m, ms = lay.n, lay.m, pos.size
+    J = np.zeros(batch + (ms, 6, n + 6 + 5 * m))
+    if not ms:
+        return np.zeros(batch + (0,)), J.reshape(batch + (0, n + 6 + 5 * m))
+    r = kin.closure_twist[..., pos, :].reshape(batch + (6 * ms,))
+    Ad_inv = se3.adjoint(se3.inverse(kin.g_link_obj[..., pos, :, :]))  # (..., m_s, 6, 6)
+    for j, k in enumerate(pos):
+        J[..., j, :, lay.finger_columns[k]] = -Ad_inv[..., j, :, :] @ kin.J_link[k]
+        J[..., j, :, n + 6 + 5 * k:n + 11 + 5 * k] = -kin.J_c[..., j, :, :]
+    J[..., :, :, n:n + 6] = np.eye(6)
+    return r, J.reshape(batch + (6 * ms, n + 6 + 5 * m))
+
+
+def _lstsq(J: F, r: F, route: Route) -> F:
+    """The minimum-norm least-squares solution ``(..., c)`` of ``J x = r`` (lstsq's cutoff)."""
+    if route == "reference" or not J.shape[:-2]:
+        if not J.shape[:-2]:
+            return np.linalg.lstsq(J, r, rcond=None)[0].astype(np.float64)
+        flatJ, flatr = J.reshape((-1,) + J.shape[-2:]), r.reshape((-1, r.shape[-1]))
+        return np.stack([np.linalg.lstsq(a, b, rcond=None)[0] for a, b in zip(
+            flatJ, flatr, strict=True)]).reshape(J.shape[:-2] + J.shape[-1:])
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    cut = np.finfo(np.float64).eps * max(J.shape[-2:]) * s[..., :1]
+    keep = s > cut
+    y = np.einsum("...ji,...j->...i", U, r)
+    y = np.where(keep, y / np.where(keep, s, 1.0), 0.0)
+    return np.einsum("...ji,...j->...i", Vt, y)
 
 
 def correct(sys: System, state: GraspState, tol: float, iters: int = 4) -> GraspState:
-    """Restore the closure constraint (5): minimum-norm Gauss–Newton steps in (θ, g_po, η)."""
-    g = sys.grasp
+    """Restore the closure constraint (5): minimum-norm Gauss–Newton steps in (θ, g_po, η).
+
+    Each state stops when ‖r‖ ≤ ``tol`` (states of a batch independently).
+    """
+    lay = sys.layout
+    n, m = lay.n, lay.m
     for _ in range(iters):
-        r, J = _closure_rows(g, state)
-        if r.size == 0 or np.linalg.norm(r) <= tol:
+        r, J = closure_rows(sys.kinematics(state))
+        if r.shape[-1] == 0:
             break
-        dx: F = -np.linalg.lstsq(J, r, rcond=None)[0].astype(np.float64)
-        state = sys.move(state, dx[:g.n], dx[g.n:g.n + 6], dx[g.n + 6:].reshape(g.m, 5))
+        if not state.batch_shape:
+            if np.linalg.norm(r) <= tol:
+                break
+            dx = -_lstsq(J, r, sys.route)
+            state = sys.move(state, dx[:n], dx[n:n + 6], dx[n + 6:].reshape(m, 5))
+            continue
+        active = np.linalg.norm(r, axis=-1) > tol
+        if not active.any():
+            break
+        dx = -_lstsq(J, r, sys.route)
+        dx[~active] = 0.0
+        new = sys.move(state, dx[..., :n], dx[..., n:n + 6],
+                       dx[..., n + 6:].reshape(dx.shape[:-1] + (m, 5)))
+        state = _where(active, new, state)
     return state
+
+
+def _where(mask: NDArray[np.bool_], a: GraspState, b: GraspState) -> GraspState:
+    """States of ``a`` where ``mask (B,)``, else of ``b`` (flat batches)."""
+    def pick(x: F, y: F) -> F:
+        return np.where(mask.reshape(mask.shape + (1,) * (x.ndim - 1)), x, y)
+    return GraspState(pick(a.object_pose, b.object_pose),
+                      tuple(pick(x, y) for x, y in zip(a.finger_configs, b.finger_configs,
+                                                       strict=True)),
+                      pick(a.eta, b.eta))
 
 
 def domain_exit(sys: System, t: float, y: GraspState, h: float,
@@ -205,7 +354,7 @@ def domain_exit(sys: System, t: float, y: GraspState, h: float,
         mid = 0.5 * (lo + hi)
         try:
             y_mid, _ = rkmk4(sys, t, y, mid)
-            sys.grasp.kinematics(y_mid)  # validates the charts at the end of the sub-step
+            sys.kinematics(y_mid)  # validates the charts at the end of the sub-step
         except ChartDomainError:
             hi = mid
             continue
@@ -214,7 +363,7 @@ def domain_exit(sys: System, t: float, y: GraspState, h: float,
 
 
 def adaptive_step(sys: System, t: float, y: GraspState, h: float,
-                   rtol: float) -> tuple[GraspState, dict[str, object], float, float]:
+                   rtol: float) -> tuple[GraspState, dict[str, Any], float, float]:
     """Step doubling: accept when the two estimates agree to rtol; returns (y, info, h, h_next)."""
     while True:
         full, info = rkmk4(sys, t, y, h)

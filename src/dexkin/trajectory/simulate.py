@@ -203,7 +203,7 @@ def simulate(grasp: Grasp, state: GraspState, mode: SimulationMode,
         "chart", "closure_residual", "residual_before_correction", "theta_dot")}
 
     def record(t: float, st: GraspState, before: float) -> None:
-        kin = sys.grasp.kinematics(st)
+        kin = sys.kinematics(st)
         try:
             th = sys.velocity(t, st)[0]
         except DexkinError:
@@ -212,25 +212,28 @@ def simulate(grasp: Grasp, state: GraspState, mode: SimulationMode,
         rec["theta"].append(st.joint_angles())
         rec["object_pose"].append(st.object_pose)
         rec["tip_pose"].append(kin.g_palm_link)
-        rec["contact_point"].append(kin.contact_points)
-        rec["contact_normal"].append(kin.contact_normals)
+        rec["contact_point"].append(np.array(kin.g_palm_contact[..., :3, 3]))
+        rec["contact_normal"].append(-np.array(kin.g_palm_contact[..., :3, 2]))
         rec["eta"].append(st.eta.copy())
         rec["chart"].append(charts.copy())
-        rec["closure_residual"].append(np.array(float(np.max(kin.closure_residual, initial=0.0))))
+        rec["closure_residual"].append(np.array(residual(st)))
         rec["residual_before_correction"].append(np.array(before))
         rec["theta_dot"].append(th)
+
+    def residual(st: GraspState) -> float:
+        return float(np.max(sys.kinematics(st).closure_residual, initial=0.0))
 
     def check(t: float, st: GraspState,
               info: dict[str, object] | None) -> dict[str, tuple[float, str]]:
         vals = event_values(sys, st, opts, info)
-        vals["singular"] = singular_event(sys.grasp, sys.grasp.kinematics(st), opts.singular_tol)
+        vals["singular"] = singular_event(sys.grasp, sys.kinematics(st), opts.singular_tol)
         if opts.check_force_closure:
             vals["force_closure_lost"] = force_closure_value(sys.grasp, st)
         return vals
 
     t = 0.0
     y = state
-    r0 = float(np.max(grasp.closure_residual(state), initial=0.0))
+    r0 = residual(state)
     record(t, y, r0)
     h = duration / opts.steps
     _, _, info0 = sys.velocity(t, y)
@@ -255,10 +258,9 @@ def simulate(grasp: Grasp, state: GraspState, mode: SimulationMode,
             tau, y_last = domain_exit(sys, t, y, h, opts.event_bisections)
             events.append(Event(t + tau, "domain", str(exc), "domain" in opts.stop_on))
             if y_last is not None:
-                record(t + tau, y_last, float(np.max(sys.grasp.closure_residual(y_last),
-                                                     initial=0.0)))
+                record(t + tau, y_last, residual(y_last))
             break
-        before = float(np.max(sys.grasp.closure_residual(y_new), initial=0.0))
+        before = residual(y_new)
         if opts.correct:
             y_new = correct(sys, y_new, opts.correction_tol)
         if opts.check_events:
@@ -299,7 +301,8 @@ def simulate(grasp: Grasp, state: GraspState, mode: SimulationMode,
         if step_no % opts.record_every == 0 or t >= duration - 1e-12 * duration:
             record(t, y, before)
         if opts.check_events:
-            prev = check(t, y, info_new)
+            # The same state and time as `cur` unless a chart switched.
+            prev = cur if y is y_new else check(t, y, info_new)
         if progress is not None:
             progress(min(t / duration, 1.0))
     return _finish(rec, events, sys.grasp, mode, duration, opts)
