@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -15,6 +17,11 @@ from dexkin.surfaces import (
     Spheroid,
     Torus,
 )
+
+# The compiled kernel's first-use line on stderr (tests/fast/test_first_use.py tests it) would
+# otherwise appear in the stderr of whichever test first compiles the kernel, here and in the
+# subprocesses tests start.
+os.environ["DEXKIN_COMPILE_NOTICE"] = "0"
 
 
 def sheared_cap() -> ParametricSurface:

@@ -23,6 +23,7 @@ def _dispatcher(cache_path: Path | None, signatures: list[object] | None = None)
 @pytest.fixture
 def fresh(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(kernels, "_announced", False)
+    monkeypatch.delenv("DEXKIN_COMPILE_NOTICE", raising=False)
 
 
 def test_said_once_when_nothing_is_cached(tmp_path: Path, fresh: None) -> None:
@@ -39,6 +40,14 @@ def test_said_once_when_nothing_is_cached(tmp_path: Path, fresh: None) -> None:
 
 def test_silent_when_the_cache_has_the_kernel(tmp_path: Path, fresh: None) -> None:
     (tmp_path / "driver.pipeline_batch_flat-494.py311.nbi").write_bytes(b"")
+    out = io.StringIO()
+    assert not kernels.announce_first_compile(_dispatcher(tmp_path), out)
+    assert out.getvalue() == ""
+
+
+def test_silent_when_the_environment_asks(tmp_path: Path, fresh: None,
+                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("DEXKIN_COMPILE_NOTICE", "0")
     out = io.StringIO()
     assert not kernels.announce_first_compile(_dispatcher(tmp_path), out)
     assert out.getvalue() == ""

@@ -118,7 +118,8 @@ def announce_first_compile(dispatcher: object, stream: TextIO | None = None) -> 
 
     Called before the first call of the driver in a process: when no machine code for it is
     loaded yet and Numba's cache holds none either, one line tells the user that the wait
-    ahead is a one-time compile.  Silent when the cache has the kernel (it only loads).
+    ahead is a one-time compile.  Silent when the cache has the kernel (it only loads), and
+    when the environment sets ``DEXKIN_COMPILE_NOTICE=0``.
 
     Args:
         dispatcher: the Numba dispatcher of ``driver.pipeline_batch_flat``.
@@ -128,7 +129,8 @@ def announce_first_compile(dispatcher: object, stream: TextIO | None = None) -> 
         True when the line was written.
     """
     global _announced
-    if _announced or getattr(dispatcher, "signatures", None):
+    if (_announced or getattr(dispatcher, "signatures", None)
+            or os.environ.get("DEXKIN_COMPILE_NOTICE") == "0"):
         return False
     _announced = True
     cache = getattr(dispatcher, "_cache", None)
