@@ -37,5 +37,10 @@ def test_bench_json_keys() -> None:
     d = json.loads(r.stdout)
     for h in d["hands"]:
         assert {"name", "fingers", "joints", "batch_us_per_config", "single_call_us",
-                "reference_us_per_config", "pinocchio_us_per_config"} <= set(h)
+                "reference_us_per_config", "pinocchio_us_per_config",
+                "per_config_numpy_us_per_config", "batched_numpy_us_per_config",
+                "speedup_vs_per_config_numpy", "speedup_vs_batched_numpy"} <= set(h)
         assert h["batch_us_per_config"] > 0 and h["single_call_us"] > 0
+        assert h["per_config_numpy_us_per_config"] > 0 and h["batched_numpy_us_per_config"] > 0
+        assert h["baseline_deviation"]["decisions_equal"]
+    assert d["machine"]["cpu_count"] >= 1 and "loadavg_start" in d["machine"]

@@ -70,14 +70,24 @@ def test_baselines_equal_fast_path(hand) -> None:
 def test_bench_reports_every_field() -> None:
     h = bench_hand("three_finger", (1, 10), quick=True, reference_samples=2)
     for key in ("name", "fingers", "joints", "batch_us_per_config", "single_call_us",
-                "reference_us_per_config", "pinocchio_us_per_config"):
+                "reference_us_per_config", "pinocchio_us_per_config",
+                "per_config_numpy_us_per_config", "batched_numpy_us_per_config",
+                "speedup_vs_per_config_numpy", "speedup_vs_batched_numpy"):
         assert key in h
     assert h["fingers"] == 3 and h["joints"] == 9
     assert h["batch_us_per_config"] > 0 and h["reference_us_per_config"] > 0
     assert (h["pinocchio_us_per_config"] is None) == (not pinocchio_available())
+    full = h["batch_us_per_config"]
+    assert h["speedup_vs_per_config_numpy"] == h["per_config_numpy_us_per_config"] / full
+    assert h["speedup_vs_batched_numpy"] == h["batched_numpy_us_per_config"] / full
+    assert h["batched_numpy_us_per_config"] == h["batched_numpy_stages_us_per_config"]["10"][
+        "full"]
+    dev = h["baseline_deviation"]
+    assert dev["decisions_equal"] and max(dev["per_config_numpy"], dev["batched_numpy"]) < 1e-9
     json.dumps(h)
     text = format_table({"hands": [h]})
     assert "three-finger" in text and "single call" in text
+    assert "(a) µs" in text and "(c) µs" in text and "dexkin's reference path" in text
 
 
 SCENARIO = EXAMPLES / "hand_three_finger_sphere.yaml"

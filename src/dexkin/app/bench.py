@@ -31,24 +31,27 @@ import platform
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import cache
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from dexkin.app import numpy_baselines
 from dexkin.app.baselines import (
     PinocchioKinematics,
     dexkin_link_kinematics,
     pinocchio_available,
     straightforward_pipeline,
 )
+from dexkin.app.numpy_baselines import PaperGrasp
 from dexkin.fast.compiled import CompiledGrasp
 from dexkin.fast.pipeline import FastPipeline
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 
-__all__ = ["HAND_SCENARIOS", "bench_output", "format_table", "hand_grasp", "run_benchmark"]
+__all__ = ["HAND_SCENARIOS", "SECTIONS", "Section", "baseline_deviation", "bench_output",
+           "format_table", "hand_grasp", "loadavg", "run_benchmark"]
 
 #: The benchmark grasps (the scenarios of examples/hand_*.yaml, with the shipped URDFs).
 HAND_SCENARIOS: dict[str, dict[str, Any]] = {
@@ -114,13 +117,40 @@ def random_batch(grasp: Grasp, state: GraspState, B: int,
     return th, g, eta, V, td
 
 
-def _best(fn: Callable[[], object], repeat: int) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
+def _cpu(fn: Callable[[], object], inner: int) -> float:
+    """CPU seconds of ``inner`` calls of ``fn``, per call."""
+    t0 = time.process_time()
+    for _ in range(inner):
         fn()
-        best = min(best, time.perf_counter() - t0)
+    return (time.process_time() - t0) / inner
+
+
+def _race(fns: Mapping[str, Callable[[], object]], repeat: int,
+          inner: int = 1) -> dict[str, float]:
+    """Min CPU seconds per call of each function, the repeats interleaved.
+
+    Every repeat runs each function once (``inner`` calls), in turn, so a change of the
+    machine's load touches all of them alike; CPU time (``time.process_time``), not wall time,
+    so another process on the core does not count.
+    """
+    best = dict.fromkeys(fns, np.inf)
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            best[k] = min(best[k], _cpu(fn, inner))
     return best
+
+
+def _best(fn: Callable[[], object], repeat: int, inner: int = 1) -> float:
+    return _race({"f": fn}, repeat, inner)["f"]
+
+
+def loadavg() -> list[float] | None:
+    """The 1, 5 and 15 minute load averages (``/proc/loadavg``), None where unavailable."""
+    try:
+        with open("/proc/loadavg", encoding="ascii") as f:
+            return [float(x) for x in f.read().split()[:3]]
+    except (OSError, ValueError):
+        return None
 
 
 @cache
@@ -179,47 +209,139 @@ def _stage_fn(pipe: FastPipeline, cg: CompiledGrasp, a: tuple[np.ndarray, ...],
     return lambda: pipe(*a, check=False)
 
 
+def _fast_rows(pipe: FastPipeline, cg: CompiledGrasp, P: PaperGrasp,
+               batch: tuple[np.ndarray, ...], sizes: tuple[int, ...],
+               repeat: int) -> tuple[dict[str, dict[str, float]], dict[str, dict[str, float]]]:
+    """Fast path and (c), by stage, at each batch size: ``({B: {stage: µs}}, {B: {stage: µs}})``.
+
+    At each size the fast path's stages and (c)'s are raced (interleaved repeats).  (c) costs
+    ~10× the fast path per config, so it gets fewer repeats at the large sizes.
+    """
+    th, g, eta, V, td = batch
+    fast: dict[str, dict[str, float]] = {}
+    numpy_c: dict[str, dict[str, float]] = {}
+    for B in sizes:
+        a = (th[:B], g[:B], eta[:B], V[:B], td[:B])
+        inner = max(1, 200 // B)  # ~200 states per timing at least (process_time's overhead)
+        fns: dict[str, Callable[[], object]] = {
+            st: _stage_fn(pipe, cg, a, st) for st in ("kinematics", "matrices", "full")}
+        fns["full_checked"] = lambda a=a: pipe(*a)  # type: ignore[misc]
+        rep = max(1, min(repeat, int(2e4 // B) or 1))
+        fast[str(B)] = {k: 1e6 * t / B for k, t in _race(fns, rep, inner).items()}
+        cfns: dict[str, Callable[[], object]] = {
+            "kinematics": lambda a=a: numpy_baselines.link_kinematics(  # type: ignore[misc]
+                P, a[0]),
+            "matrices": lambda a=a: numpy_baselines.grasp_matrices(  # type: ignore[misc]
+                P, a[0], a[1], a[2]),
+            "full": lambda a=a: numpy_baselines.batched_pipeline(P, *a)}  # type: ignore[misc]
+        crep = max(1, min(repeat, int(2e3 // B) or 1))
+        numpy_c[str(B)] = {k: 1e6 * t / B
+                           for k, t in _race(cfns, crep, max(1, 20 // B)).items()}
+    return fast, numpy_c
+
+
+def _per_config_rows(grasp: Grasp, P: PaperGrasp, batch: tuple[np.ndarray, ...], nref: int,
+                     repeat: int) -> dict[str, dict[str, float] | None]:
+    """The per-configuration loops, µs/config by stage, raced on ``nref`` states.
+
+    ``"numpy"``: (a), :mod:`dexkin.app.numpy_baselines`; ``"reference"``: dexkin's reference
+    path (:func:`~dexkin.app.baselines.straightforward_pipeline`, dexkin's chains and contact
+    objects per config); ``"pinocchio"``: that loop with Pinocchio's kinematics (None without
+    Pinocchio).
+    """
+    th, g, eta, V, td = batch
+    nb = numpy_baselines
+
+    def loop(f: Callable[[int], object]) -> Callable[[], None]:
+        def run() -> None:
+            for b in range(nref):
+                f(b)
+        return run
+
+    fns: dict[str, Callable[[], None]] = {
+        "numpy/kinematics": loop(lambda b: nb.link_kinematics(P, th[b])),
+        "numpy/matrices": loop(lambda b: nb.per_config_matrices(P, th[b], g[b], eta[b])),
+        "numpy/full": loop(lambda b: nb.per_config_pipeline(P, th[b], g[b], eta[b], V[b],
+                                                            td[b])),
+    }
+    kins: dict[str, Callable[[np.ndarray], Any]] = {"reference": dexkin_link_kinematics(grasp)}
+    if pinocchio_available():
+        kins["pinocchio"] = PinocchioKinematics(grasp)
+    for name, kin in kins.items():
+        fns[f"{name}/kinematics"] = loop(lambda b, kin=kin: kin(th[b]))  # type: ignore[misc]
+        fns[f"{name}/full"] = loop(
+            lambda b, kin=kin: straightforward_pipeline(  # type: ignore[misc]
+                grasp, kin, th[b], g[b], eta[b], V[b], td[b]))
+    t = _race(fns, repeat)
+    out: dict[str, dict[str, float] | None] = {"pinocchio": None}
+    for key, sec in t.items():
+        name, stage = key.split("/")
+        row = out.get(name) or {}
+        row[stage] = 1e6 * sec / nref
+        out[name] = row
+    return out
+
+
+def baseline_deviation(grasp: Grasp, batch: tuple[np.ndarray, ...],
+                       result: Any) -> dict[str, float | bool]:
+    """How far (a) and (c) are from the fast path's ``result`` on the states of ``batch``.
+
+    Returns:
+        ``{"per_config_numpy", "batched_numpy"}``: the largest difference of J_oc, J_f, G,
+        J_h, σ_min, θ̇ and Ṽ relative to ``max(1, |fast|)``; ``"decisions_equal"``: every
+        decision and rank of both equal the fast path's.
+    """
+    P = PaperGrasp.from_grasp(grasp)
+    k = batch[0].shape[0]
+    c = numpy_baselines.batched_pipeline(P, *batch)
+    a = [numpy_baselines.per_config_pipeline(P, *(x[b] for x in batch)) for b in range(k)]
+    ref = {"J_oc": result.J_oc, "J_f": result.J_f, "G": result.G, "J_h": result.J_h,
+           "sigma_min": result.determinacy.sigma_min, "theta_dot": result.inverse.theta_dot,
+           "V_tilde": result.forward.V_tilde}
+    dec = {"manipulable": result.manipulability.manipulable,
+           "rank_J_f": result.manipulability.rank_J_f,
+           "rank_J_oc": result.determinacy.rank_J_oc,
+           "determined": result.determinacy.determined,
+           "any_theta_dot_feasible": result.determinacy.any_theta_dot_feasible,
+           "inverse_feasible": result.inverse.feasible,
+           "forward_feasible": result.forward.feasible}
+
+    def dev(get: Callable[[str], np.ndarray]) -> float:
+        return max(float(np.max(np.abs(get(f) - r) / np.maximum(1.0, np.abs(r))))
+                   for f, r in ref.items())
+
+    stack = {f: np.stack([getattr(x, f) for x in a]) for f in (*ref, *dec)}
+    same = all(np.array_equal(getattr(c, f), v) and np.array_equal(stack[f], v)
+               for f, v in dec.items())
+    return {"per_config_numpy": dev(lambda f: stack[f]),
+            "batched_numpy": dev(lambda f: getattr(c, f)), "decisions_equal": bool(same)}
+
+
 def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: bool = False,
                reference_samples: int | None = None, backend: str = "auto") -> dict[str, Any]:
     """Measure one hand (module docstring); returns a JSON-ready dict."""
     grasp, state = hand_grasp(name)
     cg = CompiledGrasp(grasp)
     pipe = FastPipeline(cg, backend)
+    P = PaperGrasp.from_grasp(grasp)
     Bmax = max(sizes)
-    th, g, eta, V, td = random_batch(grasp, state, Bmax)
     repeat = 2 if quick else 5
     nref = reference_samples or (10 if quick else 100)
-    # Warm up (the Numba kernel compiles or loads from its cache here).
-    pipe(th[:2], g[:2], eta[:2], V[:2], td[:2])
-    stages = ("kinematics", "matrices", "full")
-    fast: dict[str, dict[str, float]] = {}
-    for B in sizes:
-        rep = max(1, min(repeat, int(2e4 // B) or 1))
-        args = (th[:B], g[:B], eta[:B], V[:B], td[:B])
-        row = {}
-        for st in stages:
-            row[st] = 1e6 * _best(_stage_fn(pipe, cg, args, st), rep) / B
-        row["full_checked"] = 1e6 * _best(lambda a=args: pipe(*a), rep) / B  # type: ignore[misc]
-        fast[str(B)] = row
-    single = 1e6 * _best(lambda: pipe(th[0], g[0], eta[0], V[0], td[0]), 200 if quick else 2000)
-    single_lean = 1e6 * _best(lambda: pipe(th[0], g[0], eta[0], V[0], td[0], check=False),
-                              200 if quick else 2000)
-
-    def per_config(kin: Callable[[np.ndarray], Any]) -> dict[str, float]:
-        def kin_only() -> None:
-            for b in range(nref):
-                kin(th[b])
-
-        def full() -> None:
-            for b in range(nref):
-                straightforward_pipeline(grasp, kin, th[b], g[b], eta[b], V[b], td[b])
-
-        return {"kinematics": 1e6 * _best(kin_only, repeat) / nref,
-                "full": 1e6 * _best(full, repeat) / nref}
-
-    ref = per_config(dexkin_link_kinematics(grasp))
-    pin = per_config(PinocchioKinematics(grasp)) if pinocchio_available() else None
+    batch = random_batch(grasp, state, max(Bmax, nref))
+    th, g, eta, V, td = batch
+    # Warm up (the Numba kernel compiles or loads from its cache here) and check the baselines.
+    check = tuple(x[:min(Bmax, 20)] for x in batch)
+    deviation = baseline_deviation(grasp, check, pipe(*check))
+    fast, numpy_c = _fast_rows(pipe, cg, P, batch, sizes, repeat)
+    n1 = 200 if quick else 2000
+    one = (th[0], g[0], eta[0], V[0], td[0])
+    single = _race({"checked": lambda: pipe(*one),
+                    "lean": lambda: pipe(*one, check=False)}, 5, n1 // 5)
+    per = _per_config_rows(grasp, P, batch, nref, repeat)
+    ref, pin, num_a = per["reference"], per["pinocchio"], per["numpy"]
+    assert ref is not None and num_a is not None
     full_B = fast[str(Bmax)]["full"]
+    c_B = numpy_c[str(Bmax)]["full"]
     fl = flops_per_config(cg)
     peak = peak_flops_per_core()
     return {
@@ -232,69 +354,121 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
         "batch_sizes": list(sizes),
         "batch_us_per_config": full_B,
         "batch_configs_per_s_per_core": 1e6 / full_B,
-        "single_call_us": single,
-        "single_call_lean_us": single_lean,
+        "single_call_us": 1e6 * single["checked"],
+        "single_call_lean_us": 1e6 * single["lean"],
+        "per_config_numpy_us_per_config": num_a["full"],
+        "batched_numpy_us_per_config": c_B,
+        "speedup_vs_per_config_numpy": num_a["full"] / full_B,
+        "speedup_vs_batched_numpy": c_B / full_B,
         "reference_us_per_config": ref["full"],
         "pinocchio_us_per_config": None if pin is None else pin["full"],
         "speedup_vs_reference": ref["full"] / full_B,
         "speedup_vs_pinocchio": None if pin is None else pin["full"] / full_B,
         "stages_us_per_config": fast,
+        "per_config_numpy_stages_us_per_config": num_a,
+        "batched_numpy_stages_us_per_config": numpy_c,
         "reference_stages_us_per_config": ref,
         "pinocchio_stages_us_per_config": pin,
         "reference_samples": nref,
+        "baseline_deviation": deviation,
         "flops_per_config_estimate": fl,
         "peak_flops_per_core": peak,
         "fraction_of_flop_limit": None if peak is None else fl / (full_B * 1e-6) / peak,
     }
 
 
+class Section(NamedTuple):
+    """A top-level entry of the benchmark besides the pipeline's hands.
+
+    Attributes:
+        key: its JSON key (e.g. ``"simulate_us_per_step"``).
+        measure: ``measure(quick) -> JSON-ready value``, run by :func:`run_benchmark`.
+        format: ``format(value) -> text`` for :func:`format_table` (lines, no trailing newline).
+    """
+
+    key: str
+    measure: Callable[[bool], Any]
+    format: Callable[[Any], str]
+
+
+#: The other rows of ``dexkin bench`` (simulation per step, stability per grasp, planning…):
+#: one :class:`Section` each, measured in the same run after the hands, in this order.
+SECTIONS: tuple[Section, ...] = ()
+
+
 def run_benchmark(*, quick: bool = False, sizes: tuple[int, ...] = (1, 100, 10_000),
                   hands: tuple[str, ...] = ("four_finger_16dof", "three_finger"),
-                  backend: str = "auto") -> dict[str, Any]:
-    """Benchmark every hand; ``{"hands": [...], "machine": {...}}`` (JSON-ready)."""
+                  backend: str = "auto",
+                  sections: tuple[Section, ...] | None = None) -> dict[str, Any]:
+    """Benchmark every hand and :data:`SECTIONS`; ``{"hands": [...], "machine": {...}, ...}``."""
     t0 = time.perf_counter()
-    out = [bench_hand(h, sizes, quick=quick, backend=backend) for h in hands]
+    load0 = loadavg()
+    out: dict[str, Any] = {"hands": [bench_hand(h, sizes, quick=quick, backend=backend)
+                                     for h in hands]}
+    for sec in SECTIONS if sections is None else sections:
+        out[sec.key] = sec.measure(quick)
     try:
         import numba
 
         nb: str | None = numba.__version__
     except ImportError:
         nb = None
-    return {"hands": out,
-            "machine": {"python": platform.python_version(), "numpy": np.__version__,
-                        "numba": nb, "platform": platform.platform(),
-                        "processor": platform.processor() or platform.machine(),
-                        "cpu_count": os.cpu_count()},
-            "quick": quick, "seconds": time.perf_counter() - t0}
+    out.update({
+        "machine": {"python": platform.python_version(), "numpy": np.__version__,
+                    "numba": nb, "platform": platform.platform(),
+                    "processor": platform.processor() or platform.machine(),
+                    "cpu_count": os.cpu_count(), "loadavg_start": load0,
+                    "loadavg_end": loadavg(),
+                    "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS")},
+        "timer": "CPU time of this process (time.process_time), min of interleaved repeats",
+        "quick": quick, "seconds": time.perf_counter() - t0})
+    return out
 
 
 def _f(x: float | None, fmt: str = "{:.1f}") -> str:
     return "—" if x is None else fmt.format(x)
 
 
-def format_table(result: dict[str, Any]) -> str:
-    """The benchmark as a text table (µs/config and configs/s/core, stages cumulative)."""
+def _ratio(a: float | None, b: float | None) -> str:
+    return "—" if a is None or b is None else f"{a / b:.1f}"
+
+
+def format_table(result: dict[str, Any], sections: tuple[Section, ...] | None = None) -> str:
+    """The benchmark as a text table (µs/config and configs/s/core, stages cumulative).
+
+    ``sections`` (default :data:`SECTIONS`) format the other rows present in ``result``.
+    """
     lines = []
     for h in result["hands"]:
         lines.append(f"{h['description']}: {h['fingers']} fingers, {h['joints']} joints, "
                      f"{h['contacts']} contacts; fast backend: {h['backend']}")
-        hdr = (f"  {'stage':<12}{'batch':>7}{'fast µs/cfg':>13}{'cfg/s/core':>12}"
-               f"{'(a) ref µs':>12}{'(b) pin µs':>12}{'×(a)':>8}{'×(b)':>8}")
-        lines.append(hdr)
-        ref, pin = h["reference_stages_us_per_config"], h["pinocchio_stages_us_per_config"]
+        lines.append(f"  {'stage':<12}{'batch':>7}{'fast µs/cfg':>13}{'cfg/s/core':>12}"
+                     f"{'(a) µs':>10}{'(c) µs':>10}{'×(a)':>8}{'×(c)':>8}")
+        num_a = h["per_config_numpy_stages_us_per_config"]
         for B in h["batch_sizes"]:
             row = h["stages_us_per_config"][str(B)]
+            crow = h["batched_numpy_stages_us_per_config"][str(B)]
             for st in ("kinematics", "matrices", "full"):
-                r = ref.get(st)
-                p = None if pin is None else pin.get(st)
-                lines.append(
-                    f"  {st:<12}{B:>7}{row[st]:>13.2f}{1e6 / row[st]:>12.0f}{_f(r):>12}"
-                    f"{_f(p):>12}{_f(None if r is None else r / row[st]):>8}"
-                    f"{_f(None if p is None else p / row[st]):>8}")
+                a, c = num_a.get(st), crow.get(st)
+                lines.append(f"  {st:<12}{B:>7}{row[st]:>13.2f}{1e6 / row[st]:>12.0f}"
+                             f"{_f(a):>10}{_f(c):>10}{_ratio(a, row[st]):>8}"
+                             f"{_ratio(c, row[st]):>8}")
             lines.append(f"  {'full+checks':<12}{B:>7}{row['full_checked']:>13.2f}"
                          f"{1e6 / row['full_checked']:>12.0f}")
+        full = h["batch_us_per_config"]
+        ref, pin = h["reference_stages_us_per_config"], h["pinocchio_stages_us_per_config"]
+        lines.append(f"  dexkin's reference path, per config: {ref['full']:.0f} µs "
+                     f"(kinematics {ref['kinematics']:.0f} µs), ×{ref['full'] / full:.0f}")
+        if pin is not None:
+            lines.append(f"  (b) that loop with Pinocchio's kinematics: {pin['full']:.0f} µs "
+                         f"(kinematics {pin['kinematics']:.0f} µs), ×{pin['full'] / full:.0f}")
         lines.append(f"  single call (one state, public API): {h['single_call_us']:.1f} µs "
                      f"validated, {h['single_call_lean_us']:.1f} µs lean (check=False)")
+        dev = h.get("baseline_deviation")
+        if dev is not None:
+            lines.append(f"  (a), (c) = fast path: largest relative difference "
+                         f"{dev['per_config_numpy']:.1e}, {dev['batched_numpy']:.1e}; "
+                         f"decisions {'equal' if dev['decisions_equal'] else 'DIFFER'}")
         frac = h["fraction_of_flop_limit"]
         peak = h["peak_flops_per_core"]
         peak_s = _f(None if peak is None else peak / 1e9, "{:.1f}")
@@ -302,10 +476,23 @@ def format_table(result: dict[str, Any]) -> str:
         lines.append(f"  flops/config ≈ {h['flops_per_config_estimate']:.3g}; one-core peak "
                      f"{peak_s} GFlop/s; batched full pipeline at {frac_s}% of the flop limit")
         lines.append("")
-    lines.append("Stages are cumulative: kinematics ⊂ matrices (+ contact geometry, J_oc, J_f, G, "
-                 "J_h) ⊂ full (+ section 4 tests, inverse and forward solves).  (a), (b): "
-                 "per-config loops, timed on "
-                 f"{result['hands'][0]['reference_samples']} configurations.")
+    for sec in SECTIONS if sections is None else sections:
+        if sec.key in result:
+            lines.extend([sec.format(result[sec.key]), ""])
+    lines.append(
+        "Stages are cumulative: kinematics ⊂ matrices (+ contact geometry, J_oc, J_f, G, J_h) "
+        "⊂ full (+ section 4 tests, inverse and forward solves).  (a): per-config NumPy/SciPy "
+        "written from the paper (SVD, null_space, pinv per state); (c): the same batched, "
+        "stacked SVDs reused; the per-config loops are timed on "
+        f"{result['hands'][0]['reference_samples']} configurations.  CPU time, min of "
+        "interleaved repeats.")
+    m = result.get("machine")
+    if m is not None:
+        load = m.get("loadavg_start")
+        lines.append(f"Machine: {m['cpu_count']} CPUs, {m['processor']}, load "
+                     f"{'unknown' if load is None else ' '.join(f'{x:.2f}' for x in load)} "
+                     f"at the start; Python {m['python']}, NumPy {m['numpy']}, "
+                     f"Numba {m['numba']}.")
     return "\n".join(lines)
 
 
@@ -313,7 +500,9 @@ def bench_output(*, json_output: bool = False, quick: bool = False) -> str:
     """``dexkin bench [--json] [--quick]``: the table, or the JSON document.
 
     JSON: ``{"hands": [{"name", "fingers", "joints", "batch_us_per_config", "single_call_us",
-    "reference_us_per_config", "pinocchio_us_per_config", ...}], "machine": {...}}``.
+    "per_config_numpy_us_per_config", "batched_numpy_us_per_config",
+    "speedup_vs_per_config_numpy", "speedup_vs_batched_numpy", "reference_us_per_config",
+    "pinocchio_us_per_config", ...}], "machine": {...}}`` and one key per :data:`SECTIONS` row.
     """
     res = run_benchmark(quick=quick)
     return json.dumps(res, indent=2) if json_output else format_table(res)
