@@ -1,4 +1,4 @@
-"""The pipeline benchmark behind ``dexkin bench``: fast path against the per-config baselines.
+"""The pipeline benchmark behind ``dexkin bench``: the fast path against honest baselines.
 
 :func:`run_benchmark` measures, :func:`format_table` formats, :func:`bench_output` is what
 ``dexkin bench [--json] [--quick]`` prints (also ``python -m dexkin.app.bench``).
@@ -11,16 +11,25 @@ one run:
   else NumPy), by stage: ``kinematics`` (forward kinematics and body Jacobians), ``matrices``
   (plus contact geometry, J_c, J_gc and J_oc, J_f, G, J_h), ``full`` (plus the section 4 tests
   and the dextrous inverse and forward solves) — stages are cumulative;
-* (a) the straightforward per-configuration NumPy/SciPy implementation of eqs. (10)–(23)
-  (:func:`~dexkin.app.baselines.straightforward_pipeline`) with dexkin's chains;
-* (b) the same with Pinocchio's kinematics, when Pinocchio is installed;
-* a single call (one state, through the public API, with and without input validation).
+* **(a)** the obvious per-configuration NumPy/SciPy code written from the paper, no dexkin
+  object per configuration (:func:`~dexkin.app.numpy_baselines.per_config_pipeline`: SVD,
+  ``null_space`` and ``pinv`` per state), by stage;
+* **(c)** the same batched, each stacked SVD reused
+  (:func:`~dexkin.app.numpy_baselines.batched_pipeline`), by stage at each batch size;
+* dexkin's reference path per configuration (:func:`~dexkin.app.baselines.straightforward_pipeline`
+  over dexkin's chains and contact objects) and **(b)** that loop with Pinocchio's kinematics,
+  when Pinocchio is installed;
+* a single call (one state, through the public API, with and without input validation);
+* how far (a) and (c) are from the fast path on 20 of the states (:func:`baseline_deviation`).
 
-The per-configuration loops cost the same per configuration whatever the batch size, so they are
-timed on a sample of configurations (``reference_samples``) and reported per configuration.
-Every timing is the best of a few repeats, single-threaded code (the BLAS used for the flop
-peak is limited to one thread).  The flop counts are estimates from the matrix sizes (see
-:func:`flops_per_config`), the peak is one core's measured dgemm rate.
+Timings are CPU time of this process (``time.process_time``: another process on the core does
+not count), the minimum of repeats interleaved between the contenders (:func:`_race`: one race
+per batch size, the per-config loops in the race of the largest), single-threaded code (run
+with ``OPENBLAS_NUM_THREADS=1``).  The per-configuration loops cost the same per
+configuration whatever the batch size, so they are timed on a sample of configurations
+(``reference_samples``).  The flop counts are estimates from the matrix sizes (see
+:func:`flops_per_config`), the peak is one core's measured dgemm rate.  Other measurements
+(simulation, stability, planning) are :data:`SECTIONS` rows, measured in the same run.
 """
 
 from __future__ import annotations
@@ -117,6 +126,14 @@ def random_batch(grasp: Grasp, state: GraspState, B: int,
     return th, g, eta, V, td
 
 
+class Timed(NamedTuple):
+    """A function to time: ``inner`` calls per timing, at most ``repeat`` timings."""
+
+    fn: Callable[[], object]
+    inner: int = 1
+    repeat: int = 1
+
+
 def _cpu(fn: Callable[[], object], inner: int) -> float:
     """CPU seconds of ``inner`` calls of ``fn``, per call."""
     t0 = time.process_time()
@@ -125,23 +142,19 @@ def _cpu(fn: Callable[[], object], inner: int) -> float:
     return (time.process_time() - t0) / inner
 
 
-def _race(fns: Mapping[str, Callable[[], object]], repeat: int,
-          inner: int = 1) -> dict[str, float]:
+def _race(fns: Mapping[str, Timed]) -> dict[str, float]:
     """Min CPU seconds per call of each function, the repeats interleaved.
 
-    Every repeat runs each function once (``inner`` calls), in turn, so a change of the
+    Round r times, in turn, every function with more than r repeats, so a change of the
     machine's load touches all of them alike; CPU time (``time.process_time``), not wall time,
     so another process on the core does not count.
     """
     best = dict.fromkeys(fns, np.inf)
-    for _ in range(repeat):
-        for k, fn in fns.items():
-            best[k] = min(best[k], _cpu(fn, inner))
+    for r in range(max((t.repeat for t in fns.values()), default=0)):
+        for k, t in fns.items():
+            if r < t.repeat:
+                best[k] = min(best[k], _cpu(t.fn, t.inner))
     return best
-
-
-def _best(fn: Callable[[], object], repeat: int, inner: int = 1) -> float:
-    return _race({"f": fn}, repeat, inner)["f"]
 
 
 def loadavg() -> list[float] | None:
@@ -209,61 +222,49 @@ def _stage_fn(pipe: FastPipeline, cg: CompiledGrasp, a: tuple[np.ndarray, ...],
     return lambda: pipe(*a, check=False)
 
 
-def _fast_rows(pipe: FastPipeline, cg: CompiledGrasp, P: PaperGrasp,
-               batch: tuple[np.ndarray, ...], sizes: tuple[int, ...],
-               repeat: int) -> tuple[dict[str, dict[str, float]], dict[str, dict[str, float]]]:
-    """Fast path and (c), by stage, at each batch size: ``({B: {stage: µs}}, {B: {stage: µs}})``.
+def _batch_fns(pipe: FastPipeline, cg: CompiledGrasp, P: PaperGrasp,
+               a: tuple[np.ndarray, ...], repeat: int) -> dict[str, Timed]:
+    """At one batch size: the fast path's stages and (c)'s, as ``"fast/…"`` and ``"c/…"``.
 
-    At each size the fast path's stages and (c)'s are raced (interleaved repeats).  (c) costs
-    ~10× the fast path per config, so it gets fewer repeats at the large sizes.
+    ~200 states per timing at least (``process_time``'s overhead); (c) costs ~10× the fast path
+    per config, so it gets fewer repeats at the large sizes.
     """
-    th, g, eta, V, td = batch
-    fast: dict[str, dict[str, float]] = {}
-    numpy_c: dict[str, dict[str, float]] = {}
-    for B in sizes:
-        a = (th[:B], g[:B], eta[:B], V[:B], td[:B])
-        inner = max(1, 200 // B)  # ~200 states per timing at least (process_time's overhead)
-        fns: dict[str, Callable[[], object]] = {
-            st: _stage_fn(pipe, cg, a, st) for st in ("kinematics", "matrices", "full")}
-        fns["full_checked"] = lambda a=a: pipe(*a)  # type: ignore[misc]
-        rep = max(1, min(repeat, int(2e4 // B) or 1))
-        fast[str(B)] = {k: 1e6 * t / B for k, t in _race(fns, rep, inner).items()}
-        cfns: dict[str, Callable[[], object]] = {
-            "kinematics": lambda a=a: numpy_baselines.link_kinematics(  # type: ignore[misc]
-                P, a[0]),
-            "matrices": lambda a=a: numpy_baselines.grasp_matrices(  # type: ignore[misc]
-                P, a[0], a[1], a[2]),
-            "full": lambda a=a: numpy_baselines.batched_pipeline(P, *a)}  # type: ignore[misc]
-        crep = max(1, min(repeat, int(2e3 // B) or 1))
-        numpy_c[str(B)] = {k: 1e6 * t / B
-                           for k, t in _race(cfns, crep, max(1, 20 // B)).items()}
-    return fast, numpy_c
+    B = a[0].shape[0]
+    rep = max(1, min(repeat, int(2e4 // B) or 1))
+    inner = max(1, 200 // B)
+    out = {f"fast/{st}": Timed(_stage_fn(pipe, cg, a, st), inner, rep)
+           for st in ("kinematics", "matrices", "full")}
+    out["fast/full_checked"] = Timed(lambda: pipe(*a), inner, rep)
+    crep, cinner = max(1, min(repeat, int(2e3 // B) or 1)), max(1, 20 // B)
+    nb = numpy_baselines
+    out["c/kinematics"] = Timed(lambda: nb.link_kinematics(P, a[0]), cinner, crep)
+    out["c/matrices"] = Timed(lambda: nb.grasp_matrices(P, a[0], a[1], a[2]), cinner, crep)
+    out["c/full"] = Timed(lambda: nb.batched_pipeline(P, *a), cinner, crep)
+    return out
 
 
-def _per_config_rows(grasp: Grasp, P: PaperGrasp, batch: tuple[np.ndarray, ...], nref: int,
-                     repeat: int) -> dict[str, dict[str, float] | None]:
-    """The per-configuration loops, µs/config by stage, raced on ``nref`` states.
+def _per_config_fns(grasp: Grasp, P: PaperGrasp, batch: tuple[np.ndarray, ...], nref: int,
+                    repeat: int) -> dict[str, Timed]:
+    """The per-configuration loops over ``nref`` states, by stage.
 
-    ``"numpy"``: (a), :mod:`dexkin.app.numpy_baselines`; ``"reference"``: dexkin's reference
+    ``"a/…"``: (a), :mod:`dexkin.app.numpy_baselines`; ``"reference/…"``: dexkin's reference
     path (:func:`~dexkin.app.baselines.straightforward_pipeline`, dexkin's chains and contact
-    objects per config); ``"pinocchio"``: that loop with Pinocchio's kinematics (None without
-    Pinocchio).
+    objects per config); ``"pinocchio/…"``: that loop with Pinocchio's kinematics (only when
+    Pinocchio is installed).
     """
     th, g, eta, V, td = batch
     nb = numpy_baselines
 
-    def loop(f: Callable[[int], object]) -> Callable[[], None]:
+    def loop(f: Callable[[int], object]) -> Timed:
         def run() -> None:
             for b in range(nref):
                 f(b)
-        return run
+        return Timed(run, 1, repeat)
 
-    fns: dict[str, Callable[[], None]] = {
-        "numpy/kinematics": loop(lambda b: nb.link_kinematics(P, th[b])),
-        "numpy/matrices": loop(lambda b: nb.per_config_matrices(P, th[b], g[b], eta[b])),
-        "numpy/full": loop(lambda b: nb.per_config_pipeline(P, th[b], g[b], eta[b], V[b],
-                                                            td[b])),
-    }
+    fns = {"a/kinematics": loop(lambda b: nb.link_kinematics(P, th[b])),
+           "a/matrices": loop(lambda b: nb.per_config_matrices(P, th[b], g[b], eta[b])),
+           "a/full": loop(lambda b: nb.per_config_pipeline(P, th[b], g[b], eta[b], V[b],
+                                                           td[b]))}
     kins: dict[str, Callable[[np.ndarray], Any]] = {"reference": dexkin_link_kinematics(grasp)}
     if pinocchio_available():
         kins["pinocchio"] = PinocchioKinematics(grasp)
@@ -272,13 +273,15 @@ def _per_config_rows(grasp: Grasp, P: PaperGrasp, batch: tuple[np.ndarray, ...],
         fns[f"{name}/full"] = loop(
             lambda b, kin=kin: straightforward_pipeline(  # type: ignore[misc]
                 grasp, kin, th[b], g[b], eta[b], V[b], td[b]))
-    t = _race(fns, repeat)
-    out: dict[str, dict[str, float] | None] = {"pinocchio": None}
-    for key, sec in t.items():
-        name, stage = key.split("/")
-        row = out.get(name) or {}
-        row[stage] = 1e6 * sec / nref
-        out[name] = row
+    return fns
+
+
+def _split(times: dict[str, float], per: dict[str, int]) -> dict[str, dict[str, float]]:
+    """``{"who/stage": s}`` → ``{who: {stage: µs per config}}`` (``per[who]`` configs a call)."""
+    out: dict[str, dict[str, float]] = {}
+    for key, sec in times.items():
+        who, stage = key.split("/")
+        out.setdefault(who, {})[stage] = 1e6 * sec / per[who]
     return out
 
 
@@ -332,14 +335,25 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
     # Warm up (the Numba kernel compiles or loads from its cache here) and check the baselines.
     check = tuple(x[:min(Bmax, 20)] for x in batch)
     deviation = baseline_deviation(grasp, check, pipe(*check))
-    fast, numpy_c = _fast_rows(pipe, cg, P, batch, sizes, repeat)
+    # One race per batch size; the per-config loops join the race at the largest size, so the
+    # headline ratios come from interleaved timings.
+    fast: dict[str, dict[str, float]] = {}
+    numpy_c: dict[str, dict[str, float]] = {}
+    per: dict[str, dict[str, float]] = {}
+    for B in sizes:
+        a = tuple(x[:B] for x in batch)
+        fns = _batch_fns(pipe, cg, P, a, repeat)
+        if B == Bmax:
+            fns.update(_per_config_fns(grasp, P, batch, nref, repeat))
+        got = _split(_race(fns), {"fast": B, "c": B, "a": nref, "reference": nref,
+                                  "pinocchio": nref})
+        fast[str(B)], numpy_c[str(B)] = got.pop("fast"), got.pop("c")
+        per.update(got)
     n1 = 200 if quick else 2000
     one = (th[0], g[0], eta[0], V[0], td[0])
-    single = _race({"checked": lambda: pipe(*one),
-                    "lean": lambda: pipe(*one, check=False)}, 5, n1 // 5)
-    per = _per_config_rows(grasp, P, batch, nref, repeat)
-    ref, pin, num_a = per["reference"], per["pinocchio"], per["numpy"]
-    assert ref is not None and num_a is not None
+    single = _race({"checked": Timed(lambda: pipe(*one), n1 // 5, 5),
+                    "lean": Timed(lambda: pipe(*one, check=False), n1 // 5, 5)})
+    ref, pin, num_a = per["reference"], per.get("pinocchio"), per["a"]
     full_B = fast[str(Bmax)]["full"]
     c_B = numpy_c[str(Bmax)]["full"]
     fl = flops_per_config(cg)

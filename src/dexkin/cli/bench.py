@@ -16,10 +16,12 @@ def bench_command(
     quick: Annotated[bool, typer.Option("--quick", help="Fewer repeats (under a minute).")] = False,
     traceback: TracebackOption = False,
 ) -> None:
-    """Benchmark the batched pipeline (dexkin.fast) against per-config NumPy and Pinocchio loops.
+    """Benchmark the batched pipeline (dexkin.fast) against per-config and batched NumPy code.
 
     Prints µs/config and configs/s/core per stage and in total for the shipped 4- and 3-finger
-    hands at batch sizes 1, 100 and 10^4, with the ratio to the flop limit (docs/performance.md).
+    hands at batch sizes 1, 100 and 10^4, against (a) per-config NumPy/SciPy and (c) batched
+    NumPy written from the paper, dexkin's reference path and Pinocchio, with the ratio to the
+    flop limit (docs/performance.md).  CPU time; run with OPENBLAS_NUM_THREADS=1.
     """
     text = ""
     with _guarded(traceback, "bench"):
