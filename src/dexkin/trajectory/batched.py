@@ -160,7 +160,8 @@ def _batch_input(u: object, k: int, B: int) -> InputFn:
     if isinstance(u, Sequence) and len(u) > 0 and isinstance(u[0], tuple):
         if not all(isinstance(p, tuple) and len(p) == 2 for p in u):
             raise ArgumentError("piecewise inputs must be (t0, value) pairs")
-        pieces = sorted(((as_float(t0, "input start time t0"), _value(v, k, B, "input value"))
+        pieces = sorted(((as_float(t0, "input start time t0", error=ArgumentError),
+                          _value(v, k, B, "input value"))
                          for t0, v in u), key=lambda p: p[0])
         starts = np.array([p[0] for p in pieces])
 
@@ -347,7 +348,7 @@ def simulate_batch(grasp: Grasp, states: GraspState, mode: SimulationMode,
         ChartDomainError: an initial state off its charts (the reference's message).
     """
     opts = options or SimulationOptions()
-    duration = as_float(duration, "duration", positive=True)
+    duration = as_float(duration, "duration", positive=True, error=ArgumentError)
     if mode not in BATCH_MODES:
         raise ArgumentError(f"simulate_batch mode must be one of {', '.join(BATCH_MODES)}; got "
                             f"{short_repr(mode)}" + (" (use simulate for the generalized modes)"
