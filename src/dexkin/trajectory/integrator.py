@@ -32,6 +32,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array
 from dexkin.analysis import core
+from dexkin.analysis.batched_solves import (
+    nearest_feasible_joint_velocity,
+    nearest_feasible_object_velocity,
+)
 from dexkin.analysis.factored import Blocks, Factored
 from dexkin.analysis.instantaneous import (
     pinv,
@@ -183,7 +187,13 @@ class System:
     def _projected(self, kin: BatchedKinematics, val: F) -> tuple[F, F, dict[str, Any]]:
         """The modes of eqs. 25–26 (SVD bases, or the projectors of the feasible sets)."""
         J_oc, J_f = kin.J_oc, kin.J_f
-        if self.mode == "projected_joint":
+        lean = self.route == "lean"
+        if self.mode == "projected_joint" and lean:  # the same projector, from thin SVDs
+            theta_dot, Vt = nearest_feasible_joint_velocity(self._factored(J_oc), J_f, val)
+        elif self.mode == "projected" and lean:
+            theta_dot, Vt = nearest_feasible_object_velocity(
+                J_oc, self._factored(J_f, self._blocks), val)
+        elif self.mode == "projected_joint":
             theta_dot, Vt = project_joint_velocity(J_oc, J_f, val)
         elif self.mode == "projected":
             theta_dot, Vt = project_object_velocity(J_oc, J_f, val)
