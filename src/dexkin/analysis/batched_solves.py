@@ -13,9 +13,8 @@ functions, tests/analysis/test_batched_solves.py).
 
 from __future__ import annotations
 
-from numpy.typing import NDArray
-
 import numpy as np
+from numpy.typing import NDArray
 
 from dexkin.analysis.factored import Factored, matvec
 
