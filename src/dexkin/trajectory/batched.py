@@ -376,7 +376,7 @@ def simulate_batch(grasp: Grasp, states: GraspState, mode: SimulationMode,
     sys.exited = np.zeros(B, dtype=bool)
     ev = _Events(sys, opts, slo, shi)
     h = duration / opts.steps
-    rec: dict[str, list[F]] = {k: [] for k in ("t", "valid") + _KEYS}
+    rec: dict[str, list[NDArray[Any]]] = {k: [] for k in ("t", "valid") + _KEYS}
     running = np.ones(B, dtype=bool)
     stop_time = np.full(B, np.nan)
     events: list[list[Event]] = [[] for _ in range(B)]
