@@ -82,6 +82,7 @@ def test_bench_reports_every_field() -> None:
     assert h["speedup_vs_batched_numpy"] == h["batched_numpy_us_per_config"] / full
     assert h["batched_numpy_us_per_config"] == h["batched_numpy_stages_us_per_config"]["10"][
         "full"]
+    assert (h["numpy_backend_us_per_config"] is None) == (h["backend"] != "numba")
     dev = h["baseline_deviation"]
     assert dev["decisions_equal"] and max(dev["per_config_numpy"], dev["batched_numpy"]) < 1e-9
     json.dumps(h)

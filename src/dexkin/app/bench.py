@@ -19,6 +19,8 @@ one run:
 * dexkin's reference path per configuration (:func:`~dexkin.app.baselines.straightforward_pipeline`
   over dexkin's chains and contact objects) and **(b)** that loop with Pinocchio's kinematics,
   when Pinocchio is installed;
+* dexkin's own NumPy backend (``FastPipeline(cg, "numpy")``, full pipeline, unvalidated) at
+  each batch size, when the fast path is the Numba kernel;
 * a single call (one state, through the public API, with and without input validation);
 * how far (a) and (c) are from the fast path on 20 of the states (:func:`baseline_deviation`).
 
@@ -223,11 +225,13 @@ def _stage_fn(pipe: FastPipeline, cg: CompiledGrasp, a: tuple[np.ndarray, ...],
 
 
 def _batch_fns(pipe: FastPipeline, cg: CompiledGrasp, P: PaperGrasp,
-               a: tuple[np.ndarray, ...], repeat: int) -> dict[str, Timed]:
+               a: tuple[np.ndarray, ...], repeat: int,
+               numpy_pipe: FastPipeline | None) -> dict[str, Timed]:
     """At one batch size: the fast path's stages and (c)'s, as ``"fast/…"`` and ``"c/…"``.
 
-    ~200 states per timing at least (``process_time``'s overhead); (c) costs ~10× the fast path
-    per config, so it gets fewer repeats at the large sizes.
+    Also ``"npb/full"``, dexkin's own NumPy backend (``numpy_pipe``, when the fast path is
+    the Numba kernel).  ~200 states per timing at least (``process_time``'s overhead); (c)
+    costs ~10× the fast path per config, so it gets fewer repeats at the large sizes.
     """
     B = a[0].shape[0]
     rep = max(1, min(repeat, int(2e4 // B) or 1))
@@ -240,6 +244,8 @@ def _batch_fns(pipe: FastPipeline, cg: CompiledGrasp, P: PaperGrasp,
     out["c/kinematics"] = Timed(lambda: nb.link_kinematics(P, a[0]), cinner, crep)
     out["c/matrices"] = Timed(lambda: nb.grasp_matrices(P, a[0], a[1], a[2]), cinner, crep)
     out["c/full"] = Timed(lambda: nb.batched_pipeline(P, *a), cinner, crep)
+    if numpy_pipe is not None:
+        out["npb/full"] = Timed(lambda: numpy_pipe(*a, check=False), cinner, crep)
     return out
 
 
@@ -340,14 +346,18 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
     fast: dict[str, dict[str, float]] = {}
     numpy_c: dict[str, dict[str, float]] = {}
     per: dict[str, dict[str, float]] = {}
+    npb: dict[str, float] = {}
+    numpy_pipe = FastPipeline(cg, "numpy") if pipe.backend == "numba" else None
     for B in sizes:
         a = tuple(x[:B] for x in batch)
-        fns = _batch_fns(pipe, cg, P, a, repeat)
+        fns = _batch_fns(pipe, cg, P, a, repeat, numpy_pipe)
         if B == Bmax:
             fns.update(_per_config_fns(grasp, P, batch, nref, repeat))
-        got = _split(_race(fns), {"fast": B, "c": B, "a": nref, "reference": nref,
+        got = _split(_race(fns), {"fast": B, "c": B, "npb": B, "a": nref, "reference": nref,
                                   "pinocchio": nref})
         fast[str(B)], numpy_c[str(B)] = got.pop("fast"), got.pop("c")
+        if "npb" in got:
+            npb[str(B)] = got.pop("npb")["full"]
         per.update(got)
     n1 = 200 if quick else 2000
     one = (th[0], g[0], eta[0], V[0], td[0])
@@ -374,6 +384,7 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
         "batched_numpy_us_per_config": c_B,
         "speedup_vs_per_config_numpy": num_a["full"] / full_B,
         "speedup_vs_batched_numpy": c_B / full_B,
+        "numpy_backend_us_per_config": npb or None,
         "reference_us_per_config": ref["full"],
         "pinocchio_us_per_config": None if pin is None else pin["full"],
         "speedup_vs_reference": ref["full"] / full_B,
@@ -470,6 +481,10 @@ def format_table(result: dict[str, Any], sections: tuple[Section, ...] | None = 
             lines.append(f"  {'full+checks':<12}{B:>7}{row['full_checked']:>13.2f}"
                          f"{1e6 / row['full_checked']:>12.0f}")
         full = h["batch_us_per_config"]
+        npb = h.get("numpy_backend_us_per_config")
+        if npb:
+            lines.append("  dexkin's NumPy backend (no Numba), full, µs/config: " + ", ".join(
+                f"{v:.1f} at batch {B}" for B, v in npb.items()))
         ref, pin = h["reference_stages_us_per_config"], h["pinocchio_stages_us_per_config"]
         lines.append(f"  dexkin's reference path, per config: {ref['full']:.0f} µs "
                      f"(kinematics {ref['kinematics']:.0f} µs), ×{ref['full'] / full:.0f}")

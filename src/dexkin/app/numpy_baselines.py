@@ -16,7 +16,7 @@ NumPy and SciPy, batch-agnostic (leading axes ``...``):
 
   - **(a)** :func:`per_config_pipeline`: one state at a time, the obvious linear algebra —
     ``np.linalg.svd`` for singular values, ``scipy.linalg.null_space`` for U₂ and W₂,
-    ``np.linalg.norm(·, 2)`` for the residuals, ``scipy.linalg.pinv`` for the solves (8 SVDs per
+    ``np.linalg.norm(·, 2)`` for the residuals, ``np.linalg.pinv`` for the solves (8 SVDs per
     state); :func:`per_config_matrices` is its kinematics (the same functions on one state);
   - **(c)** :func:`batched_pipeline`: the whole batch at once, one stacked thin
     ``np.linalg.svd`` of J_f and one of J_oc, each reused by the tests and the solves (the
@@ -397,7 +397,7 @@ def per_config_matrices(P: PaperGrasp, theta: F, g_po: F, eta: F) -> tuple[F, F,
 
 
 def _rcond(s: F, tol: float) -> float:
-    """The relative cutoff that drops exactly the σ ≤ tol (scipy's ``rcond`` is relative to σ₁)."""
+    """The cutoff relative to σ₁ (``null_space``, ``pinv``) that drops exactly the σ ≤ tol."""
     return tol / s[0] if s.size and s[0] > 0 else 1.0
 
 
@@ -422,11 +422,11 @@ def per_config_pipeline(P: PaperGrasp, theta: F, g_po: F, eta: F, V_tilde: F,
     resB = float(np.linalg.norm(W2.T @ J_f, 2)) if W2.shape[1] else 0.0
     # Inverse (eq. 19) and forward (eq. 23) by pseudo-inverses at the rank tolerances.
     b = J_oc @ V_tilde
-    th = scipy.linalg.pinv(J_f, atol=tol_f, rtol=0.0) @ b
+    th = np.linalg.pinv(J_f, _rcond(s_f, tol_f)) @ b
     res_i = float(np.linalg.norm(b - J_f @ th))
     thr_i = FEASIBILITY_RTOL * max(n_oc * float(np.linalg.norm(V_tilde)), EPS)
     bf = J_f @ theta_dot
-    Vf = scipy.linalg.pinv(J_oc, atol=tol_oc, rtol=0.0) @ bf
+    Vf = np.linalg.pinv(J_oc, _rcond(s_oc, tol_oc)) @ bf
     r = bf - J_oc @ Vf
     res_f = float(np.linalg.norm(r))
     thr_f = FEASIBILITY_RTOL * max(n_f * float(np.linalg.norm(theta_dot)), EPS)
