@@ -239,7 +239,10 @@ def _batch_fns(pipe: FastPipeline, cg: CompiledGrasp, P: PaperGrasp,
     out = {f"fast/{st}": Timed(_stage_fn(pipe, cg, a, st), inner, rep)
            for st in ("kinematics", "matrices", "full")}
     out["fast/full_checked"] = Timed(lambda: pipe(*a), inner, rep)
-    crep, cinner = max(1, min(repeat, int(2e3 // B) or 1)), max(1, 20 // B)
+    # (c) and dexkin's NumPy backend: ~20 states per timing, 2e4 states per contender (2e3
+    # with --quick's repeat of 2) at most over the repeats, at least one repeat.
+    budget = 2e3 if repeat <= 2 else 2e4
+    crep, cinner = max(1, min(repeat, int(budget // B))), max(1, 20 // B)
     nb = numpy_baselines
     out["c/kinematics"] = Timed(lambda: nb.link_kinematics(P, a[0]), cinner, crep)
     out["c/matrices"] = Timed(lambda: nb.grasp_matrices(P, a[0], a[1], a[2]), cinner, crep)
