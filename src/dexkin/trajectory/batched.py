@@ -6,9 +6,10 @@ of :func:`~dexkin.trajectory.simulate` — :class:`~dexkin.trajectory.integrator
 — on states with the batch axis ``(B,)``: one evaluation of the batched kinematics
 (:func:`dexkin.grasp.batched.evaluate`) and one batched solve (:mod:`dexkin.analysis.core`)
 per RKMK4 stage for all B states, and the closure correction with the analytic closure
-Jacobian and a batched SVD least-squares step (``route="lean"``, the default; ``"reference"``
-uses the reference solves and ``numpy.linalg.lstsq`` state by state).  There is no Python
-loop over states or contacts in a step.
+Jacobian and a batched minimum-norm step (``route="lean"``, the default: damped normal
+equations; ``"reference"`` uses the reference solves and ``numpy.linalg.lstsq`` state by state,
+bit-identical to :func:`simulate`).  There is no Python loop over states in a step (nor over
+contacts, except to place each contact's blocks in the closure Jacobian).
 
 Modes: ``"object"``, ``"forward"``, ``"dextrous"``, ``"grasp_adjustment"``,
 ``"projected_joint"`` and ``"projected"`` (the module docstring of

@@ -16,8 +16,8 @@ Jacobian (:func:`closure_rows`).
 
 Routes (``System(route=...)``): ``"reference"`` — the solves of :mod:`dexkin.analysis` (the
 ``"reference"`` factorizations) and ``numpy.linalg.lstsq`` in the correction, the numbers the
-CLI prints; ``"lean"`` — one thin (J_f: block) SVD per matrix and a batched SVD least-squares
-solve with lstsq's cutoff (equal to the reference to rounding; tests/trajectory).  The
+CLI prints; ``"lean"`` — one thin (J_f: block) SVD per matrix and, for the correction of a
+batch, damped normal equations (equal to the reference to rounding; tests/trajectory).  The
 kinematics of a state is evaluated once and kept while the state is in use (the event checks,
 the record and the next step's first stage reuse it).
 """
@@ -302,20 +302,32 @@ def closure_rows(kin: BatchedKinematics) -> tuple[F, F]:
     return r, J.reshape(batch + (6 * ms, n + 6 + 5 * m))
 
 
+#: Damping of the lean route's closure step, relative to the mean diagonal of ``J Jᵀ``: the
+#: step is ``δx = −Jᵀ (J Jᵀ + λ I)⁻¹ r``, the minimum-norm step when J has full row rank (the
+#: closure Jacobian of a grasp does: each contact's 6 rows see its own η and the object), and
+#: within ~λ/σ²_min of it otherwise (the directions no coordinate can move are left alone).
+CORRECTION_DAMPING = 1e-14
+
+
 def _lstsq(J: F, r: F, route: Route) -> F:
-    """The minimum-norm least-squares solution ``(..., c)`` of ``J x = r`` (lstsq's cutoff)."""
+    """The minimum-norm least-squares solution ``(..., c)`` of ``J x = r``.
+
+    ``numpy.linalg.lstsq`` (reference route, state by state; one state on either route), or
+    batched damped normal equations (:data:`CORRECTION_DAMPING`) on the lean route.
+    """
     if route == "reference" or not J.shape[:-2]:
         if not J.shape[:-2]:
             return np.linalg.lstsq(J, r, rcond=None)[0].astype(np.float64)
         flatJ, flatr = J.reshape((-1,) + J.shape[-2:]), r.reshape((-1, r.shape[-1]))
         return np.stack([np.linalg.lstsq(a, b, rcond=None)[0] for a, b in zip(
             flatJ, flatr, strict=True)]).reshape(J.shape[:-2] + J.shape[-1:])
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    cut = np.finfo(np.float64).eps * max(J.shape[-2:]) * s[..., :1]
-    keep = s > cut
-    y = np.einsum("...ji,...j->...i", U, r)
-    y = np.where(keep, y / np.where(keep, s, 1.0), 0.0)
-    return np.einsum("...ji,...j->...i", Vt, y)
+    Jt = np.swapaxes(J, -1, -2)
+    M = J @ Jt
+    rows = M.shape[-1]
+    lam = CORRECTION_DAMPING * np.maximum(np.trace(M, axis1=-2, axis2=-1) / rows,
+                                          np.finfo(np.float64).tiny)
+    M[..., range(rows), range(rows)] += lam[..., None]
+    return (Jt @ np.linalg.solve(M, r[..., None]))[..., 0]
 
 
 def correct(sys: System, state: GraspState, tol: float, iters: int = 4) -> GraspState:
