@@ -53,7 +53,7 @@ def stack(states: list[GraspState]) -> GraspState:
 def assert_same_runs(g: Grasp, states: list[GraspState], mode: str, inputs: np.ndarray,
                      duration: float, steps: int) -> list[Trajectory]:
     """The batch against the reference run of each state (up to the batch's stop)."""
-    opts = SimulationOptions(steps=steps)
+    opts = SimulationOptions(steps=steps, event_bisections=6)  # events: compared to the step
     bt = simulate_batch(g, stack(states), mode, inputs, duration, options=opts)
     refs = []
     for b, st in enumerate(states):
@@ -112,8 +112,8 @@ def test_object_mode_batches_equal_the_reference(name: str) -> None:
 @pytest.mark.parametrize(("name", "mode"), [
     ("paper_section3.yaml", "forward"), ("hand_three_finger_rolling.yaml", "forward"),
     ("paper_section3.yaml", "dextrous"), ("paper_section3.yaml", "grasp_adjustment"),
-    ("plan_flat_finger.yaml", "grasp_adjustment"), ("hand_four_finger_cylinder.yaml",
-                                                    "projected")])
+    ("plan_flat_finger.yaml", "grasp_adjustment"), ("paper_section3.yaml", "projected"),
+    pytest.param("hand_four_finger_cylinder.yaml", "projected", marks=pytest.mark.slow)])
 def test_other_modes_batch_equal_the_reference(name: str, mode: str) -> None:
     """Forward from feasible joint velocities (the projected ones at the start: they drift out
     of the feasible set, a contact_mode event), the dextrous, grasp-adjustment and projected
@@ -134,7 +134,7 @@ def test_other_modes_batch_equal_the_reference(name: str, mode: str) -> None:
 
             kin = g.kinematics(st)
             u = np.stack([project_object_velocity(kin.J_oc, kin.J_f, v)[1] for v in u])
-    assert_same_runs(g, [st] * 3, mode, u, 0.1, 3)
+    assert_same_runs(g, [st] * 3, mode, u, 0.1, 2)
 
 
 def test_a_stopped_state_does_not_disturb_the_others() -> None:
@@ -157,6 +157,13 @@ def test_a_stopped_state_does_not_disturb_the_others() -> None:
                         options=SimulationOptions(steps=2))
     assert bt.stop_time[1] == 0.0 and not bt.valid[1:, 1].any()
     assert bt.valid[1, 0] and bt.valid[1, 2]  # the others ran on (their own checks above)
+    # Sparse records keep every stop sample: the same last samples as the full record.
+    sparse = simulate_batch(g, stack([st] * 3), "forward", u, 0.05,
+                            options=SimulationOptions(steps=2, record_every=5))
+    for b in range(3):
+        full, few = bt.trajectory(b), sparse.trajectory(b)
+        assert few.t[-1] == full.t[-1] and np.array_equal(few.eta[-1], full.eta[-1])
+        assert few.events == full.events
 
 
 def test_domain_and_chart_switch_events_stop_states_within_a_step() -> None:

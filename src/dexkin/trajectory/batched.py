@@ -22,10 +22,11 @@ states a batched :class:`~dexkin.grasp.GraspState`).
 
 Events are per-state flags, located to the step (no bisection, unlike :func:`simulate`): a
 state stops at the first sample where a stopping event function is negative (the sample is
-kept and marked), or — ``domain`` — at the start of the step in which a stage or the corrected
-state left a chart's domain.  Supported kinds: ``domain``, ``infeasible`` / ``contact_mode``
-(the velocity's feasibility), ``joint_limit``, ``singular`` (σ_min of J_f or J_oc below
-``singular_tol``, with ``check_events``) and ``chart_switch``: a contact within
+kept and marked, also between ``record_every`` samples), or — ``domain`` — at the start of the
+step in which a stage or the corrected state left a chart's domain.  Supported kinds:
+``domain``, ``infeasible`` / ``contact_mode`` (the velocity's feasibility), ``joint_limit``,
+``singular`` (σ_min of J_f or J_oc below ``singular_tol``, with ``check_events``) and
+``chart_switch``: a contact within
 ``switch_margin`` of a singular curve of a chart that has a second chart stops the state
 (chart switching is :func:`simulate`'s; run that state there).  Fixed steps only:
 ``adaptive=True`` and ``check_force_closure=True`` are refused.
@@ -443,7 +444,7 @@ def simulate_batch(grasp: Grasp, states: GraspState, mode: SimulationMode,
         prev, stop = fire(t, y, info, prev, full=opts.check_events)
         stop_time[stop] = t
         running &= ~stop
-        if step % opts.record_every == 0 or step == opts.steps or not running.any():
+        if step % opts.record_every == 0 or step == opts.steps or stop.any():
             record(t, y, before, shown)
     arrays = {k: np.stack(v) for k, v in rec.items()}
     return BatchTrajectory(
