@@ -203,3 +203,16 @@ def test_domain_and_chart_switch_events_stop_states_within_a_step() -> None:
     ev = bt.events[0][-1]  # the contact leaves the chart at t = 1, in the step from 0.8
     assert ev.kind == "domain" and abs(ev.time - 0.8) < 1e-12 and bt.stop_time[0] == ev.time
     assert not bt.events[1] and bt.valid[:, 1].all()
+
+
+def test_the_benchmark_runs_both_paths_on_both_grasps() -> None:
+    """The per-step timing script (bench_batched_simulate.py) at its smallest: no timing is
+    asserted, only that every path ran and printed a positive time."""
+    from trajectory.bench_batched_simulate import CASES, benchmark
+
+    lines: list[str] = []
+    res = benchmark((2,), steps=1, repeats=1, out=lines.append)
+    assert set(res) == {c[0] for c in CASES} and len(lines) == 3 * len(CASES)
+    for best in res.values():
+        assert set(best) == {"reference", "batch B=2 lean", "batch B=2 reference"}
+        assert all(v > 0 for v in best.values())
