@@ -1,13 +1,15 @@
-"""The baselines of the benchmark: the straightforward per-configuration pipeline.
+"""dexkin's reference path per configuration, a baseline of the benchmark (and Pinocchio's).
 
-:func:`straightforward_pipeline` is eqs. (10)–(23) written the obvious way for one state, with
-NumPy and SciPy: a loop over the contacts building J_oc, J_f, G and J_h block by block from each
+:func:`straightforward_pipeline` is eqs. (10)–(23) for one state through dexkin's reference
+objects: a loop over the contacts building J_oc, J_f, G and J_h block by block from each
 contact's link pose and body Jacobian and the pair's geometry (``ContactPair.geometry``,
 ``contact_jacobian``, ``ContactModel.jacobian``), then ``scipy.linalg.svd`` for the tests of
-section 4 and ``scipy.linalg.pinv``-style solves.  Its kinematics come from a callable, so the
-same code measures
+section 4 and ``scipy.linalg.pinv``-style solves.  ``dexkin bench`` reports it as "dexkin's
+reference path" (the honest NumPy baselines, with no dexkin object per configuration, are
+:mod:`dexkin.app.numpy_baselines`).  Its kinematics come from a callable, so the same code
+measures
 
-* (a) dexkin's SerialChain forward kinematics and Jacobians (:func:`dexkin_link_kinematics`);
+* dexkin's SerialChain forward kinematics and Jacobians (:func:`dexkin_link_kinematics`);
 * (b) Pinocchio's (:class:`PinocchioKinematics`), when Pinocchio is installed.
 
 Rank tolerances and feasibility thresholds are dexkin's (``RANK_RTOL``, ``FEASIBILITY_RTOL``),
