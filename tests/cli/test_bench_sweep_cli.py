@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from dexkin.cli import app
@@ -30,11 +31,8 @@ def test_sweep_bad_options_are_one_line(tmp_path: Path) -> None:
         assert r.exit_code == 2 and len(r.stderr.splitlines()) == 1 and frag in r.stderr, r.stderr
 
 
-def test_bench_json_keys() -> None:
-    """The JSON the issue asks for (a real, quick run: a few seconds)."""
-    r = runner.invoke(app, ["bench", "--quick", "--json"])
-    assert r.exit_code == 0, r.stderr
-    d = json.loads(r.stdout)
+def _assert_bench_json(stdout: str) -> None:
+    d = json.loads(stdout)
     for h in d["hands"]:
         assert {"name", "fingers", "joints", "batch_us_per_config", "single_call_us",
                 "reference_us_per_config", "pinocchio_us_per_config",
@@ -44,3 +42,23 @@ def test_bench_json_keys() -> None:
         assert h["per_config_numpy_us_per_config"] > 0 and h["batched_numpy_us_per_config"] > 0
         assert h["baseline_deviation"]["decisions_equal"]
     assert d["machine"]["cpu_count"] >= 1 and "loadavg_start" in d["machine"]
+
+
+def test_bench_json_keys_small_run(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The CLI prints the benchmark's JSON (one hand, batches of 1 and 8: a few seconds)."""
+    import dexkin.app.bench as bench
+
+    real = bench.run_benchmark
+    monkeypatch.setattr(bench, "run_benchmark", lambda **kw: real(
+        sizes=(1, 8), hands=("three_finger",), **kw))
+    r = runner.invoke(app, ["bench", "--quick", "--json"])
+    assert r.exit_code == 0, r.stderr
+    _assert_bench_json(r.stdout)
+
+
+@pytest.mark.slow
+def test_bench_json_keys() -> None:
+    """The JSON the issue asks for (a real --quick run: ~25 s on a loaded 2-core machine)."""
+    r = runner.invoke(app, ["bench", "--quick", "--json"])
+    assert r.exit_code == 0, r.stderr
+    _assert_bench_json(r.stdout)
