@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -153,11 +153,14 @@ class PlanOutcome(NamedTuple):
 def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
                  as_json: bool = False, force: bool = False, refine: int = 2,
                  reachability_depth: int = REACHABILITY_DEPTH,
-                 progress: Callable[[str], None] | None = None) -> PlanOutcome:
+                 progress: Callable[[str], None] | None = None,
+                 search: Mapping[str, Any] | None = None) -> PlanOutcome:
     """Parse the goal, plan, verify (independent run), write the plan file, summarise.
 
     ``progress`` gets one line per step (reachability depths, planner restarts, the
-    verification); ``reachability_depth`` is the deepest Lie bracket of the reachability test.
+    verification); ``reachability_depth`` is the deepest Lie bracket of the reachability test;
+    ``search`` holds the shooting planner's ``restarts``, ``seed``, ``time_limit``
+    (:func:`dexkin.planning.plan`).
 
     Raises:
         GoalFileError: a bad goal file, or one whose contacts do not match the scenario.
@@ -180,7 +183,7 @@ def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
                             f"= free); got {len(spec.contacts)}")
     g = spec.build()
     p = plan(built.grasp, built.state, g, planner=spec.planner,
-             reachability_depth=reachability_depth, progress=progress)
+             reachability_depth=reachability_depth, progress=progress, search=search)
     if progress is not None:
         progress(f"verifying: independent run with {refine}x the steps")
     v = verify_plan(built.grasp, built.state, p, refine=refine)

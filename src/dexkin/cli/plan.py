@@ -24,6 +24,7 @@ from dexkin.cli._common import (
     _integer,
     _out_path,
     _progress_line,
+    _real,
     _rethrow_or_fail,
 )
 
@@ -31,6 +32,9 @@ __all__ = ["EXIT_VERIFICATION_FAILED", "plan_command"]
 
 #: Exit status when the plan was written but failed its independent verification.
 EXIT_VERIFICATION_FAILED = 3
+
+#: Largest --restarts (each restart is a full search; more is a typo, not a plan).
+MAX_RESTARTS = 10_000
 
 
 def plan_command(
@@ -47,6 +51,15 @@ def plan_command(
         "--reachability-depth", metavar="N",
         help=f"Deepest Lie brackets of the reachability test, from 1 to {MAX_BRACKET_DEPTH} "
              "(tried from depth 2 up; default 3).")] = "3",
+    restarts: Annotated[str | None, typer.Option(
+        "--restarts", metavar="N", help="Random restarts of the shooting planner (default 8; "
+                                        "the constructive planners do not search).")] = None,
+    seed: Annotated[str | None, typer.Option(
+        "--seed", metavar="N", help="Seed of the shooting planner's restarts (default 0).")] = None,
+    time_limit: Annotated[str | None, typer.Option(
+        "--time-limit", metavar="SECONDS",
+        help="Wall-time limit of the shooting planner's search: no restart starts after it "
+             "and the running one stops at its next iteration (default: none).")] = None,
     progress: Annotated[bool | None, typer.Option(
         "--progress/--no-progress", help="Print progress lines on stderr (default: when stderr "
                                          "is a terminal).")] = None,
@@ -67,6 +80,13 @@ def plan_command(
         _fail("--out is required (the plan file to write)", EXIT_SCENARIO_ERROR)
     path = _out_path(out, force, "the plan file to write")
     depth = _integer(reachability_depth, "--reachability-depth", 1, MAX_BRACKET_DEPTH)
+    search: dict[str, int | float] = {}
+    if restarts is not None:
+        search["restarts"] = _integer(restarts, "--restarts", 1, MAX_RESTARTS)
+    if seed is not None:
+        search["seed"] = _integer(seed, "--seed", 0, 2**63 - 1)
+    if time_limit is not None:
+        search["time_limit"] = _real(time_limit, "--time-limit")
     show = progress if progress is not None else sys.stderr.isatty()
     res = None
     with _guarded(traceback, scenario):
@@ -75,7 +95,8 @@ def plan_command(
 
         try:
             res = run_plan(scenario, goal, path, as_json=as_json, force=force,
-                           reachability_depth=depth, progress=_progress_line if show else None)
+                           reachability_depth=depth, progress=_progress_line if show else None,
+                           search=search)
         except GoalFileError as exc:  # names the goal file already
             _rethrow_or_fail(exc, traceback)
     assert res is not None

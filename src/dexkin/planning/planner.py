@@ -16,20 +16,24 @@ per depth).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.planning.ball_plane import is_ball_on_plane, plan_ball_on_plane
 from dexkin.planning.goal import Goal, PlanningError, UnreachableGoalError
 from dexkin.planning.manipulable import is_manipulable_rolling, plan_manipulable
-from dexkin.planning.plan import Plan
+from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.planning.reachability import Reachability, fixed_contact_conflict, reachability
 from dexkin.planning.shooting import is_shooting_grasp, plan_shooting
-from dexkin.planning.verify import Verification, verify_plan
+from dexkin.planning.verify import Verification, goal_errors, verify_plan
+from dexkin.trajectory import SimulationOptions
 
-__all__ = ["PLANNERS", "REACHABILITY_DEPTH", "check_reachable", "plan", "plan_and_verify",
-           "select_planner"]
+__all__ = ["PLANNERS", "REACHABILITY_DEPTH", "check_reachable", "goal_met", "plan",
+           "plan_and_verify", "select_planner", "stay_plan"]
 
 #: Planner names accepted by :func:`plan`.
 PLANNERS: tuple[str, ...] = ("auto", "ball_on_plane", "manipulable", "shooting")
@@ -92,7 +96,8 @@ def check_reachable(grasp: Grasp, state: GraspState, goal: Goal, *,
 
 def plan(grasp: Grasp, state: GraspState, goal: Goal, *, planner: str = "auto",
          check_reachability: bool = True, reachability_depth: int = REACHABILITY_DEPTH,
-         progress: Callable[[str], None] | None = None, **options: Any) -> Plan:
+         progress: Callable[[str], None] | None = None,
+         search: Mapping[str, Any] | None = None, **options: Any) -> Plan:
     """Plan from ``state`` to ``goal``; ``options`` go to the chosen planner.
 
     Args:
@@ -104,6 +109,9 @@ def plan(grasp: Grasp, state: GraspState, goal: Goal, *, planner: str = "auto",
         reachability_depth: deepest Lie brackets of that test (a grasp controllable only with
             deeper brackets, e.g. pure rolling with 3 instantaneous DOF, needs 4).
         progress: called with one line per step (reachability depth, shooting restarts).
+        search: options of the search-based (shooting) planner only — ``restarts``, ``seed``,
+            ``time_limit`` and the other :class:`~dexkin.planning.ShootingOptions` fields;
+            ignored by the constructive planners (which do not search).
         **options: keyword options of the planner.
 
     Raises:
@@ -113,6 +121,11 @@ def plan(grasp: Grasp, state: GraspState, goal: Goal, *, planner: str = "auto",
     if planner not in PLANNERS:
         raise PlanningError(f"unknown planner {planner!r}; expected one of {', '.join(PLANNERS)}")
     goal.check_for(grasp.m)
+    if goal_met(grasp, state, goal):
+        if progress is not None:
+            progress("planner: none needed (the start state meets the goal)")
+        stay = stay_plan(grasp, goal)
+        return replace(stay, trajectory=simulate_plan(grasp, state, stay))
     if check_reachability:
         check_reachable(grasp, state, goal, depth=reachability_depth, progress=progress)
     name = select_planner(grasp, state) if planner == "auto" else planner
@@ -121,8 +134,30 @@ def plan(grasp: Grasp, state: GraspState, goal: Goal, *, planner: str = "auto",
     if name == "ball_on_plane":
         return plan_ball_on_plane(grasp, state, goal, **options)
     if name == "shooting":
-        return plan_shooting(grasp, state, goal, progress=progress, **options)
+        return plan_shooting(grasp, state, goal, progress=progress,
+                             **{**dict(search or {}), **options})
     return plan_manipulable(grasp, state, goal, **options)
+
+
+def goal_met(grasp: Grasp, state: GraspState, goal: Goal) -> bool:
+    """True when ``state`` meets ``goal`` within its tolerances (the measures of verification)."""
+    if state.batch_shape:
+        raise PlanningError("plan from one (unbatched) state")
+    kin = grasp.kinematics(state)
+    errs = goal_errors(grasp, goal, state.object_pose, kin.g_palm_link, kin.contact_points)
+    return not errs.reasons
+
+
+def stay_plan(grasp: Grasp, goal: Goal) -> Plan:
+    """The plan of a start state that already meets ``goal``: zero input for one unit of time.
+
+    Mode ``"dextrous"`` with Ṽ_oc = 0 (always feasible; θ̇ = 0), planner ``"none"``; its
+    verification re-integrates the zero input like any plan.
+    """
+    return Plan(mode="dextrous", segments=((0.0, np.zeros(6 + grasp.cdof)),), segment_duration=1.0,
+                input_kind="native", profile="constant", steps_per_segment=1,
+                switch_margin=SimulationOptions().switch_margin, goal=goal, planner="none",
+                info={"reason": "the start state meets the goal"})
 
 
 def plan_and_verify(grasp: Grasp, state: GraspState, goal: Goal, *, refine: int = 2,

@@ -130,9 +130,15 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
     found: F | None = None
     steps_final = opts.final_steps_per_segment
     rs = 0
+    deadline = None if opts.time_limit is None else t_start + opts.time_limit
+    timed_out = False
     for rs in range(opts.restarts):
+        if deadline is not None and rs and time.perf_counter() > deadline:
+            timed_out = True
+            break
         W0 = random_commands(grasp, rng, (N,), opts.init_scale)
-        W, ev, ok = solve_lm(pb, W0, opts.steps_per_segment, opts.max_iterations, log)
+        W, ev, ok = solve_lm(pb, W0, opts.steps_per_segment, opts.max_iterations, log,
+                             deadline)
         errs = pb.goal_errors(ev.roll)
         if say is not None:
             say(f"restart {rs + 1}/{opts.restarts}: {'converged' if ok else 'not converged'}, "
@@ -163,9 +169,13 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
             found = W2
             break
     if found is None:
+        best_s = f"best errors pos/L, angle, contact/L: {best[1] or 'none'}"
+        if timed_out or (deadline is not None and time.perf_counter() > deadline):
+            raise PlanningError(f"the shooting planner reached its time limit of "
+                                f"{opts.time_limit:g} s after {rs + (0 if timed_out else 1)} "
+                                f"restart(s) without converging ({best_s}); allow more time")
         raise PlanningError(f"the shooting planner did not converge in {opts.restarts} restarts "
-                            f"(best errors pos/L, angle, contact/L: {best[1] or 'none'}); try "
-                            "more segments or restarts")
+                            f"({best_s}); try more segments or restarts")
     t_plan = time.perf_counter() - t_start
     segs = tuple((float(i), found[i].copy()) for i in range(N))
     p = Plan(mode="projected_joint", segments=segs, segment_duration=1.0, input_kind="native",

@@ -10,6 +10,7 @@ null-space improvement of the grasp rows.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any, Literal, NamedTuple, get_args
 
@@ -79,6 +80,9 @@ class ShootingOptions:
             ``converge``; the polish and the verification's twice-the-steps run must then stay
             within the tolerance, which the polish checks).
         seed: seed of the restarts.
+        time_limit: seconds of wall time after which no new restart starts and the running
+            search stops at its next iteration (None: no limit); the polish of a converged
+            restart still runs.
         switch_margin: ``switch_margin`` of the plan's simulation (chart switches near poles).
         verbose: print one line per restart to stderr.
     """
@@ -100,6 +104,7 @@ class ShootingOptions:
     converge: float = 0.05
     accept: float = 0.5
     seed: int = 0
+    time_limit: float | None = None
     switch_margin: float = 0.3
     verbose: bool = False
 
@@ -112,6 +117,13 @@ class ShootingOptions:
             v = getattr(self, k)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise PlanningError(f"{k} must be a positive integer; got {v!r}")
+        tl = self.time_limit
+        if tl is not None and (isinstance(tl, bool) or not isinstance(tl, (int, float))
+                               or not math.isfinite(tl) or tl <= 0):
+            raise PlanningError(f"time_limit must be a positive number of seconds or None; got "
+                                f"{tl!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise PlanningError(f"seed must be a non-negative integer; got {self.seed!r}")
         if not 0 < self.converge <= self.accept <= 0.7:
             raise PlanningError(f"need 0 < converge <= accept <= 0.7 (fractions of the goal "
                                 f"tolerance; the polish adds up to 0.2 more); got converge "
@@ -403,9 +415,13 @@ def _clamp(d: F, max_step: float) -> F:
     return d * (max_step / mx) if mx > max_step else d
 
 
-def solve_lm(pb: ShootingProblem, W0: F, steps: int, iters: int,
-             log: list[str]) -> tuple[F, Evaluation, bool]:
-    """Levenberg–Marquardt on the goal and penalty rows from ``W0 (N, n)``."""
+def solve_lm(pb: ShootingProblem, W0: F, steps: int, iters: int, log: list[str],
+             deadline: float | None = None) -> tuple[F, Evaluation, bool]:
+    """Levenberg–Marquardt on the goal and penalty rows from ``W0 (N, n)``.
+
+    ``deadline`` (a ``time.perf_counter()`` value) stops the iterations once passed; the
+    result is then judged like any other (converged or not).
+    """
     N, n = W0.shape
     P = N * n
     W = W0.copy()
@@ -415,6 +431,9 @@ def solve_lm(pb: ShootingProblem, W0: F, steps: int, iters: int,
     for it in range(iters):
         if pb.converged(cur.roll) and not np.any(cur.pen[0] > 0):
             return W, cur, True
+        if deadline is not None and time.perf_counter() > deadline:
+            log.append(f"  it {it}: time limit reached")
+            break
         # Forward-difference Jacobian: all perturbations in one batch.  The margin rows (LPs)
         # are differentiated only when the margin comes near the bound somewhere.
         near = (cur.margins is not None

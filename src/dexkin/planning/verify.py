@@ -40,7 +40,8 @@ from dexkin.surfaces import Sphere
 from dexkin.surfaces.base import Surface
 from dexkin.trajectory import Event, Trajectory
 
-__all__ = ["Verification", "length_scale", "state_at", "verify_plan"]
+__all__ = ["GoalErrors", "Verification", "goal_errors", "length_scale", "state_at",
+           "verify_plan"]
 
 F = NDArray[np.float64]
 
@@ -162,7 +163,12 @@ def _margins(grasp: Grasp, tr: Trajectory, samples: int) -> float:
     return worst
 
 
-def _slip(tr: Trajectory) -> float:
+def _slip(tr: Trajectory, L: float) -> float:
+    """Largest slip speed at a contact relative to the largest contact speed of the run.
+
+    Speeds below ``CLOSURE_TOL · L`` per unit time count as that floor (a run that does not
+    move has no meaningful ratio: its rounding-level speeds would give one of order 1).
+    """
     n = len(tr)
     if n < 3:
         return 0.0
@@ -184,7 +190,76 @@ def _slip(tr: Trajectory) -> float:
             vc = (tr.contact_point[i + 1, k] - tr.contact_point[i - 1, k]) / h
             worst = max(worst, float(np.linalg.norm(vo - vf)))
             vmax = max(vmax, float(np.linalg.norm(vo)), float(np.linalg.norm(vc)))
-    return worst / vmax if vmax > 0 else 0.0
+    return worst / max(vmax, CLOSURE_TOL * L)
+
+
+class GoalErrors(NamedTuple):
+    """How far a state is from a goal (the measures :func:`verify_plan` checks).
+
+    Attributes:
+        position: ``‖p_po − p_goal‖`` (None without an object-pose goal).
+        angle: ``‖log(R_goalᵀ R_po)‖`` in rad (None without an object-pose goal).
+        alpha_o: per contact, the distance on the object surface from the contact point to the
+            goal's α_o point (None where the goal leaves it free).
+        alpha_f: the same on the finger surface for α_f.
+        reasons: one line per error beyond its tolerance (empty: the goal is met).
+    """
+
+    position: float | None
+    angle: float | None
+    alpha_o: tuple[float | None, ...]
+    alpha_f: tuple[float | None, ...]
+    reasons: list[str]
+
+
+def goal_errors(grasp: Grasp, goal: Goal, g_po: F, g_palm_link: F,
+                contact_points: F) -> GoalErrors:
+    """The goal errors of one state, tolerances relative to :func:`length_scale`.
+
+    Args:
+        grasp: the grasp.
+        goal: the goal.
+        g_po: ``(4, 4)`` the object pose in the palm.
+        g_palm_link: ``(m, 4, 4)`` each contact's link in the palm.
+        contact_points: ``(m, 3)`` the contact points in the palm frame.
+    """
+    L = length_scale(grasp)
+    tol = goal.tolerance
+    reasons: list[str] = []
+    pos_err = ang_err = None
+    g_end = g_po
+    if goal.object_pose is not None:
+        pos_err = float(np.linalg.norm(g_end[:3, 3] - goal.object_pose[:3, 3]))
+        ang_err = float(np.linalg.norm(so3.log(goal.object_pose[:3, :3].T @ g_end[:3, :3])))
+        if pos_err > tol.position * L:
+            reasons.append(f"object position error {pos_err:.3g} > {tol.position:g}·L")
+        if ang_err > tol.angle:
+            reasons.append(f"object orientation error {ang_err:.3g} rad > {tol.angle:g}")
+    c_err: list[float | None] = []
+    f_err: list[float | None] = []
+    g_os = g_end @ grasp.object_surface_pose
+    for k, c in enumerate(grasp.contacts):
+        a_o, a_f = goal.alpha_o(k), goal.alpha_f(k)
+        p = contact_points[k]
+        if a_o is None or not c.has_surface:
+            c_err.append(None)
+        else:
+            surf = grasp.pair(k).object_surface
+            b = se3.transform_points(se3.inverse(g_os), p)
+            e = _distance_on(surf, b, surf.point(a_o))
+            c_err.append(e)
+            if e > tol.contact * L:
+                reasons.append(f"contact {k} α_o error {e:.3g} > {tol.contact:g}·L")
+        if a_f is None or not isinstance(c, SurfaceContact):
+            f_err.append(None)
+        else:
+            fs = grasp.pair(k).finger_surface
+            b = se3.transform_points(se3.inverse(g_palm_link[k] @ c.surface_pose), p)
+            e = _distance_on(fs, b, fs.point(a_f))
+            f_err.append(e)
+            if e > tol.contact * L:
+                reasons.append(f"contact {k} α_f error {e:.3g} > {tol.contact:g}·L")
+    return GoalErrors(pos_err, ang_err, tuple(c_err), tuple(f_err), reasons)
 
 
 def verify_plan(grasp: Grasp, state: GraspState, plan: Plan, *, refine: int = 2,
@@ -204,46 +279,15 @@ def verify_plan(grasp: Grasp, state: GraspState, plan: Plan, *, refine: int = 2,
     fric = has_friction(grasp)
     tr = simulate_plan(grasp, state, plan, refine=max(int(refine), 1), check_force_closure=fric)
     L = length_scale(grasp)
-    tol = goal.tolerance
     reasons: list[str] = []
     stop = tr.stopped_early
     reached = stop is None and bool(tr.t[-1] >= plan.duration * (1 - 1e-12))
     if not reached:
         reasons.append(f"the run stopped at t = {tr.t[-1]:.6g} of {plan.duration:.6g}"
                        + (f" ({stop.kind}: {stop.detail})" if stop else ""))
-    pos_err = ang_err = None
-    g_end = tr.object_pose[-1]
-    if goal.object_pose is not None:
-        pos_err = float(np.linalg.norm(g_end[:3, 3] - goal.object_pose[:3, 3]))
-        ang_err = float(np.linalg.norm(so3.log(goal.object_pose[:3, :3].T @ g_end[:3, :3])))
-        if pos_err > tol.position * L:
-            reasons.append(f"object position error {pos_err:.3g} > {tol.position:g}·L")
-        if ang_err > tol.angle:
-            reasons.append(f"object orientation error {ang_err:.3g} rad > {tol.angle:g}")
-    c_err: list[float | None] = []
-    f_err: list[float | None] = []
-    g_os = g_end @ grasp.object_surface_pose
-    for k, c in enumerate(grasp.contacts):
-        a_o, a_f = goal.alpha_o(k), goal.alpha_f(k)
-        p = tr.contact_point[-1, k]
-        if a_o is None or not c.has_surface:
-            c_err.append(None)
-        else:
-            surf = grasp.pair(k).object_surface
-            b = se3.transform_points(se3.inverse(g_os), p)
-            e = _distance_on(surf, b, surf.point(a_o))
-            c_err.append(e)
-            if e > tol.contact * L:
-                reasons.append(f"contact {k} α_o error {e:.3g} > {tol.contact:g}·L")
-        if a_f is None or not isinstance(c, SurfaceContact):
-            f_err.append(None)
-        else:
-            fs = grasp.pair(k).finger_surface
-            b = se3.transform_points(se3.inverse(tr.tip_pose[-1, k] @ c.surface_pose), p)
-            e = _distance_on(fs, b, fs.point(a_f))
-            f_err.append(e)
-            if e > tol.contact * L:
-                reasons.append(f"contact {k} α_f error {e:.3g} > {tol.contact:g}·L")
+    errs = goal_errors(grasp, goal, tr.object_pose[-1], tr.tip_pose[-1], tr.contact_point[-1])
+    reasons += errs.reasons
+    pos_err, ang_err, c_err, f_err = errs.position, errs.angle, errs.alpha_o, errs.alpha_f
     closure = float(np.max(tr.closure_residual))
     if closure > CLOSURE_TOL:
         reasons.append(f"closure residual {closure:.3g} > {CLOSURE_TOL:g}")
@@ -251,4 +295,4 @@ def verify_plan(grasp: Grasp, state: GraspState, plan: Plan, *, refine: int = 2,
     if margin is not None and not margin > 0:
         reasons.append(f"force closure lost (margin {margin:.3g})")
     return Verification(not reasons, pos_err, ang_err, tuple(c_err), tuple(f_err), closure,
-                        margin, _slip(tr), L, reached, tr.events, "; ".join(reasons), tr)
+                        margin, _slip(tr, L), L, reached, tr.events, "; ".join(reasons), tr)
