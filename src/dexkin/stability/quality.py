@@ -251,6 +251,14 @@ def _linf_points(edges: list[F]) -> F:
     return S
 
 
+def _check_hull_arguments(norm: object, outer: object) -> None:
+    """``norm`` is ``"l1"`` or ``"linf"`` and ``outer`` a bool (else ArgumentError)."""
+    if not isinstance(norm, str) or norm not in ("l1", "linf"):
+        raise ArgumentError(f"norm must be 'l1' or 'linf'; got {norm!r}")
+    if not isinstance(outer, bool | np.bool_):
+        raise ArgumentError(f"outer must be True or False; got {outer!r}")
+
+
 def ferrari_canny(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
                   norm: HullNorm = "l1", n_edges: int = 8, outer: bool = False,
                   length: float | ArrayLike | None = None) -> WrenchHull:
@@ -269,10 +277,7 @@ def ferrari_canny(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
         HullError: Qhull failed on a full-dimensional set, also after joggling (module doc).
         ArgumentError: a bad argument; the L∞ hull would need more than MAX_HULL_POINTS points.
     """
-    if not isinstance(norm, str) or norm not in ("l1", "linf"):
-        raise ArgumentError(f"norm must be 'l1' or 'linf'; got {norm!r}")
-    if not isinstance(outer, bool | np.bool_):
-        raise ArgumentError(f"outer must be True or False; got {outer!r}")
+    _check_hull_arguments(norm, outer)
     n = _check_n_edges(n_edges)
     system = _system(grasp, friction, length)
     edges = system.edge_wrenches(n, outer=bool(outer))

@@ -1,0 +1,390 @@
+"""Compiled kernel: the distance from the origin to a wrench hull's boundary (expanding polytopes).
+
+Imported only by :mod:`dexkin.stability.batched` when Numba is installed (compiled once, cached
+on disk: ``@njit(cache=True)``; this file calls no other compiled file, so its cache cannot go
+stale behind an edit of another one).
+
+**The method** (the expanding-polytope algorithm of collision detection, used for the
+Ferrari–Canny ε by Zheng, IEEE T-RO 2013).  The hull ``P`` of a wrench set is reached only
+through its support function ``h_P(u) = max_{w ∈ P} u·w`` and a support point; the kernel keeps
+the convex hull ``Q ⊂ P`` of the support points found so far, as simplicial facets with their
+neighbours.  Each round takes the facet of ``Q`` whose plane is nearest the origin (normal n,
+offset b = signed distance of the origin to it, inside > 0) and asks for ``h_P(n)``:
+
+* ``h_P(n) ≤ b + tol``: stop.  When b > 0 the origin is inside ``Q ⊂ P``, so every facet of P is
+  at least as far as those of Q (``ε_P ≥ ε_Q = b``), and the plane ``n·w = h_P(n)`` supports P
+  (``ε_P ≤ h_P(n) ≤ b + tol``): ``ε_P ∈ [b, b + tol]``.  When b ≤ 0 the origin is not inside
+  P's interior (up to tol): the caller handles that case;
+* otherwise the support point is added to Q (beneath–beyond: the facets that see it are removed
+  and the horizon is coned to it).
+
+Only the points that bound the nearest facets are ever added (about half of the 24–40 points of
+3–5 contacts with 8-edge cones, and a few dozen of the ``9^m`` Minkowski sums of the L∞ hull,
+which are never enumerated: the L∞ support function is ``Σ_i max(0, max_k u·w_ik)``).
+
+**Failure is reported, never guessed.**  A status code other than 0 means the kernel could not
+certify its answer (the set is too thin for a well-conditioned first simplex, a facet through six
+points is degenerate, the horizon does not close, a capacity is exceeded, or the final hull of Q
+is not convex to within tolerance); the caller then uses the reference path (Qhull).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Status codes of :func:`epa_batch` (0 = certified).
+OK, THIN, DEGENERATE_FACET, OPEN_HORIZON, CAPACITY, NOT_CONVEX, NO_PROGRESS = range(7)
+
+_DIM = 6
+_MAX_FACETS = 8192
+_MAX_POINTS = 400
+_MAX_ROUNDS = 2000
+
+
+@njit(cache=True)
+def _support(W, starts, linf, u, out):  # type: ignore[no-untyped-def]
+    """h_P(u) and a support point (written to ``out``): P = conv(rows) (L1) or the L∞ sum."""
+    if not linf:
+        best = -np.inf
+        j = 0
+        for i in range(W.shape[0]):
+            v = 0.0
+            for c in range(_DIM):
+                v += W[i, c] * u[c]
+            if v > best:
+                best = v
+                j = i
+        for c in range(_DIM):
+            out[c] = W[j, c]
+        return best
+    total = 0.0
+    for c in range(_DIM):
+        out[c] = 0.0
+    for k in range(starts.shape[0] - 1):
+        best = 0.0
+        j = -1
+        for i in range(starts[k], starts[k + 1]):
+            v = 0.0
+            for c in range(_DIM):
+                v += W[i, c] * u[c]
+            if v > best:
+                best = v
+                j = i
+        if j >= 0:
+            total += best
+            for c in range(_DIM):
+                out[c] += W[j, c]
+    return total
+
+
+@njit(cache=True)
+def _plane(P, verts, centre, normal, piv_tol, A, perm, x):  # type: ignore[no-untyped-def]
+    """Unit normal (into ``normal``) and offset of the hyperplane through ``P[verts]`` (6 points).
+
+    Gaussian elimination with complete pivoting on the five edge vectors; the normal points away
+    from ``centre``.  Returns (offset, ok); not ok when the points span less than a 5-flat (the
+    last pivot ≤ piv_tol).  ``A (5, 6)``, ``perm (6,)`` int and ``x (6,)`` are work arrays.
+    """
+    for r in range(_DIM - 1):
+        for c in range(_DIM):
+            A[r, c] = P[verts[r + 1], c] - P[verts[0], c]
+    for c in range(_DIM):
+        perm[c] = c
+    for r in range(_DIM - 1):
+        bi, bj, bv = r, r, -1.0
+        for i in range(r, _DIM - 1):
+            for j in range(r, _DIM):
+                a = abs(A[i, j])
+                if a > bv:
+                    bv, bi, bj = a, i, j
+        if bv <= piv_tol:
+            return 0.0, False
+        if bi != r:
+            for c in range(_DIM):
+                A[r, c], A[bi, c] = A[bi, c], A[r, c]
+        if bj != r:
+            for i in range(_DIM - 1):
+                A[i, r], A[i, bj] = A[i, bj], A[i, r]
+            perm[r], perm[bj] = perm[bj], perm[r]
+        for i in range(r + 1, _DIM - 1):
+            f = A[i, r] / A[r, r]
+            for c in range(r, _DIM):
+                A[i, c] -= f * A[r, c]
+    x[_DIM - 1] = 1.0
+    for r in range(_DIM - 2, -1, -1):
+        s = 0.0
+        for c in range(r + 1, _DIM):
+            s += A[r, c] * x[c]
+        x[r] = -s / A[r, r]
+    nrm = 0.0
+    for c in range(_DIM):
+        nrm += x[c] * x[c]
+    nrm = np.sqrt(nrm)
+    for c in range(_DIM):
+        normal[perm[c]] = x[c] / nrm
+    b = 0.0
+    for r in range(_DIM):
+        for c in range(_DIM):
+            b += normal[c] * P[verts[r], c]
+    b /= _DIM
+    side = 0.0
+    for c in range(_DIM):
+        side += normal[c] * centre[c]
+    if side > b:
+        for c in range(_DIM):
+            normal[c] = -normal[c]
+        b = -b
+    return b, True
+
+
+@njit(cache=True)
+def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def]
+    """Seven support points spanning R⁶, written to P[0:7]; False when the set is too thin.
+
+    Each new point is the support point, among ± every direction orthogonal to the span so
+    far, farthest from that span; it must be farther than ``thin_tol``.
+    """
+    basis = np.zeros((_DIM, _DIM))
+    u = np.zeros(_DIM)
+    p = np.zeros(_DIM)
+    u[0] = 1.0
+    _support(W, starts, linf, u, p)
+    for c in range(_DIM):
+        P[0, c] = p[c]
+    best_p = np.zeros(_DIM)
+    for k in range(_DIM):
+        # an orthonormal basis of the complement of span(basis[:k]), from the coordinate axes
+        comp = np.zeros((_DIM, _DIM))
+        nc = 0
+        for e in range(_DIM):
+            v = np.zeros(_DIM)
+            v[e] = 1.0
+            for q in range(k):
+                d = 0.0
+                for c in range(_DIM):
+                    d += basis[q, c] * v[c]
+                for c in range(_DIM):
+                    v[c] -= d * basis[q, c]
+            for q in range(nc):
+                d = 0.0
+                for c in range(_DIM):
+                    d += comp[q, c] * v[c]
+                for c in range(_DIM):
+                    v[c] -= d * comp[q, c]
+            n2 = np.sqrt(np.sum(v * v))
+            if n2 > 1e-6 and nc < _DIM - k:
+                for c in range(_DIM):
+                    comp[nc, c] = v[c] / n2
+                nc += 1
+        best = -1.0
+        for q in range(nc):
+            for s in (1.0, -1.0):
+                for c in range(_DIM):
+                    u[c] = s * comp[q, c]
+                _support(W, starts, linf, u, p)
+                d = 0.0
+                for c in range(_DIM):
+                    d += u[c] * (p[c] - P[0, c])
+                if d > best:
+                    best = d
+                    for c in range(_DIM):
+                        best_p[c] = p[c]
+        if best <= thin_tol:
+            return False
+        for c in range(_DIM):
+            P[k + 1, c] = best_p[c]
+        v = best_p - P[0]
+        for q in range(k):
+            d = 0.0
+            for c in range(_DIM):
+                d += basis[q, c] * v[c]
+            for c in range(_DIM):
+                v[c] -= d * basis[q, c]
+        n2 = np.sqrt(np.sum(v * v))
+        for c in range(_DIM):
+            basis[k, c] = v[c] / n2
+    return True
+
+
+@njit(cache=True)
+def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis,  # type: ignore[no-untyped-def]
+             keys, kq, ks, newf):
+    """(b, status, number of points of Q) for one wrench set; the facet normal into direction.
+
+    P … newf are work arrays (their contents on entry do not matter).
+    """
+    scale = 0.0
+    for i in range(W.shape[0]):
+        for c in range(_DIM):
+            scale = max(scale, abs(W[i, c]))
+    if linf:
+        scale *= starts.shape[0] - 1
+    tol = rel_tol * scale
+    if not _first_simplex(W, starts, linf, P, 1e-8 * scale):
+        return 0.0, THIN, 7
+    npts = _DIM + 1
+    centre = np.zeros(_DIM)
+    for i in range(npts):
+        centre += P[i]
+    centre /= npts
+    piv_tol = 1e-12 * scale
+    A = np.empty((_DIM - 1, _DIM))
+    perm = np.empty(_DIM, dtype=np.int64)
+    x = np.empty(_DIM)
+    # the first simplex: facet f omits vertex f; its neighbour across vertex position r is the
+    # facet omitting that vertex
+    for f in range(_DIM + 1):
+        q = 0
+        for v in range(_DIM + 1):
+            if v != f:
+                V[f, q] = v
+                q += 1
+        for r in range(_DIM):
+            Nb[f, r] = V[f, r]
+        b, ok = _plane(P, V[f], centre, Nrm[f], piv_tol, A, perm, x)
+        if not ok:
+            return 0.0, THIN, npts
+        Off[f] = b
+        alive[f] = True
+    nf = _DIM + 1
+    p = np.zeros(_DIM)
+    tmp = np.zeros(_DIM - 2, dtype=np.int64)
+    for _ in range(_MAX_ROUNDS):
+        fmin = -1
+        bmin = np.inf
+        for f in range(nf):
+            if alive[f] and Off[f] < bmin:
+                bmin = Off[f]
+                fmin = f
+        h = _support(W, starts, linf, Nrm[fmin], p)
+        if h - bmin <= tol:
+            # certify: Q's facets are convex (every point of Q on the inner side)
+            for f in range(nf):
+                if alive[f]:
+                    for i in range(npts):
+                        d = -Off[f]
+                        for c in range(_DIM):
+                            d += Nrm[f, c] * P[i, c]
+                        if d > 100.0 * tol:
+                            return bmin, NOT_CONVEX, npts
+            for c in range(_DIM):
+                direction[c] = Nrm[fmin, c]
+            return bmin, OK, npts
+        if npts == _MAX_POINTS:
+            return bmin, CAPACITY, npts
+        k = npts
+        for c in range(_DIM):
+            P[k, c] = p[c]
+        npts += 1
+        for f in range(nf):
+            if alive[f]:
+                d = -Off[f]
+                for c in range(_DIM):
+                    d += Nrm[f, c] * p[c]
+                vis[f] = d > 0.5 * tol
+            else:
+                vis[f] = False
+        if not vis[fmin]:
+            return bmin, NO_PROGRESS, npts
+        # cone the horizon to the new point
+        nnew = 0
+        for f in range(nf):
+            if not vis[f]:
+                continue
+            for r in range(_DIM):
+                g = Nb[f, r]
+                if vis[g]:
+                    continue
+                if nf + nnew >= _MAX_FACETS:
+                    return bmin, CAPACITY, npts
+                q = nf + nnew
+                for c in range(_DIM):
+                    V[q, c] = V[f, c]
+                V[q, r] = k
+                Nb[q, r] = g
+                found = False
+                for r2 in range(_DIM):
+                    if Nb[g, r2] == f:
+                        Nb[g, r2] = q
+                        found = True
+                        break
+                if not found:
+                    return bmin, OPEN_HORIZON, npts
+                b, ok = _plane(P, V[q], centre, Nrm[q], piv_tol, A, perm, x)
+                if not ok:
+                    return bmin, DEGENERATE_FACET, npts
+                Off[q] = b
+                alive[q] = True
+                vis[q] = False
+                newf[nnew] = r  # position of the new vertex in facet q
+                nnew += 1
+        # link the new facets to each other across their ridges through the new point: the
+        # ridge opposite position s (s ≠ the new vertex's) is keyed by its other four vertices
+        nk = 0
+        for t in range(nnew):
+            q = nf + t
+            for s in range(_DIM):
+                if s == newf[t]:
+                    continue
+                j = 0
+                for c in range(_DIM):
+                    if c != s and c != newf[t]:
+                        tmp[j] = V[q, c]
+                        j += 1
+                for a1 in range(1, _DIM - 2):  # insertion sort (ndarray.sort costs ~1 µs)
+                    x1 = tmp[a1]
+                    a2 = a1 - 1
+                    while a2 >= 0 and tmp[a2] > x1:
+                        tmp[a2 + 1] = tmp[a2]
+                        a2 -= 1
+                    tmp[a2 + 1] = x1
+                key = 0
+                for j in range(_DIM - 2):
+                    key = key * 65536 + tmp[j]
+                keys[nk] = key
+                kq[nk] = q
+                ks[nk] = s
+                nk += 1
+        order = np.argsort(keys[:nk], kind="mergesort")
+        i = 0
+        while i < nk:
+            a = order[i]
+            if i + 1 >= nk or keys[order[i + 1]] != keys[a]:
+                return bmin, OPEN_HORIZON, npts
+            if i + 2 < nk and keys[order[i + 2]] == keys[a]:
+                return bmin, OPEN_HORIZON, npts
+            c2 = order[i + 1]
+            Nb[kq[a], ks[a]] = kq[c2]
+            Nb[kq[c2], ks[c2]] = kq[a]
+            i += 2
+        for f in range(nf):
+            if vis[f]:
+                alive[f] = False
+        nf += nnew
+    return bmin, NO_PROGRESS, npts
+
+
+@njit(cache=True)
+def epa_batch(W, starts, linf, rel_tol, eps, direction, status, n_points):  # type: ignore[no-untyped-def]
+    """:func:`_epa_one` over ``W (B, n, 6)`` (rows of contact i at ``starts[i]:starts[i+1]``).
+
+    Writes ``eps (B,)``, ``direction (B, 6)``, ``status (B,)`` and ``n_points (B,)``.
+    """
+    P = np.zeros((_MAX_POINTS, _DIM))
+    V = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
+    Nb = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
+    Nrm = np.zeros((_MAX_FACETS, _DIM))
+    Off = np.zeros(_MAX_FACETS)
+    alive = np.zeros(_MAX_FACETS, dtype=np.bool_)
+    vis = np.zeros(_MAX_FACETS, dtype=np.bool_)
+    keys = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
+    kq = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
+    ks = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
+    newf = np.zeros(_MAX_FACETS, dtype=np.int64)
+    for b in range(W.shape[0]):
+        e, s, n = _epa_one(W[b], starts, linf, rel_tol, direction[b], P, V, Nb, Nrm, Off, alive,
+                           vis, keys, kq, ks, newf)
+        eps[b] = e
+        status[b] = s
+        n_points[b] = n

@@ -1,0 +1,318 @@
+"""Stability at dataset scale: the Ferrari–Canny ε (L1 and L∞) and force closure over many grasps.
+
+:func:`epsilon_batch` computes exactly the ε of :func:`~dexkin.stability.ferrari_canny` (the
+signed distance of the origin to the nearest facet of the wrench hull, module doc of
+:mod:`dexkin.stability.quality`) for a whole batch of grasps — a batched
+:class:`~dexkin.stability.ContactSystem` (``frames (B…, m, 4, 4)``, one friction model per
+contact, ``length (B…)``) or batched :class:`~dexkin.grasp.GraspKinematics`:
+
+1. the primitive wrenches ``G_s s_ij`` of every grasp at once
+   (:meth:`ContactSystem.edge_wrenches`, one einsum per contact over the batch — the same
+   arrays the reference builds);
+2. on the Numba backend, the compiled expanding-polytope kernel
+   (:mod:`dexkin.stability._hull_kernel`): it grows the hull Q of the support points the
+   nearest facet asks for, and stops when the support function in that facet's direction
+   equals its offset (then ``ε ∈ [b, b + tol]``, ``tol = EPA_RTOL × size of the wrenches``).
+   It needs only the support function, so the L∞ hull's ``Π_i (n_gen,i + 1)`` Minkowski sums
+   are never enumerated.  About 15 of the 32–40 points of 4–5 contacts with 8-edge cones
+   are ever added (≈ 150–250 facets instead of Qhull's 1,000–1,700);
+3. every grasp the kernel cannot settle exactly **as the reference reports it** goes to the
+   reference itself (``quality._hull``, Qhull, with its flat test, joggles and
+   :class:`~dexkin.exceptions.HullError`): a (nearly) flat wrench set (``σ₆ ≤
+   NEAR_FLAT_RTOL σ₁`` of the centred points), a kernel status other than certified (module
+   doc of the kernel), and, for L1, ``ε ≤ FORCE_CLOSURE_TOL`` (the origin on or outside the
+   boundary, where the reference's value is its largest facet violation).  For L∞ the origin is
+   always in the hull, so a certified ``b ≤ 0`` means ``ε ∈ [0, tol]``: 0 is returned.
+   :attr:`BatchedEpsilon.by_reference` says which grasps took the reference path.
+
+The NumPy backend (no Numba) runs step 3 for every grasp: the reference per grasp, on the
+batched wrenches.  Both are tested equal to :func:`ferrari_canny` to 1e-9
+(tests/stability/test_batched.py).
+
+:func:`stability_batch` adds the force-closure verdict and margin
+(:func:`~dexkin.stability.force_closure`, HiGHS per grasp: it is the reference path) and the
+singular-value measures (batched SVD) — what a grasp-dataset tool needs per grasp.
+:func:`benchmark` measures grasps per second of the batched and the reference path side by
+side.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Literal, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dexkin._numerics import FORCE_CLOSURE_TOL
+from dexkin._validation import as_strict_int
+from dexkin.exceptions import ArgumentError
+from dexkin.grasp.grasp import GraspKinematics
+from dexkin.stability.closure import _system, force_closure
+from dexkin.stability.friction import ContactFrictionModel, FrictionSpec, _check_n_edges
+from dexkin.stability.quality import (
+    HullNorm,
+    _check_hull_arguments,
+    _hull,
+    _linf_points,
+    _svd_measures,
+    ferrari_canny,
+)
+from dexkin.stability.wrenches import ContactSystem
+
+__all__ = ["EPA_RTOL", "NEAR_FLAT_RTOL", "Backend", "BatchedEpsilon", "BatchedStability",
+           "benchmark", "epsilon_batch", "stability_batch"]
+
+F = NDArray[np.float64]
+B = NDArray[np.bool_]
+
+#: ``backend=`` of :func:`epsilon_batch`: the compiled kernel when Numba is installed
+#: (``"auto"``), or the reference per grasp (``"numpy"``).
+Backend = Literal["auto", "numba", "numpy"]
+
+#: The kernel's stopping tolerance, relative to the largest wrench coordinate (times the number
+#: of contacts for L∞): the ε it certifies is exact to this (``ε ∈ [b, b + tol]``), far below the
+#: 1e-9 of the tests and the ~1e-15 relative round-off of a facet's plane.
+EPA_RTOL: float = 1e-12
+
+#: Wrench sets with ``σ₆ ≤ NEAR_FLAT_RTOL σ₁`` (singular values of the centred points) go to the
+#: reference path: its flat test (``HULL_FLAT_RTOL`` = 1e-12) and its joggles decide them, and a
+#: first simplex of a set so thin would be ill-conditioned.
+NEAR_FLAT_RTOL: float = 1e-6
+
+
+class BatchedEpsilon(NamedTuple):
+    """Result of :func:`epsilon_batch` (batch axes ``...`` of the grasps).
+
+    Attributes:
+        epsilon: ``(...)`` ε exactly as :func:`~dexkin.stability.ferrari_canny` defines it.
+        weakest_direction: ``(..., 6)`` unit outward normal of the nearest facet (NaN when the
+            set is flat).  Where several facets are equally near it may be another of them
+            than the reference's.
+        epsilon_error: ``(...)`` bound on ε's error (the exact ε lies in
+            ``[epsilon − epsilon_error, epsilon]``): the reference's for grasps it computed,
+            0 for the kernel's (exact to EPA_RTOL).
+        by_reference: ``(...)`` bool: computed by the reference path (module doc).
+        norm: ``"l1"`` or ``"linf"``.
+        backend: ``"numba"`` or ``"numpy"``.
+    """
+
+    epsilon: F
+    weakest_direction: F
+    epsilon_error: F
+    by_reference: B
+    norm: HullNorm
+    backend: str
+
+
+class BatchedStability(NamedTuple):
+    """Result of :func:`stability_batch` (batch axes ``...``).
+
+    Attributes:
+        force_closure: ``(...)`` bool, as :func:`~dexkin.stability.force_closure`.
+        margin: ``(...)`` the force-closure margin (linearized cones).
+        epsilon_l1: ``(...)`` ε₁.
+        epsilon_linf: ``(...)`` ε_∞, or None when not asked for.
+        sigma_min, isotropy, ellipsoid_volume: ``(...)`` the singular-value measures.
+    """
+
+    force_closure: B
+    margin: F
+    epsilon_l1: F
+    epsilon_linf: F | None
+    sigma_min: F
+    isotropy: F
+    ellipsoid_volume: F
+
+
+def _numba_available() -> bool:
+    from dexkin.fast.pipeline import numba_available
+
+    return numba_available()
+
+
+def _check_backend(backend: object) -> str:
+    if not isinstance(backend, str) or backend not in ("auto", "numba", "numpy"):
+        raise ArgumentError(f"backend must be 'auto', 'numba' or 'numpy'; got {backend!r}")
+    if backend == "numba" and not _numba_available():
+        raise ArgumentError("backend='numba' needs Numba (pip install numba)")
+    if backend == "auto":
+        return "numba" if _numba_available() else "numpy"
+    return backend
+
+
+def _near_flat(W: F, linf: bool) -> B:
+    """``(B,)`` True where the wrench set's affine span is (nearly) lower-dimensional.
+
+    For L∞ the span is that of ``{0} ∪`` the edges (each ``conv({0} ∪ E_i)`` holds 0).
+    """
+    if linf:
+        W = np.concatenate([np.zeros(W.shape[:1] + (1, W.shape[2])), W], axis=1)
+    if W.shape[1] <= W.shape[2]:
+        return np.ones(W.shape[0], dtype=bool)
+    sv = np.linalg.svd(W - W.mean(axis=1, keepdims=True), compute_uv=False)
+    return np.asarray(~(sv[:, -1] > NEAR_FLAT_RTOL * sv[:, 0]))
+
+
+def epsilon_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
+                  norm: HullNorm = "l1", n_edges: int = 8, outer: bool = False,
+                  length: float | ArrayLike | None = None, positive_part: bool = False,
+                  backend: Backend = "auto") -> BatchedEpsilon:
+    """Ferrari–Canny ε of every grasp of a batch (module doc), equal to :func:`ferrari_canny`.
+
+    With ``positive_part=True`` it is ``max(ε, 0)``: the radius of the largest ball about the
+    origin inside the hull, 0 when the origin is not interior (Ferrari and Canny's own
+    definition).  The kernel certifies that one for every grasp (a facet plane of Q that
+    supports P with the origin on or beyond it proves the origin not interior), while the
+    negative values of ε (the largest violation of a facet plane of P) need P's whole hull and
+    take the reference path: on grasps that are mostly not force closure, ``positive_part``
+    is many times faster.
+
+    Args:
+        grasp: the grasps' matrices, or a batched ContactSystem ``frames (..., m, 4, 4)``.
+        friction: friction per contact (not with a ContactSystem).
+        norm: ``"l1"`` or ``"linf"``.
+        n_edges: edges of the linearized cones.
+        outer: the circumscribed pyramids instead of the inscribed ones.
+        length: characteristic length L (not with a ContactSystem).
+        positive_part: return ``max(ε, 0)`` (above).
+        backend: ``"auto"`` (Numba when installed), ``"numba"`` or ``"numpy"``.
+
+    Raises:
+        HullError: the reference path's Qhull failed on a full-dimensional set (module doc of
+            :mod:`dexkin.stability.quality`).
+        ArgumentError: a bad argument (as :func:`ferrari_canny`), an unknown backend, or
+            ``backend="numba"`` without Numba.
+    """
+    _check_hull_arguments(norm, outer)
+    if not isinstance(positive_part, bool | np.bool_):
+        raise ArgumentError(f"positive_part must be True or False; got {positive_part!r}")
+    n = _check_n_edges(n_edges)
+    chosen = _check_backend(backend)
+    system = _system(grasp, friction, length)
+    edges = system.edge_wrenches(n, outer=bool(outer))
+    batch = system.batch_shape
+    nb = math.prod(batch)
+    linf = norm == "linf"
+    starts = np.cumsum([0] + [e.shape[-2] for e in edges]).astype(np.int64)
+    W = np.ascontiguousarray(np.concatenate(edges, axis=-2).reshape((nb, int(starts[-1]), 6)))
+    eps = np.zeros(nb)
+    direction = np.full((nb, 6), np.nan)
+    err = np.zeros(nb)
+    ref = np.ones(nb, dtype=bool)
+    if chosen == "numba" and nb:
+        from dexkin.stability._hull_kernel import epa_batch
+
+        todo = np.flatnonzero(~_near_flat(W, linf))
+        Wt = np.ascontiguousarray(W[todo])
+        e_k = np.zeros(todo.size)
+        d_k = np.zeros((todo.size, 6))
+        status = np.zeros(todo.size, dtype=np.int64)
+        npts = np.zeros(todo.size, dtype=np.int64)
+        epa_batch(Wt, starts, linf, EPA_RTOL, e_k, d_k, status, npts)
+        good = status == 0
+        if not (linf or positive_part):
+            good &= e_k > FORCE_CLOSURE_TOL
+        keep = todo[good]
+        eps[keep] = np.maximum(e_k[good], 0.0)
+        direction[keep] = d_k[good]
+        ref[keep] = False
+    for i in np.flatnonzero(ref):
+        E = [e.reshape((nb,) + e.shape[-2:])[i] for e in edges]
+        P = np.concatenate(E) if not linf else _linf_points(E)
+        eps[i], _, direction[i], err[i] = _hull(P)
+    if positive_part:
+        eps = np.maximum(eps, 0.0)
+    return BatchedEpsilon(eps.reshape(batch), direction.reshape(batch + (6,)), err.reshape(batch),
+                          ref.reshape(batch), norm, chosen)
+
+
+def stability_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
+                    n_edges: int = 8, linf: bool = False,
+                    length: float | ArrayLike | None = None,
+                    backend: Backend = "auto") -> BatchedStability:
+    """Force closure, margin, ε₁ (and ε_∞), σ-measures of every grasp of a batch (module doc).
+
+    Args:
+        grasp: the grasps' matrices, or a batched ContactSystem.
+        friction: friction per contact (not with a ContactSystem).
+        n_edges: edges of the linearized cones.
+        linf: also ε_∞.
+        length: characteristic length L (not with a ContactSystem).
+        backend: of :func:`epsilon_batch`.
+    """
+    if not isinstance(linf, bool | np.bool_):
+        raise ArgumentError(f"linf must be True or False; got {linf!r}")
+    system = _system(grasp, friction, length)
+    n = _check_n_edges(n_edges)
+    fc = force_closure(system, n_edges=n)
+    e1 = epsilon_batch(system, n_edges=n, backend=backend).epsilon
+    einf = epsilon_batch(system, norm="linf", n_edges=n, backend=backend).epsilon if linf else None
+    svd = _svd_measures(system.scaled_grasp_map()[..., system.effective_columns()])
+    return BatchedStability(fc.force_closure, fc.margin, e1, einf, svd["sigma_min"],
+                            svd["isotropy"], svd["ellipsoid_volume"])
+
+
+def random_systems(n_grasps: int, n_contacts: int, *, mu: float = 0.5, seed: int = 0,
+                   spread: float = 0.3) -> ContactSystem:
+    """``n_grasps`` random point contacts with friction on the unit sphere (benchmarks, tests).
+
+    Contact points uniform on the sphere; inward normals ``−p`` perturbed by a Gaussian of
+    standard deviation ``spread`` (so some grasps are force closure and some are not).
+    """
+    b = as_strict_int(n_grasps, "n_grasps", low=1)
+    m = as_strict_int(n_contacts, "n_contacts", low=1)
+    rng = np.random.default_rng(seed)
+    P = rng.normal(size=(b, m, 3))
+    P /= np.linalg.norm(P, axis=-1, keepdims=True)
+    N = -P + spread * rng.normal(size=(b, m, 3))
+    return ContactSystem.from_points(P, N, ContactFrictionModel("point_with_friction", mu))
+
+
+def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 40,
+              n_edges: int = 8, seed: int = 0, repeats: int = 3) -> dict[str, float]:
+    """Grasps per second of :func:`epsilon_batch` and of :func:`ferrari_canny` (ε₁), one run.
+
+    All on the same random grasps (:func:`random_systems`): the batched path on ``n_grasps``
+    of them at once (exact ε, and ``positive_part=True``), the reference one grasp at a time on
+    the first ``n_reference``; the best of ``repeats`` interleaved runs of each (first-call
+    compilation excluded).  Also the force-closure LP (:func:`force_closure`, one grasp at a
+    time, the path :func:`stability_batch` uses).
+
+    Returns:
+        ``{"batched_grasps_per_s", "batched_positive_part_grasps_per_s",
+        "reference_grasps_per_s", "force_closure_grasps_per_s", "fraction_by_reference",
+        "fraction_force_closure", "max_abs_difference"}`` (the difference of the batched ε from
+        the reference over the reference grasps).
+    """
+    if not isinstance(repeats, int) or repeats < 1:
+        raise ArgumentError(f"repeats must be an integer ≥ 1; got {repeats!r}")
+    system = random_systems(n_grasps, n_contacts, seed=seed)
+    items = [system.item((i,)) for i in range(min(n_reference, n_grasps))]
+    epsilon_batch(items[0], n_edges=n_edges)  # compile / load the kernel
+    t_b = t_p = t_r = t_f = math.inf
+    ref = np.zeros(len(items))
+    res = epsilon_batch(system, n_edges=n_edges)
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = epsilon_batch(system, n_edges=n_edges)
+        t_b = min(t_b, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        epsilon_batch(system, n_edges=n_edges, positive_part=True)
+        t_p = min(t_p, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for i, s in enumerate(items):
+            ref[i] = float(ferrari_canny(s, n_edges=n_edges).epsilon)
+        t_r = min(t_r, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for s in items:
+            force_closure(s, n_edges=n_edges)
+        t_f = min(t_f, time.perf_counter() - t0)
+    return {"batched_grasps_per_s": n_grasps / t_b,
+            "batched_positive_part_grasps_per_s": n_grasps / t_p,
+            "reference_grasps_per_s": len(items) / t_r,
+            "force_closure_grasps_per_s": len(items) / t_f,
+            "fraction_by_reference": float(np.mean(res.by_reference)),
+            "fraction_force_closure": float(np.mean(res.epsilon > 0)),
+            "max_abs_difference": float(np.max(np.abs(res.epsilon[:len(items)] - ref)))}
