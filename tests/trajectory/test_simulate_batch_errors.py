@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from dexkin.exceptions import ArgumentError, ChartDomainError
-from dexkin.trajectory import BatchTrajectory, SimulationOptions, simulate_batch
+from dexkin.trajectory import SimulationOptions
+from dexkin.trajectory.batched import BatchTrajectory, simulate_batch
 from trajectory.test_simulate import ball_on_table
 from trajectory.test_simulate_batch import stack
 

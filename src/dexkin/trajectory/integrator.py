@@ -43,7 +43,7 @@ from dexkin.analysis.instantaneous import (
     project_object_velocity,
 )
 from dexkin.analysis.kinematic import generalized_bases
-from dexkin.exceptions import ArgumentError, ChartDomainError, MissingGeometryError
+from dexkin.exceptions import ArgumentError, ChartDomainError, MissingGeometryError, ShapeError
 from dexkin.grasp import batched
 from dexkin.grasp.batched import BatchedKinematics
 from dexkin.grasp.grasp import Grasp, GraspState
@@ -138,37 +138,48 @@ class System:
     def _factored(self, A: F, blocks: Blocks | None = None) -> Factored:
         return Factored(A, None, self.route, blocks if self.route == "lean" else None)
 
-    def _input(self, val: F, k: int, name: str) -> F:
-        return as_float_array(val, (k,), name) if self.check else val
+    def _input(self, val: F, k: int | None, name: str, batch: tuple[int, ...]) -> F:
+        """``val`` validated (with ``check``): ``(*batch, k)``, one input per state."""
+        if not self.check:
+            return val
+        a = as_float_array(val, () if k is None else (k,), name)
+        if a.shape[:-1] != batch:
+            want = batch + (a.shape[-1:] if k is None else (k,))
+            raise ShapeError(f"{name} must have shape {want} (one input per state); got shape "
+                             f"{a.shape}")
+        return a
 
     def _velocity(self, t: float, state: GraspState) -> tuple[F, F, dict[str, Any]]:
         kin = self.kinematics(state)
         lay = self.layout
         val = np.asarray(self.u(t, state), dtype=np.float64)
         mode = self.mode
+        batch = state.batch_shape
         if mode != "object" and lay.point_contacts.size:
             self._missing_geometry("J_oc")
         if mode == "forward":
-            th = self._input(val, lay.n, "joint_velocities")
+            th = self._input(val, lay.n, "joint_velocities", batch)
             fw = core.solve_forward(self._factored(kin.J_oc), self._factored(kin.J_f, self._blocks),
                                     th, lay.m, breaking=False, bases=False)
             info = {"feasible": fw.feasible, "residual": fw.residual,
                     "threshold": fw.threshold, "violated": fw.violated}
             return val, fw.V_tilde, info
         if mode in ("generalized_joint", "projected_joint", "projected", "generalized"):
-            return self._projected(kin, val)
+            size, name = {"projected_joint": (lay.n, "theta_dot"),
+                          "projected": (6 + lay.cdof, "V_tilde")}.get(mode, (None, "inputs"))
+            return self._projected(kin, self._input(val, size, name, batch))
         if mode == "object":
-            V = self._input(val, 6, "object_twist")
+            V = self._input(val, 6, "object_twist", batch)
             f_J_oc = self._factored(kin.J_oc) if not lay.point_contacts.size else None
             sol = core.object_manipulation(kin.G, self._factored(kin.J_h), kin.J_f, f_J_oc, V,
                                            lay.cdof, None, False)
         elif mode == "grasp_adjustment":
-            rates = self._input(val, lay.cdof, "contact_rates")
+            rates = self._input(val, lay.cdof, "contact_rates", batch)
             sol = core.grasp_adjustment(self._factored(kin.J_oc),
                                         self._factored(kin.J_f, self._blocks), rates, None, False)
         else:
-            V = self._input(val[..., :6], 6, "object_twist")
-            rates = self._input(val[..., 6:], lay.cdof, "contact_rates")
+            V = self._input(val[..., :6], 6, "object_twist", batch)
+            rates = self._input(val[..., 6:], lay.cdof, "contact_rates", batch)
             sol = core.dextrous_manipulation(self._factored(kin.J_oc),
                                              self._factored(kin.J_f, self._blocks), V, rates,
                                              None, False)
