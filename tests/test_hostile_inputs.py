@@ -621,6 +621,7 @@ def _grasp_cases() -> list[Case]:
         kin = g.kinematics(st)
         configs = list(st.finger_configs)
         cases += [
+            C(f"grasp.GraspLayout#{nm}", lambda g=g: gr.GraspLayout.from_grasp(g).n_max),
             C(f"grasp.Grasp.state#{nm}", g.state, st.object_pose, configs, st.eta,
               closure_tol=1e-6, mutate=(0, 2, "closure_tol")),
             C(f"grasp.GraspState#{nm}", lambda gp, e, g=g, configs=configs:
@@ -793,12 +794,15 @@ def _stability_cases() -> list[Case]:
 
 def _trajectory_cases() -> list[Case]:
     from dexkin import trajectory as tj
+    from dexkin.grasp import GraspState
 
     g, st = _grasps()["section3"]
     opts = tj.SimulationOptions(steps=3)
     Vt = np.linspace(0.2, -0.1, 6 + g.cdof)
     tr = tj.simulate(g, st, "dextrous", Vt, 0.1, options=opts)
     fields = {f: getattr(tr, f) for f in tj.ARRAY_KEYS if hasattr(tr, f)}
+    sts = GraspState(np.stack([st.object_pose] * 2),
+                     tuple(np.stack([c] * 2) for c in st.finger_configs), np.stack([st.eta] * 2))
     return [
         C("trajectory.simulate", tj.simulate, g, st, "dextrous", Vt, 0.1, options=opts,
           mutate=(2, 3, 4), unbatched=(3, 4)),
@@ -807,6 +811,11 @@ def _trajectory_cases() -> list[Case]:
         C("trajectory.SimulationOptions#run", lambda s, m: tj.simulate(
             g, st, "dextrous", Vt, 0.1, options=tj.SimulationOptions(steps=s, switch_margin=m)),
           3, 0.3, unbatched=(0, 1)),
+        C("trajectory.simulate_batch", lambda V, T: tj.simulate_batch(
+            g, sts, "dextrous", V, T, options=opts).theta, np.stack([Vt, 0.5 * Vt]), 0.1,
+          unbatched=(1,)),
+        C("trajectory.BatchTrajectory", lambda T: tj.simulate_batch(
+            g, sts, "dextrous", Vt, T, options=opts).trajectory(1).theta, 0.1, unbatched=(0,)),
         C("trajectory.Event", tj.Event, 0.5, "domain", "left the chart", unbatched=(0,)),
         C("trajectory.Trajectory", lambda t: tj.Trajectory(**{**fields, "t": t}), tr.t,
           unbatched=(0,)),
@@ -857,6 +866,9 @@ NOT_CALLED = {
     "contact.ETA_SIZE": "a constant",
     "fingers.ChainArrays": "the value type Finger.chain_arrays returns (no validation of its "
                            "own; tests/fingers/test_chain_arrays.py)",
+    "grasp.SurfaceGroup": "the value type of GraspLayout's surface groups (built by "
+                          "GraspLayout.from_grasp, which its case calls; "
+                          "tests/grasp/test_layout.py)",
     "surfaces.Param": "a scenario parameter's declaration (a name and a kind, no numbers); "
                       "refused declarations in tests/surfaces/test_registry.py",
     "surfaces.register_surface": "takes a surface class and names; tests/surfaces/test_registry.py",

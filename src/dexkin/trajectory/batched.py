@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CLOSURE_TOL
-from dexkin._validation import as_float, guard_numerics, short_repr
+from dexkin._validation import as_float, as_float_array, guard_numerics, short_repr
 from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.grasp import batched
 from dexkin.grasp.batched import BatchedKinematics
@@ -141,8 +141,8 @@ def _input_size(grasp: Grasp, mode: str) -> int:
 def _value(v: ArrayLike, k: int, B: int, what: str) -> F:
     """A constant input ``(k,)`` or ``(B, k)`` as ``(B, k)`` (ArgumentError naming it)."""
     try:
-        a = np.asarray(v, dtype=np.float64)
-    except (TypeError, ValueError):
+        a = as_float_array(v, (), what)  # refuses complex, object, bool and text arrays
+    except ShapeError:
         a = np.array(np.nan)
     if a.shape not in ((k,), (B, k)) or not np.all(np.isfinite(a)):
         raise ArgumentError(f"{what} must be finite numbers of shape ({k},) or ({B}, {k}); got "
