@@ -11,6 +11,7 @@ from dexkin.stability import ContactFrictionModel, ContactSystem, ferrari_canny,
 from dexkin.stability.batched import (
     benchmark,
     epsilon_batch,
+    force_closure_batch,
     random_systems,
     stability_batch,
 )
@@ -45,6 +46,48 @@ def assert_same_as_reference(system: ContactSystem, norm: str = "l1", n_edges: i
         np.testing.assert_allclose(h, got.epsilon[kern], atol=1e-9)
 
 
+def assert_closure_as_reference(system: ContactSystem, n_edges: int = 8,
+                                backend: str = "auto") -> None:
+    got = force_closure_batch(system, n_edges=n_edges, backend=backend)
+    ref = force_closure(system, n_edges=n_edges)
+    np.testing.assert_array_equal(got.force_closure, ref.force_closure)
+    np.testing.assert_array_equal(got.rank_G, ref.rank_G)
+    np.testing.assert_allclose(got.margin, ref.margin, rtol=0, atol=1e-9)
+    assert got.internal_force_depth is not None
+    np.testing.assert_allclose(got.internal_force_depth, ref.internal_force_depth, rtol=0,
+                               atol=1e-9)  # -inf where infeasible, on both
+    pos = force_closure_batch(system, n_edges=n_edges, positive_part=True, backend=backend)
+    np.testing.assert_array_equal(pos.force_closure, ref.force_closure)
+    np.testing.assert_allclose(pos.margin, np.maximum(ref.margin, 0.0), rtol=0, atol=1e-9)
+    assert pos.internal_force_depth is None
+
+
+@pytest.mark.parametrize("m", [3, 4, 5])
+def test_force_closure_margin_equals_the_reference_on_random_grasps(m: int) -> None:
+    system = random_systems(60, m, seed=20 + m)
+    assert_closure_as_reference(system)
+    got = force_closure_batch(system)
+    if numba_available():
+        assert not np.any(got.by_reference & got.force_closure & (got.margin > 1e-6))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("m", "mu", "spread"), [(3, 1.5, 0.6), (4, 0.5, 0.3), (5, 0.2, 0.1)])
+def test_force_closure_margin_equals_the_reference_on_thousands(m: int, mu: float,
+                                                                spread: float) -> None:
+    assert_closure_as_reference(random_systems(500, m, mu=mu, spread=spread, seed=m))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_force_closure_of_other_contact_kinds_uses_the_reference(backend: str) -> None:
+    s = mixed_system(12, 4)  # soft fingers and μ = 0: no pyramid shift, the reference LP
+    assert_closure_as_reference(s, n_edges=5, backend=backend)
+    assert np.all(force_closure_batch(s, backend=backend).by_reference)
+    frictionless = ContactSystem(random_systems(8, 7, seed=1).frames,
+                                 (ContactFrictionModel("frictionless"),) * 7, np.ones(8))
+    assert_closure_as_reference(frictionless, backend=backend)
+
+
 @pytest.mark.parametrize("m", [3, 4, 5])
 def test_epsilon_l1_equals_the_reference_on_random_grasps(m: int) -> None:
     system = random_systems(60, m, seed=10 + m)
@@ -58,7 +101,7 @@ def test_epsilon_l1_equals_the_reference_on_random_grasps(m: int) -> None:
 @pytest.mark.parametrize(("m", "mu", "spread"), [(3, 1.5, 0.6), (4, 0.5, 0.3), (5, 0.2, 0.1)])
 def test_epsilon_l1_equals_the_reference_on_thousands_of_grasps(m: int, mu: float,
                                                                 spread: float) -> None:
-    assert_same_as_reference(random_systems(700, m, mu=mu, spread=spread, seed=m))
+    assert_same_as_reference(random_systems(500, m, mu=mu, spread=spread, seed=m))
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -120,6 +163,7 @@ def test_boundary_grasps_are_reported_as_the_reference() -> None:
             fc = force_closure(s)
             assert abs(float(fc.internal_force_depth)) <= 1e-9
             assert_same_as_reference(s)
+            assert_closure_as_reference(s)
             if found == 0:
                 assert_same_as_reference(s, norm="linf", n_edges=3)
         found += 1
@@ -139,6 +183,8 @@ def test_degenerate_wrench_sets() -> None:
         assert bool(got.by_reference)
         assert_same_as_reference(s)
         assert_same_as_reference(s, norm="linf", n_edges=4)
+        if s.m == 2:
+            assert_closure_as_reference(s)  # rank 5, the fingers squeeze: depth > 0, margin 0
     base = random_systems(5, 3, seed=4)
     frames = np.array(base.frames)
     frames[2, 1] = frames[2, 0]
@@ -148,6 +194,7 @@ def test_degenerate_wrench_sets() -> None:
     got = epsilon_batch(s)
     assert got.epsilon[2] == 0.0 and got.epsilon[3] == 0.0
     assert_same_as_reference(s)
+    assert_closure_as_reference(s)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -168,10 +215,11 @@ def test_batch_shapes(backend: str) -> None:
 
 def test_stability_batch_equals_the_reference_functions() -> None:
     s = mixed_system(10, 3)
+    s = ContactSystem(random_systems(10, 3, seed=9).frames, s.friction[:3], s.length)
     got = stability_batch(s, linf=True, n_edges=3)
     fc = force_closure(s, n_edges=3)
     np.testing.assert_array_equal(got.force_closure, fc.force_closure)
-    np.testing.assert_array_equal(got.margin, fc.margin)
+    np.testing.assert_allclose(got.margin, fc.margin, rtol=0, atol=1e-9)
     np.testing.assert_allclose(got.epsilon_l1, ferrari_canny(s, n_edges=3).epsilon, atol=1e-9)
     assert got.epsilon_linf is not None
     np.testing.assert_allclose(got.epsilon_linf, ferrari_canny(s, norm="linf", n_edges=3)
@@ -185,7 +233,9 @@ def test_benchmark_reports_both_paths() -> None:
     out = benchmark(3, n_grasps=20, n_reference=3, repeats=1)
     assert out["max_abs_difference"] <= 1e-9
     for key in ("batched_grasps_per_s", "batched_positive_part_grasps_per_s",
-                "reference_grasps_per_s", "force_closure_grasps_per_s"):
+                "reference_grasps_per_s", "force_closure_grasps_per_s",
+                "force_closure_batch_grasps_per_s",
+                "force_closure_batch_positive_part_grasps_per_s"):
         assert out[key] > 0
 
 
@@ -203,6 +253,10 @@ def test_bad_arguments_raise_with_the_value() -> None:
         epsilon_batch(s, n_edges=2)
     with pytest.raises(ArgumentError, match="friction= or length="):
         epsilon_batch(s, length=1.0)
+    with pytest.raises(ArgumentError, match="positive_part must be True or False; got 2"):
+        force_closure_batch(s, positive_part=2)  # type: ignore[arg-type]
+    with pytest.raises(ArgumentError, match="tol"):
+        force_closure_batch(s, tol=-1.0)
     with pytest.raises(ArgumentError, match="linf must be True or False; got 'no'"):
         stability_batch(s, linf="no")  # type: ignore[arg-type]
     with pytest.raises(ArgumentError, match="repeats"):

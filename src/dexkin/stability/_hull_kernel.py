@@ -208,11 +208,16 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
 
 
 @njit(cache=True)
-def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis,  # type: ignore[no-untyped-def]
-             keys, kq, ks, newf):
-    """(b, status, number of points of Q) for one wrench set; the facet normal into direction.
+def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, Off, alive,  # type: ignore[no-untyped-def]
+             vis, keys, kq, ks, newf):
+    """(b, status, number of points of Q, t) for one wrench set; the facet normal into direction.
 
-    P … newf are work arrays (their contents on entry do not matter).
+    With ``want_ray`` and a certified b > 0, the expansion goes on along the ray ``t · ray``
+    from the origin (inside Q): each round takes the facet of Q the ray leaves through, until
+    the support function in its direction equals its offset; then ``t`` is where the ray
+    leaves P, within a relative ``tol / b`` (inf when the ray leaves through no facet, −1 when
+    this second phase failed; ε stays certified).  P … newf are work arrays (their contents on
+    entry do not matter).
     """
     scale = 0.0
     for i in range(W.shape[0]):
@@ -222,7 +227,7 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
         scale *= starts.shape[0] - 1
     tol = rel_tol * scale
     if not _first_simplex(W, starts, linf, P, 1e-8 * scale):
-        return 0.0, THIN, 7
+        return 0.0, THIN, 7, -1.0
     npts = _DIM + 1
     centre = np.zeros(_DIM)
     for i in range(npts):
@@ -244,19 +249,37 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
             Nb[f, r] = V[f, r]
         b, ok = _plane(P, V[f], centre, Nrm[f], piv_tol, A, perm, x)
         if not ok:
-            return 0.0, THIN, npts
+            return 0.0, THIN, npts, -1.0
         Off[f] = b
         alive[f] = True
     nf = _DIM + 1
     p = np.zeros(_DIM)
     tmp = np.zeros(_DIM - 2, dtype=np.int64)
+    phase = 0  # 0: the nearest facet; 1: the facet the ray leaves through
+    eps = 0.0
+    bmin = 0.0
+    t_ray = -1.0
     for _ in range(_MAX_ROUNDS):
         fmin = -1
-        bmin = np.inf
-        for f in range(nf):
-            if alive[f] and Off[f] < bmin:
-                bmin = Off[f]
-                fmin = f
+        if phase == 0:
+            bmin = np.inf
+            for f in range(nf):
+                if alive[f] and Off[f] < bmin:
+                    bmin = Off[f]
+                    fmin = f
+        else:
+            t_ray = np.inf
+            for f in range(nf):
+                if alive[f]:
+                    sr = 0.0
+                    for c in range(_DIM):
+                        sr += Nrm[f, c] * ray[c]
+                    if sr > 0.0 and Off[f] < t_ray * sr:
+                        t_ray = Off[f] / sr
+                        fmin = f
+            if fmin < 0:
+                return eps, OK, npts, np.inf
+            bmin = Off[fmin]
         h = _support(W, starts, linf, Nrm[fmin], p)
         if h - bmin <= tol:
             # certify: Q's facets are convex (every point of Q on the inner side)
@@ -267,12 +290,21 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
                         for c in range(_DIM):
                             d += Nrm[f, c] * P[i, c]
                         if d > 100.0 * tol:
-                            return bmin, NOT_CONVEX, npts
+                            return (bmin, NOT_CONVEX, npts, -1.0) if phase == 0 else (
+                                eps, OK, npts, -1.0)
+            if phase == 1:
+                return eps, OK, npts, t_ray
             for c in range(_DIM):
                 direction[c] = Nrm[fmin, c]
-            return bmin, OK, npts
+            eps = bmin
+            if not want_ray or bmin <= tol:
+                return bmin, OK, npts, -1.0
+            phase = 1
+            continue
+        if phase == 1:  # a failure below leaves ε certified
+            bmin = eps
         if npts == _MAX_POINTS:
-            return bmin, CAPACITY, npts
+            return bmin, CAPACITY if phase == 0 else OK, npts, -1.0
         k = npts
         for c in range(_DIM):
             P[k, c] = p[c]
@@ -286,7 +318,7 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
             else:
                 vis[f] = False
         if not vis[fmin]:
-            return bmin, NO_PROGRESS, npts
+            return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0
         # cone the horizon to the new point
         nnew = 0
         for f in range(nf):
@@ -297,7 +329,7 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
                 if vis[g]:
                     continue
                 if nf + nnew >= _MAX_FACETS:
-                    return bmin, CAPACITY, npts
+                    return bmin, CAPACITY if phase == 0 else OK, npts, -1.0
                 q = nf + nnew
                 for c in range(_DIM):
                     V[q, c] = V[f, c]
@@ -310,10 +342,10 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
                         found = True
                         break
                 if not found:
-                    return bmin, OPEN_HORIZON, npts
+                    return bmin, OPEN_HORIZON if phase == 0 else OK, npts, -1.0
                 b, ok = _plane(P, V[q], centre, Nrm[q], piv_tol, A, perm, x)
                 if not ok:
-                    return bmin, DEGENERATE_FACET, npts
+                    return bmin, DEGENERATE_FACET if phase == 0 else OK, npts, -1.0
                 Off[q] = b
                 alive[q] = True
                 vis[q] = False
@@ -351,9 +383,9 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
         while i < nk:
             a = order[i]
             if i + 1 >= nk or keys[order[i + 1]] != keys[a]:
-                return bmin, OPEN_HORIZON, npts
+                return bmin, OPEN_HORIZON if phase == 0 else OK, npts, -1.0
             if i + 2 < nk and keys[order[i + 2]] == keys[a]:
-                return bmin, OPEN_HORIZON, npts
+                return bmin, OPEN_HORIZON if phase == 0 else OK, npts, -1.0
             c2 = order[i + 1]
             Nb[kq[a], ks[a]] = kq[c2]
             Nb[kq[c2], ks[c2]] = kq[a]
@@ -362,14 +394,16 @@ def _epa_one(W, starts, linf, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis
             if vis[f]:
                 alive[f] = False
         nf += nnew
-    return bmin, NO_PROGRESS, npts
+    return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0
 
 
 @njit(cache=True)
-def epa_batch(W, starts, linf, rel_tol, eps, direction, status, n_points):  # type: ignore[no-untyped-def]
+def epa_batch(W, starts, linf, rel_tol, ray, want_ray, eps, direction, status, n_points,  # type: ignore[no-untyped-def]
+              t_ray):
     """:func:`_epa_one` over ``W (B, n, 6)`` (rows of contact i at ``starts[i]:starts[i+1]``).
 
-    Writes ``eps (B,)``, ``direction (B, 6)``, ``status (B,)`` and ``n_points (B,)``.
+    ``ray (B, 6)`` (read when ``want_ray``).  Writes ``eps (B,)``, ``direction (B, 6)``,
+    ``status (B,)``, ``n_points (B,)`` and ``t_ray (B,)``.
     """
     P = np.zeros((_MAX_POINTS, _DIM))
     V = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
@@ -383,8 +417,9 @@ def epa_batch(W, starts, linf, rel_tol, eps, direction, status, n_points):  # ty
     ks = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
     newf = np.zeros(_MAX_FACETS, dtype=np.int64)
     for b in range(W.shape[0]):
-        e, s, n = _epa_one(W[b], starts, linf, rel_tol, direction[b], P, V, Nb, Nrm, Off, alive,
-                           vis, keys, kq, ks, newf)
+        e, s, n, t = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b], want_ray, P, V,
+                              Nb, Nrm, Off, alive, vis, keys, kq, ks, newf)
+        t_ray[b] = t
         eps[b] = e
         status[b] = s
         n_points[b] = n

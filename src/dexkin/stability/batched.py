@@ -29,9 +29,11 @@ The NumPy backend (no Numba) runs step 3 for every grasp: the reference per gras
 batched wrenches.  Both are tested equal to :func:`ferrari_canny` to 1e-9
 (tests/stability/test_batched.py).
 
-:func:`stability_batch` adds the force-closure verdict and margin
-(:func:`~dexkin.stability.force_closure`, HiGHS per grasp: it is the reference path) and the
-singular-value measures (batched SVD) — what a grasp-dataset tool needs per grasp.
+:func:`force_closure_batch` gives the force-closure verdict and margin of
+:func:`~dexkin.stability.force_closure` (linearized cones) from the same kernel, as the exit point
+of a ray through the same hull (its docstring), the reference LP (HiGHS) for what the kernel does
+not certify.  :func:`stability_batch` adds ε and the singular-value measures (batched SVD) —
+what a grasp-dataset tool needs per grasp.
 :func:`benchmark` measures grasps per second of the batched and the reference path side by
 side.
 """
@@ -61,8 +63,9 @@ from dexkin.stability.quality import (
 )
 from dexkin.stability.wrenches import ContactSystem
 
-__all__ = ["EPA_RTOL", "NEAR_FLAT_RTOL", "Backend", "BatchedEpsilon", "BatchedStability",
-           "benchmark", "epsilon_batch", "stability_batch"]
+__all__ = ["EPA_RTOL", "NEAR_FLAT_RTOL", "Backend", "BatchedClosure", "BatchedEpsilon",
+           "BatchedStability", "benchmark", "epsilon_batch", "force_closure_batch",
+           "stability_batch"]
 
 F = NDArray[np.float64]
 B = NDArray[np.bool_]
@@ -210,7 +213,8 @@ def epsilon_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
         d_k = np.zeros((todo.size, 6))
         status = np.zeros(todo.size, dtype=np.int64)
         npts = np.zeros(todo.size, dtype=np.int64)
-        epa_batch(Wt, starts, linf, EPA_RTOL, e_k, d_k, status, npts)
+        t_k = np.zeros(todo.size)
+        epa_batch(Wt, starts, linf, EPA_RTOL, d_k, False, e_k, d_k, status, npts, t_k)
         good = status == 0
         if not (linf or positive_part):
             good &= e_k > FORCE_CLOSURE_TOL
@@ -228,9 +232,133 @@ def epsilon_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
                           ref.reshape(batch), norm, chosen)
 
 
+class BatchedClosure(NamedTuple):
+    """Result of :func:`force_closure_batch` (batch axes ``...``).
+
+    Attributes:
+        force_closure: ``(...)`` bool, as :attr:`ForceClosureResult.force_closure
+            <dexkin.stability.ForceClosureResult.force_closure>`.
+        margin: ``(...)`` the force-closure margin (linearized cones), or with
+            ``positive_part`` ``max(margin, 0)``.
+        internal_force_depth: ``(...)`` the LP optimum d*; None with ``positive_part``.
+        rank_G: ``(...)`` rank of the scaled grasp map on the columns the cones can use.
+        by_reference: ``(...)`` bool: solved by the reference LP (HiGHS).
+    """
+
+    force_closure: B
+    margin: F
+    internal_force_depth: F | None
+    rank_G: NDArray[np.int64]
+    by_reference: B
+
+
+def _kappa(model: ContactFrictionModel, n_edges: int) -> float | None:
+    """κ with ``C^d = C + κ d e_z`` (the LP's cone shrunk by d), None when no such κ exists.
+
+    The LP's constraints ``−a·λ_i ≥ d`` on the inscribed pyramid (apothem μ' = μ cos(π/n),
+    unit facet rows ``(cos φ, sin φ, −μ')/√(1 + μ'²)``) and ``f_z ≥ d`` hold exactly when
+    ``λ_i − κ d e_z`` lies in the pyramid, ``κ = √(1 + μ'²)/μ'``; for a frictionless contact
+    κ = 1.  A soft finger's torsion facets shrink by another amount, and μ = 0 cones and fixed
+    contacts have no pyramid: those grasps take the reference LP.
+    """
+    if model.kind == "frictionless":
+        return 1.0
+    if model.kind == "point_with_friction" and model.effective_mu > 0:
+        mu = model.effective_mu * math.cos(math.pi / n_edges)
+        return math.hypot(1.0, mu) / mu
+    return None
+
+
+def force_closure_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None,
+                        *, n_edges: int = 8, length: float | ArrayLike | None = None,
+                        tol: float = FORCE_CLOSURE_TOL, positive_part: bool = False,
+                        backend: Backend = "auto") -> BatchedClosure:
+    """Force closure and its margin (linearized cones) of every grasp of a batch.
+
+    Equal to :func:`~dexkin.stability.force_closure` (``cone="linearized"``).  With every
+    contact frictionless or a point contact with μ > 0, the LP is a ray shot through the wrench
+    hull P = conv(G_s s_ij) (module doc of :func:`_kappa`): writing ``λ_i = c_i + κ_i d e_z``
+    with ``c_i`` in the pyramid, ``G_s λ = 0`` and ``Σ f_z = 1`` become ``Σ α_ij w_ij =
+    −d v``, ``Σ α + d Σκ = 1`` with ``v = Σ_i κ_i G_s e_z,i``, so for d* > 0 ::
+
+        d* = 1 / (Σ_i κ_i + γ_P(−v)),    γ_P(x) = 1 / (where the ray t·x leaves P),
+
+    which the kernel certifies after ε (it goes on growing Q along the ray).  d* > 0 needs
+    ``0 ∈ P`` (v is in the cone of W), so a certified ε < −tol_kernel means d* ≤ 0: with
+    ``positive_part`` such grasps get margin 0 without an LP.  Every other grasp (rank < 6,
+    other contact kinds, ε near 0, uncertified, NumPy backend) is solved by the reference LP.
+
+    Args:
+        grasp: the grasps' matrices, or a batched ContactSystem.
+        friction: friction per contact (not with a ContactSystem).
+        n_edges: edges of the linearized cones.
+        length: characteristic length L (not with a ContactSystem).
+        tol: depth above which a full-rank grasp is force closure.
+        positive_part: return ``max(margin, 0)`` (and no depth); faster on grasps that are
+            clearly not force closure.
+        backend: ``"auto"``, ``"numba"`` or ``"numpy"``.
+    """
+    from dexkin.analysis.linalg import svd_rank
+    from dexkin.stability.closure import _check_tol, _margin
+
+    n = _check_n_edges(n_edges)
+    tol = _check_tol(tol)
+    if not isinstance(positive_part, bool | np.bool_):
+        raise ArgumentError(f"positive_part must be True or False; got {positive_part!r}")
+    chosen = _check_backend(backend)
+    system = _system(grasp, friction, length)
+    batch = system.batch_shape
+    nb = math.prod(batch)
+    Gs = system.scaled_grasp_map()
+    rank = np.asarray(svd_rank(Gs[..., system.effective_columns()]).rank).reshape(nb)
+    Gf = Gs.reshape((nb,) + Gs.shape[-2:])
+    L = np.broadcast_to(system.length, batch).reshape(nb)
+    depth = np.zeros(nb)
+    ref = np.ones(nb, dtype=bool)
+    outside = np.zeros(nb, dtype=bool)
+    kappas = [_kappa(f, n) for f in system.friction]
+    if chosen == "numba" and nb and all(k is not None for k in kappas):
+        from dexkin.stability._hull_kernel import epa_batch
+
+        kap = np.array(kappas, dtype=np.float64)
+        fz = np.array([sl.start + (0 if f.kind == "frictionless" else 2)
+                       for f, sl in zip(system.friction, system.column_slices, strict=True)])
+        v = Gf[:, :, fz] @ kap  # (nb, 6)
+        edges = system.edge_wrenches(n)
+        starts = np.cumsum([0] + [e.shape[-2] for e in edges]).astype(np.int64)
+        W = np.concatenate(edges, axis=-2).reshape((nb, int(starts[-1]), 6))
+        todo = np.flatnonzero((rank == 6) & ~_near_flat(W, False))
+        e_k = np.zeros(todo.size)
+        d_k = np.zeros((todo.size, 6))
+        status = np.zeros(todo.size, dtype=np.int64)
+        npts = np.zeros(todo.size, dtype=np.int64)
+        t_k = np.zeros(todo.size)
+        epa_batch(np.ascontiguousarray(W[todo]), starts, False, EPA_RTOL,
+                  np.ascontiguousarray(-v[todo]), True, e_k, d_k, status, npts, t_k)
+        inside = (status == 0) & (e_k > tol) & (t_k >= 0)
+        with np.errstate(divide="ignore"):
+            depth[todo[inside]] = 1.0 / (kap.sum() + 1.0 / t_k[inside])
+        ref[todo[inside]] = False
+        if positive_part:
+            scale = np.max(np.abs(W[todo]), axis=(-2, -1))
+            out = (status == 0) & (e_k + EPA_RTOL * scale < 0)
+            outside[todo[out]] = True
+            ref[todo[out]] = False
+    for i in np.flatnonzero(ref):
+        depth[i] = _margin(Gf[i], system.friction, system.column_slices, float(L[i]), n, False)[0]
+    full = rank == 6
+    fc = full & (depth > tol) & ~outside
+    margin = np.where(fc, depth, np.minimum(depth, 0.0))
+    if positive_part:
+        margin = np.maximum(margin, 0.0)
+    return BatchedClosure(fc.reshape(batch), margin.reshape(batch),
+                          None if positive_part else depth.reshape(batch), rank.reshape(batch),
+                          ref.reshape(batch))
+
+
 def stability_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
                     n_edges: int = 8, linf: bool = False,
-                    length: float | ArrayLike | None = None,
+                    length: float | ArrayLike | None = None, positive_part: bool = False,
                     backend: Backend = "auto") -> BatchedStability:
     """Force closure, margin, ε₁ (and ε_∞), σ-measures of every grasp of a batch (module doc).
 
@@ -240,15 +368,18 @@ def stability_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSp
         n_edges: edges of the linearized cones.
         linf: also ε_∞.
         length: characteristic length L (not with a ContactSystem).
+        positive_part: margin and ε as ``max(·, 0)`` (:func:`epsilon_batch`,
+            :func:`force_closure_batch`): the fast path for grasps that are not force closure.
         backend: of :func:`epsilon_batch`.
     """
     if not isinstance(linf, bool | np.bool_):
         raise ArgumentError(f"linf must be True or False; got {linf!r}")
     system = _system(grasp, friction, length)
     n = _check_n_edges(n_edges)
-    fc = force_closure(system, n_edges=n)
-    e1 = epsilon_batch(system, n_edges=n, backend=backend).epsilon
-    einf = epsilon_batch(system, norm="linf", n_edges=n, backend=backend).epsilon if linf else None
+    fc = force_closure_batch(system, n_edges=n, positive_part=positive_part, backend=backend)
+    e1 = epsilon_batch(system, n_edges=n, positive_part=positive_part, backend=backend).epsilon
+    einf = epsilon_batch(system, norm="linf", n_edges=n, positive_part=positive_part,
+                         backend=backend).epsilon if linf else None
     svd = _svd_measures(system.scaled_grasp_map()[..., system.effective_columns()])
     return BatchedStability(fc.force_closure, fc.margin, e1, einf, svd["sigma_min"],
                             svd["isotropy"], svd["ellipsoid_volume"])
@@ -277,12 +408,14 @@ def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 4
     All on the same random grasps (:func:`random_systems`): the batched path on ``n_grasps``
     of them at once (exact ε, and ``positive_part=True``), the reference one grasp at a time on
     the first ``n_reference``; the best of ``repeats`` interleaved runs of each (first-call
-    compilation excluded).  Also the force-closure LP (:func:`force_closure`, one grasp at a
-    time, the path :func:`stability_batch` uses).
+    compilation excluded).  Also the force-closure margin: :func:`force_closure_batch` (exact,
+    and ``positive_part``) against the reference LP (:func:`force_closure`, one grasp at a time).
 
     Returns:
         ``{"batched_grasps_per_s", "batched_positive_part_grasps_per_s",
-        "reference_grasps_per_s", "force_closure_grasps_per_s", "fraction_by_reference",
+        "reference_grasps_per_s", "force_closure_grasps_per_s",
+        "force_closure_batch_grasps_per_s", "force_closure_batch_positive_part_grasps_per_s",
+        "fraction_by_reference",
         "fraction_force_closure", "max_abs_difference"}`` (the difference of the batched ε from
         the reference over the reference grasps).
     """
@@ -291,7 +424,8 @@ def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 4
     system = random_systems(n_grasps, n_contacts, seed=seed)
     items = [system.item((i,)) for i in range(min(n_reference, n_grasps))]
     epsilon_batch(items[0], n_edges=n_edges)  # compile / load the kernel
-    t_b = t_p = t_r = t_f = math.inf
+    force_closure_batch(items[0], n_edges=n_edges)
+    t_b = t_p = t_r = t_f = t_fb = t_fp = math.inf
     ref = np.zeros(len(items))
     res = epsilon_batch(system, n_edges=n_edges)
     for _ in range(repeats):
@@ -301,6 +435,12 @@ def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 4
         t0 = time.perf_counter()
         epsilon_batch(system, n_edges=n_edges, positive_part=True)
         t_p = min(t_p, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        force_closure_batch(system, n_edges=n_edges)
+        t_fb = min(t_fb, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        force_closure_batch(system, n_edges=n_edges, positive_part=True)
+        t_fp = min(t_fp, time.perf_counter() - t0)
         t0 = time.perf_counter()
         for i, s in enumerate(items):
             ref[i] = float(ferrari_canny(s, n_edges=n_edges).epsilon)
@@ -313,6 +453,8 @@ def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 4
             "batched_positive_part_grasps_per_s": n_grasps / t_p,
             "reference_grasps_per_s": len(items) / t_r,
             "force_closure_grasps_per_s": len(items) / t_f,
+            "force_closure_batch_grasps_per_s": n_grasps / t_fb,
+            "force_closure_batch_positive_part_grasps_per_s": n_grasps / t_fp,
             "fraction_by_reference": float(np.mean(res.by_reference)),
             "fraction_force_closure": float(np.mean(res.epsilon > 0)),
             "max_abs_difference": float(np.max(np.abs(res.epsilon[:len(items)] - ref)))}
