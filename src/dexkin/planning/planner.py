@@ -30,6 +30,7 @@ from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.planning.reachability import Reachability, fixed_contact_conflict, reachability
 from dexkin.planning.shooting import is_shooting_grasp, plan_shooting
 from dexkin.planning.verify import Verification, goal_errors, verify_plan
+from dexkin.planning.workspace import workspace_conflict
 from dexkin.trajectory import SimulationOptions
 
 __all__ = ["PLANNERS", "REACHABILITY_DEPTH", "check_reachable", "goal_met", "plan",
@@ -66,6 +67,10 @@ def check_reachable(grasp: Grasp, state: GraspState, goal: Goal, *,
                     progress: Callable[[str], None] | None = None) -> Reachability:
     """Reachability with brackets of depth 2, then 3, … up to ``depth``.
 
+    First the checks no bracket depth changes: the workspace check
+    (:func:`~dexkin.planning.workspace.workspace_conflict`: the goal pose out of a finger's
+    reach) and the contacts on fixed bodies.
+
     Runs :func:`~dexkin.planning.reachability.reachability` at each depth and stops at the
     first whose span holds the goal; ``progress`` gets one line per depth.
 
@@ -74,7 +79,7 @@ def check_reachable(grasp: Grasp, state: GraspState, goal: Goal, *,
     """
     if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
         raise PlanningError(f"reachability_depth must be a positive integer; got {depth!r}")
-    conflict = fixed_contact_conflict(grasp, state, goal)
+    conflict = workspace_conflict(grasp, goal) or fixed_contact_conflict(grasp, state, goal)
     if conflict:  # no bracket depth helps
         raise UnreachableGoalError(conflict)
     r: Reachability | None = None

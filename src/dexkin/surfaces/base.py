@@ -80,6 +80,15 @@ class Surface(ABC):
     def length_scale(self) -> float:
         """A characteristic length (for relative tolerances and curvature scales)."""
 
+    @property
+    def bounding_radius(self) -> float | None:
+        """The largest distance of a point of the surface from its frame's origin.
+
+        None (this default) when the surface is unbounded or no bound is known; the planners'
+        workspace check then does not judge contacts on it.
+        """
+        return None
+
     def kernel_chart(self) -> tuple[str, tuple[float, float, float]] | None:
         """The closed-form chart the compiled kernel evaluates for this surface, if any.
 
@@ -422,6 +431,12 @@ class TransformedSurface(Surface):
         """The base surface's length scale."""
         return self.base.length_scale
 
+    @property
+    def bounding_radius(self) -> float | None:
+        """The base's bound plus ‖p‖ (the rotation keeps distances to the origin)."""
+        r = self.base.bounding_radius
+        return None if r is None else r + float(np.linalg.norm(self.p))
+
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Transformed chart and derivatives."""
         d = self.base.derivatives(alpha)
@@ -476,6 +491,11 @@ class RotatedChart(Surface):
     def length_scale(self) -> float:
         """The base surface's length scale."""
         return self.base.length_scale
+
+    @property
+    def bounding_radius(self) -> float | None:
+        """The base's (the same point set)."""
+        return self.base.bounding_radius
 
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """``A`` times the base chart and its partials."""

@@ -38,6 +38,11 @@ class Cylinder(Surface):
         """The radius."""
         return self.radius
 
+    @property
+    def bounding_radius(self) -> float | None:
+        """``√(r² + h²)`` for a finite cylinder (None: infinite)."""
+        return None if self.half_length is None else math.hypot(self.radius, self.half_length)
+
     @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Chart and partials (closed form)."""

@@ -44,6 +44,11 @@ class Ellipsoid(Surface):
         """The largest semi-axis."""
         return max(self.a, self.b, self.c)
 
+    @property
+    def bounding_radius(self) -> float | None:
+        """The largest semi-axis."""
+        return max(self.a, self.b, self.c)
+
     @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Chart and partials (closed form)."""

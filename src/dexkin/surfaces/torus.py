@@ -50,6 +50,11 @@ class Torus(Surface):
         """R + r."""
         return self.R + self.r
 
+    @property
+    def bounding_radius(self) -> float | None:
+        """R + r (the outer equator)."""
+        return self.R + self.r
+
     @guard_numerics
     def derivatives(self, alpha: ArrayLike) -> Derivatives:
         """Chart and partials (closed form)."""
