@@ -59,6 +59,7 @@ whose internal forces the hand can actively regulate) are reported with every re
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Literal, NamedTuple
 
@@ -187,7 +188,15 @@ def _friction_facets(mu: float, n: int, exact: bool) -> F:
         1.0, mu_eff)
 
 
+@functools.lru_cache(maxsize=256)
 def _cone(model: ContactFrictionModel, length: float, n_edges: int, exact: bool) -> _Cone:
+    """One contact's LP constraints (cached: a function of its arguments only; read-only)."""
+    cone = _cone_rows(model, length, n_edges, exact)
+    cone.facets.flags.writeable = False
+    return cone
+
+
+def _cone_rows(model: ContactFrictionModel, length: float, n_edges: int, exact: bool) -> _Cone:
     k = model.dim
     if model.kind == "fixed":
         return _Cone(None, (), np.zeros((0, k)), None)
@@ -229,16 +238,15 @@ def _solve_lp(Gs: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[
               ) -> tuple[float, F] | None:
     """Maximise d (module doc).  Returns (d, x) or None when infeasible."""
     r, N = Gs.shape
-    rows_ub = []
+    blocks = []
     bounds: list[tuple[float | None, float | None]] = [(None, None)] * (N + 1)
     norm_row = np.zeros(N + 1)
     for cone, sl, more in zip(cones, slices, extra, strict=True):
         fac = np.concatenate([cone.facets] + [f[None] for f in more]) if more else cone.facets
-        for a in fac:
-            row = np.zeros(N + 1)
-            row[sl] = a
-            row[-1] = 1.0
-            rows_ub.append(row)
+        rows = np.zeros((fac.shape[0], N + 1))
+        rows[:, sl] = fac
+        rows[:, -1] = 1.0
+        blocks.append(rows)
         for j in cone.zero:
             bounds[sl.start + j] = (0.0, 0.0)
         if cone.normal is not None:
@@ -248,7 +256,8 @@ def _solve_lp(Gs: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[
     b_eq[-1] = 1.0
     c = np.zeros(N + 1)
     c[-1] = -1.0
-    res = linprog(c, A_ub=np.array(rows_ub), b_ub=np.zeros(len(rows_ub)), A_eq=A_eq, b_eq=b_eq,
+    A_ub = np.concatenate(blocks) if blocks else np.zeros((0, N + 1))
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(A_ub.shape[0]), A_eq=A_eq, b_eq=b_eq,
                   bounds=bounds, method="highs",
                   options={"primal_feasibility_tolerance": LP_FEASIBILITY_TOL,
                            "dual_feasibility_tolerance": LP_FEASIBILITY_TOL})
