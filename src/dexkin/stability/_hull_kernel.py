@@ -146,24 +146,24 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
     far, farthest from that span; it must be farther than ``thin_tol``.
     """
     basis = np.zeros((_DIM, _DIM))
+    comp = np.zeros((_DIM, _DIM))
     u = np.zeros(_DIM)
     p = np.zeros(_DIM)
+    v = np.zeros(_DIM)
+    best_p = np.zeros(_DIM)
     u[0] = 1.0
     _support(W, starts, linf, u, p)
     for c in range(_DIM):
         P[0, c] = p[c]
-    best_p = np.zeros(_DIM)
     for k in range(_DIM):
         # an orthonormal basis of the complement of span(basis[:k]), from the coordinate axes
-        comp = np.zeros((_DIM, _DIM))
         nc = 0
         for e in range(_DIM):
-            v = np.zeros(_DIM)
+            for c in range(_DIM):
+                v[c] = 0.0
             v[e] = 1.0
             for q in range(k):
-                d = 0.0
-                for c in range(_DIM):
-                    d += basis[q, c] * v[c]
+                d = basis[q, e]
                 for c in range(_DIM):
                     v[c] -= d * basis[q, c]
             for q in range(nc):
@@ -172,14 +172,18 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
                     d += comp[q, c] * v[c]
                 for c in range(_DIM):
                     v[c] -= d * comp[q, c]
-            n2 = np.sqrt(np.sum(v * v))
+            n2 = 0.0
+            for c in range(_DIM):
+                n2 += v[c] * v[c]
+            n2 = np.sqrt(n2)
             if n2 > 1e-6 and nc < _DIM - k:
                 for c in range(_DIM):
                     comp[nc, c] = v[c] / n2
                 nc += 1
         best = -1.0
         for q in range(nc):
-            for s in (1.0, -1.0):
+            for sgn in range(2):
+                s = 1.0 if sgn == 0 else -1.0
                 for c in range(_DIM):
                     u[c] = s * comp[q, c]
                 _support(W, starts, linf, u, p)
@@ -194,14 +198,17 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
             return False
         for c in range(_DIM):
             P[k + 1, c] = best_p[c]
-        v = best_p - P[0]
+            v[c] = best_p[c] - P[0, c]
         for q in range(k):
             d = 0.0
             for c in range(_DIM):
                 d += basis[q, c] * v[c]
             for c in range(_DIM):
                 v[c] -= d * basis[q, c]
-        n2 = np.sqrt(np.sum(v * v))
+        n2 = 0.0
+        for c in range(_DIM):
+            n2 += v[c] * v[c]
+        n2 = np.sqrt(n2)
         for c in range(_DIM):
             basis[k, c] = v[c] / n2
     return True
