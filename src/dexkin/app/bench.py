@@ -55,6 +55,8 @@ from dexkin.app.baselines import (
     pinocchio_available,
     straightforward_pipeline,
 )
+from dexkin.app.bench_rows import Section  # re-exported
+from dexkin.app.bench_simulate import SIMULATE_SECTION
 from dexkin.app.numpy_baselines import PaperGrasp
 from dexkin.fast.compiled import CompiledGrasp
 from dexkin.fast.pipeline import FastPipeline
@@ -405,23 +407,9 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
     }
 
 
-class Section(NamedTuple):
-    """A top-level entry of the benchmark besides the pipeline's hands.
-
-    Attributes:
-        key: its JSON key (e.g. ``"simulate_us_per_step"``).
-        measure: ``measure(quick) -> JSON-ready value``, run by :func:`run_benchmark`.
-        format: ``format(value) -> text`` for :func:`format_table` (lines, no trailing newline).
-    """
-
-    key: str
-    measure: Callable[[bool], Any]
-    format: Callable[[Any], str]
-
-
 #: The other rows of ``dexkin bench`` (simulation per step, stability per grasp, planning…):
 #: one :class:`Section` each, measured in the same run after the hands, in this order.
-SECTIONS: tuple[Section, ...] = ()
+SECTIONS: tuple[Section, ...] = (SIMULATE_SECTION,)
 
 
 def run_benchmark(*, quick: bool = False, sizes: tuple[int, ...] = (1, 100, 10_000),
@@ -511,13 +499,14 @@ def format_table(result: dict[str, Any], sections: tuple[Section, ...] | None = 
     for sec in SECTIONS if sections is None else sections:
         if sec.key in result:
             lines.extend([sec.format(result[sec.key]), ""])
-    lines.append(
-        "Stages are cumulative: kinematics ⊂ matrices (+ contact geometry, J_oc, J_f, G, J_h) "
-        "⊂ full (+ section 4 tests, inverse and forward solves).  (a): per-config NumPy/SciPy "
-        "written from the paper (SVD, null_space, pinv per state); (c): the same batched, "
-        "stacked SVDs reused; the per-config loops are timed on "
-        f"{result['hands'][0]['reference_samples']} configurations.  CPU time, min of "
-        "interleaved repeats.")
+    if result["hands"]:
+        lines.append(
+            "Stages are cumulative: kinematics ⊂ matrices (+ contact geometry, J_oc, J_f, G, "
+            "J_h) ⊂ full (+ section 4 tests, inverse and forward solves).  (a): per-config "
+            "NumPy/SciPy written from the paper (SVD, null_space, pinv per state); (c): the same "
+            "batched, stacked SVDs reused; the per-config loops are timed on "
+            f"{result['hands'][0]['reference_samples']} configurations.  CPU time, min of "
+            "interleaved repeats.")
     m = result.get("machine")
     if m is not None:
         load = m.get("loadavg_start")
