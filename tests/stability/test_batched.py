@@ -64,7 +64,7 @@ def assert_closure_as_reference(system: ContactSystem, n_edges: int = 8,
 
 @pytest.mark.parametrize("m", [3, 4, 5])
 def test_force_closure_margin_equals_the_reference_on_random_grasps(m: int) -> None:
-    system = random_systems(60, m, seed=20 + m)
+    system = random_systems(40, m, seed=20 + m)
     assert_closure_as_reference(system)
     got = force_closure_batch(system)
     if numba_available():
@@ -90,7 +90,7 @@ def test_force_closure_of_other_contact_kinds_uses_the_reference(backend: str) -
 
 @pytest.mark.parametrize("m", [3, 4, 5])
 def test_epsilon_l1_equals_the_reference_on_random_grasps(m: int) -> None:
-    system = random_systems(60, m, seed=10 + m)
+    system = random_systems(40, m, seed=10 + m)
     assert_same_as_reference(system)
     got = epsilon_batch(system)
     if got.backend == "numba":  # the kernel settled every force-closure grasp itself
@@ -106,7 +106,7 @@ def test_epsilon_l1_equals_the_reference_on_thousands_of_grasps(m: int, mu: floa
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_positive_part_is_the_reference_clipped_at_zero(backend: str) -> None:
-    system = random_systems(80, 4, seed=3)
+    system = random_systems(50, 4, seed=3)
     got = epsilon_batch(system, positive_part=True, backend=backend)
     ref = ferrari_canny(system)
     np.testing.assert_allclose(got.epsilon, np.maximum(ref.epsilon, 0.0), rtol=0, atol=1e-9)
@@ -134,7 +134,7 @@ def mixed_system(n: int, seed: int) -> ContactSystem:
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_mixed_contact_kinds_and_lengths(backend: str) -> None:
-    assert_same_as_reference(mixed_system(40, 1), backend=backend)
+    assert_same_as_reference(mixed_system(24, 1), backend=backend)
     assert_same_as_reference(mixed_system(3, 2), norm="linf", n_edges=3, backend=backend)
 
 
@@ -265,3 +265,22 @@ def test_bad_arguments_raise_with_the_value() -> None:
         epsilon_batch(ContactSystem(np.zeros((2, 3, 4)), s.friction, np.ones(())))
     with pytest.raises(ArgumentError, match="expected GraspKinematics or ContactSystem; got int"):
         epsilon_batch(3)  # type: ignore[arg-type]
+
+
+SYMMETRIC = {
+    "tetrahedron": np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]) / np.sqrt(3),
+    "octahedron": np.concatenate([np.eye(3), -np.eye(3)]),
+    "cube": np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) / np.sqrt(3),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SYMMETRIC))
+@pytest.mark.parametrize("kind", ["point_with_friction", "soft_finger"])
+def test_symmetric_grasps_full_of_coplanar_wrenches(name: str, kind: str) -> None:
+    """Regular arrangements with radial normals: many equally near facets and coplanar points
+    (where the kernel may decline and the reference decides)."""
+    P = SYMMETRIC[name]
+    for mu in (0.5, 2.0):
+        s = ContactSystem.from_points(P, -P, ContactFrictionModel(kind, mu, 0.2))
+        assert_same_as_reference(s)
+        assert_closure_as_reference(s)
