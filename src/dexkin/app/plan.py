@@ -43,7 +43,7 @@ from dexkin.io.yaml_file import load_yaml
 from dexkin.planning.goal import GOAL_TOL, Goal, Tolerance
 from dexkin.planning.plan import Plan
 from dexkin.planning.planner import PLANNERS, REACHABILITY_DEPTH, plan
-from dexkin.planning.verify import Verification, verify_plan
+from dexkin.planning.verify import ObjectPath, Verification, verify_plan
 
 __all__ = ["GoalFileError", "PlanOutcome", "goal_from_dict", "load_goal", "plan_command",
            "summarize"]
@@ -201,6 +201,15 @@ def plan_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
                        written, v)
 
 
+def _path_text(op: ObjectPath) -> str:
+    """``rotation 1.84 rad for a net 0.26 rad (7.1x), translation …`` (ratios where net > 0)."""
+    rr, tr = op.ratios()
+    rot = f"rotation {op.rotation:.3g} rad for a net {op.rotation_net:.3g} rad"
+    tra = f"translation {op.translation:.3g} for a net {op.translation_net:.3g}"
+    return (rot + (f" ({rr:.3g}x)" if rr is not None else "") + ", "
+            + tra + (f" ({tr:.3g}x)" if tr is not None else ""))
+
+
 def summarize(p: Plan, v: Verification, written: Path, *, as_json: bool = False,
               refine: int = 2) -> str:
     """The text (or JSON) summary of a plan and its verification."""
@@ -225,5 +234,7 @@ def summarize(p: Plan, v: Verification, written: Path, *, as_json: bool = False,
         lines.append(f"  closure residual max {v.closure_residual:.3g}, max relative slip "
                      f"{v.max_slip:.3g}" + (f", min force-closure margin {v.min_margin:.3g}"
                                             if v.min_margin is not None else ""))
+        if v.object_path is not None:
+            lines.append("  object path: " + _path_text(v.object_path))
         text = "\n".join(lines)
     return text

@@ -40,10 +40,53 @@ from dexkin.surfaces import Sphere
 from dexkin.surfaces.base import Surface
 from dexkin.trajectory import Event, Trajectory
 
-__all__ = ["GoalErrors", "Verification", "goal_errors", "length_scale", "state_at",
-           "verify_plan"]
+__all__ = ["GoalErrors", "ObjectPath", "Verification", "goal_errors", "length_scale",
+           "object_path", "state_at", "verify_plan"]
 
 F = NDArray[np.float64]
+
+
+class ObjectPath(NamedTuple):
+    """How far the object travels along a run, against where it ends up.
+
+    Attributes:
+        rotation: the rotation path length ``Σ ‖log(R_iᵀ R_{i+1})‖`` (rad).
+        rotation_net: the net rotation ``‖log(R_0ᵀ R_end)‖`` (rad).
+        translation: the path length of the object origin ``Σ ‖p_{i+1} − p_i‖``.
+        translation_net: ``‖p_end − p_0‖``.
+        length: the length L of the grasp (the translation ratio needs a net motion above
+            ``CLOSURE_TOL · L``; the rotation ratio one above ``CLOSURE_TOL`` rad).
+    """
+
+    rotation: float
+    rotation_net: float
+    translation: float
+    translation_net: float
+    length: float
+
+    def ratios(self) -> tuple[float | None, float | None]:
+        """Path over net (rotation, translation); None where the net motion is about 0."""
+        return (self.rotation / self.rotation_net if self.rotation_net > CLOSURE_TOL else None,
+                self.translation / self.translation_net
+                if self.translation_net > CLOSURE_TOL * self.length else None)
+
+    def summary(self) -> dict[str, float | None]:
+        """JSON-able numbers."""
+        rr, tr = self.ratios()
+        return {"rotation": self.rotation, "rotation_net": self.rotation_net,
+                "rotation_ratio": rr, "translation": self.translation,
+                "translation_net": self.translation_net, "translation_ratio": tr,
+                "length": self.length}
+
+
+def object_path(g_po: F, length: float) -> ObjectPath:
+    """The :class:`ObjectPath` of object poses ``(N, 4, 4)`` sampled along a run."""
+    R, p = g_po[:, :3, :3], g_po[:, :3, 3]
+    steps = so3.log(np.swapaxes(R[:-1], -1, -2) @ R[1:])
+    return ObjectPath(float(np.sum(np.linalg.norm(steps, axis=-1))),
+                      float(np.linalg.norm(so3.log(R[0].T @ R[-1]))),
+                      float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=-1))),
+                      float(np.linalg.norm(p[-1] - p[0])), float(length))
 
 
 class Verification(NamedTuple):
@@ -63,6 +106,7 @@ class Verification(NamedTuple):
         events: the run's events.
         reason: why it failed ("" on success).
         trajectory: the independent run.
+        object_path: the object's path length against its net motion in that run.
     """
 
     success: bool
@@ -78,6 +122,7 @@ class Verification(NamedTuple):
     events: tuple[Event, ...]
     reason: str
     trajectory: Trajectory
+    object_path: ObjectPath | None = None
 
     def summary(self) -> dict[str, object]:
         """JSON-able numbers (no trajectory)."""
@@ -87,7 +132,8 @@ class Verification(NamedTuple):
                 "closure_residual": self.closure_residual, "min_margin": self.min_margin,
                 "max_slip": self.max_slip, "length": self.length,
                 "reached_end": self.reached_end, "reason": self.reason,
-                "events": [f"{e.time:.6g} {e.kind}: {e.detail}" for e in self.events]}
+                "events": [f"{e.time:.6g} {e.kind}: {e.detail}" for e in self.events],
+                "object_path": None if self.object_path is None else self.object_path.summary()}
 
 
 def length_scale(grasp: Grasp) -> float:
@@ -295,4 +341,5 @@ def verify_plan(grasp: Grasp, state: GraspState, plan: Plan, *, refine: int = 2,
     if margin is not None and not margin > 0:
         reasons.append(f"force closure lost (margin {margin:.3g})")
     return Verification(not reasons, pos_err, ang_err, tuple(c_err), tuple(f_err), closure,
-                        margin, _slip(tr, L), L, reached, tr.events, "; ".join(reasons), tr)
+                        margin, _slip(tr, L), L, reached, tr.events, "; ".join(reasons), tr,
+                        object_path(tr.object_pose, L))
