@@ -211,6 +211,9 @@ def test_batch_shapes(backend: str) -> None:
     assert float(single.epsilon) == f.epsilon[0]
     empty = ContactSystem(s.frames[:0], s.friction, np.ones(0))
     assert epsilon_batch(empty, backend=backend).epsilon.shape == (0,)
+    assert force_closure_batch(empty, backend=backend).margin.shape == (0,)
+    fg = force_closure_batch(grid, backend=backend)
+    np.testing.assert_array_equal(fg.margin.reshape(6), force_closure_batch(flat).margin)
 
 
 def test_stability_batch_equals_the_reference_functions() -> None:
