@@ -213,7 +213,8 @@ def test_batch_shapes(backend: str) -> None:
     assert epsilon_batch(empty, backend=backend).epsilon.shape == (0,)
     assert force_closure_batch(empty, backend=backend).margin.shape == (0,)
     fg = force_closure_batch(grid, backend=backend)
-    np.testing.assert_array_equal(fg.margin.reshape(6), force_closure_batch(flat).margin)
+    np.testing.assert_array_equal(fg.margin.reshape(6),
+                                  force_closure_batch(flat, backend=backend).margin)
 
 
 def test_stability_batch_equals_the_reference_functions() -> None:
