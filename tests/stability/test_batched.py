@@ -231,6 +231,16 @@ def test_stability_batch_equals_the_reference_functions() -> None:
     svd = _svd_measures(s.scaled_grasp_map()[..., s.effective_columns()])
     np.testing.assert_array_equal(got.sigma_min, svd["sigma_min"])
     assert stability_batch(s).epsilon_linf is None
+    p = random_systems(40, 4, seed=12)  # point contacts: one kernel run gives margin and ε₁
+    for pp in (False, True):
+        got = stability_batch(p, positive_part=pp)
+        fc = force_closure(p)
+        eps = ferrari_canny(p).epsilon
+        np.testing.assert_array_equal(got.force_closure, fc.force_closure)
+        np.testing.assert_allclose(got.margin, np.maximum(fc.margin, 0) if pp else fc.margin,
+                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got.epsilon_l1, np.maximum(eps, 0) if pp else eps, rtol=0,
+                                   atol=1e-9)
 
 
 def test_benchmark_reports_both_paths() -> None:

@@ -158,6 +158,42 @@ def _near_flat(W: F, linf: bool) -> B:
     return np.asarray(~(sv[:, -1] > NEAR_FLAT_RTOL * sv[:, 0]))
 
 
+class _KernelRun(NamedTuple):
+    """The kernel's answers for the grasps ``todo`` (indices into the flattened batch)."""
+
+    todo: NDArray[np.int64]
+    eps: F
+    direction: F
+    status: NDArray[np.int64]
+    t_ray: F
+
+
+def _run_kernel(W: F, starts: NDArray[np.int64], linf: bool, ray: F | None) -> _KernelRun:
+    """The compiled kernel on the grasps of ``W (B, n, 6)`` that are not (nearly) flat.
+
+    ``ray (B, 6)``: also shoot it (:func:`force_closure_batch`); None: ε only.
+    """
+    from dexkin.stability._hull_kernel import epa_batch
+
+    todo = np.flatnonzero(~_near_flat(W, linf))
+    e_k = np.zeros(todo.size)
+    d_k = np.zeros((todo.size, 6))
+    status = np.zeros(todo.size, dtype=np.int64)
+    npts = np.zeros(todo.size, dtype=np.int64)
+    t_k = np.zeros(todo.size)
+    r = np.zeros((todo.size, 6)) if ray is None else np.ascontiguousarray(ray[todo])
+    epa_batch(np.ascontiguousarray(W[todo]), starts, linf, EPA_RTOL, r, ray is not None, e_k,
+              d_k, status, npts, t_k)
+    return _KernelRun(todo, e_k, d_k, status, t_k)
+
+
+def _stacked(edges: list[F], nb: int) -> tuple[F, NDArray[np.int64]]:
+    """``(W (nb, n, 6), starts (m + 1,))`` from the per-contact edge wrenches."""
+    starts = np.cumsum([0] + [e.shape[-2] for e in edges]).astype(np.int64)
+    W = np.ascontiguousarray(np.concatenate(edges, axis=-2).reshape((nb, int(starts[-1]), 6)))
+    return W, starts
+
+
 def epsilon_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
                   norm: HullNorm = "l1", n_edges: int = 8, outer: bool = False,
                   length: float | ArrayLike | None = None, positive_part: bool = False,
@@ -194,33 +230,32 @@ def epsilon_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
     n = _check_n_edges(n_edges)
     chosen = _check_backend(backend)
     system = _system(grasp, friction, length)
-    edges = system.edge_wrenches(n, outer=bool(outer))
+    return _epsilon(system, n, bool(outer), norm, bool(positive_part), chosen, None)
+
+
+def _epsilon(system: ContactSystem, n: int, outer: bool, norm: HullNorm, positive_part: bool,
+             chosen: str, run: _KernelRun | None) -> BatchedEpsilon:
+    """:func:`epsilon_batch` on validated arguments.
+
+    ``run``: the kernel's L1 answers when already computed (by :func:`_closure`), else None.
+    """
+    edges = system.edge_wrenches(n, outer=outer)
     batch = system.batch_shape
     nb = math.prod(batch)
     linf = norm == "linf"
-    starts = np.cumsum([0] + [e.shape[-2] for e in edges]).astype(np.int64)
-    W = np.ascontiguousarray(np.concatenate(edges, axis=-2).reshape((nb, int(starts[-1]), 6)))
+    W, starts = _stacked(edges, nb)
     eps = np.zeros(nb)
     direction = np.full((nb, 6), np.nan)
     err = np.zeros(nb)
     ref = np.ones(nb, dtype=bool)
     if chosen == "numba" and nb:
-        from dexkin.stability._hull_kernel import epa_batch
-
-        todo = np.flatnonzero(~_near_flat(W, linf))
-        Wt = np.ascontiguousarray(W[todo])
-        e_k = np.zeros(todo.size)
-        d_k = np.zeros((todo.size, 6))
-        status = np.zeros(todo.size, dtype=np.int64)
-        npts = np.zeros(todo.size, dtype=np.int64)
-        t_k = np.zeros(todo.size)
-        epa_batch(Wt, starts, linf, EPA_RTOL, d_k, False, e_k, d_k, status, npts, t_k)
-        good = status == 0
+        k = _run_kernel(W, starts, linf, None) if run is None else run
+        good = k.status == 0
         if not (linf or positive_part):
-            good &= e_k > FORCE_CLOSURE_TOL
-        keep = todo[good]
-        eps[keep] = np.maximum(e_k[good], 0.0)
-        direction[keep] = d_k[good]
+            good &= k.eps > FORCE_CLOSURE_TOL
+        keep = k.todo[good]
+        eps[keep] = np.maximum(k.eps[good], 0.0)
+        direction[keep] = k.direction[good]
         ref[keep] = False
     for i in np.flatnonzero(ref):
         E = [e.reshape((nb,) + e.shape[-2:])[i] for e in edges]
@@ -298,8 +333,7 @@ def force_closure_batch(grasp: GraspKinematics | ContactSystem, friction: Fricti
             clearly not force closure.
         backend: ``"auto"``, ``"numba"`` or ``"numpy"``.
     """
-    from dexkin.analysis.linalg import svd_rank
-    from dexkin.stability.closure import _check_tol, _margin
+    from dexkin.stability.closure import _check_tol
 
     n = _check_n_edges(n_edges)
     tol = _check_tol(tol)
@@ -307,6 +341,15 @@ def force_closure_batch(grasp: GraspKinematics | ContactSystem, friction: Fricti
         raise ArgumentError(f"positive_part must be True or False; got {positive_part!r}")
     chosen = _check_backend(backend)
     system = _system(grasp, friction, length)
+    return _closure(system, n, tol, bool(positive_part), chosen)[0]
+
+
+def _closure(system: ContactSystem, n: int, tol: float, positive_part: bool,
+             chosen: str) -> tuple[BatchedClosure, _KernelRun | None]:
+    """:func:`force_closure_batch` on validated arguments, and the kernel's L1 answers (ε)."""
+    from dexkin.analysis.linalg import svd_rank
+    from dexkin.stability.closure import _margin
+
     batch = system.batch_shape
     nb = math.prod(batch)
     Gs = system.scaled_grasp_map()
@@ -317,31 +360,22 @@ def force_closure_batch(grasp: GraspKinematics | ContactSystem, friction: Fricti
     ref = np.ones(nb, dtype=bool)
     outside = np.zeros(nb, dtype=bool)
     kappas = [_kappa(f, n) for f in system.friction]
+    run = None
     if chosen == "numba" and nb and all(k is not None for k in kappas):
-        from dexkin.stability._hull_kernel import epa_batch
-
         kap = np.array(kappas, dtype=np.float64)
         fz = np.array([sl.start + (0 if f.kind == "frictionless" else 2)
                        for f, sl in zip(system.friction, system.column_slices, strict=True)])
         v = Gf[:, :, fz] @ kap  # (nb, 6)
-        edges = system.edge_wrenches(n)
-        starts = np.cumsum([0] + [e.shape[-2] for e in edges]).astype(np.int64)
-        W = np.concatenate(edges, axis=-2).reshape((nb, int(starts[-1]), 6))
-        todo = np.flatnonzero((rank == 6) & ~_near_flat(W, False))
-        e_k = np.zeros(todo.size)
-        d_k = np.zeros((todo.size, 6))
-        status = np.zeros(todo.size, dtype=np.int64)
-        npts = np.zeros(todo.size, dtype=np.int64)
-        t_k = np.zeros(todo.size)
-        epa_batch(np.ascontiguousarray(W[todo]), starts, False, EPA_RTOL,
-                  np.ascontiguousarray(-v[todo]), True, e_k, d_k, status, npts, t_k)
-        inside = (status == 0) & (e_k > tol) & (t_k >= 0)
+        W, starts = _stacked(system.edge_wrenches(n), nb)
+        run = _run_kernel(W, starts, False, -v)
+        todo = run.todo
+        inside = (run.status == 0) & (run.eps > tol) & (run.t_ray >= 0) & (rank[todo] == 6)
         with np.errstate(divide="ignore"):
-            depth[todo[inside]] = 1.0 / (kap.sum() + 1.0 / t_k[inside])
+            depth[todo[inside]] = 1.0 / (kap.sum() + 1.0 / run.t_ray[inside])
         ref[todo[inside]] = False
         if positive_part:
-            scale = np.max(np.abs(W[todo]), axis=(-2, -1))
-            out = (status == 0) & (e_k + EPA_RTOL * scale < 0)
+            scale = np.max(np.abs(W[todo]), axis=(-2, -1)) if todo.size else np.zeros(0)
+            out = (run.status == 0) & (run.eps + EPA_RTOL * scale < 0)
             outside[todo[out]] = True
             ref[todo[out]] = False
     for i in np.flatnonzero(ref):
@@ -353,7 +387,7 @@ def force_closure_batch(grasp: GraspKinematics | ContactSystem, friction: Fricti
         margin = np.maximum(margin, 0.0)
     return BatchedClosure(fc.reshape(batch), margin.reshape(batch),
                           None if positive_part else depth.reshape(batch), rank.reshape(batch),
-                          ref.reshape(batch))
+                          ref.reshape(batch)), run
 
 
 def stability_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec = None, *,
@@ -374,12 +408,15 @@ def stability_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSp
     """
     if not isinstance(linf, bool | np.bool_):
         raise ArgumentError(f"linf must be True or False; got {linf!r}")
+    if not isinstance(positive_part, bool | np.bool_):
+        raise ArgumentError(f"positive_part must be True or False; got {positive_part!r}")
     system = _system(grasp, friction, length)
     n = _check_n_edges(n_edges)
-    fc = force_closure_batch(system, n_edges=n, positive_part=positive_part, backend=backend)
-    e1 = epsilon_batch(system, n_edges=n, positive_part=positive_part, backend=backend).epsilon
-    einf = epsilon_batch(system, norm="linf", n_edges=n, positive_part=positive_part,
-                         backend=backend).epsilon if linf else None
+    chosen = _check_backend(backend)
+    pp = bool(positive_part)
+    fc, run = _closure(system, n, FORCE_CLOSURE_TOL, pp, chosen)  # one kernel run: margin and ε₁
+    e1 = _epsilon(system, n, False, "l1", pp, chosen, run).epsilon
+    einf = _epsilon(system, n, False, "linf", pp, chosen, None).epsilon if linf else None
     svd = _svd_measures(system.scaled_grasp_map()[..., system.effective_columns()])
     return BatchedStability(fc.force_closure, fc.margin, e1, einf, svd["sigma_min"],
                             svd["isotropy"], svd["ellipsoid_volume"])
