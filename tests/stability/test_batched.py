@@ -247,6 +247,7 @@ def test_benchmark_reports_both_paths() -> None:
     out = benchmark(3, n_grasps=20, n_reference=3, repeats=1)
     assert out["max_abs_difference"] <= 1e-9
     for key in ("batched_grasps_per_s", "batched_positive_part_grasps_per_s",
+                "batched_force_closure_only_grasps_per_s",
                 "reference_grasps_per_s", "force_closure_grasps_per_s",
                 "force_closure_batch_grasps_per_s",
                 "force_closure_batch_positive_part_grasps_per_s"):

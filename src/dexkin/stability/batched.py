@@ -65,7 +65,7 @@ from dexkin.stability.wrenches import ContactSystem
 
 __all__ = ["EPA_RTOL", "NEAR_FLAT_RTOL", "Backend", "BatchedClosure", "BatchedEpsilon",
            "BatchedStability", "benchmark", "epsilon_batch", "force_closure_batch",
-           "stability_batch"]
+           "random_systems", "stability_batch"]
 
 F = NDArray[np.float64]
 B = NDArray[np.bool_]
@@ -443,14 +443,16 @@ def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 4
     """Grasps per second of :func:`epsilon_batch` and of :func:`ferrari_canny` (ε₁), one run.
 
     All on the same random grasps (:func:`random_systems`): the batched path on ``n_grasps``
-    of them at once (exact ε, and ``positive_part=True``), the reference one grasp at a time on
+    of them at once (exact ε, ``positive_part=True``, and exact ε on the force-closure ones
+    alone, where the kernel answers every grasp), the reference one grasp at a time on
     the first ``n_reference``; the best of ``repeats`` interleaved runs of each (first-call
     compilation excluded).  Also the force-closure margin: :func:`force_closure_batch` (exact,
     and ``positive_part``) against the reference LP (:func:`force_closure`, one grasp at a time).
 
     Returns:
         ``{"batched_grasps_per_s", "batched_positive_part_grasps_per_s",
-        "reference_grasps_per_s", "force_closure_grasps_per_s",
+        "batched_force_closure_only_grasps_per_s", "reference_grasps_per_s",
+        "force_closure_grasps_per_s",
         "force_closure_batch_grasps_per_s", "force_closure_batch_positive_part_grasps_per_s",
         "fraction_by_reference",
         "fraction_force_closure", "max_abs_difference"}`` (the difference of the batched ε from
@@ -462,10 +464,15 @@ def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 4
     items = [system.item((i,)) for i in range(min(n_reference, n_grasps))]
     epsilon_batch(items[0], n_edges=n_edges)  # compile / load the kernel
     force_closure_batch(items[0], n_edges=n_edges)
-    t_b = t_p = t_r = t_f = t_fb = t_fp = math.inf
+    t_b = t_p = t_r = t_f = t_fb = t_fp = t_c = math.inf
     ref = np.zeros(len(items))
     res = epsilon_batch(system, n_edges=n_edges)
+    keep = res.epsilon > 0
+    closed = ContactSystem(system.frames[keep], system.friction, system.length[keep])
     for _ in range(repeats):
+        t0 = time.perf_counter()
+        epsilon_batch(closed, n_edges=n_edges)
+        t_c = min(t_c, time.perf_counter() - t0)
         t0 = time.perf_counter()
         res = epsilon_batch(system, n_edges=n_edges)
         t_b = min(t_b, time.perf_counter() - t0)
@@ -488,6 +495,7 @@ def benchmark(n_contacts: int = 4, *, n_grasps: int = 2000, n_reference: int = 4
         t_f = min(t_f, time.perf_counter() - t0)
     return {"batched_grasps_per_s": n_grasps / t_b,
             "batched_positive_part_grasps_per_s": n_grasps / t_p,
+            "batched_force_closure_only_grasps_per_s": int(np.sum(keep)) / t_c,
             "reference_grasps_per_s": len(items) / t_r,
             "force_closure_grasps_per_s": len(items) / t_f,
             "force_closure_batch_grasps_per_s": n_grasps / t_fb,
