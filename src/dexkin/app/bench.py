@@ -57,6 +57,7 @@ from dexkin.app.baselines import (
 )
 from dexkin.app.bench_rows import Section  # re-exported
 from dexkin.app.bench_simulate import SIMULATE_SECTION
+from dexkin.app.bench_stability import STABILITY_SECTION
 from dexkin.app.numpy_baselines import PaperGrasp
 from dexkin.fast.compiled import CompiledGrasp
 from dexkin.fast.pipeline import FastPipeline
@@ -409,7 +410,7 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
 
 #: The other rows of ``dexkin bench`` (simulation per step, stability per grasp, planning…):
 #: one :class:`Section` each, measured in the same run after the hands, in this order.
-SECTIONS: tuple[Section, ...] = (SIMULATE_SECTION,)
+SECTIONS: tuple[Section, ...] = (SIMULATE_SECTION, STABILITY_SECTION)
 
 
 def run_benchmark(*, quick: bool = False, sizes: tuple[int, ...] = (1, 100, 10_000),
