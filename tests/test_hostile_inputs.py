@@ -769,6 +769,20 @@ def _stability_cases() -> list[Case]:
             p, N, hard)), P),
         C("stability.ferrari_canny", sb.ferrari_canny, system, n_edges=8, norm="l1",
           mutate=("n_edges", "norm"), unbatched=("n_edges",)),
+        C("stability.epsilon_batch", lambda p: sb.epsilon_batch(
+            sb.ContactSystem.from_points(p, N, hard)).epsilon, np.stack([P, 1.1 * P])),
+        C("stability.BatchedEpsilon", lambda p: sb.epsilon_batch(
+            sb.ContactSystem.from_points(p, N, hard), positive_part=True).by_reference,
+          np.stack([P, P])),
+        C("stability.force_closure_batch", lambda p: sb.force_closure_batch(
+            sb.ContactSystem.from_points(p, N, hard)).margin, np.stack([P, 0.9 * P])),
+        C("stability.BatchedClosure", lambda p: sb.force_closure_batch(
+            sb.ContactSystem.from_points(p, N, hard), positive_part=True).force_closure,
+          np.stack([P])),
+        C("stability.stability_batch", lambda p: sb.stability_batch(
+            sb.ContactSystem.from_points(p, N, hard)).epsilon_l1, np.stack([P, P])),
+        C("stability.BatchedStability", lambda p: sb.stability_batch(
+            sb.ContactSystem.from_points(p, N, soft), linf=True).sigma_min, np.stack([P])),
         C("stability.WrenchHull", lambda p: sb.ferrari_canny(
             sb.ContactSystem.from_points(p, N, hard)).epsilon, P),
         C("stability.grasp_map_measures", sb.grasp_map_measures, kin, Friction(0.5, 0.05),

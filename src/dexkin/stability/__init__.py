@@ -6,6 +6,9 @@
 * :mod:`~dexkin.stability.closure` — force closure (LP with a margin, exact tests), form closure;
 * :mod:`~dexkin.stability.quality` — Ferrari–Canny ε, wrench-space volume, singular-value
   measures, the force-closure margin;
+* :mod:`~dexkin.stability.batched` — ε, force closure and the σ-measures of many grasps at
+  once (:func:`epsilon_batch`, :func:`force_closure_batch`, :func:`stability_batch`), equal to
+  the per-grasp functions;
 * :mod:`~dexkin.stability.gradient` — quality as a function of the contacts' surface coordinates,
   its gradient, and gradient ascent on the surface.
 
@@ -14,6 +17,14 @@ aliases: :data:`ConeKind` (``cone=``), :data:`QualityMeasure`, :data:`HullNorm`,
 :data:`GradientMethod`, :data:`FrictionKind` and :data:`ClosureMethod`.
 """
 
+from dexkin.stability.batched import (
+    BatchedClosure,
+    BatchedEpsilon,
+    BatchedStability,
+    epsilon_batch,
+    force_closure_batch,
+    stability_batch,
+)
 from dexkin.stability.closure import (
     CONE_METHODS,
     ChordTest,
@@ -76,6 +87,9 @@ __all__ = [
     "SMOOTH_MEASURES",
     "WRENCH_COMPONENTS",
     "AscentPath",
+    "BatchedClosure",
+    "BatchedEpsilon",
+    "BatchedStability",
     "ChordTest",
     "ClosureMethod",
     "ConeKind",
@@ -92,8 +106,10 @@ __all__ = [
     "ascend",
     "cone_distance",
     "cone_edges",
+    "epsilon_batch",
     "ferrari_canny",
     "force_closure",
+    "force_closure_batch",
     "form_closure",
     "frames_from_normals",
     "friction_models",
@@ -104,5 +120,6 @@ __all__ = [
     "quality_gradient",
     "quality_of_alpha",
     "scaled_grasp_map_derivative",
+    "stability_batch",
     "two_contact_force_closure",
 ]
