@@ -108,3 +108,34 @@ def test_chain_closure_in_brackets_matches_a_converged_inverse_kinematics(monkey
     for f, s, tol in zip(fast, slow, (1e-6, 1e-3), strict=True):
         assert np.linalg.norm(f) > 1e-3
         assert np.linalg.norm(f - s) <= tol * np.linalg.norm(s)
+
+
+def test_memoized_brackets_equal_fresh_central_differences() -> None:
+    """The field evaluator's memos (input fields, moves, brackets keyed by a state's bytes)
+    return exactly what a fresh evaluation gives: a depth-2 and a depth-3 bracket recomputed
+    by hand from :func:`input_fields` and un-memoized moves, bit for bit."""
+    from dexkin.analysis.controllability import _Field
+
+    g, st = three_joint_hand()
+    h = 1e-4
+    f = _Field(g, "eq25", h)
+    fresh = _Field(g, "eq25", h)
+
+    def field(spec, s):
+        if isinstance(spec, int):
+            return input_fields(g, s, "eq25")[:, spec]
+        a, b = spec
+        Fa, Fb = field(a, s), field(b, s)
+
+        def along(sp, d):
+            return (field(sp, fresh._move(s, h * d)) - field(sp, fresh._move(s, -h * d))) / (2 * h)
+        out = along(b, Fa) - along(a, Fb)
+        out[:6] += se3.ad(Fa[:6]) @ Fb[:6]
+        return out
+
+    for spec in ((0, 1), (1, (0, 1)), (0, 1)):  # the repeat is served by the memo
+        got = f.value(spec, st)
+        assert np.array_equal(got, field(spec, st))
+    assert f._brackets and f._moves and f._inputs
+    got[:] = np.nan  # a caller's edit does not reach the memo
+    assert np.array_equal(f.value((0, 1), st), field((0, 1), st))

@@ -114,6 +114,13 @@ def _close_chain(chain: SerialChain, target: F, link: int | None, theta0: F) -> 
     return th
 
 
+def _state_key(state: GraspState) -> bytes:
+    """The exact bytes of an unbatched state (object pose, configurations, η)."""
+    parts = [state.object_pose, state.eta,
+             *(c for c in state.finger_configs if c is not None)]
+    return b"|".join(np.ascontiguousarray(p, dtype=np.float64).tobytes() for p in parts)
+
+
 #: A field: an input column index, or a pair (a, b) meaning the bracket [a, b].
 Spec = int | tuple["Spec", "Spec"]
 
@@ -125,9 +132,31 @@ class _Field:
         self.grasp = grasp
         self.system = system
         self.h = h
+        # Memos keyed by the exact bytes of the states (and moves): the brackets evaluate the
+        # input fields at the same few states many times (the base state, and the base moved
+        # along each generator ±h for every partner), and both functions are deterministic,
+        # so the memo returns the very numbers a fresh evaluation would.
+        self._inputs: dict[bytes, F] = {}
+        self._moves: dict[tuple[bytes, bytes], GraspState] = {}
+        self._brackets: dict[tuple[Spec, bytes], F] = {}
+
+    def inputs(self, state: GraspState) -> F:
+        """:func:`input_fields` at ``state`` (memoized)."""
+        key = _state_key(state)
+        out = self._inputs.get(key)
+        if out is None:
+            out = self._inputs[key] = input_fields(self.grasp, state, self.system)
+        return out
 
     def move(self, state: GraspState, d: F) -> GraspState:
-        """(g_po exp(d_o), η + d_η) with the fingers closed again (closure / IK)."""
+        """(g_po exp(d_o), η + d_η) with the fingers closed again (closure / IK), memoized."""
+        key = (_state_key(state), np.ascontiguousarray(d, dtype=np.float64).tobytes())
+        out = self._moves.get(key)
+        if out is None:
+            out = self._moves[key] = self._move(state, d)
+        return out
+
+    def _move(self, state: GraspState, d: F) -> GraspState:
         g = self.grasp
         g_po = state.object_pose @ se3.exp(d[:6])
         eta = state.eta + d[6:].reshape(g.m, 5)
@@ -152,7 +181,14 @@ class _Field:
     def value(self, spec: Spec, state: GraspState) -> F:
         """Field ``spec`` at state: an input column ``j``, or the bracket ``(a, b)``."""
         if isinstance(spec, int):
-            return input_fields(self.grasp, state, self.system)[:, spec]
+            return self.inputs(state)[:, spec].copy()
+        key = (spec, _state_key(state))
+        hit = self._brackets.get(key)
+        if hit is None:
+            hit = self._brackets[key] = self._bracket(spec, state)
+        return hit.copy()
+
+    def _bracket(self, spec: tuple[Spec, Spec], state: GraspState) -> F:
         a, b = spec
         Fa = self.value(a, state)
         Fb = self.value(b, state)
