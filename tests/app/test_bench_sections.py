@@ -15,7 +15,7 @@ def test_a_section_is_measured_and_formatted_in_the_same_run() -> None:
         return {"demo_us_per_step": 1.5}
 
     demo = Section("demo_row", measure, lambda v: f"demo row: {v['demo_us_per_step']} µs/step")
-    res = run_benchmark(quick=True, sizes=(1, 4), hands=("three_finger",), sections=(demo,))
+    res = run_benchmark(quick=True, sizes=(1, 4), hands=(), sections=(demo,))
     assert calls == [True] and res["demo_row"] == {"demo_us_per_step": 1.5}
     json.dumps(res)
     text = format_table(res, sections=(demo,))

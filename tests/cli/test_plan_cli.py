@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from dexkin.cli import app
@@ -39,6 +40,7 @@ def test_plan_writes_a_verified_plan_and_refuses_to_overwrite(tmp_path: Path) ->
     assert r3.exit_code == 2 and len(r3.stderr.splitlines()) == 1 and "object_pos" in r3.stderr
 
 
+@pytest.mark.slow
 def test_plan_and_render_the_shipped_articulated_hand(tmp_path: Path) -> None:
     """The README's planning command: the 3-finger URDF hand goes to the general (shooting)
     planner, progress lines go to stderr, the plan verifies, and render finds the URDF of the

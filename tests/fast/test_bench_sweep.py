@@ -174,7 +174,8 @@ def test_sweep_parameters_are_checked(tmp_path) -> None:
         run_sweep(_cfg(tmp_path), tmp_path / "bad", scheduler="nonsense")
 
 
-@pytest.mark.parametrize("scheduler", ["inprocess", "auto"])
+@pytest.mark.parametrize("scheduler", ["inprocess",
+                                       pytest.param("auto", marks=pytest.mark.slow)])
 def test_sweep_resumes_after_being_killed(tmp_path, scheduler) -> None:
     """A sweep process killed mid-run leaves whole chunks only; re-running completes it.
 

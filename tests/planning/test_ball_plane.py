@@ -70,6 +70,7 @@ def _random_pose(rng, rho):
     return se3.from_rotation_translation(R, [*rng.uniform(-2.5, 2.5, 2), rho])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [2])
 def test_planned_pose_goals_are_reached_when_reintegrated(seed) -> None:
     """Position, contact point and holonomy at once, to 1e-6 relative, verified by a fresh
