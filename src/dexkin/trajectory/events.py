@@ -175,11 +175,23 @@ def _check_switch(old: Grasp, new: Grasp, y: GraspState, k: int, eta: F, eta_k: 
 _NOT_CLOSED = float(np.finfo(np.float64).tiny)
 
 
-def force_closure_value(grasp: Grasp, state: GraspState) -> tuple[float, str]:
-    """The ``force_closure_lost`` event: the margin (negative when not force closure)."""
-    from dexkin.stability import force_closure  # lazy: a later stage of the pipeline
+def force_closure_value(grasp: Grasp, state: GraspState,
+                        kin: BatchedKinematics | None = None) -> tuple[float, str]:
+    """The ``force_closure_lost`` event: the margin (negative when not force closure).
 
-    res = force_closure(grasp.kinematics(state))
+    ``kin``: the batched kinematics at ``state`` when the caller has it (the contact frames
+    ``g_{l o}⁻¹ g_{l c}`` of :meth:`~dexkin.stability.ContactSystem.from_kinematics`, from the
+    same arrays; otherwise ``grasp.kinematics(state)`` is evaluated).
+    """
+    # lazy: a later stage of the pipeline
+    from dexkin.lie import se3
+    from dexkin.stability import ContactSystem, force_closure, friction_models
+
+    if kin is None:
+        res = force_closure(grasp.kinematics(state))
+    else:
+        frames = se3.inverse(kin.g_link_obj) @ kin.g_link_contact
+        res = force_closure(ContactSystem.from_frames(frames, friction_models(grasp.contacts)))
     margin = float(res.margin)
     if res.force_closure:
         return margin, f"force closure (margin {margin:.3g})"

@@ -30,6 +30,7 @@ from typing import Any, Literal, get_args
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._numerics import CHART_SINGULAR_MARGIN
 from dexkin._validation import as_float_array
 from dexkin.analysis import core
 from dexkin.analysis.batched_solves import (
@@ -79,10 +80,19 @@ class System:
         check: validate states and inputs as the public fronts do (their messages; a state off
             its charts raises ChartDomainError); False: the caller vouches for them.
         route: ``"reference"`` or ``"lean"`` (module docstring).
+        own_states: (with ``check``) the states evaluated are the integrator's own (stages,
+            corrections, chart switches of a validated start; :meth:`kinematics` with
+            ``checked=True`` for any other): a state whose coordinates are finite and inside
+            its charts' domains is evaluated by the lean path (the same formulas, so the same
+            numbers) and kept when its chart points are clearly regular (``‖c_u‖`` and
+            ``‖c_u‖ M₂₂ ≈ ‖c_u × c_v‖`` at least twice the singular margin); any other state
+            goes through the checked path, which raises the reference's error or gives the
+            same numbers.  Only the configuration checks of free fingertips (rigid poses,
+            which the integrator makes by ``g · exp(ξ)``) and of chain shapes are skipped.
     """
 
     def __init__(self, grasp: Grasp, mode: SimulationMode, u: InputFn, *, check: bool = True,
-                 route: Route = "reference") -> None:
+                 route: Route = "reference", own_states: bool = False) -> None:
         if mode not in MODES:
             raise ArgumentError(f"unknown simulation mode {mode!r}; modes: {', '.join(MODES)}")
         if route not in get_args(Route):
@@ -91,6 +101,7 @@ class System:
         self.u = u
         self.check = check
         self.route: Route = route
+        self.own_states = bool(own_states) and check
         self.grasp = grasp
 
     @property
@@ -110,20 +121,53 @@ class System:
                 self.lie_cols[s] = True
         self._blocks = (Blocks.from_columns(lay.finger_columns, lay.n)
                         if lay.block_diagonal and self.route == "lean" else None)
+        if self.own_states:
+            self._limits = _chart_limits(lay)
 
     # ------------------------------------------------------------------ evaluation
-    def kinematics(self, state: GraspState) -> BatchedKinematics:
-        """The batched kinematics at ``state`` (kept for the last few states)."""
+    def kinematics(self, state: GraspState, *, checked: bool = False) -> BatchedKinematics:
+        """The batched kinematics at ``state`` (kept for the last few states).
+
+        ``checked``: validate ``state`` fully even with ``own_states`` (a state from outside).
+        """
         hit = self._kin.get(id(state))
         if hit is not None and hit[0] is state:
             return hit[1]
-        core_ = self._evaluate(state)
+        core_ = (batched.evaluate(self.layout, state.finger_configs, state.object_pose,
+                                  state.eta, check=True) if checked else self._evaluate(state))
         _remember(self._kin, id(state), (state, core_))
         return core_
 
     def _evaluate(self, state: GraspState) -> BatchedKinematics:
+        if self.own_states:
+            lean = self._own(state)
+            if lean is not None:
+                return lean
         return batched.evaluate(self.layout, state.finger_configs, state.object_pose, state.eta,
                                 check=self.check)
+
+    def _own(self, state: GraspState) -> BatchedKinematics | None:
+        """The lean evaluation of an integrator's state, None where it must be checked."""
+        lim = self._limits
+        pos = self.layout.surface_contacts
+        if lim is not None:
+            e = state.eta[..., pos, :4]
+            if not (np.all(e >= lim[0]) and np.all(e <= lim[1])):  # NaN: not inside either
+                return None
+        if not (np.all(np.isfinite(state.object_pose))
+                and all(np.all(np.isfinite(c)) for c in state.finger_configs)):
+            return None
+        kin = batched.evaluate(self.layout, state.finger_configs, state.object_pose, state.eta,
+                               check=False)
+        cg = kin.geometry
+        if lim is not None and cg is not None:
+            for geo, t1, t2 in ((cg.obj, lim[2][:, 0], lim[3][:, 0]),
+                                (cg.fin, lim[2][:, 1], lim[3][:, 1])):
+                M = geo.metric
+                nu = M[..., 0, 0]
+                if not (np.all(nu >= t1) and np.all(nu * np.abs(M[..., 1, 1]) >= t2)):
+                    return None
+        return kin
 
     def velocity(self, t: float, state: GraspState) -> tuple[F, F, dict[str, Any]]:
         """(θ̇ ``(..., n)``, Ṽ_oc ``(..., 6 + CDOF)``, info); info holds feasibility arrays."""
@@ -238,6 +282,34 @@ class System:
                         for i, (f, s) in enumerate(zip(lay.fingers, _finger_slices(lay),
                                                        strict=True)))
         return GraspState(state.object_pose @ se3.exp(u_obj), configs, state.eta + d_eta)
+
+
+def _chart_limits(lay: Any) -> tuple[F, F, F, F] | None:
+    """The limits :meth:`System._own` tests, per surface contact (None without any).
+
+    The domains' bounds ``(m_s, 4)`` low and high (α_o, α_f; the margin of singular charts,
+    ±inf on periodic coordinates — the exact test of :meth:`~dexkin.surfaces.Domain.violation`),
+    and twice the singular thresholds of :func:`~dexkin.surfaces.geometry.regular_geometry`
+    ``(m_s, 2)`` for ‖c_u‖ and ‖c_u × c_v‖ (object, finger).
+    """
+    pos = lay.surface_contacts
+    if not pos.size:
+        return None
+    lo, hi = np.full((pos.size, 4), -np.inf), np.full((pos.size, 4), np.inf)
+    t1, t2 = np.zeros((pos.size, 2)), np.zeros((pos.size, 2))
+    for j, k in enumerate(pos):
+        pair = lay.pairs[k]
+        for side, surf in enumerate((pair.object_surface, pair.finger_surface)):
+            dom = surf.domain
+            mg = dom.margin if dom.singular else 0.0
+            for c, b, per in ((0, dom.u_bounds, dom.u_periodic),
+                              (1, dom.v_bounds, dom.v_periodic)):
+                if not per:
+                    lo[j, 2 * side + c], hi[j, 2 * side + c] = b[0] + mg, b[1] - mg
+            scale = float(surf.length_scale)
+            t1[j, side] = 2.0 * CHART_SINGULAR_MARGIN * scale
+            t2[j, side] = 2.0 * CHART_SINGULAR_MARGIN * scale**2
+    return lo, hi, t1, t2
 
 
 def _finger_slices(lay: Any) -> tuple[slice, ...]:

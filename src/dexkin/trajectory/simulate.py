@@ -193,7 +193,9 @@ def simulate(grasp: Grasp, state: GraspState, mode: SimulationMode,
                           f"{opts.record_every}")
     if state.batch_shape:
         raise ShapeError(f"simulate integrates one state; got batch shape {state.batch_shape}")
-    sys = System(grasp, mode, _make_input(inputs))
+    # The start is validated in full; every later state is the integrator's own (System's
+    # own_states: the lean evaluation where it is clearly valid, the same numbers).
+    sys = System(grasp, mode, _make_input(inputs), own_states=True)
     atlases = [(_atlas(sys.grasp.pair(k).object_surface), _atlas(sys.grasp.pair(k).finger_surface))
                if c.has_surface else ([], []) for k, c in enumerate(grasp.contacts)]
     charts = np.zeros((grasp.m, 2), dtype=np.int64)
@@ -228,11 +230,12 @@ def simulate(grasp: Grasp, state: GraspState, mode: SimulationMode,
         vals = event_values(sys, st, opts, info)
         vals["singular"] = singular_event(sys.grasp, sys.kinematics(st), opts.singular_tol)
         if opts.check_force_closure:
-            vals["force_closure_lost"] = force_closure_value(sys.grasp, st)
+            vals["force_closure_lost"] = force_closure_value(sys.grasp, st, sys.kinematics(st))
         return vals
 
     t = 0.0
     y = state
+    sys.kinematics(state, checked=True)
     r0 = residual(state)
     record(t, y, r0)
     h = duration / opts.steps
