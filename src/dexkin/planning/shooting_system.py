@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from dexkin._numerics import RANK_RTOL
 from dexkin.fast.compiled import CompiledGrasp, UnsupportedGraspError
+from dexkin.grasp import batched
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 from dexkin.planning.goal import PlanningError
@@ -88,12 +89,20 @@ class ShootingSystem:
             if f.num_joints:
                 lim[grasp.columns(f.name)] = f.joint_limits
         self.limits = lim
+        self._slices = tuple(grasp.columns(f.name) for f in grasp.fingers)
+
+    def _configs(self, th: F) -> tuple[F, ...]:
+        """Per finger, its joint values ``(B, dof)`` (views of ``th (B, n)``)."""
+        return tuple(th[:, s] for s in self._slices)
 
     # ------------------------------------------------------------------ dynamics
     def velocity(self, th: F, g: F, eta: F, u: F) -> tuple[F, F, F]:
         """``(θ̇ (B, n), V^b_po (B, 6), η̇ (B, m, 5))`` for desired joint velocities ``u``."""
-        kin = self.cg.evaluate(th, g, eta, check=False)
-        A, Bf = kin.J_oc, kin.J_f
+        # The lean batched kinematics of CompiledGrasp.evaluate(check=False), without the
+        # matrices this system does not use (G, J_h): J_oc, J_f and J_gc, the same arrays.
+        with batched.trusted():
+            kin = batched.evaluate(self.cg.layout, self._configs(th), g, eta, check=False)
+            A, Bf, J_gc = kin.J_oc, kin.J_f, kin.J_gc
         U, s, Vt = np.linalg.svd(A, full_matrices=False)
         keep = s > (RANK_RTOL * np.maximum(s[:, :1], 1.0))
         Uk = U * keep[:, None, :]
@@ -108,7 +117,7 @@ class ShootingSystem:
         eta_dot = np.zeros(eta.shape)
         for k, sl in enumerate(self._cols):
             if sl.stop > sl.start:
-                eta_dot[:, k] = np.einsum("bij,bj->bi", kin.J_gc[k], Vtil[:, sl])
+                eta_dot[:, k] = np.einsum("bij,bj->bi", J_gc[k], Vtil[:, sl])
         return thd, Vtil[:, :6], eta_dot
 
     def rollout(self, th0: F, g0: F, eta0: F, W: F, steps: int) -> Roll:
