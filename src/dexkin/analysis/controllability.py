@@ -163,12 +163,14 @@ class _Field:
         configs = []
         for i, fin in enumerate(g.fingers):
             ks = [k for k, c in enumerate(g.contacts) if c.finger == fin.name and c.has_surface]
-            if not ks:
+            chain = fin.serial_chain
+            if not ks or (chain is not None and not fin.config_is_pose and fin.dof == 0):
+                # Nothing to close (a fixed body, e.g. a table: Gauss–Newton on no joints
+                # leaves its empty configuration as it is).
                 configs.append(state.finger_configs[i])
                 continue
             k = ks[0]
             target = g_po @ se3.inverse(g._surface_g_lo(k, eta[k]))
-            chain = fin.serial_chain
             if fin.config_is_pose:  # the configuration is the pose itself
                 configs.append(fin.config_for_link_pose(target, g.contacts[k].link))
             elif chain is not None:
