@@ -10,7 +10,9 @@ position relative to L, orientation in rad, contact points as arc length relativ
 largest over the contacts with a goal, α_o and α_f), the smallest force-closure margin along the
 verification runs (systems with friction), planning time (the planner, including its
 reachability test and — with friction — its own simulation that watches force closure) and
-verification time (medians and worst).
+verification time (medians and worst; wall clock and CPU time, which depends less on the
+machine's load), and the object's path length over its net motion along the verification run
+(rotation and translation, :class:`~dexkin.planning.verify.ObjectPath`).
 
 **Adding a system** (e.g. an articulated 3-finger hand): write a function that returns a
 :class:`System` — the grasp, a start state and ``goal(rng) -> Goal`` drawing one random
@@ -181,18 +183,29 @@ def run(name: str, n: int, seed: int) -> dict[str, str]:
     marg: list[float] = []
     t_plan: list[float] = []
     t_ver: list[float] = []
+    c_plan: list[float] = []
+    c_ver: list[float] = []
+    rot_ratio: list[float] = []
+    tra_ratio: list[float] = []
     for i in range(n):
         goal = sysm.goal(rng)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             p = plan(g, st, goal, simulate=False)
         except Exception as exc:  # a failure is counted, reported and the benchmark goes on
             print(f"  {name} goal {i}: planning failed: {exc}", file=sys.stderr)
             continue
         t_plan.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        c_plan.append(time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
         v = verify_plan(g, st, p)
         t_ver.append(time.perf_counter() - t0)
+        c_ver.append(time.process_time() - c0)
+        rr, tr = v.object_path.ratios()
+        if rr is not None:
+            rot_ratio.append(rr)
+        if tr is not None:
+            tra_ratio.append(tr)
         ok += v.success
         if not v.success:
             print(f"  {name} goal {i}: verification failed: {v.reason}", file=sys.stderr)
@@ -210,7 +223,9 @@ def run(name: str, n: int, seed: int) -> dict[str, str]:
         return f"{np.median(x):{fmt}} / {np.max(x):{fmt}}" if x else "-"
     return {"system": name, "success": f"{ok}/{n}", "position": stat(pos), "angle": stat(ang),
             "contact": stat(con), "min margin": f"{min(marg):.3g}" if marg else "-",
-            "plan s": stat(t_plan, ".3g"), "verify s": stat(t_ver, ".3g")}
+            "path/net rot": stat(rot_ratio, ".3g"), "path/net transl": stat(tra_ratio, ".3g"),
+            "plan s": stat(t_plan, ".3g"), "plan cpu s": stat(c_plan, ".3g"),
+            "verify s": stat(t_ver, ".3g"), "verify cpu s": stat(c_ver, ".3g")}
 
 
 def _run(args: tuple[str, int, int]) -> dict[str, str]:
@@ -239,9 +254,11 @@ def main(argv: list[str] | None = None) -> None:
     print("-|-".join("-" * w for w in widths))
     for r in rows:
         print(" | ".join(str(r[k]).ljust(w) for k, w in zip(keys, widths, strict=True)))
-    print(f"{n} goals per system, seed {a.seed}; errors, plan and verify times: median / worst; "
-          "position and contact relative to L, angle in rad; min margin: smallest force-closure "
-          "margin along the verification runs")
+    print(f"{n} goals per system, seed {a.seed}; errors, path ratios, plan and verify times: "
+          "median / worst; position and contact relative to L, angle in rad; min margin: "
+          "smallest force-closure margin along the verification runs; path/net: the object's "
+          "path length over its net motion in the verification run (rotation, translation); "
+          "times wall clock (s) and CPU time of this process (cpu s)")
     for s in a.systems:
         print(f"  {s}: {SYSTEMS[s]().about}")
 
