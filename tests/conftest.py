@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +23,28 @@ from dexkin.surfaces import (
 # otherwise appear in the stderr of whichever test first compiles the kernel, here and in the
 # subprocesses tests start.
 os.environ["DEXKIN_COMPILE_NOTICE"] = "0"
+
+#: Test files that run the compiled (Numba) kernels.  Under ``pytest -n N --dist loadgroup``
+#: (the README's command) one worker runs them all, so the kernels compile once (~100 s of CPU
+#: on a cold cache) instead of once in every worker at the same time.
+NUMBA_TEST_FILES = frozenset({
+    "tests/app/test_bench_sections.py", "tests/app/test_bench_simulate.py",
+    "tests/app/test_bench_stability.py", "tests/app/test_numpy_baselines.py",
+    "tests/cli/test_bench_sweep_cli.py", "tests/cli/test_finger_order_cli.py",
+    "tests/cli/test_trust_cli.py", "tests/fast/kernels/test_charts.py",
+    "tests/fast/kernels/test_layout.py", "tests/fast/kernels/test_linalg.py",
+    "tests/fast/test_bench_sweep.py", "tests/fast/test_fast_pipeline.py",
+    "tests/fast/test_first_use.py", "tests/fast/test_sweep_trust.py",
+    "tests/stability/test_batched.py", "tests/test_hostile_inputs.py",
+})
+_ROOT = Path(__file__).resolve().parents[1]
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        rel = Path(str(item.fspath)).resolve().relative_to(_ROOT).as_posix()
+        if rel in NUMBA_TEST_FILES:
+            item.add_marker(pytest.mark.xdist_group("numba"))
 
 
 def sheared_cap() -> ParametricSurface:
