@@ -180,6 +180,7 @@ class FastPipeline:
         from dexkin.fast.kernels.driver import pipeline_batch_flat
 
         self._kernel: Any = pipeline_batch_flat
+        self._first_call = True
 
     def __call__(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike,
                  V_tilde: ArrayLike, theta_dot: ArrayLike, *, tol: float | None = None,
@@ -264,8 +265,10 @@ class FastPipeline:
                            _kernel_array(Vt), _kernel_array(td))
         settings = KernelSettings(-1.0 if tol is None else float(tol), RANK_RTOL,
                                   FEASIBILITY_RTOL, int(stage))
-        if not self._kernel.signatures:  # the first call in this process
-            announce_first_compile(self._kernel)
+        if self._first_call:  # (reading the dispatcher's signatures costs ~30 µs: once)
+            self._first_call = False
+            if not self._kernel.signatures:  # nothing compiled or loaded in this process
+                announce_first_compile(self._kernel)
         self._kernel(*self._layout, *inp, *settings, *out)  # type: ignore[misc]
         if finite:
             _check_finite(out, Vt, td)
