@@ -66,3 +66,34 @@ def test_the_shipped_goals_and_start_states_are_within_reach(scenario: str, goal
     b = _built(scenario)
     assert workspace_conflict(b.grasp, load_goal(EXAMPLES / "goals" / f"{goal}.yaml").build()) == ""
     assert workspace_conflict(b.grasp, Goal(object_pose=b.state.object_pose)) == ""
+
+
+def test_unlimited_joints_revolute_bounded_prismatic_not_judged() -> None:
+    """Continuous revolute joints need no limits for the bound; an unlimited slide has none."""
+    import warnings
+
+    from dexkin.fingers import Joint, SerialChain
+    from dexkin.grasp import Grasp, SurfaceContact
+    from dexkin.surfaces import Sphere
+
+    tip = se3.from_rotation_translation(np.eye(3), [0, 0, 0.3])
+    arm = SerialChain([Joint("revolute", [0, 0, 1], [0, 0, 0]),
+                       Joint("revolute", [0, 1, 0], [0, 0, 0.1])], tip=tip, name="arm")
+    slide = SerialChain([Joint("revolute", [0, 0, 1], [0, 0, 0]), Joint("prismatic", [0, 0, 1])],
+                        tip=tip, name="slide")
+    contacts = [SurfaceContact("arm", "rolling", surface=Sphere(0.02)),
+                SurfaceContact("slide", "rolling", surface=Sphere(0.02))]
+    grasp = Grasp([arm, slide], contacts, object_surface=Sphere(0.05))
+    assert np.all(np.isinf(arm.joint_limits))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no 0·inf on the way
+        reach = contact_reach(grasp, 0)
+        assert contact_reach(grasp, 1) is None
+    # a_1 = origin; D = |a_2 − a_1| + |tip − a_2| + ρ_f = 0.1 + 0.2 + 0.02 (closed form)
+    assert reach is not None
+    np.testing.assert_allclose(reach.anchor_palm, 0.0, atol=1e-15)
+    assert np.isclose(reach.radius, 0.32)
+    far = Goal(object_pose=se3.from_rotation_translation(np.eye(3), [0, 0, 0.38]))
+    near = Goal(object_pose=se3.from_rotation_translation(np.eye(3), [0, 0, 0.36]))
+    assert "out of reach of finger 'arm'" in workspace_conflict(grasp, far)
+    assert workspace_conflict(grasp, near) == ""

@@ -63,16 +63,16 @@ def contact_reach(grasp: Grasp, k: int) -> FingerReach | None:
     g_surface = chain.g0 @ c.surface_pose  # the finger surface's frame at q = 0 (base frame)
     anchor = g_surface[:3, 3]
     D = float(rho_f)
-    limits = np.asarray(fin.joint_limits, dtype=np.float64)
-    travel = np.abs(chain.coupling) @ np.max(np.abs(limits), axis=-1)  # |q_j| bound
+    reach_theta = np.max(np.abs(np.asarray(fin.joint_limits, dtype=np.float64)), axis=-1)
     for j in range(chain.screws.shape[0] - 1, -1, -1):
         v, w = chain.screws[j, :3], chain.screws[j, 3:]
         nw = float(np.linalg.norm(w))
         if nw < PRISMATIC_OMEGA:
-            d = float(np.linalg.norm(v)) * float(travel[j])
-            if not np.isfinite(d):
-                return None
-            D += d
+            used = chain.coupling[j] != 0  # the inputs this joint's value q_j moves with
+            if not np.all(np.isfinite(reach_theta[used])):
+                return None  # an unlimited prismatic joint: no bound
+            D += float(np.linalg.norm(v)) * float(np.abs(chain.coupling[j, used])
+                                                  @ reach_theta[used])
         else:
             a = np.cross(w, v) / nw**2  # the point of the axis nearest the base origin
             D += float(np.linalg.norm(anchor - a))
