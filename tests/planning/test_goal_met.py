@@ -55,3 +55,11 @@ def test_a_goal_just_beyond_the_tolerance_is_not_met(cylinder_hand) -> None:
     assert goal_met(grasp, state, Goal(object_pose=near, tolerance=tol))
     assert not goal_met(grasp, state, Goal(object_pose=far, tolerance=tol))
     assert not goal_met(grasp, state, Goal(object_pose=turned, tolerance=tol))
+
+
+def test_a_grasp_with_point_contacts_gets_the_usual_refusal() -> None:
+    from dexkin.planning import PlanningError
+
+    b = build_scenario(load_scenario(EXAMPLES / "classic_point_contacts.yaml"))
+    with pytest.raises(PlanningError, match="no planner for this grasp"):
+        plan(b.grasp, b.state, Goal(object_pose=b.state.object_pose), check_reachability=False)

@@ -126,7 +126,9 @@ def plan(grasp: Grasp, state: GraspState, goal: Goal, *, planner: str = "auto",
     if planner not in PLANNERS:
         raise PlanningError(f"unknown planner {planner!r}; expected one of {', '.join(PLANNERS)}")
     goal.check_for(grasp.m)
-    if goal_met(grasp, state, goal):
+    # (The stay plan integrates Ṽ_oc = 0, which needs J_oc: surface contacts only; grasps with
+    # point contacts have no planner and get the usual refusals below.)
+    if not grasp.layout.point_contacts.size and goal_met(grasp, state, goal):
         if progress is not None:
             progress("planner: none needed (the start state meets the goal)")
         stay = stay_plan(grasp, goal)
