@@ -138,6 +138,24 @@ def _plane(P, verts, centre, normal, piv_tol, A, perm, x):  # type: ignore[no-un
     return b, True
 
 
+@njit(cache=True, inline="always")
+def _orthogonalize(v, rows, n):  # type: ignore[no-untyped-def]
+    """Remove from ``v`` (in place) its components along the orthonormal ``rows[:n]``.
+
+    Modified Gram–Schmidt; returns the norm of what is left.
+    """
+    for q in range(n):
+        d = 0.0
+        for c in range(_DIM):
+            d += rows[q, c] * v[c]
+        for c in range(_DIM):
+            v[c] -= d * rows[q, c]
+    n2 = 0.0
+    for c in range(_DIM):
+        n2 += v[c] * v[c]
+    return np.sqrt(n2)
+
+
 @njit(cache=True)
 def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def]
     """Seven support points spanning R⁶, written to P[0:7]; False when the set is too thin.
@@ -166,16 +184,7 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
                 d = basis[q, e]
                 for c in range(_DIM):
                     v[c] -= d * basis[q, c]
-            for q in range(nc):
-                d = 0.0
-                for c in range(_DIM):
-                    d += comp[q, c] * v[c]
-                for c in range(_DIM):
-                    v[c] -= d * comp[q, c]
-            n2 = 0.0
-            for c in range(_DIM):
-                n2 += v[c] * v[c]
-            n2 = np.sqrt(n2)
+            n2 = _orthogonalize(v, comp, nc)
             if n2 > 1e-6 and nc < _DIM - k:
                 for c in range(_DIM):
                     comp[nc, c] = v[c] / n2
@@ -199,16 +208,7 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
         for c in range(_DIM):
             P[k + 1, c] = best_p[c]
             v[c] = best_p[c] - P[0, c]
-        for q in range(k):
-            d = 0.0
-            for c in range(_DIM):
-                d += basis[q, c] * v[c]
-            for c in range(_DIM):
-                v[c] -= d * basis[q, c]
-        n2 = 0.0
-        for c in range(_DIM):
-            n2 += v[c] * v[c]
-        n2 = np.sqrt(n2)
+        n2 = _orthogonalize(v, basis, k)
         for c in range(_DIM):
             basis[k, c] = v[c] / n2
     return True
