@@ -1,0 +1,232 @@
+"""MJCF import: FK and Jacobians of imported fingers equal MuJoCo's own (mj_kinematics,
+mj_jacBody, mj_jac) on random MJCF trees with couplings, the couplings satisfy MuJoCo's
+equality constraints, and the shipped URDF hands converted to MJCF by MuJoCo give the same
+kinematics as dexkin's URDF import."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco", reason="MJCF import needs MuJoCo: pip install "
+                                               "'dexkin[mujoco]'")
+
+from dexkin.fingers import SHIPPED_HANDS, shipped_hand_path  # noqa: E402
+from dexkin.fingers.mjcf import MjcfFinger, MjcfModel, hand_from_mjcf  # noqa: E402
+from dexkin.lie import se3, so3  # noqa: E402
+
+TOL = 1e-12
+
+
+def _vec(x: np.ndarray) -> str:
+    return " ".join(repr(float(v)) for v in x)
+
+
+def random_mjcf(seed: int) -> tuple[str, list[str]]:
+    """A random MJCF finger: palm → mount → 4..6 bodies with 0..2 hinge/slide joints each
+    (random axes, anchors, refs, ranges), a joint-less pad on a middle body, a jointed side
+    branch, a joint equality (c0 + c1 x) and a fixed-tendon equality; the tip carries geoms.
+
+    Returns the text and the names of the bodies of the path below the palm.
+    """
+    rng = np.random.default_rng(seed)
+    nb = int(rng.integers(4, 7))
+    counts = rng.integers(0, 3, nb)
+    counts[0] = max(counts[0], 1)
+    while counts.sum() < 5:
+        counts[rng.integers(nb)] += 1
+    joints: list[str] = []
+
+    def pose() -> str:
+        q = rng.normal(size=4)
+        return f'pos="{_vec(rng.uniform(-0.05, 0.05, 3))}" quat="{_vec(q / np.linalg.norm(q))}"'
+
+    def joint_xml() -> str:
+        name = f"j{len(joints)}"
+        joints.append(name)
+        kind = "hinge" if rng.random() < 0.7 else "slide"
+        rng_attr = ""
+        if rng.random() < 0.7:
+            lo = float(rng.uniform(-1.5, -0.1))
+            rng_attr = f' range="{lo!r} {float(rng.uniform(0.1, 1.5))!r}"'
+        return (f'<joint name="{name}" type="{kind}" axis="{_vec(rng.normal(size=3))}" '
+                f'pos="{_vec(rng.uniform(-0.03, 0.03, 3))}" ref="{float(rng.uniform(-0.3, 0.3))!r}"'
+                f"{rng_attr}/>")
+
+    bodies = [f"b{i}" for i in range(nb - 1)] + ["tip"]
+    inner = ""
+    for i in reversed(range(nb)):
+        extra = ""
+        if i == nb // 2:
+            extra = (f'<body name="pad" {pose()}><geom type="sphere" size="0.004"/></body>'
+                     f'<body name="side" {pose()}><joint name="side_j" axis="0 1 0"/>'
+                     '<geom type="sphere" size="0.004"/></body>')
+        if i == nb - 1:
+            extra += ('<geom name="g_sphere" type="sphere" size="0.01" '
+                      f'{pose()}/><geom type="capsule" size="0.008 0.02" {pose()}/>'
+                      f'<geom type="box" size="0.01 0.015 0.02" {pose()}/>'
+                      '<geom type="sphere" size="0.02" contype="0" conaffinity="0"/>')
+        js = "".join(joint_xml() for _ in range(int(counts[i])))
+        inner = (f'<body name="{bodies[i]}" {pose()}>{js}<geom type="sphere" size="0.005"/>'
+                 f"{extra}{inner}</body>")
+    # Joint names were made tip first; renumber them base first for readability.
+    order = re.findall(r'<joint name="(j\d+)"', inner)
+    mapping = {old: f"q{k}" for k, old in enumerate(order)}
+    inner = re.sub(r'name="(j\d+)"', lambda mt: f'name="{mapping[mt.group(1)]}"', inner)
+    names = [mapping[o] for o in order]
+    # Couplings over distinct joints: a joint equality follower ← leader and a tendon on two
+    # other joints (L − L0 = c0); at least one joint stays independent.
+    pick = [names[i] for i in rng.permutation(len(names))[:4]]
+    c0, c1 = float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-1.5, 1.5))
+    a0, a1 = rng.uniform(0.5, 2.0, 2) * rng.choice([-1, 1], 2)
+    text = f"""<mujoco><compiler angle="radian"/><worldbody>
+      <body name="palm" {pose()}><geom type="box" size="0.02 0.02 0.01"/>
+      <body name="mount" {pose()}>{inner}</body></body></worldbody>
+      <tendon><fixed name="ten"><joint joint="{pick[2]}" coef="{float(a0)!r}"/>
+        <joint joint="{pick[3]}" coef="{float(a1)!r}"/></fixed></tendon>
+      <equality><joint joint1="{pick[0]}" joint2="{pick[1]}" polycoef="{c0!r} {c1!r} 0 0 0"/>
+        <tendon tendon1="ten" polycoef="{float(rng.uniform(-0.1, 0.1))!r} 1 0 0 0"/>
+      </equality></mujoco>"""
+    return text, bodies
+
+
+def mujoco_frames(model: MjcfModel, finger: MjcfFinger, theta: np.ndarray,
+                  bodies: list[str], point: np.ndarray):
+    """MuJoCo's poses (in the base body frame) and body Jacobians of the bodies, the Jacobian
+    of ``point`` (tip frame) on the tip body from mj_jac, and the equality residuals."""
+    m = model.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = m.qpos0
+    cols = []
+    for nm, v in zip(finger.moving_joint_names, finger.full_configuration(theta), strict=True):
+        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, nm)
+        d.qpos[m.jnt_qposadr[jid]] = v
+        cols.append(m.jnt_dofadr[jid])
+    mujoco.mj_fwdPosition(m, d)  # mj_kinematics, mj_comPos, tendons, constraints
+
+    def pose(bid: int) -> np.ndarray:
+        return se3.from_rotation_translation(d.xmat[bid].reshape(3, 3), d.xpos[bid])
+
+    base = model.body_id(finger.base_body)
+    g_base_inv = se3.inverse(pose(base))
+    out = []
+    for bn in bodies:
+        bid = model.body_id(bn)
+        jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        mujoco.mj_jacBody(m, d, jp, jr, bid)
+        R = d.xmat[bid].reshape(3, 3)
+        J = np.vstack([R.T @ jp[:, cols], R.T @ jr[:, cols]]) @ finger.coupling
+        out.append((g_base_inv @ pose(bid), J))
+    tip = model.body_id(finger.tip_body)
+    p_world = d.xpos[tip] + d.xmat[tip].reshape(3, 3) @ point
+    jp = np.zeros((3, m.nv))
+    mujoco.mj_jac(m, d, jp, None, p_world, tip)
+    J_point = d.xmat[tip].reshape(3, 3).T @ jp[:, cols] @ finger.coupling
+    eq = d.efc_pos[d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY].copy()
+    return out, J_point, eq
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_trees_match_mujoco(seed):
+    text, bodies = random_mjcf(seed)
+    model = MjcfModel.from_string(text, source=f"random {seed}")
+    finger = model.finger("palm", "tip", base=None)
+    assert finger.is_coupled and finger.full_chain.dof == finger.dof + 2
+    assert set(finger.body_names) >= set(bodies) | {"palm", "mount"}
+    rng = np.random.default_rng(100 + seed)
+    frames = [*bodies, "pad"]
+    n_checked = 0
+    for _ in range(40):
+        theta = rng.uniform(-1.0, 1.0, finger.dof)
+        point = rng.uniform(-0.02, 0.02, 3)
+        ref, J_point, eq = mujoco_frames(model, finger, theta, frames, point)
+        assert np.abs(eq).max() < TOL  # q = b + A θ satisfies MuJoCo's equality constraints
+        for bn, (g_mj, J_mj) in zip(frames, ref, strict=True):
+            np.testing.assert_allclose(finger.body_pose(theta, bn), g_mj, rtol=0, atol=TOL)
+            np.testing.assert_allclose(finger.body_jacobian_of(theta, bn), J_mj, rtol=0,
+                                       atol=TOL)
+        # The tip frame is the tip body's frame; a point fixed on it moves with v + ω × p.
+        np.testing.assert_allclose(finger.forward_kinematics(theta), ref[-2][0], rtol=0,
+                                   atol=TOL)
+        Jb = finger.body_jacobian(theta)
+        np.testing.assert_allclose(Jb[:3] - so3.hat(point) @ Jb[3:], J_point, rtol=0, atol=TOL)
+        n_checked += 1
+    assert n_checked == 40
+    # Batched evaluation equals the single one.
+    th = rng.uniform(-1, 1, (5, finger.dof))
+    np.testing.assert_allclose(finger.body_jacobian(th)[3], finger.body_jacobian(th[3]),
+                               rtol=0, atol=1e-15)
+
+
+def test_limits_and_names_follow_the_model():
+    text, _ = random_mjcf(3)
+    model = MjcfModel.from_string(text)
+    f = model.finger("palm", "tip")
+    m = model.model
+    for (lo, hi), nm in zip(f.joint_limits, f.joint_names, strict=True):
+        j = m.joint(nm)
+        if m.jnt_limited[j.id]:
+            assert (lo, hi) == tuple(m.jnt_range[j.id])
+        else:
+            assert (lo, hi) == (-np.inf, np.inf)
+    assert len(f.moving_joint_names) == m.njnt - 1  # every joint but the side branch's
+    assert f.num_links == f.full_chain.dof + 1
+    # θ = 0 puts the independent joints at qpos 0 (not at their ref).
+    q = f.full_configuration(np.zeros(f.dof))
+    for nm, v in zip(f.moving_joint_names, q, strict=True):
+        if nm in f.joint_names:
+            assert v == 0.0
+
+
+def _urdf_through_mujoco(name: str, folder: Path) -> tuple[object, Path]:
+    """MuJoCo's compiled model of a shipped URDF hand (static bodies kept, not fused) and the
+    MJCF file MuJoCo writes of it (mj_saveLastXML)."""
+    text = shipped_hand_path(name).read_text()
+    text = re.sub(r"(<robot[^>]*>)", r'\1<mujoco><compiler fusestatic="false"/></mujoco>',
+                  text, count=1)
+    m = mujoco.MjModel.from_xml_string(text)
+    out = folder / f"{name}.xml"
+    mujoco.mj_saveLastXML(str(out), m)
+    return m, out
+
+
+TIPS = {"three_finger": ["f1_tip", "f2_tip", "f3_tip"],
+        "four_finger_16dof": ["index_tip", "middle_tip", "ring_tip", "thumb_tip"]}
+
+#: MuJoCo writes MJCF numbers with 6 significant digits ("0.0606218", "0.707107"), so the
+#: saved file describes the hand to ~1e-7 only; the compiled model is compared to 1e-12.
+SAVED_XML_TOL = 1e-6
+
+
+@pytest.mark.parametrize("hand", SHIPPED_HANDS)
+def test_shipped_urdf_hands_through_mujoco(hand, tmp_path):
+    pytest.importorskip("yourdfpy")
+    from dexkin.fingers import hand_from_urdf
+
+    compiled, path = _urdf_through_mujoco(hand, tmp_path)
+    g_palm = se3.from_rotation_translation(so3.exp([0.1, -0.2, 0.3]), [0.01, 0.02, -0.03])
+    ur = hand_from_urdf(f"dexkin:{hand}", "palm", TIPS[hand], base=g_palm)
+    rng = np.random.default_rng(5)
+    for source, tol in ((compiled, TOL), (path, SAVED_XML_TOL)):
+        mj = hand_from_mjcf(source, "palm", TIPS[hand], base=g_palm)
+        for fm, fu in zip(mj, ur, strict=True):
+            assert fm.joint_names == fu.joint_names
+            np.testing.assert_allclose(fm.joint_limits, fu.joint_limits, rtol=0, atol=tol)
+            lo, hi = fu.joint_limits.T
+            theta = rng.uniform(lo, hi, (200, fu.dof))
+            np.testing.assert_allclose(fm.forward_kinematics(theta),
+                                       fu.forward_kinematics(theta), rtol=0, atol=tol)
+            np.testing.assert_allclose(fm.body_jacobian(theta), fu.body_jacobian(theta),
+                                       rtol=0, atol=tol)
+            for link in fu.link_names:
+                np.testing.assert_allclose(fm.body_pose(theta, link),
+                                           fu.urdf_link_pose(theta, link), rtol=0, atol=tol)
+                np.testing.assert_allclose(fm.body_jacobian_of(theta, link),
+                                           fu.urdf_link_jacobian(theta, link), rtol=0, atol=tol)
+            sm, su = fm.collision_surface(), fu.collision_surface()
+            assert type(sm.surface) is type(su.surface) and sm.link == su.link is None
+            assert abs(sm.surface.radius - su.surface.radius) <= tol
+            np.testing.assert_allclose(sm.pose, su.pose, rtol=0, atol=tol)
