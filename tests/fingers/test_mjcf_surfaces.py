@@ -1,0 +1,167 @@
+"""MJCF collision geoms as finger surfaces: every point of the dexkin surface, placed by the
+finger's kinematics, lies on MuJoCo's geom (MuJoCo's geom_xpos / geom_xmat after
+mj_kinematics) with the outward normal, for sphere, capsule (fromto), ellipsoid, cylinder and
+box geoms on the tip and on a middle body; meshes and planes are refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco", reason="MJCF import needs MuJoCo: pip install "
+                                               "'dexkin[mujoco]'")
+
+from dexkin.exceptions import ChainDefinitionError  # noqa: E402
+from dexkin.fingers.mjcf import MjcfModel  # noqa: E402
+from dexkin.lie import se3, so3  # noqa: E402
+from dexkin.surfaces import Cylinder, Ellipsoid, Plane, Sphere  # noqa: E402
+
+TOL = 1e-12
+
+FINGER = """
+<mujoco>
+  <asset><mesh name="tet" vertex="0 0 0  0.01 0 0  0 0.01 0  0 0 0.01"/></asset>
+  <worldbody>
+    <body name="palm" pos="0.1 0 0.2" euler="10 20 30">
+      <geom name="floor" type="plane" size="1 1 0.1"/>
+      <body name="prox" pos="0 0.01 0.02" euler="0 15 0">
+        <joint name="a" axis="1 0.2 0" range="-1 1"/>
+        <geom name="shaft" type="capsule" fromto="0 0 0  0.01 0.005 0.04" size="0.007"/>
+        <body name="dist" pos="0.01 0.005 0.045" quat="0.9 0.1 0.3 0">
+          <joint name="b" axis="0 1 0" pos="0 0 -0.002" range="-0.5 1.5"/>
+          <joint name="c" type="slide" axis="0 0 1" range="0 0.01"/>
+          <geom name="visual" type="sphere" size="0.03" contype="0" conaffinity="0"/>
+          <geom name="pad" type="sphere" size="0.011" pos="0.002 0 0.03" euler="90 0 0"/>
+          <geom name="ell" type="ellipsoid" size="0.01 0.012 0.015" pos="0 0.001 0.02"
+                euler="5 10 15"/>
+          <geom name="cyl" type="cylinder" size="0.009 0.012" pos="0.001 0 0.01" euler="0 30 0"/>
+          <geom name="box" type="box" size="0.01 0.012 0.014" pos="0 0 0.005" euler="20 0 0"/>
+          <geom name="round" type="ellipsoid" size="0.01 0.01 0.01"/>
+          <geom name="mesh" type="mesh" mesh="tet"/>
+          <body name="sensor" pos="0 0 0.04"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+@pytest.fixture(scope="module")
+def model():
+    return MjcfModel.from_string(FINGER, source="finger.xml")
+
+
+def _geom_world(model, finger, theta, geom_name):
+    m = model.model
+    d = mujoco.MjData(m)
+    for nm, v in zip(finger.moving_joint_names, finger.full_configuration(theta), strict=True):
+        d.qpos[m.joint(nm).qposadr[0]] = v
+    mujoco.mj_kinematics(m, d)
+    gid = m.geom(geom_name).id
+    palm = model.body_id("palm")
+    g_world_palm = se3.from_rotation_translation(d.xmat[palm].reshape(3, 3), d.xpos[palm])
+    g_world_geom = se3.from_rotation_translation(d.geom_xmat[gid].reshape(3, 3),
+                                                 d.geom_xpos[gid])
+    return se3.inverse(g_world_palm) @ g_world_geom, m.geom_size[gid]
+
+
+def _on_geom(kind, size, p, n, face="+z", end="+z"):
+    """Residual of p (geom frame) on MuJoCo's geom and of n against its outward normal."""
+    if kind == "sphere":
+        return abs(np.linalg.norm(p) - size[0]), np.linalg.norm(n - p / size[0])
+    if kind == "capsule":
+        c = np.array([0, 0, size[1] if end == "+z" else -size[1]])
+        return abs(np.linalg.norm(p - c) - size[0]), np.linalg.norm(n - (p - c) / size[0])
+    if kind == "ellipsoid":
+        a = size
+        grad = p / a**2
+        return abs(np.sum((p / a) ** 2) - 1.0), np.linalg.norm(n - grad / np.linalg.norm(grad))
+    if kind == "cylinder":
+        radial = np.array([p[0], p[1], 0.0])
+        bad_z = max(abs(p[2]) - size[1], 0.0)
+        return abs(np.linalg.norm(radial) - size[0]) + bad_z, np.linalg.norm(
+            n - radial / size[0])
+    if kind == "box":
+        sign, axis = (1.0 if face[0] == "+" else -1.0), "xyz".index(face[1])
+        e = np.zeros(3)
+        e[axis] = sign
+        return abs(p[axis] - sign * size[axis]), np.linalg.norm(n - e)
+    raise AssertionError(kind)
+
+
+CASES = [("dist", "pad", "sphere", {}), ("prox", "shaft", "capsule", {"end": "+z"}),
+         ("prox", "shaft", "capsule", {"end": "-z"}), ("dist", "ell", "ellipsoid", {}),
+         ("dist", "cyl", "cylinder", {}), ("dist", "round", "sphere", {})]
+CASES += [("dist", "box", "box", {"face": f}) for f in ("+x", "-x", "+y", "-y", "+z", "-z")]
+
+
+@pytest.mark.parametrize(("body", "geom", "kind", "kw"), CASES)
+def test_surfaces_lie_on_mujoco_geoms(model, body, geom, kind, kw):
+    finger = model.finger("palm", "dist", name="f")
+    geoms = finger.collision_geoms(body)
+    index = [g.name for g in geoms].index(geom)
+    fs = finger.collision_surface(None if body == "dist" else body, index, **kw)
+    assert (fs.link is None) == (body == "dist")
+    expected = {"sphere": Sphere, "capsule": Sphere, "ellipsoid": Ellipsoid,
+                "cylinder": Cylinder, "box": Plane}[kind]
+    assert type(fs.surface) is expected
+    rng = np.random.default_rng(1)
+    lo, hi = finger.joint_limits.T
+    for _ in range(10):
+        theta = rng.uniform(lo, hi)
+        g_palm_geom, size = _geom_world(model, finger, theta, geom)
+        g_palm_surf = finger.forward_kinematics(theta, fs.link) @ fs.pose
+        g_geom_surf = se3.inverse(g_palm_geom) @ g_palm_surf
+        half = 0.9 * size if kind == "box" else np.array([1.0, 1.0, 1.0])
+        alpha = rng.uniform(-1.0, 1.0, 2)
+        if kind == "box":
+            alpha = alpha * 0.5 * float(np.min(half))
+        if kind == "cylinder":
+            alpha = np.array([alpha[0] * 3.0, alpha[1] * 0.9 * size[1]])
+        p = se3.transform_points(g_geom_surf, fs.surface.point(alpha))
+        n = g_geom_surf[:3, :3] @ fs.surface.normal(alpha)
+        res_p, res_n = _on_geom(kind, size, p, n, **kw)
+        assert res_p < TOL and res_n < 1e-10
+
+
+def test_the_geom_list_skips_visual_geoms(model):
+    finger = model.finger("palm", "dist")
+    names = [g.name for g in finger.collision_geoms()]
+    assert names == ["pad", "ell", "cyl", "box", "round", "mesh"]
+    assert [g.index for g in finger.collision_geoms()] == list(range(6))
+    assert finger.collision_surface().surface.radius == 0.011
+
+
+def test_rotation_turns_the_surface_frame(model):
+    finger = model.finger("palm", "dist")
+    R = so3.exp([0.0, 0.0, 0.4])
+    a, b = finger.collision_surface(), finger.collision_surface(rotation=R)
+    np.testing.assert_allclose(b.pose, a.pose @ se3.from_rotation_translation(R, np.zeros(3)),
+                               rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize(("index", "kw", "message"), [
+    (5, {}, r"collision geom 5 'mesh' of body 'dist' is a mesh: mesh fingertip surfaces are "
+            r"not supported yet; give the surface yourself"),
+    (6, {}, r"body 'dist' of finger 'dist' has 6 collision geoms; got index 6"),
+    (3, {"face": "up"}, r"unknown box face 'up'; faces: \+x, -x, \+y, -y, \+z, -z"),
+])
+def test_surface_errors(model, index, kw, message):
+    finger = model.finger("palm", "dist")
+    with pytest.raises(ChainDefinitionError, match=message):
+        finger.collision_surface(index=index, **kw)
+
+
+def test_capsule_end_and_bodies_without_geoms(model):
+    finger = model.finger("palm", "dist")
+    with pytest.raises(ChainDefinitionError, match=r"capsule end must be '\+z' or '-z'; got 'x'"):
+        finger.collision_surface("prox", end="x")  # type: ignore[arg-type]
+    with pytest.raises(ChainDefinitionError, match=r"body 'sensor' of finger 'dist' has no "
+                                                   r"collision geom; got index 0"):
+        finger.collision_surface("sensor")
+    with pytest.raises(ChainDefinitionError, match=r"collision geom 0 'floor' of body 'palm' is "
+                                                   r"a plane: only sphere, capsule, ellipsoid, "
+                                                   r"cylinder and box geoms give a dexkin "
+                                                   r"surface"):
+        finger.collision_surface("palm")
