@@ -9,6 +9,11 @@ without ``eta`` is located from the poses, and closure is checked (a violation b
 :func:`build_grasp` builds the grasp alone; :func:`surface_from_spec` and
 :func:`finger_from_spec` the parts.  :mod:`dexkin.app.report` analyses the result.
 
+A contact may give ``object_point`` (object frame) instead of ``eta.alpha_o``: it is placed at
+the point of the object's surface nearest to it (:func:`place_object_point`; the distance is
+kept in :attr:`BuiltScenario.object_point_distances`), and the finger follows by closure or IK
+as for a given η.
+
 A finger of ``type: urdf`` is read from its URDF file (needs ``pip install 'dexkin[urdf]'``):
 the chain from ``base_link`` to ``tip_link`` (docs/hands.md).  Fingers naming the same file and
 base link share a palm: together they are a hand.  Point contacts are converted from the
@@ -19,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dexkin.contact.models import get_contact_model
-from dexkin.exceptions import DexkinError, ScenarioError
+from dexkin.exceptions import ContactLocationError, DexkinError, ScenarioError
 from dexkin.fingers import Finger, FreeFinger, Joint, SerialChain
 from dexkin.grasp import (
     Friction,
@@ -58,14 +64,27 @@ from dexkin.lie import se3
 from dexkin.surfaces import ChartDomain, Surface
 
 __all__ = [
+    "OBJECT_POINT_FOCAL_MARGIN",
+    "OBJECT_POINT_TOL",
     "BuiltScenario",
     "build_grasp",
     "build_scenario",
     "finger_from_spec",
+    "place_object_point",
     "surface_from_spec",
 ]
 
 F = NDArray[np.float64]
+
+#: How far from normal (relative to max(length scale, distance)) the offset from the nearest
+#: surface point to an ``object_point`` may be: beyond it the projection stopped at the chart's
+#: bound, not at the nearest point (the surface's nearest point lies outside the chart).
+OBJECT_POINT_TOL = 1e-7
+#: Smallest eigenvalue of M⁻¹H (H the Hessian of ½‖c(α) − p‖², M the metric) accepted at the
+#: nearest point: 1 − d κ for a point at depth d inside a surface of curvature κ, 0 at a centre
+#: of curvature (the centre of a sphere, the axis of a cylinder), where the nearest point is not
+#: unique.
+OBJECT_POINT_FOCAL_MARGIN = 1e-6
 
 
 # ---------------------------------------------------------------------------- parts
@@ -85,6 +104,8 @@ def _chart_domain(spec: ChartDomainSpec) -> ChartDomain:
 _ARGUMENTS: dict[str, Callable[[Any], Any]] = {
     "expression": lambda v: [str(e) for e in v] if isinstance(v, list) else str(v),
     "chart_domain": _chart_domain,
+    "file": lambda v: ([Path(e) for e in v] if isinstance(v, list)
+                       else None if v is None else Path(v)),
 }
 
 
@@ -175,11 +196,15 @@ class BuiltScenario:
             order).
         state: the :class:`~dexkin.grasp.GraspState` (poses from closure, θ from IK and η from
             contact location filled in).
+        object_point_distances: see the attribute.
     """
 
     scenario: Scenario
     grasp: Grasp
     state: GraspState
+    #: Per contact, the distance from its ``object_point`` to the surface point it was placed
+    #: at (None for a contact without object_point); empty for a BuiltScenario made by hand.
+    object_point_distances: tuple[float | None, ...] = ()
 
     def kinematics(self) -> GraspKinematics:
         """The grasp's matrices at the state."""
@@ -355,8 +380,69 @@ def build_scenario(scenario: Scenario) -> BuiltScenario:
             with _at(f"fingers[{i}].theta"):
                 configs[f.name] = fin.check_limits(np.array(f.theta, dtype=np.float64))
     eta = np.full((len(s.contacts), 5), np.nan)
+    distances: list[float | None] = [None] * len(s.contacts)
     for k, c in enumerate(s.contacts):
-        if c.eta is not None:
+        if c.eta is None:
+            continue
+        if c.object_point is None:
             eta[k] = c.eta.as_array()
+            continue
+        with _at(f"contacts[{k}].object_point"):
+            alpha, distances[k] = place_object_point(grasp.pair(k).object_surface,
+                                                     grasp.object_surface_pose, c.object_point)
+        eta[k] = c.eta.as_array(alpha.tolist())
     state = grasp.state(_pose(s.object.pose), configs, eta, closure_tol=s.tolerances.closure)
-    return BuiltScenario(s, grasp, state)
+    return BuiltScenario(s, grasp, state, tuple(distances))
+
+
+def place_object_point(surface: Surface, surface_pose: Any, point: Any) -> tuple[F, float]:
+    """α_o of the point of ``surface`` nearest to ``point``, and the distance between them.
+
+    The rule of a contact's ``object_point``: the contact is placed at the surface point nearest
+    to the given point, whatever its distance (:meth:`~dexkin.surfaces.Surface.project`: a
+    closed form where the surface has one, else Newton from the nearest of a grid of chart
+    points — for a point on or near the surface, the nearest point).  Checked: the offset
+    ``p − c(α)`` is normal to the surface (else the projection stopped at the chart's bound,
+    :data:`OBJECT_POINT_TOL`), and the nearest point is isolated (``p`` is not at a centre of
+    curvature, :data:`OBJECT_POINT_FOCAL_MARGIN`).
+
+    Args:
+        surface: the object surface (in its own frame).
+        surface_pose: ``(4, 4)`` the surface frame in the object frame.
+        point: ``(3,)`` the point, in the object frame.
+
+    Returns:
+        ``(2,)`` α_o, and the distance ``‖c(α_o) − p‖`` (object units).
+
+    Raises:
+        ChartDomainError: the nearest point is at a singular point of the chart (a pole).
+        ContactLocationError: the nearest point is outside the chart's domain, or not unique.
+    """
+    g = se3.inverse(np.asarray(surface_pose, dtype=np.float64))
+    p = g[:3, :3] @ np.asarray(point, dtype=np.float64) + g[:3, 3]
+    alpha = np.asarray(surface.project(p), dtype=np.float64)
+    d = surface.derivatives(alpha)
+    r = d.c - p
+    J = np.stack([d.c_u, d.c_v], axis=-1)  # (3, 2)
+    M = J.T @ J
+    grad = J.T @ r
+    distance = float(np.linalg.norm(r))
+    tangential = math.sqrt(max(float(grad @ np.linalg.solve(M, grad)), 0.0))
+    where = f"{_short(list(map(float, point)))} (object frame)"
+    if not tangential <= OBJECT_POINT_TOL * max(surface.length_scale, distance):
+        raise ContactLocationError(
+            f"the point of {surface!r} nearest to {where} is outside its chart: the projection "
+            f"stops at alpha = {_short(alpha.tolist())} on the bound of the domain "
+            f"({surface.domain.describe()}), {tangential:.3g} off the normal; give a point "
+            "nearer to the chart's part of the surface", residual=tangential)
+    H = M + np.array([[r @ d.c_uu, r @ d.c_uv], [r @ d.c_uv, r @ d.c_vv]])
+    L = np.linalg.cholesky(M)
+    A = np.linalg.solve(L, np.linalg.solve(L, H).T)  # L⁻¹ H L⁻ᵀ (H symmetric)
+    lam = float(np.linalg.eigvalsh(0.5 * (A + A.T))[0])
+    if not lam > OBJECT_POINT_FOCAL_MARGIN:
+        raise ContactLocationError(
+            f"{where} is at a centre of curvature of {surface!r} (distance {distance:.6g} to "
+            f"the surface, curvature factor 1 - d*kappa = {lam:.3g}): its nearest surface point "
+            "is not unique (the centre of a sphere, the axis of a cylinder); give a point on "
+            "or near the surface", residual=lam)
+    return alpha, distance

@@ -119,8 +119,9 @@ def scenario_from_dict(data: Any, *, source: str = "<scenario>",
                        base_dir: str | Path | None = None) -> Scenario:
     """Validate a scenario given as a mapping (as parsed from YAML).
 
-    ``base_dir`` is the folder that relative file names (``urdf:``) are resolved against
-    (default: the working directory when the scenario is built).
+    ``base_dir`` is the folder that relative file names are resolved against (default: the
+    working directory): a surface's ``file`` (a mesh) now, when it is checked (it must be an
+    existing regular file of bounded size), a finger's ``urdf:`` when the scenario is built.
 
     Raises:
         ScenarioError: ``"<source>: <key path>: <problem>"`` for the first problems found.
@@ -130,7 +131,7 @@ def scenario_from_dict(data: Any, *, source: str = "<scenario>",
         raise ScenarioError(f"{source}: a scenario must be a mapping with keys object, fingers, "
                             f"contacts; got {got}")
     try:
-        scn = Scenario.model_validate(data)
+        scn = Scenario.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
         raise ScenarioError(f"{source}: {_validation_message(exc, data)}") from None
     if base_dir is not None:

@@ -19,6 +19,7 @@ or ``dexkin:<name>`` for a hand shipped with dexkin) and the chain from ``base_l
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -28,6 +29,7 @@ from pydantic import Discriminator, Field, PrivateAttr, Tag, field_validator, mo
 
 from dexkin._numerics import CLOSURE_TOL
 from dexkin.contact.models import CONTACT_MODELS
+from dexkin.exceptions import ArgumentError
 from dexkin.io._messages import _short, _suggest
 from dexkin.io.scenario_surfaces import (
     ChartDomainSpec,
@@ -272,15 +274,27 @@ FingerSpec = Annotated[
 # ---------------------------------------------------------------------------- contacts
 
 class EtaSpec(_Spec):
-    """``{alpha_o: [u_o, v_o], alpha_f: [u_f, v_f], psi}``: η in the paper's section 2 order."""
+    """``{alpha_o: [u_o, v_o], alpha_f: [u_f, v_f], psi}``: η in the paper's section 2 order.
 
-    alpha_o: Vec2
+    ``alpha_o`` may be left out when the contact gives ``object_point`` instead
+    (:class:`ContactSpec` checks that exactly one of them is given).
+    """
+
+    alpha_o: Vec2 | None = None
     alpha_f: Vec2
     psi: FiniteFloat
 
-    def as_array(self) -> F:
-        """``(5,)`` ``(u_o, v_o, u_f, v_f, ψ)``."""
-        return np.array([*self.alpha_o, *self.alpha_f, self.psi], dtype=np.float64)
+    def as_array(self, alpha_o: Sequence[float] | None = None) -> F:
+        """``(5,)`` ``(u_o, v_o, u_f, v_f, ψ)``; ``alpha_o`` (2,) when the spec has none.
+
+        Raises:
+            ArgumentError: neither the spec nor the call gives α_o.
+        """
+        a_o = self.alpha_o if self.alpha_o is not None else alpha_o
+        if a_o is None:
+            raise ArgumentError("EtaSpec.as_array: eta has no alpha_o; pass the alpha_o that "
+                                "the contact's object_point projects to")
+        return np.array([*a_o, *self.alpha_f, self.psi], dtype=np.float64)
 
 
 class FrictionSpec(_Spec):
@@ -291,7 +305,12 @@ class FrictionSpec(_Spec):
 
 
 class ContactSpec(_Spec):
-    """One contact: a surface contact (η) or a point contact (``point`` and ``normal``)."""
+    """One contact: a surface contact (η) or a point contact (``point`` and ``normal``).
+
+    A surface contact may give ``object_point`` (object frame) instead of ``eta.alpha_o``:
+    the contact is then placed at the point of the object's surface nearest to it
+    (:func:`dexkin.app.build_scenario`).
+    """
 
     finger: Name
     model: str
@@ -299,6 +318,7 @@ class ContactSpec(_Spec):
     link: Link | None = None
     surface: SurfaceSpec | None = None
     eta: EtaSpec | None = None
+    object_point: Vec3 | None = None
     point: Vec3 | None = None
     normal: Vec3 | None = None
     friction: FrictionSpec | None = None
@@ -318,12 +338,23 @@ class ContactSpec(_Spec):
             missing = "normal" if self.normal is None else "point"
             raise _fail("a point contact needs both point and normal", missing)
         if self.point is not None:
-            for key in ("surface", "eta"):
+            for key in ("surface", "eta", "object_point"):
                 if getattr(self, key) is not None:
                     raise _fail(f"a point contact (point and normal) has no {key}; give either "
                                 "point and normal, or a surface contact", key)
             if not float(np.linalg.norm(np.asarray(self.normal))) > 1e-12:
                 raise _fail(f"the normal must be a non-zero vector; got {self.normal}", "normal")
+        elif self.object_point is not None:
+            if self.eta is None:
+                raise _fail("object_point places the contact on the object (eta's alpha_o); "
+                            "give eta: {alpha_f, psi} with it for the rest of the contact",
+                            "object_point")
+            if self.eta.alpha_o is not None:
+                raise _fail("give the contact's place on the object once: eta.alpha_o or "
+                            "object_point, not both", "object_point")
+        elif self.eta is not None and self.eta.alpha_o is None:
+            raise _fail("missing (a required key; or give the contact's object_point instead)",
+                        "eta.alpha_o")
         if (self.surface is not None and self.surface.link is not None
                 and self.link is not None and self.surface.link != self.link):
             raise _fail(f"contradicts surface.link = {self.surface.link}; give the link once",

@@ -5,6 +5,11 @@ Each surface class declares its scenario ``type`` and parameters in its own file
 (``pose``, ``link``, ``type``, then the parameters, each of the kind's bounded value type), and
 :class:`SurfaceSpec` validates a surface of any registered type, told apart by ``type``.
 :mod:`dexkin.io.scenario_schema` uses it wherever a scenario holds a surface.
+
+A ``file`` parameter (a mesh) is resolved against the folder given as the validation context's
+``base_dir`` (the scenario file's folder; the working directory without one) and checked when
+the scenario is read: an existing, readable regular file of at most
+:data:`MAX_SURFACE_FILE_BYTES` bytes.  Its value is then the absolute :class:`~pathlib.Path`.
 """
 
 from __future__ import annotations
@@ -13,22 +18,30 @@ import copy
 import functools
 import math
 import operator
+import os
+import stat
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
 from pydantic import (
     AfterValidator,
+    BeforeValidator,
     Discriminator,
     Field,
     GetCoreSchemaHandler,
     Tag,
     TypeAdapter,
+    ValidationInfo,
     create_model,
     model_validator,
 )
 
+from dexkin._files import _kind, _size
 from dexkin.exceptions import SurfaceDefinitionError
+from dexkin.io._messages import _short
 from dexkin.io.scenario_values import (
+    MAX_NAME_LENGTH,
     Bounds,
     FiniteFloat,
     Link,
@@ -44,7 +57,13 @@ from dexkin.io.scenario_values import (
 from dexkin.surfaces._expressions import check_chart_expression
 from dexkin.surfaces.registry import Param, ScenarioSurface, registered_surface, scenario_surfaces
 
-__all__ = ["ChartDomainSpec", "SurfaceSpec", "surface_spec", "surface_types"]
+__all__ = ["MAX_SURFACE_FILE_BYTES", "ChartDomainSpec", "SurfaceFile", "SurfaceSpec",
+           "surface_spec", "surface_types"]
+
+#: Size bound of a file that a surface parameter names (a mesh): 128 MiB, a binary STL of
+#: 2.6 million faces (the shipped meshes are below 300 kB).  Nothing read may expand without
+#: bound; the builder (e.g. the mesh loader) bounds what the file holds.
+MAX_SURFACE_FILE_BYTES = 128 * 1024 * 1024
 
 
 class _SurfaceSpec(_Spec):
@@ -106,6 +125,41 @@ def _whitelisted(v: Any) -> Any:
     return v
 
 
+def _surface_file(v: Any, info: ValidationInfo) -> Path:
+    """The absolute path of a ``file`` parameter: resolved, an existing regular file, bounded."""
+    if not isinstance(v, str) or not v:
+        raise _fail(f"expected a file name (a non-empty string); got {_short(v)}")
+    if len(v) > MAX_NAME_LENGTH:
+        raise _fail(f"a file name has at most {MAX_NAME_LENGTH} characters; got {len(v)}")
+    bad = next((c for c in v if ord(c) < 0x20 or c == "\x7f"), None)
+    if bad is not None:
+        raise _fail(f"a file name must not contain control characters; got {bad!r} in "
+                    f"{_short(v)}")
+    base = (info.context or {}).get("base_dir")
+    try:
+        p = (Path.cwd() if base is None else Path(base)) / v
+        p = p.resolve()
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise _fail(f"file not found: {_short(v)} (looked for {p})") from None
+    except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, no permission
+        reason = getattr(exc, "strerror", None) or exc
+        raise _fail(f"cannot read the file {_short(v)}: {reason}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise _fail(f"{_short(v)} is {_kind(st.st_mode)}; a surface file must be a regular file")
+    if st.st_size > MAX_SURFACE_FILE_BYTES:
+        raise _fail(f"{_short(v)} has {_size(st.st_size)}, more than the "
+                    f"{_size(MAX_SURFACE_FILE_BYTES)} allowed for a surface file "
+                    "(MAX_SURFACE_FILE_BYTES)")
+    if not os.access(p, os.R_OK):
+        raise _fail(f"cannot read the file {_short(v)}: permission denied")
+    return p
+
+
+#: A ``file`` parameter's value: a file name as given (relative to the validation context's
+#: ``base_dir``), validated into an absolute path to a bounded regular file.
+SurfaceFile = Annotated[Path, BeforeValidator(_surface_file)]
+
 #: The value type of each kind of surface parameter (see ParamKind).
 _KIND_TYPES: dict[str, Any] = {
     "positive": PositiveFloat,
@@ -113,6 +167,7 @@ _KIND_TYPES: dict[str, Any] = {
     "real": FiniteFloat,
     "expression": str | FiniteFloat,
     "chart_domain": ChartDomainSpec,
+    "file": SurfaceFile,
 }
 
 

@@ -48,8 +48,13 @@ __all__ = [
 #:   of :mod:`dexkin.surfaces._expressions`, checked when the file is read, or a number), passed
 #:   to the builder as a string;
 #: * ``"chart_domain"``: a ``{u, v, u_periodic, v_periodic, singular}`` mapping
-#:   (docs/scenarios.md §3), passed to the builder as a :class:`~dexkin.surfaces.ChartDomain`.
-ParamKind = Literal["positive", "non_negative", "real", "expression", "chart_domain"]
+#:   (docs/scenarios.md §3), passed to the builder as a :class:`~dexkin.surfaces.ChartDomain`;
+#: * ``"file"``: a file name, relative to the scenario file's folder (or absolute), resolved and
+#:   checked when the file is read (it must be an existing regular file of at most
+#:   :data:`dexkin.io.scenario_surfaces.MAX_SURFACE_FILE_BYTES` bytes), passed to the builder
+#:   as an absolute :class:`pathlib.Path`; the builder reads it.  Its default is REQUIRED or
+#:   None.
+ParamKind = Literal["positive", "non_negative", "real", "expression", "chart_domain", "file"]
 _KINDS: tuple[str, ...] = get_args(ParamKind)
 
 
@@ -90,6 +95,10 @@ class Param:
                                 f"of: {', '.join(_KINDS)}")
         if self.size is not None and not self.size >= 1:
             raise ArgumentError(f"Param {self.name!r}: size must be at least 1; got {self.size}")
+        if self.kind == "file" and not (self.required or self.default is None):
+            raise ArgumentError(f"Param {self.name!r}: a file parameter's default is REQUIRED "
+                                f"or None (a default file name would not be resolved); got "
+                                f"{self.default!r}")
 
     @property
     def required(self) -> bool:
@@ -108,10 +117,10 @@ class ScenarioSurface:
 
     ``build(**values)`` makes the surface from the parameter values (keyed by
     :attr:`Param.name`; an ``expression`` as a string, a ``chart_domain`` as a
-    :class:`~dexkin.surfaces.ChartDomain`).  ``check(**values)``, when given, runs on the values
-    as the schema validated them and returns None or ``(key, message)`` for values valid one by
-    one but not together (a torus's major > minor).  Types are listed by ``order`` and then by
-    registration.
+    :class:`~dexkin.surfaces.ChartDomain`, a ``file`` as an absolute :class:`pathlib.Path`).
+    ``check(**values)``, when given, runs on the values as the schema validated them and returns
+    None or ``(key, message)`` for values valid one by one but not together (a torus's
+    major > minor).  Types are listed by ``order`` and then by registration.
     """
 
     name: str
