@@ -161,7 +161,20 @@ def _atlas(surface: Surface) -> list[Surface]:
     The second chart (:meth:`Surface.second_chart`, the parameter domain turned by a quarter
     turn about x) parametrizes the same points; a singular chart without one (a parametric
     surface without that symmetry) has no second chart, and a contact stops at its pole.
+    A surface with an ``atlas()`` method (:class:`~dexkin.surfaces.mesh.MeshSurface`, whose
+    chart edges are marked singular), also carried by a fixed pose, gives its whole atlas, the
+    chart itself first: the switch picks the chart that holds the contact farthest inside.
     """
+    from dexkin.surfaces.base import TransformedSurface
+
+    base = surface.base if isinstance(surface, TransformedSurface) else surface
+    atlas = getattr(base, "atlas", None)
+    if callable(atlas):
+        charts: list[Surface] = list(atlas())
+        if base is not surface:
+            assert isinstance(surface, TransformedSurface)
+            charts = [surface] + [TransformedSurface(c, surface.R, surface.p) for c in charts[1:]]
+        return charts
     second = surface.second_chart()
     return [surface] if second is None else [surface, second]
 

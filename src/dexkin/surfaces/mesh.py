@@ -1,0 +1,407 @@
+"""Triangle-mesh objects: charts of the smooth surface fitted to a mesh (docs/meshes.md).
+
+The surface dexkin rolls on for a mesh is the zero set ``f = 0`` of the partition-of-unity
+implicit of :mod:`dexkin.surfaces.mesh_fit` (local cubic patches blended by Wendland weights of
+support ``h``, the smoothing scale).  A :class:`MeshSurface` is one chart of it: a height field
+over the tangent plane at an anchor point ``p0`` of the surface, with frame ``(t1, t2, n0)``
+(n0 the outward normal at p0) and half-width ``a``:
+
+    c(u, v) = p0 + a (u t1 + v t2) + s(u, v) n0,   f(c(u, v)) = 0,   |u|, |v| ≤ 1,
+
+``s`` solved by Newton's method (batched) from the mesh's own heights, and c_u, c_v, c_uu, c_uv,
+c_vv by implicit differentiation of ``f(c) = 0`` (∇f and the Hessian of f in closed form).
+``a`` is 0.9 of the largest square on which the mesh's vertex normals stay within
+:data:`CHART_NORMAL_ANGLE` of n0 (so the chart is regular: ``∇f · n0 ≥ cos 60° ‖∇f‖``); the
+coordinates are in units of ``a``, so every chart's domain is the unit square.  Its edges are
+marked ``singular`` in the :class:`ChartDomain` sense — a contact must leave the chart before
+them — and :meth:`MeshSurface.atlas` gives charts of the same surface covering the whole mesh
+(each vertex lies within half a chart's width of some anchor), among which
+:func:`dexkin.trajectory.simulate` switches (``chart_switch`` events);
+:meth:`MeshSurface.chart_at` gives the chart anchored at any point.
+
+Size: one class with its chart construction and atlas (~400 lines).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from dexkin._numerics import CONTACT_NEWTON_MAXITER
+from dexkin._validation import as_float, as_float_array, guard_numerics
+from dexkin.exceptions import ChartDomainError, ContactLocationError, SurfaceDefinitionError
+from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
+from dexkin.surfaces.mesh_fit import BlendValue, QuadricBlend, _frames, _vertex_normals, fit_blend
+from dexkin.surfaces.mesh_load import MeshInfo, clean_mesh, read_mesh_file
+
+__all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "MeshSurface"]
+
+F = NDArray[np.float64]
+Ix = NDArray[np.intp]
+
+#: A chart's square stops where the mesh's normals turn this far (radians) from its anchor's.
+CHART_NORMAL_ANGLE: float = math.radians(60.0)
+#: The default smoothing scale h, in mean edge lengths of the mesh.
+DEFAULT_SMOOTHING_EDGES: float = 3.0
+#: The most charts :meth:`MeshSurface.atlas` makes (each covers a square of half-width a/2).
+MAX_ATLAS_CHARTS: int = 2000
+#: Fraction of the largest regular square a chart uses, and the part of it an atlas covers.
+_CHART_FILL = 0.9
+_COVER = 0.5
+#: Newton on the height s stops at this step (relative to h).
+_HEIGHT_TOL = 1e-14
+
+_SQUARE = ChartDomain(u_bounds=(-1.0, 1.0), v_bounds=(-1.0, 1.0), singular=True)
+
+
+@dataclass(eq=False)
+class _MeshModel:
+    """The mesh, its fitted implicit and what the charts share (one per loaded mesh)."""
+
+    vertices: F
+    faces: Ix
+    info: MeshInfo
+    blend: QuadricBlend
+    normals: F
+    adjacency: csr_matrix
+    cache: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def centroid(self) -> F:
+        return np.asarray(self.vertices.mean(axis=0))
+
+
+def _adjacency(n: int, faces: Ix) -> csr_matrix:
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    m = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
+    return (m + m.T).tocsr()
+
+
+def _build_model(V: F, Fi: Ix, info: MeshInfo, smoothing: float | None) -> _MeshModel:
+    edges = np.concatenate([Fi[:, [0, 1]], Fi[:, [1, 2]], Fi[:, [2, 0]]])
+    longest = float(np.linalg.norm(V[edges[:, 0]] - V[edges[:, 1]], axis=-1).max())
+    if smoothing is None:
+        h = max(DEFAULT_SMOOTHING_EDGES * info.mean_edge, 1.05 * longest)
+    else:
+        h = as_float(smoothing, "MeshSurface: smoothing", positive=True,
+                     error=SurfaceDefinitionError)
+        if not h > longest:
+            raise SurfaceDefinitionError(
+                f"MeshSurface: smoothing = {h:.6g} must exceed the longest edge of the mesh "
+                f"({longest:.6g}), or parts of the faces are farther than h from every vertex; "
+                f"the default is {DEFAULT_SMOOTHING_EDGES:g} mean edges "
+                f"({DEFAULT_SMOOTHING_EDGES * info.mean_edge:.6g})")
+    return _MeshModel(V, Fi, info, fit_blend(V, Fi, h), _vertex_normals(V, Fi),
+                      _adjacency(len(V), Fi))
+
+
+class MeshSurface(Surface):
+    """A chart of the smooth surface fitted to a closed triangle mesh (module docstring).
+
+    Build one with ``MeshSurface(vertices, faces)`` or :meth:`from_file`; other charts of the
+    same surface with :meth:`chart_at` and :meth:`atlas` (they share the fit).
+
+    Args:
+        vertices: ``(V, 3)`` positions, in the body frame.
+        faces: ``(F, 3)`` vertex indices (checked and repaired: :mod:`dexkin.surfaces.mesh_load`).
+        smoothing: the smoothing scale h (a length > the longest edge); default
+            :data:`DEFAULT_SMOOTHING_EDGES` mean edge lengths.
+        anchor: ``(3,)`` a point near the surface where the chart is anchored (its nearest
+            point on the surface); default the vertex of largest z.
+
+    Raises:
+        SurfaceDefinitionError: a mesh :func:`~dexkin.surfaces.mesh_load.clean_mesh` refuses, or
+            a bad smoothing scale.
+    """
+
+    domain = _SQUARE
+
+    def __init__(self, vertices: ArrayLike, faces: ArrayLike, *, smoothing: float | None = None,
+                 anchor: ArrayLike | None = None) -> None:
+        V, Fi, info = clean_mesh(vertices, faces)
+        self._setup(_build_model(V, Fi, info, smoothing), anchor)
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str], *, scale: float = 1.0,
+                  smoothing: float | None = None, anchor: ArrayLike | None = None
+                  ) -> MeshSurface:
+        """Read a mesh file (OBJ, STL, PLY, GLB/GLTF, OFF; needs the ``mesh`` extra).
+
+        Args:
+            path: the file.
+            scale: factor on its coordinates (> 0).
+            smoothing: as for the constructor (in the scaled units).
+            anchor: as for the constructor (in the scaled units).
+
+        Raises:
+            SurfaceDefinitionError: see :func:`~dexkin.surfaces.mesh_load.read_mesh_file`.
+            MissingDependencyError: trimesh is not installed.
+        """
+        V, Fi, info = read_mesh_file(path, scale)
+        self = cls.__new__(cls)
+        self._setup(_build_model(V, Fi, info, smoothing), anchor)
+        return self
+
+    # ----------------------------------------------------------------- chart construction
+    def _setup(self, model: _MeshModel, anchor: ArrayLike | None) -> None:
+        self._model = model
+        if anchor is None:
+            p = model.vertices[int(np.argmax(model.vertices[:, 2]))]
+        else:
+            p = as_float_array(anchor, (3,), "anchor", batch=False)
+        blend = model.blend
+        x0 = blend.foot_point(np.asarray(p, dtype=np.float64)[None])[0]
+        g = blend.evaluate(x0[None], hessian=False).grad[0]
+        n0 = g / np.linalg.norm(g)
+        frame = _frames(n0[None])[0]
+        self.anchor: F = x0
+        self.chart_frame: F = frame  # columns t1, t2, n0
+        V = model.vertices
+        rel = (V - x0) @ frame  # (V, 3) tangent coordinates and heights
+        ok = model.normals @ n0 > math.cos(CHART_NORMAL_ANGLE)
+        seed = int(blend.tree.query(x0)[1])
+        if not ok[seed]:
+            raise SurfaceDefinitionError(
+                f"MeshSurface: the mesh normal at the anchor {x0.tolist()} differs from the "
+                "fitted surface's by more than the chart angle: the mesh is too coarse for the "
+                f"smoothing scale h = {blend.h:.6g} there")
+        idx = np.flatnonzero(ok)
+        sub = model.adjacency[idx][:, idx]
+        _, labels = connected_components(sub, directed=False)
+        comp = idx[labels == labels[np.searchsorted(idx, seed)]]
+        inside = np.zeros(len(V), dtype=bool)
+        inside[comp] = True
+        ring = (model.adjacency @ inside.astype(np.float64) > 0) & ~inside
+        cheb = np.max(np.abs(rel[:, :2]), axis=1)
+        if not np.any(ring):
+            raise SurfaceDefinitionError("MeshSurface: the chart's region has no boundary")
+        self.half_width: float = float(_CHART_FILL * cheb[ring].min())
+        if not self.half_width > 0:
+            raise SurfaceDefinitionError(
+                f"MeshSurface: no chart fits at {x0.tolist()}: the mesh's normals turn by more "
+                f"than {math.degrees(CHART_NORMAL_ANGLE):g}° next to it")
+        a = self.half_width
+        self._region = comp[cheb[comp] <= a / _CHART_FILL]  # vertices of the chart's sheet
+        uv = rel[self._region, :2] / a
+        nrm = model.normals[self._region] @ frame
+        self._guess_tree = cKDTree(uv)
+        self._guess_s = rel[self._region, 2]
+        self._guess_slope = -a * nrm[:, :2] / nrm[:, 2:3]  # ds/du, ds/dv from the normals
+
+    def chart_at(self, point: ArrayLike) -> MeshSurface:
+        """The chart of the same surface anchored at the surface point nearest to ``point (3,)``.
+
+        Raises:
+            ContactLocationError: the nearest point could not be found.
+            SurfaceDefinitionError: the surface turns too sharply there for a chart.
+        """
+        other = type(self).__new__(type(self))
+        other._setup(self._model, as_float_array(point, (3,), "point", batch=False))
+        return other
+
+    def atlas(self) -> tuple[MeshSurface, ...]:
+        """Charts of the same surface covering it: this chart first, then a fixed cover.
+
+        The cover (made once per mesh) is greedy: the next chart is anchored at the vertex
+        farthest from the anchors so far among those no chart yet holds within half its
+        width, until every vertex is.  A point of the surface is thus well inside some chart
+        (chart coordinates within about ±1/2), so a contact switched to the best chart is away
+        from its edges.
+
+        Raises:
+            SurfaceDefinitionError: more than :data:`MAX_ATLAS_CHARTS` charts would be needed.
+        """
+        cover = self._model.cache.get("cover")
+        if cover is None:
+            cover = self._make_cover()
+            self._model.cache["cover"] = cover
+        return (self, *cover)
+
+    def _make_cover(self) -> tuple[MeshSurface, ...]:
+        V = self._model.vertices
+        covered = np.zeros(len(V), dtype=bool)
+        dmin = np.full(len(V), np.inf)
+        charts: list[MeshSurface] = []
+        nxt = int(np.argmax(V[:, 2]))
+        while True:
+            chart = self.chart_at(V[nxt])
+            charts.append(chart)
+            rel = (V[chart._region] - chart.anchor) @ chart.chart_frame[:, :2]
+            near = np.max(np.abs(rel), axis=1) <= _COVER * chart.half_width
+            covered[chart._region[near]] = True
+            covered[nxt] = True
+            dmin = np.minimum(dmin, np.linalg.norm(V - chart.anchor, axis=1))
+            if np.all(covered):
+                return tuple(charts)
+            if len(charts) >= MAX_ATLAS_CHARTS:
+                raise SurfaceDefinitionError(
+                    f"MeshSurface.atlas: more than MAX_ATLAS_CHARTS = {MAX_ATLAS_CHARTS} charts "
+                    "needed to cover the mesh (raise the smoothing scale)")
+            nxt = int(np.argmax(np.where(covered, -1.0, dmin)))
+
+    # ----------------------------------------------------------------- Surface API
+    @property
+    def length_scale(self) -> float:
+        """The largest distance of a vertex from the vertices' centroid."""
+        m = self._model
+        return float(np.linalg.norm(m.vertices - m.centroid, axis=1).max())
+
+    @property
+    def bounding_radius(self) -> float | None:
+        """The largest vertex distance from the origin plus h (the fit lies within h)."""
+        m = self._model
+        return float(np.linalg.norm(m.vertices, axis=1).max() + m.blend.h)
+
+    @property
+    def smoothing(self) -> float:
+        """The smoothing scale h (support radius of the blend's weights)."""
+        return self._model.blend.h
+
+    @property
+    def mesh_info(self) -> MeshInfo:
+        """What loading found and repaired (faces, watertight, flipped, ...)."""
+        return self._model.info
+
+    @property
+    def mesh(self) -> tuple[F, Ix]:
+        """The cleaned mesh ``(vertices (V, 3), faces (F, 3))`` (outward oriented)."""
+        return self._model.vertices, self._model.faces
+
+    @property
+    def deviation(self) -> float:
+        """The largest distance of a mesh vertex or face centroid to the fitted surface."""
+        m = self._model
+        dev = m.cache.get("deviation")
+        if dev is None:
+            pts = np.concatenate([m.vertices, m.vertices[m.faces].mean(axis=1)])
+            foot = m.blend.foot_point(pts)
+            dev = float(np.linalg.norm(foot - pts, axis=1).max())
+            m.cache["deviation"] = dev
+        return float(dev)
+
+    def implicit(self, x: ArrayLike) -> tuple[F, F, F]:
+        """f, ∇f and the Hessian of f at ``x (..., 3)`` (the fitted implicit function)."""
+        X = as_float_array(x, (3,), "x")
+        val = self._model.blend.evaluate(X.reshape(-1, 3))
+        b = X.shape[:-1]
+        assert val.hess is not None
+        return val.f.reshape(b), val.grad.reshape(b + (3,)), val.hess.reshape(b + (3, 3))
+
+    def _heights(self, al: F) -> tuple[F, Any, Ix]:
+        """The chart points ``(B, 3)``, the blend there and the neighbours, from ``al (B, 2)``."""
+        blend = self._model.blend
+        a = self.half_width
+        t1, t2, n0 = self.chart_frame.T
+        _, j = self._guess_tree.query(al)
+        s = self._guess_s[j] + np.einsum("bi,bi->b", al - self._guess_tree.data[j],
+                                         self._guess_slope[j])
+        base = self.anchor + a * (al[:, :1] * t1 + al[:, 1:] * t2)
+        x = base + s[:, None] * n0
+        s_start = s.copy()
+        nbr = blend.neighbours(x, 1.1 * blend.h)
+        ds = np.full(len(al), np.inf)
+        good = np.ones(len(al), dtype=bool)
+        for it in range(CONTACT_NEWTON_MAXITER):
+            # Two plain Newton steps, then steps that also give the Hessian: the last of them
+            # is applied to the point and, to first order, to ∇f (a step of ~1e-14 h).
+            full = it >= 2
+            val = blend.evaluate(x, hessian=full, nbr=nbr)
+            gn = val.grad @ n0
+            good = (val.weight > 0) & (gn > 0)
+            ds = np.where(good, -val.f / np.where(good, gn, 1.0), 0.0)
+            s = s + ds
+            x = base + s[:, None] * n0
+            if not np.all(good):
+                break
+            if full and np.all(np.abs(ds) <= _HEIGHT_TOL * blend.h):
+                if np.any(np.abs(s - s_start) > 0.1 * blend.h):
+                    nbr = blend.neighbours(x, 1.1 * blend.h)  # moved far: query again
+                    continue
+                assert val.hess is not None
+                grad = val.grad + ds[:, None] * (val.hess @ n0)
+                return x, BlendValue(np.zeros(len(al)), grad, val.hess, val.weight), nbr
+        bad = int(np.argmax(~good)) if not np.all(good) else int(np.argmax(np.abs(ds)))
+        raise ContactLocationError(
+            f"{self!r}: the surface height at alpha = {al[bad].tolist()} was not found (Newton "
+            "on f(c) = 0 along the chart's normal left the fitted region or did not converge)",
+            residual=np.abs(ds))
+
+    @guard_numerics
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """Chart and partials by implicit differentiation of ``f(c(u, v)) = 0``.
+
+        ``s_u = −a ∇f·t1 / ∇f·n0`` (likewise v), ``c_u = a t1 + s_u n0``, and
+        ``s_uu = −c_uᵀ H c_u / ∇f·n0`` (likewise uv, vv), ``c_uu = s_uu n0``.
+
+        Raises:
+            ContactLocationError: the height was not found at some α (far outside the domain).
+        """
+        A = as_float_array(alpha, (2,), "alpha")
+        batch = A.shape[:-1]
+        al = A.reshape(-1, 2)
+        a = self.half_width
+        t1, t2, n0 = self.chart_frame.T
+        x, val, _ = self._heights(al)
+        gn = val.grad @ n0
+        s_u = -a * (val.grad @ t1) / gn
+        s_v = -a * (val.grad @ t2) / gn
+        c_u = a * t1 + s_u[:, None] * n0
+        c_v = a * t2 + s_v[:, None] * n0
+        H = val.hess
+        hc_u = np.einsum("bij,bj->bi", H, c_u)
+        s_uu = -np.einsum("bi,bi->b", c_u, hc_u) / gn
+        s_uv = -np.einsum("bi,bi->b", c_v, hc_u) / gn
+        s_vv = -np.einsum("bi,bij,bj->b", c_v, H, c_v) / gn
+        out = (x, c_u, c_v, s_uu[:, None] * n0, s_uv[:, None] * n0, s_vv[:, None] * n0)
+        return Derivatives(*(o.reshape(batch + (3,)) for o in out))
+
+    def _project_raw(self, P: F) -> F:
+        """The nearest point of the fitted surface (foot-point iteration), in chart coordinates.
+
+        Raises:
+            ChartDomainError: the nearest point lies on another sheet of the surface than this
+                chart's (e.g. the far side of the body) although inside its square.
+        """
+        flat = P.reshape(-1, 3)
+        foot = self._model.blend.foot_point(flat)
+        rel = (foot - self.anchor) @ self.chart_frame
+        al = rel[:, :2] / self.half_width
+        ins = ~self.domain.violation(al)
+        if np.any(ins):
+            x, _, _ = self._heights(al[ins])
+            off = np.linalg.norm(x - foot[ins], axis=1) > 1e-6 * self._model.blend.h
+            if np.any(off):
+                k = int(np.flatnonzero(ins)[np.argmax(off)])
+                raise ChartDomainError(
+                    f"the point nearest to p = {flat[k].tolist()} (batch index {k}) is "
+                    f"{foot[k].tolist()}, on another part of the surface than the chart "
+                    f"{self!r}; use MeshSurface.chart_at(p)")
+        return al.reshape(P.shape[:-1] + (2,))
+
+    def second_chart(self) -> Surface | None:
+        """None: mesh charts switch among :meth:`atlas` (the simulation uses it)."""
+        return None
+
+    def rotated(self, R: ArrayLike) -> Surface:
+        """Not available for mesh charts (use :meth:`chart_at`).
+
+        Raises:
+            SurfaceDefinitionError: always.
+        """
+        raise SurfaceDefinitionError(
+            f"{self!r}: a mesh chart is not turned; use MeshSurface.chart_at(point) for the "
+            "chart anchored at another point, or Surface.transformed(pose) to move the body")
+
+    def __repr__(self) -> str:
+        info = self._model.info
+        src = f"{info.source!r}, " if info.source else ""
+        return (f"MeshSurface({src}{info.faces} faces, h={self._model.blend.h:.4g}, "
+                f"anchor={np.round(self.anchor, 6).tolist()})")

@@ -1,0 +1,279 @@
+"""The smooth surface fitted to a triangle mesh: a partition of unity of local cubic patches.
+
+The surface dexkin rolls on for a mesh is the zero set of one C² implicit function
+
+    f(x) = Σ_i w_i(x) q_i(x) / Σ_i w_i(x)
+
+(a partition-of-unity implicit, Ohtake et al. 2003, "Multi-level partition of unity implicits",
+with one level).  The centres ``c_i`` are the mesh vertices; at each, a local frame
+``Q_i = [t1 t2 n]`` (n the area-weighted vertex normal) and a bivariate cubic height
+``P_i(ξ1, ξ2)`` fitted by weighted least squares to the neighbouring vertices (in coordinates
+``ξ = Q_iᵀ (x − c_i)/h``) give ``q_i(x) = h (ξ3 − P_i(ξ1, ξ2)) / ‖∇(ξ3 − P_i)(0)‖`` — a local
+signed distance, normalized so that ``‖∇q_i(c_i)‖ = 1`` (so the blend's zero set does not shift
+towards patches of larger gradient).  The weights are Wendland's C² functions
+``w_i(x) = φ(‖x − c_i‖/h)``, ``φ(r) = (1 − r)⁴ (4r + 1)`` on ``r < 1``, of support ``h``: the
+smoothing scale.  f is C² wherever ``Σ w_i > 0`` (within h of a vertex), positive outside.
+
+A cubic patch reproduces the surface to O(h⁴) near its centre, so blending (whose second
+derivatives carry ``∇²w ~ h⁻²`` times the patches' disagreement) keeps the curvature error at
+O(h²) on smooth surfaces; the tests measure the order.  :meth:`QuadricBlend.evaluate` gives f,
+∇f and the Hessian in closed form, batched over points (padded neighbour arrays from a
+``scipy.spatial.cKDTree``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from dexkin.exceptions import ContactLocationError
+
+__all__ = ["FOOT_POINT_MAXITER", "BlendValue", "QuadricBlend", "fit_blend", "wendland"]
+
+F = NDArray[np.float64]
+Ix = NDArray[np.intp]
+
+#: Ridge weight of the patch fits (relative, in the scaled coordinates ξ): it only decides
+#: coefficients the neighbours leave free (a coarse mesh with fewer than 10 neighbours).
+_FIT_RIDGE = 1e-9
+#: Iterations of the foot-point (nearest point) iteration, and its tolerance (relative to h).
+FOOT_POINT_MAXITER = 100
+_FOOT_TOL = 1e-13
+
+
+def wendland(r: F) -> tuple[F, F, F]:
+    """Wendland's C² function φ(r) = (1 − r)⁴(4r + 1) on r < 1, with φ'(r)/r and φ''-term.
+
+    Returns ``(φ, g, g1)`` with ``g = φ'(r)/r = −20 (1 − r)³`` and ``g1 = g'(r)/r ·  r² =
+    60 (1 − r)² r`` (what the Hessian of ``φ(‖d‖/h)`` needs), all zero for r ≥ 1.
+    """
+    inside = r < 1.0
+    s = np.where(inside, 1.0 - r, 0.0)
+    phi = s**4 * (4.0 * r + 1.0)
+    g = -20.0 * s**3
+    g1 = 60.0 * s**2 * r
+    return phi, g, g1
+
+
+def _monomials(x: F, y: F) -> F:
+    """The cubic monomials ``(..., 10)``: 1, x, y, x², xy, y², x³, x²y, xy², y³."""
+    one = np.ones_like(x)
+    return np.stack([one, x, y, x * x, x * y, y * y, x**3, x * x * y, x * y * y, y**3], axis=-1)
+
+
+class BlendValue(NamedTuple):
+    """f, ∇f and its Hessian at points ``(..., 3)``: ``(...)``, ``(..., 3)``, ``(..., 3, 3)``.
+
+    ``weight`` is ``Σ w_i`` (zero where no centre is within h: f is undefined there).
+    """
+
+    f: F
+    grad: F
+    hess: F | None
+    weight: F
+
+
+@dataclass(frozen=True, eq=False)
+class QuadricBlend:
+    """The fitted implicit function f (see module docstring); made by :func:`fit_blend`.
+
+    Attributes:
+        centres: ``(N, 3)`` the patch centres (mesh vertices).
+        frames: ``(N, 3, 3)`` local frames, columns ``t1, t2, n``.
+        coefs: ``(N, 10)`` cubic height coefficients (in ξ = Qᵀ(x − c)/h).
+        norms: ``(N,)`` ``‖∇(ξ3 − P)(0)‖`` the patches are divided by.
+        h: the support radius of the weights (the smoothing scale).
+    """
+
+    centres: F
+    frames: F
+    coefs: F
+    norms: F
+    h: float
+    tree: cKDTree = field(repr=False)
+    k: int = 32
+
+    # ----------------------------------------------------------------- neighbours
+    def neighbours(self, x: F, radius: float | None = None) -> Ix:
+        """Padded indices ``(B, K)`` of the centres within ``radius`` (default h) of ``x (B, 3)``.
+
+        Missing entries are ``N`` (one past the last centre).
+        """
+        rad = self.h if radius is None else radius
+        k = self.k
+        n = len(self.centres)
+        while True:
+            kk = min(k, n)
+            d, idx = self.tree.query(x, k=kk, distance_upper_bound=rad)
+            idx = np.asarray(idx).reshape(len(x), kk)
+            d = np.asarray(d).reshape(len(x), kk)
+            if kk == n or not np.any(np.isfinite(d[:, -1])):
+                return idx
+            k *= 2
+
+    # ----------------------------------------------------------------- evaluation
+    def evaluate(self, x: F, *, hessian: bool = True, nbr: Ix | None = None) -> BlendValue:
+        """f, ∇f (and the Hessian) at ``x (B, 3)``, with neighbours ``nbr`` if given.
+
+        ``nbr`` (from :meth:`neighbours` with a radius ≥ h around points near x) must contain
+        every centre within h of x; omitted, it is queried.
+        """
+        if nbr is None:
+            nbr = self.neighbours(x)
+        n, B, h = len(self.centres), len(x), self.h
+        # The (point, centre) pairs within the support, as flat arrays (row = point index).
+        valid = nbr < n
+        d_all = x[:, None, :] - self.centres[np.where(valid, nbr, 0)]
+        near = valid & (np.einsum("bki,bki->bk", d_all, d_all) < h * h)
+        row, col = np.nonzero(near)
+        j = nbr[row, col]
+        d = d_all[row, col]  # (P, 3)
+        Q = self.frames[j]  # (P, 3, 3)
+        xi = np.einsum("pji,pj->pi", Q, d) / h  # local scaled coordinates
+        r = np.sqrt(np.einsum("pi,pi->p", xi, xi))
+        phi, g, g1 = wendland(r)
+        c = self.coefs[j]  # (P, 10)
+        u, v = xi[:, 0], xi[:, 1]
+        uu, uv, vv = u * u, u * v, v * v
+        P = (c[:, 0] + c[:, 1] * u + c[:, 2] * v + c[:, 3] * uu + c[:, 4] * uv + c[:, 5] * vv
+             + c[:, 6] * uu * u + c[:, 7] * uu * v + c[:, 8] * u * vv + c[:, 9] * vv * v)
+        Pu = (c[:, 1] + 2 * c[:, 3] * u + c[:, 4] * v + 3 * c[:, 6] * uu + 2 * c[:, 7] * uv
+              + c[:, 8] * vv)
+        Pv = (c[:, 2] + c[:, 4] * u + 2 * c[:, 5] * v + c[:, 7] * uu + 2 * c[:, 8] * uv
+              + 3 * c[:, 9] * vv)
+        inv = 1.0 / self.norms[j]
+        q = h * (xi[:, 2] - P) * inv
+        t1, t2, nn = Q[:, :, 0], Q[:, :, 1], Q[:, :, 2]
+        dq = (nn - Pu[:, None] * t1 - Pv[:, None] * t2) * inv[:, None]  # ∇q in the body frame
+        dw = g[:, None] * d / h**2  # ∇w = φ'(r)/r · d / h²
+
+        counts = np.bincount(row, minlength=B)
+        starts = np.minimum(np.concatenate([[0], np.cumsum(counts)[:-1]]), max(len(row) - 1, 0))
+        empty = counts == 0
+
+        def total(w: F) -> F:
+            """Sum over each point's pairs (rows are sorted): ``(P, ...) -> (B, ...)``."""
+            if len(row) == 0:
+                return np.zeros((B,) + w.shape[1:])
+            out = np.add.reduceat(w, starts, axis=0)
+            out[empty] = 0.0
+            return out
+
+        W: F = np.bincount(row, phi, minlength=B).astype(np.float64)
+        safe = np.where(W > 0, W, 1.0)
+        f = np.bincount(row, phi * q, minlength=B) / safe
+        dW = total(dw)
+        dN = total(dw * q[:, None] + phi[:, None] * dq)
+        grad = (dN - f[:, None] * dW) / safe[:, None]
+        if not hessian:
+            return BlendValue(f, grad, None, W)
+        # Hessians of w_i (g I + 60(1−r)² r ê êᵀ, over h²) and of q_i (Q Ĥ Qᵀ / (h ‖·‖)).
+        rs = np.where(r > 0, r, 1.0)
+        e = d / h
+        Puu = 2 * c[:, 3] + 6 * c[:, 6] * u + 2 * c[:, 7] * v
+        Puv = c[:, 4] + 2 * c[:, 7] * u + 2 * c[:, 8] * v
+        Pvv = 2 * c[:, 5] + 2 * c[:, 8] * u + 6 * c[:, 9] * v
+        outer = lambda a, b: a[:, :, None] * b[:, None, :]  # noqa: E731
+        k = phi * inv / h
+        a1 = (Puu * k)[:, None] * t1 + (Puv * k)[:, None] * t2
+        a2 = (Puv * k)[:, None] * t1 + (Pvv * k)[:, None] * t2
+        gq = np.bincount(row, g * q, minlength=B) / h**2
+        HN = (gq[:, None, None] * np.eye(3)
+              + total(outer(((g1 / rs**2) * q / h**2)[:, None] * e, e)
+                      + outer(dw, dq) + outer(dq, dw) - outer(a1, t1) - outer(a2, t2)))
+        HW = (np.bincount(row, g, minlength=B) / h**2)[:, None, None] * np.eye(3) + total(
+            outer(((g1 / rs**2) / h**2)[:, None] * e, e))
+        hess = (HN - f[:, None, None] * HW - grad[:, :, None] * dW[:, None, :]
+                - dW[:, :, None] * grad[:, None, :]) / safe[:, None, None]
+        return BlendValue(f, grad, hess, W)
+
+    # ----------------------------------------------------------------- nearest points
+    def foot_point(self, p: F) -> F:
+        """The nearest point ``(B, 3)`` of the zero set to each ``p (B, 3)`` (a local minimiser).
+
+        Starts at p when a centre is within h/2 of it, else at the nearest centre; then the
+        foot-point iteration ``x ← x − f ∇f/‖∇f‖² + (I − n nᵀ)(p − x)`` (projection onto the
+        zero set, then a tangential move towards p), converged to 1e-13 h.
+
+        Raises:
+            ContactLocationError: the iteration left the fitted region or did not converge.
+        """
+        dist, near = self.tree.query(p, k=1)
+        x = np.where((dist <= 0.5 * self.h)[:, None], p, self.centres[near])
+        step = np.full(len(p), np.inf)
+        for _ in range(FOOT_POINT_MAXITER):
+            val = self.evaluate(x, hessian=False)
+            if np.any(val.weight <= 0):
+                raise ContactLocationError(
+                    "nearest point on the fitted mesh surface: the iteration left the region "
+                    f"within the smoothing scale h = {self.h:.6g} of the mesh", residual=step)
+            gg = np.einsum("bi,bi->b", val.grad, val.grad)
+            nrm = val.grad / np.sqrt(gg)[:, None]
+            on = x - (val.f / gg)[:, None] * val.grad
+            rel = p - on
+            tang = rel - np.einsum("bi,bi->b", rel, nrm)[:, None] * nrm
+            new = on + tang
+            step = np.linalg.norm(new - x, axis=-1)
+            x = new
+            if np.all(step <= _FOOT_TOL * self.h):
+                return x
+        if np.all(step <= 1e-9 * self.h):
+            return x
+        raise ContactLocationError(
+            f"nearest point on the fitted mesh surface did not converge in {FOOT_POINT_MAXITER} "
+            f"iterations (last step {float(np.max(step)):.3g})", residual=step)
+
+
+def _vertex_normals(vertices: F, faces: Ix) -> F:
+    """Area-weighted unit vertex normals ``(V, 3)`` (outward for an outward-oriented mesh)."""
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    fn = np.cross(b - a, c - a)  # twice the area times the unit normal
+    vn = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(vn, faces[:, k], fn)
+    return vn / np.linalg.norm(vn, axis=-1, keepdims=True)
+
+
+def _frames(normals: F) -> F:
+    """Right-handed frames ``(V, 3, 3)`` with columns ``t1, t2, n``."""
+    ref = np.where((np.abs(normals[:, 0]) < 0.9)[:, None], np.array([1.0, 0.0, 0.0]),
+                   np.array([0.0, 1.0, 0.0]))
+    t1 = ref - np.einsum("vi,vi->v", ref, normals)[:, None] * normals
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    t2 = np.cross(normals, t1)
+    return np.stack([t1, t2, normals], axis=-1)
+
+
+def fit_blend(vertices: F, faces: Ix, h: float) -> QuadricBlend:
+    """Fit the patches of the blend (module docstring) to a clean, outward-oriented mesh.
+
+    Args:
+        vertices: ``(V, 3)`` vertex positions.
+        faces: ``(F, 3)`` vertex indices, counter-clockwise seen from outside.
+        h: the smoothing scale (support radius of the weights and of each patch's fit).
+    """
+    normals = _vertex_normals(vertices, faces)
+    frames = _frames(normals)
+    tree = cKDTree(vertices)
+    n = len(vertices)
+    counts = np.asarray(tree.query_ball_point(vertices, 1.25 * h, return_length=True))
+    k = int(min(n, max(16, int(counts.max()) + 8)))
+    qb = QuadricBlend(vertices, frames, np.zeros((n, 10)), np.ones(n), h, tree, k)
+    nbr = qb.neighbours(vertices)
+    valid = nbr < n
+    j = np.where(valid, nbr, 0)
+    d = vertices[j] - vertices[:, None, :]
+    xi = np.einsum("vji,vkj->vki", frames, d) / h
+    r = np.linalg.norm(xi, axis=-1)
+    w = np.where(valid, wendland(r)[0], 0.0)
+    A = _monomials(xi[..., 0], xi[..., 1])  # (V, K, 10)
+    Aw = A * w[..., None]
+    lhs = np.einsum("vkm,vkn->vmn", Aw, A) + _FIT_RIDGE * np.eye(10)
+    rhs = np.einsum("vkm,vk->vm", Aw, xi[..., 2])
+    coefs = np.linalg.solve(lhs, rhs[..., None])[..., 0]
+    norms = np.sqrt(1.0 + coefs[:, 1] ** 2 + coefs[:, 2] ** 2)
+    return QuadricBlend(vertices, frames, coefs, norms, h, tree, k)

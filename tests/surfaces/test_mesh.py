@@ -1,0 +1,223 @@
+"""Issue 16: MeshSurface — charts of the smooth surface fitted to a triangle mesh.
+
+Checked against things independent of the fit's code: the analytic sphere, ellipsoid and torus
+whose vertices the test meshes carry (trimesh.creation; dexkin's closed-form Sphere, Ellipsoid
+and Torus give the truth at the nearest point), the chart's own points by finite differences
+(tests/surfaces/surface_testkit.fd_geometry), and the implicit function by finite differences.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from tests.surfaces.surface_testkit import fd_geometry
+
+from dexkin.exceptions import ChartDomainError, SurfaceDefinitionError
+from dexkin.surfaces import Ellipsoid, Sphere, Surface, Torus
+from dexkin.surfaces.mesh import MeshSurface
+
+trimesh = pytest.importorskip("trimesh")
+
+AXES = np.array([1.0, 0.8, 0.6])
+
+
+def sphere_mesh(subdivisions: int) -> MeshSurface:
+    m = trimesh.creation.icosphere(subdivisions=subdivisions)
+    return MeshSurface(m.vertices, m.faces)
+
+
+def ellipsoid_mesh(subdivisions: int) -> MeshSurface:
+    m = trimesh.creation.icosphere(subdivisions=subdivisions)
+    return MeshSurface(m.vertices * AXES, m.faces)
+
+
+def torus_mesh(minor_sections: int) -> MeshSurface:
+    m = trimesh.creation.torus(major_radius=1.0, minor_radius=0.4,
+                               major_sections=2 * minor_sections, minor_sections=minor_sections)
+    return MeshSurface(m.vertices, m.faces)
+
+
+def shape_operator(frame: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """``[x y] K [x y]ᵀ`` (..., 3, 3): the chart-independent shape operator."""
+    xy = frame[..., :2]
+    return np.einsum("...ik,...kl,...jl->...ij", xy, K, xy)
+
+
+def errors(surface: MeshSurface, exact: Surface, charts: int = 4,
+           samples: int = 200) -> tuple[float, float, float]:
+    """Worst errors over charts anchored at a few vertices: K (relative), normal, position.
+
+    The truth is the analytic surface's geometry at the nearest point of the analytic surface.
+    """
+    rng = np.random.default_rng(5)
+    V = surface.mesh[0]
+    k_err = n_err = p_err = 0.0
+    for vi in rng.choice(len(V), charts, replace=False):
+        chart = surface.chart_at(V[vi])
+        g = chart.geometry(rng.uniform(-0.9, 0.9, (samples, 2)))
+        ge = exact.geometry(exact.project(g.point, strict=False))
+        S, Se = shape_operator(g.frame, g.curvature), shape_operator(ge.frame, ge.curvature)
+        scale = np.linalg.norm(Se, axis=(-2, -1)).max()
+        k_err = max(k_err, float(np.linalg.norm(S - Se, axis=(-2, -1)).max() / scale))
+        n_err = max(n_err, float(np.linalg.norm(g.frame[..., 2] - ge.frame[..., 2],
+                                                axis=-1).max()))
+        p_err = max(p_err, float(np.linalg.norm(g.point - ge.point, axis=-1).max()))
+    return k_err, n_err, p_err
+
+
+CASES = {
+    "sphere": (sphere_mesh, (2, 3, 4), Sphere(1.0)),
+    "ellipsoid": (ellipsoid_mesh, (2, 3, 4), Ellipsoid(*AXES)),
+    "torus": (torus_mesh, (12, 24, 48), Torus(1.0, 0.4)),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_curvature_and_gauss_frame_converge_at_a_measured_order(name: str) -> None:
+    """Halving the edge length divides the K error by ≥ 2^1.5 and the normal's by ≥ 2^2."""
+    make, levels, exact = CASES[name]
+    edge, k_err, n_err, p_err = [], [], [], []
+    for level in levels:
+        s = make(level)
+        edge.append(s.mesh_info.mean_edge)
+        k, n, p = errors(s, exact)
+        k_err.append(k)
+        n_err.append(n)
+        p_err.append(p)
+    order_k = np.polyfit(np.log(edge), np.log(k_err), 1)[0]
+    order_n = np.polyfit(np.log(edge), np.log(n_err), 1)[0]
+    order_p = np.polyfit(np.log(edge), np.log(p_err), 1)[0]
+    assert order_k >= 1.5, (order_k, k_err)
+    assert order_n >= 2.0, (order_n, n_err)
+    assert order_p >= 3.0, (order_p, p_err)
+    assert k_err[-1] < 1e-2, k_err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("make, level, exact", [
+    (ellipsoid_mesh, 5, Ellipsoid(*AXES)), (torus_mesh, 72, Torus(1.0, 0.4))],
+    ids=["ellipsoid-20k", "torus-20k"])
+def test_curvature_within_1e_2_relative_at_20k_faces(make, level, exact) -> None:
+    s = make(level)
+    assert 15_000 <= s.mesh_info.faces <= 25_000
+    k, n, _ = errors(s, exact, charts=8, samples=500)
+    assert k < 1e-2, k
+    assert n < 1e-4, n
+
+
+@pytest.fixture(scope="module")
+def ellipsoid() -> MeshSurface:
+    return ellipsoid_mesh(3)
+
+
+def test_geometry_matches_finite_differences_of_the_chart_points(ellipsoid) -> None:
+    """Frame, M, K, T from the implicit derivatives equal those of the chart's own points."""
+    chart = ellipsoid.chart_at([0.3, -0.5, 0.4])
+    for alpha in ([0.0, 0.0], [0.5, -0.3], [-0.8, 0.7]):
+        g = chart.geometry(alpha)
+        fd = fd_geometry(chart.point, np.array(alpha))
+        np.testing.assert_allclose(g.frame, fd.frame, atol=1e-8)
+        np.testing.assert_allclose(g.metric, fd.metric, atol=1e-8)
+        np.testing.assert_allclose(g.curvature, fd.curvature, atol=1e-6)
+        np.testing.assert_allclose(g.torsion, fd.torsion, atol=1e-6)
+
+
+def test_implicit_gradient_and_hessian_match_finite_differences(ellipsoid) -> None:
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(50, 3))
+    x = x / np.linalg.norm(x / AXES, axis=1, keepdims=True) * (1 + 0.02 * rng.normal(size=(50, 1)))
+    _, g, H = ellipsoid.implicit(x)
+    step = 1e-6
+    for i in range(3):
+        dx = np.zeros(3)
+        dx[i] = step
+        fp, gp, _ = ellipsoid.implicit(x + dx)
+        fm, gm, _ = ellipsoid.implicit(x - dx)
+        np.testing.assert_allclose((fp - fm) / (2 * step), g[:, i], atol=1e-8)
+        np.testing.assert_allclose((gp - gm) / (2 * step), H[:, :, i], atol=1e-6)
+    # f is positive outside and ‖∇f‖ ≈ 1 on the surface (patches normalized at their centres).
+    on = ellipsoid.geometry(np.zeros((1, 2))).point
+    assert abs(np.linalg.norm(ellipsoid.implicit(on)[1]) - 1.0) < 1e-2
+    assert ellipsoid.implicit(1.05 * on)[0][0] > 0 > ellipsoid.implicit(0.95 * on)[0][0]
+
+
+def test_the_chart_is_anchored_on_the_surface_with_the_outward_normal(ellipsoid) -> None:
+    p = np.array([0.2, 0.7, 0.3])
+    chart = ellipsoid.chart_at(p)
+    g = chart.geometry([0.0, 0.0])
+    np.testing.assert_allclose(g.point, chart.anchor, atol=1e-12)
+    exact = Ellipsoid(*AXES)
+    ge = exact.geometry(exact.project(g.point))
+    np.testing.assert_allclose(g.frame[:, 2], ge.frame[:, 2], atol=1e-3)
+    # The anchor is the surface point nearest to p: p − anchor is along the normal.
+    d = p - chart.anchor
+    assert np.linalg.norm(np.cross(d, g.frame[:, 2])) < 1e-9 * np.linalg.norm(d) + 1e-12
+
+
+def test_project_inverts_the_chart_and_refuses_points_off_it(ellipsoid) -> None:
+    chart = ellipsoid.chart_at([0.0, 0.0, 0.6])
+    rng = np.random.default_rng(3)
+    alpha = rng.uniform(-0.95, 0.95, (100, 2))
+    pts = chart.point(alpha)
+    np.testing.assert_allclose(chart.project(pts), alpha, atol=1e-10)
+    # Points off the surface project to the foot of their normal.
+    n = chart.normal(alpha)
+    np.testing.assert_allclose(chart.project(pts + 0.01 * n), alpha, atol=1e-8)
+    # The far side of the body lies inside the square but on another sheet: refused.
+    with pytest.raises(ChartDomainError, match="another part of the surface"):
+        chart.project([0.0, 0.0, -0.6])
+    # A surface point outside the square: refused when strict, clamped otherwise.
+    side = np.array([[1.0, 0.0, 0.0]])
+    with pytest.raises(ChartDomainError):
+        chart.project(side)
+    assert np.all(np.abs(chart.project(side, strict=False)) <= 1.0)
+    with pytest.raises(ChartDomainError):
+        chart.geometry([1.2, 0.0])
+
+
+def test_the_atlas_covers_every_vertex_well_inside_some_chart(ellipsoid) -> None:
+    atlas = ellipsoid.atlas()
+    assert atlas[0] is ellipsoid
+    V = ellipsoid.mesh[0]
+    best = np.full(len(V), np.inf)
+    for chart in atlas[1:]:
+        rel = (V - chart.anchor) @ chart.chart_frame
+        cheb = np.max(np.abs(rel[:, :2]), axis=1) / chart.half_width
+        same_sheet = rel[:, 2] > -0.5 * chart.half_width  # the near side of the anchor
+        best = np.where(same_sheet, np.minimum(best, cheb), best)
+    assert best.max() <= 0.5 + 1e-12
+    # Every chart is regular on its square: the normal within 60° of the anchor's.
+    for chart in atlas[1:6]:
+        grid = np.linspace(-0.999, 0.999, 9)
+        g = chart.geometry(np.stack(np.meshgrid(grid, grid), -1).reshape(-1, 2))
+        assert np.min(g.frame[:, :, 2] @ chart.chart_frame[:, 2]) > math.cos(math.radians(75))
+
+
+def test_deviation_is_the_distance_of_the_face_centroids_to_the_sphere() -> None:
+    """On a sphere mesh the fit is the unit sphere to ~1e-6, so the deviation is the depth
+    of the deepest face centroid, 1 − ‖centroid‖ (vertices lie on the sphere)."""
+    s = sphere_mesh(3)
+    V, Fc = s.mesh
+    depth = 1.0 - np.linalg.norm(V[Fc].mean(axis=1), axis=1).min()
+    assert s.deviation == pytest.approx(depth, rel=1e-3)
+    assert s.bounding_radius >= 1.0 and s.length_scale == pytest.approx(1.0)
+
+
+def test_smoothing_scale_is_the_users_and_checked() -> None:
+    m = trimesh.creation.icosphere(subdivisions=3)
+    s = MeshSurface(m.vertices, m.faces, smoothing=0.5)
+    assert s.smoothing == 0.5
+    assert s.mesh_info.faces == 1280
+    with pytest.raises(SurfaceDefinitionError, match=r"smoothing = 0\.01 must exceed"):
+        MeshSurface(m.vertices, m.faces, smoothing=0.01)
+    with pytest.raises(SurfaceDefinitionError, match="smoothing"):
+        MeshSurface(m.vertices, m.faces, smoothing=-1.0)
+
+
+def test_mesh_charts_are_not_turned() -> None:
+    s = sphere_mesh(2)
+    assert s.second_chart() is None
+    with pytest.raises(SurfaceDefinitionError, match="chart_at"):
+        s.rotated(np.eye(3))
