@@ -94,42 +94,52 @@ def random_mjcf(seed: int) -> tuple[str, list[str]]:
 
 
 def mujoco_frames(model: MjcfModel, finger: MjcfFinger, theta: np.ndarray,
-                  bodies: list[str], point: np.ndarray):
-    """MuJoCo's poses (in the base body frame) and body Jacobians of the bodies, the Jacobian
-    of ``point`` (tip frame) on the tip body from mj_jac, and the equality residuals."""
+                  bodies: list[str], points: np.ndarray):
+    """MuJoCo's poses (in the base body frame) and body Jacobians of the bodies ``(N, B, …)``,
+    the Jacobians of ``points`` (tip frame) on the tip body from mj_jac ``(N, 3, dof)``, and the
+    equality residuals ``(N, n_eq)``, at q = b + A θ for each row of ``theta`` ``(N, dof)``."""
     m = model.model
     d = mujoco.MjData(m)
-    d.qpos[:] = m.qpos0
-    cols = []
-    for nm, v in zip(finger.moving_joint_names, finger.full_configuration(theta), strict=True):
-        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, nm)
-        d.qpos[m.jnt_qposadr[jid]] = v
-        cols.append(m.jnt_dofadr[jid])
-    mujoco.mj_fwdPosition(m, d)  # mj_kinematics, mj_comPos, tendons, constraints
+    jids = [m.joint(nm).id for nm in finger.moving_joint_names]
+    adr, cols = m.jnt_qposadr[jids], m.jnt_dofadr[jids]
+    bids = [model.body_id(bn) for bn in bodies]
+    base, tip = model.body_id(finger.base_body), model.body_id(finger.tip_body)
+    A = finger.coupling
+    q = finger.full_configuration(theta)
+    n = len(theta)
+    G = np.zeros((n, len(bids), 4, 4))
+    J = np.zeros((n, len(bids), 6, finger.dof))
+    Jp = np.zeros((n, 3, finger.dof))
+    eq = []
+    jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    for i in range(n):
+        d.qpos[:] = m.qpos0
+        d.qpos[adr] = q[i]
+        mujoco.mj_fwdPosition(m, d)  # mj_kinematics, mj_comPos, tendons, constraints
+        R0, p0 = d.xmat[base].reshape(3, 3), d.xpos[base]
+        for k, bid in enumerate(bids):
+            R = d.xmat[bid].reshape(3, 3)
+            G[i, k, :3, :3] = R0.T @ R
+            G[i, k, :3, 3] = R0.T @ (d.xpos[bid] - p0)
+            G[i, k, 3, 3] = 1.0
+            mujoco.mj_jacBody(m, d, jp, jr, bid)
+            J[i, k, :3] = R.T @ jp[:, cols] @ A
+            J[i, k, 3:] = R.T @ jr[:, cols] @ A
+        Rt = d.xmat[tip].reshape(3, 3)
+        mujoco.mj_jac(m, d, jp, None, d.xpos[tip] + Rt @ points[i], tip)
+        Jp[i] = Rt.T @ jp[:, cols] @ A
+        eq.append(d.efc_pos[d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY].copy())
+    return G, J, Jp, np.array(eq)
 
-    def pose(bid: int) -> np.ndarray:
-        return se3.from_rotation_translation(d.xmat[bid].reshape(3, 3), d.xpos[bid])
 
-    base = model.body_id(finger.base_body)
-    g_base_inv = se3.inverse(pose(base))
-    out = []
-    for bn in bodies:
-        bid = model.body_id(bn)
-        jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-        mujoco.mj_jacBody(m, d, jp, jr, bid)
-        R = d.xmat[bid].reshape(3, 3)
-        J = np.vstack([R.T @ jp[:, cols], R.T @ jr[:, cols]]) @ finger.coupling
-        out.append((g_base_inv @ pose(bid), J))
-    tip = model.body_id(finger.tip_body)
-    p_world = d.xpos[tip] + d.xmat[tip].reshape(3, 3) @ point
-    jp = np.zeros((3, m.nv))
-    mujoco.mj_jac(m, d, jp, None, p_world, tip)
-    J_point = d.xmat[tip].reshape(3, 3).T @ jp[:, cols] @ finger.coupling
-    eq = d.efc_pos[d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY].copy()
-    return out, J_point, eq
+N_SAMPLES = 1000
 
 
-@pytest.mark.parametrize("seed", range(12))
+#: 6 random trees in the default run, 18 more with `-m slow`.
+SEEDS = [*range(6), *(pytest.param(s, marks=pytest.mark.slow) for s in range(6, 24))]
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_random_trees_match_mujoco(seed):
     text, bodies = random_mjcf(seed)
     model = MjcfModel.from_string(text, source=f"random {seed}")
@@ -137,28 +147,22 @@ def test_random_trees_match_mujoco(seed):
     assert finger.is_coupled and finger.full_chain.dof == finger.dof + 2
     assert set(finger.body_names) >= set(bodies) | {"palm", "mount"}
     rng = np.random.default_rng(100 + seed)
-    frames = [*bodies, "pad"]
-    n_checked = 0
-    for _ in range(40):
-        theta = rng.uniform(-1.0, 1.0, finger.dof)
-        point = rng.uniform(-0.02, 0.02, 3)
-        ref, J_point, eq = mujoco_frames(model, finger, theta, frames, point)
-        assert np.abs(eq).max() < TOL  # q = b + A θ satisfies MuJoCo's equality constraints
-        for bn, (g_mj, J_mj) in zip(frames, ref, strict=True):
-            np.testing.assert_allclose(finger.body_pose(theta, bn), g_mj, rtol=0, atol=TOL)
-            np.testing.assert_allclose(finger.body_jacobian_of(theta, bn), J_mj, rtol=0,
-                                       atol=TOL)
-        # The tip frame is the tip body's frame; a point fixed on it moves with v + ω × p.
-        np.testing.assert_allclose(finger.forward_kinematics(theta), ref[-2][0], rtol=0,
+    frames = [*bodies, "pad"]  # the tip is frames[-2]
+    theta = rng.uniform(-1.0, 1.0, (N_SAMPLES, finger.dof))
+    points = rng.uniform(-0.02, 0.02, (N_SAMPLES, 3))
+    g_mj, J_mj, Jp_mj, eq = mujoco_frames(model, finger, theta, frames, points)
+    assert eq.shape == (N_SAMPLES, 2) and np.abs(eq).max() < TOL  # q = b + Aθ satisfies them
+    for i, bn in enumerate(frames):
+        np.testing.assert_allclose(finger.body_pose(theta, bn), g_mj[:, i], rtol=0, atol=TOL)
+        np.testing.assert_allclose(finger.body_jacobian_of(theta, bn), J_mj[:, i], rtol=0,
                                    atol=TOL)
-        Jb = finger.body_jacobian(theta)
-        np.testing.assert_allclose(Jb[:3] - so3.hat(point) @ Jb[3:], J_point, rtol=0, atol=TOL)
-        n_checked += 1
-    assert n_checked == 40
+    # The tip frame is the tip body's frame; a point fixed on it moves with v + ω × p.
+    np.testing.assert_allclose(finger.forward_kinematics(theta), g_mj[:, -2], rtol=0, atol=TOL)
+    Jb = finger.body_jacobian(theta)
+    np.testing.assert_allclose(Jb[:, :3] - so3.hat(points) @ Jb[:, 3:], Jp_mj, rtol=0,
+                               atol=TOL)
     # Batched evaluation equals the single one.
-    th = rng.uniform(-1, 1, (5, finger.dof))
-    np.testing.assert_allclose(finger.body_jacobian(th)[3], finger.body_jacobian(th[3]),
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(finger.body_jacobian(theta[3]), Jb[3], rtol=0, atol=1e-15)
 
 
 def test_limits_and_names_follow_the_model():
@@ -174,6 +178,14 @@ def test_limits_and_names_follow_the_model():
             assert (lo, hi) == (-np.inf, np.inf)
     assert len(f.moving_joint_names) == m.njnt - 1  # every joint but the side branch's
     assert f.num_links == f.full_chain.dof + 1
+    # θ read back from MuJoCo's qpos (joints off the path elsewhere).
+    theta = np.random.default_rng(0).uniform(-1, 1, (4, f.dof))
+    qpos = np.tile(np.asarray(m.qpos0) + 0.5, (4, 1))
+    for nm, col in zip(f.moving_joint_names, f.full_configuration(theta).T, strict=True):
+        qpos[:, m.joint(nm).qposadr[0]] = col
+    np.testing.assert_array_equal(f.theta_from_qpos(qpos), theta)
+    np.testing.assert_array_equal(f.qpos_addresses,
+                                  [m.joint(nm).qposadr[0] for nm in f.moving_joint_names])
     # θ = 0 puts the independent joints at qpos 0 (not at their ref).
     q = f.full_configuration(np.zeros(f.dof))
     for nm, v in zip(f.moving_joint_names, q, strict=True):

@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexkin._validation import as_float_array
 from dexkin.exceptions import ChainDefinitionError
 from dexkin.fingers.coupled import CoupledChain
 from dexkin.fingers.joint import Joint
@@ -45,7 +46,7 @@ class MjcfFinger(CoupledChain):
                  coupling: ArrayLike, offsets: ArrayLike, *, tip: ArrayLike, base: ArrayLike,
                  base_body_pose: ArrayLike, name: str, model: MjcfModel, base_body: str,
                  tip_body: str, body_frames: Mapping[str, tuple[int, F]],
-                 moving_joint_names: tuple[str, ...]) -> None:
+                 moving_joint_names: tuple[str, ...], joint_ids: Sequence[int]) -> None:
         super().__init__(joints_full, independent, coupling, offsets, tip=tip, base=base,
                          name=name)
         self.model = model
@@ -61,6 +62,10 @@ class MjcfFinger(CoupledChain):
             frames[bn] = (k, g)
         self._body_frames = frames
         self._moving_names = moving_joint_names
+        adr = np.array([int(model.model.jnt_qposadr[j]) for j in joint_ids], dtype=np.intp)
+        adr.flags.writeable = False
+        self._qposadr = adr
+        self._independent = tuple(int(i) for i in independent)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -76,6 +81,21 @@ class MjcfFinger(CoupledChain):
     def body_names(self) -> tuple[str, ...]:
         """The bodies of the path (and the base body), base first."""
         return tuple(self._body_frames)
+
+    @property
+    def qpos_addresses(self) -> NDArray[np.intp]:
+        """``(n_moving,)`` the ``qpos`` index of every moving joint of the path, in order."""
+        return self._qposadr
+
+    def theta_from_qpos(self, qpos: ArrayLike) -> F:
+        """θ ``(..., dof)``: the independent joints' entries of MuJoCo's ``qpos`` ``(..., nq)``.
+
+        Raises:
+            ShapeError: when ``qpos`` is not ``(..., nq)`` of this finger's model.
+        """
+        nq = int(self.model.model.nq)
+        q = as_float_array(qpos, (nq,), f"qpos of {self.model.source}")
+        return q[..., self._qposadr[list(self._independent)]]
 
     def body_frame(self, body: str) -> tuple[int, F]:
         """``(k, g_{link_k, body})`` for an MJCF body rigidly attached to the finger.
@@ -238,7 +258,8 @@ def convert_path(model: MjcfModel, base_body: str, tip_body: str, *, name: str,
     ordered = {base_body: frames.pop(base_body), **frames}
     return MjcfFinger(joints_full, independent, A, b, tip=tip, base=g_palm_top @ g_top_B,
                       base_body_pose=g_palm_top, name=name, model=model, base_body=base_body,
-                      tip_body=tip_body, body_frames=ordered, moving_joint_names=tuple(names))
+                      tip_body=tip_body, body_frames=ordered, moving_joint_names=tuple(names),
+                      joint_ids=jids)
 
 
 def _limits(model: MjcfModel, j: int, where: str) -> tuple[float, float] | None:
