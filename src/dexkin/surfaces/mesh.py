@@ -31,9 +31,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse import coo_matrix, csr_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from dexkin._numerics import CONTACT_NEWTON_MAXITER
 from dexkin._validation import as_float, as_float_array, guard_numerics
@@ -41,8 +38,10 @@ from dexkin.exceptions import ChartDomainError, ContactLocationError, SurfaceDef
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 from dexkin.surfaces.mesh_fit import BlendValue, QuadricBlend, _frames, _vertex_normals, fit_blend
 from dexkin.surfaces.mesh_load import MeshInfo, clean_mesh, read_mesh_file
+from dexkin.surfaces.registry import Param
 
-__all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "MeshSurface"]
+__all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "SCENARIO_PARAMS",
+           "MeshSurface", "mesh_from_scenario"]
 
 F = NDArray[np.float64]
 Ix = NDArray[np.intp]
@@ -71,7 +70,7 @@ class _MeshModel:
     info: MeshInfo
     blend: QuadricBlend
     normals: F
-    adjacency: csr_matrix
+    adjacency: Any  # scipy.sparse.csr_matrix (V, V) of the mesh's edges
     cache: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -79,7 +78,9 @@ class _MeshModel:
         return np.asarray(self.vertices.mean(axis=0))
 
 
-def _adjacency(n: int, faces: Ix) -> csr_matrix:
+def _adjacency(n: int, faces: Ix) -> Any:
+    from scipy.sparse import coo_matrix  # lazy: scipy is imported when a mesh is built
+
     e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
     m = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
     return (m + m.T).tocsr()
@@ -152,6 +153,9 @@ class MeshSurface(Surface):
 
     # ----------------------------------------------------------------- chart construction
     def _setup(self, model: _MeshModel, anchor: ArrayLike | None) -> None:
+        from scipy.sparse.csgraph import connected_components
+        from scipy.spatial import cKDTree
+
         self._model = model
         if anchor is None:
             p = model.vertices[int(np.argmax(model.vertices[:, 2]))]
@@ -405,3 +409,15 @@ class MeshSurface(Surface):
         src = f"{info.source!r}, " if info.source else ""
         return (f"MeshSurface({src}{info.faces} faces, h={self._model.blend.h:.4g}, "
                 f"anchor={np.round(self.anchor, 6).tolist()})")
+
+
+#: The parameters of a scenario ``surface: {type: mesh, file: PATH, scale: S, smoothing: H}``
+#: (for ``register_surface(MeshSurface, "mesh", *SCENARIO_PARAMS, build=mesh_from_scenario)``).
+SCENARIO_PARAMS: tuple[Param, ...] = (Param("file", "file"), Param("scale", "positive", 1.0),
+                                      Param("smoothing", "positive", None))
+
+
+def mesh_from_scenario(file: os.PathLike[str], scale: float = 1.0,
+                       smoothing: float | None = None) -> MeshSurface:
+    """The builder of the scenario type ``mesh`` (:data:`SCENARIO_PARAMS`): :meth:`from_file`."""
+    return MeshSurface.from_file(file, scale=scale, smoothing=smoothing)

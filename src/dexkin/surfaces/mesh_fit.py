@@ -24,11 +24,10 @@ O(h²) on smooth surfaces; the tests measure the order.  :meth:`QuadricBlend.eva
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from dexkin.exceptions import ContactLocationError
 
@@ -94,7 +93,7 @@ class QuadricBlend:
     coefs: F
     norms: F
     h: float
-    tree: cKDTree = field(repr=False)
+    tree: Any = field(repr=False)  # scipy.spatial.cKDTree of the centres
     k: int = 32
 
     # ----------------------------------------------------------------- neighbours
@@ -256,6 +255,8 @@ def fit_blend(vertices: F, faces: Ix, h: float) -> QuadricBlend:
         faces: ``(F, 3)`` vertex indices, counter-clockwise seen from outside.
         h: the smoothing scale (support radius of the weights and of each patch's fit).
     """
+    from scipy.spatial import cKDTree  # lazy: `import dexkin` stays light
+
     normals = _vertex_normals(vertices, faces)
     frames = _frames(normals)
     tree = cKDTree(vertices)

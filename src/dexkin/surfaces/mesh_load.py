@@ -140,7 +140,7 @@ def clean_mesh(vertices: ArrayLike, faces: ArrayLike,
     remap = np.full(len(V), -1, dtype=np.intp)
     remap[used] = np.arange(len(used))
     V, Fi = V[used], remap[Fi]
-    _check_closed(Fi, where)
+    _check_closed(V, Fi, where)
     a, b, c = (V[Fi[:, k]] for k in range(3))
     volume = float(np.einsum("fi,fi->f", a, np.cross(b, c)).sum() / 6.0)
     size = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
@@ -157,23 +157,30 @@ def clean_mesh(vertices: ArrayLike, faces: ArrayLike,
     return V, Fi, info
 
 
-def _check_closed(Fi: Ix, where: str) -> None:
-    """Refuse non-manifold edges, boundary edges and inconsistently oriented faces."""
+def _check_closed(V: F, Fi: Ix, where: str) -> None:
+    """Refuse non-manifold edges, boundary edges and inconsistently oriented faces.
+
+    Edges are named by their end points (the vertex numbers change when duplicates merge).
+    """
     directed = np.concatenate([Fi[:, [0, 1]], Fi[:, [1, 2]], Fi[:, [2, 0]]])
     und = np.sort(directed, axis=1)
     uniq, counts = np.unique(und, axis=0, return_counts=True)
     if np.any(counts > 2):
         e = uniq[np.argmax(counts > 2)]
-        raise _fail(f"non-manifold: the edge {e.tolist()} is shared by "
+        raise _fail(f"non-manifold: the edge {_edge(V, e)} is shared by "
                     f"{int(counts.max())} faces{where}")
     if np.any(counts < 2):
         e = uniq[np.argmax(counts < 2)]
         raise _fail(f"the mesh is not watertight: {int(np.count_nonzero(counts < 2))} boundary "
-                    f"edges, e.g. {e.tolist()}{where}; dexkin needs a closed surface")
+                    f"edges, e.g. {_edge(V, e)}{where}; dexkin needs a closed surface")
     _, dcounts = np.unique(directed, axis=0, return_counts=True)
     if np.any(dcounts > 1):
         raise _fail(f"faces are not consistently oriented ({int(np.count_nonzero(dcounts > 1))} "
                     f"edges run the same way in both of their faces){where}")
+
+
+def _edge(V: F, e: Ix) -> str:
+    return f"{np.round(V[e[0]], 9).tolist()}–{np.round(V[e[1]], 9).tolist()}"
 
 
 def _announced_faces(path: Path) -> int | None:
@@ -233,7 +240,9 @@ def read_mesh_file(path: str | os.PathLike[str], scale: float = 1.0) -> tuple[F,
         raise MissingDependencyError(
             "reading mesh files needs trimesh: pip install 'dexkin[mesh]'") from None
     try:
-        loaded = trimesh.load(str(p), force="mesh", process=False)
+        loaded = trimesh.load(str(p), process=False)
+        if isinstance(loaded, trimesh.Scene):  # a scene's meshes, concatenated in place
+            loaded = trimesh.load(str(p), force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds
         raise _fail(f"cannot read {str(p)!r}: {type(exc).__name__}: {exc}") from None
     faces = getattr(loaded, "faces", None)
