@@ -1,0 +1,93 @@
+"""Issue 16: a sphere-mesh ball rolled on a table (MeshSurface charts in the simulation).
+
+Checked against closed forms and the bodies themselves, not the chart code: the holonomy of a
+latitude loop is −2π sin u0 (mod 2π: Gauss–Bonnet) and the centre moves by
+2ρ|cot u0 sin(π sin u0)| (tests/trajectory/test_simulate.py's closed form for the analytic ball);
+on a long roll across many charts (``chart_switch`` events among MeshSurface.atlas) the contact
+stays on the fitted surface and on the unit sphere, the ball on the table, the closure residual
+at the correction's level, and the traces on ball and table have equal lengths (pure rolling).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from dexkin.contact import ContactPair
+from dexkin.fingers import SerialChain
+from dexkin.grasp import Grasp, SurfaceContact
+from dexkin.lie import se3
+from dexkin.surfaces import Plane
+from dexkin.surfaces.mesh import MeshSurface
+from dexkin.trajectory import SimulationOptions, simulate
+
+trimesh = pytest.importorskip("trimesh")
+
+#: Position error of the fit on this mesh (subdivision 4: ~4e-7), with room.
+ON_SPHERE_TOL = 5e-6
+
+
+@pytest.fixture(scope="module")
+def ball() -> MeshSurface:
+    m = trimesh.creation.icosphere(subdivisions=4)
+    return MeshSurface(m.vertices, m.faces, anchor=[0.0, 0.0, 1.0])
+
+
+def on_table(obj: MeshSurface, alpha0: np.ndarray):
+    g = Grasp([SerialChain([], name="table")],
+              [SurfaceContact("table", "pure_rolling", surface=Plane())], object_surface=obj)
+    eta0 = np.array([[*alpha0, 0.0, 0.0, 0.0]])
+    st = g.state(ContactPair(obj, Plane()).g_fo(eta0[0]), [np.zeros(0)], eta=eta0)
+    return g, st
+
+
+def test_latitude_loop_gives_the_holonomy_and_the_displacement_of_the_closed_form(ball) -> None:
+    u0, phi0 = math.radians(70.0), 0.4
+    t1, t2 = ball.chart_frame[:, 0], ball.chart_frame[:, 1]
+    a = ball.half_width
+
+    def chart_alpha(phi: float) -> np.ndarray:
+        p = np.array([math.cos(u0) * math.cos(phi), math.cos(u0) * math.sin(phi), math.sin(u0)])
+        return np.array([(p - ball.anchor) @ t1, (p - ball.anchor) @ t2]) / a
+
+    def rate(t: float, state: object) -> np.ndarray:
+        # Longitude decreasing at 2π per unit time (the analytic chart's v̇ = 2π).
+        phi = phi0 - 2 * math.pi * t
+        dp = -2 * math.pi * math.cos(u0) * np.array([-math.sin(phi), math.cos(phi), 0.0])
+        return np.array([dp @ t1, dp @ t2]) / a
+
+    g, st = on_table(ball, chart_alpha(phi0))
+    tr = simulate(g, st, "grasp_adjustment", rate, 1.0, options=SimulationOptions(steps=60))
+    assert not tr.events, tr.events
+    np.testing.assert_allclose(tr.eta[-1, 0, :2], tr.eta[0, 0, :2], atol=1e-9)  # loop closed
+    dpsi = tr.eta[-1, 0, 4] - tr.eta[0, 0, 4]
+    expected = -2 * math.pi * math.sin(u0)
+    assert abs(math.remainder(dpsi - expected, 2 * math.pi)) < 1e-3, (dpsi, expected)
+    d = np.linalg.norm(tr.object_pose[-1][:3, 3] - tr.object_pose[0][:3, 3])
+    assert d == pytest.approx(2 * abs(math.sin(math.pi * math.sin(u0)) / math.tan(u0)),
+                              rel=1e-4)
+    assert np.abs(tr.object_pose[:, 2, 3] - 1.0).max() < ON_SPHERE_TOL
+    assert tr.closure_residual.max() < 1e-9
+
+
+def test_a_long_roll_switches_among_the_atlas_and_stays_on_both_bodies(ball) -> None:
+    g, st = on_table(ball, np.zeros(2))
+    tr = simulate(g, st, "grasp_adjustment", [1.0, 0.3], 2.5,
+                  options=SimulationOptions(steps=50))
+    kinds = [e.kind for e in tr.events]
+    assert kinds.count("chart_switch") >= 2 and "domain" not in kinds, tr.events
+    assert len(set(tr.chart[:, 0, 0].tolist())) >= 3
+    assert tr.closure_residual.max() <= 1e-9
+    on_obj = np.array([se3.transform_points(se3.inverse(tr.object_pose[i]),
+                                            tr.contact_point[i, 0]) for i in range(len(tr))])
+    f = ball.implicit(on_obj)[0]
+    assert np.abs(f).max() < 1e-9  # on the fitted surface
+    assert np.abs(np.linalg.norm(on_obj, axis=1) - 1.0).max() < ON_SPHERE_TOL  # on the sphere
+    assert np.abs(tr.contact_point[:, 0, 2]).max() < 1e-12  # on the table
+    assert np.abs(tr.object_pose[:, 2, 3] - 1.0).max() < ON_SPHERE_TOL
+    len_obj = np.linalg.norm(np.diff(on_obj, axis=0), axis=-1)
+    len_table = np.linalg.norm(np.diff(tr.contact_point[:, 0], axis=0), axis=-1)
+    np.testing.assert_allclose(len_obj, len_table, rtol=1e-3)
+    assert len_table.max() < 3 * np.median(len_table)  # no jump at a switch
