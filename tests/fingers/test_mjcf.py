@@ -29,6 +29,7 @@ def random_mjcf(seed: int) -> tuple[str, list[str]]:
     """A random MJCF finger: palm → mount → 4..6 bodies with 0..2 hinge/slide joints each
     (random axes, anchors, refs, ranges), a joint-less pad on a middle body, a jointed side
     branch, a joint equality (c0 + c1 x) and a fixed-tendon equality; the tip carries geoms.
+    For odd seeds the palm floats (a free joint, set to random poses by mujoco_frames).
 
     Returns the text and the names of the bodies of the path below the palm.
     """
@@ -83,7 +84,8 @@ def random_mjcf(seed: int) -> tuple[str, list[str]]:
     c0, c1 = float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-1.5, 1.5))
     a0, a1 = rng.uniform(0.5, 2.0, 2) * rng.choice([-1, 1], 2)
     text = f"""<mujoco><compiler angle="radian"/><worldbody>
-      <body name="palm" {pose()}><geom type="box" size="0.02 0.02 0.01"/>
+      <body name="palm" {pose()}>{"<freejoint/>" if seed % 2 else ""}
+      <geom type="box" size="0.02 0.02 0.01"/>
       <body name="mount" {pose()}>{inner}</body></body></worldbody>
       <tendon><fixed name="ten"><joint joint="{pick[2]}" coef="{float(a0)!r}"/>
         <joint joint="{pick[3]}" coef="{float(a1)!r}"/></fixed></tendon>
@@ -112,8 +114,13 @@ def mujoco_frames(model: MjcfModel, finger: MjcfFinger, theta: np.ndarray,
     Jp = np.zeros((n, 3, finger.dof))
     eq = []
     jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    free = [int(m.jnt_qposadr[j]) for j in range(m.njnt) if m.jnt_type[j] == 0]
+    rng = np.random.default_rng(0)
     for i in range(n):
         d.qpos[:] = m.qpos0
+        for a in free:  # a floating palm: a random pose (the finger is relative to it)
+            quat = rng.normal(size=4)
+            d.qpos[a:a + 7] = [*rng.uniform(-1, 1, 3), *(quat / np.linalg.norm(quat))]
         d.qpos[adr] = q[i]
         mujoco.mj_fwdPosition(m, d)  # mj_kinematics, mj_comPos, tendons, constraints
         R0, p0 = d.xmat[base].reshape(3, 3), d.xpos[base]
@@ -166,7 +173,7 @@ def test_random_trees_match_mujoco(seed):
 
 
 def test_limits_and_names_follow_the_model():
-    text, _ = random_mjcf(3)
+    text, _ = random_mjcf(4)
     model = MjcfModel.from_string(text)
     f = model.finger("palm", "tip")
     m = model.model
