@@ -71,3 +71,38 @@ def test_a_goal_that_loses_force_closure_is_refused() -> None:
     goal = Goal(contacts=[np.array([0.0, 0.0]), np.array([0.0, 1.0])])  # not force closure
     with pytest.raises(PlanningError, match="force_closure_lost"):
         plan_manipulable(g, st, goal, steps_per_segment=10)
+
+
+def test_batched_watch_gives_the_run_of_the_force_closure_event() -> None:
+    """The plan's run (events off, margins of all samples batched) is the run with the event."""
+    from dexkin.planning.plan import simulate_plan
+
+    g, st = _friction_ball([[0.1, 0.0, 0.0, 0.0, 0.0], [-0.1, np.pi, 0.0, 0.0, 0.3]])
+    goal = Goal(object_pose=se3.exp(np.array([0.2, 0.0, -0.1, 0.0, 0.3, 0.2])),
+                contacts=[np.array([0.3, 0.4]), np.array([-0.3, np.pi + 0.4])])
+    p = plan_manipulable(g, st, goal, steps_per_segment=12)
+    assert p.info["ordering"] == "straight"
+    ref = simulate_plan(g, st, p, check_force_closure=True)  # the run with the event
+    assert ref.stopped_early is None and not ref.events
+    for key in ("t", "object_pose", "tip_pose", "eta", "theta"):
+        np.testing.assert_array_equal(getattr(p.trajectory, key), getattr(ref, key))
+
+
+def test_sample_closure_equals_force_closure_per_state() -> None:
+    from dexkin.planning.verify import sample_closure
+
+    g, st = _friction_ball([[0.1, 0.0, 0.0, 0.0, 0.0], [-0.1, np.pi, 0.0, 0.0, 0.3]])
+    from dexkin.planning.plan import Plan, simulate_plan
+
+    goal = Goal(contacts=[np.array([0.0, 0.0]), np.array([0.0, 1.0])])  # loses closure
+    rates = np.concatenate([goal.alpha_o(k) - st.eta[k, :2] for k in range(g.m)])
+    p = Plan(mode="dextrous", segments=((0.0, np.concatenate([np.zeros(6), rates])),),
+             segment_duration=1.0, input_kind="native", profile="constant",
+             steps_per_segment=10, switch_margin=0.3, goal=goal, planner="manipulable")
+    tr = simulate_plan(g, st, p)
+    fc, margin = sample_closure(g, tr)
+    ref = [force_closure(gg.kinematics(s)) for gg, s in (state_at(g, tr, i)
+                                                         for i in range(len(tr)))]
+    assert fc.tolist() == [bool(r.force_closure) for r in ref]
+    assert not fc.all() and fc.any()  # both verdicts occur along the run
+    np.testing.assert_allclose(margin, [float(r.margin) for r in ref], rtol=0, atol=1e-9)

@@ -56,6 +56,7 @@ from dexkin.app.baselines import (
     straightforward_pipeline,
 )
 from dexkin.app.bench_rows import Section  # re-exported
+from dexkin.app.bench_plan import PLAN_SECTION
 from dexkin.app.bench_simulate import SIMULATE_SECTION
 from dexkin.app.bench_stability import STABILITY_SECTION
 from dexkin.app.numpy_baselines import PaperGrasp
@@ -410,7 +411,7 @@ def bench_hand(name: str, sizes: tuple[int, ...] = (1, 100, 10_000), *, quick: b
 
 #: The other rows of ``dexkin bench`` (simulation per step, stability per grasp, planning…):
 #: one :class:`Section` each, measured in the same run after the hands, in this order.
-SECTIONS: tuple[Section, ...] = (SIMULATE_SECTION, STABILITY_SECTION)
+SECTIONS: tuple[Section, ...] = (SIMULATE_SECTION, STABILITY_SECTION, PLAN_SECTION)
 
 
 def run_benchmark(*, quick: bool = False, sizes: tuple[int, ...] = (1, 100, 10_000),

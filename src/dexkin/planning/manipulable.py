@@ -32,7 +32,7 @@ from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 from dexkin.planning.goal import Goal, PlanningError
 from dexkin.planning.plan import Plan, simulate_plan
-from dexkin.planning.verify import has_friction
+from dexkin.planning.verify import has_friction, sample_closure
 
 __all__ = ["ROLLING_MODELS", "is_manipulable_rolling", "plan_manipulable"]
 
@@ -62,7 +62,7 @@ def _delta_alpha(grasp: Grasp, k: int, a0: F, a1: F) -> F:
 
 
 def plan_manipulable(grasp: Grasp, state: GraspState, goal: Goal, *,
-                     steps_per_segment: int = 100, simulate: bool = True) -> Plan:
+                     steps_per_segment: int = 50, simulate: bool = True) -> Plan:
     """Plan a manipulable rolling grasp to ``goal`` (module doc).
 
     Raises:
@@ -115,7 +115,15 @@ def plan_manipulable(grasp: Grasp, state: GraspState, goal: Goal, *,
                     planner="manipulable", info={"ordering": name})
         if not (simulate or fric):
             return plan
-        tr = simulate_plan(grasp, state, plan, check_force_closure=fric)
+        # The run without force-closure events, then the margins of all its samples in one
+        # batch: the same states the run's force_closure_lost event would test.  A run that
+        # keeps closure to its end is the one that event would give; any other is run again
+        # with the event, for its exact stop.
+        tr = simulate_plan(grasp, state, plan)
+        if tr.stopped_early is None and (not fric or bool(np.all(sample_closure(grasp, tr)[0]))):
+            return replace(plan, trajectory=tr)
+        if fric:
+            tr = simulate_plan(grasp, state, plan, check_force_closure=True)
         stop = tr.stopped_early
         if stop is None:
             return replace(plan, trajectory=tr)

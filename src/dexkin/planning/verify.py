@@ -41,7 +41,7 @@ from dexkin.surfaces.base import Surface
 from dexkin.trajectory import Event, Trajectory
 
 __all__ = ["GoalErrors", "ObjectPath", "Verification", "goal_errors", "length_scale",
-           "object_path", "state_at", "verify_plan"]
+           "object_path", "sample_closure", "state_at", "verify_plan"]
 
 F = NDArray[np.float64]
 
@@ -198,15 +198,43 @@ def state_at(grasp: Grasp, tr: Trajectory, i: int) -> tuple[Grasp, GraspState]:
     return g, GraspState(tr.object_pose[i], tuple(configs), tr.eta[i])
 
 
-def _margins(grasp: Grasp, tr: Trajectory, samples: int) -> float:
-    from dexkin.stability import force_closure  # lazy: a later stage of the pipeline
+def sample_closure(grasp: Grasp, tr: Trajectory,
+                   samples: NDArray[np.intp] | None = None) -> tuple[NDArray[np.bool_], F]:
+    """Force-closure verdicts and margins ``(K,)`` of the trajectory's samples (default all).
 
+    The samples' states (:func:`state_at`) are evaluated as one batch per set of recorded
+    charts and judged by :func:`~dexkin.stability.force_closure_batch` (equal to
+    :func:`~dexkin.stability.force_closure` per state, the compiled kernel where it applies).
+    """
+    from dexkin.stability import force_closure_batch  # lazy: a later stage of the pipeline
+
+    idx = np.arange(len(tr)) if samples is None else np.asarray(samples, dtype=np.intp)
+    fc = np.zeros(idx.size, dtype=bool)
+    margin = np.zeros(idx.size)
+    charts = tr.chart[idx].reshape(idx.size, -1)
+    for key in np.unique(charts, axis=0):
+        sel = np.flatnonzero(np.all(charts == key, axis=1))
+        rows = idx[sel]
+        g = _chart_grasp(grasp, tr.chart[rows[0]])
+        configs: list[F] = []
+        col = 0
+        for f in grasp.fingers:
+            if f.config_is_pose:
+                k = next(k for k, c in enumerate(grasp.contacts) if c.finger == f.name)
+                configs.append(tr.tip_pose[rows, k])
+            else:
+                configs.append(tr.theta[rows, col:col + f.dof])
+                col += f.dof
+        kin = g.kinematics(GraspState(tr.object_pose[rows], tuple(configs), tr.eta[rows]))
+        res = force_closure_batch(kin)
+        fc[sel] = np.asarray(res.force_closure)
+        margin[sel] = np.asarray(res.margin)
+    return fc, margin
+
+
+def _margins(grasp: Grasp, tr: Trajectory, samples: int) -> float:
     idx = sorted(set(np.linspace(0, len(tr) - 1, min(samples, len(tr))).astype(int).tolist()))
-    worst = math.inf
-    for i in idx:
-        g, st = state_at(grasp, tr, i)
-        worst = min(worst, float(force_closure(g.kinematics(st)).margin))
-    return worst
+    return float(np.min(sample_closure(grasp, tr, np.array(idx, dtype=np.intp))[1]))
 
 
 def _slip(tr: Trajectory, L: float) -> float:
