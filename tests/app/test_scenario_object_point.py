@@ -119,7 +119,7 @@ def test_ellipsoid_point_inside_within_the_curvature_radius() -> None:
     K = e.geometry(np.array([u, v])).curvature  # in the orthonormal Gauss frame
     k_max = float(np.max(np.abs(np.linalg.eigvalsh(0.5 * (K + K.T)))))
     t = 0.5 / k_max
-    alpha, d = place_object_point(e, np.eye(4), q - t * n)
+    _, alpha, d = place_object_point(e, np.eye(4), q - t * n)
     np.testing.assert_allclose(alpha, [u, v], atol=1e-10)
     assert d == pytest.approx(t, abs=1e-10)
 
@@ -233,7 +233,7 @@ def test_near_a_centre_of_curvature_is_accepted_with_its_margin() -> None:
     """Just off the centre the nearest point is unique again: 1 − dκ = |p|/ρ > margin."""
     s = Sphere(1.0)
     eps = 10 * OBJECT_POINT_FOCAL_MARGIN
-    alpha, d = place_object_point(s, np.eye(4), [eps, 0, 0])
+    _, alpha, d = place_object_point(s, np.eye(4), [eps, 0, 0])
     np.testing.assert_allclose(alpha, [0, 0], atol=1e-15)
     assert d == pytest.approx(1 - eps, abs=1e-15)
 
@@ -242,7 +242,7 @@ def test_a_nearest_point_beyond_the_chart_is_refused() -> None:
     """A bounded cylinder's chart ends at |v| = half_length: for a point beyond its end the
     projection stops at the rim, off the normal — refused, not placed on the rim."""
     c = Cylinder(0.5, half_length=1.0)
-    alpha, d = place_object_point(c, np.eye(4), [1.0, 0.0, 0.9])
+    _, alpha, d = place_object_point(c, np.eye(4), [1.0, 0.0, 0.9])
     np.testing.assert_allclose(alpha, [0.0, 0.9], atol=1e-12)
     assert d == pytest.approx(0.5, abs=1e-12)
     with pytest.raises(DexkinError, match="outside its chart"):

@@ -388,23 +388,29 @@ def build_scenario(scenario: Scenario) -> BuiltScenario:
             eta[k] = c.eta.as_array()
             continue
         with _at(f"contacts[{k}].object_point"):
-            alpha, distances[k] = place_object_point(grasp.pair(k).object_surface,
-                                                     grasp.object_surface_pose, c.object_point)
+            chart, alpha, distances[k] = place_object_point(
+                grasp.pair(k).object_surface, grasp.object_surface_pose, c.object_point)
+        if chart is not grasp.pair(k).object_surface:
+            grasp = grasp.with_charts(k, object_chart=chart)
         eta[k] = c.eta.as_array(alpha.tolist())
     state = grasp.state(_pose(s.object.pose), configs, eta, closure_tol=s.tolerances.closure)
     return BuiltScenario(s, grasp, state, tuple(distances))
 
 
-def place_object_point(surface: Surface, surface_pose: Any, point: Any) -> tuple[F, float]:
-    """α_o of the point of ``surface`` nearest to ``point``, and the distance between them.
+def place_object_point(surface: Surface, surface_pose: Any,
+                       point: Any) -> tuple[Surface, F, float]:
+    """The chart, α_o of the point of ``surface`` nearest to ``point``, and their distance.
 
     The rule of a contact's ``object_point``: the contact is placed at the surface point nearest
     to the given point, whatever its distance (:meth:`~dexkin.surfaces.Surface.project`: a
     closed form where the surface has one, else Newton from the nearest of a grid of chart
-    points — for a point on or near the surface, the nearest point).  Checked: the offset
-    ``p − c(α)`` is normal to the surface (else the projection stopped at the chart's bound,
-    :data:`OBJECT_POINT_TOL`), and the nearest point is isolated (``p`` is not at a centre of
-    curvature, :data:`OBJECT_POINT_FOCAL_MARGIN`).
+    points — for a point on or near the surface, the nearest point).  A surface whose charts
+    are anchored at points (it has a ``chart_at(point)`` method: a
+    :class:`~dexkin.surfaces.mesh.MeshSurface`) gives the chart anchored at the nearest point,
+    and the contact uses that chart.  Checked: the offset ``p − c(α)`` is normal to the surface
+    (else the projection stopped at the chart's bound, :data:`OBJECT_POINT_TOL`), and the
+    nearest point is isolated (``p`` is not at a centre of curvature,
+    :data:`OBJECT_POINT_FOCAL_MARGIN`).
 
     Args:
         surface: the object surface (in its own frame).
@@ -412,7 +418,8 @@ def place_object_point(surface: Surface, surface_pose: Any, point: Any) -> tuple
         point: ``(3,)`` the point, in the object frame.
 
     Returns:
-        ``(2,)`` α_o, and the distance ``‖c(α_o) − p‖`` (object units).
+        The chart (``surface`` itself, or its chart anchored at the point), ``(2,)`` α_o on it,
+        and the distance ``‖c(α_o) − p‖`` (object units).
 
     Raises:
         ChartDomainError: the nearest point is at a singular point of the chart (a pole).
@@ -420,6 +427,9 @@ def place_object_point(surface: Surface, surface_pose: Any, point: Any) -> tuple
     """
     g = se3.inverse(np.asarray(surface_pose, dtype=np.float64))
     p = g[:3, :3] @ np.asarray(point, dtype=np.float64) + g[:3, 3]
+    chart_at = getattr(surface, "chart_at", None)
+    if callable(chart_at):
+        surface = chart_at(p)
     alpha = np.asarray(surface.project(p), dtype=np.float64)
     d = surface.derivatives(alpha)
     r = d.c - p
@@ -445,4 +455,4 @@ def place_object_point(surface: Surface, surface_pose: Any, point: Any) -> tuple
             f"the surface, curvature factor 1 - d*kappa = {lam:.3g}): its nearest surface point "
             "is not unique (the centre of a sphere, the axis of a cylinder); give a point on "
             "or near the surface", residual=lam)
-    return alpha, distance
+    return surface, alpha, distance
