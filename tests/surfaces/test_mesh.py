@@ -12,11 +12,12 @@ import math
 
 import numpy as np
 import pytest
-from tests.surfaces.surface_testkit import fd_geometry
 
 from dexkin.exceptions import ChartDomainError, SurfaceDefinitionError
 from dexkin.surfaces import Ellipsoid, Sphere, Surface, Torus
 from dexkin.surfaces.mesh import MeshSurface
+
+from .surface_testkit import fd_geometry
 
 trimesh = pytest.importorskip("trimesh")
 
