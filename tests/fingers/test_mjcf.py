@@ -229,7 +229,9 @@ def test_shipped_urdf_hands_through_mujoco(hand, tmp_path):
     g_palm = se3.from_rotation_translation(so3.exp([0.1, -0.2, 0.3]), [0.01, 0.02, -0.03])
     ur = hand_from_urdf(f"dexkin:{hand}", "palm", TIPS[hand], base=g_palm)
     rng = np.random.default_rng(5)
-    for source, tol in ((compiled, TOL), (path, SAVED_XML_TOL)):
+    # The compiled model, the URDF file compiled by load_mjcf, MuJoCo's saved MJCF file.
+    sources = ((compiled, TOL), (shipped_hand_path(hand), TOL), (path, SAVED_XML_TOL))
+    for source, tol in sources:
         mj = hand_from_mjcf(source, "palm", TIPS[hand], base=g_palm)
         for fm, fu in zip(mj, ur, strict=True):
             assert fm.joint_names == fu.joint_names

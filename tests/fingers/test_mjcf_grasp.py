@@ -16,7 +16,8 @@ pytest.importorskip("yourdfpy", reason="the URDF scenarios need yourdfpy")
 
 from dexkin.app import analyze, build_scenario  # noqa: E402
 from dexkin.app.scenario import BuiltScenario  # noqa: E402
-from dexkin.fingers import MjcfFinger, hand_from_mjcf, shipped_hand_path  # noqa: E402
+from dexkin.fingers import shipped_hand_path  # noqa: E402
+from dexkin.fingers.mjcf import MjcfFinger, hand_from_mjcf  # noqa: E402
 from dexkin.grasp import Grasp, SurfaceContact  # noqa: E402
 from dexkin.io import load_scenario  # noqa: E402
 

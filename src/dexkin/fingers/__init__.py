@@ -16,7 +16,6 @@ from dexkin.fingers.finger import ChainArrays, Finger
 from dexkin.fingers.free import FreeFinger
 from dexkin.fingers.ik import IKResult, inverse_kinematics, pose_error, solve_ik
 from dexkin.fingers.joint import JOINT_TYPES, Joint, JointType
-from dexkin.fingers.mjcf import MjcfFinger, MjcfModel, finger_from_mjcf, hand_from_mjcf, load_mjcf
 from dexkin.fingers.urdf import (
     BOX_FACES,
     SHIPPED_HANDS,
@@ -47,20 +46,15 @@ __all__ = [
     "IKResult",
     "Joint",
     "JointType",
-    "MjcfFinger",
-    "MjcfModel",
     "SerialChain",
     "UrdfCollision",
     "UrdfFinger",
     "UrdfModel",
     "dh_joints",
     "dh_transform",
-    "finger_from_mjcf",
     "finger_from_urdf",
-    "hand_from_mjcf",
     "hand_from_urdf",
     "inverse_kinematics",
-    "load_mjcf",
     "load_urdf",
     "pose_error",
     "shipped_hand_path",

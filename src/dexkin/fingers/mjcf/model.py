@@ -1,8 +1,11 @@
 """MJCF loading: :class:`MjcfModel` (a compiled ``mujoco.MjModel`` and its body tree) and loaders.
 
-MuJoCo compiles the file itself (``mujoco.MjModel.from_xml_path``: includes, defaults, degrees,
-``fromto`` and URDF input are MuJoCo's business); dexkin reads only the compiled arrays.  MuJoCo
-is imported lazily (``pip install 'dexkin[mujoco]'``).  :meth:`MjcfModel.finger` converts the
+MuJoCo compiles the file itself (``mujoco.MjSpec.from_file`` and ``compile``: includes, defaults,
+degrees, ``fromto`` and URDF input are MuJoCo's business); dexkin reads only the compiled arrays.
+It sets one compiler option: ``fusestatic`` off, so that bodies without joints (URDF links on
+fixed joints, for which MuJoCo's default is to fuse them into their parents) stay bodies and can
+be named as base and tip bodies; fusing changes no pose of a remaining body.  MuJoCo is imported
+lazily (``pip install 'dexkin[mujoco]'``).  :meth:`MjcfModel.finger` converts the
 path between two bodies into a :class:`~dexkin.fingers.MjcfFinger` (conventions:
 :mod:`dexkin.fingers.mjcf`).
 """
@@ -42,6 +45,12 @@ def _mujoco() -> Any:
     return mujoco
 
 
+def _compile(spec: Any) -> Any:
+    """The ``MjModel`` of an ``MjSpec``, with static bodies kept (``fusestatic`` off)."""
+    spec.compiler.fusestatic = False
+    return spec.compile()
+
+
 def _one_line(msg: str) -> str:
     return "; ".join(part.strip() for part in str(msg).splitlines() if part.strip())
 
@@ -74,7 +83,7 @@ class MjcfModel:
     # ------------------------------------------------------------------ loading
     @classmethod
     def from_file(cls, path: str | os.PathLike[str]) -> MjcfModel:
-        """Compile an MJCF (or URDF) file with MuJoCo.
+        """Compile an MJCF (or URDF) file with MuJoCo (static bodies kept: module docstring).
 
         Raises:
             ChainDefinitionError: when the file is missing or MuJoCo rejects it (its message,
@@ -85,7 +94,7 @@ class MjcfModel:
         if not p.is_file():
             raise ChainDefinitionError(f"MJCF file not found: {p}")
         try:
-            model = mujoco.MjModel.from_xml_path(str(p))
+            model = _compile(mujoco.MjSpec.from_file(str(p)))
         except ValueError as exc:
             raise ChainDefinitionError(
                 f"{p}: MuJoCo cannot load the MJCF: {_one_line(str(exc))}") from None
@@ -93,7 +102,9 @@ class MjcfModel:
 
     @classmethod
     def from_string(cls, text: str, *, source: str = "<mjcf>") -> MjcfModel:
-        """Compile MJCF text with MuJoCo (files it names are relative to the working folder).
+        """Compile MJCF (or URDF) text with MuJoCo (static bodies kept: module docstring).
+
+        Files it names are relative to the working folder.
 
         Raises:
             ChainDefinitionError: when MuJoCo rejects it (its message, on one line).
@@ -103,7 +114,7 @@ class MjcfModel:
             raise ChainDefinitionError(f"{source}: MJCF text must be a string; got "
                                        f"{type(text).__name__}")
         try:
-            model = mujoco.MjModel.from_xml_string(text)
+            model = _compile(mujoco.MjSpec.from_string(text))
         except ValueError as exc:
             raise ChainDefinitionError(
                 f"{source}: MuJoCo cannot load the MJCF: {_one_line(str(exc))}") from None
