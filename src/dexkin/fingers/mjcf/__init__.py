@@ -1,9 +1,10 @@
 """Fingers and hands from MJCF files, compiled by MuJoCo (``pip install 'dexkin[mujoco]'``).
 
 MuJoCo compiles the file (``mujoco.MjSpec.from_file``, with ``fusestatic`` off so that bodies
-without joints are kept; a URDF file works too) and dexkin reads the compiled model: the body tree (``body_parentid``, ``body_pos``, ``body_quat``), the
-joints of each body (``jnt_type``, ``jnt_pos``, ``jnt_axis``, ``jnt_range``, ``qpos0``), the
-equality constraints and fixed tendons, and the geoms.  No XML is parsed by dexkin.
+without joints are kept; a URDF file works too) and dexkin reads the compiled model: the body
+tree (``body_parentid``, ``body_pos``, ``body_quat``), the joints of each body (``jnt_type``,
+``jnt_pos``, ``jnt_axis``, ``jnt_range``, ``qpos0``), the equality constraints and fixed
+tendons, and the geoms.  No XML is parsed by dexkin.
 
 MuJoCo's kinematics (``mj_kinematics``): body b's frame is its parent's frame times the
 constant ``(body_pos, body_quat)``, then each joint of b in order: a **hinge** rotates the frame
