@@ -37,8 +37,8 @@ def assert_same_as_reference(system: ContactSystem, norm: str = "l1", n_edges: i
     flat = np.isnan(ref.weakest_direction[..., 0])
     assert np.array_equal(np.isnan(got.weakest_direction[..., 0]), flat)
     # the direction: a unit normal whose support value is ε (checked on the kernel's grasps)
-    kern = ~got.by_reference & (got.epsilon > 1e-9)
-    if norm == "l1" and np.any(kern):
+    kern = ~got.by_reference & ~flat
+    if norm == "l1" and np.any(kern):  # also ε ≤ 0: the whole hull's facet supports P
         W = np.concatenate(system.edge_wrenches(n_edges), axis=-2)[kern]
         u = got.weakest_direction[kern]
         np.testing.assert_allclose(np.linalg.norm(u, axis=-1), 1.0, atol=1e-12)
@@ -93,8 +93,36 @@ def test_epsilon_l1_equals_the_reference_on_random_grasps(m: int) -> None:
     system = random_systems(40, m, seed=10 + m)
     assert_same_as_reference(system)
     got = epsilon_batch(system)
-    if got.backend == "numba":  # the kernel settled every force-closure grasp itself
-        assert not np.any(got.by_reference & (got.epsilon > 1e-6))
+    assert np.any(got.epsilon < -1e-3) and np.any(got.epsilon > 1e-3)
+    if got.backend == "numba":  # the kernels settled every grasp (none is flat), also ε < 0
+        assert not np.any(got.by_reference)
+
+
+@needs_numba
+@pytest.mark.parametrize("shift", [0.0, 0.8, 3.0])
+def test_whole_hull_kernel_equals_qhull_on_point_clouds(shift: float) -> None:
+    """The whole-hull kernel (the ε of grasps that are not force closure) against Qhull's facet
+    list on clouds that are not wrench sets: Gaussian points with the origin inside, near the
+    boundary and outside, and integer points (many coplanar facets, where the kernel may
+    decline but, when it answers, answers Qhull's value)."""
+    from scipy.spatial import ConvexHull
+
+    from dexkin.stability._hull_kernel import full_hull_batch
+
+    rng = np.random.default_rng(int(10 * shift))
+    gauss = rng.normal(size=(60, 30, 6)) + shift * rng.normal(size=(60, 1, 6))
+    lattice = rng.integers(-2, 3, size=(30, 30, 6)).astype(float) + shift
+    for W in (gauss, lattice):
+        eps = np.zeros(len(W))
+        direction = np.zeros((len(W), 6))
+        status = np.zeros(len(W), dtype=np.int64)
+        full_hull_batch(W, 1e-12, eps, direction, status)
+        ok = status == 0
+        assert np.mean(ok) > (0.95 if W is gauss else 0.2)
+        for b in np.flatnonzero(ok):
+            hull = ConvexHull(W[b])
+            assert eps[b] == pytest.approx(float(np.min(-hull.equations[:, -1])), abs=1e-12)
+            assert np.max(W[b] @ direction[b]) == pytest.approx(eps[b], abs=1e-12)
 
 
 @pytest.mark.slow

@@ -1,4 +1,6 @@
-"""Compiled kernel: the distance from the origin to a wrench hull's boundary (expanding polytopes).
+"""Compiled kernels: the distance from the origin to a wrench hull's boundary (expanding polytopes).
+
+Size: ~670 lines, the expanding polytope and the whole hull sharing one beneath–beyond step.
 
 Imported only by :mod:`dexkin.stability.batched` when Numba is installed (compiled once, cached
 on disk: ``@njit(cache=True)``; this file calls no other compiled file, so its cache cannot go
@@ -22,6 +24,16 @@ Only the points that bound the nearest facets are ever added (about half of the 
 3–5 contacts with 8-edge cones, and a few dozen of the ``9^m`` Minkowski sums of the L∞ hull,
 which are never enumerated: the L∞ support function is ``Σ_i max(0, max_k u·w_ik)``).
 
+**The whole hull** (:func:`full_hull_batch`, L1 only): when the origin is on or outside the
+boundary, ε (the reference's value: the smallest offset over Qhull's facet list, its largest
+facet violation) depends on every facet, which no partial hull bounds.  The same beneath–beyond
+step (:func:`_cone_horizon`) then adds every wrench in Quickhull's order (the one farthest beyond
+its facet first, each wrench's facet kept as in Quickhull's outside sets, the visible facets
+found by walking from it); new planes come from the pencil of the two planes through each
+horizon ridge (30 flops instead of an elimination), and the planes within ``_PENCIL_RTOL`` of
+the smallest offset are recomputed from their vertices.  ~1 ms for 32 wrenches in 6-D (≈2,200
+facets made, ≈1,100 left), 5–7× less than Qhull through SciPy, the same values to ~1e-15.
+
 **Failure is reported, never guessed.**  A status code other than 0 means the kernel could not
 certify its answer (the set is too thin for a well-conditioned first simplex, a facet through six
 points is degenerate, the horizon does not close, a capacity is exceeded, or the final hull of Q
@@ -40,6 +52,10 @@ _DIM = 6
 _MAX_FACETS = 8192
 _MAX_POINTS = 400
 _MAX_ROUNDS = 2000
+#: How far (relative to the size of the wrenches) the pencil-built planes of
+#: :func:`_full_hull_one` may be from the planes through their vertices: every facet within
+#: this of the smallest offset has its plane recomputed from its vertices.
+_PENCIL_RTOL = 1e-9
 
 
 @njit(cache=True)
@@ -215,6 +231,124 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
 
 
 @njit(cache=True)
+def _cone_horizon(P, k, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A, perm, x, tmp,  # type: ignore[no-untyped-def]
+                  keys, kq, ks, newf, pencil):
+    """Beneath–beyond: the facets that see point ``P[k]`` (``vis``) become the horizon's cone.
+
+    Each horizon ridge (a visible facet's ridge to a facet that does not see the point) and the
+    point make a new facet, linked across the ridge; the new facets are linked to each other
+    across their ridges through the point.  Returns (the new number of facets, status): OK, or
+    CAPACITY, OPEN_HORIZON, DEGENERATE_FACET (the facet arrays are then not a closed hull).
+
+    A new facet's plane is that through its six vertices (:func:`_plane`), or with ``pencil``
+    the member of the pencil of the two planes through its ridge that passes through the point:
+    ``n ∝ −d_g n_f + d_f n_g`` (``d = n·p − offset``; both planes hold the ridge, ``d_f > 0 ≥
+    d_g`` up to tol, so the combination is outward) — 30 flops instead of an elimination, its
+    rounding inherited from the two planes (:func:`_full_hull_one` recomputes the planes its
+    answer rests on).
+    """
+    nnew = 0
+    for f in range(nf):
+        if not vis[f]:
+            continue
+        for r in range(_DIM):
+            g = Nb[f, r]
+            if vis[g]:
+                continue
+            if nf + nnew >= _MAX_FACETS:
+                return nf, CAPACITY
+            q = nf + nnew
+            for c in range(_DIM):
+                V[q, c] = V[f, c]
+            V[q, r] = k
+            Nb[q, r] = g
+            found = False
+            for r2 in range(_DIM):
+                if Nb[g, r2] == f:
+                    Nb[g, r2] = q
+                    found = True
+                    break
+            if not found:
+                return nf, OPEN_HORIZON
+            if pencil:
+                df = -Off[f]
+                dg = -Off[g]
+                for c in range(_DIM):
+                    df += Nrm[f, c] * P[k, c]
+                    dg += Nrm[g, c] * P[k, c]
+                nrm = 0.0
+                for c in range(_DIM):
+                    x[c] = -dg * Nrm[f, c] + df * Nrm[g, c]
+                    nrm += x[c] * x[c]
+                nrm = np.sqrt(nrm)
+                if nrm <= piv_tol:
+                    return nf, DEGENERATE_FACET
+                for c in range(_DIM):
+                    Nrm[q, c] = x[c] / nrm
+                b = (-dg * Off[f] + df * Off[g]) / nrm
+            else:
+                b, ok = _plane(P, V[q], centre, Nrm[q], piv_tol, A, perm, x)
+                if not ok:
+                    return nf, DEGENERATE_FACET
+            Off[q] = b
+            alive[q] = True
+            vis[q] = False
+            newf[nnew] = r  # position of the new vertex in facet q
+            nnew += 1
+    # link the new facets to each other across their ridges through the new point: the
+    # ridge opposite position s (s ≠ the new vertex's) is keyed by its other four vertices,
+    # and the two facets with a key are matched in an open-addressing table (in keys/kq/ks:
+    # −1 empty, −2 matched; a key left unmatched, or met a third time, is an open horizon)
+    size = 16
+    while size < 2 * nnew * (_DIM - 1):
+        size *= 2
+    mask = size - 1
+    for j in range(size):
+        keys[j] = -1
+    for t in range(nnew):
+        q = nf + t
+        for s in range(_DIM):
+            if s == newf[t]:
+                continue
+            j = 0
+            for c in range(_DIM):
+                if c != s and c != newf[t]:
+                    tmp[j] = V[q, c]
+                    j += 1
+            for a1 in range(1, _DIM - 2):  # insertion sort (ndarray.sort costs ~1 µs)
+                x1 = tmp[a1]
+                a2 = a1 - 1
+                while a2 >= 0 and tmp[a2] > x1:
+                    tmp[a2 + 1] = tmp[a2]
+                    a2 -= 1
+                tmp[a2 + 1] = x1
+            key = 0
+            for j in range(_DIM - 2):
+                key = key * 65536 + tmp[j]
+            h = (key ^ (key >> 21) ^ (key >> 42)) & mask
+            while True:
+                if keys[h] == -1:
+                    keys[h] = key
+                    kq[h] = q
+                    ks[h] = s
+                    break
+                if keys[h] == key:
+                    Nb[kq[h], ks[h]] = q
+                    Nb[q, s] = kq[h]
+                    keys[h] = -2
+                    break
+                h = (h + 1) & mask
+    for j in range(size):
+        if keys[j] >= 0:
+            return nf, OPEN_HORIZON
+    for f in range(nf):
+        if vis[f]:
+            alive[f] = False
+    nf += nnew
+    return nf, OK
+
+
+@njit(cache=True)
 def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, Off, alive,  # type: ignore[no-untyped-def]
              vis, keys, kq, ks, newf):
     """(b, status, number of points of Q, t) for one wrench set; the facet normal into direction.
@@ -326,81 +460,10 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
                 vis[f] = False
         if not vis[fmin]:
             return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0
-        # cone the horizon to the new point
-        nnew = 0
-        for f in range(nf):
-            if not vis[f]:
-                continue
-            for r in range(_DIM):
-                g = Nb[f, r]
-                if vis[g]:
-                    continue
-                if nf + nnew >= _MAX_FACETS:
-                    return bmin, CAPACITY if phase == 0 else OK, npts, -1.0
-                q = nf + nnew
-                for c in range(_DIM):
-                    V[q, c] = V[f, c]
-                V[q, r] = k
-                Nb[q, r] = g
-                found = False
-                for r2 in range(_DIM):
-                    if Nb[g, r2] == f:
-                        Nb[g, r2] = q
-                        found = True
-                        break
-                if not found:
-                    return bmin, OPEN_HORIZON if phase == 0 else OK, npts, -1.0
-                b, ok = _plane(P, V[q], centre, Nrm[q], piv_tol, A, perm, x)
-                if not ok:
-                    return bmin, DEGENERATE_FACET if phase == 0 else OK, npts, -1.0
-                Off[q] = b
-                alive[q] = True
-                vis[q] = False
-                newf[nnew] = r  # position of the new vertex in facet q
-                nnew += 1
-        # link the new facets to each other across their ridges through the new point: the
-        # ridge opposite position s (s ≠ the new vertex's) is keyed by its other four vertices
-        nk = 0
-        for t in range(nnew):
-            q = nf + t
-            for s in range(_DIM):
-                if s == newf[t]:
-                    continue
-                j = 0
-                for c in range(_DIM):
-                    if c != s and c != newf[t]:
-                        tmp[j] = V[q, c]
-                        j += 1
-                for a1 in range(1, _DIM - 2):  # insertion sort (ndarray.sort costs ~1 µs)
-                    x1 = tmp[a1]
-                    a2 = a1 - 1
-                    while a2 >= 0 and tmp[a2] > x1:
-                        tmp[a2 + 1] = tmp[a2]
-                        a2 -= 1
-                    tmp[a2 + 1] = x1
-                key = 0
-                for j in range(_DIM - 2):
-                    key = key * 65536 + tmp[j]
-                keys[nk] = key
-                kq[nk] = q
-                ks[nk] = s
-                nk += 1
-        order = np.argsort(keys[:nk], kind="mergesort")
-        i = 0
-        while i < nk:
-            a = order[i]
-            if i + 1 >= nk or keys[order[i + 1]] != keys[a]:
-                return bmin, OPEN_HORIZON if phase == 0 else OK, npts, -1.0
-            if i + 2 < nk and keys[order[i + 2]] == keys[a]:
-                return bmin, OPEN_HORIZON if phase == 0 else OK, npts, -1.0
-            c2 = order[i + 1]
-            Nb[kq[a], ks[a]] = kq[c2]
-            Nb[kq[c2], ks[c2]] = kq[a]
-            i += 2
-        for f in range(nf):
-            if vis[f]:
-                alive[f] = False
-        nf += nnew
+        nf, st = _cone_horizon(P, k, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A, perm,
+                               x, tmp, keys, kq, ks, newf, False)
+        if st != OK:
+            return bmin, st if phase == 0 else OK, npts, -1.0
     return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0
 
 
@@ -430,3 +493,180 @@ def epa_batch(W, starts, linf, rel_tol, ray, want_ray, eps, direction, status, n
         eps[b] = e
         status[b] = s
         n_points[b] = n
+
+
+@njit(cache=True)
+def _beyond(w, Nrm, Off, alive, f0, f1, tol):  # type: ignore[no-untyped-def]
+    """The live facet among ``f0 … f1 − 1`` that ``w`` is farthest beyond (> 0.5 tol), or −1."""
+    best = 0.5 * tol
+    fb = -1
+    for f in range(f0, f1):
+        if alive[f]:
+            d = -Off[f]
+            for c in range(_DIM):
+                d += Nrm[f, c] * w[c]
+            if d > best:
+                best = d
+                fb = f
+    return fb
+
+
+@njit(cache=True)
+def _full_hull_one(W, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf):  # type: ignore[no-untyped-def]
+    """(ε, status) of conv(rows of ``W (n, 6)``): the smallest facet offset of the whole hull.
+
+    The whole hull by beneath–beyond (every row in turn, after the first simplex), so that ε is
+    the smallest offset over *all* its facets — what Qhull's facet list gives the reference,
+    also when the origin is outside (ε < 0: the largest facet violation), where the nearest
+    facets of a partial hull say nothing.  A row within ``0.5 tol`` of every plane it is beyond
+    is not added (it moves no facet by more than that).  The answer is certified as
+    :func:`_epa_one`'s is: every row of W on the inner side of every facet (within 100 tol).
+    The normal of the facet with the smallest offset goes to ``direction``.
+    """
+    scale = 0.0
+    for i in range(W.shape[0]):
+        for c in range(_DIM):
+            scale = max(scale, abs(W[i, c]))
+    tol = rel_tol * scale
+    starts = np.zeros(2, dtype=np.int64)
+    starts[1] = W.shape[0]
+    if not _first_simplex(W, starts, False, P, 1e-8 * scale):
+        return 0.0, THIN
+    npts = _DIM + 1
+    centre = np.zeros(_DIM)
+    for i in range(npts):
+        centre += P[i]
+    centre /= npts
+    piv_tol = 1e-12 * scale
+    A = np.empty((_DIM - 1, _DIM))
+    perm = np.empty(_DIM, dtype=np.int64)
+    x = np.empty(_DIM)
+    for f in range(_DIM + 1):
+        q = 0
+        for v in range(_DIM + 1):
+            if v != f:
+                V[f, q] = v
+                q += 1
+        for r in range(_DIM):
+            Nb[f, r] = V[f, r]
+        b, ok = _plane(P, V[f], centre, Nrm[f], piv_tol, A, perm, x)
+        if not ok:
+            return 0.0, THIN
+        Off[f] = b
+        alive[f] = True
+    nf = _DIM + 1
+    tmp = np.zeros(_DIM - 2, dtype=np.int64)
+    tmp6 = np.empty(_DIM)
+    n = W.shape[0]
+    owner = np.empty(n, dtype=np.int64)  # a facet the row is beyond (Quickhull's outside sets)
+    for i in range(n):
+        owner[i] = _beyond(W[i], Nrm, Off, alive, 0, nf, tol)
+    stack = np.empty(_MAX_FACETS, dtype=np.int64)
+    seen = np.full(_MAX_FACETS, -1, dtype=np.int64)
+    for _ in range(n):
+        # Quickhull's order: the row farthest beyond its facet next (fewer facets made on the way)
+        i = -1
+        far = 0.0
+        for j in range(n):
+            if owner[j] >= 0:
+                d = -Off[owner[j]]
+                for c in range(_DIM):
+                    d += Nrm[owner[j], c] * W[j, c]
+                if d > far:
+                    far = d
+                    i = j
+        if i < 0:
+            break
+        # the facets the row is beyond form a connected patch around its owner: walk it
+        ns, nvis = 1, 0
+        stack[0] = owner[i]
+        seen[owner[i]] = i
+        vis[owner[i]] = True
+        while ns:
+            ns -= 1
+            f = stack[ns]
+            newf[nvis] = f
+            nvis += 1
+            for r in range(_DIM):
+                g = Nb[f, r]
+                if seen[g] == i:
+                    continue
+                seen[g] = i
+                d = -Off[g]
+                for c in range(_DIM):
+                    d += Nrm[g, c] * W[i, c]
+                if d > 0.5 * tol:
+                    vis[g] = True
+                    stack[ns] = g
+                    ns += 1
+        if npts == _MAX_POINTS:
+            return 0.0, CAPACITY
+        for c in range(_DIM):
+            P[npts, c] = W[i, c]
+        npts += 1
+        for t in range(nvis):
+            stack[t] = newf[t]  # the visible facets (newf is _cone_horizon's work array)
+        nf0 = nf
+        nf, st = _cone_horizon(P, npts - 1, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A,
+                               perm, x, tmp, keys, kq, ks, newf, True)
+        if st != OK:
+            return 0.0, st
+        for t in range(nvis):
+            vis[stack[t]] = False
+        owner[i] = -1
+        for j in range(n):
+            if owner[j] >= 0 and not alive[owner[j]]:
+                owner[j] = _beyond(W[j], Nrm, Off, alive, nf0, nf, tol)
+    best = np.inf
+    fmin = -1
+    for f in range(nf):
+        if alive[f]:
+            for i in range(W.shape[0]):
+                d = -Off[f]
+                for c in range(_DIM):
+                    d += Nrm[f, c] * W[i, c]
+                if d > 100.0 * tol:
+                    return 0.0, NOT_CONVEX
+            if Off[f] < best:
+                best = Off[f]
+    # ε from the planes through the vertices of the facets that can hold the smallest offset
+    # (the pencil planes are within rounding of those, far below _PENCIL_RTOL)
+    low = best + _PENCIL_RTOL * scale
+    best = np.inf
+    fmin = -1
+    for f in range(nf):
+        if alive[f] and Off[f] <= low:
+            b, ok = _plane(P, V[f], centre, x, piv_tol, A, perm, tmp6)
+            if not ok:
+                return 0.0, DEGENERATE_FACET
+            if b < best:
+                best = b
+                fmin = f
+                for c in range(_DIM):
+                    direction[c] = x[c]
+    if fmin < 0:
+        return 0.0, NOT_CONVEX
+    return best, OK
+
+
+def full_hull_batch(W, rel_tol, eps, direction, status):  # type: ignore[no-untyped-def]
+    """:func:`_full_hull_one` over ``W (B, n, 6)``.
+
+    Writes ``eps (B,)``, ``direction (B, 6)`` and ``status (B,)``.
+    """
+    P = np.zeros((_MAX_POINTS, _DIM))
+    V = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
+    Nb = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
+    Nrm = np.zeros((_MAX_FACETS, _DIM))
+    Off = np.zeros(_MAX_FACETS)
+    alive = np.zeros(_MAX_FACETS, dtype=np.bool_)
+    vis = np.zeros(_MAX_FACETS, dtype=np.bool_)
+    keys = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
+    kq = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
+    ks = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
+    newf = np.zeros(_MAX_FACETS, dtype=np.int64)
+    for b in range(W.shape[0]):
+        e, s = _full_hull_one(W[b], rel_tol, direction[b], P, V, Nb, Nrm, Off, alive, vis, keys,
+                              kq, ks, newf)
+        eps[b] = e
+        status[b] = s

@@ -16,16 +16,20 @@ contact, ``length (B…)``) or batched :class:`~dexkin.grasp.GraspKinematics`:
    It needs only the support function, so the L∞ hull's ``Π_i (n_gen,i + 1)`` Minkowski sums
    are never enumerated.  About 15 of the 32–40 points of 4–5 contacts with 8-edge cones
    are ever added (≈ 150–250 facets instead of Qhull's 1,000–1,700);
-3. every grasp the kernel cannot settle exactly **as the reference reports it** goes to the
+3. for L1, the grasps the expanding polytope leaves open — ``ε ≤ FORCE_CLOSURE_TOL`` (the
+   origin on or outside the boundary, where the reference's value is its largest facet
+   violation over *all* facets) or not certified — go to the compiled whole-hull kernel
+   (:func:`~dexkin.stability._hull_kernel.full_hull_batch`: every facet of conv(W), certified
+   the same way).  For L∞ the origin is always in the hull, so a certified ``b ≤ 0`` means
+   ``ε ∈ [0, tol]``: 0 is returned;
+4. every grasp the kernels cannot settle exactly **as the reference reports it** goes to the
    reference itself (``quality._hull``, Qhull, with its flat test, joggles and
    :class:`~dexkin.exceptions.HullError`): a (nearly) flat wrench set (``σ₆ ≤
-   NEAR_FLAT_RTOL σ₁`` of the centred points), a kernel status other than certified (module
-   doc of the kernel), and, for L1, ``ε ≤ FORCE_CLOSURE_TOL`` (the origin on or outside the
-   boundary, where the reference's value is its largest facet violation).  For L∞ the origin is
-   always in the hull, so a certified ``b ≤ 0`` means ``ε ∈ [0, tol]``: 0 is returned.
-   :attr:`BatchedEpsilon.by_reference` says which grasps took the reference path.
+   NEAR_FLAT_RTOL σ₁`` of the centred points) or a kernel status other than certified (module
+   doc of the kernel).  :attr:`BatchedEpsilon.by_reference` says which grasps took the
+   reference path.
 
-The NumPy backend (no Numba) runs step 3 for every grasp: the reference per grasp, on the
+The NumPy backend (no Numba) runs step 4 for every grasp: the reference per grasp, on the
 batched wrenches.  Both are tested equal to :func:`ferrari_canny` to 1e-9
 (tests/stability/test_batched.py).
 
@@ -187,6 +191,23 @@ def _run_kernel(W: F, starts: NDArray[np.int64], linf: bool, ray: F | None) -> _
     return _KernelRun(todo, e_k, d_k, status, t_k)
 
 
+def _run_full_hull(W: F) -> tuple[F, F, B]:
+    """The whole hull of each ``W (k, n, 6)``, by the compiled kernel.
+
+    :func:`~dexkin.stability._hull_kernel.full_hull_batch`: the smallest facet offset (ε₁, of
+    any sign), that facet's normal, and whether the answer is certified.
+    """
+    from dexkin.stability._hull_kernel import full_hull_batch
+
+    k = W.shape[0]
+    e = np.zeros(k)
+    d = np.zeros((k, 6))
+    status = np.zeros(k, dtype=np.int64)
+    if k:
+        full_hull_batch(np.ascontiguousarray(W), EPA_RTOL, e, d, status)
+    return e, d, status == 0
+
+
 def _stacked(edges: list[F], nb: int) -> tuple[F, NDArray[np.int64]]:
     """``(W (nb, n, 6), starts (m + 1,))`` from the per-contact edge wrenches."""
     starts = np.cumsum([0] + [e.shape[-2] for e in edges]).astype(np.int64)
@@ -257,6 +278,12 @@ def _epsilon(system: ContactSystem, n: int, outer: bool, norm: HullNorm, positiv
         eps[keep] = np.maximum(k.eps[good], 0.0)
         direction[keep] = k.direction[good]
         ref[keep] = False
+        if not linf:
+            rest = k.todo[~good]
+            e_h, d_h, ok = _run_full_hull(W[rest])
+            eps[rest[ok]] = e_h[ok]
+            direction[rest[ok]] = d_h[ok]
+            ref[rest[ok]] = False
     for i in np.flatnonzero(ref):
         E = [e.reshape((nb,) + e.shape[-2:])[i] for e in edges]
         P = np.concatenate(E) if not linf else _linf_points(E)
