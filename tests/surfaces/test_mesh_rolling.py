@@ -6,6 +6,8 @@ latitude loop is −2π sin u0 (mod 2π: Gauss–Bonnet) and the centre moves by
 on a long roll across many charts (``chart_switch`` events among MeshSurface.atlas) the contact
 stays on the fitted surface and on the unit sphere, the ball on the table, the closure residual
 at the correction's level, and the traces on ball and table have equal lengths (pure rolling).
+Two spherical fingertips rolling an ellipsoid mesh, the object turned by one radian (object
+mode: the same body twist for both), follow the analytic ellipsoid's trajectory.
 """
 
 from __future__ import annotations
@@ -16,10 +18,10 @@ import numpy as np
 import pytest
 
 from dexkin.contact import ContactPair
-from dexkin.fingers import SerialChain
+from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
-from dexkin.surfaces import Plane
+from dexkin.surfaces import Ellipsoid, Plane, Sphere
 from dexkin.surfaces.mesh import MeshSurface
 from dexkin.trajectory import SimulationOptions, simulate
 
@@ -91,3 +93,41 @@ def test_a_long_roll_switches_among_the_atlas_and_stays_on_both_bodies(ball) -> 
     len_table = np.linalg.norm(np.diff(tr.contact_point[:, 0], axis=0), axis=-1)
     np.testing.assert_allclose(len_obj, len_table, rtol=1e-3)
     assert len_table.max() < 3 * np.median(len_table)  # no jump at a switch
+
+
+def test_two_fingertips_rolling_an_ellipsoid_mesh_follow_the_analytic_ellipsoid() -> None:
+    """Within 1e-3 of the ellipsoid's size over one radian (measured: ~5e-6 at 5120 faces)."""
+    axes = np.array([1.0, 0.8, 0.6])
+    exact = Ellipsoid(*axes)
+    ico = trimesh.creation.icosphere(subdivisions=4)
+    mesh = MeshSurface(ico.vertices * axes, ico.faces)
+    names = ("left", "right")
+
+    def grasp(obj):
+        return Grasp([FreeFinger(f) for f in names],
+                     [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in names],
+                     object_surface=obj)
+
+    g = grasp(exact)
+    eta = np.array([[0.3, 0.2, 0.0, 0.0, 0.0], [-0.2, 2.8, 0.0, 0.0, 0.0]])
+    gm, eta_m = grasp(mesh), eta.copy()
+    for k in range(2):
+        p = exact.point(eta[k, :2])
+        chart = mesh.chart_at(p)
+        gm = gm.with_charts(k, object_chart=chart)
+        eta_m[k, :2] = chart.project(p)
+    V = np.array([0.05, -0.02, 0.03, 0.2, 0.5, 0.8])
+    V /= np.linalg.norm(V[3:])  # one radian per unit time
+    opts = SimulationOptions(steps=30)
+    tr = simulate(g, g.state(np.eye(4), eta=eta), "object", V, 1.0, options=opts)
+    tr_m = simulate(gm, gm.state(np.eye(4), eta=eta_m), "object", V, 1.0, options=opts)
+    assert not tr.events and not tr_m.events
+    size = axes.max()
+    for k in range(2):
+        np.testing.assert_allclose(tr_m.contact_point[:, k], tr.contact_point[:, k],
+                                   atol=1e-3 * size)
+        # Tip centres (the tips' orientations differ by the charts' turn about the normal).
+        np.testing.assert_allclose(tr_m.tip_pose[:, k, :3, 3], tr.tip_pose[:, k, :3, 3],
+                                   atol=1e-3 * size)
+    # The object's pose is the input's, up to the closure correction's small moves.
+    np.testing.assert_allclose(tr_m.object_pose, tr.object_pose, atol=1e-6)
