@@ -106,8 +106,20 @@ def test_mug_size_and_cavity() -> None:
     np.testing.assert_allclose([lo[2], hi[2]], [0.0, H], atol=F32)
     handle_out = R + GEN.MUG_HANDLE_OFFSET + GEN.MUG_HANDLE_MAJOR + GEN.MUG_HANDLE_MINOR
     np.testing.assert_allclose(hi[0], handle_out, atol=1e-4)  # the torus's outer circle
-    # open at the top: a point inside the cup, above the bottom, is outside the solid, and a
-    # point in the wall inside it
-    inside_cup = [0.0, 0.0, 0.5 * H]
-    in_wall = [-(R - GEN.MUG_WALL / 2), 0.0, 0.5 * H]
-    assert list(m.contains([inside_cup, in_wall])) == [False, True]
+    # open at the top: a point inside the cup, above the bottom, is outside the solid, and
+    # points in the wall, the bottom and the handle inside it (the winding number: 0 or 1)
+    handle = [R + GEN.MUG_HANDLE_OFFSET + GEN.MUG_HANDLE_MAJOR, 0.0, GEN.MUG_HANDLE_HEIGHT]
+    points = {(0.0, 0.0, 0.5 * H): 0, (0.0, 0.0, 2 * H): 0, tuple(handle): 1,
+              (-(R - GEN.MUG_WALL / 2), 0.0, 0.5 * H): 1, (0.0, 0.0, 0.5 * GEN.MUG_BOTTOM): 1}
+    for p, expected in points.items():
+        assert winding_number(m, np.array(p)) == pytest.approx(expected, abs=1e-9), p
+
+
+def winding_number(m: Any, p: np.ndarray) -> float:
+    """Σ of the triangles' solid angles seen from p over 4π (Van Oosterom & Strackee 1983)."""
+    a, b, c = (m.vertices[m.faces[:, i]] - p for i in range(3))
+    la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+    det = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = (la * lb * lc + np.einsum("ij,ij->i", a, b) * lc + np.einsum("ij,ij->i", a, c) * lb
+           + np.einsum("ij,ij->i", b, c) * la)
+    return float(np.sum(2 * np.arctan2(det, den)) / (4 * math.pi))
