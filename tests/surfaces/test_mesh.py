@@ -77,7 +77,8 @@ CASES = {
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_curvature_and_gauss_frame_converge_at_a_measured_order(name: str) -> None:
-    """Halving the edge length divides the K error by ≥ 2^1.5 and the normal's by ≥ 2^2."""
+    """Measured orders in the mean edge length (sphere, ellipsoid, torus: K 2.1, 3.0, 2.3;
+    normal 3.3, 4.4, 3.9; position 4.6, 5.4, 5.1): K ≥ 1.8, normal ≥ 3, position ≥ 4."""
     make, levels, exact = CASES[name]
     edge, k_err, n_err, p_err = [], [], [], []
     for level in levels:
@@ -90,9 +91,9 @@ def test_curvature_and_gauss_frame_converge_at_a_measured_order(name: str) -> No
     order_k = np.polyfit(np.log(edge), np.log(k_err), 1)[0]
     order_n = np.polyfit(np.log(edge), np.log(n_err), 1)[0]
     order_p = np.polyfit(np.log(edge), np.log(p_err), 1)[0]
-    assert order_k >= 1.5, (order_k, k_err)
-    assert order_n >= 2.0, (order_n, n_err)
-    assert order_p >= 3.0, (order_p, p_err)
+    assert order_k >= 1.8, (order_k, k_err)
+    assert order_n >= 3.0, (order_n, n_err)
+    assert order_p >= 4.0, (order_p, p_err)
     assert k_err[-1] < 1e-2, k_err
 
 
