@@ -1,7 +1,8 @@
 """MJCF collision geoms as finger surfaces: every point of the dexkin surface, placed by the
 finger's kinematics, lies on MuJoCo's geom (MuJoCo's geom_xpos / geom_xmat after
 mj_kinematics) with the outward normal, for sphere, capsule (fromto), ellipsoid, cylinder and
-box geoms on the tip and on a middle body; meshes and planes are refused."""
+box geoms on the tip and on a middle body; a mesh geom (an icosphere) gives a MeshSurface on
+the sphere it approximates, anchored where asked; planes are refused."""
 
 from __future__ import annotations
 
@@ -17,10 +18,40 @@ from dexkin.lie import se3, so3  # noqa: E402
 from dexkin.surfaces import Cylinder, Ellipsoid, Plane, Sphere  # noqa: E402
 
 TOL = 1e-12
+ICO_RADIUS = 0.012
 
-FINGER = """
+
+def icosphere(levels: int) -> tuple[np.ndarray, np.ndarray]:
+    """A unit icosphere: the icosahedron with each triangle split in four ``levels`` times."""
+    t = (1 + 5**0.5) / 2
+    V = [np.array(v, dtype=float) / np.linalg.norm(v) for v in
+         [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t],
+          [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]]
+    F = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
+         [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
+         [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+    mids: dict[tuple[int, int], int] = {}  # edge → midpoint (edges of a level are new pairs)
+
+    def mid(a: int, b: int) -> int:
+        key = (min(a, b), max(a, b))
+        if key not in mids:
+            m = V[a] + V[b]
+            V.append(m / np.linalg.norm(m))
+            mids[key] = len(V) - 1
+        return mids[key]
+
+    for _ in range(levels):
+        F = [f for a, b, c in F for f in ([a, mid(a, b), mid(c, a)], [b, mid(b, c), mid(a, b)],
+                                          [c, mid(c, a), mid(b, c)],
+                                          [mid(a, b), mid(b, c), mid(c, a)])]
+    return np.array(V), np.array(F)
+
+
+_V, _F = icosphere(2)
+FINGER = f"""
 <mujoco>
-  <asset><mesh name="tet" vertex="0 0 0  0.01 0 0  0 0.01 0  0 0 0.01"/></asset>
+  <asset><mesh name="ico" vertex="{' '.join(repr(float(x)) for x in (ICO_RADIUS * _V).ravel())}"
+               face="{' '.join(str(int(i)) for i in _F.ravel())}"/></asset>
   <worldbody>
     <body name="palm" pos="0.1 0 0.2" euler="10 20 30">
       <geom name="floor" type="plane" size="1 1 0.1"/>
@@ -37,7 +68,7 @@ FINGER = """
           <geom name="cyl" type="cylinder" size="0.009 0.012" pos="0.001 0 0.01" euler="0 30 0"/>
           <geom name="box" type="box" size="0.01 0.012 0.014" pos="0 0 0.005" euler="20 0 0"/>
           <geom name="round" type="ellipsoid" size="0.01 0.01 0.01"/>
-          <geom name="mesh" type="mesh" mesh="tet"/>
+          <geom name="mesh" type="mesh" mesh="ico" pos="0.003 -0.002 0.025" euler="30 -20 10"/>
           <body name="sensor" pos="0 0 0.04"/>
         </body>
       </body>
@@ -142,8 +173,8 @@ def test_rotation_turns_the_surface_frame(model):
 
 
 @pytest.mark.parametrize(("index", "kw", "message"), [
-    (5, {}, r"collision geom 5 'mesh' of body 'dist' is a mesh: mesh fingertip surfaces are "
-            r"not supported yet; give the surface yourself"),
+    (0, {"anchor": [0, 0, 0.02]}, r"collision geom 0 'pad' of body 'dist': anchor and smoothing "
+                                  r"apply to mesh geoms only; this one is a sphere"),
     (6, {}, r"body 'dist' of finger 'dist' has 6 collision geoms; got index 6"),
     (3, {"face": "up"}, r"unknown box face 'up'; faces: \+x, -x, \+y, -y, \+z, -z"),
 ])
@@ -162,6 +193,38 @@ def test_capsule_end_and_bodies_without_geoms(model):
         finger.collision_surface("sensor")
     with pytest.raises(ChainDefinitionError, match=r"collision geom 0 'floor' of body 'palm' is "
                                                    r"a plane: only sphere, capsule, ellipsoid, "
-                                                   r"cylinder and box geoms give a dexkin "
+                                                   r"cylinder, box and mesh geoms give a dexkin "
                                                    r"surface"):
         finger.collision_surface("palm")
+
+
+def test_mesh_geom_gives_a_mesh_surface_on_its_shape(model):
+    from dexkin.surfaces.mesh import MeshSurface
+
+    finger = model.finger("palm", "dist")
+    rng = np.random.default_rng(4)
+    # Anchored towards +x of the body (the pad side), through the geom's pose.
+    m = model.model
+    centre_body = np.array(m.geom_pos[m.geom("mesh").id])
+    direction = np.array([1.0, 0.2, 0.3]) / np.linalg.norm([1.0, 0.2, 0.3])
+    fs = finger.collision_surface(index=5, anchor=centre_body + ICO_RADIUS * direction)
+    assert isinstance(fs.surface, MeshSurface) and fs.link is None
+    assert "mesh, 162 vertices, 320 triangles" in fs.source
+    lo, hi = finger.joint_limits.T
+    for _ in range(5):
+        theta = rng.uniform(lo, hi)
+        g_palm_geom, _ = _geom_world(model, finger, theta, "mesh")
+        g_geom_surf = se3.inverse(g_palm_geom) @ finger.forward_kinematics(theta) @ fs.pose
+        alpha = rng.uniform(-0.8, 0.8, (20, 2))
+        p = se3.transform_points(g_geom_surf, fs.surface.point(alpha))
+        n = fs.surface.normal(alpha) @ g_geom_surf[:3, :3].T
+        r = np.linalg.norm(p, axis=-1)
+        # The fitted surface follows the icosphere (sagitta ~1 % of r at this resolution).
+        assert np.all(np.abs(r - ICO_RADIUS) < 0.02 * ICO_RADIUS)
+        assert np.all(np.einsum("ij,ij->i", n, p / r[:, None]) > np.cos(0.1))
+        # The chart's centre is where it was anchored (the body-frame point, in geom axes).
+        anchor_geom = se3.transform_points(
+            se3.inverse(model.finger("palm", "dist").collision_geoms()[5].pose),
+            centre_body + ICO_RADIUS * direction)
+        p0 = se3.transform_points(g_geom_surf, fs.surface.point([0.0, 0.0]))
+        assert np.linalg.norm(p0 - anchor_geom) < 0.02 * ICO_RADIUS

@@ -46,7 +46,7 @@ a range given); ``ball`` and ``free`` joints on the path are refused.  Couplings
 | ``ellipsoid`` (a, b, c) | ``Ellipsoid(a, b, c)`` (``Sphere`` when a = b = c) | the geom frame |
 | ``cylinder`` (r, h) | ``Cylinder(r, half_length=h)`` | the geom frame |
 | ``box`` (hx, hy, hz) | ``Plane()`` on one face (``face="+z"`` …) | face centre, z out |
-| ``mesh`` | refused (not yet) | |
+| ``mesh`` | ``MeshSurface`` of the compiled vertices (``anchor``, ``smoothing``) | the geom frame |
 """
 
 from dexkin.fingers.mjcf.collision import GEOM_KINDS, MjcfGeom

@@ -1,8 +1,11 @@
 """MJCF collision geoms as finger surfaces (the table in :mod:`dexkin.fingers.mjcf`).
 
 :class:`MjcfGeom` is one compiled geom of a body (its pose in the body frame and MuJoCo's
-``size``); :func:`geom_surface` turns a sphere, capsule (an end cap), ellipsoid, cylinder or
-box face into a dexkin surface and its pose in the body frame.  A geom is a collision geom
+``size``; a mesh's vertices and faces); :func:`geom_surface` turns a sphere, capsule (an end
+cap), ellipsoid, cylinder, box face or mesh into a dexkin surface and its pose in the body
+frame.  A mesh becomes a :class:`~dexkin.surfaces.mesh.MeshSurface` (a chart of the smooth
+surface fitted to it) of MuJoCo's compiled vertices, which are in the geom frame (MuJoCo
+moves a mesh to its inertial frame and shifts the geom pose to match).  A geom is a collision geom
 when it can collide (``contype`` or ``conaffinity`` non-zero).
 """
 
@@ -14,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from dexkin.exceptions import ChainDefinitionError
+from dexkin.exceptions import ChainDefinitionError, SurfaceDefinitionError
 from dexkin.fingers.urdf.collision import BOX_FACES, BoxFace, CapsuleEnd, _face_transform
 from dexkin.lie import se3
 from dexkin.surfaces import Cylinder, Ellipsoid, Plane, Sphere
@@ -46,6 +49,8 @@ class MjcfGeom:
         size: ``(3,)`` MuJoCo's ``geom_size``: radius (sphere); radius and half-length
             (capsule, cylinder); semi-axes (ellipsoid); half-sizes (box).
         name: the geom's name, or None.
+        vertices: ``(V, 3)`` a mesh's compiled vertices in the geom frame (else None).
+        faces: ``(F, 3)`` a mesh's triangles, indices into ``vertices`` (else None).
     """
 
     body: str
@@ -55,6 +60,8 @@ class MjcfGeom:
     pose: F
     size: F
     name: str | None = None
+    vertices: F | None = None
+    faces: NDArray[np.intp] | None = None
 
 
 def collision_geoms(model: MjcfModel, body: str) -> tuple[MjcfGeom, ...]:
@@ -74,16 +81,34 @@ def collision_geoms(model: MjcfModel, body: str) -> tuple[MjcfGeom, ...]:
         pose.flags.writeable = False
         size.flags.writeable = False
         kind = GEOM_KINDS.get(int(m.geom_type[gid]), str(int(m.geom_type[gid])))
+        V = Fi = None
+        if kind == "mesh":
+            mid = int(m.geom_dataid[gid])
+            va, vn = int(m.mesh_vertadr[mid]), int(m.mesh_vertnum[mid])
+            fa, fn = int(m.mesh_faceadr[mid]), int(m.mesh_facenum[mid])
+            V = np.array(m.mesh_vert[va:va + vn], dtype=np.float64)
+            Fi = np.array(m.mesh_face[fa:fa + fn], dtype=np.intp)
+            V.flags.writeable = False
+            Fi.flags.writeable = False
         out.append(MjcfGeom(body, len(out), gid, kind, pose, size,
-                            mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, gid)))
+                            mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, gid), V, Fi))
     return tuple(out)
 
 
-def geom_surface(geom: MjcfGeom, *, face: BoxFace, end: CapsuleEnd) -> tuple[Surface, F, str]:
-    """(surface, pose of the surface frame in the body frame, description)."""
+def geom_surface(geom: MjcfGeom, *, face: BoxFace, end: CapsuleEnd,
+                 anchor: F | None = None, smoothing: float | None = None
+                 ) -> tuple[Surface, F, str]:
+    """(surface, pose of the surface frame in the body frame, description).
+
+    ``anchor`` (a point in the body frame) and ``smoothing`` are those of a mesh's
+    :class:`~dexkin.surfaces.mesh.MeshSurface`; other geoms refuse them.
+    """
     nm = f" {geom.name!r}" if geom.name else ""
     where = f"collision geom {geom.index}{nm} of body {geom.body!r}"
     s = geom.size
+    if geom.kind != "mesh" and (anchor is not None or smoothing is not None):
+        raise ChainDefinitionError(f"{where}: anchor and smoothing apply to mesh geoms only; "
+                                   f"this one is a {geom.kind}")
     if geom.kind == "sphere":
         return Sphere(float(s[0])), geom.pose, f"{where} (sphere r = {s[0]:g})"
     if geom.kind == "capsule":
@@ -106,10 +131,16 @@ def geom_surface(geom: MjcfGeom, *, face: BoxFace, end: CapsuleEnd) -> tuple[Sur
                                        f"{', '.join(BOX_FACES)}")
         return (Plane(float(2.0 * np.min(s))), geom.pose @ _face_transform(face, 2.0 * s),
                 f"{where} (box face {face})")
-    if geom.kind == "mesh":
-        raise ChainDefinitionError(
-            f"{where} is a mesh: mesh fingertip surfaces are not supported yet; give the "
-            "surface yourself (a scenario's surface key, or a GraspContact surface)")
+    if geom.kind == "mesh" and geom.vertices is not None and geom.faces is not None:
+        from dexkin.surfaces.mesh import MeshSurface  # the mesh fit imports scipy
+
+        a = None if anchor is None else se3.transform_points(se3.inverse(geom.pose), anchor)
+        try:
+            mesh = MeshSurface(geom.vertices, geom.faces, smoothing=smoothing, anchor=a)
+        except SurfaceDefinitionError as exc:
+            raise SurfaceDefinitionError(f"{where} (a mesh): {exc}") from None
+        return (mesh, geom.pose, f"{where} (mesh, {len(geom.vertices)} vertices, "
+                                 f"{len(geom.faces)} triangles)")
     raise ChainDefinitionError(
-        f"{where} is a {geom.kind}: only sphere, capsule, ellipsoid, cylinder and box geoms "
-        "give a dexkin surface; give the surface yourself")
+        f"{where} is a {geom.kind}: only sphere, capsule, ellipsoid, cylinder, box and mesh "
+        "geoms give a dexkin surface; give the surface yourself")

@@ -143,7 +143,8 @@ class MjcfFinger(CoupledChain):
 
     def collision_surface(self, body: str | None = None, index: int = 0, *,
                           face: BoxFace = "+z", end: CapsuleEnd = "+z",
-                          rotation: ArrayLike | None = None) -> FingerSurface:
+                          rotation: ArrayLike | None = None, anchor: ArrayLike | None = None,
+                          smoothing: float | None = None) -> FingerSurface:
         """A finger surface from a collision geom (table in :mod:`dexkin.fingers.mjcf`).
 
         Args:
@@ -152,14 +153,20 @@ class MjcfFinger(CoupledChain):
             face: the face of a box.
             end: the end cap of a capsule, ``"+z"`` or ``"-z"``.
             rotation: ``(3, 3)`` extra rotation of the surface frame.
+            anchor: ``(3,)`` for a mesh: the point of the body frame near which its chart is
+                anchored (default: the mesh vertex of largest z in the geom frame).
+            smoothing: for a mesh: the smoothing scale of the fitted surface (default
+                :data:`~dexkin.surfaces.mesh.DEFAULT_SMOOTHING_EDGES` mean edge lengths).
 
         Returns:
             the surface, dexkin's link carrying it (None on the tip body: the pose is then in
             the tip frame) and its pose in that frame.
 
         Raises:
-            ChainDefinitionError: for a body without that geom, a mesh or other unsupported
-                geom, or a bad face or end.
+            ChainDefinitionError: for a body without that geom, an unsupported geom (plane,
+                height field), a bad face or end, or anchor/smoothing for a geom that is not a
+                mesh.
+            SurfaceDefinitionError: for a mesh the surface fit refuses.
         """
         bn = self.tip_body if body is None else body
         k, off = self.body_frame(bn)
@@ -168,7 +175,9 @@ class MjcfFinger(CoupledChain):
             have = f"{len(geoms)} collision geoms" if geoms else "no collision geom"
             raise ChainDefinitionError(f"body {bn!r} of finger {self.name!r} has {have}; got "
                                        f"index {index}")
-        surf, g_body_surf, desc = geom_surface(geoms[index], face=face, end=end)
+        a = None if anchor is None else as_float_array(anchor, (3,), "anchor", batch=False)
+        surf, g_body_surf, desc = geom_surface(geoms[index], face=face, end=end, anchor=a,
+                                               smoothing=smoothing)
         if rotation is not None:
             R = so3.check_rotation(rotation, "rotation")
             g_body_surf = g_body_surf @ se3.from_rotation_translation(R, np.zeros(3))
