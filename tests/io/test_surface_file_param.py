@@ -192,3 +192,21 @@ def test_an_optional_file_parameter(tmp_path: Path) -> None:
         build_scenario(scenario_from_yaml(text.replace("radius: 2", "radius: 2, file: r.txt"),
                                           base_dir=tmp_path))
     assert CALLS == [None, (tmp_path / "r.txt").resolve()]
+
+
+def test_the_scenario_lists_its_surface_files(tmp_path: Path) -> None:
+    """Scenario.surface_files: every file a surface names (object, fingers, contacts), once."""
+    for name in ("a.txt", "b.txt"):
+        (tmp_path / name).write_text("0.5")
+    text = scenario("a.txt").replace(
+        "{name: right, type: free, surface: {type: sphere, radius: 0.2}}",
+        "{name: right, type: free, surface: {type: radius_file, file: b.txt, scale: 0.4}}")
+    text = text.replace("{finger: left, model: pure_rolling,",
+                        "{finger: left, model: pure_rolling, surface: {type: radius_file, "
+                        "file: ./a.txt, scale: 0.4},")
+    scn = scenario_from_yaml(text, base_dir=tmp_path)
+    root = tmp_path.resolve()
+    assert scn.surface_files() == (root / "a.txt", root / "b.txt")
+    plain = scenario_from_yaml(scenario("a.txt").replace("type: radius_file, file: a.txt",
+                                                         "type: sphere, radius: 1"))
+    assert plain.surface_files() == ()

@@ -409,6 +409,27 @@ class Scenario(_Spec):
         """The folder that relative file names in the scenario are resolved against."""
         return self._base_dir if self._base_dir is not None else Path.cwd()
 
+    def surface_files(self) -> tuple[Path, ...]:
+        """The files that surface parameters name (meshes): absolute, each once, in file order.
+
+        The object's surface, then each finger's, then each contact's; every ``file``
+        parameter (:mod:`dexkin.surfaces.registry`), as resolved and checked when read.
+        """
+        specs = [self.object.surface, *(f.surface for f in self.fingers),
+                 *(c.surface for c in self.contacts)]
+        out: list[Path] = []
+        for spec in specs:
+            if spec is None:
+                continue
+            for p in type(spec).surface_type.params:
+                if p.kind != "file":
+                    continue
+                value = getattr(spec, p.name)
+                for v in value if isinstance(value, list) else [value]:
+                    if isinstance(v, Path) and v not in out:
+                        out.append(v)
+        return tuple(out)
+
     @model_validator(mode="after")
     def _cross_check(self) -> Scenario:
         names: dict[str, int] = {}
