@@ -175,8 +175,12 @@ def test_project_inverts_the_chart_and_refuses_points_off_it(ellipsoid) -> None:
     with pytest.raises(ChartDomainError):
         chart.project(side)
     assert np.all(np.abs(chart.project(side, strict=False)) <= 1.0)
-    with pytest.raises(ChartDomainError):
+    with pytest.raises(ChartDomainError, match=r"square ends there.*chart_at"):
         chart.geometry([1.2, 0.0])
+    # A far point projects to the surface point on its ray (the iteration's steps are bounded).
+    far = chart.chart_at([0.0, 50.0, 0.0])
+    np.testing.assert_allclose(far.point(far.project([0.0, 50.0, 0.0])), [0.0, AXES[1], 0.0],
+                               atol=1e-4)
 
 
 def test_the_atlas_covers_every_vertex_well_inside_some_chart(ellipsoid) -> None:

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import CONTACT_NEWTON_MAXITER
-from dexkin._validation import as_float, as_float_array, guard_numerics
+from dexkin._validation import as_float, as_float_array, first_index, guard_numerics
 from dexkin.exceptions import ChartDomainError, ContactLocationError, SurfaceDefinitionError
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 from dexkin.surfaces.mesh_fit import BlendValue, QuadricBlend, _frames, _vertex_normals, fit_blend
@@ -252,6 +252,23 @@ class MeshSurface(Surface):
             nxt = int(np.argmax(np.where(covered, -1.0, dmin)))
 
     # ----------------------------------------------------------------- Surface API
+    def check_alpha(self, alpha: ArrayLike, name: str = "alpha") -> F:
+        """:meth:`Surface.check_alpha`, with the mesh's remedy in the message.
+
+        Raises:
+            ShapeError: wrong shape or non-finite values.
+            ChartDomainError: a point outside the chart's square ``|u|, |v| < 1``.
+        """
+        a = as_float_array(alpha, (2,), name)
+        bad = self.domain.violation(a)
+        if np.any(bad):
+            idx = first_index(bad)
+            raise ChartDomainError(
+                f"{name} = {a[idx].tolist()} at batch index {idx} is outside the chart domain of "
+                f"{self!r}: expected {self.domain.describe()} (the chart's square ends there; "
+                "use the chart anchored nearer, MeshSurface.chart_at(point) or atlas())")
+        return a
+
     @property
     def length_scale(self) -> float:
         """The largest distance of a vertex from the vertices' centroid."""

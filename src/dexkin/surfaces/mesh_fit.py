@@ -196,7 +196,7 @@ class QuadricBlend:
 
         Starts at p when a centre is within h/2 of it, else at the nearest centre; then the
         foot-point iteration ``x ← x − f ∇f/‖∇f‖² + (I − n nᵀ)(p − x)`` (projection onto the
-        zero set, then a tangential move towards p), converged to 1e-13 h.
+        zero set, then a tangential move towards p, of at most h/4), converged to 1e-13 h.
 
         Raises:
             ContactLocationError: the iteration left the fitted region or did not converge.
@@ -215,6 +215,9 @@ class QuadricBlend:
             on = x - (val.f / gg)[:, None] * val.grad
             rel = p - on
             tang = rel - np.einsum("bi,bi->b", rel, nrm)[:, None] * nrm
+            # At most h/4 along the surface per step, so that x stays in the fitted region.
+            tn = np.linalg.norm(tang, axis=-1)
+            tang *= (np.minimum(tn, 0.25 * self.h) / np.where(tn > 0, tn, 1.0))[:, None]
             new = on + tang
             step = np.linalg.norm(new - x, axis=-1)
             x = new
