@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from dexkin.contact import ContactPair
+from dexkin.exceptions import ChartDomainError
 from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
@@ -131,3 +132,26 @@ def test_two_fingertips_rolling_an_ellipsoid_mesh_follow_the_analytic_ellipsoid(
                                    atol=1e-3 * size)
     # The object's pose is the input's, up to the closure correction's small moves.
     np.testing.assert_allclose(tr_m.object_pose, tr.object_pose, atol=1e-6)
+
+
+def test_the_simulations_atlas_of_a_placed_mesh_is_the_placed_atlas(ball) -> None:
+    """A mesh fingertip carried by a pose (TransformedSurface): the simulation's charts are the
+    mesh's atlas carried by the same pose, the surface itself first; each parametrizes the same
+    placed points (a point of one chart projects onto another with the same position)."""
+    import importlib
+
+    simulate_module = importlib.import_module("dexkin.trajectory.simulate")
+    pose = se3.from_rotation_translation(np.eye(3)[[1, 2, 0]], [0.1, -0.2, 0.3])
+    placed = ball.transformed(pose)
+    charts = simulate_module._atlas(placed)
+    assert charts[0] is placed and len(charts) == len(ball.atlas())
+    p = placed.point([0.3, -0.2])
+    hits = 0
+    for chart in charts[1:]:
+        try:
+            alpha = chart.project(p)
+        except ChartDomainError:  # the point is outside this chart
+            continue
+        np.testing.assert_allclose(chart.point(alpha), p, atol=1e-10)
+        hits += 1
+    assert hits >= 1
