@@ -217,6 +217,8 @@ def build_grasp(scenario: Scenario) -> Grasp:
     Fingers, contacts and the object surface are in scenario order.
 
     Point contacts are converted from the finger's base frame at θ = 0 to the link frame.
+    Contacts placed by ``object_point`` on a surface with anchored charts (a mesh) get their
+    own object chart in :func:`build_scenario` (:func:`place_object_point`), not here.
 
     Raises:
         ScenarioError: when a part cannot be built (the message names its key path).
