@@ -268,3 +268,37 @@ contacts:
     p = b.kinematics().contact_points[0]
     np.testing.assert_allclose(p, [1.3, 0, 0], atol=1e-10)
     assert b.object_point_distances[0] == pytest.approx(0.1, abs=1e-10)
+
+
+class AnchoredSphere(Sphere):
+    """A sphere whose charts are anchored at points (as a mesh's): chart_at(p) is its chart
+    turned so that α = (0, 0) is the surface point in p's direction."""
+
+    def chart_at(self, p: Any) -> Any:
+        d = np.asarray(p, dtype=float) / np.linalg.norm(p)
+        axis = np.cross([1.0, 0.0, 0.0], d)
+        angle = math.atan2(np.linalg.norm(axis), d[0])
+        from dexkin.lie import so3
+
+        R = so3.exp(axis / np.linalg.norm(axis) * angle) if angle > 0 else np.eye(3)
+        return self.rotated(R)  # c'(α) = R c(α): c'(0, 0) = ρ d
+
+
+def test_a_surface_with_anchored_charts_gets_the_chart_at_the_point() -> None:
+    """The contact is on the chart anchored at its point (α_o = (0, 0)), and the grasp is the
+    one given by α_o on the sphere's own chart."""
+    from dexkin.surfaces.registry import Param, surface_registered
+
+    p = sphere_point(1.0, *ETAS[1]["alpha_o"])
+    ref = built(two_fingers({"type": "sphere", "radius": 1.0}, ETAS, [None, None]))
+    with surface_registered(AnchoredSphere, "anchored_sphere", Param("radius", "positive")):
+        got = built(two_fingers({"type": "anchored_sphere", "radius": 1.0}, ETAS,
+                                [None, [2 * x for x in p]]))
+    np.testing.assert_allclose(got.state.eta[1, :2], [0, 0], atol=1e-12)
+    assert got.grasp.pair(1).object_surface is not got.grasp.object_surface
+    assert got.grasp.pair(0).object_surface is got.grasp.object_surface  # given by alpha_o
+    np.testing.assert_allclose(got.kinematics().contact_points, ref.kinematics().contact_points,
+                               atol=1e-12)
+    np.testing.assert_allclose(got.kinematics().contact_normals,
+                               ref.kinematics().contact_normals, atol=1e-12)
+    assert got.object_point_distances[1] == pytest.approx(1.0, abs=1e-12)
