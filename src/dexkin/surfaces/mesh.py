@@ -72,10 +72,13 @@ class _MeshModel:
     normals: F
     adjacency: Any  # scipy.sparse.csr_matrix (V, V) of the mesh's edges
     cache: dict[str, Any] = field(default_factory=dict)
+    length_scale: float = field(init=False)
+    bounding_radius: float = field(init=False)
 
-    @property
-    def centroid(self) -> F:
-        return np.asarray(self.vertices.mean(axis=0))
+    def __post_init__(self) -> None:
+        V = self.vertices
+        self.length_scale = float(np.linalg.norm(V - V.mean(axis=0), axis=1).max())
+        self.bounding_radius = float(np.linalg.norm(V, axis=1).max() + self.blend.h)
 
 
 def _adjacency(n: int, faces: Ix) -> Any:
@@ -272,14 +275,12 @@ class MeshSurface(Surface):
     @property
     def length_scale(self) -> float:
         """The largest distance of a vertex from the vertices' centroid."""
-        m = self._model
-        return float(np.linalg.norm(m.vertices - m.centroid, axis=1).max())
+        return self._model.length_scale
 
     @property
     def bounding_radius(self) -> float | None:
         """The largest vertex distance from the origin plus h (the fit lies within h)."""
-        m = self._model
-        return float(np.linalg.norm(m.vertices, axis=1).max() + m.blend.h)
+        return self._model.bounding_radius
 
     @property
     def smoothing(self) -> float:
