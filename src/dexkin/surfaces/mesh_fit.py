@@ -204,24 +204,27 @@ class QuadricBlend:
         dist, near = self.tree.query(p, k=1)
         x = np.where((dist <= 0.5 * self.h)[:, None], p, self.centres[near])
         step = np.full(len(p), np.inf)
+        act = np.arange(len(p))  # the points not yet converged
         for _ in range(FOOT_POINT_MAXITER):
-            val = self.evaluate(x, hessian=False)
+            xa, pa = x[act], p[act]
+            val = self.evaluate(xa, hessian=False)
             if np.any(val.weight <= 0):
                 raise ContactLocationError(
                     "nearest point on the fitted mesh surface: the iteration left the region "
                     f"within the smoothing scale h = {self.h:.6g} of the mesh", residual=step)
             gg = np.einsum("bi,bi->b", val.grad, val.grad)
             nrm = val.grad / np.sqrt(gg)[:, None]
-            on = x - (val.f / gg)[:, None] * val.grad
-            rel = p - on
+            on = xa - (val.f / gg)[:, None] * val.grad
+            rel = pa - on
             tang = rel - np.einsum("bi,bi->b", rel, nrm)[:, None] * nrm
             # At most h/4 along the surface per step, so that x stays in the fitted region.
             tn = np.linalg.norm(tang, axis=-1)
             tang *= (np.minimum(tn, 0.25 * self.h) / np.where(tn > 0, tn, 1.0))[:, None]
             new = on + tang
-            step = np.linalg.norm(new - x, axis=-1)
-            x = new
-            if np.all(step <= _FOOT_TOL * self.h):
+            step[act] = np.linalg.norm(new - xa, axis=-1)
+            x[act] = new
+            act = act[step[act] > _FOOT_TOL * self.h]
+            if len(act) == 0:
                 return x
         if np.all(step <= 1e-9 * self.h):
             return x
