@@ -222,6 +222,20 @@ def test_smoothing_scale_is_the_users_and_checked() -> None:
         MeshSurface(m.vertices, m.faces, smoothing=-1.0)
 
 
+def test_meshes_too_coarse_or_uneven_for_a_fit_are_refused() -> None:
+    """A 12-triangle cube (8 vertices: no smooth fit follows it) and a capsule whose side
+    triangles are 8.5 times its mean edge; the capsule is accepted once subdivided."""
+    box = trimesh.creation.box(extents=[1.0, 1.0, 1.0])
+    with pytest.raises(SurfaceDefinitionError, match=r"fit does not follow the mesh at vertex"):
+        MeshSurface(box.vertices, box.faces)
+    cap = trimesh.creation.capsule(height=1.0, radius=0.3, count=[16, 16])
+    with pytest.raises(SurfaceDefinitionError, match=r"longest edge .* is more than 6 mean edges"):
+        MeshSurface(cap.vertices, cap.faces)
+    fine = cap.subdivide_to_size(0.15)
+    s = MeshSurface(fine.vertices, fine.faces)
+    assert s.deviation < 0.1 * s.smoothing
+
+
 def test_mesh_charts_are_not_turned() -> None:
     s = sphere_mesh(2)
     assert s.second_chart() is None

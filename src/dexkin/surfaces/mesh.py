@@ -40,7 +40,8 @@ from dexkin.surfaces.mesh_fit import BlendValue, QuadricBlend, _frames, _vertex_
 from dexkin.surfaces.mesh_load import MeshInfo, clean_mesh, read_mesh_file
 from dexkin.surfaces.registry import Param
 
-__all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "SCENARIO_PARAMS",
+__all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "MIN_FIT_GRADIENT",
+           "SCENARIO_PARAMS",
            "MeshSurface", "mesh_from_scenario"]
 
 F = NDArray[np.float64]
@@ -48,6 +49,8 @@ Ix = NDArray[np.intp]
 
 #: A chart's square stops where the mesh's normals turn this far (radians) from its anchor's.
 CHART_NORMAL_ANGLE: float = math.radians(60.0)
+#: The smallest ‖∇f‖ the fit may have at a vertex (f is a local signed distance: ‖∇f‖ ≈ 1).
+MIN_FIT_GRADIENT: float = 0.5
 #: The default smoothing scale h, in mean edge lengths of the mesh.
 DEFAULT_SMOOTHING_EDGES: float = 3.0
 #: The most charts :meth:`MeshSurface.atlas` makes (each covers a square of half-width a/2).
@@ -93,6 +96,12 @@ def _build_model(V: F, Fi: Ix, info: MeshInfo, smoothing: float | None) -> _Mesh
     edges = np.concatenate([Fi[:, [0, 1]], Fi[:, [1, 2]], Fi[:, [2, 0]]])
     longest = float(np.linalg.norm(V[edges[:, 0]] - V[edges[:, 1]], axis=-1).max())
     if smoothing is None:
+        if longest > 2 * DEFAULT_SMOOTHING_EDGES * info.mean_edge:
+            raise SurfaceDefinitionError(
+                f"MeshSurface: the mesh's longest edge ({longest:.4g}) is more than "
+                f"{2 * DEFAULT_SMOOTHING_EDGES:g} mean edges ({info.mean_edge:.4g}): the default "
+                "smoothing would be set by that one edge; subdivide the long edges (e.g. "
+                "trimesh's Trimesh.subdivide_to_size) or give smoothing (> the longest edge)")
         h = max(DEFAULT_SMOOTHING_EDGES * info.mean_edge, 1.05 * longest)
     else:
         h = as_float(smoothing, "MeshSurface: smoothing", positive=True,
@@ -103,8 +112,35 @@ def _build_model(V: F, Fi: Ix, info: MeshInfo, smoothing: float | None) -> _Mesh
                 f"({longest:.6g}), or parts of the faces are farther than h from every vertex; "
                 f"the default is {DEFAULT_SMOOTHING_EDGES:g} mean edges "
                 f"({DEFAULT_SMOOTHING_EDGES * info.mean_edge:.6g})")
-    return _MeshModel(V, Fi, info, fit_blend(V, Fi, h), _vertex_normals(V, Fi),
-                      _adjacency(len(V), Fi))
+    blend = fit_blend(V, Fi, h)
+    normals = _vertex_normals(V, Fi)
+    _check_fit(blend, V, normals)
+    return _MeshModel(V, Fi, info, blend, normals, _adjacency(len(V), Fi))
+
+
+def _check_fit(blend: QuadricBlend, V: F, normals: F) -> None:
+    """Refuse a fit that does not follow the mesh.
+
+    At every vertex ‖∇f‖ ≥ :data:`MIN_FIT_GRADIENT` and ∇f within :data:`CHART_NORMAL_ANGLE`
+    of the vertex normal.
+
+    Raises:
+        SurfaceDefinitionError: naming the worst vertex (a mesh too coarse for a smooth fit, or
+            with triangles far longer than their neighbours).
+    """
+    val = blend.evaluate(V, hessian=False)
+    g = np.linalg.norm(val.grad, axis=1)
+    cos = np.einsum("vi,vi->v", val.grad, normals) / np.where(g > 0, g, 1.0)
+    bad = (g < MIN_FIT_GRADIENT) | (cos < math.cos(CHART_NORMAL_ANGLE))
+    if np.any(bad):
+        k = int(np.argmin(np.minimum(g / MIN_FIT_GRADIENT, cos / math.cos(CHART_NORMAL_ANGLE))))
+        raise SurfaceDefinitionError(
+            f"MeshSurface: the smooth fit does not follow the mesh at vertex "
+            f"{np.round(V[k], 6).tolist()} (‖∇f‖ = {g[k]:.3g}, angle to the vertex normal "
+            f"{math.degrees(math.acos(max(-1.0, min(1.0, float(cos[k]))))):.3g}°; smoothing "
+            f"h = {blend.h:.4g}): the mesh is too coarse or its triangles too uneven for one "
+            "smoothing scale; subdivide its long edges (e.g. trimesh's "
+            "Trimesh.subdivide_to_size) or set a smaller smoothing")
 
 
 class MeshSurface(Surface):
