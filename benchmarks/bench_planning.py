@@ -3,6 +3,7 @@
     python benchmarks/bench_planning.py                  # 50 goals per system, every system
     python benchmarks/bench_planning.py --quick          # 5 goals per system
     python benchmarks/bench_planning.py --systems ball_on_plane --goals 20 --jobs 2
+    python benchmarks/bench_planning.py --systems three_finger_hand --no-path-cost
 
 Every plan is verified by an independent run (:func:`dexkin.planning.verify_plan`, twice the
 planner's steps).  Printed per system: success rate, median and worst final errors (object
@@ -171,8 +172,9 @@ SYSTEMS: dict[str, Callable[[], System]] = {
 
 
 # ---------------------------------------------------------------------------- running
-def run(name: str, n: int, seed: int) -> dict[str, str]:
-    """Plan and verify n goals of one system; one row of the table."""
+def run(name: str, n: int, seed: int, path_cost: bool = True) -> dict[str, str]:
+    """Plan and verify n goals of one system; one row of the table (``path_cost``: the
+    shooting planner's, :class:`~dexkin.planning.ShootingOptions`)."""
     sysm = SYSTEMS[name]()
     g, st = sysm.grasp, sysm.state
     rng = np.random.default_rng(seed)
@@ -191,7 +193,7 @@ def run(name: str, n: int, seed: int) -> dict[str, str]:
         goal = sysm.goal(rng)
         t0, c0 = time.perf_counter(), time.process_time()
         try:
-            p = plan(g, st, goal, simulate=False)
+            p = plan(g, st, goal, simulate=False, search={"path_cost": path_cost})
         except Exception as exc:  # a failure is counted, reported and the benchmark goes on
             print(f"  {name} goal {i}: planning failed: {exc}", file=sys.stderr)
             continue
@@ -228,7 +230,7 @@ def run(name: str, n: int, seed: int) -> dict[str, str]:
             "verify s": stat(t_ver, ".3g"), "verify cpu s": stat(c_ver, ".3g")}
 
 
-def _run(args: tuple[str, int, int]) -> dict[str, str]:
+def _run(args: tuple[str, int, int, bool]) -> dict[str, str]:
     return run(*args)
 
 
@@ -240,9 +242,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--systems", nargs="*", default=list(SYSTEMS), choices=list(SYSTEMS))
     ap.add_argument("--jobs", type=int, default=1, help="systems run in parallel processes")
+    ap.add_argument("--no-path-cost", action="store_true",
+                    help="the shooting planner without its path cost (ShootingOptions.path_cost)")
     a = ap.parse_args(argv)
     n = 5 if a.quick else a.goals
-    jobs = [(s, n, a.seed) for s in a.systems]
+    jobs = [(s, n, a.seed, not a.no_path_cost) for s in a.systems]
     if a.jobs > 1:
         with ProcessPoolExecutor(a.jobs) as ex:
             rows = list(ex.map(_run, jobs))
@@ -254,8 +258,10 @@ def main(argv: list[str] | None = None) -> None:
     print("-|-".join("-" * w for w in widths))
     for r in rows:
         print(" | ".join(str(r[k]).ljust(w) for k, w in zip(keys, widths, strict=True)))
-    print(f"{n} goals per system, seed {a.seed}; errors, path ratios, plan and verify times: "
-          "median / worst; position and contact relative to L, angle in rad; min margin: "
+    print(f"{n} goals per system, seed {a.seed}"
+          f"{' (shooting without its path cost)' if a.no_path_cost else ''}; errors, path "
+          "ratios, plan and verify times: median / worst; position and contact relative to L, "
+          "angle in rad; min margin: "
           "smallest force-closure margin along the verification runs; path/net: the object's "
           "path length over its net motion in the verification run (rotation, translation); "
           "times wall clock (s) and CPU time of this process (cpu s)")

@@ -135,3 +135,48 @@ def test_plan_picks_shooting_and_reports_a_direction_beyond_the_bracket_depth(ha
     assert lines == [lines[0]] and "depth 2: rank 11 of 12, goal not in the span" in lines[0]
     with pytest.raises(PlanningError, match="reachability_depth must be a positive integer"):
         check_reachable(grasp, state, goal, depth=0)
+
+
+def test_path_rows_are_the_objects_motion_over_each_step(hand):
+    """Row blocks of ShootingProblem.path_rows against rotation angles from the trace and
+    displacements of the rolled-out poses (√S times each)."""
+    from dexkin.planning.shooting_solver import build_problem, evaluate
+
+    grasp, state = hand
+    pb = build_problem(grasp, state, Goal(object_pose=state.object_pose), ShootingOptions())
+    W = 0.3 * np.random.default_rng(2).standard_normal((2, 3, grasp.n))
+    ev = evaluate(pb, W, 4, fc=False)
+    g = ev.roll.g
+    S = g.shape[1] - 1
+    rows = ev.path.reshape(2, S, 6) / np.sqrt(S)
+    for b in range(2):
+        for j in range(S):
+            Rrel = g[b, j, :3, :3].T @ g[b, j + 1, :3, :3]
+            angle = np.arccos(np.clip((np.trace(Rrel) - 1.0) / 2.0, -1.0, 1.0))
+            assert abs(np.linalg.norm(rows[b, j, :3]) - angle) < 1e-9
+            d = np.linalg.norm(g[b, j + 1, :3, 3] - g[b, j, :3, 3]) / pb.L
+            assert abs(np.linalg.norm(rows[b, j, 3:]) - d) < 1e-12
+    assert np.abs(rows).max() > 1e-3  # the object moved
+    off = build_problem(grasp, state, Goal(object_pose=state.object_pose),
+                        ShootingOptions(path_cost=False))
+    assert evaluate(off, W, 4, fc=False).path is None
+    with pytest.raises(PlanningError, match="path_cost must be True or False"):
+        ShootingOptions(path_cost=1)  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
+def test_the_path_cost_shortens_the_objects_path(hand):
+    """The benchmark's second 3-finger goal: with the path cost the verified run turns the ball
+    less on the way (4.8x its net rotation without the cost, 2.5x with it, when measured)."""
+    grasp, state = hand
+    rng = np.random.default_rng(0)
+    sample_reachable_goal(grasp, state, rng, kind="full", tolerance=TOL)
+    goal = sample_reachable_goal(grasp, state, rng, kind="full", tolerance=TOL)
+    paths = []
+    for on in (False, True):
+        p = plan_shooting(grasp, state, goal, simulate=False, path_cost=on)
+        v = verify_plan(grasp, state, p)
+        assert v.success, v.reason
+        paths.append(v.object_path)
+    assert paths[1].rotation < 0.8 * paths[0].rotation
+    assert paths[1].ratios()[0] < paths[0].ratios()[0]

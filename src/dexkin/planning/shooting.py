@@ -30,6 +30,22 @@ order across segments.
   rows plus the grasp step projected onto that step's null space, so they never stop the goal
   from being met exactly.
 
+**Path cost** (``path_cost=True``, the default).  The goal fixes where the object ends, not
+how it gets there: a command set that turns the ball 1.8 rad on the way to a net 0.3 rad meets
+the goal as well as a direct one.  The path rows (:meth:`ShootingProblem.path_rows
+<dexkin.planning.shooting_solver.ShootingProblem.path_rows>`) hold the object's rotation and
+translation (/ L) over every integration step; their sum of squares is the path's energy, which
+at a given length is smallest at uniform speed, where it is the length squared.  While some
+goal error is above ``PATH_PHASE`` (100) times its tolerance, every Levenberg–Marquardt trial
+is tried twice in the same batch, plain and plus the damped Gauss–Newton step of the path rows
+in the null space of the goal and penalty Jacobian (the step of the grasp rows); the path
+variant of the best plain trial is taken when it shortens the path, its merit is at most twice
+the plain trial's and below the current one, and it is converged whenever the plain one is.
+Near the goal the plain steps converge at their own rate, so the goal is met exactly as without
+the cost.  On the benchmark's 3-finger hand goals the object's rotation path over its net
+rotation fell from 2.3 / 4.8 / 1.8 to 1.6 / 2.5 / 1.4 (benchmarks/bench_planning.py,
+``--no-path-cost`` for the other column).
+
 Jacobians are forward differences, all perturbed command sets integrated as one batch through
 :class:`~dexkin.fast.CompiledGrasp` (no per-trajectory Python), with the same RKMK4 scheme as
 :func:`~dexkin.trajectory.simulate` (without its closure correction: the fixed chart and the
@@ -60,6 +76,7 @@ from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.planning.shooting_solver import (
     GRASP_COSTS,
     GraspCost,
+    JacobianMemo,
     ShootingOptions,
     build_problem,
     evaluate,
@@ -137,8 +154,9 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
             timed_out = True
             break
         W0 = random_commands(grasp, rng, (N,), opts.init_scale)
+        memo = JacobianMemo()
         W, ev, ok = solve_lm(pb, W0, opts.steps_per_segment, opts.max_iterations, log,
-                             deadline)
+                             deadline, memo)
         errs = pb.goal_errors(ev.roll)
         if say is not None:
             say(f"restart {rs + 1}/{opts.restarts}: {'converged' if ok else 'not converged'}, "
@@ -153,7 +171,7 @@ def plan_shooting(grasp: Grasp, state: GraspState, goal: Goal,
         # Polish with the final step count, doubled until a run with twice the steps agrees
         # to a fifth of the tolerance (the plan's verification uses twice the steps).
         while True:
-            W2, ev2, ok2 = solve_lm(pb, W, steps_final, 8, log)
+            W2, ev2, ok2 = solve_lm(pb, W, steps_final, 8, log, memo=memo)
             if not ok2:
                 break
             fine = evaluate(pb, W2[None], 2 * steps_final, fc=False)

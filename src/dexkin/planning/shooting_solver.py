@@ -23,8 +23,9 @@ from dexkin.planning.goal import Goal, PlanningError
 from dexkin.planning.shooting_system import Roll, ShootingSystem
 from dexkin.planning.verify import has_friction, length_scale
 
-__all__ = ["FD_RCOND", "GRASP_COSTS", "Evaluation", "GraspCost", "ShootingOptions",
-           "ShootingProblem", "build_problem", "evaluate", "improve_grasp", "merit", "solve_lm"]
+__all__ = ["FD_RCOND", "GRASP_COSTS", "PATH_PHASE", "Evaluation", "GraspCost", "JacobianMemo",
+           "ShootingOptions", "ShootingProblem", "build_problem", "evaluate", "improve_grasp",
+           "merit", "solve_lm"]
 
 F = NDArray[np.float64]
 
@@ -43,6 +44,12 @@ GRASP_COSTS: tuple[str, ...] = get_args(GraspCost)
 #: are listed in another order, or on another machine).  The cut-off is kept 10× above the
 #: noise, and never below this.
 FD_RCOND = 1e-8
+
+
+#: The path cost acts while some goal error is above this many times its tolerance (far
+#: from the goal, where the path is shaped; near it the plain Levenberg–Marquardt steps
+#: converge at their own rate).
+PATH_PHASE = 100.0
 
 
 def _fd_rcond(fd_step: float) -> float:
@@ -72,6 +79,8 @@ class ShootingOptions:
             contacts (and object) the goal leaves free (module doc).
         grasp_iterations: rounds of the secondary (null-space) improvement after the goal is
             met (0: none).
+        path_cost: shorten the object's path while the goal is sought (module doc of
+            :mod:`dexkin.planning.shooting`; False: off).
         penalty_weight: weight of the penalty rows.
         converge: stop iterating when every goal error is below this fraction of its
             tolerance.
@@ -100,6 +109,7 @@ class ShootingOptions:
     margin_bound: float | None = None
     grasp_cost: GraspCost = "keep"
     grasp_iterations: int = 4
+    path_cost: bool = True
     penalty_weight: float = 10.0
     converge: float = 0.05
     accept: float = 0.5
@@ -117,6 +127,8 @@ class ShootingOptions:
             v = getattr(self, k)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise PlanningError(f"{k} must be a positive integer; got {v!r}")
+        if not isinstance(self.path_cost, bool | np.bool_):
+            raise PlanningError(f"path_cost must be True or False; got {self.path_cost!r}")
         tl = self.time_limit
         if tl is not None and (isinstance(tl, bool) or not isinstance(tl, (int, float))
                                or not math.isfinite(tl) or tl <= 0):
@@ -225,8 +237,13 @@ class ShootingProblem:
         return np.concatenate(rows, axis=-1)
 
     def fc_margins(self, r: Roll, every: int) -> F:
-        """``(B, N)`` force-closure margins at the segment ends."""
-        from dexkin.stability import ContactSystem, force_closure, friction_models
+        """``(B, N)`` force-closure margins at the segment ends.
+
+        One :func:`~dexkin.stability.force_closure_batch` call for all of them (equal to
+        :func:`~dexkin.stability.force_closure` per state; the compiled kernel where it
+        applies, the reference LP elsewhere).
+        """
+        from dexkin.stability import ContactSystem, force_closure_batch, friction_models
 
         idx = np.arange(every, r.th.shape[1], every)
         B = r.th.shape[0]
@@ -236,7 +253,22 @@ class ShootingProblem:
         kin = self.sys.cg.evaluate(th, g, eta, check=False)
         frames = se3.inverse(g)[:, None] @ kin.g_palm_contact
         cs = ContactSystem.from_frames(frames, friction_models(self.sys.grasp.contacts))
-        return np.asarray(force_closure(cs).margin, dtype=np.float64).reshape(B, len(idx))
+        return np.asarray(force_closure_batch(cs).margin, dtype=np.float64).reshape(B, len(idx))
+
+    # -------------------------------------------------------------- path rows
+    def path_rows(self, r: Roll) -> F:
+        """``(B, 6S)`` the object's motion over each of the S integration steps.
+
+        Rows ``√S (log(R_jᵀ R_{j+1}), (p_{j+1} − p_j) / L)``: their sum of squares is the
+        path's energy ``∫ ‖(ω, v / L)‖² dt`` (unit total time), whose minimum over paths of a
+        given length is reached at uniform speed, where it is the length squared.
+        """
+        g = r.g
+        S = g.shape[1] - 1
+        R = g[:, :, :3, :3]
+        rot = so3.log(np.swapaxes(R[:, :-1], -1, -2) @ R[:, 1:])
+        tra = np.diff(g[:, :, :3, 3], axis=1) / self.L
+        return math.sqrt(S) * np.concatenate([rot, tra], axis=-1).reshape(g.shape[0], 6 * S)
 
     # -------------------------------------------------------------- grasp rows
     def grasp_rows(self, r: Roll, final_margin: F | None) -> F | None:
@@ -315,6 +347,7 @@ class Evaluation(NamedTuple):
     pen: F  # (B, Rp)
     grasp: F | None  # (B, Rq)
     margins: F | None  # (B, N) force-closure margins at the segment ends
+    path: F | None = None  # (B, 6S) path rows (ShootingOptions.path_cost)
 
 
 def evaluate(pb: ShootingProblem, W: F, steps: int, *, fc: bool) -> Evaluation:
@@ -327,7 +360,7 @@ def evaluate(pb: ShootingProblem, W: F, steps: int, *, fc: bool) -> Evaluation:
                    else np.full((W.shape[0], W.shape[1]), math.inf))
     final = margins[:, -1] if margins is not None and fc else None
     return Evaluation(r, pb.goal_rows(r), pb.penalty_rows(r, margins), pb.grasp_rows(r, final),
-                 margins)
+                 margins, pb.path_rows(r) if pb.opts.path_cost else None)
 
 
 def merit(ev: Evaluation, i: int = 0) -> float:
@@ -339,12 +372,13 @@ def _pick(ev: Evaluation, i: int) -> Evaluation:
     sl = slice(i, i + 1)
     return Evaluation(Roll(ev.roll.th[sl], ev.roll.g[sl], ev.roll.eta[sl]), ev.goal[sl], ev.pen[sl],
                  None if ev.grasp is None else ev.grasp[sl],
-                 None if ev.margins is None else ev.margins[sl])
+                 None if ev.margins is None else ev.margins[sl],
+                 None if ev.path is None else ev.path[sl])
 
 
 def _jacobians(pb: ShootingProblem, W: F, cur: Evaluation, steps: int, *,
-               fc: bool) -> tuple[F, F, F | None]:
-    """Forward differences of the goal + penalty rows and of the grasp rows at ``W``."""
+               fc: bool) -> tuple[F, F, F | None, F | None]:
+    """Forward differences at ``W`` of the goal + penalty, the grasp and the path rows."""
     N, n = W.shape
     P = N * n
     h = pb.opts.fd_step
@@ -355,7 +389,32 @@ def _jacobians(pb: ShootingProblem, W: F, cur: Evaluation, steps: int, *,
     Jq = None
     if cur.grasp is not None and pert.grasp is not None:
         Jq = (pert.grasp - cur.grasp[0]).T / h
-    return r0, Jr, Jq
+    Jp = None
+    if cur.path is not None and pert.path is not None:
+        Jp = (pert.path - cur.path[0]).T / h
+    return r0, Jr, Jq, Jp
+
+
+def _null_space_step(pb: ShootingProblem, Jr: F, Jq: F, q0: F) -> F | None:
+    """The damped Gauss–Newton step ``(P,)`` of rows ``q0`` in the null space of ``Jr``.
+
+    ``Jq`` is the Jacobian of ``q0``, ``Jr`` that of the goal and penalty rows; None when the
+    null space is empty.
+
+    Weak null-space directions are second order: a full step along them would leave the
+    region where the goal can be restored, so the step is damped, relative to ``‖A‖₂²``
+    (``A = Jq N``), which unlike A's column norms does not depend on the (arbitrary) basis N
+    of the null space.
+    """
+    _, sv, Vt = np.linalg.svd(Jr, full_matrices=True)
+    top = sv[0] if sv.size else 0.0
+    rk = int(np.sum(sv > _fd_rcond(pb.opts.fd_step) * max(top, 1e-300)))
+    Nb = Vt[rk:].T
+    if not Nb.shape[1]:
+        return None
+    A = Jq @ Nb
+    mu = 1e-2 * float(np.linalg.norm(A, 2)) ** 2 + 1e-300
+    return np.asarray(Nb @ -np.linalg.solve(A.T @ A + mu * np.eye(A.shape[1]), A.T @ q0))
 
 
 def _grasp_cost(ev: Evaluation) -> float:
@@ -376,27 +435,16 @@ def improve_grasp(pb: ShootingProblem, W: F, cur: Evaluation, steps: int, iters:
     weight = 1.0
     fc = pb.friction
     for rnd in range(iters):
-        _, Jr, Jq = _jacobians(pb, W, cur, steps, fc=pb.opts.grasp_cost == "margin" or fc)
+        _, Jr, Jq, _ = _jacobians(pb, W, cur, steps, fc=pb.opts.grasp_cost == "margin" or fc)
         if Jq is None:
             break
-        _, sv, Vt = np.linalg.svd(Jr, full_matrices=True)
-        rk = int(np.sum(sv > _fd_rcond(pb.opts.fd_step) * max(sv[0] if sv.size else 0.0,
-                                                              1e-300)))
-        Nb = Vt[rk:].T
-        if not Nb.shape[1]:
-            break
-        A = Jq @ Nb
         assert cur.grasp is not None
-        q0 = cur.grasp[0]
-        # A damped Gauss–Newton step (weak null-space directions are second order: a full
-        # step along them would leave the region where the goal can be restored).  The
-        # damping is relative to ‖A‖₂², which, unlike A's column norms, does not depend on
-        # the (arbitrary) basis Nb of the null space.
-        mu = 1e-2 * float(np.linalg.norm(A, 2)) ** 2 + 1e-300
-        dq = -np.linalg.solve(A.T @ A + mu * np.eye(A.shape[1]), A.T @ q0)
+        dq = _null_space_step(pb, Jr, Jq, cur.grasp[0])
+        if dq is None:
+            break
         improved = False
         while weight > 1e-3:
-            W1 = W + _clamp(weight * (Nb @ dq), pb.opts.max_step).reshape(N, n)
+            W1 = W + _clamp(weight * dq, pb.opts.max_step).reshape(N, n)
             W2, ev2, ok = solve_lm(pb, W1, steps, 6, log)
             if ok and _grasp_cost(ev2) < _grasp_cost(cur) * (1 - 1e-3):
                 log.append(f"  grasp round {rnd}: cost {_grasp_cost(cur):.3e} -> "
@@ -410,17 +458,55 @@ def improve_grasp(pb: ShootingProblem, W: F, cur: Evaluation, steps: int, iters:
     return W, cur
 
 
+def _path_energy(ev: Evaluation, i: int) -> float:
+    return math.inf if ev.path is None else float(np.sum(ev.path[i] ** 2))
+
+
+def _shorter(pb: ShootingProblem, ev: Evaluation, i: int, j: int, merits: F,
+             current: float) -> bool:
+    """Take trial j (trial i plus the path step) instead of trial i.
+
+    Yes when it shortens the path, its merit is at most twice i's and below the current one,
+    and it is converged whenever i is.
+    """
+    if not (merits[j] <= 2.0 * merits[i] and merits[j] < current
+            and _path_energy(ev, j) < _path_energy(ev, i)):
+        return False
+
+    def done(t: int) -> bool:
+        e = _pick(ev, t)
+        return pb.converged(e.roll) and not np.any(e.pen[0] > 0)
+    return done(j) or not done(i)
+
+
 def _clamp(d: F, max_step: float) -> F:
     mx = float(np.max(np.abs(d))) if d.size else 0.0
     return d * (max_step / mx) if mx > max_step else d
 
 
+@dataclass
+class JacobianMemo:
+    """The last forward-difference Jacobian of :func:`solve_lm` (``J`` ``(R, P)``, or None).
+
+    A :func:`solve_lm` given a memo stores each Jacobian it computes there, and, when the memo
+    holds one of the same shape on entry, takes its first step with it (a chord step: the
+    polish that follows the search moves W only by the small change between the search's and
+    the final step count, over which the Jacobian hardly changes); a chord step that does not
+    lower the merit is dropped without changing the damping, and the next iteration
+    differentiates afresh.
+    """
+
+    J: F | None = None
+
+
 def solve_lm(pb: ShootingProblem, W0: F, steps: int, iters: int, log: list[str],
-             deadline: float | None = None) -> tuple[F, Evaluation, bool]:
+             deadline: float | None = None,
+             memo: JacobianMemo | None = None) -> tuple[F, Evaluation, bool]:
     """Levenberg–Marquardt on the goal and penalty rows from ``W0 (N, n)``.
 
     ``deadline`` (a ``time.perf_counter()`` value) stops the iterations once passed; the
-    result is then judged like any other (converged or not).
+    result is then judged like any other (converged or not).  ``memo``: see
+    :class:`JacobianMemo`.
     """
     N, n = W0.shape
     P = N * n
@@ -434,11 +520,21 @@ def solve_lm(pb: ShootingProblem, W0: F, steps: int, iters: int, log: list[str],
         if deadline is not None and time.perf_counter() > deadline:
             log.append(f"  it {it}: time limit reached")
             break
-        # Forward-difference Jacobian: all perturbations in one batch.  The margin rows (LPs)
-        # are differentiated only when the margin comes near the bound somewhere.
-        near = (cur.margins is not None
-                and float(np.min(cur.margins)) < 2.0 * pb.margin_bound)
-        r0, Jr, _ = _jacobians(pb, W, cur, steps, fc=near)
+        r0 = np.concatenate([cur.goal[0], cur.pen[0]])
+        chord = (it == 0 and memo is not None and memo.J is not None
+                 and memo.J.shape == (r0.size, P))
+        Jp = None
+        if chord:
+            assert memo is not None and memo.J is not None
+            Jr = memo.J
+        else:
+            # Forward-difference Jacobian: all perturbations in one batch.  The margin rows
+            # (LPs) are differentiated only when the margin comes near the bound somewhere.
+            near = (cur.margins is not None
+                    and float(np.min(cur.margins)) < 2.0 * pb.margin_bound)
+            r0, Jr, _, Jp = _jacobians(pb, W, cur, steps, fc=near)
+            if memo is not None:
+                memo.J = Jr
         JtJ = Jr.T @ Jr
         g_ = Jr.T @ r0
         diag = np.maximum(np.diag(JtJ), 1e-12 * max(np.max(np.diag(JtJ)), 1e-300))
@@ -451,15 +547,25 @@ def solve_lm(pb: ShootingProblem, W0: F, steps: int, iters: int, log: list[str],
             else:
                 d = -np.linalg.solve(JtJ + lv * np.diag(diag), g_)
             steps_.append(_clamp(np.asarray(d, dtype=np.float64), pb.opts.max_step))
+        # With the path cost: each step again plus the null-space step of the path rows
+        # (the same batch); module doc of dexkin.planning.shooting.
+        k = len(steps_)
+        dn = (None if Jp is None or cur.path is None or pb.converged(cur.roll, PATH_PHASE)
+              else _null_space_step(pb, Jr, Jp, cur.path[0]))
+        if dn is not None:
+            dn = _clamp(dn, pb.opts.max_step)
+            steps_ += [d + dn for d in steps_]
         trial = W.reshape(1, P) + np.stack(steps_)
         ev = evaluate(pb, trial.reshape(len(steps_), N, n), steps, fc=fc)
         merits = np.array([merit(ev, i) for i in range(len(steps_))])
-        best = int(np.argmin(merits))
+        best = int(np.argmin(merits[:k]))
+        if dn is not None and _shorter(pb, ev, best, best + k, merits, merit(cur)):
+            best += k
         if merits[best] < merit(cur):
             W = trial[best].reshape(N, n)
             cur = _pick(ev, best)
-            lam = max(lams[best], 1e-14) if best else max(lam / 10.0, 1e-14)
-        else:
+            lam = max(lams[best % k], 1e-14) if best % k else max(lam / 10.0, 1e-14)
+        elif not chord:
             lam = lams[-1] * 10.0
             if lam > 1e8:
                 break
