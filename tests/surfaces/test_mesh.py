@@ -177,6 +177,9 @@ def test_project_inverts_the_chart_and_refuses_points_off_it(ellipsoid) -> None:
     assert np.all(np.abs(chart.project(side, strict=False)) <= 1.0)
     with pytest.raises(ChartDomainError, match=r"square ends there.*chart_at"):
         chart.geometry([1.2, 0.0])
+    # Unchecked, far outside (no height found there): a domain error, as the simulation expects.
+    with pytest.raises(ChartDomainError, match="outside the chart domain"):
+        chart.geometry(np.array([[3.0, 0.0]]), check=False)
     # A far point projects to the surface point on its ray (the iteration's steps are bounded).
     far = chart.chart_at([0.0, 50.0, 0.0])
     np.testing.assert_allclose(far.point(far.project([0.0, 50.0, 0.0])), [0.0, AXES[1], 0.0],
@@ -234,6 +237,15 @@ def test_meshes_too_coarse_or_uneven_for_a_fit_are_refused() -> None:
     fine = cap.subdivide_to_size(0.15)
     s = MeshSurface(fine.vertices, fine.faces)
     assert s.deviation < 0.1 * s.smoothing
+
+
+def test_a_mesh_surface_pickles(ellipsoid) -> None:
+    import pickle
+
+    alpha = np.array([[0.1, -0.4]])
+    back = pickle.loads(pickle.dumps(ellipsoid))
+    np.testing.assert_array_equal(back.geometry(alpha).curvature,
+                                  ellipsoid.geometry(alpha).curvature)
 
 
 def test_mesh_charts_are_not_turned() -> None:

@@ -387,6 +387,10 @@ class MeshSurface(Surface):
                 grad = val.grad + ds[:, None] * (val.hess @ n0)
                 return x, BlendValue(np.zeros(len(al)), grad, val.hess, val.weight), nbr
         bad = int(np.argmax(~good)) if not np.all(good) else int(np.argmax(np.abs(ds)))
+        if self.domain.violation(al[bad]):
+            raise ChartDomainError(
+                f"alpha = {al[bad].tolist()} is outside the chart domain of {self!r} (expected "
+                f"{self.domain.describe()}), and the surface height was not found there")
         raise ContactLocationError(
             f"{self!r}: the surface height at alpha = {al[bad].tolist()} was not found (Newton "
             "on f(c) = 0 along the chart's normal left the fitted region or did not converge)",
