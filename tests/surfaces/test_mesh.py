@@ -253,3 +253,19 @@ def test_mesh_charts_are_not_turned() -> None:
     assert s.second_chart() is None
     with pytest.raises(SurfaceDefinitionError, match="chart_at"):
         s.rotated(np.eye(3))
+
+
+def test_chunked_fit_and_evaluation_equal_the_whole(monkeypatch) -> None:
+    """Large meshes are fitted and evaluated in chunks (bounded memory): the same numbers."""
+    from dexkin.surfaces import mesh_fit
+
+    m = trimesh.creation.icosphere(subdivisions=3)
+    V, Fc = np.asarray(m.vertices), np.asarray(m.faces)
+    x = 1.001 * V
+    whole = mesh_fit.fit_blend(V, Fc, 0.4)
+    ref = whole.evaluate(x)
+    monkeypatch.setattr(mesh_fit, "_CHUNK", 97)
+    chunked = mesh_fit.fit_blend(V, Fc, 0.4)
+    np.testing.assert_array_equal(chunked.coefs, whole.coefs)
+    for a, b in zip(chunked.evaluate(x), ref, strict=True):
+        np.testing.assert_array_equal(a, b)

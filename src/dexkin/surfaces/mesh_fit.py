@@ -39,6 +39,8 @@ Ix = NDArray[np.intp]
 #: Ridge weight of the patch fits (relative, in the scaled coordinates ξ): it only decides
 #: coefficients the neighbours leave free (a coarse mesh with fewer than 10 neighbours).
 _FIT_RIDGE = 1e-9
+#: Points evaluated (and patches fitted) at a time: bounds the padded (chunk, K, ...) arrays.
+_CHUNK = 8192
 #: Iterations of the foot-point (nearest point) iteration, and its tolerance (relative to h).
 FOOT_POINT_MAXITER = 100
 _FOOT_TOL = 1e-13
@@ -121,6 +123,13 @@ class QuadricBlend:
         ``nbr`` (from :meth:`neighbours` with a radius ≥ h around points near x) must contain
         every centre within h of x; omitted, it is queried.
         """
+        if len(x) > _CHUNK:  # bounded memory for large batches
+            parts = [self.evaluate(x[i:i + _CHUNK], hessian=hessian,
+                                   nbr=None if nbr is None else nbr[i:i + _CHUNK])
+                     for i in range(0, len(x), _CHUNK)]
+            return BlendValue(*(None if parts[0][m] is None
+                                else np.concatenate([pt[m] for pt in parts])
+                                for m in range(4)))  # type: ignore[arg-type]
         if nbr is None:
             nbr = self.neighbours(x)
         n, B, h = len(self.centres), len(x), self.h
@@ -270,17 +279,19 @@ def fit_blend(vertices: F, faces: Ix, h: float) -> QuadricBlend:
     counts = np.asarray(tree.query_ball_point(vertices, 1.25 * h, return_length=True))
     k = int(min(n, max(16, int(counts.max()) + 8)))
     qb = QuadricBlend(vertices, frames, np.zeros((n, 10)), np.ones(n), h, tree, k)
-    nbr = qb.neighbours(vertices)
-    valid = nbr < n
-    j = np.where(valid, nbr, 0)
-    d = vertices[j] - vertices[:, None, :]
-    xi = np.einsum("vji,vkj->vki", frames, d) / h
-    r = np.linalg.norm(xi, axis=-1)
-    w = np.where(valid, wendland(r)[0], 0.0)
-    A = _monomials(xi[..., 0], xi[..., 1])  # (V, K, 10)
-    Aw = A * w[..., None]
-    lhs = np.einsum("vkm,vkn->vmn", Aw, A) + _FIT_RIDGE * np.eye(10)
-    rhs = np.einsum("vkm,vk->vm", Aw, xi[..., 2])
-    coefs = np.linalg.solve(lhs, rhs[..., None])[..., 0]
+    coefs = np.empty((n, 10))
+    for i in range(0, n, _CHUNK):  # bounded memory for large meshes
+        c, fr = vertices[i:i + _CHUNK], frames[i:i + _CHUNK]
+        nbr = qb.neighbours(c)
+        valid = nbr < n
+        d = vertices[np.where(valid, nbr, 0)] - c[:, None, :]
+        xi = np.einsum("vji,vkj->vki", fr, d) / h
+        r = np.linalg.norm(xi, axis=-1)
+        w = np.where(valid, wendland(r)[0], 0.0)
+        A = _monomials(xi[..., 0], xi[..., 1])  # (chunk, K, 10)
+        Aw = A * w[..., None]
+        lhs = np.einsum("vkm,vkn->vmn", Aw, A) + _FIT_RIDGE * np.eye(10)
+        rhs = np.einsum("vkm,vk->vm", Aw, xi[..., 2])
+        coefs[i:i + _CHUNK] = np.linalg.solve(lhs, rhs[..., None])[..., 0]
     norms = np.sqrt(1.0 + coefs[:, 1] ** 2 + coefs[:, 2] ** 2)
     return QuadricBlend(vertices, frames, coefs, norms, h, tree, k)
