@@ -180,3 +180,24 @@ def test_the_path_cost_shortens_the_objects_path(hand):
         paths.append(v.object_path)
     assert paths[1].rotation < 0.8 * paths[0].rotation
     assert paths[1].ratios()[0] < paths[0].ratios()[0]
+
+
+def test_rollout_from_a_base_equals_the_full_rollout(hand):
+    """Rows that start at a later segment from the base trajectory (the Jacobian's
+    perturbations) give the samples of integrating them from the start."""
+    grasp, state = hand
+    sysm = ShootingSystem(grasp)
+    th0, g0, e0 = sysm.cg.state_arrays(state)
+    rng = np.random.default_rng(3)
+    W0 = 0.3 * rng.standard_normal((1, 3, grasp.n))
+    W = np.repeat(W0, 3, axis=0)
+    W[1, 1:] += 0.05 * rng.standard_normal((2, grasp.n))
+    W[2, 2] += 0.05 * rng.standard_normal(grasp.n)
+    base = sysm.rollout(th0, g0, e0, W0, 4)
+    part = sysm.rollout(th0, g0, e0, W, 4, base=base, first=np.array([0, 1, 2]))
+    full = sysm.rollout(th0, g0, e0, W, 4)
+    for a, b in zip(part, full, strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-13)
+    assert np.abs(full.g[1, -1] - full.g[0, -1]).max() > 1e-3  # the rows differ
+    with pytest.raises(PlanningError, match="base trajectory of the same steps"):
+        sysm.rollout(th0, g0, e0, W, 5, base=base, first=np.array([0, 1, 2]))

@@ -350,10 +350,14 @@ class Evaluation(NamedTuple):
     path: F | None = None  # (B, 6S) path rows (ShootingOptions.path_cost)
 
 
-def evaluate(pb: ShootingProblem, W: F, steps: int, *, fc: bool) -> Evaluation:
-    """Roll out ``W (B, N, n)`` and its rows; ``fc=False`` puts zeros for the margin rows."""
+def evaluate(pb: ShootingProblem, W: F, steps: int, *, fc: bool, base: Roll | None = None,
+             first: NDArray[np.intp] | None = None) -> Evaluation:
+    """Roll out ``W (B, N, n)`` and its rows; ``fc=False`` puts zeros for the margin rows.
+
+    ``base``, ``first``: see :meth:`ShootingSystem.rollout`.
+    """
     th0, g0, e0 = pb.start
-    r = pb.sys.rollout(th0, g0, e0, W, steps)
+    r = pb.sys.rollout(th0, g0, e0, W, steps, base=base, first=first)
     margins = None
     if pb.friction:
         margins = (pb.fc_margins(r, steps) if fc
@@ -383,7 +387,9 @@ def _jacobians(pb: ShootingProblem, W: F, cur: Evaluation, steps: int, *,
     P = N * n
     h = pb.opts.fd_step
     Wb = np.repeat(W.reshape(1, P), P, axis=0) + h * np.eye(P)
-    pert = evaluate(pb, Wb.reshape(P, N, n), steps, fc=fc)
+    # Perturbation p moves segment p // n: its run before that segment is cur's.
+    pert = evaluate(pb, Wb.reshape(P, N, n), steps, fc=fc, base=cur.roll,
+                    first=np.arange(P, dtype=np.intp) // n)
     r0 = np.concatenate([cur.goal[0], cur.pen[0]])
     Jr = (np.concatenate([pert.goal, pert.pen], axis=1) - r0).T / h
     Jq = None

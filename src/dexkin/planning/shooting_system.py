@@ -120,23 +120,43 @@ class ShootingSystem:
                 eta_dot[:, k] = np.einsum("bij,bj->bi", J_gc[k], Vtil[:, sl])
         return thd, Vtil[:, :6], eta_dot
 
-    def rollout(self, th0: F, g0: F, eta0: F, W: F, steps: int) -> Roll:
-        """Integrate command sets ``W (B, N, n)`` from one start; samples at every step."""
+    def rollout(self, th0: F, g0: F, eta0: F, W: F, steps: int, *, base: Roll | None = None,
+                first: NDArray[np.intp] | None = None) -> Roll:
+        """Integrate command sets ``W (B, N, n)`` from one start; samples at every step.
+
+        ``base`` (one trajectory, of the same start and step count) and ``first (B,)``: row b
+        shares the commands of ``base`` before segment ``first[b]``, so its samples up to that
+        segment's start are taken from ``base`` and only the segments from ``first[b]`` on are
+        integrated (the perturbations of a forward-difference Jacobian: a segment's command
+        moves nothing before it).  Each segment integrates the rows that have started, as one
+        batch.
+        """
         B, N, n = W.shape
         h = 1.0 / steps
         S = N * steps
         th = np.empty((B, S + 1, n))
         g = np.empty((B, S + 1, 4, 4))
         eta = np.empty((B, S + 1) + eta0.shape)
-        th[:, 0], g[:, 0], eta[:, 0] = th0, g0, eta0
-        y = (th[:, 0].copy(), g[:, 0].copy(), eta[:, 0].copy())
+        if first is None:
+            first = np.zeros(B, dtype=np.intp)
+            th[:, 0], g[:, 0], eta[:, 0] = th0, g0, eta0
+        else:
+            if base is None or base.th.shape[1] != S + 1:
+                raise PlanningError("rollout: first needs the base trajectory of the same steps")
+            for s0 in np.unique(first):
+                rows, k = first == s0, int(s0) * steps + 1
+                th[rows, :k], g[rows, :k], eta[rows, :k] = (base.th[0, :k], base.g[0, :k],
+                                                            base.eta[0, :k])
         for i in range(N):
-            w = W[:, i]
+            act = np.flatnonzero(first <= i)
+            if not act.size:
+                continue
+            k = i * steps
+            y = (th[act, k], g[act, k], eta[act, k])
+            w = W[act, i]
             for j in range(steps):
-                t = j * h
-                y = self._rkmk4(y, w, t, h)
-                idx = i * steps + j + 1
-                th[:, idx], g[:, idx], eta[:, idx] = y
+                y = self._rkmk4(y, w, j * h, h)
+                th[act, k + j + 1], g[act, k + j + 1], eta[act, k + j + 1] = y
         return Roll(th, g, eta)
 
     def _rkmk4(self, y: tuple[F, F, F], w: F, t: float, h: float) -> tuple[F, F, F]:
