@@ -11,15 +11,14 @@ over the tangent plane at an anchor point ``p0`` of the surface, with frame ``(t
 ``s`` solved by Newton's method (batched) from the mesh's own heights, and c_u, c_v, c_uu, c_uv,
 c_vv by implicit differentiation of ``f(c) = 0`` (∇f and the Hessian of f in closed form).
 ``a`` is 0.9 of the largest square on which the mesh's vertex normals stay within
-:data:`CHART_NORMAL_ANGLE` of n0 (so the chart is regular: ``∇f · n0 ≥ cos 60° ‖∇f‖``); the
+:data:`CHART_NORMAL_ANGLE` of n0 (so the chart is regular: the fitted normal, which follows
+the vertex normals, stays far from the tangent plane; tests/surfaces/test_mesh.py); the
 coordinates are in units of ``a``, so every chart's domain is the unit square.  Its edges are
 marked ``singular`` in the :class:`ChartDomain` sense — a contact must leave the chart before
 them — and :meth:`MeshSurface.atlas` gives charts of the same surface covering the whole mesh
 (each vertex lies within half a chart's width of some anchor), among which
 :func:`dexkin.trajectory.simulate` switches (``chart_switch`` events);
 :meth:`MeshSurface.chart_at` gives the chart anchored at any point.
-
-Size: one class with its chart construction and atlas (~400 lines).
 """
 
 from __future__ import annotations
