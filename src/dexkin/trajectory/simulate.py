@@ -173,7 +173,7 @@ def _atlas(surface: Surface) -> list[Surface]:
         charts: list[Surface] = list(atlas())
         if base is not surface:
             assert isinstance(surface, TransformedSurface)
-            charts = [surface] + [TransformedSurface(c, surface.R, surface.p) for c in charts[1:]]
+            charts = [surface, *(TransformedSurface(c, surface.R, surface.p) for c in charts[1:])]
         return charts
     second = surface.second_chart()
     return [surface] if second is None else [surface, second]
