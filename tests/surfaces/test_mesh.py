@@ -239,6 +239,19 @@ def test_meshes_too_coarse_or_uneven_for_a_fit_are_refused() -> None:
     assert s.deviation < 0.1 * s.smoothing
 
 
+def test_no_chart_at_a_crease_sharper_than_the_smoothing() -> None:
+    """The shipped mug (examples/meshes): loaded, but at its handle seam (a boolean union's
+    crease) no chart fits; away from it charts are made."""
+    from pathlib import Path
+
+    mug = MeshSurface.from_file(Path(__file__).parents[2] / "examples" / "meshes" / "mug.ply")
+    with pytest.raises(SurfaceDefinitionError, match=r"no chart fits at .* sharp crease"):
+        mug.chart_at([0.024086, -0.001353, 0.052201])
+    side = mug.chart_at([-0.03, 0.0, 0.03])
+    assert side.half_width > mug.mesh_info.mean_edge
+    assert np.all(np.isfinite(side.geometry(np.zeros((1, 2))).curvature))
+
+
 def test_a_mesh_surface_pickles(ellipsoid) -> None:
     import pickle
 

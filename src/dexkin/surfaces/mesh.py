@@ -39,8 +39,8 @@ from dexkin.surfaces.mesh_fit import BlendValue, QuadricBlend, _frames, _vertex_
 from dexkin.surfaces.mesh_load import MeshInfo, clean_mesh, read_mesh_file
 from dexkin.surfaces.registry import Param
 
-__all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "MIN_FIT_GRADIENT",
-           "SCENARIO_PARAMS",
+__all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "MAX_FIT_ANGLE",
+           "MIN_FIT_GRADIENT", "SCENARIO_PARAMS",
            "MeshSurface", "mesh_from_scenario"]
 
 F = NDArray[np.float64]
@@ -48,8 +48,12 @@ Ix = NDArray[np.intp]
 
 #: A chart's square stops where the mesh's normals turn this far (radians) from its anchor's.
 CHART_NORMAL_ANGLE: float = math.radians(60.0)
-#: The smallest ‖∇f‖ the fit may have at a vertex (f is a local signed distance: ‖∇f‖ ≈ 1).
-MIN_FIT_GRADIENT: float = 0.5
+#: The smallest ‖∇f‖ the fit may have at a vertex (f is a local signed distance: ‖∇f‖ ≈ 1),
+#: and the largest angle (radians) between ∇f and the vertex normal: beyond them the fit does
+#: not follow the mesh at all (a 12-triangle cube: ‖∇f‖ = 0.09).  Sharp creases stay inside
+#: them (a unit cube's edges: 0.88 and 23°; the shipped mug's handle seam: 0.52 and 66°).
+MIN_FIT_GRADIENT: float = 0.25
+MAX_FIT_ANGLE: float = math.radians(80.0)
 #: The default smoothing scale h, in mean edge lengths of the mesh.
 DEFAULT_SMOOTHING_EDGES: float = 3.0
 #: The most charts :meth:`MeshSurface.atlas` makes (each covers a square of half-width a/2).
@@ -57,6 +61,8 @@ MAX_ATLAS_CHARTS: int = 2000
 #: Fraction of the largest regular square a chart uses, and the part of it an atlas covers.
 _CHART_FILL = 0.9
 _COVER = 0.5
+#: The narrowest chart (half-width, in mean edges) made; narrower ones are refused (a crease).
+_MIN_CHART_EDGES = 0.25
 #: Newton on the height s stops at this step (relative to h).
 _HEIGHT_TOL = 1e-14
 
@@ -120,8 +126,8 @@ def _build_model(V: F, Fi: Ix, info: MeshInfo, smoothing: float | None) -> _Mesh
 def _check_fit(blend: QuadricBlend, V: F, normals: F) -> None:
     """Refuse a fit that does not follow the mesh.
 
-    At every vertex ‖∇f‖ ≥ :data:`MIN_FIT_GRADIENT` and ∇f within :data:`CHART_NORMAL_ANGLE`
-    of the vertex normal.
+    At every vertex ‖∇f‖ ≥ :data:`MIN_FIT_GRADIENT` and ∇f within :data:`MAX_FIT_ANGLE` of
+    the vertex normal.
 
     Raises:
         SurfaceDefinitionError: naming the worst vertex (a mesh too coarse for a smooth fit, or
@@ -130,9 +136,9 @@ def _check_fit(blend: QuadricBlend, V: F, normals: F) -> None:
     val = blend.evaluate(V, hessian=False)
     g = np.linalg.norm(val.grad, axis=1)
     cos = np.einsum("vi,vi->v", val.grad, normals) / np.where(g > 0, g, 1.0)
-    bad = (g < MIN_FIT_GRADIENT) | (cos < math.cos(CHART_NORMAL_ANGLE))
+    bad = (g < MIN_FIT_GRADIENT) | (cos < math.cos(MAX_FIT_ANGLE))
     if np.any(bad):
-        k = int(np.argmin(np.minimum(g / MIN_FIT_GRADIENT, cos / math.cos(CHART_NORMAL_ANGLE))))
+        k = int(np.argmin(np.minimum(g / MIN_FIT_GRADIENT, cos / math.cos(MAX_FIT_ANGLE))))
         raise SurfaceDefinitionError(
             f"MeshSurface: the smooth fit does not follow the mesh at vertex "
             f"{np.round(V[k], 6).tolist()} (‖∇f‖ = {g[k]:.3g}, angle to the vertex normal "
@@ -226,12 +232,14 @@ class MeshSurface(Surface):
         if not np.any(ring):
             raise SurfaceDefinitionError("MeshSurface: the chart's region has no boundary")
         self.half_width: float = float(_CHART_FILL * cheb[ring].min())
-        if not self.half_width > 0:
-            raise SurfaceDefinitionError(
-                f"MeshSurface: no chart fits at {x0.tolist()}: the mesh's normals turn by more "
-                f"than {math.degrees(CHART_NORMAL_ANGLE):g}° next to it")
         a = self.half_width
         self._region = comp[cheb[comp] <= a / _CHART_FILL]  # vertices of the chart's sheet
+        if not (a >= _MIN_CHART_EDGES * model.info.mean_edge and len(self._region) >= 3):
+            raise SurfaceDefinitionError(
+                f"MeshSurface: no chart fits at {np.round(x0, 6).tolist()}: the mesh's normals "
+                f"turn by more than {math.degrees(CHART_NORMAL_ANGLE):g}° within {a:.3g} of it "
+                f"(a sharp crease; mean edge {model.info.mean_edge:.3g}): anchor the contact "
+                "away from it, or refine the mesh there")
         uv = rel[self._region, :2] / a
         nrm = model.normals[self._region] @ frame
         self._guess_tree = cKDTree(uv)
@@ -256,7 +264,9 @@ class MeshSurface(Surface):
         farthest from the anchors so far among those no chart yet holds within half its
         width, until every vertex is.  A point of the surface is thus well inside some chart
         (chart coordinates within about ±1/2), so a contact switched to the best chart is away
-        from its edges.
+        from its edges.  Vertices where no chart fits (a sharp crease, see :meth:`chart_at`)
+        are left out (their number is :attr:`atlas_holes`): a contact rolled there stops at the
+        edge of its chart (a ``domain`` event of the simulation).
 
         Raises:
             SurfaceDefinitionError: more than :data:`MAX_ATLAS_CHARTS` charts would be needed.
@@ -272,22 +282,35 @@ class MeshSurface(Surface):
         covered = np.zeros(len(V), dtype=bool)
         dmin = np.full(len(V), np.inf)
         charts: list[MeshSurface] = []
+        holes = 0
         nxt = int(np.argmax(V[:, 2]))
         while True:
-            chart = self.chart_at(V[nxt])
-            charts.append(chart)
-            rel = (V[chart._region] - chart.anchor) @ chart.chart_frame[:, :2]
-            near = np.max(np.abs(rel), axis=1) <= _COVER * chart.half_width
-            covered[chart._region[near]] = True
-            covered[nxt] = True
-            dmin = np.minimum(dmin, np.linalg.norm(V - chart.anchor, axis=1))
+            try:
+                chart = self.chart_at(V[nxt])
+            except (SurfaceDefinitionError, ContactLocationError):
+                holes += 1  # a sharp crease: no chart there (a contact stops before it)
+                covered[nxt] = True
+            else:
+                charts.append(chart)
+                rel = (V[chart._region] - chart.anchor) @ chart.chart_frame[:, :2]
+                near = np.max(np.abs(rel), axis=1) <= _COVER * chart.half_width
+                covered[chart._region[near]] = True
+                covered[nxt] = True
+                dmin = np.minimum(dmin, np.linalg.norm(V - chart.anchor, axis=1))
             if np.all(covered):
+                self._model.cache["atlas_holes"] = holes
                 return tuple(charts)
             if len(charts) >= MAX_ATLAS_CHARTS:
                 raise SurfaceDefinitionError(
                     f"MeshSurface.atlas: more than MAX_ATLAS_CHARTS = {MAX_ATLAS_CHARTS} charts "
                     "needed to cover the mesh (raise the smoothing scale)")
             nxt = int(np.argmax(np.where(covered, -1.0, dmin)))
+
+    @property
+    def atlas_holes(self) -> int:
+        """Vertices :meth:`atlas` could not anchor a chart at (0 for smooth meshes)."""
+        self.atlas()
+        return int(self._model.cache["atlas_holes"])
 
     # ----------------------------------------------------------------- Surface API
     def check_alpha(self, alpha: ArrayLike, name: str = "alpha") -> F:
