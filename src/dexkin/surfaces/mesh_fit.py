@@ -102,7 +102,9 @@ class QuadricBlend:
     def neighbours(self, x: F, radius: float | None = None) -> Ix:
         """Padded indices ``(B, K)`` of the centres within ``radius`` (default h) of ``x (B, 3)``.
 
-        Missing entries are ``N`` (one past the last centre).
+        Missing entries are ``N`` (one past the last centre); K is the largest count in the
+        batch (columns no point needs are dropped: on a mesh of uneven density, a dense spot
+        does not widen every batch).
         """
         rad = self.h if radius is None else radius
         k = self.k
@@ -113,7 +115,8 @@ class QuadricBlend:
             idx = np.asarray(idx).reshape(len(x), kk)
             d = np.asarray(d).reshape(len(x), kk)
             if kk == n or not np.any(np.isfinite(d[:, -1])):
-                return idx
+                width = int(np.count_nonzero(np.isfinite(d), axis=1).max(initial=1))
+                return idx[:, :max(width, 1)]
             k *= 2
 
     # ----------------------------------------------------------------- evaluation
