@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 from pathlib import Path
 
@@ -212,3 +213,99 @@ def test_relative_urdf_paths_are_rewritten(tmp_path: Path) -> None:
     assert all(not Path(u).is_absolute() for u in before)  # the example uses relative paths
     assert [(tmp_path / u).resolve() for u in after] == [(EXAMPLES / u).resolve() for u in before]
     build_scenario(load_scenario(out))  # the URDF is found from tmp_path
+
+
+# ---------------------------------------------------------------------------- object_point
+
+def paper_with_object_point(tmp_path: Path) -> tuple[Path, dict]:
+    """examples/paper_section3.yaml with contact 1 given by a point twice as far out."""
+    data = yaml.safe_load(PAPER.read_text())
+    c = data["contacts"][1]
+    del c["eta"]["alpha_o"]
+    c["object_point"] = [-1.0, -1.7320508, 0.0]
+    path = tmp_path / "by_point.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path, data
+
+
+def test_a_contact_given_by_object_point_is_written_with_its_improved_alpha_o(
+        tmp_path: Path) -> None:
+    """The improved file gives the contact by eta.alpha_o (its object_point dropped), and the
+    ascent is the one from the same alpha_o given directly (the same floats: the same path)."""
+    path, data = paper_with_object_point(tmp_path)
+    out = tmp_path / "improved.yaml"
+    d = optimize(str(path), "--measure", "margin", "--out", str(out))
+    written = yaml.safe_load(out.read_text())
+    assert all("object_point" not in c for c in written["contacts"])
+    by_point = build_scenario(load_scenario(path))
+    direct = copy.deepcopy(data)
+    direct["contacts"][1].pop("object_point")
+    direct["contacts"][1]["eta"]["alpha_o"] = by_point.state.eta[1, :2].tolist()
+    ref = optimize_grasp(build_scenario(scenario_from_dict(direct)), "margin")
+    assert d["steps"] == ref.steps >= 1
+    np.testing.assert_allclose(d["ascent_values"], ref.path.values, rtol=0, atol=1e-15)
+    np.testing.assert_allclose([c["eta"]["alpha_o"] for c in written["contacts"]],
+                               ref.path.alphas[-1], rtol=0, atol=1e-15)
+    assert analyze_json(out)["quality"]["margin"] == pytest.approx(d["after"], rel=1e-12)
+
+
+def test_contacts_on_anchored_charts_are_written_as_their_improved_points() -> None:
+    """On a surface whose charts are anchored at points (as a mesh's, chart_at), each contact
+    moves on its own chart, and the improved scenario gives it by its improved point, ψ turned
+    onto the chart anchored there: the rebuilt grasp is the ascent's last state."""
+    from app.test_scenario_object_point import ETAS, AnchoredSphere, sphere_point
+    from dexkin.surfaces.registry import Param, surface_registered
+
+    mu = {"mu": 0.5773502691896257, "torsional": 0.05}
+    data = {"object": {"surface": {"type": "anchored_sphere", "radius": 1.0}},
+            "fingers": [{"name": f"f{k}", "type": "free",
+                         "surface": {"type": "sphere", "radius": 0.2}} for k in range(2)],
+            "contacts": [{"finger": f"f{k}", "model": "pure_rolling", "friction": mu,
+                          "object_point": sphere_point(1.5, *e["alpha_o"]),
+                          "eta": {"alpha_f": e["alpha_f"], "psi": e["psi"]}}
+                         for k, e in enumerate(ETAS)]}
+    with surface_registered(AnchoredSphere, "anchored_sphere", Param("radius", "positive")):
+        built = build_scenario(scenario_from_dict(data))
+        r = optimize_grasp(built, "margin", steps=3, source=data)
+        assert r.steps == 3 and r.before == pytest.approx(r.path.values[0], rel=1e-12)
+        eta = np.array(built.state.eta)
+        eta[:, :2] = r.path.alphas[-1]
+        last = built.grasp.state(built.state.object_pose, [None, None], eta)
+        written = r.scenario_data()["contacts"]
+        points = built.grasp.kinematics(last).contact_points
+        for k, c in enumerate(written):
+            assert "alpha_o" not in c["eta"]
+            np.testing.assert_allclose(c["object_point"], points[k], rtol=0, atol=1e-12)
+            assert np.linalg.norm(points[k]) == pytest.approx(1.0, abs=1e-12)
+        turned = [c["eta"]["psi"] - e["psi"] for c, e in zip(written, ETAS, strict=True)]
+        assert max(map(abs, turned)) > 1e-3  # the charts' axes differ: ψ is turned
+        for a, b in zip(last.finger_configs, r.improved.state.finger_configs, strict=True):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(r.improved.state.eta[:, :2], 0.0, atol=1e-12)
+        assert r.after == pytest.approx(r.path.values[-1], rel=1e-9)
+
+
+def test_relative_surface_files_are_rewritten(tmp_path: Path) -> None:
+    """A surface's relative `file` (a mesh's) is rewritten to name the same file from the
+    folder the improved scenario is written to; the written scenario builds from there."""
+    from dexkin.surfaces import Sphere
+    from dexkin.surfaces.registry import Param, surface_registered
+
+    (tmp_path / "in").mkdir()
+    (tmp_path / "out").mkdir()
+    (tmp_path / "in" / "radius.txt").write_text("1.0\n")
+    data = yaml.safe_load(PAPER.read_text())
+    data["object"]["surface"] = {"type": "file_sphere", "file": "radius.txt"}
+    src = tmp_path / "in" / "scn.yaml"
+    src.write_text(yaml.safe_dump(data, sort_keys=False))
+    with surface_registered(Sphere, "file_sphere", Param("file", "file"),
+                            build=lambda file: Sphere(float(Path(file).read_text()))):
+        r = optimize_grasp(build_scenario(load_scenario(src)), "margin", steps=1,
+                           source=src.read_text())
+        out = r.write(tmp_path / "out" / "improved.yaml")
+        assert r.scenario_data()["object"]["surface"]["file"] == "radius.txt"  # as given
+        assert yaml.safe_load(out.read_text())["object"]["surface"]["file"] == "../in/radius.txt"
+        again = load_scenario(out)
+        assert again.surface_files() == ((tmp_path / "in" / "radius.txt").resolve(),)
+        assert analyze(build_scenario(again)).quality["margin"] == pytest.approx(r.after,
+                                                                                 rel=1e-12)

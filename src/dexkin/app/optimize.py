@@ -22,8 +22,11 @@ and
 The improved scenario (:meth:`GraspOptimization.scenario_data`, :meth:`GraspOptimization.to_yaml`,
 :meth:`GraspOptimization.write`) is the input scenario with every contact's ``eta`` set to the
 improved η, the ``theta`` of chain fingers that gave one and the ``pose`` of free fingers that
-gave one updated, and relative URDF paths rewritten for the folder it is written to; everything
-else is copied.  It is validated and built before it is returned.
+gave one updated, and relative URDF and surface file names (meshes) rewritten for the folder it
+is written to; everything else is copied.  A contact placed by ``object_point`` gets its improved
+α_o (``eta.alpha_o`` replaces the point), or on a surface whose charts are anchored at points (a
+mesh, ``chart_at``) the improved contact point as its ``object_point``.  It is validated and
+built before it is returned.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from typing import Any, cast
 
 import numpy as np
 import yaml
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from dexkin._output import check_output, write_atomic
 from dexkin.app._format import _dumps, _fmt, _list, _num, _table, _vec
@@ -61,7 +64,7 @@ from dexkin.stability import (
     quality,
     quality_of_alpha,
 )
-from dexkin.surfaces.base import Surface
+from dexkin.surfaces.base import Derivatives, Surface
 
 __all__ = [
     "MEASURE_ALIASES",
@@ -114,10 +117,12 @@ def _check_grasp(built: BuiltScenario) -> tuple[ContactFrictionModel, ...]:
             f"needs surfaces; contact{'s' if len(point) > 1 else ''} {_labels(g, point)} "
             f"{'are point contacts' if len(point) > 1 else 'is a point contact'}")
     charted = [k for k, c in enumerate(g.contacts)
-               if isinstance(c, SurfaceContact) and c.object_chart is not None]
+               if isinstance(c, SurfaceContact) and c.object_chart is not None
+               and c.object_chart.domain != g.object_surface.domain]
     if charted:
         raise OptimizeError(f"contacts {_labels(g, charted)} use another chart of the object's "
-                            "surface; optimize-grasp needs every α_o on the object's own chart")
+                            "surface with another domain; optimize-grasp needs the contacts' "
+                            "charts to share one domain")
     missing = []
     for k, c in enumerate(g.contacts):
         kind = ContactFrictionModel.from_contact(c, Friction(0.0)).kind  # raises if unsupported
@@ -130,6 +135,49 @@ def _check_grasp(built: BuiltScenario) -> tuple[ContactFrictionModel, ...]:
             f"ha{'ve' if len(missing) > 1 else 's'} no friction (give contacts[k].friction: "
             "{mu, torsional})")
     return friction_models(g.contacts)
+
+
+class _ContactCharts(Surface):
+    """The object's surface through each contact's chart: contact k's α_o on ``charts[k]``.
+
+    For contacts on charts of their own (anchored at their points: a mesh's ``chart_at``), so
+    that the ascent moves each on its chart; every evaluation is the chart's own, batched over
+    ``(..., m, 2)`` with contact k at index k of the second-to-last axis.  The charts share one
+    domain (:func:`_check_grasp`).
+    """
+
+    def __init__(self, charts: tuple[Surface, ...], length_scale: float) -> None:
+        self.charts = charts
+        self.domain = charts[0].domain
+        self._length = float(length_scale)
+
+    @property
+    def length_scale(self) -> float:
+        """The object surface's length scale."""
+        return self._length
+
+    def _split(self, alpha: ArrayLike) -> F:
+        a = np.asarray(alpha, dtype=np.float64)
+        if a.ndim < 2 or a.shape[-2] != len(self.charts):
+            raise OptimizeError(f"expected alpha of shape (..., {len(self.charts)}, 2) (one "
+                                f"row per contact); got {a.shape}")
+        return a
+
+    def check_alpha(self, alpha: ArrayLike, name: str = "alpha") -> F:
+        """Each contact's α checked on its chart."""
+        a = self._split(alpha)
+        for k, chart in enumerate(self.charts):
+            chart.check_alpha(a[..., k, :], f"{name}[{k}]")
+        return a
+
+    def derivatives(self, alpha: ArrayLike) -> Derivatives:
+        """Each contact's chart at its α, stacked on the contact axis."""
+        a = self._split(alpha)
+        parts = [chart.derivatives(a[..., k, :]) for k, chart in enumerate(self.charts)]
+        return Derivatives(*(np.stack(xs, axis=-2) for xs in zip(*parts, strict=True)))
+
+    def __repr__(self) -> str:
+        return f"_ContactCharts({len(self.charts)} charts)"
 
 
 def _theta_given(spec: Any) -> bool:
@@ -232,7 +280,10 @@ class GraspOptimization:
 
     # ------------------------------------------------------------------ the scenario out
     def scenario_data(self, relative_to: str | Path | None = None) -> dict[str, Any]:
-        """The improved scenario as a mapping, with relative URDF paths valid from ``relative_to``.
+        """The improved scenario as a mapping, relative file names valid from ``relative_to``.
+
+        Relative URDF files and surface files (a mesh's ``file``) are rewritten to name the
+        same files from the new folder; absolute names and ``dexkin:`` hands are kept.
 
         Args:
             relative_to: the folder the scenario will be read from (default: the input's).
@@ -241,16 +292,31 @@ class GraspOptimization:
         if relative_to is None:
             return out
         new_dir = Path(relative_to).resolve()
-        for spec, f in zip(self.improved.scenario.fingers, out["fingers"], strict=True):
-            if not isinstance(spec, UrdfFingerSpec):
+
+        def moved(name: Any) -> Any:
+            if not isinstance(name, str) or name.startswith("dexkin:") or Path(name).is_absolute():
+                return name
+            return Path(os.path.relpath((self.base_dir / name).resolve(), new_dir)).as_posix()
+
+        scn = self.improved.scenario
+        for spec, f in zip(scn.fingers, out["fingers"], strict=True):
+            if isinstance(spec, UrdfFingerSpec):
+                for key in ("urdf", "file"):  # the key that names the URDF file
+                    if key in f:
+                        f[key] = moved(f[key])
+        # Surfaces' file parameters (meshes), wherever a surface is given.
+        pairs = [(scn.object.surface, out["object"]),
+                 *zip((f.surface for f in scn.fingers), out["fingers"], strict=True),
+                 *zip((c.surface for c in scn.contacts), out["contacts"], strict=True)]
+        for sspec, holder in pairs:
+            surf = holder.get("surface") if isinstance(holder, dict) else None
+            if sspec is None or not isinstance(surf, dict):
                 continue
-            for key in ("urdf", "file"):  # the key that names the URDF file
-                name = f.get(key)
-                if isinstance(name, str) and not name.startswith("dexkin:"):
-                    p = Path(name)
-                    if not p.is_absolute():
-                        f[key] = Path(os.path.relpath((self.base_dir / p).resolve(),
-                                                      new_dir)).as_posix()
+            for p in type(sspec).surface_type.params:
+                if p.kind == "file" and p.name in surf:
+                    value = surf[p.name]
+                    surf[p.name] = ([moved(v) for v in value] if isinstance(value, list)
+                                    else moved(value))
         return out
 
     def to_yaml(self, relative_to: str | Path | None = None) -> str:
@@ -265,7 +331,7 @@ class GraspOptimization:
         return head + body
 
     def write(self, path: str | Path, *, overwrite: bool = False) -> Path:
-        """Write :meth:`to_yaml` (relative URDF paths adjusted to the file's folder).
+        """Write :meth:`to_yaml` (relative file names adjusted to the file's folder).
 
         The file is written atomically (:mod:`dexkin._output`): a failed or interrupted write
         leaves nothing under ``path``.
@@ -359,9 +425,34 @@ def _follow_note(built: BuiltScenario, last: int, exc: DexkinError) -> str:
     return text
 
 
+def _anchored_point(grasp: Grasp, k: int, eta: F) -> tuple[list[float], float]:
+    """Contact ``k`` on an anchored chart, as ``object_point`` (object frame) and its new ψ.
+
+    The chart that :func:`~dexkin.app.scenario.place_object_point` anchors at the point has
+    other tangent axes there than the contact's chart: ψ is turned by the angle φ from the old
+    x axis to the new one about the outward normal (``x_f = cos ψ x_o − sin ψ y_o``, conventions
+    §4), so that the finger's contact frame, and hence the grasp, is the same.
+    """
+    chart = grasp.pair(k).object_surface
+    alpha = eta[0:2]
+    p = chart.point(alpha)  # (3,) in the surface frame
+    R = chart.frame(alpha)  # (3, 3) columns x, y, z
+    anchored = cast(Any, grasp.object_surface).chart_at(p)  # as place_object_point does
+    R_new = anchored.frame(anchored.project(p))
+    phi = math.atan2(float(np.cross(R[:, 0], R_new[:, 0]) @ R[:, 2]),
+                     float(R[:, 0] @ R_new[:, 0]))
+    g = grasp.object_surface_pose
+    x = g[:3, :3] @ p + g[:3, 3]
+    return [float(v) + 0.0 for v in x], float(eta[4] + phi) + 0.0
+
+
 def _improved_data(built: BuiltScenario, state: GraspState,
                    source: Mapping[str, Any] | str | None) -> dict[str, Any]:
-    """The input mapping with eta, theta (where given) and free poses (where given) updated."""
+    """The input mapping with eta, theta (where given) and free poses (where given) updated.
+
+    A contact given by ``object_point`` gets its improved ``eta.alpha_o`` instead, or, on a
+    chart anchored at its point (:func:`_anchored_point`), the improved contact point.
+    """
     scn = built.scenario
     if isinstance(source, str):
         source = yaml.safe_load(source)  # validated already: it built ``built``
@@ -371,7 +462,14 @@ def _improved_data(built: BuiltScenario, state: GraspState,
         data = scn.model_dump(exclude_unset=True, mode="json", warnings=False)
     g = built.grasp
     for k, c in enumerate(data["contacts"]):
-        e = state.eta[k]
+        e = np.array(state.eta[k])
+        if c.pop("object_point", None) is not None and g.pair(k).object_surface is not \
+                g.object_surface:
+            # A chart anchored at the contact (a mesh): no file can name it, so the improved
+            # contact is written as its point, which builds the chart anchored there.
+            c["object_point"], e[4] = _anchored_point(g, k, e)
+            c["eta"] = {"alpha_f": [float(x) + 0.0 for x in e[2:4]], "psi": float(e[4]) + 0.0}
+            continue
         c["eta"] = {"alpha_o": [float(x) + 0.0 for x in e[0:2]],
                     "alpha_f": [float(x) + 0.0 for x in e[2:4]], "psi": float(e[4]) + 0.0}
     for i, (fin, f) in enumerate(zip(g.fingers, data["fingers"], strict=True)):
@@ -422,9 +520,14 @@ def optimize_grasp(built: BuiltScenario, measure: str, *, steps: int = 50,
     models = _check_grasp(built)
     g, st = built.grasp, built.state
     assert g.object_surface is not None  # checked by _check_grasp
+    placed = not np.array_equal(g.object_surface_pose, np.eye(4))
     surface: Surface = g.object_surface
-    if not np.array_equal(g.object_surface_pose, np.eye(4)):
+    if placed:
         surface = surface.transformed(g.object_surface_pose)
+    if any(getattr(c, "object_chart", None) is not None for c in g.contacts):
+        charts = [g.pair(k).object_surface for k in range(len(g.contacts))]
+        surface = _ContactCharts(tuple(c.transformed(g.object_surface_pose) if placed else c
+                                       for c in charts), surface.length_scale)
     kin = built.kinematics()
     L = float(ContactSystem.from_kinematics(kin, list(models)).length)
     h = DEFAULT_STEP_FRACTION * surface.length_scale if step_size is None else float(step_size)

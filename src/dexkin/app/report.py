@@ -192,12 +192,17 @@ class GraspAnalysis:
                 "eta": ({"alpha_o": _list(e[0:2]), "alpha_f": _list(e[2:4]), "psi": _num(e[4])}
                         if c.has_surface else None),
                 "eta_source": (None if not c.has_surface else
+                               "object_point" if spec.object_point is not None else
                                "given" if spec.eta is not None else "located"),
                 "wrench_dim": g.wrench_dims[k],
                 "friction": (None if c.friction is None else
                              {"mu": c.friction.mu, "torsional": c.friction.torsional}),
                 "closure_residual": _num(res[k]),
             }
+            if spec.object_point is not None:  # only then: other reports keep their keys
+                d = self.built.object_point_distances
+                entry["object_point"] = [float(x) for x in spec.object_point]
+                entry["object_point_distance"] = _num(d[k]) if k < len(d) else None
             out.append(entry)
         return out
 
@@ -392,8 +397,11 @@ class GraspAnalysis:
             rows = [["#", "eta", "source", "closure residual"]]
             for c in surf:
                 e = c["eta"]
+                src = c["eta_source"]
+                if c.get("object_point_distance") is not None:
+                    src += f" (distance {c['object_point_distance']:.3g})"
                 rows.append([str(c["index"]), _vec([*e["alpha_o"], *e["alpha_f"], e["psi"]]),
-                             c["eta_source"], f"{c['closure_residual']:.3g}"])
+                             src, f"{c['closure_residual']:.3g}"])
             lines += _table(rows)
         if self.notes:
             lines.append("")

@@ -1,12 +1,12 @@
 """A sweep's manifest: its resolved parameters and the content of every file it reads.
 
 ``manifest.json`` in a sweep's directory records the resolved :class:`SweepConfig`, the SHA-256
-of the scenario's text and of every URDF file it reads (:func:`_input_hashes`), and the dexkin
-version (:func:`_manifest`).  A sweep resumed in the same directory must match all of them
-(:func:`_manifest_differences` says what differs), and every chunk checks the files' hashes
-again before it is computed (:func:`_check_inputs`), so that a file edited while the sweep runs
-stops it.  The input files are the scenario's inputs: their errors are
-:class:`~dexkin.exceptions.ScenarioError`.
+of the scenario's text and of every file it reads (URDFs, surface files such as meshes;
+:func:`_input_hashes`), and the dexkin version (:func:`_manifest`).  A sweep resumed in the
+same directory must match all of them (:func:`_manifest_differences` says what differs), and
+every chunk checks the files' hashes again before it is computed (:func:`_check_inputs`), so
+that a file edited while the sweep runs stops it.  The input files are the scenario's inputs:
+their errors are :class:`~dexkin.exceptions.ScenarioError`.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def _sha256(path: Path) -> str | None:
 
 
 def _input_files(scenario: str) -> list[Path]:
-    """The scenario file and every file it reads (its URDFs), resolved, without repeats.
+    """The scenario file and every file it reads (URDFs, then meshes), resolved, once each.
 
     Raises:
         ScenarioError: the scenario cannot be read or is invalid.
@@ -70,6 +70,7 @@ def _input_files(scenario: str) -> list[Path]:
                 p = (scn.base_dir / f.urdf).resolve()
             if p not in files:
                 files.append(p)
+    files += [p for p in scn.surface_files() if p not in files]  # meshes, resolved when read
     return files
 
 
