@@ -155,3 +155,4 @@ def test_the_simulations_atlas_of_a_placed_mesh_is_the_placed_atlas(ball) -> Non
         np.testing.assert_allclose(chart.point(alpha), p, atol=1e-10)
         hits += 1
     assert hits >= 1
+
