@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import ShapeError, UrdfError
-from dexkin.fingers.chain import SerialChain
+from dexkin.fingers.coupled import CoupledChain
 from dexkin.fingers.joint import Joint
 from dexkin.fingers.urdf.collision import BoxFace, CapsuleEnd, FingerSurface, surface_of
 from dexkin.fingers.urdf.model import _MOVING, UrdfModel, _motion, _origin
@@ -25,10 +25,11 @@ __all__ = ["UrdfFinger", "convert_path"]
 F = NDArray[np.float64]
 
 
-class UrdfFinger(SerialChain):
+class UrdfFinger(CoupledChain):
     """A :class:`~dexkin.fingers.SerialChain` converted from a URDF path.
 
-    The conventions are in :mod:`dexkin.fingers.urdf`.
+    The conventions are in :mod:`dexkin.fingers.urdf`; the coupled evaluation (mimic joints)
+    is :class:`~dexkin.fingers.coupled.CoupledChain`'s.
 
     θ holds the independent joints of the path, in path order (``joint_names``); without mimic
     joints it is exactly the serial chain of those joints (``A = I``).
@@ -47,15 +48,8 @@ class UrdfFinger(SerialChain):
                  model: UrdfModel, base_link: str, tip_link: str,
                  link_frames: Mapping[str, tuple[int, F]],
                  moving_joint_names: tuple[str, ...]) -> None:
-        A = np.array(mimic_matrix, dtype=np.float64)
-        super().__init__([joints_full[j] for j in independent], tip=tip, base=base, name=name)
-        self._full = SerialChain(list(joints_full), tip=tip, base=base, name=name)
-        A.flags.writeable = False
-        self._A = A
-        off = np.array(mimic_offsets, dtype=np.float64)
-        off.flags.writeable = False
-        self._b = off
-        self._has_mimic = A.shape[0] != A.shape[1] or not np.array_equal(A, np.eye(A.shape[1]))
+        super().__init__(joints_full, independent, mimic_matrix, mimic_offsets, tip=tip,
+                         base=base, name=name)
         self.model = model
         blp = np.array(base_link_pose, dtype=np.float64)
         blp.flags.writeable = False
@@ -83,36 +77,24 @@ class UrdfFinger(SerialChain):
 
     @property
     def mimic_matrix(self) -> F:
-        """``(n_moving, dof)`` A in ``q = b + A θ`` (the identity without mimic joints)."""
-        return self._A
+        """``(n_moving, dof)`` A in ``q = b + A θ`` (the identity without mimic joints).
+
+        The URDF name of :attr:`coupling`.
+        """
+        return self.coupling
 
     @property
     def mimic_offsets(self) -> F:
-        """``(n_moving,)`` b in ``q = b + A θ`` (the mimic offsets; zero elsewhere)."""
-        return self._b
+        """``(n_moving,)`` b in ``q = b + A θ`` (the mimic offsets; zero elsewhere).
+
+        The URDF name of :attr:`offsets`.
+        """
+        return self.offsets
 
     @property
     def has_mimic(self) -> bool:
-        """True when some moving joint of the path is a mimic joint."""
-        return self._has_mimic
-
-    @property
-    def full_chain(self) -> SerialChain:
-        """The serial chain of every moving joint (screws at ``q = b``), driven by ``A θ``."""
-        return self._full
-
-    @property
-    def coupling(self) -> F:
-        """``(n_moving, dof)`` the mimic matrix A, which drives :attr:`full_chain`.
-
-        The offsets b are in the full chain's screws (see :class:`~dexkin.fingers.ChainArrays`).
-        """
-        return self._A
-
-    @property
-    def num_links(self) -> int:
-        """``n_moving + 1``: the base and the body after each moving joint of the path."""
-        return self._full.dof + 1
+        """True when some moving joint of the path is a mimic joint (:attr:`is_coupled`)."""
+        return self.is_coupled
 
     @property
     def link_names(self) -> tuple[str, ...]:
@@ -120,9 +102,11 @@ class UrdfFinger(SerialChain):
         return tuple(self._link_frames)
 
     def urdf_configuration(self, theta: ArrayLike) -> F:
-        """``q = b + A θ`` ``(..., n_moving)``: the URDF values of every moving joint."""
-        th = self._check_theta(theta)
-        return self._b + th @ self._A.T
+        """``q = b + A θ`` ``(..., n_moving)``: the URDF values of every moving joint.
+
+        The URDF name of :meth:`full_configuration`.
+        """
+        return self.full_configuration(theta)
 
     def theta_from_urdf(self, q: Mapping[str, float]) -> F:
         """θ ``(dof,)`` from URDF joint values by name (missing independent joints: 0)."""
@@ -210,21 +194,10 @@ class UrdfFinger(SerialChain):
             return FingerSurface(surf, None, g_tip_link @ g_link_surf, desc)
         return FingerSurface(surf, k, off @ g_link_surf, desc)
 
-    # ------------------------------------------------------------------ kinematics
-    def _resolve_link(self, link: object) -> tuple[int, F]:
-        return self._full._resolve_link(link)
-
-    def _evaluate(self, theta: ArrayLike, link: int | None) -> tuple[F, F, int]:
-        th = self._check_theta(theta)
-        if not self._has_mimic:
-            return self._full._evaluate(th, link)
-        q = th @ self._A.T  # q − b, the motion away from the reference
-        g, S_full, k = self._full._evaluate(q, link)
-        return g, S_full @ self._A[:k], self.dof
-
     def __repr__(self) -> str:
         types = "".join("R" if t == "revolute" else "P" for t in self.joint_types)
-        extra = f", mimic joints: {self._full.dof - self.dof}" if self._has_mimic else ""
+        extra = (f", mimic joints: {self.full_chain.dof - self.dof}" if self.is_coupled
+                 else "")
         return (f"UrdfFinger(name={self.name!r}, {self.base_link} → {self.tip_link}, "
                 f"joints={types}, dof={self.dof}{extra})")
 
