@@ -2,8 +2,8 @@
 
 Imported by :mod:`dexkin.fast.pipeline` only when Numba is installed (``pip install numba``)
 and the grasp fits the kernel; it falls back to the batched NumPy path otherwise.  One call of
-:func:`dexkin.fast.kernels.driver.pipeline_batch` loops over the batch in compiled code; for
-each state it computes forward kinematics and body Jacobians, the contact geometry in closed
+:func:`dexkin.fast.kernels.driver.pipeline_batch_flat` loops over the batch in compiled code;
+for each state it computes forward kinematics and body Jacobians, the contact geometry in closed
 form, J_c, J_gc, J_oc, J_f, G, J_h, the section 4 tests and the dextrous inverse and forward
 solves — the same numbers as the NumPy path (tested equal to 1e-10, tests/fast).
 
@@ -23,28 +23,42 @@ so that those decisions are the reference path's).  Modules, in import order:
 * :mod:`~dexkin.fast.kernels.charts` — surface chart geometry in closed form;
 * :mod:`~dexkin.fast.kernels.matrices` — J_oc, J_f, G, J_h per state;
 * :mod:`~dexkin.fast.kernels.joc` — J_oc's structured QR and products;
-* :mod:`~dexkin.fast.kernels.driver` — ``pipeline_batch``: the batch loop, the section 4 tests
-  and the inverse and forward solves of each state.
+* :mod:`~dexkin.fast.kernels.driver` — ``pipeline_batch_flat``: the batch loop, the section 4
+  tests and the inverse and forward solves of each state.
 
 Performance notes (each measured against the single-file kernel this package replaced, which
 the package matches to within a few per cent):
 
-* the scratch arrays are allocated by ``inline="always"`` functions, so that the compiler sees
-  distinct fresh arrays where they are used (allocated behind a call, the matrices took 20 %
-  longer);
+* the scratch arrays of :func:`~dexkin.fast.kernels.matrices.matrices` are allocated by an
+  ``inline="always"`` function, so that the compiler sees distinct fresh arrays where they
+  are used (allocated behind a call, the matrices took 20 % longer);
 * named tuples cost reference-count updates where their arrays are taken out, and a compiled
   function taking them costs more at each call: the per-state work of the driver and of
   :func:`~dexkin.fast.kernels.matrices.matrices` is one loop body each, over arrays unpacked
   once (a function per step of section 4 and the solves measured +30–40 % per state as
   separate functions, +8–20 % inlined);
 * Python calls enter through ``driver.pipeline_batch_flat`` with the tuples' fields as
-  positional arguments (four named tuples cost ~7 µs more per call to type), into which
-  ``pipeline_batch`` is inlined;
+  positional arguments (four named tuples cost ~7 µs more per call to type); the batch loop
+  is that function's own body.
+
+Compile time (the first call compiles everything; measured per function with Numba's
+``numba:compile`` events):
+
+* the small helpers (the reflectors and products of :mod:`~dexkin.fast.kernels.qr`, the
+  3 × 3 products and the chart geometry of the matrices, the steps of
+  :func:`~dexkin.fast.kernels.tridiag.extremes3`, J_ocᵀ J_oc, the sort) are
+  ``forceinline=True``: compiled once each, then inlined by LLVM where they are called, the
+  same machine code as Numba's own inlining (``inline="always"``), which copies the callee's
+  IR into every call site (each block with a deep copy of the whole scope) and types it
+  there again — that copying and typing was a third of the first compile;
+* the functions called with literal arguments from several places (the QR routines,
+  ``jacobi_eigs``, the tridiagonal routines) have one explicit signature (compiled at import):
+  Numba would otherwise compile one specialisation per combination of literal values;
 * the functions reached only from compiled code are compiled with
   ``no_cpython_wrapper=True`` (a wrapper unboxing tuples of ~90 arrays costs ~2 s of compile
-  time each), and the tridiagonal routines called with literal arguments from several places
-  for one explicit signature; the first compile takes as long as the single file's (~90 s of
-  CPU).  The linear algebra keeps its wrappers (tests/fast/kernels call it directly).
+  time each).  The linear algebra keeps its wrappers (tests/fast/kernels call it directly);
+* the first compile takes about :data:`FIRST_COMPILE_CPU_S` s of CPU (four-finger hand, fresh
+  ``NUMBA_CACHE_DIR``); loading it from the cache, well under a second.
 
 Numba's on-disk cache (``@njit(cache=True)``, files ``*.nbi``/``*.nbc`` in this package's
 ``__pycache__``) keys each function on its own source file only, not on those of the
@@ -106,9 +120,10 @@ def _drop_stale_cache(source_dir: str | None = None) -> None:
 
 _drop_stale_cache()
 
-#: CPU seconds of the kernel's first compile, as measured (docs/performance.md); the estimate
-#: the first-use message gives.
-FIRST_COMPILE_CPU_S = 90
+#: CPU seconds of the kernel's first compile, as measured (four-finger hand, fresh
+#: ``NUMBA_CACHE_DIR``: 60 s at load 4.8, 70 s at load 5.9 against 89 s before the compile-time
+#: changes of the package docstring); the estimate the first-use message gives.
+FIRST_COMPILE_CPU_S = 60
 
 _announced = False
 

@@ -57,7 +57,7 @@ def chart_derivatives(kind, par, u, v, d):
         d[3, 1] = -r * su
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def geometry_into(kind, par, u, v, d, point, frame, M, K, T):
     """Gauss frame, M, K, T without allocation (formulas of surfaces.base)."""
     chart_derivatives(kind, par, u, v, d)

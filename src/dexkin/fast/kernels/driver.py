@@ -1,5 +1,5 @@
 # mypy: ignore-errors
-"""The batch driver: :func:`pipeline_batch`, the whole pipeline for a flat batch of states.
+"""The batch driver: :func:`pipeline_batch_flat`, the whole pipeline for a flat batch of states.
 
 Chunks of ``CHUNK`` states: the matrices of a chunk (:mod:`dexkin.fast.kernels.matrices`),
 then, state by state while they are in cache, the section 4 tests and the dextrous inverse and
@@ -55,17 +55,30 @@ from dexkin.fast.kernels.matrices import matrices
 from dexkin.fast.kernels.qr import back_sub, house_cols, q_mat, qt_vec
 from dexkin.fast.kernels.tridiag import extremes3, gram_rows_max, tridiag
 
+# Where each group's fields start in pipeline_batch_flat's arguments.
+_INP = len(KernelLayout._fields)
+_SET = _INP + len(KernelInputs._fields)
+_OUT = _SET + len(KernelSettings._fields)
 
-@njit(cache=True, inline="always")
-def pipeline_batch(lay, inp, st, out):
+
+@njit(cache=True)
+def pipeline_batch_flat(*args):
     """The full pipeline for every state of the flat batch (module docstring).
 
-    Args:
-        lay: :class:`~dexkin.fast.kernels.arguments.KernelLayout`.
-        inp: :class:`~dexkin.fast.kernels.arguments.KernelInputs` (B states).
-        st: :class:`~dexkin.fast.kernels.arguments.KernelSettings`.
-        out: :class:`~dexkin.fast.kernels.arguments.KernelOutputs`, written.
+    ``pipeline_batch_flat(*layout, *inputs, *settings, *outputs)``: the fields of a
+    :class:`~dexkin.fast.kernels.arguments.KernelLayout`, :class:`KernelInputs` (B states),
+    :class:`KernelSettings` and :class:`KernelOutputs` (written) in a row.  Numba's dispatcher
+    resolves the type of each array argument in C but that of a named tuple in Python: four
+    tuples of 50 arrays cost ~7 µs more per call than their 50 arrays (measured), which is a
+    sixth of a one-state call.  The tuples are rebuilt here, in compiled code, for free.  The
+    loop body is this function's own: as a separate function inlined here by Numba
+    (``inline="always"``), copying its IR block by block took ~20 s of the first compile;
+    compiled behind a call, its code would be optimised a second time when linked here.
     """
+    lay = KernelLayout(*args[:_INP])
+    inp = KernelInputs(*args[_INP:_SET])
+    st = KernelSettings(*args[_SET:_OUT])
+    out = KernelOutputs(*args[_OUT:])
     theta, Vt_in, td_in = inp.theta, inp.V_tilde, inp.theta_dot
     screws, dims, colofs, fcol0, fcol1 = lay.screws, lay.dims, lay.colofs, lay.fcol0, lay.fcol1
     tol_in, rank_rtol, feas_rtol, stage = st
@@ -484,23 +497,3 @@ def pipeline_batch(lay, inp, st, out):
                 tt += td[j] * td[j]
             thr_fwd[bi] = feas_rtol * max(s1 * np.sqrt(tt), eps)
 
-
-# Where each group's fields start in pipeline_batch_flat's arguments.
-_INP = len(KernelLayout._fields)
-_SET = _INP + len(KernelInputs._fields)
-_OUT = _SET + len(KernelSettings._fields)
-
-
-@njit(cache=True)
-def pipeline_batch_flat(*args):
-    """:func:`pipeline_batch` called from Python with the four tuples' fields in a row.
-
-    ``pipeline_batch_flat(*layout, *inputs, *settings, *outputs)``.  Numba's dispatcher
-    resolves the type of each array argument in C but that of a named tuple in Python: four
-    tuples of 50 arrays cost ~7 µs more per call than their 50 arrays (measured), which is a
-    sixth of a one-state call.  The tuples are rebuilt here, in compiled code, for free, and
-    :func:`pipeline_batch` is inlined (compiled behind a call, its code would be optimised a
-    second time when linked here: +20 s of compile time).
-    """
-    pipeline_batch(KernelLayout(*args[:_INP]), KernelInputs(*args[_INP:_SET]),
-                   KernelSettings(*args[_SET:_OUT]), KernelOutputs(*args[_OUT:]))

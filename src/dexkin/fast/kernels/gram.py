@@ -119,7 +119,7 @@ def gram_solve(Lf, Li, m, dims, colofs, cdof, y, x):
             x[r0 + j] = s * Li[r0 + j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def joc_gram_into(Joc, m, dims, colofs, cdof, Ae):
     """``Ae[:c, :c]`` ← J_ocᵀ J_oc in the permuted order (contact columns, then object columns).
 

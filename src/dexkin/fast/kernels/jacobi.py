@@ -9,12 +9,12 @@ the eigenvalues of the n_f × n_f Gram matrices ``RᵀR`` of their QR factors, w
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
 from dexkin.fast.kernels.constants import JACOBI_TOL2
 
 
-@njit(cache=True)
+@njit(types.void(types.float64[:, :, ::1], types.int64, types.int64), cache=True)
 def jacobi_eigs(A, nmax, nb):
     """Eigenvalues of ``nb`` symmetric ``nmax × nmax`` matrices ``A[:, :, b]`` (cyclic Jacobi).
 
@@ -64,7 +64,7 @@ def jacobi_eigs(A, nmax, nb):
             break
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def sort_desc(x, n, tmp):
     """Sort ``x[:n]`` descending (ranks by comparison counts: no data-dependent branches)."""
     for i in range(n):

@@ -76,7 +76,7 @@ def row_scratch(nmax, n):
         np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros((3, 3)), np.zeros(3))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def adjoint_into(R, p, out):
     """``out (6, 6) ← Ad_(R, p) = [[R, p̂R], [0, R]]``."""
     out[:] = 0.0
@@ -91,7 +91,7 @@ def adjoint_into(R, p, out):
         out[2, 3 + j] = -p[1] * R[0, j] + p[0] * R[1, j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def copy33(src, dst):
     """``dst ← src`` (3 × 3)."""
     for a in range(3):
@@ -99,7 +99,7 @@ def copy33(src, dst):
             dst[a, b] = src[a, b]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def mm33_into(A, B, out):
     """``out ← A B`` for 3 × 3 matrices (no branches; out must not alias A or B)."""
     for i in range(3):
@@ -108,7 +108,7 @@ def mm33_into(A, B, out):
             out[i, j] = a0 * B[0, j] + a1 * B[1, j] + a2 * B[2, j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _object_surface_pose(Ad_os, Ros, pos):
     """g_os from its adjoint (R, p̂R; 0, R): R, and p from p̂ = (p̂R) Rᵀ."""
     for a in range(3):

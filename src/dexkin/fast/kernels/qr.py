@@ -13,10 +13,16 @@ Backward stable: the computed R is the exact R of A + ΔA with ‖ΔA‖ ≲ c·
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+
+# One explicit signature each (C-contiguous float64 arrays, int64 sizes): the callers pass
+# literal sizes, and Numba would compile one specialisation per combination of literals.
+_M = types.float64[:, ::1]
+_V = types.float64[::1]
+_I = types.int64
 
 
-@njit(cache=True, inline="always")
+@njit(types.void(_M, _I, types.float64, _I, _M, _I, _I), cache=True, forceinline=True)
 def reflect(H, k, bk, r, X, j0, j1):
     """``X[k:r, j0:j1] ← (I − β v vᵀ) X[k:r, j0:j1]``.
 
@@ -33,7 +39,7 @@ def reflect(H, k, bk, r, X, j0, j1):
             X[i, j] -= w * H[i, k]
 
 
-@njit(cache=True, inline="always")
+@njit(types.void(_M, _I, _I, _I, _V), cache=True, forceinline=True)
 def house_cols(A, r, nref, ncol, beta):
     """Householder QR of the first ``nref`` columns of ``A[:r, :ncol]``, in place.
 
@@ -59,7 +65,7 @@ def house_cols(A, r, nref, ncol, beta):
         reflect(A, k, bk, r, A, k + 1, ncol)
 
 
-@njit(cache=True, inline="always")
+@njit(types.void(_M, _V, _I, _I, _M, _I, types.boolean), cache=True, forceinline=True)
 def q_mat(H, beta, r, nref, X, q, transpose):
     """``X[:r, :q] ← Q X[:r, :q]``, or ``Qᵀ X[:r, :q]`` when ``transpose``.
 
@@ -74,7 +80,7 @@ def q_mat(H, beta, r, nref, X, q, transpose):
         reflect(H, k, bk, r, X, 0, q)
 
 
-@njit(cache=True, inline="always")
+@njit(types.void(_M, _V, _I, _I, _V, _I), cache=True, forceinline=True)
 def qt_vec(H, beta, r, nref, x, x0):
     """``x[x0:x0+r] ← Qᵀ x[x0:x0+r]`` for the reflectors of :func:`house_cols`."""
     for k in range(nref):
@@ -90,7 +96,7 @@ def qt_vec(H, beta, r, nref, x, x0):
             x[x0 + i] -= w * H[i, k]
 
 
-@njit(cache=True, inline="always")
+@njit(types.void(_M, _I, _I, _I, _V, _V, _I), cache=True, forceinline=True)
 def back_sub(R, r0, c0, k, b, x, x0):
     """Solve ``R[r0:r0+k, c0:c0+k] x[x0:x0+k] = b[:k]`` (upper triangular)."""
     for i in range(k - 1, -1, -1):

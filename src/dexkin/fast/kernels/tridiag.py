@@ -81,7 +81,7 @@ def tridiag(A, n, d, e2, v, p):
     d[n - 1] = A[n - 1, n - 1]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _tri_scale(d, e2, n):
     """Scale a tridiagonal matrix (d, e2) in place by a power of two to ‖T‖ ~ 1.
 
@@ -116,7 +116,7 @@ def _tri_scale(d, e2, n):
             1e-300 * max(1.0, emax))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _lag3_eval(d1, f1, n1, d2, f2, n2, xa, xb, xc):
     """Laguerre quantities at three points at once (independent recurrences, one loop).
 
@@ -185,7 +185,7 @@ def _lag3_eval(d1, f1, n1, d2, f2, n2, xa, xb, xc):
             not minc > 0.0, Gc, Gc * Gc - hc1 / c1)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _lag_step(n, G, H, x, prev, tol):
     """One Laguerre step from x: ``(x_new, correction, done)``.
 
@@ -220,7 +220,9 @@ def sturm_count(d, e2, n, x, pivmin):
     return cnt
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(types.Tuple((types.float64, types.float64, types.int64, types.boolean))(
+    types.float64, types.float64, types.float64, types.float64, types.int64),
+    cache=True, forceinline=True, error_model="numpy")
 def _minor_step(t, ee, p1, p2, s1):
     """One step of the minor recurrence for a Sturm count: (p_i, p_{i−1}, sign_i, negative)."""
     p = t * p1 - ee * p2
@@ -228,13 +230,13 @@ def _minor_step(t, ee, p1, p2, s1):
     return p, p1, s, s != s1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _minors_ok(p1, p2):
     """False when the last two minors vanish (underflow) or are not finite: no reliable count."""
     return np.isfinite(p1) and np.isfinite(p2) and (p1 != 0.0 or p2 != 0.0)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _sturm_count_pairs(d1, f1, n1, x0, x1, x2, x3, d2, f2, n2, y0, y1):
     """Sturm counts (eigenvalues below x) of T1 at four points and of T2 at two, in one loop.
 
