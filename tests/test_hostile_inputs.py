@@ -25,6 +25,7 @@ from __future__ import annotations
 import faulthandler
 import functools
 import importlib
+import importlib.util
 import inspect
 import signal
 import typing
@@ -591,6 +592,36 @@ def _urdf_cases() -> list[Case]:
     ]
 
 
+def _mjcf_cases() -> list[Case]:
+    import importlib.util
+
+    if importlib.util.find_spec("mujoco") is None:
+        return []  # MuJoCo is a test extra; the names are then listed in NOT_CALLED
+    from dexkin import fingers as fg
+    from dexkin.lie import se3
+
+    hand = fg.shipped_hand_path("three_finger")  # MuJoCo compiles URDF files too
+    model = fg.load_mjcf(hand)
+    tips = {"f1": "f1_tip", "f2": "f2_tip", "f3": "f3_tip"}
+    f = fg.hand_from_mjcf(model, "palm", tips)[0]
+    th = np.full(f.dof, 0.1)
+    pose = se3.exp([0.1, 0.0, 0.2, 0.3, -0.1, 0.2])
+    return [
+        C("fingers.hand_from_mjcf", fg.hand_from_mjcf, model, "palm", tips, base=pose,
+          unbatched=("base",)),
+        C("fingers.finger_from_mjcf", fg.finger_from_mjcf, model, "palm", "f1_tip", base=pose,
+          tip_offset=pose, unbatched=("base", "tip_offset")),
+        C("fingers.load_mjcf", fg.load_mjcf, str(hand), mutate=(0,)),
+        C("fingers.MjcfModel", lambda s: fg.load_mjcf(s).body_offset(1), str(hand), mutate=()),
+        C("fingers.MjcfFinger", lambda t: f.forward_kinematics(t), th),
+        C("fingers.MjcfFinger.full_configuration", f.full_configuration, th),
+        C("fingers.MjcfFinger.theta_from_qpos", f.theta_from_qpos, np.zeros(model.model.nq)),
+        C("fingers.MjcfFinger.body_pose", f.body_pose, th, "f1_distal", mutate=(0,)),
+        C("fingers.MjcfFinger.body_jacobian_of", f.body_jacobian_of, th, "f1_distal",
+          mutate=(0,)),
+    ]
+
+
 def _grasps() -> dict[str, tuple[Any, Any]]:
     from helpers import articulated_grasp, section3_grasp, three_joint_hand
 
@@ -867,7 +898,7 @@ def _fast_cases() -> list[Case]:
 
 _BUILDERS: dict[str, Callable[[], list[Case]]] = {
     "lie": _lie_cases, "surfaces": _surface_cases, "contact": _contact_cases,
-    "fingers": lambda: _finger_cases() + _urdf_cases(), "grasp": _grasp_cases,
+    "fingers": lambda: _finger_cases() + _urdf_cases() + _mjcf_cases(), "grasp": _grasp_cases,
     "analysis": _analysis_cases, "stability": _stability_cases,
     "trajectory": _trajectory_cases, "fast": _fast_cases,
 }
@@ -890,6 +921,9 @@ NOT_CALLED = {
                                  "tests/surfaces/test_registry.py",
     "surfaces.unregister_surface": "takes a name; tests/surfaces/test_registry.py",
 }
+if importlib.util.find_spec("mujoco") is None:  # _mjcf_cases needs MuJoCo (a test extra)
+    NOT_CALLED.update({f"fingers.{nm}": "needs MuJoCo (not installed); _mjcf_cases" for nm in (
+        "MjcfFinger", "MjcfModel", "finger_from_mjcf", "hand_from_mjcf", "load_mjcf")})
 
 
 # ---------------------------------------------------------------------------------- the tests

@@ -7,7 +7,9 @@ revolute and prismatic :class:`Joint` s (product of exponentials, or from a DH t
 velocity is its body twist.  :func:`inverse_kinematics` places a link frame at a target pose.
 :func:`finger_from_urdf` and :func:`hand_from_urdf` convert URDF chains into
 :class:`UrdfFinger` s (serial chains that know their URDF link frames and collision
-primitives; needs yourdfpy, imported lazily).
+primitives; needs yourdfpy, imported lazily); :func:`finger_from_mjcf` and
+:func:`hand_from_mjcf` convert MJCF body paths, compiled by MuJoCo, into :class:`MjcfFinger` s
+(:mod:`dexkin.fingers.mjcf`; needs MuJoCo, imported lazily).
 """
 
 from dexkin.fingers.chain import SerialChain
@@ -16,6 +18,7 @@ from dexkin.fingers.finger import ChainArrays, Finger
 from dexkin.fingers.free import FreeFinger
 from dexkin.fingers.ik import IKResult, inverse_kinematics, pose_error, solve_ik
 from dexkin.fingers.joint import JOINT_TYPES, Joint, JointType
+from dexkin.fingers.mjcf import MjcfFinger, MjcfModel, finger_from_mjcf, hand_from_mjcf, load_mjcf
 from dexkin.fingers.urdf import (
     BOX_FACES,
     SHIPPED_HANDS,
@@ -46,15 +49,20 @@ __all__ = [
     "IKResult",
     "Joint",
     "JointType",
+    "MjcfFinger",
+    "MjcfModel",
     "SerialChain",
     "UrdfCollision",
     "UrdfFinger",
     "UrdfModel",
     "dh_joints",
     "dh_transform",
+    "finger_from_mjcf",
     "finger_from_urdf",
+    "hand_from_mjcf",
     "hand_from_urdf",
     "inverse_kinematics",
+    "load_mjcf",
     "load_urdf",
     "pose_error",
     "shipped_hand_path",
