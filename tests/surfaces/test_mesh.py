@@ -278,7 +278,27 @@ def test_chunked_fit_and_evaluation_equal_the_whole(monkeypatch) -> None:
     whole = mesh_fit.fit_blend(V, Fc, 0.4)
     ref = whole.evaluate(x)
     monkeypatch.setattr(mesh_fit, "_CHUNK", 97)
+    monkeypatch.setattr(mesh_fit, "_FIT_CHUNK", 61)
     chunked = mesh_fit.fit_blend(V, Fc, 0.4)
     np.testing.assert_array_equal(chunked.coefs, whole.coefs)
     for a, b in zip(chunked.evaluate(x), ref, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_crowded_points_evaluated_apart_give_the_same_numbers(monkeypatch) -> None:
+    """A UV sphere crowds vertices at its poles: those rows are evaluated apart (less padding
+    for the others), with the same numbers as one padded batch."""
+    from dexkin.surfaces import mesh_fit
+
+    m = trimesh.creation.uv_sphere(radius=1.0, count=[64, 64])
+    V, Fc = np.asarray(m.vertices), np.asarray(m.faces)
+    blend = mesh_fit.fit_blend(V, Fc, 0.15)
+    x = 1.001 * np.concatenate([V[::16], V[[np.argmax(V[:, 2]), np.argmin(V[:, 2])]]])
+    count = np.count_nonzero(blend.neighbours(x) < len(V), axis=1)
+    assert len(x) > mesh_fit._SPLIT_MIN
+    assert count.max() > 2 * np.median(count) + 8  # the split is taken
+    split = blend.evaluate(x)
+    monkeypatch.setattr(mesh_fit, "_SPLIT_MIN", 10**9)
+    whole = blend.evaluate(x)
+    for a, b in zip(split, whole, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)

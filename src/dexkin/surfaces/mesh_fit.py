@@ -41,6 +41,10 @@ Ix = NDArray[np.intp]
 _FIT_RIDGE = 1e-9
 #: Points evaluated (and patches fitted) at a time: bounds the padded (chunk, K, ...) arrays.
 _CHUNK = 8192
+#: Patches fitted at a time (in order of their neighbour counts).
+_FIT_CHUNK = 1024
+#: Batches larger than this evaluate their crowded points (far more neighbours than most) apart.
+_SPLIT_MIN = 256
 #: Iterations of the foot-point (nearest point) iteration, and its tolerance (relative to h).
 FOOT_POINT_MAXITER = 100
 _FOOT_TOL = 1e-13
@@ -136,6 +140,26 @@ class QuadricBlend:
         if nbr is None:
             nbr = self.neighbours(x)
         n, B, h = len(self.centres), len(x), self.h
+        if B > _SPLIT_MIN:
+            # Uneven density (a pole of a body of revolution): the few crowded points are
+            # evaluated apart, so that the padding of their rows does not widen all the others.
+            count = np.count_nonzero(nbr < n, axis=1)
+            crowded = count > 2 * np.median(count) + 8
+            if np.any(crowded) and not np.all(crowded):
+                groups = [(rows, self.evaluate(x[rows], hessian=hessian,
+                                               nbr=_trim(nbr[rows], n)))
+                          for rows in (np.flatnonzero(~crowded), np.flatnonzero(crowded))]
+                out: list[F | None] = []
+                for m in range(4):
+                    first = groups[0][1][m]
+                    if first is None:
+                        out.append(None)
+                        continue
+                    arr = np.empty((B,) + first.shape[1:])
+                    for rows, val in groups:
+                        arr[rows] = val[m]
+                    out.append(arr)
+                return BlendValue(*out)  # type: ignore[arg-type]
         # The (point, centre) pairs within the support, as flat arrays (row = point index).
         valid = nbr < n
         d_all = x[:, None, :] - self.centres[np.where(valid, nbr, 0)]
@@ -245,6 +269,12 @@ class QuadricBlend:
             f"iterations (last step {float(np.max(step)):.3g})", residual=step)
 
 
+def _trim(nbr: Ix, n: int) -> Ix:
+    """``nbr`` without the trailing columns that are padding (``n``) in every row."""
+    width = int(np.count_nonzero(nbr < n, axis=1).max(initial=1))
+    return nbr[:, :max(width, 1)]
+
+
 def _vertex_normals(vertices: F, faces: Ix) -> F:
     """Area-weighted unit vertex normals ``(V, 3)`` (outward for an outward-oriented mesh)."""
     a, b, c = (vertices[faces[:, k]] for k in range(3))
@@ -283,8 +313,11 @@ def fit_blend(vertices: F, faces: Ix, h: float) -> QuadricBlend:
     k = int(min(n, max(16, int(counts.max()) + 8)))
     qb = QuadricBlend(vertices, frames, np.zeros((n, 10)), np.ones(n), h, tree, k)
     coefs = np.empty((n, 10))
-    for i in range(0, n, _CHUNK):  # bounded memory for large meshes
-        c, fr = vertices[i:i + _CHUNK], frames[i:i + _CHUNK]
+    order = np.argsort(np.asarray(tree.query_ball_point(vertices, h, return_length=True)),
+                       kind="stable")  # similar neighbour counts share a chunk (less padding)
+    for i0 in range(0, n, _FIT_CHUNK):  # bounded memory for large meshes
+        i = order[i0:i0 + _FIT_CHUNK]
+        c, fr = vertices[i], frames[i]
         nbr = qb.neighbours(c)
         valid = nbr < n
         d = vertices[np.where(valid, nbr, 0)] - c[:, None, :]
@@ -295,6 +328,6 @@ def fit_blend(vertices: F, faces: Ix, h: float) -> QuadricBlend:
         Aw = A * w[..., None]
         lhs = np.einsum("vkm,vkn->vmn", Aw, A) + _FIT_RIDGE * np.eye(10)
         rhs = np.einsum("vkm,vk->vm", Aw, xi[..., 2])
-        coefs[i:i + _CHUNK] = np.linalg.solve(lhs, rhs[..., None])[..., 0]
+        coefs[i] = np.linalg.solve(lhs, rhs[..., None])[..., 0]
     norms = np.sqrt(1.0 + coefs[:, 1] ** 2 + coefs[:, 2] ** 2)
     return QuadricBlend(vertices, frames, coefs, norms, h, tree, k)
