@@ -13,6 +13,7 @@ a one-line :class:`~dexkin.exceptions.DexkinError` naming the extra to install w
 missing.
 """
 
+from dexkin.physics.mujoco_grasp import MujocoGrasp, grasp_from_mujoco
 from dexkin.physics.mujoco_model import MujocoSettings, build_mjcf
 from dexkin.physics.mujoco_replay import ReplayReport, replay_mujoco
 from dexkin.physics.pinocchio import (
@@ -22,11 +23,13 @@ from dexkin.physics.pinocchio import (
 )
 
 __all__ = [
+    "MujocoGrasp",
     "MujocoSettings",
     "PinocchioComparison",
     "ReplayReport",
     "build_mjcf",
     "compare_with_pinocchio",
+    "grasp_from_mujoco",
     "pinocchio_kinematics",
     "replay_mujoco",
 ]
