@@ -50,7 +50,7 @@ from dexkin.exceptions import DexkinError, OptimizeError, ScenarioError, Unreach
 from dexkin.fingers.ik import inverse_kinematics
 from dexkin.grasp import Friction, Grasp, GraspState, SurfaceContact
 from dexkin.io.scenario_file import scenario_from_dict
-from dexkin.io.scenario_schema import FixedFingerSpec, Scenario, UrdfFingerSpec
+from dexkin.io.scenario_schema import FixedFingerSpec, MjcfFingerSpec, Scenario, UrdfFingerSpec
 from dexkin.lie import se3, so3
 from dexkin.stability import (
     CONE_METHODS,
@@ -282,7 +282,7 @@ class GraspOptimization:
     def scenario_data(self, relative_to: str | Path | None = None) -> dict[str, Any]:
         """The improved scenario as a mapping, relative file names valid from ``relative_to``.
 
-        Relative URDF files and surface files (a mesh's ``file``) are rewritten to name the
+        Relative URDF and MJCF files and surface files (a mesh's ``file``) are rewritten to name the
         same files from the new folder; absolute names and ``dexkin:`` hands are kept.
 
         Args:
@@ -300,8 +300,8 @@ class GraspOptimization:
 
         scn = self.improved.scenario
         for spec, f in zip(scn.fingers, out["fingers"], strict=True):
-            if isinstance(spec, UrdfFingerSpec):
-                for key in ("urdf", "file"):  # the key that names the URDF file
+            if isinstance(spec, UrdfFingerSpec | MjcfFingerSpec):
+                for key in ("urdf", "mjcf"):  # the key that names the hand's file
                     if key in f:
                         f[key] = moved(f[key])
         # Surfaces' file parameters (meshes), wherever a surface is given.

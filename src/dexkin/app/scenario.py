@@ -16,7 +16,9 @@ as for a given η.
 
 A finger of ``type: urdf`` is read from its URDF file (needs ``pip install 'dexkin[urdf]'``):
 the chain from ``base_link`` to ``tip_link`` (docs/hands.md).  Fingers naming the same file and
-base link share a palm: together they are a hand.  Point contacts are converted from the
+base link share a palm: together they are a hand.  A finger of ``type: mjcf`` is the chain from
+``base_body`` to ``tip_body`` of an MJCF file compiled by MuJoCo (``pip install
+'dexkin[mujoco]'``; :func:`_build_mjcf_finger`).  Point contacts are converted from the
 finger's base frame at θ = 0 (the scenario's frame for them) to the link frame.
 """
 
@@ -34,7 +36,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dexkin.contact.models import get_contact_model
-from dexkin.exceptions import ContactLocationError, DexkinError, ScenarioError
+from dexkin.exceptions import (
+    ChainDefinitionError,
+    ContactLocationError,
+    DexkinError,
+    ScenarioError,
+)
 from dexkin.fingers import Finger, FreeFinger, Joint, SerialChain
 from dexkin.grasp import (
     Friction,
@@ -55,6 +62,8 @@ from dexkin.io.scenario_schema import (
     FreeFingerSpec,
     FrictionSpec,
     JointSpec,
+    MjcfCollisionSpec,
+    MjcfFingerSpec,
     Scenario,
     SurfaceSpec,
     UrdfFingerSpec,
@@ -236,8 +245,10 @@ def build_grasp(scenario: Scenario) -> Grasp:
     urdf_surfaces: dict[str, Any] = {}
     for i, f in enumerate(s.fingers):
         with _at(f"fingers[{i}]"):
-            if isinstance(f, UrdfFingerSpec):
-                fin, fs = _build_urdf_finger(f, s.base_dir, models, f"fingers[{i}]")
+            if isinstance(f, UrdfFingerSpec | MjcfFingerSpec):
+                fin, fs = (_build_urdf_finger(f, s.base_dir, models, f"fingers[{i}]")
+                           if isinstance(f, UrdfFingerSpec) else
+                           _build_mjcf_finger(f, s.base_dir, models, f"fingers[{i}]"))
                 _claim_joints(fin, f, owners, i)
                 fingers.append(fin)
                 urdf_surfaces[f.name] = fs
@@ -266,9 +277,12 @@ def build_grasp(scenario: Scenario) -> Grasp:
             if sspec is None:  # a URDF finger: its collision primitive
                 fs = urdf_surfaces.get(fspec.name)
                 if fs is None:
+                    tip = (f"tip body {getattr(fspec, 'tip_body', '?')!r} has no collision geom"
+                           if isinstance(fspec, MjcfFingerSpec) else
+                           f"tip link {getattr(fspec, 'tip_link', '?')!r} has no <collision> "
+                           "element")
                     raise ScenarioError(
-                        f"contacts[{k}]: finger {fspec.name!r} has no surface: its tip link "
-                        f"{getattr(fspec, 'tip_link', '?')!r} has no <collision> element; give "
+                        f"contacts[{k}]: finger {fspec.name!r} has no surface: its {tip}; give "
                         f"fingers[{i}].surface, fingers[{i}].collision or contacts[{k}].surface")
                 if c.link is not None and c.link != fs.link:
                     raise ScenarioError(
@@ -291,8 +305,8 @@ def build_grasp(scenario: Scenario) -> Grasp:
                      object_surface_pose=obj_surface_pose)
 
 
-def _claim_joints(fin: Any, f: UrdfFingerSpec, owners: dict[tuple[Path | str, str],
-                                                           tuple[int, str]], i: int) -> None:
+def _claim_joints(fin: Any, f: UrdfFingerSpec | MjcfFingerSpec,
+                  owners: dict[tuple[Path | str, str], tuple[int, str]], i: int) -> None:
     """Refuse two URDF fingers that move the same joint of one file (as hand_from_urdf does).
 
     Two fingers on one chain (e.g. the same tip link twice) would be analysed as independent
@@ -300,7 +314,7 @@ def _claim_joints(fin: Any, f: UrdfFingerSpec, owners: dict[tuple[Path | str, st
     (SHA-256), so a file named two ways (a relative path and ``dexkin:<hand>``, which may be
     an installed copy) is one hand.
     """
-    key: Path | str = f.urdf
+    key: Path | str = f.urdf if isinstance(f, UrdfFingerSpec) else f.mjcf
     if fin.model.path is not None:
         try:
             key = hashlib.sha256(Path(fin.model.path).read_bytes()).hexdigest()
@@ -311,8 +325,9 @@ def _claim_joints(fin: Any, f: UrdfFingerSpec, owners: dict[tuple[Path | str, st
             k, other = owners[(key, jn)]
             raise ScenarioError(
                 f"fingers[{i}]: fingers {other!r} (fingers[{k}]) and {f.name!r} share the moving "
-                f"joint {jn!r} of {f.urdf}; a hand's fingers must branch at the palm (or a link "
-                "fixed to it), each joint belongs to one finger")
+                f"joint {jn!r} of {f.urdf if isinstance(f, UrdfFingerSpec) else f.mjcf}; a "
+                "hand's fingers must branch at the palm (or a link fixed to it), each joint "
+                "belongs to one finger")
         owners[(key, jn)] = (i, f.name)
 
 
@@ -347,6 +362,48 @@ def _build_urdf_finger(f: UrdfFingerSpec, base_dir: Path, models: dict[Path | st
                 fs = fin.collision_surface(
                     col.link, col.index, face=col.face, end=col.end,
                     rotation=None if col.rotation is None else col.rotation.as_matrix())
+    return fin, fs
+
+
+def _build_mjcf_finger(f: MjcfFingerSpec, base_dir: Path, models: dict[Path | str, Any],
+                       at: str) -> tuple[Finger, Any]:
+    """An MJCF finger and its collision surface (or None), compiling each file once.
+
+    The file (relative to ``base_dir``, or ``dexkin:<shipped hand>``) must be a regular file of
+    at most ``MAX_URDF_FILE_BYTES`` (checked before MuJoCo reads it); MuJoCo compiles it.
+    """
+    from dexkin._files import MAX_URDF_FILE_BYTES, read_text_file
+    from dexkin.fingers.mjcf import load_mjcf  # MuJoCo is imported only for MJCF fingers
+    from dexkin.fingers.urdf import shipped_hand_path
+
+    with _at(f"{at}.mjcf"):
+        if f.mjcf.startswith("dexkin:"):
+            key: Path | str = shipped_hand_path(f.mjcf[len("dexkin:"):].removeprefix("hands/"))
+        else:
+            try:
+                key = (base_dir / f.mjcf).resolve()
+            except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, a bad name
+                raise ScenarioError(f"{at}.mjcf: cannot resolve the file name "
+                                    f"{_short(f.mjcf)}: {exc}") from None
+        if key not in models:
+            read_text_file(key, "MJCF file", ChainDefinitionError, max_bytes=MAX_URDF_FILE_BYTES)
+            models[key] = load_mjcf(key)
+    model = models[key]
+    with _at(at):
+        fin = model.finger(f.base_body, f.tip_body, name=f.name,
+                           base=None if f.base is None else f.base.as_matrix(),
+                           tip_offset=None if f.tip is None else f.tip.as_matrix())
+    fs = None
+    if f.surface is None:
+        col = f.collision or MjcfCollisionSpec()
+        body = col.body if col.body is not None else f.tip_body
+        has = len(fin.collision_geoms(body)) > 0 if body in model.body_names else True
+        if f.collision is not None or has:
+            with _at(f"{at}.collision"):
+                fs = fin.collision_surface(
+                    col.body, col.index, face=col.face, end=col.end,
+                    rotation=None if col.rotation is None else col.rotation.as_matrix(),
+                    anchor=col.anchor, smoothing=col.smoothing)
     return fin, fs
 
 

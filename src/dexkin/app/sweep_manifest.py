@@ -50,24 +50,27 @@ def _sha256(path: Path) -> str | None:
 
 
 def _input_files(scenario: str) -> list[Path]:
-    """The scenario file and every file it reads (URDFs, then meshes), resolved, once each.
+    """The scenario file and every file it reads (URDF and MJCF hands, then meshes), once each.
+
+    Resolved; an MJCF's own includes and meshes (read by MuJoCo) are not listed.
 
     Raises:
         ScenarioError: the scenario cannot be read or is invalid.
     """
     from dexkin.fingers.urdf import shipped_hand_path
     from dexkin.io import load_scenario
-    from dexkin.io.scenario_schema import UrdfFingerSpec
+    from dexkin.io.scenario_schema import MjcfFingerSpec, UrdfFingerSpec
 
     path = Path(scenario).resolve()
     scn = load_scenario(path)
     files = [path]
     for f in scn.fingers:
-        if isinstance(f, UrdfFingerSpec):
-            if f.urdf.startswith("dexkin:"):  # as dexkin.fingers.urdf.load_urdf reads it
-                p = shipped_hand_path(f.urdf[len("dexkin:"):].removeprefix("hands/")).resolve()
+        if isinstance(f, UrdfFingerSpec | MjcfFingerSpec):
+            name = f.urdf if isinstance(f, UrdfFingerSpec) else f.mjcf
+            if name.startswith("dexkin:"):  # as dexkin.fingers.urdf.load_urdf reads it
+                p = shipped_hand_path(name[len("dexkin:"):].removeprefix("hands/")).resolve()
             else:
-                p = (scn.base_dir / f.urdf).resolve()
+                p = (scn.base_dir / name).resolve()
             if p not in files:
                 files.append(p)
     files += [p for p in scn.surface_files() if p not in files]  # meshes, resolved when read

@@ -14,7 +14,9 @@ the fingertip (the default) is placed by its ``pose`` in the tip frame.
 
 A finger of ``type: urdf`` names a URDF file (``urdf:`` a path relative to the scenario file,
 or ``dexkin:<name>`` for a hand shipped with dexkin) and the chain from ``base_link`` to
-``tip_link`` in it (docs/hands.md); its links are checked when the file is read.
+``tip_link`` in it (docs/hands.md); its links are checked when the file is read.  A finger of
+``type: mjcf`` names an MJCF file (``mjcf:``, compiled by MuJoCo; a URDF file works too) and the
+chain from ``base_body`` to ``tip_body`` in it.
 """
 
 from __future__ import annotations
@@ -71,6 +73,8 @@ __all__ = [
     "FreeFingerSpec",
     "FrictionSpec",
     "JointSpec",
+    "MjcfCollisionSpec",
+    "MjcfFingerSpec",
     "ObjectSpec",
     "Scenario",
     "SurfaceSpec",
@@ -90,7 +94,7 @@ SCHEMA_VERSION = 1
 SURFACE_TYPES: tuple[str, ...] = surface_types()
 
 #: Finger types, by their ``type`` key.
-FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed", "urdf")
+FINGER_TYPES: tuple[str, ...] = ("free", "chain", "fixed", "urdf", "mjcf")
 
 
 # ---------------------------------------------------------------------------- fingers
@@ -212,6 +216,15 @@ class FixedFingerSpec(_FingerSpec):
 _BOX_FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
 
 
+def _check_file_name(v: str) -> str:
+    """A file name as given (``urdf:``, ``mjcf:``): no control characters."""
+    bad = next((c for c in v if ord(c) < 0x20 or c == "\x7f"), None)
+    if bad is not None:
+        raise _fail(f"a file name must not contain control characters; got {bad!r} in "
+                    f"{_short(v)}")
+    return v
+
+
 class CollisionSpec(_Spec):
     """``{link?, index?, face?, end?, rotation?}``: a URDF collision primitive as the surface.
 
@@ -249,11 +262,7 @@ class UrdfFingerSpec(_FingerSpec):
     @field_validator("urdf")
     @classmethod
     def _file_name(cls, v: str) -> str:
-        bad = next((c for c in v if ord(c) < 0x20 or c == "\x7f"), None)
-        if bad is not None:
-            raise _fail(f"a file name must not contain control characters; got {bad!r} in "
-                        f"{_short(v)}")
-        return v
+        return _check_file_name(v)
 
     @model_validator(mode="after")
     def _check(self) -> UrdfFingerSpec:
@@ -263,9 +272,67 @@ class UrdfFingerSpec(_FingerSpec):
         return self
 
 
+class MjcfCollisionSpec(_Spec):
+    """``{body?, index?, face?, end?, rotation?, anchor?, smoothing?}``: an MJCF collision geom.
+
+    ``body`` is an MJCF body name (default: the finger's tip body), ``index`` which of its
+    collision geoms (contype or conaffinity non-zero; default 0); ``face`` picks a box face,
+    ``end`` a capsule's end cap; ``rotation`` turns the surface frame.  For a mesh geom,
+    ``anchor`` (a point of the body frame) is where its chart is anchored and ``smoothing`` the
+    fitted surface's smoothing scale.
+    """
+
+    body: Name | None = None
+    index: Annotated[int, Field(strict=True, ge=0)] = 0
+    face: Literal["+x", "-x", "+y", "-y", "+z", "-z"] = "+z"
+    end: Literal["+z", "-z"] = "+z"
+    rotation: RotationSpec | None = None
+    anchor: Vec3 | None = None
+    smoothing: PositiveFloat | None = None
+
+
+class MjcfFingerSpec(_FingerSpec):
+    """``{type: mjcf, name, mjcf, base_body, tip_body, base?, tip?, theta?, surface?, collision?}``.
+
+    The chain from ``base_body`` (fixed in the palm) to ``tip_body`` of an MJCF file compiled by
+    MuJoCo (a URDF file works too); ``mjcf`` is a path relative to the scenario file, or
+    ``dexkin:<shipped hand>``.  θ holds the finger's independent joints (MuJoCo qpos values) in
+    path order, base to tip (``MjcfFinger.joint_names``).  ``base`` is the pose of
+    ``base_body`` in the palm, ``tip`` an extra transform after the tip body frame.  The
+    fingertip surface is ``surface`` (placed as for a chain finger) or, without it, the
+    collision geom chosen by ``collision`` (default: the tip body's first one).
+    """
+
+    type: Literal["mjcf"]
+    mjcf: Name
+    base_body: Name
+    tip_body: Name
+    base: PoseSpec | None = None
+    tip: PoseSpec | None = None
+    theta: list[FiniteFloat] | None = None
+    collision: MjcfCollisionSpec | None = None
+
+    @field_validator("mjcf")
+    @classmethod
+    def _file_name(cls, v: str) -> str:
+        return _check_file_name(v)
+
+    @model_validator(mode="after")
+    def _check(self) -> MjcfFingerSpec:
+        if self.surface is not None and self.collision is not None:
+            raise _fail("give surface or collision (an MJCF collision geom), not both",
+                        "collision")
+        return self
+
+
+#: The finger specs read from a file (URDF, MJCF): their joints and links are known only
+#: once the file is read, when the scenario is built.
+FileFingerSpec = UrdfFingerSpec | MjcfFingerSpec
+
 FingerSpec = Annotated[
     Annotated[FreeFingerSpec, Tag("free")] | Annotated[ChainFingerSpec, Tag("chain")]
-    | Annotated[FixedFingerSpec, Tag("fixed")] | Annotated[UrdfFingerSpec, Tag("urdf")],
+    | Annotated[FixedFingerSpec, Tag("fixed")] | Annotated[UrdfFingerSpec, Tag("urdf")]
+    | Annotated[MjcfFingerSpec, Tag("mjcf")],
     Discriminator(_type_tag, custom_error_type="dexkin_finger_type",
                   custom_error_message="unknown finger type"),
 ]
@@ -447,8 +514,9 @@ class Scenario(_Spec):
             fin = self.fingers[names[c.finger]]
             link = c.link if c.link is not None else (
                 c.surface.link if c.surface is not None else None)
-            # A URDF finger's links are known once its file is read (checked when building).
-            if (link is not None and not isinstance(fin, UrdfFingerSpec)
+            # A URDF or MJCF finger's links are known once its file is read (checked when
+            # building).
+            if (link is not None and not isinstance(fin, FileFingerSpec)
                     and link not in fin.link_range()):
                 links = fin.link_range()
                 have = (f"links {links[0]}..{links[-1]} (0 the base, {links[-1]} the last "
@@ -459,7 +527,7 @@ class Scenario(_Spec):
             if c.is_point_contact:
                 continue
             surf = c.surface if c.surface is not None else fin.surface
-            if surf is None and not isinstance(fin, UrdfFingerSpec):
+            if surf is None and not isinstance(fin, FileFingerSpec):
                 raise _fail(f"finger {fin.name!r} has no surface: give fingers[{names[fin.name]}]"
                             f".surface or {at}.surface for a surface contact, or point and "
                             "normal for a point contact", at)
@@ -476,7 +544,7 @@ class Scenario(_Spec):
             if isinstance(f, FreeFingerSpec) and f.pose is None and f.name not in derivable:
                 raise _fail("a free finger needs a pose, or a surface contact with eta from "
                             "which closure gives the pose", f"fingers[{i}]")
-            if (isinstance(f, ChainFingerSpec | UrdfFingerSpec) and f.theta is None
+            if (isinstance(f, ChainFingerSpec | FileFingerSpec) and f.theta is None
                     and f.name not in derivable):
                 raise _fail("a chain finger needs theta, or a surface contact with eta from "
                             "which inverse kinematics finds theta", f"fingers[{i}]")
