@@ -184,7 +184,7 @@ def test_refusals(dropped):
     m, d, _ = dropped
     with pytest.raises(ChainDefinitionError, match=r"no body named 'cup'.*bodies: world"):
         grasp_from_mujoco(m, d, "cup", TIPS)
-    with pytest.raises(ArgumentError, match="moves with a finger"):
+    with pytest.raises(ArgumentError, match="carries the palm or moves with a finger"):
         grasp_from_mujoco(m, d, "f1_dist", {"f1": "f1_tip"}, palm_body="palm")
     with pytest.raises(ArgumentError, match="needs palm_body"):
         grasp_from_mujoco(m, d, "ball", {"f1": "f1_tip"})

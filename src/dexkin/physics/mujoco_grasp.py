@@ -11,14 +11,15 @@ tests can be evaluated on any MuJoCo hand at any step.
   (:meth:`~dexkin.fingers.mjcf.MjcfFinger.theta_from_qpos`); the object frame is the
   object body's frame.
 * **Contacts.** Every active contact of ``data.contact[:ncon]`` (``exclude == 0``) between a
-  geom of the object (a body welded to ``object_body``) and a geom of a body carried by a
-  finger's moving link becomes a :class:`~dexkin.grasp.PointContact` on that link: the point
-  is MuJoCo's ``pos`` (midway between the surfaces), the normal MuJoCo's contact normal
-  (``frame[0:3]``, from geom1 to geom2) turned to point into the object, the tangent x axis
-  MuJoCo's first tangent ``frame[3:6]``; point and axes are fixed in the body as MuJoCo places
-  it (``xpos``, ``xmat``) and moved into dexkin's link frame
-  (:meth:`~dexkin.fingers.mjcf.MjcfFinger.body_frame`).  Other contacts of the object (with the
-  palm, the floor, …) are not part of the grasp; their indices are in
+  geom of the object (``object_body`` and the bodies below it without joints between) and a
+  geom of a body carried by a finger's moving link becomes a
+  :class:`~dexkin.grasp.PointContact` on that link: the point is MuJoCo's ``pos`` (midway
+  between the surfaces), the normal MuJoCo's contact normal (``frame[0:3]``, from geom1 to
+  geom2) turned to point into the object, the tangent x axis MuJoCo's first tangent
+  ``frame[3:6]``; point and axes are fixed in the body as MuJoCo places it (``xpos``,
+  ``xmat``) and moved into dexkin's link frame
+  (:meth:`~dexkin.fingers.mjcf.MjcfFinger.body_frame`).  Other contacts of the object (with
+  the palm, the floor, …) are not part of the grasp; their indices are in
   :attr:`MujocoGrasp.other_contacts`.
 * **Contact models** from ``condim`` and the contact's ``friction`` (tangent1, tangent2, spin,
   roll1, roll2): condim 1 → ``frictionless``; condim 3 → ``point_with_friction`` with
@@ -135,11 +136,11 @@ def grasp_from_mujoco(model: Any, data: Any, object_body: str,
     obj = mm.body_id(object_body, "object body")
     g_world_palm = _pose(data, mm.body_id(palm, "palm body"))
     fingers = mm.hand(palm, tips, base=g_world_palm)
-    weld = m.body_weldid
     carried = _carried_bodies(mm, fingers)
-    if weld[obj] == weld[mm.body_id(palm)] or obj in carried:
-        raise ArgumentError(f"object body {object_body!r} is the palm or moves with a finger; "
-                            "the object must be a body of its own")
+    on_object = _rigid_subtree(mm, obj)
+    if mm.body_id(palm) in on_object or on_object & set(carried):
+        raise ArgumentError(f"object body {object_body!r} carries the palm or moves with a "
+                            "finger; the object must be a body of its own")
     contacts: list[PointContact] = []
     ids: list[int] = []
     bodies: list[str] = []
@@ -149,7 +150,7 @@ def grasp_from_mujoco(model: Any, data: Any, object_body: str,
         if int(c.exclude) != 0:
             continue
         b1, b2 = (int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2]))
-        on1, on2 = weld[b1] == weld[obj], weld[b2] == weld[obj]
+        on1, on2 = b1 in on_object, b2 in on_object
         if on1 == on2:
             continue  # not the object's, or the object touching itself
         fb, sign = (b2, -1.0) if on1 else (b1, 1.0)  # the normal points from geom1 to geom2
@@ -185,6 +186,15 @@ def _common_ancestor(mm: MjcfModel, tips: list[str]) -> str:
     chains = [mm._ancestors(mm.body_id(t, "tip body"))[1:] for t in tips]
     common = set(chains[0]).intersection(*chains[1:])
     return mm.body_name(next(b for b in chains[0] if b in common))
+
+
+def _rigid_subtree(mm: MjcfModel, body: int) -> set[int]:
+    """``body`` and the bodies below it with no joint in between (they move with it)."""
+    out = {body}
+    for b in range(body + 1, int(mm.model.nbody)):  # MuJoCo numbers parents before children
+        if int(mm.model.body_parentid[b]) in out and not mm.body_joints(b):
+            out.add(b)
+    return out
 
 
 def _carried_bodies(mm: MjcfModel, fingers: list[MjcfFinger]) -> dict[int, tuple[MjcfFinger, int,
