@@ -123,3 +123,34 @@ def test_the_fitted_surface_of_a_shipped_mesh_is_near_its_vertices(name: str) ->
     s = MeshSurface.from_file(MESHES / name)
     assert s.mesh_info.watertight
     assert s.deviation < 0.01 * s.length_scale, (name, s.deviation)
+
+
+def test_optimize_grasp_on_the_egg_writes_the_improved_points(tmp_path: Path) -> None:
+    """optimize-grasp moves each contact on its own chart of the egg; the improved scenario
+    gives the contacts by their improved points (on the fitted surface, relative mesh file
+    kept), and rebuilding it gives the ascent's measure and grasp."""
+    from dexkin.app import optimize_grasp
+
+    pts = [[B / 2, 0.0, W], [-B / 4, B / 2 * math.sin(2.0), W], [-B / 4, -0.01, 0.3 * L]]
+    path = write(tmp_path, pts)
+    text = path.read_text().replace("model: pure_rolling", "model: soft_finger, friction: "
+                                    "{mu: 0.5, torsional: 0.002}")
+    path.write_text(text)
+    built = build_scenario(load_scenario(path))
+    r = optimize_grasp(built, "isotropy", steps=2, source=text)
+    assert r.steps == 2 and r.after > r.before
+    eta = np.array(built.state.eta)
+    eta[:, :2] = r.alpha_after
+    last = built.grasp.state(built.state.object_pose, [None] * 3, eta)
+    out = r.write(tmp_path / "out.yaml")
+    again = build_scenario(load_scenario(out))
+    written = load_scenario(out).contacts
+    np.testing.assert_allclose([c.object_point for c in written],
+                               built.grasp.kinematics(last).contact_points, rtol=0, atol=1e-12)
+    assert max(again.object_point_distances) < 1e-9 * L  # the points are on the surface
+    np.testing.assert_allclose(again.kinematics().contact_points,
+                               built.grasp.kinematics(last).contact_points, atol=1e-9 * L)
+    for a, b in zip(again.state.finger_configs, last.finger_configs, strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-9)
+    assert float(analyze(again).quality["isotropy"]) == pytest.approx(r.after, rel=1e-9)
+    assert "file: egg.ply" in out.read_text()

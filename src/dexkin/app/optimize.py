@@ -275,8 +275,12 @@ class GraspOptimization:
 
     @property
     def alpha_after(self) -> F:
-        """``(m, 2)`` the contacts' α_o at the improved state."""
-        return np.array(self.improved.state.eta[:, :2])
+        """``(m, 2)`` the contacts' α_o at the improved state, on the charts they started on.
+
+        (A contact on a chart anchored at its point is written back on the chart anchored at
+        its new point, where its α_o is (0, 0): :meth:`scenario_data`.)
+        """
+        return np.array(self.path.alphas[-1])
 
     # ------------------------------------------------------------------ the scenario out
     def scenario_data(self, relative_to: str | Path | None = None) -> dict[str, Any]:
