@@ -1,9 +1,10 @@
 """The shooting planner's problem and solver (described in :mod:`dexkin.planning.shooting`).
 
 :class:`ShootingOptions` are the settings; :class:`ShootingProblem` gives the rows (goal
-errors, hinge penalties, the grasp rows of section 5's expansion) of a rolled-out batch of
-command sets; :func:`solve_lm` is the Levenberg–Marquardt solve of the goal and penalty rows
-over forward-difference Jacobians (all perturbations one batch), :func:`improve_grasp` the
+errors, hinge penalties, the grasp rows of section 5's expansion, the path rows) of a
+rolled-out batch of command sets; :func:`solve_lm` is the Levenberg–Marquardt solve of the goal
+and penalty rows over forward-difference Jacobians (all perturbations one batch, each from the
+segment it moves on), with the path cost's null-space steps, :func:`improve_grasp` the
 null-space improvement of the grasp rows.
 """
 
