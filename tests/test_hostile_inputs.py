@@ -378,7 +378,43 @@ def _surfaces() -> dict[str, Any]:
             ["u - 0.2*v", "v + 0.1*u", "-0.5*u**2 - 0.35*v**2"]),
         "TransformedSurface": TransformedSurface(Ellipsoid(1.0, 0.8, 0.6), R, [0.1, 0.2, 0.3]),
         "RotatedChart": RotatedChart(Sphere(1.0), R),
+        "MeshSurface": _mesh_ball(),
     }
+
+
+def _mesh_ball() -> Any:
+    """A MeshSurface of an icosphere (1280 faces; the mesh made without trimesh)."""
+    from dexkin.surfaces import MeshSurface
+
+    V, F = _icosphere()
+    return MeshSurface(V, F)
+
+
+def _icosphere(levels: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """The unit icosphere subdivided ``levels`` times: vertices (V, 3), faces (F, 3)."""
+    t = (1.0 + 5.0**0.5) / 2.0
+    V = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
+         (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+    F = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    verts = [np.array(v, dtype=float) / np.linalg.norm(v) for v in V]
+    mid: dict[tuple[int, int], int] = {}  # edge → its midpoint's index (edges of every level)
+
+    def middle(a: int, b: int) -> int:
+        key = (min(a, b), max(a, b))
+        if key not in mid:
+            m = verts[a] + verts[b]
+            verts.append(m / np.linalg.norm(m))
+            mid[key] = len(verts) - 1
+        return mid[key]
+
+    for _ in range(levels):
+        F = [f for a, b, c in F for f in ((a, middle(a, b), middle(c, a)),
+                                          (b, middle(b, c), middle(a, b)),
+                                          (c, middle(c, a), middle(b, c)),
+                                          (middle(a, b), middle(b, c), middle(c, a)))]
+    return np.array(verts), np.array(F, dtype=np.int64)
 
 
 def _surface_cases() -> list[Case]:
@@ -387,6 +423,7 @@ def _surface_cases() -> list[Case]:
         ChartDomain,
         Cylinder,
         Ellipsoid,
+        MeshSurface,
         ParametricSurface,
         Plane,
         RotatedChart,
@@ -411,6 +448,8 @@ def _surface_cases() -> list[Case]:
           ["u", "v", "u*v"], length_scale=1.0),
         C("surfaces.TransformedSurface", TransformedSurface, Sphere(1.0), R, [0.1, 0.2, 0.3]),
         C("surfaces.RotatedChart", RotatedChart, Sphere(1.0), R),
+        C("surfaces.MeshSurface", MeshSurface, *_icosphere(2), unbatched=(0, 1),
+          resizable=()),
         C("surfaces.ChartDomain", ChartDomain, (-1.0, 1.0), (-2.0, 2.0), margin=1e-6,
           nonfinite_ok=True),
         C("surfaces.ChartDomain#periodic", ChartDomain, (-1.0, 1.0), (-2.0, 2.0), True,

@@ -43,6 +43,11 @@ def test_a_clean_mesh_is_kept_as_it_is(ball) -> None:
     (np.eye(3), [[0, 1, 3]], r"face 0 = \[0, 1, 3\] has an index outside 0..2"),
     ([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], [[0, 1, 2]], r"vertex 2 is not finite"),
     (np.eye(3), [[0, 1, 1]], "all 1 faces are degenerate"),
+    (np.eye(3) * (1 + 1j), [[0, 1, 2]], "vertices must be real numbers; got dtype complex128"),
+    (np.eye(3), [["0", "1", "2"]], "faces must be real numbers; got dtype <U1"),
+    (np.eye(3), [[0, 1, 2e300]], r"face 0 = \[0.0, 1.0, 2e\+300\] has an index outside"),
+    (np.eye(3) * 2e6, [[0, 1, 2]], r"vertex 0 = \[2000000.0, 0.0, 0.0\] is beyond "
+     "MAX_MESH_COORDINATE = 1e\\+06"),
 ])
 def test_malformed_arrays_are_refused(vertices, faces, message) -> None:
     with pytest.raises(SurfaceDefinitionError, match=message):

@@ -1,7 +1,7 @@
 """Issue 16: a scenario names a mesh file (``surface: {type: mesh, file: PATH}``).
 
-The type is registered here for the test (MeshSurface.SCENARIO_PARAMS, mesh_from_scenario),
-with the registry's ``file`` parameter kind (resolved against the scenario's folder).  The
+The type is registered by dexkin.surfaces.mesh, with the registry's ``file`` parameter kind
+(resolved against the scenario's folder).  The
 two-fingertip grasp of the paper's Section 3 on a sphere mesh, its contacts placed by
 ``object_point``, is analysed like the same scenario on the analytic sphere: the same ranks and
 classes, the singular values of G, J_h and J_f and the contact points within 1e-5, and the
@@ -17,8 +17,7 @@ import pytest
 
 from dexkin.app import analyze, build_scenario
 from dexkin.io import load_scenario
-from dexkin.surfaces.mesh import SCENARIO_PARAMS, MeshSurface, mesh_from_scenario
-from dexkin.surfaces.registry import surface_registered
+from dexkin.surfaces.mesh import MeshSurface
 
 trimesh = pytest.importorskip("trimesh")
 
@@ -43,11 +42,10 @@ def test_a_mesh_scenario_analyses_like_the_analytic_sphere(tmp_path) -> None:
     (tmp_path / "mesh.yaml").write_text(
         SCENARIO.format(surface="{type: mesh, file: meshes/ball.obj, scale: 0.5}"))
     (tmp_path / "sphere.yaml").write_text(SCENARIO.format(surface="{type: sphere, radius: 1.0}"))
-    with surface_registered(MeshSurface, "mesh", *SCENARIO_PARAMS, build=mesh_from_scenario):
-        built = build_scenario(load_scenario(tmp_path / "mesh.yaml"))
-        t0 = time.perf_counter()
-        result = analyze(built)
-        seconds = time.perf_counter() - t0
+    built = build_scenario(load_scenario(tmp_path / "mesh.yaml"))
+    t0 = time.perf_counter()
+    result = analyze(built)
+    seconds = time.perf_counter() - t0
     ref_built = build_scenario(load_scenario(tmp_path / "sphere.yaml"))
     ref = analyze(ref_built)
     assert isinstance(built.grasp.object_surface, MeshSurface)

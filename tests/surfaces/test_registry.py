@@ -31,7 +31,7 @@ from dexkin.surfaces.registry import (
 )
 
 F = NDArray[np.float64]
-BUILT_IN = ("sphere", "plane", "cylinder", "ellipsoid", "spheroid", "torus", "parametric")
+BUILT_IN = ("sphere", "plane", "cylinder", "ellipsoid", "spheroid", "torus", "parametric", "mesh")
 
 
 class Paraboloid(Surface):

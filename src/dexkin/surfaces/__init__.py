@@ -14,6 +14,7 @@ from dexkin.surfaces.base import (
 )
 from dexkin.surfaces.cylinder import Cylinder
 from dexkin.surfaces.ellipsoid import Ellipsoid
+from dexkin.surfaces.mesh import MeshSurface
 from dexkin.surfaces.parametric import ParametricSurface
 from dexkin.surfaces.plane import Plane
 from dexkin.surfaces.registry import Param, register_surface, scenario_surface, unregister_surface
@@ -26,6 +27,7 @@ __all__ = [
     "Cylinder",
     "Derivatives",
     "Ellipsoid",
+    "MeshSurface",
     "Param",
     "ParametricSurface",
     "Plane",

@@ -37,7 +37,7 @@ from dexkin.exceptions import ChartDomainError, ContactLocationError, SurfaceDef
 from dexkin.surfaces.base import ChartDomain, Derivatives, Surface
 from dexkin.surfaces.mesh_fit import BlendValue, QuadricBlend, _frames, _vertex_normals, fit_blend
 from dexkin.surfaces.mesh_load import MeshInfo, clean_mesh, read_mesh_file
-from dexkin.surfaces.registry import Param
+from dexkin.surfaces.registry import Param, register_surface
 
 __all__ = ["CHART_NORMAL_ANGLE", "DEFAULT_SMOOTHING_EDGES", "MAX_ATLAS_CHARTS", "MAX_FIT_ANGLE",
            "MIN_FIT_GRADIENT", "SCENARIO_PARAMS",
@@ -380,7 +380,12 @@ class MeshSurface(Surface):
         blend = self._model.blend
         a = self.half_width
         t1, t2, n0 = self.chart_frame.T
-        _, j = self._guess_tree.query(al)
+        dist, j = self._guess_tree.query(al)
+        if not np.all(np.isfinite(dist)):  # |α| beyond double precision's squares: far off
+            bad = int(np.argmax(~np.isfinite(dist)))
+            raise ChartDomainError(
+                f"alpha = {al[bad].tolist()} is outside the chart domain of {self!r} (expected "
+                f"{self.domain.describe()})")
         s = self._guess_s[j] + np.einsum("bi,bi->b", al - self._guess_tree.data[j],
                                          self._guess_slope[j])
         base = self.anchor + a * (al[:, :1] * t1 + al[:, 1:] * t2)
@@ -501,3 +506,8 @@ def mesh_from_scenario(file: os.PathLike[str], scale: float = 1.0,
                        smoothing: float | None = None) -> MeshSurface:
     """The builder of the scenario type ``mesh`` (:data:`SCENARIO_PARAMS`): :meth:`from_file`."""
     return MeshSurface.from_file(file, scale=scale, smoothing=smoothing)
+
+
+# a scenario type declared after its builder (the class decorator cannot see SCENARIO_PARAMS)
+register_surface(MeshSurface, "mesh", *SCENARIO_PARAMS, build=mesh_from_scenario, order=8,
+                 summary="The smooth surface fitted to a triangle mesh file (needs trimesh).")

@@ -238,6 +238,11 @@ class QuadricBlend:
             ContactLocationError: the iteration left the fitted region or did not converge.
         """
         dist, near = self.tree.query(p, k=1)
+        if not np.all(np.isfinite(dist)):
+            bad = int(np.argmax(~np.isfinite(dist)))
+            raise ContactLocationError(
+                f"nearest point on the fitted mesh surface: p = {p[bad].tolist()} is too far "
+                "from the mesh for double precision", residual=np.full(len(p), np.inf))
         x = np.where((dist <= 0.5 * self.h)[:, None], p, self.centres[near])
         step = np.full(len(p), np.inf)
         act = np.arange(len(p))  # the points not yet converged

@@ -28,14 +28,17 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import MissingDependencyError, SurfaceDefinitionError
 
-__all__ = ["DEGENERATE_AREA_RTOL", "MAX_MESH_FACES", "MAX_MESH_FILE_BYTES", "MERGE_RTOL",
-           "MeshInfo", "clean_mesh", "read_mesh_file"]
+__all__ = ["DEGENERATE_AREA_RTOL", "MAX_MESH_COORDINATE", "MAX_MESH_FACES", "MAX_MESH_FILE_BYTES",
+           "MERGE_RTOL", "MeshInfo", "clean_mesh", "read_mesh_file"]
 
 F = NDArray[np.float64]
 Ix = NDArray[np.intp]
 
 #: The most faces a mesh may have (a file announcing more is refused before it is read).
 MAX_MESH_FACES: int = 2_000_000
+#: The largest |coordinate| of a vertex (the fit's cubic terms must stay far from overflow; a
+#: mesh in millimetres of a 1 km object is still accepted).
+MAX_MESH_COORDINATE: float = 1e6
 #: The largest mesh file read (a 2e6-face binary STL is 100 MB).
 MAX_MESH_FILE_BYTES: int = 256 * 2**20
 #: Vertices closer than this (relative to the mesh's bounding-box diagonal) are merged.
@@ -91,10 +94,14 @@ def clean_mesh(vertices: ArrayLike, faces: ArrayLike,
     """
     where = f" ({source})" if source else ""
     try:
-        V = np.array(vertices, dtype=np.float64)
-        Fa = np.array(faces)
+        V = np.asarray(vertices)
+        Fa = np.asarray(faces)
     except (TypeError, ValueError) as exc:
         raise _fail(f"vertices and faces must be numeric arrays{where}: {exc}") from None
+    for what, arr in (("vertices", V), ("faces", Fa)):
+        if arr.size and arr.dtype.kind not in "iuf":
+            raise _fail(f"{what} must be real numbers; got dtype {arr.dtype}{where}")
+    V = V.astype(np.float64)
     if V.size == 0:
         raise _fail(f"the mesh is empty: no vertices{where}")
     if V.ndim != 2 or V.shape[1] != 3:
@@ -109,14 +116,18 @@ def clean_mesh(vertices: ArrayLike, faces: ArrayLike,
     if not np.issubdtype(Fa.dtype, np.integer):
         if not np.all(np.isfinite(Fa)) or np.any(Fa != np.round(Fa)):
             raise _fail(f"face indices must be integers{where}")
+    if Fa.min() < 0 or Fa.max() >= len(V):  # before the cast: huge floats do not fit an intp
+        bad = int(np.argwhere((Fa < 0) | (Fa >= len(V)))[0, 0])
+        raise _fail(f"face {bad} = {Fa[bad].tolist()} has an index outside 0..{len(V) - 1}"
+                    f"{where}")
     Fi = Fa.astype(np.intp)
     if not np.all(np.isfinite(V)):
         bad = int(np.argwhere(~np.all(np.isfinite(V), axis=1))[0, 0])
         raise _fail(f"vertex {bad} is not finite: {V[bad].tolist()}{where}")
-    if Fi.min() < 0 or Fi.max() >= len(V):
-        bad = int(np.argwhere((Fi < 0) | (Fi >= len(V)))[0, 0])
-        raise _fail(f"face {bad} = {Fi[bad].tolist()} has an index outside 0..{len(V) - 1}"
-                    f"{where}")
+    if np.max(np.abs(V)) > MAX_MESH_COORDINATE:
+        bad = int(np.argmax(np.max(np.abs(V), axis=1)))
+        raise _fail(f"vertex {bad} = {V[bad].tolist()} is beyond MAX_MESH_COORDINATE = "
+                    f"{MAX_MESH_COORDINATE:g} (in the mesh's units after scale){where}")
     diag = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
     if not diag > 0:
         raise _fail(f"all {len(V)} vertices coincide at {V[0].tolist()}{where}")
