@@ -22,6 +22,7 @@ from dexkin.fingers.mjcf import MjcfFinger, MjcfModel, finger_from_mjcf, hand_fr
 from dexkin.fingers.urdf import (
     BOX_FACES,
     SHIPPED_HANDS,
+    SHIPPED_MJCF_HANDS,
     BoxFace,
     CapsuleEnd,
     FingerSurface,
@@ -39,6 +40,7 @@ __all__ = [
     "DH_CONVENTIONS",
     "JOINT_TYPES",
     "SHIPPED_HANDS",
+    "SHIPPED_MJCF_HANDS",
     "BoxFace",
     "CapsuleEnd",
     "ChainArrays",

@@ -71,6 +71,7 @@ from dexkin.fingers.urdf.collision import (
 from dexkin.fingers.urdf.finger import UrdfFinger
 from dexkin.fingers.urdf.model import (
     SHIPPED_HANDS,
+    SHIPPED_MJCF_HANDS,
     UrdfModel,
     finger_from_urdf,
     hand_from_urdf,
@@ -81,6 +82,7 @@ from dexkin.fingers.urdf.model import (
 __all__ = [
     "BOX_FACES",
     "SHIPPED_HANDS",
+    "SHIPPED_MJCF_HANDS",
     "BoxFace",
     "CapsuleEnd",
     "CollisionKind",

@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "SHIPPED_HANDS",
+    "SHIPPED_MJCF_HANDS",
     "UrdfModel",
     "finger_from_urdf",
     "hand_from_urdf",
@@ -39,6 +40,9 @@ F = NDArray[np.float64]
 
 #: The hand models shipped with dexkin (``src/dexkin/data/hands/<name>.urdf``).
 SHIPPED_HANDS: tuple[str, ...] = ("four_finger_16dof", "three_finger")
+
+#: The MJCF hands shipped with dexkin (``data/hands/<name>.xml``; :mod:`dexkin.fingers.mjcf`).
+SHIPPED_MJCF_HANDS: tuple[str, ...] = ("dexkin_allegro_like",)
 
 #: Joint types dexkin converts; the others (floating, planar) are refused.
 _MOVING = ("revolute", "continuous", "prismatic")
@@ -80,16 +84,23 @@ def _xml_parser() -> Any:
 
 
 def shipped_hand_path(name: str) -> Path:
-    """The path of a hand model shipped with dexkin (one of :data:`SHIPPED_HANDS`).
+    """The path of a hand model shipped with dexkin.
+
+    One of :data:`SHIPPED_HANDS` (URDF) or :data:`SHIPPED_MJCF_HANDS` (MJCF), with or without
+    the ``.urdf``/``.xml`` suffix.
 
     Raises:
         UrdfError: for an unknown name (the message lists the shipped hands).
     """
-    stem = name[:-5] if name.endswith(".urdf") else name
-    if stem not in SHIPPED_HANDS:
+    stem = name[:-5] if name.endswith(".urdf") else name[:-4] if name.endswith(".xml") else name
+    if stem in SHIPPED_HANDS and not name.endswith(".xml"):
+        suffix = "urdf"
+    elif stem in SHIPPED_MJCF_HANDS and not name.endswith(".urdf"):
+        suffix = "xml"
+    else:
         raise UrdfError(f"no shipped hand named {name!r}; shipped hands: "
-                        f"{', '.join(SHIPPED_HANDS)}")
-    ref = importlib.resources.files("dexkin").joinpath("data", "hands", f"{stem}.urdf")
+                        f"{', '.join(SHIPPED_HANDS + SHIPPED_MJCF_HANDS)}")
+    ref = importlib.resources.files("dexkin").joinpath("data", "hands", f"{stem}.{suffix}")
     return Path(str(ref))
 
 

@@ -1,0 +1,86 @@
+"""The shipped MJCF hand dexkin_allegro_like.xml: found by name, its fingers' FK and body
+Jacobians equal MuJoCo's mj_kinematics / mj_jacBody on 1,000 random joint vectors, and it has
+the kinematics and fingertip spheres of the shipped four_finger_16dof.urdf it was written from."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco", reason="MJCF import needs MuJoCo: pip install "
+                                               "'dexkin[mujoco]'")
+
+from dexkin.exceptions import UrdfError  # noqa: E402
+from dexkin.fingers import SHIPPED_MJCF_HANDS, hand_from_mjcf, load_mjcf, shipped_hand_path  # noqa: E402
+from dexkin.lie import se3, so3  # noqa: E402
+
+TOL = 1e-12
+HAND = "dexkin_allegro_like"
+TIPS = ["index_tip", "middle_tip", "ring_tip", "thumb_tip"]
+
+
+def test_found_by_name_with_16_joints():
+    assert HAND in SHIPPED_MJCF_HANDS
+    path = shipped_hand_path(HAND)
+    assert path == shipped_hand_path(f"{HAND}.xml") and path.suffix == ".xml" and path.is_file()
+    with pytest.raises(UrdfError, match=f"shipped hands: .*{HAND}"):
+        shipped_hand_path(f"{HAND}.urdf")
+    fingers = hand_from_mjcf(path, "palm", TIPS)
+    assert [f.dof for f in fingers] == [4, 4, 4, 4]
+    assert not any(f.is_coupled for f in fingers)
+
+
+def test_fk_and_body_jacobians_equal_mujoco_on_1000_joint_vectors():
+    model = load_mjcf(shipped_hand_path(HAND))
+    m = model.model
+    d = mujoco.MjData(m)
+    fingers = model.hand("palm", TIPS)
+    rng = np.random.default_rng(17)
+    lo, hi = np.array(m.jnt_range).T
+    q = rng.uniform(lo, hi, (1000, m.nq))
+    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    worst = 0.0
+    for f in fingers:
+        th = f.theta_from_qpos(q)
+        dofs = [int(m.joint(nm).dofadr[0]) for nm in f.moving_joint_names]
+        bodies = [b for b in f.body_names if f.body_frame(b)[0] > 0]
+        poses = {b: f.body_pose(th, b) for b in bodies}
+        jacs = {b: f.body_jacobian_of(th, b) for b in bodies}
+        for i in range(len(q)):
+            d.qpos[:] = q[i]
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)  # mj_jacBody needs the com-based quantities
+            for b in bodies:
+                bid = model.body_id(b)
+                g = np.eye(4)
+                g[:3, :3], g[:3, 3] = d.xmat[bid].reshape(3, 3), d.xpos[bid]
+                worst = max(worst, float(np.abs(poses[b][i] - g).max()))
+                mujoco.mj_jacBody(m, d, jacp, jacr, bid)
+                R = g[:3, :3]
+                J_body = np.vstack([R.T @ jacp[:, dofs], R.T @ jacr[:, dofs]])  # body twist
+                worst = max(worst, float(np.abs(jacs[b][i] - J_body).max()))
+    assert worst <= TOL, worst
+
+
+def test_same_kinematics_and_fingertips_as_the_urdf_hand_it_was_written_from():
+    pytest.importorskip("yourdfpy")
+    from dexkin.fingers import hand_from_urdf
+
+    g_palm = se3.from_rotation_translation(so3.exp([0.1, -0.2, 0.3]), [0.01, 0.02, -0.03])
+    mj = hand_from_mjcf(shipped_hand_path(HAND), "palm", TIPS, base=g_palm)
+    ur = hand_from_urdf("dexkin:four_finger_16dof", "palm", TIPS, base=g_palm)
+    rng = np.random.default_rng(3)
+    for fm, fu in zip(mj, ur, strict=True):
+        assert fm.joint_names == fu.joint_names
+        np.testing.assert_allclose(fm.joint_limits, fu.joint_limits, rtol=0, atol=TOL)
+        lo, hi = fu.joint_limits.T
+        theta = rng.uniform(lo, hi, (200, fu.dof))
+        for link in fu.link_names:
+            np.testing.assert_allclose(fm.body_pose(theta, link), fu.urdf_link_pose(theta, link),
+                                       rtol=0, atol=TOL)
+            np.testing.assert_allclose(fm.body_jacobian_of(theta, link),
+                                       fu.urdf_link_jacobian(theta, link), rtol=0, atol=TOL)
+        sm, su = fm.collision_surface(), fu.collision_surface()
+        assert type(sm.surface) is type(su.surface) and sm.link == su.link is None
+        assert sm.surface.radius == su.surface.radius == 0.012
+        np.testing.assert_allclose(sm.pose, su.pose, rtol=0, atol=TOL)
