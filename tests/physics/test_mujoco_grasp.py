@@ -120,23 +120,23 @@ def test_contacts_models_and_state_are_mujocos(dropped):
         np.testing.assert_allclose(g[:3, 3], d.xpos[m.body(f.tip_body).id], rtol=0, atol=1e-12)
 
 
-def test_G_is_the_closed_form_of_mujocos_contact_frames(dropped):
-    m, d, _ = dropped
-    mg = grasp_from_mujoco(m, d, "ball", TIPS)
-    ball = m.body("ball").id
-    R_wo, p_wo = d.xmat[ball].reshape(3, 3), d.xpos[ball]
+def _G_reference(m, d, mg, obj="ball"):
+    """G in closed form from MuJoCo's contact frames: ``G_k = Ad_{g_oc}ᵀ B_k`` (wrench basis
+    B_k: the three forces, and the torque about the normal of a soft finger)."""
+    body = m.body(obj).id
+    R_wo, p_wo = d.xmat[body].reshape(3, 3), d.xpos[body]
     cols = []
     for (p, R), c in zip(_frames(m, d, mg), mg.grasp.contacts, strict=True):
         R_oc, p_oc = R_wo.T @ R, R_wo.T @ (p - p_wo)
-        ad_T = np.block([[R_oc, np.zeros((3, 3))], [_hat(p_oc) @ R_oc, R_oc]])  # Ad_{g_oc}ᵀ⁻ᵀ
+        ad_T = np.block([[R_oc, np.zeros((3, 3))], [_hat(p_oc) @ R_oc, R_oc]])
         basis = [0, 1, 2] + ([5] if c.model.name == "soft_finger" else [])
         cols.append(ad_T[:, basis])
-    np.testing.assert_allclose(mg.kinematics().G, np.hstack(cols), rtol=0, atol=1e-12)
+    return np.hstack(cols)
 
 
-def test_J_h_rows_are_mj_jac_at_the_contact_points(dropped):
-    m, d, _ = dropped
-    mg = grasp_from_mujoco(m, d, "ball", TIPS)
+def _J_h_reference(m, d, mg):
+    """J_h from mj_jac at MuJoCo's contact points: the point's velocity in the contact frame
+    (and the angular velocity about the normal for a soft finger), finger columns × coupling."""
     rows = []
     jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
     for (p, R), c, body in zip(_frames(m, d, mg), mg.grasp.contacts, mg.finger_bodies,
@@ -148,7 +148,37 @@ def test_J_h_rows_are_mj_jac_at_the_contact_points(dropped):
         row[:3, mg.grasp.columns(f.name)] = R.T @ jacp[:, dofs] @ f.coupling
         row[3, mg.grasp.columns(f.name)] = R[:, 2] @ jacr[:, dofs] @ f.coupling
         rows.append(row[:4 if c.model.name == "soft_finger" else 3])
-    J_h = np.vstack(rows)
+    return np.vstack(rows)
+
+
+def _contact_wrenches(m, d, mg, obj="ball"):
+    """MuJoCo's contact forces in dexkin's contact frames, as wrenches on the object.
+
+    ``mj_contactForce`` gives (f_n, f_t1, f_t2, τ_n) in (normal, t1, t2), acting on geom2 (the
+    normal points from geom1 to geom2).  dexkin's frame is z = s·normal, x = t1, y = z × x =
+    s·t2 with s = +1 when the object is geom2; on geom1 the force is the opposite: either way
+    (x, y, z, τ_z) = (s f_t1, f_t2, f_n, τ_n).
+    """
+    out = []
+    body = m.body(obj).id
+    for i, c in zip(mg.contact_ids, mg.grasp.contacts, strict=True):
+        ft = np.zeros(6)
+        mujoco.mj_contactForce(m, d, i, ft)
+        s = 1.0 if m.geom_bodyid[d.contact[i].geom2] == body else -1.0
+        out += [s * ft[1], ft[2], ft[0]] + ([ft[3]] if c.model.name == "soft_finger" else [])
+    return np.array(out)
+
+
+def test_G_is_the_closed_form_of_mujocos_contact_frames(dropped):
+    m, d, _ = dropped
+    mg = grasp_from_mujoco(m, d, "ball", TIPS)
+    np.testing.assert_allclose(mg.kinematics().G, _G_reference(m, d, mg), rtol=0, atol=1e-12)
+
+
+def test_J_h_rows_are_mj_jac_at_the_contact_points(dropped):
+    m, d, _ = dropped
+    mg = grasp_from_mujoco(m, d, "ball", TIPS)
+    J_h = _J_h_reference(m, d, mg)
     assert np.abs(J_h).max() > 1e-3  # the fingers do move the contact points
     np.testing.assert_allclose(mg.kinematics().J_h, J_h, rtol=0, atol=1e-12)
 
@@ -158,18 +188,14 @@ def test_mujocos_contact_forces_through_G_hold_the_ball_and_closure_is_refused(d
     mg = grasp_from_mujoco(m, d, "ball", TIPS)
     k = mg.kinematics()
     ball = m.body("ball").id
-    wrench = []
-    for i, c in zip(mg.contact_ids, mg.grasp.contacts, strict=True):
-        ft = np.zeros(6)
-        mujoco.mj_contactForce(m, d, i, ft)  # on geom2 (the ball), in (normal, t1, t2)
-        wrench += [ft[1], ft[2], ft[0]] + ([ft[3]] if c.model.name == "soft_finger" else [])
+    wrench = _contact_wrenches(m, d, mg)
     weight = np.concatenate([d.xmat[ball].reshape(3, 3).T @ [0, 0, -MASS * G0], np.zeros(3)])
     # MuJoCo's equality holds finger 0's distal joint to within |dq| of the proximal one (a soft
     # constraint); dexkin places that link at the exact coupling, turning its contact frame by
     # dq: the balance holds to the weight times 2|dq|.
     dq = abs(float(d.qpos[m.joint("f0_j2").qposadr][0] - d.qpos[m.joint("f0_j1").qposadr][0]))
     assert 1e-9 < dq < 1e-3
-    np.testing.assert_allclose(k.G @ np.array(wrench), -weight, rtol=0,
+    np.testing.assert_allclose(k.G @ wrench, -weight, rtol=0,
                                atol=2 * dq * MASS * G0)
     # Every contact is below the ball's centre, its normal within 90° − atan(μ) of the vertical:
     # every force the cones allow pushes up, none can hold the ball against a pull upward.
@@ -197,3 +223,50 @@ def test_refusals(dropped):
     mujoco.mj_forward(m, air)
     with pytest.raises(ArgumentError, match="no active contact between object body 'ball'"):
         grasp_from_mujoco(m, air, "ball", TIPS)
+
+
+@pytest.fixture(scope="module")
+def allegro_dropped():
+    """A ball dropped into the shipped dexkin_allegro_like hand, palm up and tilted towards the
+    fingers (curled by joint springs), at rest in the valley of the middle and ring fingers."""
+    from dexkin.fingers import shipped_hand_path
+
+    spec = mujoco.MjSpec.from_file(str(shipped_hand_path("dexkin_allegro_like")))
+    a = -(np.pi / 2 + 0.35)  # the palm's front (x) up, tilted so the ball rolls to the fingers
+    spec.body("palm").quat = [np.cos(a / 2), 0, np.sin(a / 2), 0]
+    posture = {"joint0": 0.0, "joint1": 0.9, "joint2": 0.9, "joint3": 0.5}
+    for j in spec.joints:
+        if "_joint" in j.name:
+            j.springref = 0.0 if j.name.startswith("thumb") else posture[j.name.split("_")[1]]
+            j.stiffness = [2.0, 0.0, 0.0]
+    ball = spec.worldbody.add_body(name="ball", pos=[0.035, 0.0, 0.05])
+    ball.add_freejoint()
+    ball.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.03, 0, 0], mass=MASS, condim=4)
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    d.qpos[:] = m.qpos_spring
+    for _ in range(2000):
+        mujoco.mj_step(m, d)
+    assert np.abs(d.qvel).max() < 1e-6
+    return m, d
+
+
+def test_a_ball_in_the_shipped_hand(allegro_dropped):
+    m, d = allegro_dropped
+    tips = {f: f"{f}_tip" for f in ("index", "middle", "ring", "thumb")}
+    mg = grasp_from_mujoco(m, d, "ball", tips)
+    assert mg.grasp.m >= 3 and mg.other_contacts == ()  # the ball lies on fingers only
+    assert {mg.grasp.finger(c.finger).name for c in mg.grasp.contacts} <= set(tips)
+    k = mg.kinematics()
+    np.testing.assert_allclose(k.G, _G_reference(m, d, mg), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(k.J_h, _J_h_reference(m, d, mg), rtol=0, atol=1e-12)
+    ball = m.body("ball").id
+    weight = np.concatenate([d.xmat[ball].reshape(3, 3).T @ [0, 0, -MASS * G0], np.zeros(3)])
+    np.testing.assert_allclose(k.G @ _contact_wrenches(m, d, mg), -weight, rtol=0,
+                               atol=1e-6 * MASS * G0)
+    # Every contact pushes up (its normal within 90° − atan(μ) of the vertical: MuJoCo's default
+    # friction 1): nothing holds the ball against a pull upwards.
+    tilt = np.degrees(np.arccos(-k.contact_normals[:, 2]))
+    mu = np.array([c.friction.mu for c in mg.grasp.contacts])
+    assert np.all(tilt + np.degrees(np.arctan(mu)) < 90.0)
+    assert not bool(force_closure(k).force_closure)

@@ -124,4 +124,12 @@
     </body>
   </body>
   </worldbody>
+  <contact>
+    <!-- the abduction links stand on the palm's edges (their bodies are the palm's grandchildren,
+         which MuJoCo's parent filter does not cover) -->
+    <exclude body1="palm" body2="index_link0"/>
+    <exclude body1="palm" body2="middle_link0"/>
+    <exclude body1="palm" body2="ring_link0"/>
+    <exclude body1="palm" body2="thumb_link0"/>
+  </contact>
 </mujoco>
