@@ -154,3 +154,41 @@ def test_optimize_grasp_on_the_egg_writes_the_improved_points(tmp_path: Path) ->
         np.testing.assert_allclose(a, b, atol=1e-9)
     assert float(analyze(again).quality["isotropy"]) == pytest.approx(r.after, rel=1e-9)
     assert "file: egg.ply" in out.read_text()
+
+
+#: The hand examples on the shipped meshes: the exact object's outward normal at a point of it
+#: (object frame): the egg's, and the rounded box's on its flat faces (the largest coordinate
+#: relative to the half-size, 2.5 x 1.75 x 1.25 cm).
+EXACT_NORMALS = {
+    "hand_three_finger_egg": egg_normal,
+    "hand_three_finger_box": lambda p: np.eye(3)[int(np.argmax(np.abs(p) / [0.025, 0.0175,
+                                                                            0.0125]))]
+    * np.sign(p[int(np.argmax(np.abs(p) / [0.025, 0.0175, 0.0125]))]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXACT_NORMALS))
+def test_the_hand_examples_on_meshes(name: str) -> None:
+    """examples/hand_three_finger_{egg,box}.yaml: the shipped hand holds the mesh in force
+    closure, each contact at its object_point of the exact object (within the fit's deviation)
+    with the exact outward normal, and each fingertip sphere touching it there from outside."""
+    path = MESHES.parent / f"{name}.yaml"
+    built = build_scenario(load_scenario(path))
+    res = analyze(built)
+    assert res.force_closure is not None and bool(res.force_closure.force_closure)
+    k = built.kinematics()
+    assert float(np.max(k.closure_residual)) < 1e-12
+    g_po = built.state.object_pose
+    for j, c in enumerate(built.scenario.contacts):
+        q = np.array(c.object_point)
+        # the fitted surface is 3.4e-6 m (1.2e-4 of the size) from the box's flat faces
+        np.testing.assert_allclose(k.contact_points[j], g_po[:3, :3] @ q + g_po[:3, 3],
+                                   rtol=0, atol=2e-4 * built.grasp.object_surface.length_scale)
+        n = g_po[:3, :3] @ EXACT_NORMALS[name](q)
+        assert math.degrees(math.acos(min(1.0, float(k.contact_normals[j] @ n)))) < 0.5
+        # the fingertip sphere (radius 1 cm) is centred 1 cm out along the normal
+        fin = built.grasp.fingers[j]
+        fs = fin.collision_surface()
+        centre = (fin.forward_kinematics(built.state.finger_configs[j]) @ fs.pose)[:3, 3]
+        np.testing.assert_allclose(centre, k.contact_points[j] + 0.01 * k.contact_normals[j],
+                                   rtol=0, atol=1e-12)
