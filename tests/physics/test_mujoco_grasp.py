@@ -270,3 +270,21 @@ def test_a_ball_in_the_shipped_hand(allegro_dropped):
     mu = np.array([c.friction.mu for c in mg.grasp.contacts])
     assert np.all(tilt + np.degrees(np.arctan(mu)) < 90.0)
     assert not bool(force_closure(k).force_closure)
+
+
+def test_contact_models_follow_condim_and_the_smaller_tangential_friction(dropped):
+    m, d0, _ = dropped
+    d = mujoco.MjData(m)
+    d.qpos[:] = d0.qpos
+    mujoco.mj_forward(m, d)
+    c0, c1 = d.contact[0], d.contact[1]
+    c0.dim, c1.friction[1] = 1, 0.3  # as a <pair condim="1"> and an anisotropic <pair> would
+    mg = grasp_from_mujoco(m, d, "ball", TIPS)
+    assert mg.grasp.contacts[0].model.name == "frictionless"
+    assert mg.grasp.contacts[0].friction is None
+    assert mg.grasp.contacts[1].friction.mu == 0.3  # min(0.8, 0.3): the cone inside MuJoCo's
+    assert mg.kinematics().G.shape == (6, 1 + 4 + 4)
+    c0.dim = 2
+    with pytest.raises(ArgumentError, match=r"MuJoCo contact 0 .*condim 2; MuJoCo's contact "
+                                            r"dimensions are 1, 3, 4 and 6"):
+        grasp_from_mujoco(m, d, "ball", TIPS)
