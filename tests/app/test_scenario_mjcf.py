@@ -146,3 +146,17 @@ def test_errors_are_one_line_with_exit_status_2(tmp_path: Path, change: dict[str
     assert r.stdout == "" and len(lines) == 1 and lines[0].startswith("error: "), r.stderr
     for frag in fragments:
         assert frag in lines[0], (frag, lines[0])
+
+
+def test_the_shipped_mjcf_hand_example_is_the_urdf_hand_example() -> None:
+    """examples/hand_allegro_like_cylinder.yaml (dexkin:dexkin_allegro_like, type: mjcf) is
+    analysed as hand_four_finger_cylinder.yaml (dexkin:four_finger_16dof, type: urdf): the MJCF
+    hand was written with the URDF hand's dimensions."""
+    by_mjcf = analyze(build_scenario(load_scenario(EXAMPLES / "hand_allegro_like_cylinder.yaml")))
+    by_urdf = analyze(build_scenario(load_scenario(EXAMPLES / "hand_four_finger_cylinder.yaml")))
+    a, b = by_mjcf.as_dict(), by_urdf.as_dict()
+    for d in (a, b):
+        for f in d["fingers"]:
+            f.pop("type")
+        d.pop("scenario")
+    assert_same(a, b)
