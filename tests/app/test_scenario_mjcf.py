@@ -23,7 +23,7 @@ pytest.importorskip("yourdfpy")
 from dexkin.app import analyze, build_scenario, optimize_grasp
 from dexkin.app.sweep_manifest import _input_files
 from dexkin.cli import EXIT_SCENARIO_ERROR, app
-from dexkin.io import load_scenario, scenario_from_dict
+from dexkin.io import ScenarioError, load_scenario, scenario_from_dict
 from dexkin.io.scenario_schema import MjcfFingerSpec
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -136,6 +136,8 @@ def write_hand(tmp_path: Path, **change: Any) -> Path:
     ({"collision": {"bodyy": "x"}}, ["fingers[0].collision.bodyy", "did you mean 'body'"]),
     ({"surface": {"type": "sphere", "radius": 0.01}, "collision": {}},
      ["fingers[0].collision", "not both"]),
+    ({"collision": {"anchor": [0, 0, 0.01]}}, ["fingers[0].collision", "anchor"]),
+    ({"tip_body": "f2_tip"}, ["fingers[1]", "share the moving joint 'f2_abduction'"]),
 ])
 def test_errors_are_one_line_with_exit_status_2(tmp_path: Path, change: dict[str, Any],
                                                  fragments: list[str]) -> None:
@@ -160,3 +162,18 @@ def test_the_shipped_mjcf_hand_example_is_the_urdf_hand_example() -> None:
             f.pop("type")
         d.pop("scenario")
     assert_same(a, b)
+
+
+def test_a_urdf_and_an_mjcf_finger_of_one_file_may_not_share_a_joint(tmp_path: Path) -> None:
+    """The file is one hand whichever reader reads it (compared by content)."""
+    data = yaml.safe_load((EXAMPLES / "hand_three_finger_sphere.yaml").read_text())
+    mixed = as_mjcf(data)
+    mixed["fingers"][0] = copy.deepcopy(data["fingers"][0])  # f1 by URDF, f2 and f3 by MJCF
+    mixed["fingers"][1]["tip_body"] = "f1_tip"
+    mixed["fingers"][1]["theta"] = data["fingers"][0]["theta"]
+    with pytest.raises(ScenarioError, match=r"fingers\[1\]: fingers 'f1' \(fingers\[0\]\) and "
+                                            r"'f2' share the moving joint 'f1_abduction'"):
+        build_scenario(scenario_from_dict(mixed, base_dir=EXAMPLES))
+    ok = as_mjcf(data)
+    ok["fingers"][0] = copy.deepcopy(data["fingers"][0])  # distinct fingers: fine
+    build_scenario(scenario_from_dict(ok, base_dir=EXAMPLES))

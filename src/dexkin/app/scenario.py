@@ -385,10 +385,12 @@ def _build_mjcf_finger(f: MjcfFingerSpec, base_dir: Path, models: dict[Path | st
             except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, a bad name
                 raise ScenarioError(f"{at}.mjcf: cannot resolve the file name "
                                     f"{_short(f.mjcf)}: {exc}") from None
-        if key not in models:
+        # A file read both ways (type: urdf and type: mjcf) is held once per reader.
+        cached = f"mjcf:{key}"
+        if cached not in models:
             read_text_file(key, "MJCF file", ChainDefinitionError, max_bytes=MAX_URDF_FILE_BYTES)
-            models[key] = load_mjcf(key)
-    model = models[key]
+            models[cached] = load_mjcf(key)
+    model = models[cached]
     with _at(at):
         fin = model.finger(f.base_body, f.tip_body, name=f.name,
                            base=None if f.base is None else f.base.as_matrix(),
