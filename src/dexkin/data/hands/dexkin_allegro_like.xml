@@ -2,7 +2,8 @@
      (BSD-3-Clause) in MJCF; not a copy of any vendor or model-collection file.  Its kinematics
      and collision geometry are those of dexkin's four_finger_16dof.urdf (same body names, joint
      names, axes, limits and dimensions; docs/hands.md §5 and §11): phalanges of 5.4, 3.84 and
-     2.67 cm after a 1.64 cm abduction link, fingertip spheres of radius 1.2 cm.
+     2.67 cm after a 1.64 cm abduction link, fingertip spheres of radius 1.2 cm (the published
+     sources of these numbers are listed in docs/hands.md §11).
      Palm frame: origin at the middle of the palm's top edge, z up along the fingers, x out of the
      palm's front face (the grasping side), y towards the index finger; the palm is a box 2 cm
      thick, 11 cm wide and 9.5 cm tall behind x = 0 and below z = 0.  Index, middle and ring
