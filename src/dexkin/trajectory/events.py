@@ -114,7 +114,7 @@ def switch_charts(sys: System, y: GraspState, atlases: list[tuple[list[Surface],
         pair = sys.grasp.pair(k)
         for side, idx in (("object", 0), ("finger", 1)):
             surf = pair.object_surface if idx == 0 else pair.finger_surface
-            a = eta[k, 2 * idx:2 * idx + 2]
+            a = eta[k, 2 * idx:2 * idx + 2].copy()  # for the message: eta[k] changes below
             if len(atlases[k][idx]) < 2 or domain_distance(surf, a, singular=True) >= margin:
                 continue
             best, best_d, best_eta = None, -math.inf, None
