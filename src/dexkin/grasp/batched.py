@@ -30,18 +30,19 @@ the batch axes of those operations.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dexkin import _validation
 from dexkin.contact.montana import contact_jacobian_from_geometry
-from dexkin.contact.pair import ContactGeometry, contact_geometry
+from dexkin.contact.pair import ContactGeometry, ContactPair, contact_geometry
 from dexkin.exceptions import ChartDomainError
 from dexkin.grasp.layout import GraspLayout, SurfaceGroup
 from dexkin.lie import se3
 from dexkin.surfaces.base import SurfaceGeometry
+from dexkin.surfaces.geometry import Derivatives, gauss_frame_geometry
 
 __all__ = ["BatchedKinematics", "contact_geometries", "evaluate", "in_grasp_columns",
            "link_kinematics", "model_jacobians", "stacked_surface_geometry", "take_contacts"]
@@ -148,11 +149,11 @@ def _chains(layout: GraspLayout, configs: Sequence[F], batch: tuple[int, ...],
     """
     chain = layout.chain_contacts
     mc, nmax = chain.size, layout.n_max
-    k_of = layout.chain_joints[chain]
+    k_of = layout.chain_k
     q = np.zeros(batch + (mc, nmax))
     for j, i in enumerate(chain):
-        th = configs[int(layout.contact_finger[i])]
-        k, C = int(k_of[j]), layout.chain_coupling[i]
+        th = configs[layout.chain_finger[j]]
+        k, C = k_of[j], layout.chain_coupling[i]
         q[..., j, :k] = th[..., :k] if C is None else th @ C.T
     screws = layout.chain_screws  # (mc, nmax, 6)
     E = se3.exp(screws * q[..., None])  # (*batch, mc, nmax, 4, 4)
@@ -170,16 +171,15 @@ def _chains(layout: GraspLayout, configs: Sequence[F], batch: tuple[int, ...],
     g_palm = layout.chain_base @ g
     Ad_inv = se3.adjoint(se3.inverse(g))
     if layout.chain_uniform:  # every chain k joints, uncoupled: one stacked product
-        k = int(k_of[0])
+        k = k_of[0]
         AS = Ad_inv @ S[..., :k]
         for j, i in enumerate(chain):
-            Ji = np.zeros(batch + (6, layout.finger_dofs[int(layout.contact_finger[i])]))
+            Ji = np.zeros(batch + (6, layout.chain_dofs[j]))
             Ji[..., :k] = AS[..., j, :, :]
             J[i] = Ji
         return g_palm
     for j, i in enumerate(chain):
-        k, C = int(k_of[j]), layout.chain_coupling[i]
-        dof = layout.finger_dofs[int(layout.contact_finger[i])]
+        k, C, dof = k_of[j], layout.chain_coupling[i], layout.chain_dofs[j]
         Ji = np.zeros(batch + (6, dof))
         Sk = S[..., j, :, :k]
         if C is None:
@@ -237,6 +237,32 @@ def stacked_surface_geometry(groups: tuple[SurfaceGroup, ...], alpha: F, name: s
     return out
 
 
+def _both_sides(layout: GraspLayout, e: F) -> tuple[SurfaceGeometry, SurfaceGeometry]:
+    """The lean :func:`stacked_surface_geometry` of both sides in one Gauss-frame evaluation.
+
+    For :attr:`GraspLayout.plain_geometry` layouts: each group's chart derivatives at its
+    contacts' ``α_o = e[..., 0:2]`` / ``α_f = e[..., 2:4]`` go to their rows of one stacked
+    ``Derivatives ((2, ..., m_s, 3) each: object, finger)``, of which
+    :func:`~dexkin.surfaces.geometry.gauss_frame_geometry` (row by row the same numbers) gives
+    both sides' geometry at once.
+    """
+    lead = e.shape[:-1]
+    D = np.empty((6, 2) + lead + (3,))
+    for side, (groups, cols) in enumerate(((layout.object_groups, slice(0, 2)),
+                                           (layout.finger_groups, slice(2, 4)))):
+        for grp in groups:
+            if grp.all_in_order:
+                for dst, src in zip(D[:, side], grp.surface.derivatives(e[..., cols]),
+                                    strict=True):
+                    dst[...] = src
+            else:
+                d = grp.surface.derivatives(e[..., cols][..., grp.positions, :])
+                for dst, src in zip(D[:, side], d, strict=True):
+                    dst[..., grp.positions, :] = src
+    geo = gauss_frame_geometry(Derivatives(*D), (2,) + lead)
+    return SurfaceGeometry(*(x[0] for x in geo)), SurfaceGeometry(*(x[1] for x in geo))
+
+
 def contact_geometries(layout: GraspLayout, eta: F, *, check: bool) -> ContactGeometry:
     """The :class:`~dexkin.contact.ContactGeometry` of every surface contact, stacked.
 
@@ -252,6 +278,8 @@ def contact_geometries(layout: GraspLayout, eta: F, *, check: bool) -> ContactGe
     """
     pos = layout.surface_contacts
     e = eta if pos.size == layout.m else eta[..., pos, :]
+    if not check and layout.plain_geometry:
+        return contact_geometry(e, *_both_sides(layout, e))
     try:
         obj = stacked_surface_geometry(layout.object_groups, e[..., 0:2],
                                        "alpha_o (eta[..., 0:2])", check=check)
@@ -275,22 +303,19 @@ def model_jacobians(layout: GraspLayout,
     """
     pos = layout.surface_contacts
     out: list[tuple[NDArray[np.intp], F]] = []
-    stacks: dict[str, list[int]] = {}
-    for j, k in enumerate(pos):
-        kind, model, pair = layout.jgc_kinds[k], layout.models[k], layout.pairs[k]
+    for j in layout.jgc_singles:
+        k = int(pos[j])
+        kind, model = layout.jgc_kinds[k], layout.models[k]
+        pair = cast(ContactPair, layout.pairs[k])  # a surface contact has its pair
         if kind == "custom":
             J = np.asarray(model.jacobian(pair, cg.eta[..., j, :]),
                            dtype=np.float64)
-        elif kind == "montana":
+        else:  # montana
             J = model.jacobian_from_geometry(take_contacts(cg, j), pair)
-        else:
-            stacks.setdefault(kind, []).append(j)
-            continue
         out.append((np.array([j], dtype=np.intp), J[..., None, :, :]))
-    for js in stacks.values():
-        idx = np.array(js, dtype=np.intp)
-        sub = cg if len(js) == pos.size else take_contacts(cg, idx)
-        out.append((idx, layout.models[int(pos[js[0]])].jacobian_from_geometry(sub, None)))
+    for idx in layout.jgc_stacks:
+        sub = cg if idx.size == pos.size else take_contacts(cg, idx)
+        out.append((idx, layout.models[int(pos[idx[0]])].jacobian_from_geometry(sub, None)))
     return out
 
 

@@ -106,6 +106,15 @@ def _group_surfaces(surfaces: list[Surface], contacts: list[int]) -> tuple[Surfa
                  for key, ix in keys.items())
 
 
+def _jgc_stacks(kinds: list[JgcKind]) -> tuple[Ix, ...]:
+    """Positions of the built-in J_gc kinds (not montana, custom), grouped in first-seen order."""
+    stacks: dict[str, list[int]] = {}
+    for j, kind in enumerate(kinds):
+        if kind not in ("montana", "custom"):
+            stacks.setdefault(kind, []).append(j)
+    return tuple(_read_only(js, np.intp) for js in stacks.values())
+
+
 def _finger_kind(fin: Finger, link: int | None) -> FingerKind:
     if fin.chain_arrays(link) is not None:
         return "chain"
@@ -156,7 +165,9 @@ class GraspLayout:
         chain_screws: ``(m_c, n_max, 6)``, chain_g0 and chain_base ``(m_c, 4, 4)``: the same
             for the chain contacts only; chain_live: ``(n_max, m_c)`` joint j moves chain c;
             chain_full: per joint j, whether it moves every chain; chain_uniform: every chain
-            has the same number of joints and no coupling.
+            has the same number of joints and no coupling; chain_k, chain_finger and
+            chain_dofs: per chain contact, k_i, its finger's index and that finger's dof
+            (Python ints).
 
     Surfaces and frames:
 
@@ -179,6 +190,10 @@ class GraspLayout:
         Ad_object_surface: ``(6, 6)`` Ad_{g_{O S_o}}, which takes J_c to the object frame.
         point_frames: ``(m, 4, 4)`` g_{l_i C_f} of point contacts, fixed on the link
             (identity for surface contacts, whose frame moves with α_f).
+        plain_geometry: every surface (object charts and finger surfaces) computes its
+            geometry with :meth:`Surface.geometry <dexkin.surfaces.Surface.geometry>` itself
+            (from its derivatives by :func:`~dexkin.surfaces.geometry.gauss_frame_geometry`),
+            so the lean path may evaluate both sides of every contact in one call.
 
     Contact models:
 
@@ -189,6 +204,10 @@ class GraspLayout:
         constraint_matrices: per contact, ``H_i (k_i, 6)``: the V_c components the model
             holds at zero (rows of I₆; ``H_iᵀ`` is the wrench basis, eq. 12).
         wrench_rows: per contact, ``(k_i,)`` the indices of those components.
+        jgc_singles: positions among the surface contacts of the contacts whose J_gc is
+            evaluated one at a time (``montana`` and ``custom`` models), in order.
+        jgc_stacks: the other surface contacts' positions grouped by J_gc kind
+            (``(g,)`` each, in first-seen order): one stacked evaluation per group.
     """
 
     m: int
@@ -223,6 +242,9 @@ class GraspLayout:
     chain_live: NDArray[np.bool_]
     chain_full: tuple[bool, ...]
     chain_uniform: bool
+    chain_k: tuple[int, ...]
+    chain_finger: tuple[int, ...]
+    chain_dofs: tuple[int, ...]
     has_surface: NDArray[np.bool_]
     surface_contacts: Ix
     surface_index: Ix
@@ -241,6 +263,9 @@ class GraspLayout:
     jgc_codes: Ix
     constraint_matrices: tuple[F, ...]
     wrench_rows: tuple[Ix, ...]
+    jgc_singles: tuple[int, ...]
+    jgc_stacks: tuple[Ix, ...]
+    plain_geometry: bool
 
     @classmethod
     def from_grasp(cls, grasp: Grasp) -> GraspLayout:
@@ -338,6 +363,9 @@ class GraspLayout:
             chain_full=tuple(bool(np.all(joints[chain] > j)) for j in range(n_max)),
             chain_uniform=len({int(joints[k]) for k in chain}) <= 1
             and all(local[k] is None for k in chain),
+            chain_k=tuple(int(joints[k]) for k in chain),
+            chain_finger=tuple(cf[k] for k in chain),
+            chain_dofs=tuple(fingers[cf[k]].dof for k in chain),
             has_surface=_read_only(has, np.bool_),
             surface_contacts=_read_only(surf, np.intp),
             surface_index=_read_only([surf.index(k) if has[k] else -1 for k in range(m)],
@@ -357,5 +385,10 @@ class GraspLayout:
             constraint_matrices=tuple(_read_only(h) for h in H),
             wrench_rows=tuple(_read_only(np.flatnonzero(h.any(axis=0)), np.intp)
                               for h in H),
+            jgc_singles=tuple(j for j, k in enumerate(surf)
+                              if models[k].jgc_kind in ("montana", "custom")),
+            jgc_stacks=_jgc_stacks([models[k].jgc_kind for k in surf]),
+            plain_geometry=all(type(s).geometry is Surface.geometry
+                               for s in (*ocharts, *fsurfs) if s is not None),
         )
 

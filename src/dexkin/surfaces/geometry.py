@@ -90,6 +90,13 @@ def _dot(a: F, b: F) -> F:
     return np.einsum("...k,...k->...", a, b)
 
 
+def _stacked(*arrays: F) -> F:
+    """``arrays`` broadcast to one shape and stacked on a new leading axis."""
+    if len({a.shape for a in arrays}) > 1:
+        arrays = tuple(np.broadcast_arrays(*arrays))
+    return np.stack(arrays)
+
+
 def regular_geometry(d: Derivatives, surface: Surface, alpha: F) -> SurfaceGeometry:
     """:func:`gauss_frame_geometry`, refusing points where the chart is singular.
 
@@ -122,7 +129,10 @@ def gauss_frame_geometry(d: Derivatives, batch: tuple[int, ...]) -> SurfaceGeome
         batch: the batch axes of α.
     """
     nu = np.linalg.norm(d.c_u, axis=-1)
-    n = cross(d.c_u, d.c_v)
+    # The five cross products of n = c_u × c_v and of its partials, in one stacked call.
+    A = _stacked(d.c_u, d.c_uu, d.c_u, d.c_uv, d.c_u)
+    P = cross(A, _stacked(d.c_v, d.c_v, d.c_uv, d.c_v, d.c_vv))
+    n = P[0]
     nn = np.linalg.norm(n, axis=-1)
     x = d.c_u / nu[..., None]
     z = n / nn[..., None]
@@ -135,18 +145,16 @@ def gauss_frame_geometry(d: Derivatives, batch: tuple[int, ...]) -> SurfaceGeome
     Minv[..., 0, 0] = 1.0 / M[..., 0, 0]
     Minv[..., 1, 1] = 1.0 / M[..., 1, 1]
     Minv[..., 0, 1] = -M[..., 0, 1] / (M[..., 0, 0] * M[..., 1, 1])
-    # Derivatives of x and z (y is not needed: K and T only use x_α and z_α).
-    x_u = (d.c_uu - x * _dot(x, d.c_uu)[..., None]) / nu[..., None]
-    x_v = (d.c_uv - x * _dot(x, d.c_uv)[..., None]) / nu[..., None]
-    n_u = cross(d.c_uu, d.c_v) + cross(d.c_u, d.c_uv)
-    n_v = cross(d.c_uv, d.c_v) + cross(d.c_u, d.c_vv)
-    z_u = (n_u - z * _dot(z, n_u)[..., None]) / nn[..., None]
-    z_v = (n_v - z * _dot(z, n_v)[..., None]) / nn[..., None]
-    dz = np.stack([z_u, z_v], axis=-1)  # (..., 3, 2)
-    xy = np.stack([x, y], axis=-1)  # (..., 3, 2)
-    K = np.einsum("...ki,...kj->...ij", xy, dz) @ Minv
-    K = 0.5 * (K + np.swapaxes(K, -1, -2))  # symmetric in exact arithmetic
-    T = np.einsum("...k,...kj->...j", y, np.stack([x_u, x_v], axis=-1))
-    T = np.einsum("...j,...ji->...i", T, Minv)
+    # Derivatives of x and z (y is not needed: K and T only use x_α and z_α), stacked over
+    # α = u, v on a leading axis: x_α = (c_uα − x (x·c_uα)) / ‖c_u‖, z_α = (n_α − z (z·n_α)) / ‖n‖
+    # with n_u = c_uu × c_v + c_u × c_uv and n_v = c_uv × c_v + c_u × c_vv.
+    C = A[1:4:2]  # c_uu, c_uv
+    x_a = (C - x * _dot(x, C)[..., None]) / nu[..., None]
+    N = P[1:4:2] + P[2:5:2]
+    z_a = (N - z * _dot(z, N)[..., None]) / nn[..., None]
     frame = np.stack([x, y, z], axis=-1)
+    K = np.einsum("...ki,...kj->...ij", frame[..., :2], np.moveaxis(z_a, 0, -1)) @ Minv
+    K = 0.5 * (K + np.swapaxes(K, -1, -2))  # symmetric in exact arithmetic
+    T = np.einsum("...k,...kj->...j", y, np.ascontiguousarray(np.moveaxis(x_a, 0, -1)))
+    T = np.einsum("...j,...ji->...i", T, Minv)
     return SurfaceGeometry(point=d.c, frame=frame, metric=M, curvature=K, torsion=T)
