@@ -84,3 +84,16 @@ def test_same_kinematics_and_fingertips_as_the_urdf_hand_it_was_written_from():
         assert type(sm.surface) is type(su.surface) and sm.link == su.link is None
         assert sm.surface.radius == su.surface.radius == 0.012
         np.testing.assert_allclose(sm.pose, su.pose, rtol=0, atol=TOL)
+
+
+def test_shipped_hands_by_their_dexkin_names():
+    """``dexkin:<hand>`` as in scenario files: the MJCF hand, and a URDF one through MuJoCo."""
+    by_name = hand_from_mjcf("dexkin:dexkin_allegro_like", "palm", ["index_tip", "thumb_tip"])
+    by_path = hand_from_mjcf(shipped_hand_path("dexkin_allegro_like"), "palm",
+                             ["index_tip", "thumb_tip"])
+    theta = np.full(4, 0.3)
+    for a, b in zip(by_name, by_path, strict=True):
+        np.testing.assert_array_equal(a.forward_kinematics(theta), b.forward_kinematics(theta))
+    assert "f1_tip" in load_mjcf("dexkin:three_finger").body_names
+    with pytest.raises(UrdfError, match="no shipped hand named 'nope'"):
+        load_mjcf("dexkin:nope")

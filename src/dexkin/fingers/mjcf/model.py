@@ -248,12 +248,23 @@ class MjcfModel:
 def load_mjcf(source: str | os.PathLike[str] | MjcfModel | Any) -> MjcfModel:
     """Compile an MJCF file with MuJoCo (or wrap a ``mujoco.MjModel``, or pass a model through).
 
+    ``source`` may also be a shipped hand, ``"dexkin:dexkin_allegro_like"``
+    (:data:`~dexkin.fingers.urdf.SHIPPED_MJCF_HANDS`, or a URDF one of
+    :data:`~dexkin.fingers.urdf.SHIPPED_HANDS`), as in scenario files.
+
     Raises:
         ChainDefinitionError: when the file is missing or MuJoCo rejects it.
         MissingDependencyError: when MuJoCo is not installed (``pip install 'dexkin[mujoco]'``).
+        UrdfError: an unknown shipped hand (the message lists them).
     """
     if isinstance(source, MjcfModel):
         return source
+    if isinstance(source, str) and source.startswith("dexkin:"):
+        from dexkin.fingers.urdf.model import shipped_hand_path
+
+        # an MJCF hand, or a URDF one (MuJoCo compiles URDF too)
+        return MjcfModel.from_file(shipped_hand_path(source[len("dexkin:"):]
+                                                     .removeprefix("hands/")))
     if isinstance(source, str | os.PathLike):
         return MjcfModel.from_file(source)
     mujoco = _mujoco()
