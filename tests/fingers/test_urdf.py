@@ -344,7 +344,9 @@ def test_collision_primitives_become_surfaces(finger) -> None:
         assert isinstance(box.surface, Plane)
         np.testing.assert_allclose(box.pose[:3, 2], normal, atol=1e-15)
         np.testing.assert_allclose(box.pose[:3, 3], centre, atol=1e-15)
-    with pytest.raises(UrdfError, match="is a mesh: only sphere, capsule, cylinder and box"):
+    # A mesh becomes a MeshSurface (tests/fingers/test_urdf_mesh.py); from text it has no file.
+    with pytest.raises(UrdfError, match=r"mesh 'tip\.stl' is relative to the URDF file, but "
+                       r"the URDF was given as text"):
         finger.collision_surface(index=4)
     with pytest.raises(UrdfError, match="has 5 <collision> elements; got index 7"):
         finger.collision_surface(index=7)

@@ -328,6 +328,13 @@ class UrdfModel:
                 out.append(UrdfCollision(link, i, "box", origin,
                                          size=np.array(geo.box.size, dtype=np.float64),
                                          name=name))
+            elif geo.mesh is not None:
+                sc = geo.mesh.scale
+                out.append(UrdfCollision(
+                    link, i, "mesh", origin, name=name, filename=str(geo.mesh.filename),
+                    scale=None if sc is None else np.broadcast_to(
+                        np.asarray(sc, dtype=np.float64), (3,)).copy(),
+                    base_dir=None if self.path is None else Path(self.path).parent))
             else:
                 out.append(UrdfCollision(link, i, "mesh", origin, name=name))
         return tuple(out)
