@@ -319,24 +319,35 @@ def _check_finite(out: KernelOutputs, *inputs: F) -> None:
 
 def _result(out: KernelOutputs, batch: tuple[int, ...], Vt: Any, td: Any, n: int, c: int,
             m: int) -> PipelineResult:
-    """The kernel's outputs as a :class:`PipelineResult` with the batch axes ``batch``."""
-    flat = len(batch) == 1
+    """The kernel's outputs as a :class:`PipelineResult` with the batch axes ``batch``.
 
-    def r(x: Any) -> Any:
-        return x if flat else x.reshape(batch + x.shape[1:])
+    One state (``batch == ()``, B = 1) takes each field's first entry as a view (``x[0, ...]``,
+    the same array as ``x.reshape(x.shape[1:])`` at a third of the cost: this function was a
+    fifth of a one-state call).
+    """
+    if not batch:
+        def r(x: Any) -> Any:
+            return x[0, ...]
+    elif len(batch) == 1:
+        def r(x: Any) -> Any:
+            return x
+    else:
+        def r(x: Any) -> Any:
+            return x.reshape(batch + x.shape[1:])
 
+    rank_oc = out.rank_oc
     man = ManipulabilityTest(r(out.man_res <= out.man_thr), r(out.man_res), r(out.man_thr),
                              r(out.rank_f), r(out.sig_f))
-    det = DeterminacyTest(r(out.rank_oc == c), r(out.rank_oc), c, r(out.smin_oc),
-                          r(out.tol_oc), r(out.feasB))
-    unique_f = out.rank_f == n
+    det = DeterminacyTest(r(rank_oc == c), r(rank_oc), c, r(out.smin_oc), r(out.tol_oc),
+                          r(out.feasB))
     inv = InverseSolution("dextrous", r(out.th_inv), r(Vt), r(out.res_inv <= out.thr_inv),
-                          r(out.res_inv), r(out.thr_inv), r(unique_f), np.zeros((n, 0)),
+                          r(out.res_inv), r(out.thr_inv), r(out.rank_f == n), np.zeros((n, 0)),
                           np.zeros((c, 0)))
     feas = out.res_fwd <= out.thr_fwd
+    breaking = np.empty((feas.shape[0], m), dtype=np.bool_)  # ~feas repeated over the contacts
+    np.logical_not(feas[:, None], out=breaking)
     fwd = ForwardSolution(r(out.Vt_fwd), r(feas), r(out.res_fwd), r(out.thr_fwd),
-                          r(out.per_fwd), r(np.repeat(~feas[:, None], m, axis=1)),
-                          r(out.rank_oc == c), np.zeros((c, 0)))
+                          r(out.per_fwd), r(breaking), r(rank_oc == c), np.zeros((c, 0)))
     return PipelineResult(r(out.J_oc), r(out.J_f), r(out.G), r(out.J_h), man, det, inv, fwd,
                           "numba")
 
