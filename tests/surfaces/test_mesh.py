@@ -186,6 +186,34 @@ def test_project_inverts_the_chart_and_refuses_points_off_it(ellipsoid) -> None:
                                atol=1e-4)
 
 
+def test_nearest_points_of_far_points_converge_to_the_ellipsoids(ellipsoid) -> None:
+    """Points one semi-axis and more off the body (where the foot-point iteration's linear rate
+    is near 1 and Newton's method finishes): f = 0, p − x along the normal, and x within the
+    fit's error of the exact ellipsoid's nearest point (SciPy's Nelder–Mead from x)."""
+    from scipy.optimize import minimize
+
+    rng = np.random.default_rng(5)
+    d = rng.normal(size=(40, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    P = d * AXES * rng.uniform(1.8, 3.0, (40, 1))
+    blend = ellipsoid._model.blend
+    x = blend.foot_point(P)
+    val = blend.evaluate(x, hessian=False)
+    n = val.grad / np.linalg.norm(val.grad, axis=1, keepdims=True)
+    off = P - x
+    assert np.max(np.abs(val.f)) < 1e-12
+    assert np.max(np.linalg.norm(off - np.sum(off * n, axis=1)[:, None] * n, axis=1)) < 1e-10
+    def on_ellipsoid(u: np.ndarray) -> np.ndarray:  # the ellipsoid's point in direction u
+        return u / math.sqrt(float(np.sum((u / AXES) ** 2)))
+
+    for p, got in zip(P, x, strict=True):
+        res = minimize(lambda u, p=p: float(np.sum((on_ellipsoid(u) - p) ** 2)), got,
+                       method="Nelder-Mead", options={"xatol": 1e-12, "fatol": 1e-18,
+                                                      "maxiter": 4000})
+        # the fit's normals are off by ~1e-4 rad at 1280 faces, times distances up to 2
+        np.testing.assert_allclose(got, on_ellipsoid(res.x), atol=5e-4)
+
+
 def test_the_atlas_covers_every_vertex_well_inside_some_chart(ellipsoid) -> None:
     atlas = ellipsoid.atlas()
     assert atlas[0] is ellipsoid

@@ -48,6 +48,9 @@ _SPLIT_MIN = 256
 #: Iterations of the foot-point (nearest point) iteration, and its tolerance (relative to h).
 FOOT_POINT_MAXITER = 100
 _FOOT_TOL = 1e-13
+#: Fixed-point steps of :meth:`QuadricBlend.foot_point` before the points still moving switch to
+#: Newton's method.
+_FOOT_NEWTON_AFTER = 20
 
 
 def wendland(r: F) -> tuple[F, F, F]:
@@ -246,7 +249,7 @@ class QuadricBlend:
         x = np.where((dist <= 0.5 * self.h)[:, None], p, self.centres[near])
         step = np.full(len(p), np.inf)
         act = np.arange(len(p))  # the points not yet converged
-        for _ in range(FOOT_POINT_MAXITER):
+        for it in range(FOOT_POINT_MAXITER):
             xa, pa = x[act], p[act]
             val = self.evaluate(xa, hessian=False)
             if np.any(val.weight <= 0):
@@ -264,6 +267,34 @@ class QuadricBlend:
             new = on + tang
             step[act] = np.linalg.norm(new - xa, axis=-1)
             x[act] = new
+            act = act[step[act] > _FOOT_TOL * self.h]
+            if len(act) == 0:
+                return x
+            if it + 1 >= _FOOT_NEWTON_AFTER:
+                break
+        # Where the fixed point is slow (its rate is the curvature times the distance), Newton on
+        # the stationarity of ½‖x − p‖² on f = 0, from the fixed point's iterate:
+        # [[I − λH, −∇f], [∇fᵀ, 0]] [dx, dλ] = −[x − p − λ∇f, f], λ = (x − p)·∇f/‖∇f‖².
+        for _ in range(FOOT_POINT_MAXITER):
+            xa, pa = x[act], p[act]
+            val = self.evaluate(xa, hessian=True)
+            if np.any(val.weight <= 0):
+                raise ContactLocationError(
+                    "nearest point on the fitted mesh surface: the iteration left the region "
+                    f"within the smoothing scale h = {self.h:.6g} of the mesh", residual=step)
+            assert val.hess is not None
+            g = val.grad
+            lam = np.einsum("bi,bi->b", xa - pa, g) / np.einsum("bi,bi->b", g, g)
+            K = np.zeros((len(act), 4, 4))
+            K[:, :3, :3] = np.eye(3) - lam[:, None, None] * val.hess
+            K[:, :3, 3] = -g
+            K[:, 3, :3] = g
+            rhs = -np.concatenate([xa - pa - lam[:, None] * g, val.f[:, None]], axis=1)
+            dx = np.linalg.solve(K, rhs[..., None])[:, :3, 0]
+            dn = np.linalg.norm(dx, axis=-1)
+            dx *= (np.minimum(dn, 0.25 * self.h) / np.where(dn > 0, dn, 1.0))[:, None]
+            x[act] = xa + dx
+            step[act] = np.minimum(dn, 0.25 * self.h)
             act = act[step[act] > _FOOT_TOL * self.h]
             if len(act) == 0:
                 return x
