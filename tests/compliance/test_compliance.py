@@ -24,7 +24,7 @@ def point_grasp(points: list[np.ndarray], model: str = "rolling") -> Grasp:
     return Grasp(fingers, contacts)
 
 
-def kinematics(grasp: Grasp, points: list[np.ndarray]):  # noqa: ANN201
+def kinematics(grasp: Grasp, points: list[np.ndarray]):
     poses = {f"f{i}": se3.from_rotation_translation(np.eye(3), p) for i, p in enumerate(points)}
     return grasp.kinematics(grasp.state(np.eye(4), poses))
 
@@ -102,7 +102,7 @@ def test_contact_frame_diagonal() -> None:
 
 # ------------------------------------------------------------------ the full block system
 
-def block_solution(G, J, model, dzr, dw):  # noqa: ANN001, ANN201
+def block_solution(G, J, model, dzr, dw):
     """Solve the six linearized equations as one square system (unknowns stacked)."""
     c, n, nz = model.c, model.n, model.n_z
     S, Ks, Kq = model.S, model.K_s, model.K_q
@@ -145,7 +145,8 @@ def block_solution(G, J, model, dzr, dw):  # noqa: ANN001, ANN201
     M[R, Z] = Kz
     rhs[R] = Kz @ dzr
     x = np.linalg.solve(M, rhs)
-    return {k: x[s] for k, s in zip(("u", "lam", "q", "tau", "z", "sigma"), (U, L, Q, T, Z, Sg))}
+    return {k: x[s] for k, s in zip(("u", "lam", "q", "tau", "z", "sigma"), (U, L, Q, T, Z, Sg),
+                                    strict=True)}
 
 
 def test_quasistatic_equals_the_block_system() -> None:

@@ -104,7 +104,9 @@ def quasistatic_maps(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
     """The linear maps from Δz_r and Δw to (Δu, Δλ, Δq, Δτ, Δz, Δσ).
 
     Args:
-        G: ``(..., 6, c)`` grasp map.  J: ``(..., c, n)`` hand Jacobian.  model: the springs.
+        G: ``(..., 6, c)`` grasp map (``GraspKinematics.G``).
+        J: ``(..., c, n)`` hand Jacobian (``GraspKinematics.J_h``).
+        model: the springs.
         rtol: K counts as singular when its smallest eigenvalue is ≤ rtol · max(λ_max, 1).
 
     Raises:
@@ -112,8 +114,8 @@ def quasistatic_maps(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
             the message names the batch index and K's eigenvalues there.
     """
     g, j = check_grasp(G, J, model)
-    Kc = np.linalg.inv(_compliance(j, model))
-    K = g @ Kc @ _t(g)
+    Kc: F = np.asarray(np.linalg.inv(_compliance(j, model)), dtype=np.float64)
+    K: F = g @ Kc @ _t(g)
     K = 0.5 * (K + _t(K))
     w = np.linalg.eigvalsh(K)
     bad = w[..., 0] <= float(rtol) * np.maximum(w[..., -1], 1.0)
@@ -123,7 +125,7 @@ def quasistatic_maps(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
         raise ArgumentError(f"the grasp does not restrain the object: the grasp stiffness K is "
                             f"singular at batch index {idx} (eigenvalues {ev.tolist()}; G must "
                             "have rank 6)")
-    Kinv = np.linalg.inv(K)
+    Kinv: F = np.asarray(np.linalg.inv(K), dtype=np.float64)
     Kinv = 0.5 * (Kinv + _t(Kinv))
     JS = j @ model.S
     Gt = _t(g)
@@ -153,11 +155,14 @@ def quasistatic(G: ArrayLike, J: ArrayLike, model: StiffnessModel,
     """Solve the linearized equilibrium for a synergy reference and/or an external wrench.
 
     Args:
-        G, J, model: as :func:`quasistatic_maps`.
+        G: ``(..., 6, c)`` grasp map.
+        J: ``(..., c, n)`` hand Jacobian.
+        model: the springs.
         delta_zr: ``(..., n_z)`` change of the synergy reference (the joint reference
             ``S Δz_r``); zero when omitted.
         wrench: ``(..., 6)`` external wrench Δw on the object (force, torque; object frame);
             zero when omitted.
+        rtol: as :func:`quasistatic_maps`.
 
     Returns:
         Δu (6), Δλ (c), Δq (n), Δτ (n), Δz (n_z), Δσ (n_z), batched like the inputs.
@@ -214,6 +219,9 @@ def rigid_body_motions(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
     """Rigid-body motions: the null space of P = ∂Δλ/∂Δz_r, and what they move.
 
     Args:
+        G: ``(..., 6, c)`` grasp map.
+        J: ``(..., c, n)`` hand Jacobian.
+        model: the springs.
         tol: absolute singular-value tolerance for the rank of P (default RANK_RTOL-relative,
             as in dexkin.analysis).
     """

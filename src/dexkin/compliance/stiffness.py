@@ -112,7 +112,7 @@ def contact_stiffness(rows: Sequence[Sequence[int]], k: ArrayLike | Sequence[Arr
     ks = per_contact(k, "k")
     kt = per_contact(torsional, "torsional")
     diag: list[float] = []
-    for i, (r, ki, ti) in enumerate(zip(rr, ks, kt)):
+    for i, (r, ki, ti) in enumerate(zip(rr, ks, kt, strict=True)):
         full = np.empty(6)
         assert ki is not None
         if np.ndim(ki) == 1 and ki.shape[0] == 6:
@@ -264,7 +264,8 @@ def equivalent_contact_stiffness(J: ArrayLike, model: StiffnessModel) -> F:
         raise ArgumentError(f"model must be a StiffnessModel; got {type(model).__name__}")
     j = as_float_array(J, (model.c, model.n), "J")
     C = _compliance(j, model)
-    return np.linalg.inv(C)  # C ⪰ K_s⁻¹ ≻ 0: always invertible
+    Kc: F = np.asarray(np.linalg.inv(C), dtype=np.float64)  # C ⪰ K_s⁻¹ ≻ 0: always invertible
+    return Kc
 
 
 @guard_numerics

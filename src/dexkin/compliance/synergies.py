@@ -104,9 +104,11 @@ def kinematic_manipulability(G: ArrayLike, J: ArrayLike, model: StiffnessModel, 
     """Kinematic manipulability ellipsoid of the synergy-actuated hand (SGkinManipulability).
 
     Args:
-        G, J, model: as :func:`dexkin.compliance.quasistatic_maps`.
-        W_u: ``(6, 6)`` metric of object motions (default I).  W_z: ``(n_z, n_z)`` metric of
-            synergy references (default I).
+        G: ``(..., 6, c)`` grasp map.
+        J: ``(..., c, n)`` hand Jacobian.
+        model: the springs.
+        W_u: ``(6, 6)`` metric of object motions (default I).
+        W_z: ``(n_z, n_z)`` metric of synergy references (default I).
         tol: rank tolerance of the rigid-body motions.
     """
     rb = rigid_body_motions(G, J, model, tol=tol)
@@ -126,7 +128,11 @@ def force_manipulability(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
     """Force manipulability ellipsoid: wrenches per unit synergy-force change (Δz_r = 0).
 
     Args:
-        W_w: ``(6, 6)`` metric of wrenches; W_s: ``(n_z, n_z)`` metric of synergy forces.
+        G: ``(..., 6, c)`` grasp map.
+        J: ``(..., c, n)`` hand Jacobian.
+        model: the springs.
+        W_w: ``(6, 6)`` metric of wrenches (default I).
+        W_s: ``(n_z, n_z)`` metric of synergy forces (default I).
         tol: rank tolerance of the map Δw ↦ Δσ (default RANK_RTOL-relative).
     """
     maps = quasistatic_maps(G, J, model)
@@ -206,5 +212,8 @@ def quality_indices(G: ArrayLike, J: ArrayLike, S: ArrayLike | None = None, *,
     singular = smin <= rtol * np.maximum(smax, 1.0)
     with np.errstate(divide="ignore"):
         unif = np.where(singular, np.inf, smax / np.where(singular, 1.0, smin))
-    return QualityIndices(sg[..., -1], sg[..., -1] / sg[..., 0], smin, unif,
-                          np.prod(sh, axis=-1), singular, sh)
+    return QualityIndices(np.asarray(sg[..., -1], dtype=np.float64),
+                          np.asarray(sg[..., -1] / sg[..., 0], dtype=np.float64),
+                          np.asarray(smin, dtype=np.float64), unif,
+                          np.asarray(np.prod(sh, axis=-1), dtype=np.float64), singular,
+                          np.asarray(sh, dtype=np.float64))
