@@ -22,6 +22,7 @@ from dexkin.exceptions import ChartDomainError
 from dexkin.fingers import FreeFinger, SerialChain
 from dexkin.grasp import Grasp, SurfaceContact
 from dexkin.lie import se3
+from dexkin.planning.verify import state_at
 from dexkin.surfaces import Ellipsoid, Plane, Sphere
 from dexkin.surfaces.mesh import MeshSurface
 from dexkin.trajectory import SimulationOptions, simulate
@@ -94,6 +95,12 @@ def test_a_long_roll_switches_among_the_atlas_and_stays_on_both_bodies(ball) -> 
     len_table = np.linalg.norm(np.diff(tr.contact_point[:, 0], axis=0), axis=-1)
     np.testing.assert_allclose(len_obj, len_table, rtol=1e-3)
     assert len_table.max() < 3 * np.median(len_table)  # no jump at a switch
+    # each sample rebuilt on its recorded atlas chart (planning.verify.state_at) is the closed
+    # state it recorded: the same contact point
+    for i in (0, len(tr) // 2, len(tr) - 1):
+        gi, si = state_at(g, tr, i)
+        np.testing.assert_allclose(gi.kinematics(si).contact_points[0], tr.contact_point[i, 0],
+                                   atol=1e-12)
 
 
 def test_two_fingertips_rolling_an_ellipsoid_mesh_follow_the_analytic_ellipsoid() -> None:
@@ -143,7 +150,7 @@ def test_the_simulations_atlas_of_a_placed_mesh_is_the_placed_atlas(ball) -> Non
     simulate_module = importlib.import_module("dexkin.trajectory.simulate")
     pose = se3.from_rotation_translation(np.eye(3)[[1, 2, 0]], [0.1, -0.2, 0.3])
     placed = ball.transformed(pose)
-    charts = simulate_module._atlas(placed)
+    charts = simulate_module.chart_atlas(placed)
     assert charts[0] is placed and len(charts) == len(ball.atlas())
     p = placed.point([0.3, -0.2])
     hits = 0

@@ -84,6 +84,6 @@ def test_a_switch_to_a_chart_of_another_body_raises_with_the_residual(monkeypatc
             return [surface]
         return [surface, TransformedSurface(surface, QUARTER_TURN_X)]
 
-    monkeypatch.setattr(simulate_module, "_atlas", body_rotating_atlas)
+    monkeypatch.setattr(simulate_module, "chart_atlas", body_rotating_atlas)
     with pytest.raises(ClosureError, match=r"chart switch.*contact 0.*residual"):
         roll_to_the_pole(Ellipsoid(0.5, 0.4, 0.3))

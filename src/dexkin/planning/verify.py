@@ -156,27 +156,28 @@ def has_friction(grasp: Grasp) -> bool:
     return all(c.friction is not None for c in grasp.contacts)
 
 
-def _second_chart(surface: Surface) -> Surface:
-    """The chart simulate switches to (a trajectory records chart 1 only where it exists)."""
-    chart = surface.second_chart()
-    if chart is None:
-        raise ClosureError(f"the trajectory records a switch to the second chart of {surface!r}, "
-                           "which has none")
-    return chart
-
-
 def _chart_grasp(grasp: Grasp, charts: NDArray[np.int64]) -> Grasp:
-    """The grasp with the charts :func:`simulate` recorded (1: ``Surface.second_chart``)."""
+    """The grasp with the charts :func:`simulate` recorded (index j of ``chart_atlas``).
+
+    Chart j of a surface is ``chart_atlas(surface)[j]`` (0: the surface itself; 1: its
+    ``second_chart``; a mesh's atlas charts).
+    """
+    from dexkin.trajectory.simulate import chart_atlas
+
     g = grasp
     for k, c in enumerate(grasp.contacts):
         if not c.has_surface:
             continue
         pair = grasp.pair(k)
         kw = {}
-        if charts[k, 0]:
-            kw["object_chart"] = _second_chart(pair.object_surface)
-        if charts[k, 1]:
-            kw["finger_chart"] = _second_chart(pair.finger_surface)
+        for side, surf, j in (("object_chart", pair.object_surface, int(charts[k, 0])),
+                              ("finger_chart", pair.finger_surface, int(charts[k, 1]))):
+            if j:
+                atlas = chart_atlas(surf)
+                if j >= len(atlas):
+                    raise ClosureError(f"the trajectory records chart {j} of {surf!r}, which has "
+                                       f"{len(atlas)} chart{'s' if len(atlas) != 1 else ''}")
+                kw[side] = atlas[j]
         if kw:
             g = g.with_charts(k, **kw)
     return g

@@ -56,7 +56,7 @@ from dexkin.trajectory.integrator import (
     correct,
     rkmk4,
 )
-from dexkin.trajectory.simulate import SimulationOptions, _atlas
+from dexkin.trajectory.simulate import SimulationOptions, chart_atlas
 from dexkin.trajectory.trajectory import Event, Trajectory
 
 __all__ = ["BATCH_MODES", "BatchTrajectory", "simulate_batch"]
@@ -194,7 +194,7 @@ def _bounds(grasp: Grasp, margin: float) -> tuple[F, F, F, F]:
         for side, surf in enumerate((pair.object_surface, pair.finger_surface)):
             dom = surf.domain
             mg = dom.margin if dom.singular else 0.0
-            switchable = dom.singular and len(_atlas(surf)) > 1
+            switchable = dom.singular and len(chart_atlas(surf)) > 1
             for c, b, per in ((0, dom.u_bounds, dom.u_periodic), (1, dom.v_bounds,
                                                                    dom.v_periodic)):
                 if per:

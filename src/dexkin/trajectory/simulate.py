@@ -65,7 +65,7 @@ from dexkin.trajectory.integrator import (
 )
 from dexkin.trajectory.trajectory import Event, Trajectory
 
-__all__ = ["MODES", "SimulationMode", "SimulationOptions", "simulate"]
+__all__ = ["MODES", "SimulationMode", "SimulationOptions", "chart_atlas", "simulate"]
 
 F = NDArray[np.float64]
 
@@ -155,7 +155,7 @@ def _make_input(u: ArrayLike | Sequence[tuple[float, ArrayLike]] | InputFn | Non
 
 
 # ---------------------------------------------------------------------------- charts
-def _atlas(surface: Surface) -> list[Surface]:
+def chart_atlas(surface: Surface) -> list[Surface]:
     """Charts of one surface: the chart itself and, for singular charts, its second chart.
 
     The second chart (:meth:`Surface.second_chart`, the parameter domain turned by a quarter
@@ -209,7 +209,8 @@ def simulate(grasp: Grasp, state: GraspState, mode: SimulationMode,
     # The start is validated in full; every later state is the integrator's own (System's
     # own_states: the lean evaluation where it is clearly valid, the same numbers).
     sys = System(grasp, mode, _make_input(inputs), own_states=True)
-    atlases = [(_atlas(sys.grasp.pair(k).object_surface), _atlas(sys.grasp.pair(k).finger_surface))
+    atlases = [(chart_atlas(sys.grasp.pair(k).object_surface),
+                chart_atlas(sys.grasp.pair(k).finger_surface))
                if c.has_surface else ([], []) for k, c in enumerate(grasp.contacts)]
     charts = np.zeros((grasp.m, 2), dtype=np.int64)
     events: list[Event] = []
