@@ -19,7 +19,9 @@ the chain from ``base_link`` to ``tip_link`` (docs/hands.md).  Fingers naming th
 base link share a palm: together they are a hand.  A finger of ``type: mjcf`` is the chain from
 ``base_body`` to ``tip_body`` of an MJCF file compiled by MuJoCo (``pip install
 'dexkin[mujoco]'``; :func:`_build_mjcf_finger`).  Point contacts are converted from the
-finger's base frame at θ = 0 (the scenario's frame for them) to the link frame.
+finger's base frame at θ = 0 (the scenario's default frame for them, ``frame: base_zero``), or
+from the palm frame at the finger's stated θ (``frame: palm``), to the link frame; the contact's
+tangent axes are chosen in the frame stated.
 """
 
 from __future__ import annotations
@@ -225,7 +227,8 @@ def build_grasp(scenario: Scenario) -> Grasp:
 
     Fingers, contacts and the object surface are in scenario order.
 
-    Point contacts are converted from the finger's base frame at θ = 0 to the link frame.
+    Point contacts are converted from the finger's base frame at θ = 0 (``frame: base_zero``)
+    or from the palm frame at the finger's stated θ or pose (``frame: palm``) to the link frame.
     Contacts placed by ``object_point`` on a surface with anchored charts (a mesh) get their
     own object chart in :func:`build_scenario` (:func:`place_object_point`), not here.
 
@@ -263,13 +266,18 @@ def build_grasp(scenario: Scenario) -> Grasp:
             friction = _friction(c.friction)
             model = get_contact_model(c.model)
             if c.point is not None and c.normal is not None:
-                chain = fin.serial_chain
-                g_link_base = (se3.inverse(chain.link_frame_at_zero(c.link))
-                               if chain is not None else np.eye(4))
-                p = g_link_base[:3, :3] @ np.array(c.point) + g_link_base[:3, 3]
-                n = g_link_base[:3, :3] @ np.array(c.normal)
-                # The tangent axes follow the rule in the frame the file gives (base, θ = 0).
-                x = g_link_base[:3, :3] @ frame_from_normal(c.point, c.normal)[:3, 0]
+                if c.point_frame == "palm":
+                    with _at(f"contacts[{k}].frame"):
+                        config = _stated_config(i, fspec, fin, f"contacts[{k}].frame")
+                        g_link_given = se3.inverse(fin.forward_kinematics(config, c.link))
+                else:
+                    chain = fin.serial_chain
+                    g_link_given = (se3.inverse(chain.link_frame_at_zero(c.link))
+                                    if chain is not None else np.eye(4))
+                p = g_link_given[:3, :3] @ np.array(c.point) + g_link_given[:3, 3]
+                n = g_link_given[:3, :3] @ np.array(c.normal)
+                # The tangent axes follow the rule in the frame the file gives (c.point_frame).
+                x = g_link_given[:3, :3] @ frame_from_normal(c.point, c.normal)[:3, 0]
                 contacts.append(PointContact(c.finger, model, link=c.link, point=p, normal=n,
                                              friction=friction, name=c.name, tangent=x))
                 continue
@@ -303,6 +311,32 @@ def build_grasp(scenario: Scenario) -> Grasp:
     with _at("contacts"):
         return Grasp(fingers, contacts, object_surface=obj_surface,
                      object_surface_pose=obj_surface_pose)
+
+
+def _stated_config(i: int, f: Any, fin: Finger, at: str) -> Any:
+    """The configuration fingers[i] states (θ within limits, a pose, or none for a fixed body).
+
+    Raises:
+        ScenarioError: (at ``at``) the finger states none: its θ or pose would come from closure
+            or IK, which needs the contact first; or (at ``fingers[i].theta``) a θ of the wrong
+            length or outside the joint limits.
+    """
+    if isinstance(f, FixedFingerSpec):
+        return np.zeros(0)
+    given = f.pose if isinstance(f, FreeFingerSpec) else f.theta
+    if given is None:
+        key = "pose" if isinstance(f, FreeFingerSpec) else "theta"
+        raise ScenarioError(
+            f"{at}: a point contact in frame: palm is placed at the finger's stated {key}; "
+            f"give fingers[{i}].{key}, or the point and normal in frame: base_zero")
+    if isinstance(f, FreeFingerSpec):
+        return f.pose.as_matrix()  # type: ignore[union-attr]
+    if len(f.theta) != fin.dof:
+        raise ScenarioError(
+            f"fingers[{i}].theta: needs one value per joint ({fin.dof}: "
+            f"{', '.join(getattr(fin, 'joint_names', ()))}); got {len(f.theta)}")
+    with _at(f"fingers[{i}].theta"):
+        return fin.check_limits(np.array(f.theta, dtype=np.float64))
 
 
 def _claim_joints(fin: Any, f: UrdfFingerSpec | MjcfFingerSpec,
@@ -434,12 +468,7 @@ def build_scenario(scenario: Scenario) -> BuiltScenario:
         elif isinstance(f, FixedFingerSpec):
             configs[f.name] = np.zeros(0)
         elif f.theta is not None:
-            if len(f.theta) != fin.dof:
-                raise ScenarioError(
-                    f"fingers[{i}].theta: needs one value per joint ({fin.dof}: "
-                    f"{', '.join(getattr(fin, 'joint_names', ()))}); got {len(f.theta)}")
-            with _at(f"fingers[{i}].theta"):
-                configs[f.name] = fin.check_limits(np.array(f.theta, dtype=np.float64))
+            configs[f.name] = _stated_config(i, f, fin, f"fingers[{i}].theta")
     eta = np.full((len(s.contacts), 5), np.nan)
     distances: list[float | None] = [None] * len(s.contacts)
     for k, c in enumerate(s.contacts):

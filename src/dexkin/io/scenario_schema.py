@@ -10,7 +10,8 @@ grasp; :mod:`dexkin.io.scenario_file` reads one.
 
 Frames.  Point contacts and the surfaces of intermediate links are given in the finger's base
 frame at θ = 0 (for a chain, every link frame coincides with the base frame there); a surface on
-the fingertip (the default) is placed by its ``pose`` in the tip frame.
+the fingertip (the default) is placed by its ``pose`` in the tip frame.  A point contact with
+``frame: palm`` is given in the palm frame at the finger's stated ``theta`` (or ``pose``).
 
 A finger of ``type: urdf`` names a URDF file (``urdf:`` a path relative to the scenario file,
 or ``dexkin:<name>`` for a hand shipped with dexkin) and the chain from ``base_link`` to
@@ -376,7 +377,9 @@ class ContactSpec(_Spec):
 
     A surface contact may give ``object_point`` (object frame) instead of ``eta.alpha_o``:
     the contact is then placed at the point of the object's surface nearest to it
-    (:func:`dexkin.app.build_scenario`).
+    (:func:`dexkin.app.build_scenario`).  A point contact's ``frame`` says where its point and
+    normal are given: ``base_zero`` (default: the finger's base frame at θ = 0) or ``palm`` (the
+    palm frame at the finger's stated θ or pose).
     """
 
     finger: Name
@@ -388,6 +391,7 @@ class ContactSpec(_Spec):
     object_point: Vec3 | None = None
     point: Vec3 | None = None
     normal: Vec3 | None = None
+    frame: Literal["base_zero", "palm"] | None = None
     friction: FrictionSpec | None = None
 
     @field_validator("model")
@@ -411,6 +415,9 @@ class ContactSpec(_Spec):
                                 "point and normal, or a surface contact", key)
             if not float(np.linalg.norm(np.asarray(self.normal))) > 1e-12:
                 raise _fail(f"the normal must be a non-zero vector; got {self.normal}", "normal")
+        elif self.frame is not None:
+            raise _fail("frame says where a point contact's point and normal are given; a "
+                        "surface contact has none (its surface is placed by its pose)", "frame")
         elif self.object_point is not None:
             if self.eta is None:
                 raise _fail("object_point places the contact on the object (eta's alpha_o); "
@@ -432,6 +439,11 @@ class ContactSpec(_Spec):
     def is_point_contact(self) -> bool:
         """True when the contact is given by point and normal."""
         return self.point is not None
+
+    @property
+    def point_frame(self) -> Literal["base_zero", "palm"]:
+        """Where ``point`` and ``normal`` are given: ``base_zero`` (default) or ``palm``."""
+        return self.frame if self.frame is not None else "base_zero"
 
 
 class TolerancesSpec(_Spec):
