@@ -279,3 +279,25 @@ def test_quality_indices_against_numpy() -> None:
                                        rtol=1e-9)
     with pytest.raises(ArgumentError, match="rank 6"):
         dc.quality_indices(G[:, :5], J[:5])
+
+
+def test_the_solution_is_stationary_for_the_spring_energy() -> None:
+    """Finite differences: V = ½‖J Δq − Gᵀ Δu‖²_{K_s} + ½‖S Δz − Δq‖²_{K_q} + ½‖Δz_r − Δz‖²_{K_z}
+    − Δwᵀ Δu has a zero gradient at the quasi-static solution (and not next to it)."""
+    rng = np.random.default_rng(12)
+    G, J, model = random_problem(rng, c=9, n=7, nz=3)
+    dzr, dw = rng.normal(size=3), rng.normal(size=6)
+    sol = dc.quasistatic(G, J, model, dzr, dw)
+
+    def energy(x: np.ndarray) -> float:
+        u, q, z = x[:6], x[6:13], x[13:]
+        es, eq, ez = J @ q - G.T @ u, model.S @ z - q, dzr - z
+        return float(0.5 * es @ model.K_s @ es + 0.5 * eq @ model.K_q @ eq
+                     + 0.5 * ez @ model.K_z @ ez - dw @ u)
+
+    def grad(x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+        return np.array([(energy(x + h * e) - energy(x - h * e)) / (2 * h) for e in np.eye(x.size)])
+
+    x = np.concatenate([sol.delta_u, sol.delta_q, sol.delta_z])
+    assert np.abs(grad(x)).max() < 1e-6
+    assert np.abs(grad(x + 1e-2 * rng.normal(size=x.size))).max() > 1e-3

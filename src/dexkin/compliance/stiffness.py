@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin._numerics import RANK_RTOL
-from dexkin._validation import as_float_array, as_matrix, guard_numerics
+from dexkin._validation import as_float_array, as_matrix, as_strict_int, guard_numerics
 from dexkin.exceptions import ArgumentError, ShapeError
 
 __all__ = [
@@ -91,7 +91,11 @@ def contact_stiffness(rows: Sequence[Sequence[int]], k: ArrayLike | Sequence[Arr
 
     def per_contact(x: ArrayLike | Sequence[ArrayLike] | None, name: str) -> list[F | None]:
         if x is None:
+            if name == "k":
+                raise ArgumentError("k (the contact stiffness) is required; got None")
             return [None] * m
+        if isinstance(x, np.ndarray):
+            x = as_float_array(x, x.shape[-1:], name) if x.ndim else as_float_array(x, (), name)
         if not isinstance(x, (list, tuple)) and np.ndim(x) == 0:  # type: ignore[arg-type]
             items = [as_float_array(x, (), name)] * m  # type: ignore[arg-type]
         else:
@@ -153,9 +157,7 @@ def joint_stiffness(k: ArrayLike, n: int) -> F:
     Raises:
         ShapeError, ArgumentError: a shape that is not (), (n,) or (n, n); not SPD.
     """
-    n = int(n)
-    if n < 1:
-        raise ArgumentError(f"n must be a positive number of joints; got {n}")
+    n = as_strict_int(n, "n", low=1)
     a = np.asarray(k)
     if a.ndim == 0:
         K = float(as_float_array(k, (), "k")) * np.eye(n)

@@ -114,9 +114,10 @@ def kinematic_manipulability(G: ArrayLike, J: ArrayLike, model: StiffnessModel, 
     rb = rigid_body_motions(G, J, model, tol=tol)
     Wu, Wz = _weight(W_u, 6, "W_u"), _weight(W_z, model.n_z, "W_z")
     batch = rb.dim.shape
-    Z = rb.reference.reshape((-1,) + rb.reference.shape[-2:])
-    U = rb.object.reshape((-1,) + rb.object.shape[-2:])
-    d = rb.dim.reshape(-1)
+    nb = int(np.prod(batch, dtype=np.int64))
+    Z = rb.reference.reshape((nb,) + rb.reference.shape[-2:])
+    U = rb.object.reshape((nb,) + rb.object.shape[-2:])
+    d = rb.dim.reshape(nb)
     items = [_pencil(U[i][:, :d[i]], Z[i][:, :d[i]], Wu, Wz) for i in range(len(d))]
     return _stack(items, batch, 6, model.n_z, [0] * len(d))
 
@@ -139,7 +140,7 @@ def force_manipulability(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
     Ww, Ws = _weight(W_w, 6, "W_w"), _weight(W_s, model.n_z, "W_s")
     Sig = maps.wrench.sigma
     batch = Sig.shape[:-2]
-    flat = Sig.reshape((-1,) + Sig.shape[-2:])
+    flat = Sig.reshape((int(np.prod(batch, dtype=np.int64)),) + Sig.shape[-2:])
     items, unloaded = [], []
     for M in flat:
         R = basis(M.T, tol, "range")  # wrenches that change Δσ (orthogonal to those that don't)
@@ -200,10 +201,11 @@ def quality_indices(G: ArrayLike, J: ArrayLike, S: ArrayLike | None = None, *,
                                     f" at batch index {idx}")
             H = np.linalg.solve(g @ np.swapaxes(g, -1, -2), g @ j)
             sh = np.linalg.svd(H, compute_uv=False)
+            vol = np.prod(sh, axis=-1)
         except FloatingPointError as exc:
             raise ShapeError(f"quality_indices: {exc} — an input is out of the range double "
                              "precision can handle") from None
-    if not (np.isfinite(sg).all() and np.isfinite(sh).all()):
+    if not (np.isfinite(sg).all() and np.isfinite(sh).all() and np.isfinite(vol).all()):
         raise ShapeError("quality_indices: an input is out of the range double precision can "
                          "handle")
     if sh.shape[-1] == 0:
@@ -215,5 +217,5 @@ def quality_indices(G: ArrayLike, J: ArrayLike, S: ArrayLike | None = None, *,
     return QualityIndices(np.asarray(sg[..., -1], dtype=np.float64),
                           np.asarray(sg[..., -1] / sg[..., 0], dtype=np.float64),
                           np.asarray(smin, dtype=np.float64), unif,
-                          np.asarray(np.prod(sh, axis=-1), dtype=np.float64), singular,
+                          np.asarray(vol, dtype=np.float64), singular,
                           np.asarray(sh, dtype=np.float64))
