@@ -149,7 +149,7 @@ def test_bad_inputs(ball_roll, tmp_path) -> None:
         MujocoSettings(dt=0)
     plane = Grasp([FreeFinger("f")], [SurfaceContact("f", "pure_rolling", surface=Plane())],
                   object_surface=Sphere(1.0))
-    with pytest.raises(DexkinError, match="spherical finger surfaces only; got Plane"):
+    with pytest.raises(DexkinError, match="mesh and spherical finger surfaces only; got Plane"):
         build_mjcf(plane, np.eye(4), (np.eye(4),))
 
 

@@ -5,15 +5,25 @@ install 'dexkin[mujoco]'``).  The model is built from dexkin's own description o
 not from the URDF, so that it has exactly dexkin's kinematics:
 
 * **object**: one free body with the object's surface as a geom (sphere, ellipsoid — spheroids
-  included — or cylinder; a cylinder without a half-length gets 20 radii); mass
-  ``object_mass``, the inertia of a solid of that shape; gravity off.
+  included — cylinder, or a :class:`~dexkin.surfaces.mesh.MeshSurface`'s triangle mesh; a
+  cylinder without a half-length gets 20 radii); mass ``object_mass``, the inertia of a solid
+  of that shape (MuJoCo's, computed from the mesh, for a mesh); gravity off.
 * **serial chains**: a body per moving joint, nested, every body frame at the base frame at
   θ = 0 (dexkin's link frames), with a hinge or slide joint on dexkin's screw axis; so MuJoCo's
   forward kinematics is dexkin's product of exponentials.  Mimic joints of a URDF finger are
   joints of their own (the finger's :attr:`~dexkin.fingers.SerialChain.full_chain`), driven
   with ``A θ`` (its :attr:`~dexkin.fingers.SerialChain.coupling`).  **Free fingertips** (whose
-  configuration is a pose) are free bodies.  Every finger surface of a contact is a sphere geom
-  on the body carrying it (other finger surfaces are not supported).  The driven fingers get an
+  configuration is a pose) are free bodies.  Every finger surface of a contact is a sphere or
+  mesh geom on the body carrying it (other finger surfaces are not supported).
+* **meshes**: a :class:`~dexkin.surfaces.mesh.MeshSurface` (object or fingertip) is written as
+  an inline ``<mesh>`` asset of its triangle mesh (:attr:`~dexkin.surfaces.mesh.MeshSurface.mesh`,
+  in the surface frame).  MuJoCo collides a mesh as its **convex hull**, and the faceted mesh,
+  not the smooth surface dexkin rolls on (docs/meshes.md): a replay of a non-convex object is
+  a replay of its hull.  The faces lie inside the smooth surface by up to its
+  :attr:`~dexkin.surfaces.mesh.MeshSurface.deviation` (a contact on a face would be lost), so
+  the mesh's vertices are moved out along their normals by that deviation (its face centroids
+  then lie on the smooth surface, its vertices that far outside): the facets add an error of
+  the order of the deviation.  The driven fingers get an
   armature (chains) or a mass (free fingertips) ``driven_inertia`` times the object's, so large
   that contact forces do not disturb them.
 * **contacts** (explicit pairs object–fingertip only; nothing else collides): MuJoCo's contacts
@@ -23,8 +33,9 @@ not from the URDF, so that it has exactly dexkin's kinematics:
   ``cone = "elliptic"``, ``impratio``, normal and friction ``solref = (solref_factor · dt,
   dampratio)`` (time constant twice the step by default, the smallest MuJoCo keeps stable),
   ``solimp``, ``noslip_iterations`` of the no-slip solver, and a squeeze: each fingertip sphere
-  is enlarged by ``squeeze`` × its radius, so that every contact starts with that small
-  interpenetration and carries a normal force for friction to act on.
+  is enlarged by ``squeeze`` × its radius (a fingertip mesh: its vertices moved out along their
+  normals by ``squeeze`` × its length scale, besides its deviation: below), so that every
+  contact starts with that small interpenetration and carries a normal force for friction to act on.
 """
 
 from __future__ import annotations
@@ -42,6 +53,7 @@ from dexkin.grasp.grasp import Grasp
 from dexkin.lie import so3
 from dexkin.surfaces import Cylinder, Ellipsoid, Sphere
 from dexkin.surfaces.base import Surface
+from dexkin.surfaces.mesh import MeshSurface
 
 __all__ = ["ROLLING_CONDIM", "MujocoSettings", "build_mjcf"]
 
@@ -124,8 +136,33 @@ def _pos_quat(g: F) -> str:
     return f'pos="{_fmt(g[:3, 3])}" quat="{_fmt(q)}"'
 
 
-def _object_geom(surface: Surface) -> tuple[str, float, F]:
-    """(MJCF geom attributes, volume, diagonal inertia per unit mass) of the object's surface."""
+def _vertex_normals(V: F, Fi: NDArray[np.intp]) -> F:
+    """``(V, 3)`` unit area-weighted vertex normals of a closed, outward-oriented mesh."""
+    fn = np.cross(V[Fi[:, 1]] - V[Fi[:, 0]], V[Fi[:, 2]] - V[Fi[:, 0]])
+    n = np.zeros_like(V)
+    for j in range(3):
+        np.add.at(n, Fi[:, j], fn)
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def _mesh_asset(name: str, surface: MeshSurface, offset: float = 0.0) -> str:
+    """An inline MJCF ``<mesh>`` of the surface's triangle mesh (surface frame).
+
+    Its vertices are moved out along their normals by ``offset`` (a length).
+    """
+    V, Fi = surface.mesh
+    if offset:
+        V = V + offset * _vertex_normals(V, Fi)
+    return f'    <mesh name="{name}" vertex="{_fmt(V)}" face="{" ".join(map(str, np.ravel(Fi)))}"/>'
+
+
+def _object_geom(surface: Surface) -> tuple[str, float, F | None]:
+    """(MJCF geom attributes, volume, diagonal inertia per unit mass) of the object's surface.
+
+    A mesh: volume NaN and inertia None (MuJoCo computes them from the asset ``object_mesh``).
+    """
+    if isinstance(surface, MeshSurface):
+        return 'type="mesh" mesh="object_mesh"', float("nan"), None
     if isinstance(surface, Sphere):
         r = float(surface.radius)
         return f'type="sphere" size="{r!r}"', 4 / 3 * math.pi * r**3, np.full(3, 0.4 * r * r)
@@ -138,8 +175,8 @@ def _object_geom(surface: Surface) -> tuple[str, float, F]:
         h = 20 * r if surface.half_length is None else float(surface.half_length)
         inertia = np.array([(3 * r * r + 4 * h * h) / 12, (3 * r * r + 4 * h * h) / 12, r * r / 2])
         return f'type="cylinder" size="{_fmt([r, h])}"', 2 * math.pi * r * r * h, inertia
-    raise ArgumentError(f"the MuJoCo replay supports sphere, ellipsoid, spheroid and cylinder "
-                        f"objects; got {type(surface).__name__}")
+    raise ArgumentError(f"the MuJoCo replay supports sphere, ellipsoid, spheroid, cylinder "
+                        f"and mesh objects; got {type(surface).__name__}")
 
 
 def _condims(grasp: Grasp) -> list[int]:
@@ -153,9 +190,9 @@ def _condims(grasp: Grasp) -> list[int]:
                 f"contact {k} ({c.label}) uses the {c.model.name!r} model, which is not a "
                 f"rolling motion; the MuJoCo replay reports only motions that can be rolled "
                 f"(models: {', '.join(ROLLING_CONDIM)})")
-        if not isinstance(c.surface, Sphere):
-            raise ArgumentError(f"contact {k} ({c.label}): the MuJoCo replay supports spherical "
-                                f"finger surfaces only; got {type(c.surface).__name__}")
+        if not isinstance(c.surface, Sphere | MeshSurface):
+            raise ArgumentError(f"contact {k} ({c.label}): the MuJoCo replay supports mesh and "
+                                f"spherical finger surfaces only; got {type(c.surface).__name__}")
     for c in grasp.contacts:
         out.append(ROLLING_CONDIM[c.model.name])
     return out
@@ -183,18 +220,32 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
     driven = s.driven_inertia * m_obj
     scale = grasp.object_surface.length_scale
     g_os = grasp.object_surface_pose
+    assets = []
+    if inertia is None:  # a mesh: MuJoCo's inertia of the solid mesh, of mass m_obj
+        assert isinstance(grasp.object_surface, MeshSurface)
+        assets.append(_mesh_asset("object_mesh", grasp.object_surface,
+                                  grasp.object_surface.deviation))
+        body_mass = [f'      <geom name="object_geom" {geom} {_pos_quat(g_os)} '
+                     f'mass="{m_obj!r}"/>']
+    else:
+        body_mass = [f'      <inertial {_pos_quat(g_os)} mass="{m_obj!r}" diaginertia='
+                     f'"{_fmt(m_obj * inertia)}"/>',
+                     f'      <geom name="object_geom" {geom} {_pos_quat(g_os)}/>']
+    for k, c in enumerate(grasp.contacts):
+        if isinstance(c, SurfaceContact) and isinstance(c.surface, MeshSurface):
+            assets.append(_mesh_asset(f"contact{k}_mesh", c.surface, c.surface.deviation
+                                      + s.squeeze * c.surface.length_scale))
     lines = [
         '<mujoco model="dexkin_replay">',
         f'  <option timestep="{s.dt!r}" gravity="0 0 0" cone="elliptic" impratio='
         f'"{s.impratio!r}" noslip_iterations="{s.noslip_iterations}" iterations='
         f'"{s.iterations}" tolerance="{s.tolerance!r}" integrator="Euler"/>',
         '  <default><geom contype="0" conaffinity="0"/></default>',
+        *(["  <asset>", *assets, "  </asset>"] if assets else []),
         "  <worldbody>",
         f'    <body name="object" {_pos_quat(object_pose)}>',
         "      <freejoint name=\"object_free\"/>",
-        f'      <inertial {_pos_quat(g_os)} mass="{m_obj!r}" diaginertia='
-        f'"{_fmt(m_obj * inertia)}"/>',
-        f'      <geom name="object_geom" {geom} {_pos_quat(g_os)}/>',
+        *body_mass,
         "    </body>",
     ]
     by_finger: dict[str, list[int]] = {}
@@ -205,11 +256,14 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
         out = []
         for k in ks:
             c = grasp.contacts[k]
-            assert isinstance(c, SurfaceContact) and isinstance(c.surface, Sphere)  # _condims
-            r = float(c.surface.radius) * (1 + s.squeeze)
+            assert isinstance(c, SurfaceContact)  # _condims: a sphere or a mesh
             g = c.surface_pose if g_pre is None else g_pre @ c.surface_pose
-            out.append(f'{indent}<geom name="contact{k}" type="sphere" size="{r!r}" '
-                       f'{_pos_quat(g)}/>')
+            if isinstance(c.surface, MeshSurface):
+                shape = f'type="mesh" mesh="contact{k}_mesh"'
+            else:
+                assert isinstance(c.surface, Sphere)
+                shape = f'type="sphere" size="{float(c.surface.radius) * (1 + s.squeeze)!r}"'
+            out.append(f'{indent}<geom name="contact{k}" {shape} {_pos_quat(g)}/>')
         return out
 
     for i, fin in enumerate(grasp.fingers):
