@@ -35,7 +35,7 @@ PACKAGE = SRC / "dexkin"
 
 BASE = ("exceptions", "_numerics", "_validation", "_files", "_output")
 LIBRARY = ("lie", "surfaces", "contact", "fingers", "grasp", "analysis", "fast", "stability",
-           "trajectory", "planning", "physics", "viz")
+           "compliance", "trajectory", "planning", "physics", "viz")
 #: The layers above the library, lowest first (``__main__`` is the command line's).
 UPPER = ("io", "app", "cli")
 #: The longest module without a ``Size:`` line in its docstring.

@@ -46,7 +46,7 @@ TIME_LIMIT = 10.0
 HANG_LIMIT = 60.0
 
 SUBPACKAGES = ("lie", "surfaces", "contact", "fingers", "grasp", "analysis", "stability",
-               "trajectory", "fast")
+               "compliance", "trajectory", "fast")
 
 #: Variants whose refusal must also be a ValueError (the value's dtype is wrong).
 DTYPE_VARIANTS = ("complex", "object", "string")
@@ -935,11 +935,62 @@ def _fast_cases() -> list[Case]:
     ]
 
 
+def _compliance_cases() -> list[Case]:
+    from dexkin import compliance as cp
+
+    rng = np.random.default_rng(4)
+    G = rng.normal(size=(6, 9))
+    J = rng.normal(size=(9, 8))
+    S = rng.normal(size=(8, 5))
+    model = cp.StiffnessModel.build(np.diag(np.arange(1.0, 10.0)), np.arange(1.0, 9.0), S,
+                                    [2.0, 3.0, 4.0, 5.0, 6.0])
+    g, _ = _grasps()["section3"]
+    rows = [(0, 1, 2), (0, 1, 2, 5), (2,)]
+    return [
+        C("compliance.contact_rows", cp.contact_rows, g, mutate=()),
+        C("compliance.contact_stiffness", cp.contact_stiffness, rows,
+          [100.0, [1.0, 2.0, 3.0], 5.0], torsional=0.5, mutate=("torsional",),
+          unbatched=("torsional",)),
+        C("compliance.contact_stiffness#scalar", cp.contact_stiffness, rows, 100.0,
+          torsional=[1.0, 0.5, 1.0], unbatched=(1, "torsional")),
+        C("compliance.joint_stiffness", cp.joint_stiffness, np.arange(1.0, 5.0), 4,
+          unbatched=(0, 1)),
+        C("compliance.StiffnessModel", cp.StiffnessModel.build, np.eye(9), np.arange(1.0, 9.0),
+          S, [2.0, 3.0, 4.0, 5.0, 6.0], unbatched=(0, 1, 2, 3)),
+        C("compliance.equivalent_contact_stiffness", cp.equivalent_contact_stiffness, J, model),
+        C("compliance.object_stiffness", cp.object_stiffness, G, J, model),
+        C("compliance.quasistatic_maps", cp.quasistatic_maps, G, J, model),
+        C("compliance.QuasistaticMaps", lambda a: cp.quasistatic_maps(a, J, model).reference, G),
+        C("compliance.LinearMaps", lambda a: cp.quasistatic_maps(G, a, model).wrench, J),
+        C("compliance.quasistatic", cp.quasistatic, G, J, model, [0.1, -0.2, 0.3, 0.0, 0.1],
+          [1.0, 0, 0, 0, 0.1, 0]),
+        C("compliance.QuasistaticSolution", lambda w: cp.quasistatic(G, J, model, wrench=w),
+          [1.0, 0, 0, 0, 0.1, 0]),
+        C("compliance.rigid_body_motions", cp.rigid_body_motions, G, J, model,
+          free_shapes=(0, 1), unbatched=(0, 1)),
+        C("compliance.RigidBodyMotions", lambda a: cp.rigid_body_motions(a, J, model).object, G,
+          free_shapes=(0,), unbatched=(0,)),
+        C("compliance.controllable_internal_forces", cp.controllable_internal_forces, G, J,
+          model, free_shapes=(0, 1), unbatched=(0, 1)),
+        C("compliance.InternalForces",
+          lambda a: cp.controllable_internal_forces(a, J, model).basis, G, free_shapes=(0,),
+          unbatched=(0,)),
+        C("compliance.kinematic_manipulability", cp.kinematic_manipulability, G, J, model,
+          free_shapes=(0, 1), unbatched=(0, 1)),
+        C("compliance.Manipulability", lambda a: cp.kinematic_manipulability(a, J, model),
+          G, free_shapes=(0,), unbatched=(0,)),
+        C("compliance.force_manipulability", cp.force_manipulability, G, J, model,
+          W_w=np.eye(6), unbatched=(0, 1, "W_w"), free_shapes=(0, 1)),
+        C("compliance.quality_indices", cp.quality_indices, G, J, S, resizable=(1, 2)),
+        C("compliance.QualityIndices", lambda a: cp.quality_indices(a, J), G),
+    ]
+
+
 _BUILDERS: dict[str, Callable[[], list[Case]]] = {
     "lie": _lie_cases, "surfaces": _surface_cases, "contact": _contact_cases,
     "fingers": lambda: _finger_cases() + _urdf_cases() + _mjcf_cases(), "grasp": _grasp_cases,
     "analysis": _analysis_cases, "stability": _stability_cases,
-    "trajectory": _trajectory_cases, "fast": _fast_cases,
+    "compliance": _compliance_cases, "trajectory": _trajectory_cases, "fast": _fast_cases,
 }
 
 #: Public names with nothing to call with numbers (constants are skipped automatically).
