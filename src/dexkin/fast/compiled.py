@@ -71,13 +71,14 @@ class FastKinematics(NamedTuple):
     J_gc: tuple[F, ...]
 
 
-def _in_domain(dom: ChartDomain, u: float, v: float) -> bool:
-    """Scalar version of ``ChartDomain.violation`` (True: inside)."""
+def _domain_bounds(dom: ChartDomain) -> tuple[tuple[float, float], tuple[float, float]]:
+    """``((u_lo, u_hi), (v_lo, v_hi))``: the coordinates ``ChartDomain.violation`` accepts.
+
+    A coordinate a is inside when ``lo <= a <= hi``; ∓inf for a periodic one.
+    """
     m = dom.margin if dom.singular else 0.0
-    for a, b, per in ((u, dom.u_bounds, dom.u_periodic), (v, dom.v_bounds, dom.v_periodic)):
-        if not per and (a < b[0] + m or a > b[1] - m):
-            return False
-    return True
+    return tuple((-math.inf, math.inf) if per else (b[0] + m, b[1] - m)  # type: ignore
+                 for b, per in ((dom.u_bounds, dom.u_periodic), (dom.v_bounds, dom.v_periodic)))
 
 
 class CompiledGrasp:
@@ -121,8 +122,12 @@ class CompiledGrasp:
         self.finger_columns = lay.finger_columns
         self.block_diagonal = lay.block_diagonal
         self._finger_slices = tuple(grasp.columns(f.name) for f in grasp.fingers)
-        self._domains = tuple((p.object_surface.domain, p.finger_surface.domain)  # type: ignore
-                              for p in lay.pairs)
+        bounds = [_domain_bounds(p.object_surface.domain) + _domain_bounds(  # type: ignore
+            p.finger_surface.domain) for p in lay.pairs]  # type: ignore
+        self.domain_bounds: tuple[F, F] = (
+            np.array([[b[0] for b in bk] for bk in bounds], dtype=np.float64).reshape(-1, 4),
+            np.array([[b[1] for b in bk] for bk in bounds], dtype=np.float64).reshape(-1, 4))
+        self._bounds = tuple(tuple(bk) for bk in bounds)
 
     @classmethod
     def from_grasp(cls, grasp: Grasp) -> CompiledGrasp:
@@ -168,9 +173,10 @@ class CompiledGrasp:
         if det <= 0 or max(abs(G[3][0]), abs(G[3][1]), abs(G[3][2]), abs(G[3][3] - 1.0)) > tol:
             return False
         E = eta.tolist()
-        for k, (do, df) in enumerate(self._domains):
-            if not (_in_domain(do, E[k][0], E[k][1]) and _in_domain(df, E[k][2], E[k][3])):
-                return False
+        for k, bk in enumerate(self._bounds):
+            for a, (lo, hi) in zip(E[k], bk, strict=False):  # eta[k, :4] (of 5)
+                if a < lo or a > hi:
+                    return False
         return True
 
     def _inputs(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike,

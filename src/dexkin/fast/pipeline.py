@@ -18,12 +18,13 @@ kernel's arguments are built, from the grasp's :class:`~dexkin.grasp.layout.Gras
 
 from __future__ import annotations
 
+import operator
 from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexkin._numerics import FEASIBILITY_RTOL, RANK_RTOL
+from dexkin._numerics import FEASIBILITY_RTOL, RANK_RTOL, ROTATION_TOL
 from dexkin._validation import as_float_array, as_int, broadcast_batch, call_guarded
 from dexkin.analysis.instantaneous import ForwardSolution, InverseSolution
 from dexkin.analysis.kinematic import DeterminacyTest, ManipulabilityTest
@@ -177,10 +178,32 @@ class FastPipeline:
         return ""
 
     def _prepare_numba(self) -> None:
+        from dexkin.fast.kernels.checks import all_finite, state_valid
         from dexkin.fast.kernels.driver import pipeline_batch_flat
 
         self._kernel: Any = pipeline_batch_flat
+        self._state_valid: Any = state_valid
+        self._all_finite: Any = all_finite
         self._first_call = True
+
+    def _valid_single(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike) -> bool:
+        """:meth:`CompiledGrasp.valid_single`, its arithmetic compiled (kernels.checks).
+
+        The compiled test takes C-contiguous writeable float64 arrays of one state (one
+        specialisation); other inputs go to the Python test.
+        """
+        cg = self.cg
+        if (isinstance(theta, np.ndarray) and isinstance(g_po, np.ndarray)
+                and isinstance(eta, np.ndarray) and theta.shape == (cg.n,)
+                and g_po.shape == (4, 4) and eta.shape == (cg.m, 5)
+                and theta.dtype == np.float64 and g_po.dtype == np.float64
+                and eta.dtype == np.float64):
+            ft, fg, fe = theta.flags, g_po.flags, eta.flags
+            if (ft.c_contiguous and fg.c_contiguous and fe.c_contiguous and ft.writeable
+                    and fg.writeable and fe.writeable):
+                return bool(self._state_valid(theta, g_po, eta, *cg.domain_bounds,
+                                              ROTATION_TOL))
+        return cg.valid_single(theta, g_po, eta)
 
     def __call__(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike,
                  V_tilde: ArrayLike, theta_dot: ArrayLike, *, tol: float | None = None,
@@ -213,7 +236,7 @@ class FastPipeline:
             args = self._broadcast(theta, g_po, eta, V_tilde, theta_dot)
             return call_guarded("FastPipeline", self._run, *args, tol, True, stage)
         # Numba: one plain state passes the fast scalar test; anything else the validators.
-        single = (self.cg.valid_single(theta, g_po, eta)
+        single = (self._valid_single(theta, g_po, eta)
                   and isinstance(V_tilde, np.ndarray) and V_tilde.shape == (self._c,)
                   and isinstance(theta_dot, np.ndarray) and theta_dot.shape == (self.cg.n,)
                   and V_tilde.dtype == np.float64 and theta_dot.dtype == np.float64)
@@ -270,7 +293,7 @@ class FastPipeline:
             if not self._kernel.signatures:  # nothing compiled or loaded in this process
                 announce_first_compile(self._kernel)
         self._kernel(*self._layout, *inp, *settings, *out)  # type: ignore[misc]
-        if finite:
+        if finite and not self._all_finite(*_float_fields(out), inp.V_tilde, inp.theta_dot):
             _check_finite(out, Vt, td)
         return _result(out, batch, Vt, td, n, c, m)
 
@@ -306,6 +329,12 @@ def _allocate_outputs(B: int, m: int, n: int, c: int, W: int) -> KernelOutputs:
         rank_oc=z(B, dtype=np.int64), smin_oc=z(B), tol_oc=z(B), feasB=z(B, dtype=np.bool_),
         th_inv=z((B, n)), res_inv=z(B), thr_inv=z(B), Vt_fwd=z((B, c)), res_fwd=z(B),
         thr_fwd=z(B), per_fwd=z((B, m)), used_svd=z(B, dtype=np.bool_))
+
+
+#: The float64 fields of KernelOutputs (the outputs :func:`_check_finite` checks).
+_float_fields = operator.itemgetter(*(
+    i for i, f in enumerate(KernelOutputs._fields)
+    if f not in ("rank_f", "rank_oc", "feasB", "used_svd")))
 
 
 def _check_finite(out: KernelOutputs, *inputs: F) -> None:
