@@ -6,7 +6,9 @@ to another renderer.
 * :func:`chart_window` and :func:`surface_mesh` sample a surface on its chart domain: periodic
   coordinates over one full period, bounded ones over their bounds (inset from singular curves
   such as a sphere's poles), unbounded ones (a plane, an infinite cylinder's axis) over a window
-  around given points.  The mesh is one batched :meth:`Surface.point` call.
+  around given points.  The mesh is one batched :meth:`Surface.point` call.  A
+  :class:`~dexkin.surfaces.mesh.MeshSurface` is drawn as its triangle mesh instead
+  (:func:`triangle_quads`), not a chart grid: a chart covers only part of it.
 * :func:`chain_skeleton` gives the polyline base → joints → tip of a serial chain.
 * :func:`contact_frames` gives the contact frames C_f along a trajectory, :func:`material_velocity`
   the velocity of a body's material point at each contact.
@@ -47,6 +49,7 @@ __all__ = [
     "scene_scale",
     "surface_mesh",
     "transform",
+    "triangle_quads",
 ]
 
 F = NDArray[np.float64]
@@ -161,6 +164,24 @@ def mesh_quads(mesh: F) -> F:
     """The quadrilaterals ``((n_u − 1)(n_v − 1), 4, 3)`` of a grid of points ``(n_u, n_v, 3)``."""
     q = np.stack([mesh[:-1, :-1], mesh[1:, :-1], mesh[1:, 1:], mesh[:-1, 1:]], axis=-2)
     return q.reshape(-1, 4, 3)
+
+
+def triangle_quads(vertices: ArrayLike, faces: ArrayLike) -> F:
+    """Triangles ``(F, 4, 3)`` as quadrilaterals with the last corner repeated.
+
+    So that a triangle mesh ``vertices (V, 3)``, ``faces (F, 3)`` draws in the same polygon
+    collection as grid quads; :func:`quad_normals` gives their normals ``(b − a) × (c − a)``.
+    """
+    V = as_float_array(vertices, (3,), "vertices")
+    Fi = np.asarray(faces)
+    if V.ndim != 2:
+        raise ShapeError(f"vertices must be a (V, 3) array; got shape {V.shape}")
+    if Fi.ndim != 2 or Fi.shape[1] != 3 or not np.issubdtype(Fi.dtype, np.integer):
+        raise ShapeError(f"faces must be an (F, 3) integer array; got {Fi.dtype} {Fi.shape}")
+    if Fi.size and (Fi.min() < 0 or Fi.max() >= len(V)):
+        raise ArgumentError(f"faces index vertices 0..{len(V) - 1}; got "
+                            f"{int(Fi.min())}..{int(Fi.max())}")
+    return V[Fi[:, [0, 1, 2, 2]]]
 
 
 def quad_normals(quads: F) -> F:

@@ -8,7 +8,9 @@ What is drawn, in palm coordinates:
 
 * the object's surface, sampled on its chart domain (:func:`~dexkin.viz.geometry.surface_mesh`)
   and placed by ``g_po`` and the surface's pose in the object; unbounded coordinates are sampled
-  over a window around the contacts sized from the scene;
+  over a window around the contacts sized from the scene; a
+  :class:`~dexkin.surfaces.mesh.MeshSurface` (object or finger) is drawn as its triangle mesh
+  (:func:`~dexkin.viz.geometry.triangle_quads`), tinted by octants;
 * each finger surface at its link pose (``g_palm_link · surface_pose``);
 * serial chains as capsules (tubes and balls) from the base through the joints to the tip
   (:func:`~dexkin.viz.geometry.chain_skeleton`, :func:`~dexkin.viz.geometry.capsule_mesh`);
@@ -34,6 +36,7 @@ from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.fingers import SerialChain
 from dexkin.grasp import Grasp, GraspState, SurfaceContact
 from dexkin.lie import se3
+from dexkin.surfaces.mesh import MeshSurface
 from dexkin.viz._backend import new_figure, require_matplotlib
 from dexkin.viz.geometry import (
     capsule_mesh,
@@ -44,6 +47,7 @@ from dexkin.viz.geometry import (
     scene_scale,
     surface_mesh,
     transform,
+    triangle_quads,
 )
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
@@ -139,10 +143,13 @@ def make_bodies(grasp: Grasp, object_points: F, finger_points: Sequence[F],
     if grasp.object_surface is not None:
         s = grasp.object_surface
         g = grasp.object_surface_pose
-        local = transform(se3.inverse(g), object_points)
-        mesh = transform(g, surface_mesh(s, chart_window(s, local, pad=pad)))
-        bodies.append(_body(mesh, OBJECT_RGB, 0.8, None, (s.domain.u_periodic,
-                                                         s.domain.v_periodic)))
+        if isinstance(s, MeshSurface):
+            bodies.append(_mesh_body(s, g, OBJECT_RGB, 0.8, None))
+        else:
+            local = transform(se3.inverse(g), object_points)
+            mesh = transform(g, surface_mesh(s, chart_window(s, local, pad=pad)))
+            bodies.append(_body(mesh, OBJECT_RGB, 0.8, None, (s.domain.u_periodic,
+                                                             s.domain.v_periodic)))
     finger_index = {f.name: i for i, f in enumerate(grasp.fingers)}
     seen: set[tuple[str, object, int, bytes]] = set()
     for k, c in enumerate(grasp.contacts):
@@ -152,10 +159,13 @@ def make_bodies(grasp: Grasp, object_points: F, finger_points: Sequence[F],
         if key in seen:
             continue
         seen.add(key)
+        rgb = FINGER_RGB[finger_index[c.finger] % len(FINGER_RGB)]
+        if isinstance(c.surface, MeshSurface):
+            bodies.append(_mesh_body(c.surface, c.surface_pose, rgb, 1.0, k))
+            continue
         local = transform(se3.inverse(c.surface_pose), finger_points[k])
         mesh = transform(c.surface_pose,
                          surface_mesh(c.surface, chart_window(c.surface, local, pad=pad)))
-        rgb = FINGER_RGB[finger_index[c.finger] % len(FINGER_RGB)]
         bodies.append(_body(mesh, rgb, 1.0, k, (c.surface.domain.u_periodic,
                                                c.surface.domain.v_periodic)))
     return bodies
@@ -170,6 +180,19 @@ def _body(mesh: F, rgb: tuple[float, float, float], alpha: float, contact: int |
     j = np.arange(nv) * cells[1] // nv
     tint = 1.0 - CHECKER_CONTRAST * ((i[:, None] + j[None, :]) % 2).ravel()
     return Body(q, quad_normals(q), rgb, alpha, contact, tint)
+
+
+def _mesh_body(surface: MeshSurface, g: F, rgb: tuple[float, float, float], alpha: float,
+               contact: int | None) -> Body:
+    """A mesh surface's triangles, placed by ``g`` (the surface frame in the body's).
+
+    Tinted by the octant of each face's centroid about the mesh's centroid, so rotations show.
+    """
+    V, Fi = surface.mesh
+    q = transform(g, triangle_quads(V, Fi))
+    c = V[Fi].mean(axis=1) > V.mean(axis=0)
+    tint = 1.0 - CHECKER_CONTRAST * (np.sum(c, axis=1) % 2)
+    return Body(q, quad_normals(q), rgb, alpha, contact, tint.astype(np.float64))
 
 
 def chain_columns(grasp: Grasp) -> list[tuple[SerialChain, slice]]:
@@ -529,7 +552,11 @@ def link_radius(grasp: Grasp, scale: float) -> float:
 
 def describe_grasp(grasp: Grasp) -> str:
     """One line: the object surface and the contacts."""
-    obj = repr(grasp.object_surface) if grasp.object_surface is not None else "no object surface"
+    s = grasp.object_surface
+    if isinstance(s, MeshSurface):  # its repr names the file and the chart: too long
+        obj = f"MeshSurface({s.mesh_info.faces} faces, h={s.smoothing:.4g})"
+    else:
+        obj = repr(s) if s is not None else "no object surface"
     models = ", ".join(sorted({c.model.name for c in grasp.contacts}))
     nf = len(grasp.fingers)
     return (f"{obj}; {nf} finger{'s' if nf != 1 else ''}, {grasp.m} "
