@@ -27,7 +27,8 @@ GOLDEN = Path(__file__).resolve().parent / "golden"
 _SCENARIOS = ("paper_section3", "classic_point_contacts", "four_finger_ellipsoid",
               "three_finger_sphere", "hand_three_finger_sphere", "hand_three_finger_rolling",
               "hand_four_finger_cylinder", "hand_four_finger_ellipsoid", "plan_flat_finger",
-              "hand_three_finger_egg", "hand_three_finger_box", "hand_allegro_like_cylinder")
+              "hand_three_finger_egg", "hand_three_finger_box", "hand_allegro_like_cylinder",
+              "hand_leap_like_cylinder", "hand_shadow_like_ellipsoid")
 
 CASES: dict[str, list[str]] = {}
 for _s in _SCENARIOS:

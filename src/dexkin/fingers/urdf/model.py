@@ -42,7 +42,8 @@ F = NDArray[np.float64]
 SHIPPED_HANDS: tuple[str, ...] = ("four_finger_16dof", "three_finger")
 
 #: The MJCF hands shipped with dexkin (``data/hands/<name>.xml``; :mod:`dexkin.fingers.mjcf`).
-SHIPPED_MJCF_HANDS: tuple[str, ...] = ("dexkin_allegro_like",)
+SHIPPED_MJCF_HANDS: tuple[str, ...] = ("dexkin_allegro_like", "dexkin_leap_like",
+                                       "dexkin_shadow_like")
 
 #: Joint types dexkin converts; the others (floating, planar) are refused.
 _MOVING = ("revolute", "continuous", "prismatic")
