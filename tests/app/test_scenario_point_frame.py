@@ -177,3 +177,42 @@ def test_palm_frame_needs_a_stated_pose() -> None:
     assert str(info.value) == (
         "contacts[1].frame: a point contact in frame: palm is placed at the finger's stated "
         "pose; give fingers[0].pose, or the point and normal in frame: base_zero")
+
+
+def test_mjcf_coupled_fingers_palm_frame() -> None:
+    """The Shadow-like hand's coupled fingers: point contacts at the example's contact points,
+    given in the palm frame, land there; given in the tip frames (base_zero of a link frame,
+    restated), they build the same G and J_h with the same tangents."""
+    pytest.importorskip("mujoco")
+    data = yaml.safe_load((EXAMPLES / "hand_shadow_like_ellipsoid.yaml").read_text())
+    located = build(data).kinematics()
+    data.pop("object")
+    data["object"] = {"pose": {"position": [0.04, 0.0, 0.02]}}
+    for k, c in enumerate(data["contacts"]):
+        c["point"] = located.contact_points[k].tolist()
+        c["normal"] = (-located.contact_normals[k]).tolist()  # into the object
+        c["frame"] = "palm"
+    palm = build(data)
+    kin = palm.kinematics()
+    np.testing.assert_allclose(kin.contact_points, located.contact_points, rtol=0, atol=TOL)
+    np.testing.assert_allclose(kin.contact_normals, located.contact_normals, rtol=0, atol=TOL)
+    base = in_palm_inverse(palm, data)
+    same = with_tangents(base.grasp, palm)
+    np.testing.assert_allclose(kin.G, same.kinematics(base.state).G, rtol=0, atol=TOL)
+    np.testing.assert_allclose(kin.J_h, same.kinematics(base.state).J_h, rtol=0, atol=TOL)
+    assert kin.J_h.shape == (15, 18)  # the coupled joints' columns merged
+
+
+def in_palm_inverse(b: BuiltScenario, data: dict[str, Any]) -> BuiltScenario:
+    """``data``'s palm-frame point contacts restated in the base frame at θ = 0, built."""
+    out = copy.deepcopy(data)
+    for i, c in enumerate(out["contacts"]):
+        fin = b.grasp.fingers[i]
+        chain = fin.serial_chain
+        assert chain is not None
+        g = (chain.link_frame_at_zero(None)
+             @ se3.inverse(fin.forward_kinematics(b.state.finger_configs[i], None)))
+        c["point"] = (g[:3, :3] @ np.array(c["point"]) + g[:3, 3]).tolist()
+        c["normal"] = (g[:3, :3] @ np.array(c["normal"])).tolist()
+        c["frame"] = "base_zero"
+    return build(out)
