@@ -3,19 +3,19 @@
      model-collection file.  Layout (Shadow's published kinematic structure): four fingers FF, MF,
      RF, LF with a universal knuckle (abduction j4, flexion j3) and two one-axis joints (j2, j1),
      the distal joint j1 coupled to j2 (j1 = j2, an <equality joint>); the little finger on a
-     metacarpal with a palm-curl joint lfj5; a five-joint thumb (thj5 swing, thj4 flexion, thj3 a second
-     swing, thj2 and thj1 flexion).  22 joints, 18 independent.  The overall finger length (100 mm knuckle to tip),
-     thumb length (102 mm), palm length (99 mm), width (84 mm) and thickness (22 mm) are Shadow's
-     published numbers; how they are split and everything else is chosen (docs/hands.md
-     section 11).
+     metacarpal with a palm-curl joint lfj5; a five-joint thumb (thj5 swing, thj4 flexion, thj3 a
+     second swing, thj2 and thj1 flexion).  22 joints, 18 independent.  The overall finger length
+     (100 mm knuckle to tip), thumb length (102 mm), palm length (99 mm), width (84 mm) and
+     thickness (22 mm) are Shadow's published numbers; how they are split and everything else is
+     chosen (docs/hands.md section 11).
      Palm frame: origin at the middle of the palm's top edge (the knuckle line), z up along the
      fingers, x out of the palm's front face (the grasping side), y towards the first finger FF;
      the palm is a box 2.2 cm thick, 8.4 cm wide and 9.9 cm tall behind x = 0 and below z = 0.
      Fingers: abduction j4 about x, flexion j3, j2, j1 about y (curling towards +x).  The thumb is
      mounted on the palm front low on FF's side, its base z axis out of the palm (+x), y along -y:
      thj5 and thj3 (about the palm z axis at q = 0) swing it across the palm, thj4, thj2 and thj1
-     (about its y axis) curl it.  At q = 0 the fingers point straight up and the thumb straight forward.
-     Metres, radians.  Load it by name: "dexkin:dexkin_shadow_like". -->
+     (about its y axis) curl it.  At q = 0 the fingers point straight up and the thumb straight
+     forward.  Metres, radians.  Load it by name: "dexkin:dexkin_shadow_like". -->
 <mujoco model="dexkin_shadow_like">
   <compiler angle="radian" autolimits="true"/>
   <default>
