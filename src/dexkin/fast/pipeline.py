@@ -286,8 +286,9 @@ class FastPipeline:
         out = _allocate_outputs(B, m, n, c, W)
         inp = KernelInputs(_kernel_array(th), _kernel_array(g), _kernel_array(e),
                            _kernel_array(Vt), _kernel_array(td))
-        settings = KernelSettings(-1.0 if tol is None else float(tol), RANK_RTOL,
-                                  FEASIBILITY_RTOL, int(stage))
+        settings = (_DEFAULT_SETTINGS if tol is None and stage == 3 else
+                    KernelSettings(-1.0 if tol is None else float(tol), RANK_RTOL,
+                                   FEASIBILITY_RTOL, int(stage)))
         if self._first_call:  # (reading the dispatcher's signatures costs ~30 µs: once)
             self._first_call = False
             if not self._kernel.signatures:  # nothing compiled or loaded in this process
@@ -296,6 +297,10 @@ class FastPipeline:
         if finite and not self._all_finite(*_float_fields(out), inp.V_tilde, inp.theta_dot):
             _check_finite(out, Vt, td)
         return _result(out, batch, Vt, td, n, c, m)
+
+
+#: The settings of a call with the default tolerance, all stages.
+_DEFAULT_SETTINGS = KernelSettings(-1.0, RANK_RTOL, FEASIBILITY_RTOL, 3)
 
 
 def _kernel_array(a: F) -> F:
@@ -346,6 +351,10 @@ def _check_finite(out: KernelOutputs, *inputs: F) -> None:
             "precision can handle (magnitudes near 1e300?)")
 
 
+#: ``x[0, ...]`` (a C-level call: 26 per one-state result).
+_first_entry = operator.itemgetter((0, Ellipsis))
+
+
 def _result(out: KernelOutputs, batch: tuple[int, ...], Vt: Any, td: Any, n: int, c: int,
             m: int) -> PipelineResult:
     """The kernel's outputs as a :class:`PipelineResult` with the batch axes ``batch``.
@@ -354,9 +363,9 @@ def _result(out: KernelOutputs, batch: tuple[int, ...], Vt: Any, td: Any, n: int
     the same array as ``x.reshape(x.shape[1:])`` at a third of the cost: this function was a
     fifth of a one-state call).
     """
+    r: Any
     if not batch:
-        def r(x: Any) -> Any:
-            return x[0, ...]
+        r = _first_entry
     elif len(batch) == 1:
         def r(x: Any) -> Any:
             return x
