@@ -15,8 +15,9 @@ the normal points **into the object** (it is the finger's outward normal, the di
 normal force on the object).  Its x axis is the given ``tangent``, or else the unit vector of
 ``e × n`` with e the basis axis least aligned with n — n as given, in the frame the point and
 normal are given in — and y = z × x.  The frame is then fixed to the link.  (Scenario files give
-point contacts in the finger's base frame at θ = 0; the loader applies the rule there and passes
-the resulting x axis as ``tangent``.)
+point contacts in the finger's base frame at θ = 0, or with ``frame: palm`` in the palm frame at
+the stated θ; the loader applies the rule in the frame given and passes the resulting x axis as
+``tangent``.)
 
 Code that handles both asks ``isinstance(c, SurfaceContact)`` or the class constant
 ``c.has_surface`` (which type checkers narrow on); a point contact's ``surface`` is None.
