@@ -231,6 +231,39 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
 
 
 @njit(cache=True)
+def _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):  # type: ignore[no-untyped-def]
+    """The first simplex of support points (P[0:7]) as seven facets, and its centre.
+
+    Facet f omits vertex f; its neighbour across vertex position r is the facet omitting that
+    vertex.  False when the set is too thin or a facet degenerate (status THIN).
+    """
+    if not _first_simplex(W, starts, linf, P, 1e-8 * scale):
+        return False
+    for c in range(_DIM):
+        centre[c] = 0.0
+    for i in range(_DIM + 1):
+        for c in range(_DIM):
+            centre[c] += P[i, c]
+    for c in range(_DIM):
+        centre[c] /= _DIM + 1
+    piv_tol = 1e-12 * scale
+    for f in range(_DIM + 1):
+        q = 0
+        for v in range(_DIM + 1):
+            if v != f:
+                V[f, q] = v
+                q += 1
+        for r in range(_DIM):
+            Nb[f, r] = V[f, r]
+        b, ok = _plane(P, V[f], centre, Nrm[f], piv_tol, A, perm, x)
+        if not ok:
+            return False
+        Off[f] = b
+        alive[f] = True
+    return True
+
+
+@njit(cache=True)
 def _cone_horizon(P, k, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A, perm, x, tmp,  # type: ignore[no-untyped-def]
                   keys, kq, ks, newf, pencil):
     """Beneath–beyond: the facets that see point ``P[k]`` (``vis``) become the horizon's cone.
@@ -367,32 +400,14 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
     if linf:
         scale *= starts.shape[0] - 1
     tol = rel_tol * scale
-    if not _first_simplex(W, starts, linf, P, 1e-8 * scale):
-        return 0.0, THIN, 7, -1.0
     npts = _DIM + 1
     centre = np.zeros(_DIM)
-    for i in range(npts):
-        centre += P[i]
-    centre /= npts
     piv_tol = 1e-12 * scale
     A = np.empty((_DIM - 1, _DIM))
     perm = np.empty(_DIM, dtype=np.int64)
     x = np.empty(_DIM)
-    # the first simplex: facet f omits vertex f; its neighbour across vertex position r is the
-    # facet omitting that vertex
-    for f in range(_DIM + 1):
-        q = 0
-        for v in range(_DIM + 1):
-            if v != f:
-                V[f, q] = v
-                q += 1
-        for r in range(_DIM):
-            Nb[f, r] = V[f, r]
-        b, ok = _plane(P, V[f], centre, Nrm[f], piv_tol, A, perm, x)
-        if not ok:
-            return 0.0, THIN, npts, -1.0
-        Off[f] = b
-        alive[f] = True
+    if not _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):
+        return 0.0, THIN, npts, -1.0
     nf = _DIM + 1
     p = np.zeros(_DIM)
     tmp = np.zeros(_DIM - 2, dtype=np.int64)
@@ -530,30 +545,14 @@ def _full_hull_one(W, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis, keys, 
     tol = rel_tol * scale
     starts = np.zeros(2, dtype=np.int64)
     starts[1] = W.shape[0]
-    if not _first_simplex(W, starts, False, P, 1e-8 * scale):
-        return 0.0, THIN
     npts = _DIM + 1
     centre = np.zeros(_DIM)
-    for i in range(npts):
-        centre += P[i]
-    centre /= npts
     piv_tol = 1e-12 * scale
     A = np.empty((_DIM - 1, _DIM))
     perm = np.empty(_DIM, dtype=np.int64)
     x = np.empty(_DIM)
-    for f in range(_DIM + 1):
-        q = 0
-        for v in range(_DIM + 1):
-            if v != f:
-                V[f, q] = v
-                q += 1
-        for r in range(_DIM):
-            Nb[f, r] = V[f, r]
-        b, ok = _plane(P, V[f], centre, Nrm[f], piv_tol, A, perm, x)
-        if not ok:
-            return 0.0, THIN
-        Off[f] = b
-        alive[f] = True
+    if not _start(W, starts, False, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):
+        return 0.0, THIN
     nf = _DIM + 1
     tmp = np.zeros(_DIM - 2, dtype=np.int64)
     tmp6 = np.empty(_DIM)
