@@ -24,7 +24,10 @@ so that those decisions are the reference path's).  Modules, in import order:
 * :mod:`~dexkin.fast.kernels.matrices` — J_oc, J_f, G, J_h per state;
 * :mod:`~dexkin.fast.kernels.joc` — J_oc's structured QR and products;
 * :mod:`~dexkin.fast.kernels.driver` — ``pipeline_batch_flat``: the batch loop, the section 4
-  tests and the inverse and forward solves of each state.
+  tests and the inverse and forward solves of each state;
+* :mod:`~dexkin.fast.kernels.checks` — the validated one-state call's input test
+  (``state_valid``, :meth:`~dexkin.fast.compiled.CompiledGrasp.valid_single` compiled) and
+  output finiteness check (``all_finite``), apart from the kernel.
 
 Performance notes (each measured against the single-file kernel this package replaced, which
 the package matches to within a few per cent):
