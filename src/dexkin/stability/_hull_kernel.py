@@ -483,6 +483,21 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
 
 
 @njit(cache=True)
+def _work_arrays():  # type: ignore[no-untyped-def]
+    """The hull's work arrays, made once per batch.
+
+    Points, facets' vertices, neighbours, normals, offsets, live and visible flags, the ridge
+    table (keys, facet, position) and the new facets' positions.
+    """
+    return (np.zeros((_MAX_POINTS, _DIM)), np.zeros((_MAX_FACETS, _DIM), dtype=np.int64),
+            np.zeros((_MAX_FACETS, _DIM), dtype=np.int64), np.zeros((_MAX_FACETS, _DIM)),
+            np.zeros(_MAX_FACETS), np.zeros(_MAX_FACETS, dtype=np.bool_),
+            np.zeros(_MAX_FACETS, dtype=np.bool_), np.zeros(_MAX_FACETS * _DIM, dtype=np.int64),
+            np.zeros(_MAX_FACETS * _DIM, dtype=np.int64),
+            np.zeros(_MAX_FACETS * _DIM, dtype=np.int64), np.zeros(_MAX_FACETS, dtype=np.int64))
+
+
+@njit(cache=True)
 def epa_batch(W, starts, linf, rel_tol, ray, want_ray, eps, direction, status, n_points,  # type: ignore[no-untyped-def]
               t_ray):
     """:func:`_epa_one` over ``W (B, n, 6)`` (rows of contact i at ``starts[i]:starts[i+1]``).
@@ -490,17 +505,7 @@ def epa_batch(W, starts, linf, rel_tol, ray, want_ray, eps, direction, status, n
     ``ray (B, 6)`` (read when ``want_ray``).  Writes ``eps (B,)``, ``direction (B, 6)``,
     ``status (B,)``, ``n_points (B,)`` and ``t_ray (B,)``.
     """
-    P = np.zeros((_MAX_POINTS, _DIM))
-    V = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
-    Nb = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
-    Nrm = np.zeros((_MAX_FACETS, _DIM))
-    Off = np.zeros(_MAX_FACETS)
-    alive = np.zeros(_MAX_FACETS, dtype=np.bool_)
-    vis = np.zeros(_MAX_FACETS, dtype=np.bool_)
-    keys = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
-    kq = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
-    ks = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
-    newf = np.zeros(_MAX_FACETS, dtype=np.int64)
+    P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf = _work_arrays()
     for b in range(W.shape[0]):
         e, s, n, t = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b], want_ray, P, V,
                               Nb, Nrm, Off, alive, vis, keys, kq, ks, newf)
@@ -653,17 +658,7 @@ def full_hull_batch(W, rel_tol, eps, direction, status):  # type: ignore[no-unty
 
     Writes ``eps (B,)``, ``direction (B, 6)`` and ``status (B,)``.
     """
-    P = np.zeros((_MAX_POINTS, _DIM))
-    V = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
-    Nb = np.zeros((_MAX_FACETS, _DIM), dtype=np.int64)
-    Nrm = np.zeros((_MAX_FACETS, _DIM))
-    Off = np.zeros(_MAX_FACETS)
-    alive = np.zeros(_MAX_FACETS, dtype=np.bool_)
-    vis = np.zeros(_MAX_FACETS, dtype=np.bool_)
-    keys = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
-    kq = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
-    ks = np.zeros(_MAX_FACETS * _DIM, dtype=np.int64)
-    newf = np.zeros(_MAX_FACETS, dtype=np.int64)
+    P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf = _work_arrays()
     for b in range(W.shape[0]):
         e, s = _full_hull_one(W[b], rel_tol, direction[b], P, V, Nb, Nrm, Off, alive, vis, keys,
                               kq, ks, newf)
