@@ -16,7 +16,7 @@ Integer links count the moving joints (followers included): ``num_links = n_movi
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,9 +25,26 @@ from dexkin.exceptions import ShapeError
 from dexkin.fingers.chain import SerialChain
 from dexkin.fingers.joint import Joint
 
-__all__ = ["CoupledChain"]
+__all__ = ["CoupledChain", "frozen_frames", "read_only"]
 
 F = NDArray[np.float64]
+
+
+def read_only(a: ArrayLike) -> NDArray[np.float64]:
+    """A read-only float64 copy of ``a`` (the frozen arrays of the imported fingers)."""
+    out = np.array(a, dtype=np.float64)
+    out.flags.writeable = False
+    return out
+
+
+def frozen_frames(frames: Mapping[str, tuple[int, ArrayLike]]
+                  ) -> dict[str, tuple[int, NDArray[np.float64]]]:
+    """``{body: (k, g)}`` with each pose ``g`` a read-only copy.
+
+    The frames of a model's bodies or links along a finger: k joints before it, g its pose at
+    the reference configuration.
+    """
+    return {name: (k, read_only(g)) for name, (k, g) in frames.items()}
 
 
 class CoupledChain(SerialChain):

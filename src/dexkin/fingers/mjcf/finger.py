@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin._validation import as_float_array
 from dexkin.exceptions import ChainDefinitionError
-from dexkin.fingers.coupled import CoupledChain
+from dexkin.fingers.coupled import CoupledChain, frozen_frames, read_only
 from dexkin.fingers.joint import Joint
 from dexkin.fingers.mjcf.collision import MjcfGeom, collision_geoms, geom_surface
 from dexkin.fingers.mjcf.coupling import couple
@@ -50,17 +50,10 @@ class MjcfFinger(CoupledChain):
         super().__init__(joints_full, independent, coupling, offsets, tip=tip, base=base,
                          name=name)
         self.model = model
-        blp = np.array(base_body_pose, dtype=np.float64)
-        blp.flags.writeable = False
-        self.base_body_pose = blp
+        self.base_body_pose = read_only(base_body_pose)
         self.base_body = base_body
         self.tip_body = tip_body
-        frames = {}
-        for bn, (k, g) in body_frames.items():
-            g = np.array(g)
-            g.flags.writeable = False
-            frames[bn] = (k, g)
-        self._body_frames = frames
+        self._body_frames = frozen_frames(body_frames)
         self._moving_names = moving_joint_names
         adr = np.array([int(model.model.jnt_qposadr[j]) for j in joint_ids], dtype=np.intp)
         adr.flags.writeable = False

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import ShapeError, UrdfError
-from dexkin.fingers.coupled import CoupledChain
+from dexkin.fingers.coupled import CoupledChain, frozen_frames, read_only
 from dexkin.fingers.joint import Joint
 from dexkin.fingers.urdf.collision import BoxFace, CapsuleEnd, FingerSurface, surface_of
 from dexkin.fingers.urdf.model import _MOVING, UrdfModel, _motion, _origin
@@ -51,17 +51,10 @@ class UrdfFinger(CoupledChain):
         super().__init__(joints_full, independent, mimic_matrix, mimic_offsets, tip=tip,
                          base=base, name=name)
         self.model = model
-        blp = np.array(base_link_pose, dtype=np.float64)
-        blp.flags.writeable = False
-        self.base_link_pose = blp
+        self.base_link_pose = read_only(base_link_pose)
         self.base_link = base_link
         self.tip_link = tip_link
-        frames = {}
-        for ln, (k, g) in link_frames.items():
-            g = np.array(g)
-            g.flags.writeable = False
-            frames[ln] = (k, g)
-        self._link_frames = frames
+        self._link_frames = frozen_frames(link_frames)
         self._moving_names = moving_joint_names
 
     # ------------------------------------------------------------------ description
