@@ -14,6 +14,7 @@ runner = CliRunner()
 HAND = Path(__file__).parents[2] / "examples" / "hand_three_finger_sphere.yaml"
 
 
+@pytest.mark.slow  # a local Dask cluster whose worker processes each load (or compile) the kernel
 def test_sweep_runs_and_resumes(tmp_path: Path) -> None:
     args = ["sweep", str(HAND), "--samples", "300", "--chunk-size", "100", "--out",
             str(tmp_path / "sw"), "--json"]

@@ -42,6 +42,9 @@ BASES = ["paper_section3.yaml", "plan_flat_finger.yaml", "classic_point_contacts
          "three_finger_sphere.yaml"]
 #: Cases per command and the base seed (case i of command c uses the seed (SEED, c, i)).
 CASES = {"analyze": 200, "solve": 200, "simulate": 120, "optimize-grasp": 100}
+#: The default run takes the first 1/DEFAULT_PART of each command's mutants, the slow run the
+#: rest (CI runs both: every mutant is run once).
+DEFAULT_PART = 3
 SEED = 20240613
 #: Wall-clock seconds a single case may take (the machine may be loaded).
 CASE_TIME_LIMIT = 30.0
@@ -296,19 +299,31 @@ def _run_case(command: str, command_index: int, case: int, folder: Path) -> str 
 
 @pytest.mark.parametrize("command", list(CASES))
 def test_fuzz(command: str, tmp_path: Path) -> None:
+    """The first DEFAULT_PART of each command's mutants (the rest: :func:`test_fuzz_rest`)."""
+    _fuzz(command, range(CASES[command] // DEFAULT_PART), tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", list(CASES))
+def test_fuzz_rest(command: str, tmp_path: Path) -> None:
+    """The other mutants of each command (the default run's share is :func:`test_fuzz`)."""
+    _fuzz(command, range(CASES[command] // DEFAULT_PART, CASES[command]), tmp_path)
+
+
+def _fuzz(command: str, cases: range, tmp_path: Path) -> None:
     command_index = list(CASES).index(command)
     previous = signal.signal(signal.SIGALRM, _alarm)
     failures: list[str] = []
     start = time.process_time()
     try:
-        for case in range(CASES[command]):
+        for case in cases:
             problem = _run_case(command, command_index, case, tmp_path)
             if problem is not None:
                 failures.append(f"  seed ({SEED}, {command_index}, {case}): {problem}")
     finally:
         signal.signal(signal.SIGALRM, previous)
     cpu = time.process_time() - start
-    assert not failures, (f"{len(failures)} of {CASES[command]} mutated scenarios misbehave in "
+    assert not failures, (f"{len(failures)} of {len(cases)} mutated scenarios misbehave in "
                           f"{command} ({cpu:.1f} s CPU):\n" + "\n".join(failures))
 
 

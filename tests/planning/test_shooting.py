@@ -77,8 +77,10 @@ def test_object_goal_keeps_the_grasp_with_the_free_contacts(hand):
                                  tolerance=TOL, scale=0.4)
     moved = {}
     for cost in ("none", "keep"):
+        # without the path-length cost, which also shortens the contacts' wandering (its own
+        # test: test_the_path_cost_shortens_the_objects_path), so that "keep" alone is measured
         plan = plan_shooting(grasp, state, goal, segments=4, restarts=4, grasp_cost=cost,
-                             grasp_iterations=3)
+                             grasp_iterations=3, path_cost=False)
         v = verify_plan(grasp, state, plan)
         assert v.success, v.reason
         tr = v.trajectory
