@@ -55,8 +55,8 @@ from dexkin.app.baselines import (
     pinocchio_available,
     straightforward_pipeline,
 )
-from dexkin.app.bench_rows import Section  # re-exported
 from dexkin.app.bench_plan import PLAN_SECTION
+from dexkin.app.bench_rows import Section  # re-exported
 from dexkin.app.bench_simulate import SIMULATE_SECTION
 from dexkin.app.bench_stability import STABILITY_SECTION
 from dexkin.app.numpy_baselines import PaperGrasp

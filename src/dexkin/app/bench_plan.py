@@ -25,6 +25,7 @@ __all__ = ["PLAN_SECTION", "format_plan", "measure_plan", "two_plates"]
 
 def two_plates() -> tuple[Any, Any, Callable[[np.random.Generator], Any]]:
     """``(grasp, start, goal(rng))`` of the ball between two plates (module doc)."""
+    from dexkin.contact.models import get_contact_model
     from dexkin.fingers import FreeFinger
     from dexkin.grasp import Friction, Grasp, SurfaceContact
     from dexkin.lie import se3
@@ -32,7 +33,7 @@ def two_plates() -> tuple[Any, Any, Callable[[np.random.Generator], Any]]:
     from dexkin.surfaces import Plane, Sphere
 
     fr = Friction(0.5, torsional=0.02)
-    contacts = [SurfaceContact(f, "pure_rolling", surface=Plane(), friction=fr)
+    contacts = [SurfaceContact(f, get_contact_model("pure_rolling"), surface=Plane(), friction=fr)
                 for f in ("left", "right")]
     g = Grasp([FreeFinger("left"), FreeFinger("right")], contacts, object_surface=Sphere(1.0))
     st = g.state(np.eye(4), eta=np.array([[0.1, 0.0, 0.2, 0.3, 0.0],
@@ -41,7 +42,8 @@ def two_plates() -> tuple[Any, Any, Callable[[np.random.Generator], Any]]:
     def goal(rng: np.random.Generator) -> Goal:
         V = np.r_[rng.uniform(-0.5, 0.5, 3), rng.normal(size=3) * 0.6]
         a1 = np.array([rng.uniform(-0.6, 0.6), rng.uniform(-np.pi, np.pi)])
-        return Goal(object_pose=se3.exp(V), contacts=[a1, np.array([-a1[0], a1[1] + np.pi])])
+        a2 = np.array([-a1[0], a1[1] + np.pi], dtype=np.float64)
+        return Goal(object_pose=se3.exp(V), contacts=(a1, a2))
     return g, st, goal
 
 
