@@ -365,19 +365,21 @@ def _claim_joints(fin: Any, f: UrdfFingerSpec | MjcfFingerSpec,
         owners[(key, jn)] = (i, f.name)
 
 
+def _resolved(base_dir: Path, name: str, at: str) -> Path:
+    """A hand file's name, relative to the scenario's folder, as an absolute path."""
+    try:
+        return (base_dir / name).resolve()
+    except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, a bad name
+        raise ScenarioError(f"{at}: cannot resolve the file name {_short(name)}: {exc}") from None
+
+
 def _build_urdf_finger(f: UrdfFingerSpec, base_dir: Path, models: dict[Path | str, Any],
                        at: str) -> tuple[Finger, Any]:
     """A URDF finger and its collision surface (or None), loading each file once."""
     from dexkin.fingers.urdf import load_urdf  # yourdfpy is imported only for URDF fingers
 
-    if f.urdf.startswith("dexkin:"):
-        key: Path | str = f.urdf
-    else:
-        try:
-            key = (base_dir / f.urdf).resolve()
-        except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, a bad name
-            raise ScenarioError(f"{at}.urdf: cannot resolve the file name {_short(f.urdf)}: "
-                                f"{exc}") from None
+    key: Path | str = (f.urdf if f.urdf.startswith("dexkin:")
+                       else _resolved(base_dir, f.urdf, f"{at}.urdf"))
     if key not in models:
         with _at(f"{at}.urdf"):
             models[key] = load_urdf(key)
@@ -411,14 +413,8 @@ def _build_mjcf_finger(f: MjcfFingerSpec, base_dir: Path, models: dict[Path | st
     from dexkin.fingers.urdf import shipped_hand_path
 
     with _at(f"{at}.mjcf"):
-        if f.mjcf.startswith("dexkin:"):
-            key: Path | str = shipped_hand_path(f.mjcf[len("dexkin:"):].removeprefix("hands/"))
-        else:
-            try:
-                key = (base_dir / f.mjcf).resolve()
-            except (OSError, ValueError, RuntimeError) as exc:  # a loop of symlinks, a bad name
-                raise ScenarioError(f"{at}.mjcf: cannot resolve the file name "
-                                    f"{_short(f.mjcf)}: {exc}") from None
+        key = (shipped_hand_path(f.mjcf[len("dexkin:"):].removeprefix("hands/"))
+               if f.mjcf.startswith("dexkin:") else _resolved(base_dir, f.mjcf, f"{at}.mjcf"))
         # A file read both ways (type: urdf and type: mjcf) is held once per reader.
         cached = f"mjcf:{key}"
         if cached not in models:
