@@ -114,3 +114,39 @@ contacts:
   - {alpha_o: [0.3, 0.2]}
   - null
 """
+
+
+def mujoco_body_error(model, fingers, thetas, q: np.ndarray) -> float:
+    """Largest difference between dexkin's body poses and body Jacobians and MuJoCo's.
+
+    ``model`` a :class:`dexkin.fingers.mjcf.MjcfModel`, ``fingers`` its hand, ``thetas`` one
+    ``(N, dof)`` array per finger and ``q (N, nq)`` the same configurations as MuJoCo's qpos.
+    MuJoCo's side: ``mj_kinematics`` poses and ``mj_jacBody`` spatial Jacobians rotated into the
+    body frame (a body twist), times the finger's coupling A (``q = b + A θ``).
+    """
+    import mujoco
+
+    m = model.model
+    d = mujoco.MjData(m)
+    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    worst = 0.0
+    for f, th in zip(fingers, thetas, strict=True):
+        dofs = [int(m.joint(nm).dofadr[0]) for nm in f.moving_joint_names]
+        A = np.asarray(f.coupling)
+        bodies = [b for b in f.body_names if f.body_frame(b)[0] > 0]
+        poses = {b: f.body_pose(th, b) for b in bodies}
+        jacs = {b: f.body_jacobian_of(th, b) for b in bodies}
+        for i in range(len(q)):
+            d.qpos[:] = q[i]
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)  # mj_jacBody needs the com-based quantities
+            for b in bodies:
+                bid = model.body_id(b)
+                g = np.eye(4)
+                g[:3, :3], g[:3, 3] = d.xmat[bid].reshape(3, 3), d.xpos[bid]
+                worst = max(worst, float(np.abs(poses[b][i] - g).max()))
+                mujoco.mj_jacBody(m, d, jacp, jacr, bid)
+                R = g[:3, :3]
+                J_body = np.vstack([R.T @ jacp[:, dofs], R.T @ jacr[:, dofs]]) @ A
+                worst = max(worst, float(np.abs(jacs[b][i] - J_body).max()))
+    return worst

@@ -12,6 +12,7 @@ mujoco = pytest.importorskip("mujoco", reason="MJCF import needs MuJoCo: pip ins
 
 from dexkin.exceptions import UrdfError  # noqa: E402
 from dexkin.fingers import SHIPPED_MJCF_HANDS, hand_from_mjcf, load_mjcf, shipped_hand_path  # noqa: E402
+from helpers import mujoco_body_error  # noqa: E402
 
 TOL = 1e-12
 HAND = "dexkin_allegro_like"
@@ -32,32 +33,11 @@ def test_found_by_name_with_16_joints():
 def test_fk_and_body_jacobians_equal_mujoco_on_1000_joint_vectors():
     model = load_mjcf(shipped_hand_path(HAND))
     m = model.model
-    d = mujoco.MjData(m)
     fingers = model.hand("palm", TIPS)
     rng = np.random.default_rng(17)
     lo, hi = np.array(m.jnt_range).T
     q = rng.uniform(lo, hi, (1000, m.nq))
-    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-    worst = 0.0
-    for f in fingers:
-        th = f.theta_from_qpos(q)
-        dofs = [int(m.joint(nm).dofadr[0]) for nm in f.moving_joint_names]
-        bodies = [b for b in f.body_names if f.body_frame(b)[0] > 0]
-        poses = {b: f.body_pose(th, b) for b in bodies}
-        jacs = {b: f.body_jacobian_of(th, b) for b in bodies}
-        for i in range(len(q)):
-            d.qpos[:] = q[i]
-            mujoco.mj_kinematics(m, d)
-            mujoco.mj_comPos(m, d)  # mj_jacBody needs the com-based quantities
-            for b in bodies:
-                bid = model.body_id(b)
-                g = np.eye(4)
-                g[:3, :3], g[:3, 3] = d.xmat[bid].reshape(3, 3), d.xpos[bid]
-                worst = max(worst, float(np.abs(poses[b][i] - g).max()))
-                mujoco.mj_jacBody(m, d, jacp, jacr, bid)
-                R = g[:3, :3]
-                J_body = np.vstack([R.T @ jacp[:, dofs], R.T @ jacr[:, dofs]])  # body twist
-                worst = max(worst, float(np.abs(jacs[b][i] - J_body).max()))
+    worst = mujoco_body_error(model, fingers, [f.theta_from_qpos(q) for f in fingers], q)
     assert worst <= TOL, worst
 
 

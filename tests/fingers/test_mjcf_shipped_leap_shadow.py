@@ -15,6 +15,7 @@ mujoco = pytest.importorskip("mujoco", reason="MJCF import needs MuJoCo: pip ins
                                                "'dexkin[mujoco]'")
 
 from dexkin.fingers import SHIPPED_MJCF_HANDS, hand_from_mjcf, load_mjcf, shipped_hand_path  # noqa: E402
+from helpers import mujoco_body_error  # noqa: E402
 
 TOL = 1e-12
 HANDS = {
@@ -58,7 +59,6 @@ def test_fk_and_body_jacobians_equal_mujoco_on_1000_joint_vectors(hand: str) -> 
     tips = HANDS[hand][0]
     model = load_mjcf(shipped_hand_path(hand))
     m = model.model
-    d = mujoco.MjData(m)
     fingers = model.hand("palm", tips)
     rng = np.random.default_rng(1717)
     thetas = []
@@ -68,30 +68,11 @@ def test_fk_and_body_jacobians_equal_mujoco_on_1000_joint_vectors(hand: str) -> 
         th = rng.uniform(lo, hi, (1000, f.dof))
         thetas.append(th)
         q[:, f.qpos_addresses] = f.full_configuration(th)
-    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-    worst = 0.0
-    for f, th in zip(fingers, thetas, strict=True):
-        dofs = [int(m.joint(nm).dofadr[0]) for nm in f.moving_joint_names]
-        A = np.asarray(f.coupling)
-        bodies = [b for b in f.body_names if f.body_frame(b)[0] > 0]
-        poses = {b: f.body_pose(th, b) for b in bodies}
-        jacs = {b: f.body_jacobian_of(th, b) for b in bodies}
-        for i in range(len(q)):
-            d.qpos[:] = q[i]
-            mujoco.mj_kinematics(m, d)
-            mujoco.mj_comPos(m, d)  # mj_jacBody needs the com-based quantities
-            for b in bodies:
-                bid = model.body_id(b)
-                g = np.eye(4)
-                g[:3, :3], g[:3, 3] = d.xmat[bid].reshape(3, 3), d.xpos[bid]
-                worst = max(worst, float(np.abs(poses[b][i] - g).max()))
-                mujoco.mj_jacBody(m, d, jacp, jacr, bid)
-                R = g[:3, :3]
-                J_body = np.vstack([R.T @ jacp[:, dofs], R.T @ jacr[:, dofs]]) @ A
-                worst = max(worst, float(np.abs(jacs[b][i] - J_body).max()))
+    worst = mujoco_body_error(model, fingers, thetas, q)
     assert worst <= TOL, worst
     # the equality constraints hold at every sampled q (the coupling is MuJoCo's)
     if m.neq:
+        d = mujoco.MjData(m)
         for i in range(0, len(q), 97):
             d.qpos[:] = q[i]
             mujoco.mj_forward(m, d)
