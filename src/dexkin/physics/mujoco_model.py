@@ -55,7 +55,8 @@ from dexkin.surfaces import Cylinder, Ellipsoid, Sphere
 from dexkin.surfaces.base import Surface
 from dexkin.surfaces.mesh import MeshSurface
 
-__all__ = ["ROLLING_CONDIM", "MujocoSettings", "build_mjcf"]
+__all__ = ["ROLLING_CONDIM", "MujocoSettings", "build_mjcf", "contact_condims", "import_mujoco",
+           "mesh_asset", "mjcf_numbers", "object_geom"]
 
 F = NDArray[np.float64]
 
@@ -64,7 +65,8 @@ ROLLING_CONDIM: dict[str, int] = {"pure_rolling": 4, "soft_finger": 4, "rolling"
                                   "point_with_friction": 3}
 
 
-def _mujoco() -> Any:
+def import_mujoco() -> Any:
+    """The ``mujoco`` module (MissingDependencyError when it is not installed)."""
     try:
         import mujoco
     except ImportError:
@@ -127,13 +129,14 @@ class MujocoSettings:
 
 # ---------------------------------------------------------------------------- the model
 
-def _fmt(x: Any) -> str:
+def mjcf_numbers(x: Any) -> str:
+    """Numbers as an MJCF attribute value: space-separated ``repr`` floats (exact round trip)."""
     return " ".join(repr(float(v)) for v in np.ravel(x))
 
 
 def _pos_quat(g: F) -> str:
     q = so3.as_quaternion(g[:3, :3])
-    return f'pos="{_fmt(g[:3, 3])}" quat="{_fmt(q)}"'
+    return f'pos="{mjcf_numbers(g[:3, 3])}" quat="{mjcf_numbers(q)}"'
 
 
 def _vertex_normals(V: F, Fi: NDArray[np.intp]) -> F:
@@ -145,7 +148,7 @@ def _vertex_normals(V: F, Fi: NDArray[np.intp]) -> F:
     return n / np.linalg.norm(n, axis=1, keepdims=True)
 
 
-def _mesh_asset(name: str, surface: MeshSurface, offset: float = 0.0) -> str:
+def mesh_asset(name: str, surface: MeshSurface, offset: float = 0.0) -> str:
     """An inline MJCF ``<mesh>`` of the surface's triangle mesh (surface frame).
 
     Its vertices are moved out along their normals by ``offset`` (a length).
@@ -153,10 +156,11 @@ def _mesh_asset(name: str, surface: MeshSurface, offset: float = 0.0) -> str:
     V, Fi = surface.mesh
     if offset:
         V = V + offset * _vertex_normals(V, Fi)
-    return f'    <mesh name="{name}" vertex="{_fmt(V)}" face="{" ".join(map(str, np.ravel(Fi)))}"/>'
+    faces = " ".join(map(str, np.ravel(Fi)))
+    return f'    <mesh name="{name}" vertex="{mjcf_numbers(V)}" face="{faces}"/>'
 
 
-def _object_geom(surface: Surface) -> tuple[str, float, F | None]:
+def object_geom(surface: Surface) -> tuple[str, float, F | None]:
     """(MJCF geom attributes, volume, diagonal inertia per unit mass) of the object's surface.
 
     A mesh: volume NaN and inertia None (MuJoCo computes them from the asset ``object_mesh``).
@@ -169,17 +173,19 @@ def _object_geom(surface: Surface) -> tuple[str, float, F | None]:
     if isinstance(surface, Ellipsoid):
         a, b, c = float(surface.a), float(surface.b), float(surface.c)
         inertia = np.array([b * b + c * c, a * a + c * c, a * a + b * b]) / 5
-        return f'type="ellipsoid" size="{_fmt([a, b, c])}"', 4 / 3 * math.pi * a * b * c, inertia
+        return (f'type="ellipsoid" size="{mjcf_numbers([a, b, c])}"',
+                4 / 3 * math.pi * a * b * c, inertia)
     if isinstance(surface, Cylinder):
         r = float(surface.radius)
         h = 20 * r if surface.half_length is None else float(surface.half_length)
         inertia = np.array([(3 * r * r + 4 * h * h) / 12, (3 * r * r + 4 * h * h) / 12, r * r / 2])
-        return f'type="cylinder" size="{_fmt([r, h])}"', 2 * math.pi * r * r * h, inertia
+        return f'type="cylinder" size="{mjcf_numbers([r, h])}"', 2 * math.pi * r * r * h, inertia
     raise ArgumentError(f"the MuJoCo replay supports sphere, ellipsoid, spheroid, cylinder "
                         f"and mesh objects; got {type(surface).__name__}")
 
 
-def _condims(grasp: Grasp) -> list[int]:
+def contact_condims(grasp: Grasp) -> list[int]:
+    """Per contact, the MuJoCo ``condim`` of its model (ArgumentError: not replayable)."""
     out = []
     for k, c in enumerate(grasp.contacts):
         if not isinstance(c, SurfaceContact):
@@ -212,10 +218,10 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
         ArgumentError: for unsupported surfaces, contact models or fingers.
     """
     s = settings or MujocoSettings()
-    condim = _condims(grasp)
+    condim = contact_condims(grasp)
     if grasp.object_surface is None:
         raise ArgumentError("the MuJoCo replay needs the object's surface")
-    geom, _, inertia = _object_geom(grasp.object_surface)
+    geom, _, inertia = object_geom(grasp.object_surface)
     m_obj = s.object_mass
     driven = s.driven_inertia * m_obj
     scale = grasp.object_surface.length_scale
@@ -223,17 +229,17 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
     assets = []
     if inertia is None:  # a mesh: MuJoCo's inertia of the solid mesh, of mass m_obj
         assert isinstance(grasp.object_surface, MeshSurface)
-        assets.append(_mesh_asset("object_mesh", grasp.object_surface,
+        assets.append(mesh_asset("object_mesh", grasp.object_surface,
                                   grasp.object_surface.deviation))
         body_mass = [f'      <geom name="object_geom" {geom} {_pos_quat(g_os)} '
                      f'mass="{m_obj!r}"/>']
     else:
         body_mass = [f'      <inertial {_pos_quat(g_os)} mass="{m_obj!r}" diaginertia='
-                     f'"{_fmt(m_obj * inertia)}"/>',
+                     f'"{mjcf_numbers(m_obj * inertia)}"/>',
                      f'      <geom name="object_geom" {geom} {_pos_quat(g_os)}/>']
     for k, c in enumerate(grasp.contacts):
         if isinstance(c, SurfaceContact) and isinstance(c.surface, MeshSurface):
-            assets.append(_mesh_asset(f"contact{k}_mesh", c.surface, c.surface.deviation
+            assets.append(mesh_asset(f"contact{k}_mesh", c.surface, c.surface.deviation
                                       + s.squeeze * c.surface.length_scale))
     lines = [
         '<mujoco model="dexkin_replay">',
@@ -256,7 +262,7 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
         out = []
         for k in ks:
             c = grasp.contacts[k]
-            assert isinstance(c, SurfaceContact)  # _condims: a sphere or a mesh
+            assert isinstance(c, SurfaceContact)  # contact_condims: a sphere or a mesh
             g = c.surface_pose if g_pre is None else g_pre @ c.surface_pose
             if isinstance(c.surface, MeshSurface):
                 shape = f'type="mesh" mesh="contact{k}_mesh"'
@@ -274,7 +280,7 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
             lines += [f'    <body name="{tag}" {_pos_quat(np.asarray(finger_configs[i]))}>',
                       f'      <freejoint name="{tag}_free"/>',
                       f'      <inertial pos="0 0 0" mass="{driven!r}" '
-                      f'diaginertia="{_fmt(inertia_f)}"/>']
+                      f'diaginertia="{mjcf_numbers(inertia_f)}"/>']
             lines += tip_geoms("      ", ks, None)
             lines.append("    </body>")
             continue
@@ -299,11 +305,12 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
             kind = "hinge" if jt.type == "revolute" else "slide"
             pos = jt.point if jt.type == "revolute" else np.zeros(3)
             lines += [f'{indent}<body name="{tag}_link{j + 1}" pos="0 0 0">',
-                      f'{indent}  <joint name="{tag}_joint{j}" type="{kind}" pos="{_fmt(pos)}" '
-                      f'axis="{_fmt(jt.axis)}" armature="{driven * scale * scale!r}" '
+                      f'{indent}  <joint name="{tag}_joint{j}" type="{kind}" '
+                      f'pos="{mjcf_numbers(pos)}" '
+                      f'axis="{mjcf_numbers(jt.axis)}" armature="{driven * scale * scale!r}" '
                       'limited="false"/>',
                       f'{indent}  <inertial pos="0 0 0" mass="{m_obj!r}" diaginertia='
-                      f'"{_fmt([m_obj * scale * scale] * 3)}"/>']
+                      f'"{mjcf_numbers([m_obj * scale * scale] * 3)}"/>']
             here = on_link.get(j + 1, [])
             tips = [k for k in here if grasp.contacts[k].link is None]
             others = [k for k in here if grasp.contacts[k].link is not None]
@@ -321,8 +328,8 @@ def build_mjcf(grasp: Grasp, object_pose: F, finger_configs: tuple[F, ...],
         mu, tor = s.friction, s.torsional_friction
         lines.append(
             f'    <pair geom1="object_geom" geom2="contact{k}" condim="{condim[k]}" '
-            f'friction="{_fmt([mu, mu, tor, 0.0, 0.0])}" solref="{_fmt([tc, dr])}" '
-            f'solreffriction="{_fmt([tc, dr])}" solimp="{_fmt(s.solimp)}"/>')
+            f'friction="{mjcf_numbers([mu, mu, tor, 0.0, 0.0])}" solref="{mjcf_numbers([tc, dr])}" '
+            f'solreffriction="{mjcf_numbers([tc, dr])}" solimp="{mjcf_numbers(s.solimp)}"/>')
     lines += ["  </contact>", "</mujoco>"]
     return "\n".join(lines) + "\n"
 

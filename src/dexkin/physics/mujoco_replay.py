@@ -34,7 +34,12 @@ from dexkin.exceptions import ArgumentError, DexkinError
 from dexkin.fingers import SerialChain
 from dexkin.grasp.grasp import Grasp
 from dexkin.lie import se3, so3
-from dexkin.physics.mujoco_model import MujocoSettings, _condims, _mujoco, build_mjcf
+from dexkin.physics.mujoco_model import (
+    MujocoSettings,
+    build_mjcf,
+    contact_condims,
+    import_mujoco,
+)
 from dexkin.trajectory.trajectory import Trajectory
 
 __all__ = ["MujocoSettings", "ReplayReport", "build_mjcf", "replay_mujoco"]
@@ -190,7 +195,7 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
             cannot be rolled, or the grasp has unsupported parts.
         DexkinError: MuJoCo is missing.
     """
-    mujoco = _mujoco()
+    mujoco = import_mujoco()
     s = settings or MujocoSettings()
     ev = traj.stopped_early
     if ev is not None and ev.kind in ("infeasible", "contact_mode"):
@@ -346,7 +351,7 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
     c_err_obj = np.linalg.norm(np.array(rec_co) - c_pred_obj, axis=-1)
     settings_used: dict[str, Any] = asdict(s) | {
         "solref": list(s.solref), "solimp": list(s.solimp), "cone": "elliptic",
-        "condim": _condims(grasp), "gravity": [0.0, 0.0, 0.0], "integrator": "Euler",
+        "condim": contact_condims(grasp), "gravity": [0.0, 0.0, 0.0], "integrator": "Euler",
         "driving": "prescribed velocities (q_desired(t + dt) - q(t)) / dt",
         "mujoco_version": str(mujoco.__version__)}
     return ReplayReport(

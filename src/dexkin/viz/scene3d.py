@@ -4,9 +4,9 @@
 each fixed in a *carrier* (the object, the goal ghost, the link carrying a contact, a URDF/MJCF
 link of a chain finger), written as one static MuJoCo model (:meth:`Scene3D.mjcf`) whose geom
 poses are set per frame from :meth:`Scene3D.geom_poses`.  The MJCF pieces are those of the
-MuJoCo replay (:mod:`dexkin.physics.mujoco_model`: ``_object_geom`` for spheres, ellipsoids and
-finite cylinders, ``_mesh_asset`` for meshes, ``_fmt``), so the two pictures of a surface are
-the same code.
+MuJoCo replay (:mod:`dexkin.physics.mujoco_model`: ``object_geom`` for spheres, ellipsoids
+and finite cylinders, ``mesh_asset`` for meshes, ``mjcf_numbers``), so the two pictures of a
+surface are the same code.
 
 * **object** and **finger surfaces**: spheres, ellipsoids (spheroids), cylinders and meshes as
   MuJoCo geoms; a finger's plane as a finite slab (a thin box behind the surface) of half-width
@@ -38,7 +38,7 @@ from dexkin.fingers.mjcf import MjcfFinger
 from dexkin.fingers.urdf import UrdfFinger
 from dexkin.grasp import Grasp
 from dexkin.lie import se3
-from dexkin.physics.mujoco_model import _fmt, _mesh_asset, _object_geom
+from dexkin.physics.mujoco_model import mesh_asset, mjcf_numbers, object_geom
 from dexkin.surfaces import Cylinder, Ellipsoid, Plane, Sphere
 from dexkin.surfaces.base import Surface
 from dexkin.surfaces.mesh import MeshSurface
@@ -154,7 +154,7 @@ class Scene3D:
             # a checkerboard on the analytic object (and its ghost), so that rotations show
             mat = (' material="dexkin_checker"' if g.role in ("object", "goal")
                    and 'type="mesh"' not in g.shape else "")
-            lines.append(f'    <geom name="{g.name}" {g.shape} rgba="{_fmt(g.rgba)}"{mat} '
+            lines.append(f'    <geom name="{g.name}" {g.shape} rgba="{mjcf_numbers(g.rgba)}"{mat} '
                          'contype="0" conaffinity="0"/>')
         lines += ['  </worldbody>', '</mujoco>']
         return "\n".join(lines) + "\n"
@@ -239,7 +239,7 @@ def _translation(p: ArrayLike) -> F:
 
 def _mesh_lines(name: str, V: F, Fi: NDArray[np.intp]) -> str:
     """An inline ``<mesh>`` asset of any triangle mesh (``shell`` inertia: open patches too)."""
-    return (f'    <mesh name="{name}" inertia="shell" vertex="{_fmt(V)}" '
+    return (f'    <mesh name="{name}" inertia="shell" vertex="{mjcf_numbers(V)}" '
             f'face="{" ".join(map(str, np.ravel(Fi)))}"/>')
 
 
@@ -267,21 +267,21 @@ def surface_geom(surface: Surface, name: str, points: F, size: float
     if isinstance(surface, MeshSurface):
         V = surface.mesh[0]
         return (f'type="mesh" mesh="{name}_mesh"', np.eye(4),
-                float(np.linalg.norm(V, axis=1).max()), _mesh_asset(f"{name}_mesh", surface))
+                float(np.linalg.norm(V, axis=1).max()), mesh_asset(f"{name}_mesh", surface))
     if isinstance(surface, Plane):  # a slab under the contacts' bounding box, widened by half
         t = SLAB_FRACTION * size
         lo, hi = ((points.min(axis=0), points.max(axis=0)) if len(points)
                   else (np.zeros(3), np.zeros(3)))
         c, hx, hy = 0.5 * (lo + hi), half + 0.5 * (hi[0] - lo[0]), half + 0.5 * (hi[1] - lo[1])
-        return (f'type="box" size="{_fmt([hx, hy, t])}"', _translation([c[0], c[1], -t]),
+        return (f'type="box" size="{mjcf_numbers([hx, hy, t])}"', _translation([c[0], c[1], -t]),
                 float(np.linalg.norm([hx, hy, t])), None)
     if isinstance(surface, Cylinder) and surface.half_length is None:
         r = float(surface.radius)
         zc = float(points[:, 2].mean()) if len(points) else 0.0
-        return (f'type="cylinder" size="{_fmt([r, half])}"', _translation([0, 0, zc]),
+        return (f'type="cylinder" size="{mjcf_numbers([r, half])}"', _translation([0, 0, zc]),
                 math.hypot(r, half), None)
     if isinstance(surface, Sphere | Ellipsoid | Cylinder):
-        shape, _, _ = _object_geom(surface)
+        shape, _, _ = object_geom(surface)
         if isinstance(surface, Sphere):
             rad = float(surface.radius)
         elif isinstance(surface, Ellipsoid):
@@ -356,11 +356,11 @@ def _urdf_shape(col: Any) -> tuple[str | None, float]:
         return f'type="sphere" size="{float(col.radius)!r}"', float(col.radius)
     if col.kind in ("capsule", "cylinder"):
         h = 0.5 * float(col.length)
-        return (f'type="{col.kind}" size="{_fmt([col.radius, h])}"',
+        return (f'type="{col.kind}" size="{mjcf_numbers([col.radius, h])}"',
                 float(col.radius) + h)
     if col.kind == "box":
         hs = 0.5 * np.asarray(col.size, dtype=np.float64)
-        return f'type="box" size="{_fmt(hs)}"', float(np.linalg.norm(hs))
+        return f'type="box" size="{mjcf_numbers(hs)}"', float(np.linalg.norm(hs))
     return None, 0.0  # meshes of URDF links are not read for pictures
 
 
@@ -369,9 +369,9 @@ def _mjcf_shape(geom: Any, name: str) -> tuple[str | None, float, str | None]:
     if geom.kind == "sphere":
         return f'type="sphere" size="{float(s[0])!r}"', float(s[0]), None
     if geom.kind in ("capsule", "cylinder"):
-        return f'type="{geom.kind}" size="{_fmt(s[:2])}"', float(s[0] + s[1]), None
+        return f'type="{geom.kind}" size="{mjcf_numbers(s[:2])}"', float(s[0] + s[1]), None
     if geom.kind in ("ellipsoid", "box"):
-        return f'type="{geom.kind}" size="{_fmt(s)}"', float(np.linalg.norm(s)), None
+        return f'type="{geom.kind}" size="{mjcf_numbers(s)}"', float(np.linalg.norm(s)), None
     if geom.kind == "mesh" and geom.vertices is not None:
         V = np.asarray(geom.vertices, dtype=np.float64)
         return (f'type="mesh" mesh="{name}_mesh"', float(np.linalg.norm(V, axis=1).max()),
