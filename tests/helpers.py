@@ -150,3 +150,17 @@ def mujoco_body_error(model, fingers, thetas, q: np.ndarray) -> float:
                 J_body = np.vstack([R.T @ jacp[:, dofs], R.T @ jacr[:, dofs]]) @ A
                 worst = max(worst, float(np.abs(jacs[b][i] - J_body).max()))
     return worst
+
+
+def rolled_object_twist(grasp: Grasp, V_wanted: np.ndarray):
+    """An ``"object"``-mode input of :func:`dexkin.trajectory.simulate`: at each state, the
+    projection of the object twist ``V_wanted`` onto the twists the hand can roll (those whose
+    contact velocities G^T V lie in the range of J_h)."""
+    from scipy.linalg import null_space, orth
+
+    def rolled(t: float, state: GraspState) -> np.ndarray:
+        k = grasp.kinematics(state)
+        U = orth(k.J_h)
+        N = null_space((np.eye(U.shape[0]) - U @ U.T) @ k.G.T)
+        return N @ (N.T @ V_wanted)
+    return rolled

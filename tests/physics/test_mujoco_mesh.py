@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.linalg import null_space, orth
 
 pytest.importorskip("mujoco", reason="the MuJoCo replay needs MuJoCo: pip install "
                                      "'dexkin[mujoco]'")
@@ -28,6 +27,7 @@ from dexkin.io import load_scenario
 from dexkin.physics import MujocoSettings, build_mjcf, replay_mujoco
 from dexkin.surfaces.mesh import MeshSurface
 from dexkin.trajectory import SimulationOptions, simulate
+from helpers import rolled_object_twist
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -40,12 +40,7 @@ def _rolled_replay(path: Path):
     built = build_scenario(load_scenario(path))
     g = built.grasp
     V_wanted = np.array([0, 0, 0, 0.6, 0, 0])
-
-    def rolled(t, state):
-        k = g.kinematics(state)
-        U = orth(k.J_h)
-        N = null_space((np.eye(U.shape[0]) - U @ U.T) @ k.G.T)
-        return N @ (N.T @ V_wanted)
+    rolled = rolled_object_twist(g, V_wanted)
 
     tr = simulate(g, built.state, "object", rolled, 0.2, options=SimulationOptions(steps=20))
     assert not tr.events

@@ -21,7 +21,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.linalg import null_space, orth
 
 pytest.importorskip("mujoco", reason="the MuJoCo replay needs MuJoCo: pip install "
                                      "'dexkin[mujoco]'")
@@ -35,6 +34,7 @@ from dexkin.io import load_scenario
 from dexkin.physics import MujocoSettings, build_mjcf, replay_mujoco
 from dexkin.surfaces import Plane, Sphere
 from dexkin.trajectory import SimulationOptions, simulate
+from helpers import rolled_object_twist
 
 #: The agreement required: 1 % of the object's travel (translation and rotation separately)
 #: and of each contact's travel over the object.
@@ -99,12 +99,7 @@ def test_shipped_hand_rolling_motion_agrees_with_dexkin(tmp_path) -> None:
     built = build_scenario(load_scenario(scn))
     g = built.grasp
     V_wanted = np.array([0, 0, 0, 0.6, 0, 0])
-
-    def rolled(t, state):
-        k = g.kinematics(state)
-        U = orth(k.J_h)
-        N = null_space((np.eye(U.shape[0]) - U @ U.T) @ k.G.T)
-        return N @ (N.T @ V_wanted)
+    rolled = rolled_object_twist(g, V_wanted)
 
     tr = simulate(g, built.state, "object", rolled, 0.5, options=SimulationOptions(steps=60))
     assert not tr.events
