@@ -164,3 +164,17 @@ def rolled_object_twist(grasp: Grasp, V_wanted: np.ndarray):
         N = null_space((np.eye(U.shape[0]) - U @ U.T) @ k.G.T)
         return N @ (N.T @ V_wanted)
     return rolled
+
+
+def short_two_tip_roll():
+    """Two free fingertips ``a``, ``b`` (radius 0.2, pure rolling) on a unit ball, rolled for
+    0.1 s in two steps; returns (grasp, start state, trajectory)."""
+    from dexkin.trajectory import SimulationOptions, simulate
+
+    fingers = [FreeFinger("a"), FreeFinger("b")]
+    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")]
+    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
+    st = g.state(np.eye(4), eta=np.array([[0.0, 0.0, 0, 0, 0], [0.0, 2.0, 0, 0, 0]]))
+    tr = simulate(g, st, "dextrous", np.r_[np.zeros(5), 0.3, np.zeros(4)], 0.1,
+                  options=SimulationOptions(steps=2))
+    return g, st, tr

@@ -21,14 +21,13 @@ from dexkin import analysis as an
 from dexkin import stability as stab
 from dexkin.app import analyze, build_scenario
 from dexkin.exceptions import ArgumentError
-from dexkin.fingers import FreeFinger
-from dexkin.grasp import Grasp, GraspState, SurfaceContact
+from dexkin.grasp import GraspState
 from dexkin.io import load_scenario
 from dexkin.planning import Goal, Plan
 from dexkin.planning.verify import ObjectPath, Verification
-from dexkin.surfaces import Sphere
-from dexkin.trajectory import SimulationOptions, simulate, simulate_batch
+from dexkin.trajectory import SimulationOptions, simulate_batch
 from dexkin.viz import notebook
+from helpers import short_two_tip_roll
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 #: The longest repr accepted (one line of a notebook cell).
@@ -52,13 +51,7 @@ def paper():
 @pytest.fixture(scope="module")
 def run():
     """A short rolling run of two free fingertips on a ball (the grasp and the trajectory)."""
-    fingers = [FreeFinger("a"), FreeFinger("b")]
-    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")]
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    st = g.state(np.eye(4), eta=np.array([[0.0, 0.0, 0, 0, 0], [0.0, 2.0, 0, 0, 0]]))
-    tr = simulate(g, st, "dextrous", np.r_[np.zeros(5), 0.3, np.zeros(4)], 0.1,
-                  options=SimulationOptions(steps=2))
-    return g, st, tr
+    return short_two_tip_roll()
 
 
 def a_plan(tr=None) -> Plan:

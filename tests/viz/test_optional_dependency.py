@@ -5,14 +5,10 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from dexkin import DexkinError
-from dexkin.fingers import FreeFinger
-from dexkin.grasp import Grasp, SurfaceContact
-from dexkin.surfaces import Sphere
-from dexkin.trajectory import SimulationOptions, simulate
+from helpers import short_two_tip_roll
 
 
 def test_importing_dexkin_viz_does_not_import_matplotlib_or_pillow() -> None:
@@ -25,13 +21,7 @@ def test_importing_dexkin_viz_does_not_import_matplotlib_or_pillow() -> None:
 
 @pytest.fixture
 def small_trajectory():
-    fingers = [FreeFinger("a"), FreeFinger("b")]
-    contacts = [SurfaceContact(f, "pure_rolling", surface=Sphere(0.2)) for f in ("a", "b")]
-    g = Grasp(fingers, contacts, object_surface=Sphere(1.0))
-    st = g.state(np.eye(4), eta=np.array([[0.0, 0.0, 0, 0, 0], [0.0, 2.0, 0, 0, 0]]))
-    tr = simulate(g, st, "dextrous", np.r_[np.zeros(5), 0.3, np.zeros(4)], 0.1,
-                  options=SimulationOptions(steps=2))
-    return g, st, tr
+    return short_two_tip_roll()
 
 
 def test_a_picture_without_matplotlib_raises_a_one_line_dexkin_error(
