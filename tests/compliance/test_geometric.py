@@ -147,7 +147,7 @@ def test_full_stiffness_is_the_derivative_of_the_equilibrium_wrench(synergies: b
 
 # ------------------------------------------------------- two fingertips squeezing a sphere
 
-def sphere_grasp(R: float, finger: str, rho: float = 0.0):
+def sphere_grasp(R: float, finger: str, rho: float = 0.0, model: str = "rolling"):
     """Free fingertips at ±y touching the object sphere of radius R: spheres of radius rho, or
     planes (``finger='plane'``), squeezing along y."""
     if finger == "sphere":
@@ -158,7 +158,7 @@ def sphere_grasp(R: float, finger: str, rho: float = 0.0):
         poses = [se3.from_rotation_translation(rot_x(s * np.pi / 2), [0, s * R, 0])
                  for s in (1, -1)]
     grasp = Grasp([FreeFinger("a"), FreeFinger("b")],
-                  [SurfaceContact(f, "rolling", s) for f, s in zip("ab", surfaces, strict=True)],
+                  [SurfaceContact(f, model, s) for f, s in zip("ab", surfaces, strict=True)],
                   object_surface=Sphere(R))
     return grasp, grasp.state(np.eye(4), dict(zip("ab", poses, strict=True)))
 
@@ -303,3 +303,182 @@ def test_point_contact_finger_terms_in_closed_form() -> None:
     np.testing.assert_allclose(T.G_q, G_q, atol=1e-8 * np.abs(G_q).max())
     np.testing.assert_allclose(T.J_q, J_q, atol=1e-8 * np.abs(J_q).max())
     assert np.abs(J_q).max() > 1e-3  # the chain's torques do change
+
+
+# ------------------------------------------- the loaded grasp's quasi-static responses
+
+def _loaded_equilibrium(grasp, state, model, lam0, zr, dw, jac=None):
+    """The nonlinear equilibrium under the synergy reference zr and the wrench change dw.
+
+    Unknowns the object's displacement u (g_po = g_po⁰ exp(u^)), δq and z (z = zr for rigid
+    synergies); equations: the object balance (w₀ + dw) + G(u, q) λ(u, q) = 0 with w₀ = −G λ₀
+    (object-frame components), the joints J_hᵀ λ = τ₀ + K_q (S z − δq) and the synergies
+    Sᵀ K_q (S z − δq) = K_z (zr − z); the springs as :func:`_equilibrium_wrench`.  Returns
+    (Δu, Δλ, Δq, Δτ, Δz, Δσ) and the Newton matrix (central differences at the start,
+    reused: a chord method, the answer set by the residual alone).
+    """
+    kin0 = grasp.kinematics(state)
+    g_oc0 = se3.inverse(state.object_pose)[None] @ kin0.g_palm_contact
+    rows = dc.contact_rows(grasp)
+    tau0 = kin0.J_h.T @ lam0
+    w0 = -kin0.G @ lam0
+    n, rigid = model.n, model.K_z is None
+    nz = 0 if rigid else model.n_z
+
+    def at(x):
+        u, dq = x[:6], x[6:6 + n]
+        z = zr if rigid else x[6 + n:]
+        g_po = state.object_pose @ se3.exp(u)
+        cfgs, i = [], 0
+        for fin, cfg in zip(grasp.fingers, state.finger_configs, strict=True):
+            d = dq[i:i + fin.dof]
+            i += fin.dof
+            cfgs.append(cfg @ se3.exp(d) if fin.config_shape == (4, 4) else cfg + d)
+        kin = grasp.kinematics(grasp.state(g_po, cfgs, state.eta, check_closure=False))
+        rel = se3.inverse(kin.g_palm_contact) @ g_po[None] @ g_oc0
+        defl = np.concatenate([se3.log(rel[k])[list(r)] for k, r in enumerate(rows)])
+        return kin, lam0 - model.K_s @ defl, u, dq, z
+
+    def residual(x):
+        kin, lam, _, dq, z = at(x)
+        tau = model.K_q @ (model.S @ z - dq)
+        r = [w0 + dw + kin.G @ lam, kin.J_h.T @ lam - tau0 - tau]
+        if not rigid:
+            r.append(model.S.T @ tau - model.K_z @ (zr - z))
+        return np.concatenate(r)
+
+    x = np.zeros(6 + n + nz)
+    if jac is None:
+        jac = np.stack([(residual(x + 1e-7 * e) - residual(x - 1e-7 * e)) / 2e-7
+                        for e in np.eye(x.size)], axis=-1)
+    for _ in range(30):
+        r = residual(x)
+        if np.abs(r).max() < 1e-13:
+            break
+        x = x - np.linalg.solve(jac, r)
+    assert np.abs(residual(x)).max() < 1e-12
+    _, lam, u, dq, z = at(x)
+    tau = model.K_q @ (model.S @ z - dq)
+    return (u, lam - lam0, dq, tau, z, model.S.T @ tau), jac
+
+
+@pytest.mark.parametrize("synergies", [False, True])
+def test_loaded_responses_are_the_derivatives_of_the_equilibrium(synergies: bool) -> None:
+    """Each column of the loaded maps (Δz_r and Δw inputs) against central differences of the
+    nonlinear equilibrium; without the geometric terms they are not matched."""
+    grasp, state = mixed_grasp()
+    model = mixed_model(grasp, synergies)
+    maps = dc.loaded_quasistatic_maps(grasp, state, model, LAM0)
+    kin = grasp.kinematics(state)
+    plain = dc.quasistatic_maps(kin.G, kin.J_h, model)
+    names = ("u", "lam", "q", "tau", "z", "sigma")
+    jac, worst_plain = None, 0.0
+    for inp, size in (("reference", model.n_z), ("wrench", 6)):
+        for col in range(size):
+            e = np.eye(size)[col]
+            lin = getattr(maps, inp)  # a step moving the object and the joints by ~1e-6
+            h = 1e-6 / max(np.abs(lin.u[:, col]).max(), np.abs(lin.q[:, col]).max())
+            args = [(h * e, np.zeros(6)), (-h * e, np.zeros(6))] if inp == "reference" \
+                else [(np.zeros(model.n_z), h * e), (np.zeros(model.n_z), -h * e)]
+            (plus, jac), (minus, _) = [_loaded_equilibrium(grasp, state, model, LAM0, zr, dw,
+                                                           jac) for zr, dw in args]
+            for k, a, b in zip(names, plus, minus, strict=True):
+                fd = (a - b) / (2 * h)
+                mine = getattr(getattr(maps, inp), k)[:, col]
+                scale = np.abs(getattr(getattr(maps, inp), k)).max()
+                np.testing.assert_allclose(mine, fd, atol=1e-6 * scale, err_msg=f"{inp} {k}")
+                if scale > 0:  # (rigid synergies: Δz of a wrench is 0, exactly)
+                    other = getattr(getattr(plain, inp), k)[:, col]
+                    worst_plain = max(worst_plain, np.abs(other - fd).max() / scale)
+    assert worst_plain > 1e-3  # the geometric terms matter here
+
+
+@pytest.mark.parametrize("synergies", [False, True])
+def test_loaded_maps_zero_preload_and_second_route(synergies: bool) -> None:
+    """λ₀ = 0: the unloaded maps (all terms vanish, M = I); a preload: the loaded K' is
+    loaded_object_stiffness's total (the block elimination), and the response tends to the
+    unloaded one linearly as the preload shrinks."""
+    grasp, state = mixed_grasp()
+    model = mixed_model(grasp, synergies)
+    kin = grasp.kinematics(state)
+    plain = dc.quasistatic_maps(kin.G, kin.J_h, model)
+    names = ("u", "lam", "q", "tau", "z", "sigma")
+
+    def diff(maps):
+        return max(np.abs(getattr(getattr(maps, i), k) - getattr(getattr(plain, i), k)).max()
+                   / max(np.abs(getattr(getattr(plain, i), k)).max(), 1e-300)
+                   for i in ("reference", "wrench") for k in names)  # (rigid Δz of Δw: 0)
+
+    assert diff(dc.loaded_quasistatic_maps(grasp, state, model, np.zeros(7))) < 1e-12
+    d = [diff(dc.loaded_quasistatic_maps(grasp, state, model, s * LAM0))
+         for s in (1e-3, 1e-4, 1e-5)]
+    np.testing.assert_allclose([d[0] / d[1], d[1] / d[2]], 10.0, rtol=0.05)
+    maps = dc.loaded_quasistatic_maps(grasp, state, model, LAM0)
+    L = dc.loaded_object_stiffness(grasp, state, model, LAM0)
+    np.testing.assert_allclose(maps.stiffness, L.total, atol=1e-12 * np.abs(L.total).max())
+    # Δw = K' Δu for the wrench input; quasistatic with the terms applies the same maps
+    np.testing.assert_allclose(maps.stiffness @ maps.wrench.u, np.eye(6), atol=1e-10)
+    zr = np.linspace(-0.01, 0.02, model.n_z)
+    dw = np.array([0.1, -0.2, 0.3, 0.01, 0.02, -0.01])
+    sol = dc.quasistatic(L.terms.G, L.terms.J, model, zr, dw, geometric=L.terms)
+    np.testing.assert_allclose(sol.delta_q, maps.reference.q @ zr + maps.wrench.q @ dw,
+                               rtol=1e-12, atol=1e-15)
+
+
+def test_loaded_response_matches_syngrasps_joint_terms() -> None:
+    """SGquasistatic takes K_Ju and K_Jq (hand.Kju, hand.Kjq; it cannot compute them, and has
+    no K_Gu, K_Gq): with K_Gu = K_Gq = 0 its route U_q = Jᵀ P_q + K_Jq + K_Ju V_q agrees."""
+    grasp, state = mixed_grasp()
+    model = mixed_model(grasp, True)
+    T = dc.geometric_terms(grasp, state, LAM0)
+    T = dataclasses.replace(T, G_u=np.zeros((6, 6)), G_q=np.zeros((6, grasp.n)))
+    G, J, Ks, Kq, Kz, S = T.G, T.J, model.K_s, model.K_q, model.K_z, model.S
+    GKG = G @ Ks @ G.T
+    Pq = (np.eye(G.shape[1]) - Ks @ G.T @ np.linalg.inv(GKG) @ G) @ Ks @ J
+    Vq = np.linalg.inv(GKG) @ G @ Ks @ J
+    Uq = J.T @ Pq + T.J_q + T.J_u @ Vq
+    X = np.linalg.inv(Uq + Kq) @ Kq
+    Z = S.T @ Uq @ X @ S
+    Y = np.linalg.inv(Z + Kz) @ Kz
+    ref = dc.quasistatic_maps(G, J, model, geometric=T).reference
+    for mine, theirs in ((ref.u, Vq @ X @ S @ Y), (ref.lam, Pq @ X @ S @ Y),
+                         (ref.tau, Uq @ X @ S @ Y), (ref.q, X @ S @ Y), (ref.z, Y),
+                         (ref.sigma, Z @ Y)):
+        np.testing.assert_allclose(mine, theirs, rtol=1e-9, atol=1e-9 * np.abs(theirs).max())
+
+
+@pytest.mark.parametrize("kq", [1e2, 1e4])
+def test_squeezed_sphere_wrench_response_closed_form(kq: float) -> None:
+    """Surface contacts: a tangential force on the squeezed sphere moves it by F / K_xx, K_xx
+    the closed form of test_squeezed_sphere_with_compliant_fingertips (softer than the
+    springs' 2 k′ k_q/(k′ + k_q)); along the squeeze the springs in series, 2 k k_q/(k + k_q).
+    Soft fingers: their torsional springs restrain the rotation about the squeeze axis."""
+    R, rho, f, k = 0.05, 0.01, 3.0, 800.0
+    grasp, state = sphere_grasp(R, "sphere", rho, "pure_rolling")  # (restrained about y)
+    model = dc.StiffnessModel.build(dc.contact_stiffness(dc.contact_rows(grasp), k,
+                                                         torsional=0.5), kq * np.eye(12))
+    maps = dc.loaded_quasistatic_maps(grasp, state, model, np.array([0, 0, f, 0, 0, 0, f, 0]))
+    c = f / (R + rho)
+    k1 = k / (1 + k * rho**2 / kq)
+    alpha = k1 * (1 + f * rho / kq) - c
+    Kxx = 2 * (k1 - c) * kq / (alpha + kq)
+    np.testing.assert_allclose(maps.wrench.u[0, 0], 1 / Kxx, rtol=1e-7)
+    np.testing.assert_allclose(maps.wrench.u[2, 2], 1 / Kxx, rtol=1e-7)
+    np.testing.assert_allclose(maps.wrench.u[1, 1], (k + kq) / (2 * k * kq), rtol=1e-7)
+
+
+def test_loaded_maps_bad_input() -> None:
+    grasp, state = mixed_grasp()
+    model = mixed_model(grasp, False)
+    kin = grasp.kinematics(state)
+    with pytest.raises(ArgumentError, match="GeometricTerms"):
+        dc.quasistatic_maps(kin.G, kin.J_h, model, geometric="terms")  # type: ignore[arg-type]
+    T = dc.geometric_terms(grasp, state, LAM0)
+    # K_Jq cancelling the joint springs: the loaded hand buckles
+    with pytest.raises(ArgumentError, match="buckling"):
+        dc.quasistatic_maps(T.G, T.J, model, geometric=dataclasses.replace(T, J_q=-model.K_q))
+    # K_Gu cancelling the springs' stiffness: the object is not restrained
+    K = dc.object_stiffness(T.G, T.J, model)
+    zero = dataclasses.replace(T, G_q=0 * T.G_q, J_u=0 * T.J_u, J_q=0 * T.J_q, G_u=K)
+    with pytest.raises(ArgumentError, match="singular values of K \\+ K_geometric"):
+        dc.quasistatic_maps(T.G, T.J, model, geometric=zero)

@@ -228,6 +228,32 @@ def geometric_terms(grasp: Grasp, state: GraspState, contact_forces: ArrayLike, 
                           *out)
 
 
+def checked_terms(terms: GeometricTerms,
+                  model: StiffnessModel) -> tuple[F, F, F, F, F, F]:
+    """Validate the terms against the model; return ``(G, J, K_Gu, K_Gq, K_Ju, K_Jq)``.
+
+    Raises:
+        ArgumentError, ShapeError: not GeometricTerms; sizes that do not match the model's
+            joints; batch shapes of the terms, their G, J and the model that do not broadcast.
+    """
+    if not isinstance(terms, GeometricTerms):
+        raise ArgumentError(f"terms must be GeometricTerms; got {type(terms).__name__}")
+    g, j = check_grasp(terms.G, terms.J, model)
+    n = model.n
+    G_u = as_float_array(terms.G_u, (6, 6), "terms.G_u")
+    G_q = as_float_array(terms.G_q, (6, n), "terms.G_q")
+    J_u = as_float_array(terms.J_u, (n, 6), "terms.J_u")
+    J_q = as_float_array(terms.J_q, (n, n), "terms.J_q")
+    try:
+        np.broadcast_shapes(g.shape[:-2], j.shape[:-2], model.batch_shape,
+                            *(a.shape[:-2] for a in (G_u, G_q, J_u, J_q)))
+    except ValueError:
+        raise ShapeError("the batch shapes of the terms "
+                         f"{[a.shape[:-2] for a in (g, j, G_u, G_q, J_u, J_q)]} and the model's "
+                         f"{model.batch_shape} do not broadcast") from None
+    return g, j, G_u, G_q, J_u, J_q
+
+
 def _blocks(top: F, z_rows: int) -> F:
     """Stack ``top (..., n, k)`` over zero synergy rows ``(..., z_rows, k)``."""
     if not z_rows:
@@ -251,22 +277,9 @@ def geometric_stiffness(terms: GeometricTerms, model: StiffnessModel, *,
             (K_Jq cancels the joint and contact springs); the smallest singular values are
             named.
     """
-    if not isinstance(terms, GeometricTerms):
-        raise ArgumentError(f"terms must be GeometricTerms; got {type(terms).__name__}")
-    g, j = check_grasp(terms.G, terms.J, model)
+    g, j, G_u, G_q, J_u, Dq = checked_terms(terms, model)
     Ks, Kq, S = model.K_s, model.K_q, model.S
     n, nz = model.n, (0 if model.K_z is None else model.n_z)
-    G_u = as_float_array(terms.G_u, (6, 6), "terms.G_u")
-    G_q = as_float_array(terms.G_q, (6, n), "terms.G_q")
-    J_u = as_float_array(terms.J_u, (n, 6), "terms.J_u")
-    Dq = as_float_array(terms.J_q, (n, n), "terms.J_q")
-    try:
-        np.broadcast_shapes(g.shape[:-2], j.shape[:-2], model.batch_shape,
-                            *(a.shape[:-2] for a in (G_u, G_q, J_u, Dq)))
-    except ValueError:
-        raise ShapeError("the batch shapes of the terms "
-                         f"{[a.shape[:-2] for a in (g, j, G_u, G_q, J_u, Dq)]} and the model's "
-                         f"{model.batch_shape} do not broadcast") from None
     jT = np.swapaxes(j, -1, -2)
     top = jT @ Ks @ j + Kq  # (..., n, n)
     if nz:

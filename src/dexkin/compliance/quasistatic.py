@@ -13,9 +13,24 @@ wrench on the object (object frame) and Δu the object's body displacement (Δv,
 Eliminating the springs in series: ``Δλ = K_ceq (J S Δz_r − Gᵀ Δu)`` and
 ``Δu = K⁻¹ (Δw + G K_ceq J S Δz_r)`` with K the grasp stiffness.  SynGrasp eliminates the
 other way (``Δq = X S Δz``, ``X = (U_q + K_q)⁻¹ K_q``, needing ``G K_s Gᵀ`` invertible); the
-tests check both and the full block system agree.  Geometric terms are not included here
-(the loaded grasp's stiffness with them: :mod:`dexkin.compliance.geometric`).  The model's
-stiffnesses may have batch axes, broadcast against those of G and J.
+tests check both and the full block system agree.  The model's stiffnesses may have batch
+axes, broadcast against those of G and J.
+
+A loaded grasp (contact wrenches λ₀) adds the geometric terms of
+:mod:`dexkin.compliance.geometric` (``geometric=``) to the same elimination: the balances
+become ``Δw + G Δλ + K_Gu Δu + K_Gq Δq = 0`` and ``Δτ = Jᵀ Δλ + K_Ju Δu + K_Jq Δq`` (Δλ the
+change of λ's contact-frame components, Δw of the external wrench's object-frame ones).  With
+``C_h = K_q⁻¹ + S K_z⁻¹ Sᵀ`` the hand's compliance, the joints give
+``Δq = M (S Δz_r − C_h (Jᵀ Δλ + K_Ju Δu))``, ``M = (I + C_h K_Jq)⁻¹``, so the springs in series
+become::
+
+    Δλ = K_ceq' (J M S Δz_r − (Gᵀ + J M C_h K_Ju) Δu),    K_ceq' = (K_s⁻¹ + J M C_h Jᵀ)⁻¹
+    K' Δu = Δw + (G' K_ceq' J M S + K_Gq M S) Δz_r,        G' = G − K_Gq M C_h Jᵀ
+    K' = G' K_ceq' (Gᵀ + J M C_h K_Ju) + K_Gq M C_h K_Ju − K_Gu
+
+(K' is :func:`~dexkin.compliance.loaded_object_stiffness`'s total, computed the other way
+round there: the tests check they agree).  With all terms zero, M = I and these are the
+unloaded formulas above; the unloaded maps are computed without the terms (M is not formed).
 """
 
 from __future__ import annotations
@@ -28,6 +43,12 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin._numerics import RANK_RTOL
 from dexkin._validation import as_float_array, guard_numerics
 from dexkin.analysis.linalg import padded_bases
+from dexkin.compliance.geometric import (
+    GEOMETRIC_FD_STEP,
+    GeometricTerms,
+    checked_terms,
+    geometric_terms,
+)
 from dexkin.compliance.stiffness import StiffnessModel, _compliance, check_grasp
 from dexkin.exceptions import ArgumentError
 
@@ -38,6 +59,7 @@ __all__ = [
     "QuasistaticSolution",
     "RigidBodyMotions",
     "controllable_internal_forces",
+    "loaded_quasistatic_maps",
     "quasistatic",
     "quasistatic_maps",
     "rigid_body_motions",
@@ -75,8 +97,9 @@ class QuasistaticMaps:
     Attributes:
         reference: the response to the synergy reference Δz_r (inputs n_z).
         wrench: the response to the external wrench Δw (inputs 6).
-        stiffness: ``(..., 6, 6)`` grasp stiffness K.
-        contact_stiffness: ``(..., c, c)`` equivalent contact stiffness K_ceq.
+        stiffness: ``(..., 6, 6)`` grasp stiffness K (with ``geometric``: the loaded grasp's
+            K', not symmetric in general).
+        contact_stiffness: ``(..., c, c)`` equivalent contact stiffness K_ceq (K_ceq').
     """
 
     reference: LinearMaps
@@ -85,11 +108,47 @@ class QuasistaticMaps:
     contact_stiffness: F
 
 
+@dataclass(frozen=True, eq=False)
+class _Loaded:
+    """The geometric terms' part of the elimination (module docstring), each ``(..., r, k)``."""
+
+    G_u: F
+    G_q: F
+    J_u: F
+    J_q: F
+    M: F  # (I + C_h K_Jq)⁻¹
+    MC: F  # M C_h
+
+
+def _loaded(geometric: GeometricTerms, model: StiffnessModel, rtol: float) -> _Loaded:
+    _, _, G_u, G_q, J_u, J_q = checked_terms(geometric, model)
+    S = model.S
+    C_h = model.C_q + S @ model.C_z @ _t(S)
+    A = np.eye(model.n) + C_h @ J_q
+    sv = np.linalg.svd(A, compute_uv=False)
+    bad = sv[..., -1] <= float(rtol) * sv[..., 0]
+    if np.any(bad):
+        low = np.atleast_1d(sv[..., -1])[np.atleast_1d(bad)][:4].tolist()
+        raise ArgumentError("the loaded hand is at a buckling point: I + C_h K_Jq (the joint "
+                            "and synergy springs with K_Jq) is singular (smallest singular "
+                            f"values {low})")
+    M: F = np.asarray(np.linalg.inv(A), dtype=np.float64)
+    return _Loaded(G_u, G_q, J_u, J_q, M, M @ C_h)
+
+
 def _maps_for(j: F, model: StiffnessModel, Kc: F, lam_from_u: F, lam_direct: F | None,
-              u: F) -> LinearMaps:
-    """The response to an input whose object motion is ``u``; Δλ = K_ceq (direct − Gᵀ u)."""
+              u: F, geo: _Loaded | None, z_direct: F | None) -> LinearMaps:
+    """The response to an input whose object motion is ``u``; Δλ = K_ceq (direct − Gᵀ u).
+
+    With the geometric terms, Δτ = Jᵀ Δλ + K_Ju Δu + K_Jq Δq and Δq = M (S Δz_r − C_h (Jᵀ Δλ +
+    K_Ju Δu)) (``z_direct``: the Δz_r columns of the input).
+    """
     lam = -Kc @ lam_from_u @ u if lam_direct is None else Kc @ (lam_direct - lam_from_u @ u)
     tau = _t(j) @ lam
+    if geo is not None:
+        tau = tau + geo.J_u @ u
+        q = -geo.MC @ tau if z_direct is None else geo.M @ model.S @ z_direct - geo.MC @ tau
+        tau = tau + geo.J_q @ q
     sigma = _t(model.S) @ tau
     return LinearMaps(u, lam, None, tau, None, sigma)  # type: ignore[arg-type]
 
@@ -102,6 +161,7 @@ def _finish(m: LinearMaps, model: StiffnessModel, z_direct: F | None) -> LinearM
 
 @guard_numerics
 def quasistatic_maps(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
+                     geometric: GeometricTerms | None = None,
                      rtol: float = RANK_RTOL) -> QuasistaticMaps:
     """The linear maps from Δz_r and Δw to (Δu, Δλ, Δq, Δτ, Δz, Δσ).
 
@@ -109,33 +169,78 @@ def quasistatic_maps(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
         G: ``(..., 6, c)`` grasp map (``GraspKinematics.G``).
         J: ``(..., c, n)`` hand Jacobian (``GraspKinematics.J_h``).
         model: the springs.
-        rtol: K counts as singular when its smallest eigenvalue is ≤ rtol · max(λ_max, 1).
+        geometric: the geometric terms of a loaded grasp at the state of G and J
+            (:func:`~dexkin.compliance.geometric_terms`, whose ``G`` and ``J`` they are;
+            :func:`loaded_quasistatic_maps` does both); None: unloaded.
+        rtol: K counts as singular when its smallest eigenvalue (with ``geometric``: singular
+            value) is ≤ rtol · max(its largest, 1).
 
     Raises:
         ArgumentError: the springs do not restrain the object (K singular: G not of rank 6);
-            the message names the batch index and K's eigenvalues there.
+            the message names the batch index and K's eigenvalues there.  With ``geometric``
+            also a loaded hand at a buckling point (I + C_h K_Jq singular).
     """
     g, j = check_grasp(G, J, model)
-    Kc: F = np.asarray(np.linalg.inv(_compliance(j, model)), dtype=np.float64)
-    K: F = g @ Kc @ _t(g)
-    K = 0.5 * (K + _t(K))
-    w = np.linalg.eigvalsh(K)
+    JS = j @ model.S
+    Gt = _t(g)
+    if geometric is None:
+        geo, lam_u, JMS, Gw = None, Gt, JS, g
+        C = _compliance(j, model)
+    else:
+        geo = _loaded(geometric, model, rtol)
+        lam_u = Gt + j @ geo.MC @ geo.J_u  # contact deflection per Δu
+        JMS = j @ geo.M @ model.S
+        Gw = g - geo.G_q @ geo.MC @ _t(j)  # object wrench per Δλ
+        C = model.C_s + j @ geo.MC @ _t(j)
+    Kc: F = np.asarray(np.linalg.inv(C), dtype=np.float64)
+    K: F = Gw @ Kc @ lam_u
+    if geo is None:
+        K = 0.5 * (K + _t(K))
+        w = np.linalg.eigvalsh(K)
+        what = "eigenvalues"
+    else:
+        K = K + geo.G_q @ geo.MC @ geo.J_u - geo.G_u
+        w = np.linalg.svd(K, compute_uv=False)[..., ::-1]
+        what = "singular values of K + K_geometric"
     bad = w[..., 0] <= float(rtol) * np.maximum(w[..., -1], 1.0)
     if np.any(bad):
         idx = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if bad.ndim else ()
         ev = w[idx] if bad.ndim else w
         raise ArgumentError(f"the grasp does not restrain the object: the grasp stiffness K is "
-                            f"singular at batch index {idx} (eigenvalues {ev.tolist()}; G must "
+                            f"singular at batch index {idx} ({what} {ev.tolist()}; G must "
                             "have rank 6)")
     Kinv: F = np.asarray(np.linalg.inv(K), dtype=np.float64)
-    Kinv = 0.5 * (Kinv + _t(Kinv))
-    JS = j @ model.S
-    Gt = _t(g)
-    u_z = Kinv @ g @ Kc @ JS
-    ref = _finish(_maps_for(j, model, Kc, Gt, JS, u_z), model,
-                  np.broadcast_to(np.eye(model.n_z), u_z.shape[:-2] + (model.n_z,) * 2))
-    wr = _finish(_maps_for(j, model, Kc, Gt, None, Kinv), model, None)
+    if geo is None:
+        Kinv = 0.5 * (Kinv + _t(Kinv))
+        u_z = Kinv @ g @ Kc @ JS
+    else:
+        u_z = Kinv @ (Gw @ Kc @ JMS + geo.G_q @ geo.M @ model.S)
+    eye_z = np.broadcast_to(np.eye(model.n_z), u_z.shape[:-2] + (model.n_z,) * 2)
+    ref = _finish(_maps_for(j, model, Kc, lam_u, JMS, u_z, geo, eye_z), model, eye_z)
+    wr = _finish(_maps_for(j, model, Kc, lam_u, None, Kinv, geo, None), model, None)
     return QuasistaticMaps(ref, wr, K, Kc)
+
+
+@guard_numerics
+def loaded_quasistatic_maps(grasp: object, state: object, model: StiffnessModel,
+                            contact_forces: ArrayLike, *, step: float = GEOMETRIC_FD_STEP,
+                            rtol: float = RANK_RTOL) -> QuasistaticMaps:
+    """:func:`quasistatic_maps` of a loaded grasp: with its geometric terms at λ₀.
+
+    Args:
+        grasp: the :class:`~dexkin.grasp.Grasp`.
+        state: its :class:`~dexkin.grasp.GraspState` at the loaded equilibrium.
+        model: the springs.
+        contact_forces: ``(..., c)`` λ₀ (contact frames).
+        step: the central-difference step of :func:`~dexkin.compliance.geometric_terms`.
+        rtol: as :func:`quasistatic_maps`.
+
+    Returns:
+        The maps of Δz_r and Δw (object frame, following the object) to the changes of the
+        loaded equilibrium; ``stiffness`` is the loaded K' (object frame at its origin).
+    """
+    terms = geometric_terms(grasp, state, contact_forces, step=step)  # type: ignore[arg-type]
+    return quasistatic_maps(terms.G, terms.J, model, geometric=terms, rtol=rtol)
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,6 +258,7 @@ class QuasistaticSolution:
 @guard_numerics
 def quasistatic(G: ArrayLike, J: ArrayLike, model: StiffnessModel,
                 delta_zr: ArrayLike | None = None, wrench: ArrayLike | None = None, *,
+                geometric: GeometricTerms | None = None,
                 rtol: float = RANK_RTOL) -> QuasistaticSolution:
     """Solve the linearized equilibrium for a synergy reference and/or an external wrench.
 
@@ -164,12 +270,13 @@ def quasistatic(G: ArrayLike, J: ArrayLike, model: StiffnessModel,
             ``S Δz_r``); zero when omitted.
         wrench: ``(..., 6)`` external wrench Δw on the object (force, torque; object frame);
             zero when omitted.
+        geometric: the geometric terms of a loaded grasp (:func:`quasistatic_maps`).
         rtol: as :func:`quasistatic_maps`.
 
     Returns:
         Δu (6), Δλ (c), Δq (n), Δτ (n), Δz (n_z), Δσ (n_z), batched like the inputs.
     """
-    maps = quasistatic_maps(G, J, model, rtol=rtol)
+    maps = quasistatic_maps(G, J, model, geometric=geometric, rtol=rtol)
     zr = np.zeros(model.n_z) if delta_zr is None else as_float_array(delta_zr, (model.n_z,),
                                                                       "delta_zr")
     dw = np.zeros(6) if wrench is None else as_float_array(wrench, (6,), "wrench")
