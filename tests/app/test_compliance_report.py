@@ -248,7 +248,62 @@ def test_a_refused_loaded_stiffness_is_a_note_and_null(monkeypatch: pytest.Monke
 def test_without_a_preload_there_is_no_loaded_key(example: tuple) -> None:
     d, result, _ = example
     assert "loaded_stiffness" not in d["compliance"]
+    assert "loaded_response" not in d["compliance"]
     assert "contact preload" not in result.as_text()
+
+
+def test_loaded_responses_are_the_library_maps_on_the_built_grasp() -> None:
+    built = with_preload(SQUEEZE)
+    result = analyze(built)
+    c = result.as_dict()["compliance"]
+    maps = dc.loaded_quasistatic_maps(built.grasp, built.state, direct_model(built),  # type: ignore[attr-defined]
+                                      np.array(SQUEEZE))
+    zr, dw = np.array([0, 0.02, 0]), np.array([0, 0, -0.5, 0, 0, 0])
+    lr = c["loaded_response"]
+    lz, lw = lr["synergy_response"], lr["external_wrench_response"]
+    close(lz["object_displacement"], maps.reference.u @ zr)
+    close(lz["contact_force_change"], maps.reference.lam @ zr)
+    close(lz["joint_displacement"], maps.reference.q @ zr)
+    close(lw["object_displacement"], maps.wrench.u @ dw)
+    # the loaded equilibrium: K' Δu = Δw with K' the reported loaded stiffness
+    np.testing.assert_allclose(np.array(c["loaded_stiffness"]["total"])
+                               @ lw["object_displacement"], dw, atol=1e-9)
+    # the geometric terms change the responses (the test can fail)
+    unloaded = np.array(c["synergy_response"]["contact_force_change"])
+    assert np.abs(np.array(lz["contact_force_change"]) - unloaded).max() > 1e-3
+    text = result.as_text()
+    assert "  with the contact preload (geometric terms)" in text
+    assert "    dz_r: object displacement   (" in text
+    assert "    dw:   object displacement   (" in text
+
+
+def test_a_zero_preload_gives_the_unloaded_responses() -> None:
+    c = analyze(with_preload([0.0] * 12)).as_dict()["compliance"]
+    for key in ("synergy_response", "external_wrench_response"):
+        for name, value in c[key].items():
+            np.testing.assert_allclose(c["loaded_response"][key][name], value, rtol=1e-9,
+                                       atol=1e-9 * np.abs(value).max())
+
+
+def test_a_refused_loaded_response_is_a_note_and_null(monkeypatch: pytest.MonkeyPatch) -> None:
+    from dexkin.exceptions import ArgumentError
+
+    plain = dc.quasistatic
+
+    def refuses(*args: object, geometric: object = None, **kwargs: object) -> object:
+        if geometric is not None:
+            raise ArgumentError("the grasp does not restrain the object")
+        return plain(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(dc, "quasistatic", refuses)
+    result = analyze(with_preload(SQUEEZE))
+    d = result.as_dict()
+    assert d["compliance"]["loaded_response"] is None
+    assert d["compliance"]["loaded_stiffness"] is not None
+    assert d["compliance"]["synergy_response"] is not None
+    assert any(n.startswith("the responses with the contact preload (loaded_response) are not "
+                            "reported (null): the grasp does not restrain") for n in d["notes"])
+    assert "with the contact preload (geometric terms)" not in result.as_text()
 
 
 def test_a_preload_of_the_wrong_length_is_refused_on_the_built_grasp() -> None:

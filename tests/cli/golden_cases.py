@@ -82,6 +82,8 @@ CASES.update({
                                "roll.csv", "--no-progress"],
     "analyze_compliance_preload": ["analyze",
                                    "examples/compliance_preload_three_finger_sphere.yaml"],
+    "analyze_compliance_preload_response": [
+        "analyze", "examples/compliance_preload_response_three_finger_sphere.yaml"],
 })
 
 

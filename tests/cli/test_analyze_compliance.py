@@ -47,6 +47,11 @@ def test_json_has_the_loaded_stiffness_with_a_preload(tmp_path: Path) -> None:
     for key in ("geometric", "total"):
         assert len(loaded[key]) == 6 and all(len(row) == 6 for row in loaded[key])
     assert loaded["positive_definite"] is True
+    response = json.loads(r.stdout)["compliance"]["loaded_response"]
+    assert set(response) == {"synergy_response", "external_wrench_response"}
+    assert set(response["synergy_response"]) == {"object_displacement", "contact_force_change",
+                                                 "joint_displacement"}
+    assert set(response["external_wrench_response"]) == {"object_displacement"}
     r = runner.invoke(app, ["analyze", str(path)])
     assert r.exit_code == 0, r.stderr
     assert "    positive definite: stable under the preload" in r.stdout

@@ -9,7 +9,8 @@ wrench Δw.  :func:`stiffness_model` turns it into a :class:`dexkin.compliance.S
 scenario's state: the grasp stiffness K, the rigid-body motions, the responses to Δz_r and Δw,
 and the kinematic and force manipulability; with a ``contact_preload`` λ₀ also the stiffness
 with the geometric terms (:func:`dexkin.compliance.loaded_object_stiffness` at the scenario's
-grasp and state).  Nothing here is a formula of its own: every number is a
+grasp and state) and the responses to Δz_r and Δw with them (:func:`dexkin.compliance.quasistatic`
+with those geometric terms).  Nothing here is a formula of its own: every number is a
 :mod:`dexkin.compliance` result (the report adds the eigenvalues of the loaded stiffness's
 symmetric part).
 
@@ -126,6 +127,9 @@ class ComplianceAnalysis:
         loaded: :func:`dexkin.compliance.loaded_object_stiffness` at λ₀; None without a
             preload or when it is refused (a buckling hand: ``loaded_note`` says why).
         loaded_note: why the loaded stiffness is not reported, or None.
+        loaded_synergy_response, loaded_wrench_response: :func:`dexkin.compliance.quasistatic`
+            with the geometric terms at λ₀ for Δz_r alone and Δw alone; None when the input
+            is not given, or the loaded stiffness or the response is refused (a note says why).
     """
 
     model: dc.StiffnessModel
@@ -142,6 +146,8 @@ class ComplianceAnalysis:
     contact_preload: F | None = None
     loaded: dc.LoadedStiffness | None = None
     loaded_note: str | None = None
+    loaded_synergy_response: dc.QuasistaticSolution | None = None
+    loaded_wrench_response: dc.QuasistaticSolution | None = None
 
     def loaded_eigenvalues(self) -> F | None:
         """``(6,)`` the eigenvalues of the loaded stiffness's symmetric part, descending."""
@@ -178,7 +184,10 @@ class ComplianceAnalysis:
         ``force_manipulability`` {eigenvalues, dim_unloaded}, eigenvalues descending (null when
         K is singular).  With a ``contact_preload``, ``compliance`` also has
         ``loaded_stiffness`` {geometric, total (6 × 6), symmetric_eigenvalues (descending),
-        positive_definite (true, false, or null: undecided)}, null when refused.
+        positive_definite (true, false, or null: undecided)}, null when refused, and
+        ``loaded_response`` {synergy_response, external_wrench_response} (the keys of the
+        unloaded responses, with the geometric terms; each null when its input is not given),
+        null when the loaded stiffness or a response is refused.
         """
         rb, sz, sw = self.rigid_body_motions, self.synergy_response, self.wrench_response
         out: dict[str, Any] = {
@@ -186,12 +195,7 @@ class ComplianceAnalysis:
                 "object_stiffness": _list(self.object_stiffness),
                 "synergy_matrix": "given" if self.synergies_given else "identity",
                 "rigid_body_motions": None if rb is None else {"dim": int(rb.dim)},
-                "synergy_response": None if sz is None else {
-                    "object_displacement": _list(sz.delta_u),
-                    "contact_force_change": _list(sz.delta_lambda),
-                    "joint_displacement": _list(sz.delta_q)},
-                "external_wrench_response": None if sw is None else {
-                    "object_displacement": _list(sw.delta_u)},
+                **_responses(sz, sw),
             },
             "synergies": None if self.kinematic is None or self.force is None else {
                 "kinematic_manipulability": {"eigenvalues": _eigenvalues(self.kinematic)},
@@ -204,6 +208,10 @@ class ComplianceAnalysis:
                 "geometric": _list(ld.geometric), "total": _list(ld.total),
                 "symmetric_eigenvalues": _list(ev),
                 "positive_definite": self.loaded_positive_definite()}
+            lz, lw = self.loaded_synergy_response, self.loaded_wrench_response
+            refused = ld is None or (lz is None and self.synergy_reference is not None) or (
+                lw is None and self.external_wrench is not None)
+            out["compliance"]["loaded_response"] = None if refused else _responses(lz, lw)
         return out
 
     # ------------------------------------------------------------------ text
@@ -219,7 +227,7 @@ class ComplianceAnalysis:
         out += self._loaded_lines()
         if self.rigid_body_motions is None:
             out.append("  quasi-static maps not reported (see the notes)")
-            return out
+            return out + self._loaded_response_lines()
         out.append(f"  rigid-body motions      dim {int(self.rigid_body_motions.dim)}")
         km, fm = self.kinematic, self.force
         assert km is not None and fm is not None
@@ -235,6 +243,19 @@ class ComplianceAnalysis:
         if sw is not None and self.external_wrench is not None:
             out.append(f"  external wrench dw      {_tuple(self.external_wrench)}")
             out.append(f"    object displacement   {_tuple(sw.delta_u)}")
+        return out + self._loaded_response_lines()
+
+    def _loaded_response_lines(self) -> list[str]:
+        lz, lw = self.loaded_synergy_response, self.loaded_wrench_response
+        if lz is None and lw is None:
+            return []
+        out = ["  with the contact preload (geometric terms)"]
+        if lz is not None:
+            out.append(f"    dz_r: object displacement   {_tuple(lz.delta_u)}")
+            out.append(f"          contact force change  {_tuple(lz.delta_lambda)}")
+            out.append(f"          joint displacement    {_tuple(lz.delta_q)}")
+        if lw is not None:
+            out.append(f"    dw:   object displacement   {_tuple(lw.delta_u)}")
         return out
 
 
@@ -253,6 +274,19 @@ class ComplianceAnalysis:
         out.append(f"    K + K_geometric, symmetric part: eigenvalues {_tuple(ev)}")
         out.append(f"    {verdict}")
         return out
+
+
+def _responses(sz: dc.QuasistaticSolution | None,
+               sw: dc.QuasistaticSolution | None) -> dict[str, Any]:
+    """The ``synergy_response`` and ``external_wrench_response`` keys (null: not given)."""
+    return {
+        "synergy_response": None if sz is None else {
+            "object_displacement": _list(sz.delta_u),
+            "contact_force_change": _list(sz.delta_lambda),
+            "joint_displacement": _list(sz.delta_q)},
+        "external_wrench_response": None if sw is None else {
+            "object_displacement": _list(sw.delta_u)},
+    }
 
 
 def _eigenvalues(m: dc.Manipulability) -> list[float]:
@@ -304,7 +338,18 @@ def compliance_analysis(built: BuiltScenario, G: F, J_h: F,
                 f"{' '.join(str(exc).split())}")
         notes.append(note)
         return dataclasses.replace(result, contact_preload=lam, loaded_note=note)
-    return dataclasses.replace(result, contact_preload=lam, loaded=loaded)
+    result = dataclasses.replace(result, contact_preload=lam, loaded=loaded)
+    T = loaded.terms
+    try:
+        lz = None if result.synergy_reference is None else dc.quasistatic(
+            T.G, T.J, model, delta_zr=result.synergy_reference, geometric=T)
+        lw = None if result.external_wrench is None else dc.quasistatic(
+            T.G, T.J, model, wrench=result.external_wrench, geometric=T)
+    except (DexkinError, np.linalg.LinAlgError) as exc:
+        notes.append("the responses with the contact preload (loaded_response) are not "
+                     f"reported (null): {' '.join(str(exc).split())}")
+        return result
+    return dataclasses.replace(result, loaded_synergy_response=lz, loaded_wrench_response=lw)
 
 
 def _analysis(spec: ComplianceSpec, model: dc.StiffnessModel, G: F, J_h: F,
