@@ -340,3 +340,49 @@ def test_a_list_of_m_entries_is_read_per_contact() -> None:
     np.testing.assert_array_equal(np.diag(K), np.repeat([1.0, 2.0, 3.0], 3))
     K = dc.contact_stiffness(rows, [[1.0, 2.0, 3.0]] * 3)
     np.testing.assert_array_equal(np.diag(K), np.tile([1.0, 2.0, 3.0], 3))
+
+
+def test_soft_fingers_side_by_side_with_syngrasps_formula() -> None:
+    """SGquasistatic sizes the contact space ``nl = 3*size(object.cp,2)`` (three rows per
+    contact): on soft fingers (four rows each) its formula fails as written, agrees with dexkin
+    once nl is the number of rows, and the three-row model it presumes cannot restrain the
+    rotation about the grasp axis that the torsional springs restrain (closed form)."""
+    r, k, kt, kq = 0.05, 800.0, 0.3, 2000.0
+    pts = [np.array([r, 0, 0]), np.array([-r, 0, 0])]
+    S = np.zeros((12, 2))
+    S[1, 0] = S[7, 0] = 1.0
+    S[0, 1], S[6, 1] = -1.0, 1.0
+
+    def syngrasp(G, J, model, nl):  # SGquasistatic's maps (no geometric terms), its nl
+        Ks, Kq, Kz = model.K_s, model.K_q, model.K_z
+        GKG = G @ Ks @ G.T
+        Pq = (np.eye(nl) - Ks @ G.T @ np.linalg.inv(GKG) @ G) @ Ks @ J
+        Vq = np.linalg.inv(GKG) @ G @ Ks @ J
+        Uq = J.T @ Pq
+        X = np.linalg.inv(Uq + Kq) @ Kq
+        Y = np.linalg.inv(S.T @ Uq @ X @ S + Kz) @ Kz
+        return Vq @ X @ S @ Y, Pq @ X @ S @ Y
+
+    soft = point_grasp(pts, "pure_rolling")
+    kin = kinematics(soft, pts)
+    model = dc.StiffnessModel.build(dc.contact_stiffness(dc.contact_rows(soft), k, torsional=kt),
+                                    kq, S=S, K_z=[50.0, 50.0])
+    with pytest.raises(ValueError, match="broadcast"):  # eye(6) against the 8 x 8 rows
+        syngrasp(kin.G, kin.J_h, model, 3 * len(pts))
+    V, P = syngrasp(kin.G, kin.J_h, model, model.c)  # nl = the rows: the same maps
+    maps = dc.quasistatic_maps(kin.G, kin.J_h, model)
+    np.testing.assert_allclose(maps.reference.u, V, atol=1e-12)
+    np.testing.assert_allclose(maps.reference.lam, P, atol=1e-10)
+    # a torque about the grasp axis: the two torsional springs in series with the joints
+    sol = dc.quasistatic(kin.G, kin.J_h, model, wrench=[0, 0, 0, 0.01, 0, 0])
+    np.testing.assert_allclose(sol.delta_u, [0, 0, 0, 0.01 / (2 * kt * kq / (kt + kq)), 0, 0],
+                               atol=1e-12)
+    # SynGrasp's three rows per contact (hard fingers): G K_s Gᵀ is singular (its inverse in
+    # SGquasistatic is of a rank-5 matrix) and nothing resists that torque
+    hard = point_grasp(pts)
+    kin3 = kinematics(hard, pts)
+    model3 = dc.StiffnessModel.build(dc.contact_stiffness(dc.contact_rows(hard), k), kq, S=S,
+                                     K_z=[50.0, 50.0])
+    assert np.linalg.matrix_rank(kin3.G @ model3.K_s @ kin3.G.T) == 5
+    with pytest.raises(ArgumentError, match="does not restrain"):
+        dc.quasistatic(kin3.G, kin3.J_h, model3, wrench=[0, 0, 0, 0.01, 0, 0])
