@@ -235,6 +235,30 @@ def test_rigid_body_motions_and_internal_forces() -> None:
     np.testing.assert_allclose(G @ inf.basis, 0, atol=1e-9)  # internal: self-balanced
 
 
+def test_controllable_internal_forces_match_syngrasps_grasp_analysis() -> None:
+    """SGgraspAnalysis' E = orth(A B₁), A = null(G), B = null([A, −J, Gᵀ]) (unit contact
+    springs, rigid joints, S = I): dexkin's range of P with K_s = I, K_q → ∞; its V = null(J)
+    and N = null(Jᵀ) are dexkin.analysis' null spaces."""
+    import scipy.linalg as sl
+
+    from dexkin.analysis.linalg import left_null_space, null_space
+
+    rng = np.random.default_rng(21)
+    G, J = rng.normal(size=(6, 9)), rng.normal(size=(9, 2))  # E: 3 + 8 − 9 = 2 of 3
+    A = sl.null_space(G)
+    B = sl.null_space(np.hstack([A, -J, G.T]))
+    E = sl.orth(A @ B[:A.shape[1]])
+    model = dc.StiffnessModel.build(np.eye(9), 1e12 * np.eye(2))
+    inf = dc.controllable_internal_forces(G, J, model)
+    assert inf.dim == E.shape[1] == 2
+    np.testing.assert_allclose(inf.basis @ inf.basis.T, E @ E.T, atol=1e-9)
+    J4 = rng.normal(size=(9, 4)) @ rng.normal(size=(4, 12))  # rank 4: V of 8, N of 5
+    for mine, theirs, dim in ((null_space(J4), sl.null_space(J4), 8),
+                              (left_null_space(J4), sl.null_space(J4.T), 5)):
+        assert mine.shape[1] == theirs.shape[1] == dim
+        np.testing.assert_allclose(mine @ mine.T, theirs @ theirs.T, atol=1e-10)
+
+
 # ------------------------------------------------------------ manipulability and quality
 
 def test_kinematic_manipulability_is_the_svd_of_the_rigid_body_map() -> None:
