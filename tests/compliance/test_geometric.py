@@ -482,3 +482,26 @@ def test_loaded_maps_bad_input() -> None:
     zero = dataclasses.replace(T, G_q=0 * T.G_q, J_u=0 * T.J_u, J_q=0 * T.J_q, G_u=K)
     with pytest.raises(ArgumentError, match="singular values of K \\+ K_geometric"):
         dc.quasistatic_maps(T.G, T.J, model, geometric=zero)
+
+
+def test_loaded_maps_of_batched_states_equal_one_by_one() -> None:
+    R, f = 0.05, 3.0
+    grasp, state = sphere_grasp(R, "sphere", 0.01, "pure_rolling")
+    g_po = np.stack([se3.exp([0, 0, 0, 0.1 * i, 0.0, 0.05 * i]) for i in range(3)])
+    states = grasp.state(g_po, dict(zip("ab", state.finger_configs, strict=True)),
+                         check_closure=False)
+    lam = np.array([[0, 0, f, 0, 0, 0, f, 0], [0.1, 0, f, 0.01, -0.1, 0, f, 0],
+                    [0, 0, 2 * f, 0, 0, 0, 2 * f, 0]])
+    model = dc.StiffnessModel.build(dc.contact_stiffness(dc.contact_rows(grasp), 800.0,
+                                                         torsional=0.5), 500.0 * np.eye(12))
+    maps = dc.loaded_quasistatic_maps(grasp, states, model, lam)
+    assert maps.reference.q.shape == (3, 12, 12) and maps.wrench.u.shape == (3, 6, 6)
+    for i in range(3):
+        one = grasp.state(g_po[i], list(state.finger_configs), states.eta[i],
+                          check_closure=False)
+        mi = dc.loaded_quasistatic_maps(grasp, one, model, lam[i])
+        for inp in ("reference", "wrench"):
+            for k in ("u", "lam", "q", "tau", "z", "sigma"):
+                b = getattr(getattr(mi, inp), k)
+                np.testing.assert_allclose(getattr(getattr(maps, inp), k)[i], b, rtol=1e-9,
+                                           atol=1e-9 * np.abs(b).max())
