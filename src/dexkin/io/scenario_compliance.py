@@ -101,7 +101,8 @@ class ComplianceSpec(_Spec):
     ``external_wrench`` a wrench Δw on the object (force, torque; object frame).
     ``contact_preload`` is the contact wrenches λ₀ of a loaded grasp, one number per row of
     the grasp map (each contact's transmitted components in its contact frame, in contact
-    order): with it the analysis adds the geometric stiffness.  Sizes are checked against the
+    order): with it the analysis adds the geometric stiffness, and the responses to
+    ``synergy_reference`` and ``external_wrench`` with it.  Sizes are checked against the
     scenario by :func:`compliance_size_problem`.
     """
 
