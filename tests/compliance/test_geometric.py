@@ -505,3 +505,21 @@ def test_loaded_maps_of_batched_states_equal_one_by_one() -> None:
                 b = getattr(getattr(mi, inp), k)
                 np.testing.assert_allclose(getattr(getattr(maps, inp), k)[i], b, rtol=1e-9,
                                            atol=1e-9 * np.abs(b).max())
+
+
+def test_loaded_contact_compliance_singular_is_refused() -> None:
+    """K_Jq making J M C_h Jᵀ cancel K_s⁻¹ along a contact row: refused, not inverted."""
+    grasp, state = mixed_grasp()
+    model = mixed_model(grasp, False)
+    T = dc.geometric_terms(grasp, state, LAM0)
+    J, Ch, Cs = T.J, model.C_q, model.C_s
+    # K_Jq with M C_h = (K_q + K_Jq)⁻¹ = X = C_h − μ J⁺ v vᵀ J⁺ᵀ, (μ, v) the smallest
+    # eigenpair of the unloaded C₀ = C_s + J C_h Jᵀ: then C = C₀ − μ v vᵀ, singular along v
+    w, V = np.linalg.eigh(Cs + J @ Ch @ J.T)
+    Jp = np.linalg.pinv(J)
+    X = Ch - w[0] * Jp @ np.outer(V[:, 0], V[:, 0]) @ Jp.T
+    lo = dataclasses.replace(T, J_q=np.linalg.inv(X) - model.K_q)
+    sv = np.linalg.svd(Cs + J @ X @ J.T, compute_uv=False)
+    assert sv[-1] < 1e-12 * sv[0] and sv[-2] > 1e-6 * sv[0]  # singular on one direction
+    with pytest.raises(ArgumentError, match="loaded contacts' compliance"):
+        dc.quasistatic_maps(T.G, T.J, model, geometric=lo)

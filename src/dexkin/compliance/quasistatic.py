@@ -130,8 +130,8 @@ def _loaded(geometric: GeometricTerms, model: StiffnessModel, rtol: float) -> _L
     if np.any(bad):
         low = np.atleast_1d(sv[..., -1])[np.atleast_1d(bad)][:4].tolist()
         raise ArgumentError("the loaded hand is at a buckling point: I + C_h K_Jq (the joint "
-                            "and synergy springs with K_Jq) is singular (smallest singular "
-                            f"values {low})")
+                            "and synergy springs with K_Jq, the contact forces held) is "
+                            f"singular (smallest singular values {low})")
     M: F = np.asarray(np.linalg.inv(A), dtype=np.float64)
     return _Loaded(G_u, G_q, J_u, J_q, M, M @ C_h)
 
@@ -178,7 +178,8 @@ def quasistatic_maps(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
     Raises:
         ArgumentError: the springs do not restrain the object (K singular: G not of rank 6);
             the message names the batch index and K's eigenvalues there.  With ``geometric``
-            also a loaded hand at a buckling point (I + C_h K_Jq singular).
+            also a loaded hand at a buckling point (I + C_h K_Jq singular) and a loaded
+            contact compliance K_s⁻¹ + J M C_h Jᵀ that is singular.
     """
     g, j = check_grasp(G, J, model)
     JS = j @ model.S
@@ -192,6 +193,11 @@ def quasistatic_maps(G: ArrayLike, J: ArrayLike, model: StiffnessModel, *,
         JMS = j @ geo.M @ model.S
         Gw = g - geo.G_q @ geo.MC @ _t(j)  # object wrench per Δλ
         C = model.C_s + j @ geo.MC @ _t(j)
+        sc = np.linalg.svd(C, compute_uv=False)
+        if np.any(sc[..., -1] <= float(rtol) * sc[..., 0]):
+            raise ArgumentError("the loaded contacts' compliance K_s⁻¹ + J M C_h Jᵀ is singular "
+                                "(the preload's K_Jq cancels the springs'); smallest singular "
+                                f"values {np.atleast_1d(sc[..., -1])[:4].tolist()}")
     Kc: F = np.asarray(np.linalg.inv(C), dtype=np.float64)
     K: F = Gw @ Kc @ lam_u
     if geo is None:
