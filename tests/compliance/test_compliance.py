@@ -285,6 +285,42 @@ def test_force_manipulability_inverts_the_synergy_force_map() -> None:
     np.testing.assert_allclose(np.linalg.norm(Sig @ fm.axes, axis=0), 1.0, rtol=1e-9)
 
 
+def test_manipulability_in_weighted_metrics() -> None:
+    """SynGrasp's metrics W_u, W_z (W_w, W_σ): the pencil's eigenvalues are the squared singular
+    values of C_o Γ_o R⁻¹ (W_o = C_oᵀ C_o, C_i Γ_i = Q R), the axes have W-norms √λ and 1."""
+    rng = np.random.default_rng(12)
+    G, J, model = random_problem(rng, c=9, n=12, nz=10)
+
+    def spd(k):
+        A = rng.normal(size=(k, k))
+        return A @ A.T + k * np.eye(k)
+
+    def squared_sv(Wo, out, Wi, inp):
+        R = np.linalg.qr(np.linalg.cholesky(Wi).T @ inp, mode="r")
+        s = np.linalg.svd(np.linalg.cholesky(Wo).T @ out @ np.linalg.inv(R), compute_uv=False)
+        return np.concatenate([s**2, np.zeros(inp.shape[1] - s.size)])
+
+    Wu, Wz = spd(6), spd(model.n_z)
+    km = dc.kinematic_manipulability(G, J, model, W_u=Wu, W_z=Wz)
+    rb = dc.rigid_body_motions(G, J, model)
+    d = int(rb.dim)
+    want = squared_sv(Wu, rb.object[:, :d], Wz, rb.reference[:, :d])
+    np.testing.assert_allclose(km.eigenvalues, want, rtol=1e-8, atol=1e-12 * want.max())
+    assert not np.allclose(want, dc.kinematic_manipulability(G, J, model).eigenvalues)
+    np.testing.assert_allclose(np.einsum("ik,ij,jk->k", km.axes, Wu, km.axes), km.eigenvalues,
+                               rtol=1e-8, atol=1e-12 * want.max())
+    np.testing.assert_allclose(np.einsum("ik,ij,jk->k", km.inputs, Wz, km.inputs), 1.0,
+                               rtol=1e-8)
+    G, J, model = random_problem(rng, c=9, n=8, nz=3)
+    Ww, Ws = spd(6), spd(3)
+    fm = dc.force_manipulability(G, J, model, W_w=Ww, W_s=Ws)
+    Sig = dc.quasistatic_maps(G, J, model).wrench.sigma
+    Rw = np.linalg.svd(Sig)[2][:3].T  # the wrenches that change Δσ (range of Σᵀ)
+    np.testing.assert_allclose(fm.eigenvalues, squared_sv(Ww, Rw, Ws, Sig @ Rw), rtol=1e-8)
+    np.testing.assert_allclose(np.einsum("ik,ij,jk->k", Sig @ fm.axes, Ws, Sig @ fm.axes), 1.0,
+                               rtol=1e-8)
+
+
 def test_quality_indices_against_numpy() -> None:
     rng = np.random.default_rng(10)
     G, J, model = random_problem(rng, c=9, n=8, nz=3)
