@@ -424,7 +424,10 @@ def _coal() -> Any:
     return coal
 
 
+#: coal hulls of recent object surfaces, by id (with the surface, so that an id reused by a
+#: new object is not mistaken for the old one); at most _HULL_CACHE_SIZE.
 _HULLS: dict[int, tuple[Any, Any]] = {}
+_HULL_CACHE_SIZE = 16
 
 
 def _hull(surface: Any) -> Any:
@@ -436,6 +439,8 @@ def _hull(surface: Any) -> Any:
     pts = coal.StdVec_Vec3s()
     pts.extend(list(_hull_points(surface)))
     hull = coal.Convex.convexHull(pts, False, None)
+    while len(_HULLS) >= _HULL_CACHE_SIZE:
+        del _HULLS[next(iter(_HULLS))]
     _HULLS[id(surface)] = (surface, hull)
     return hull
 
