@@ -259,6 +259,28 @@ def test_controllable_internal_forces_match_syngrasps_grasp_analysis() -> None:
         np.testing.assert_allclose(mine @ mine.T, theirs @ theirs.T, atol=1e-10)
 
 
+def test_friction_check_matches_syngrasps_check_friction() -> None:
+    """SGcheckFriction (hard fingers, margin k = 0): contact i passes when
+    λ_iᵀ n_i ≥ α ‖λ_i‖, α = cos(atan μ); dexkin.stability.friction.in_exact_cone the same on
+    λ = −G⁺ w + E y with E = controllable_internal_forces' basis (contact frames: n = e_z)."""
+    from dexkin.stability.friction import in_exact_cone
+
+    rng = np.random.default_rng(13)
+    G, J, model = random_problem(rng, c=9, n=12, nz=10)
+    E = dc.controllable_internal_forces(G, J, model).basis
+    mu = 0.6
+    alpha = 1 / np.sqrt(1 + mu**2)
+    outcomes = []
+    for _ in range(50):
+        lam = -np.linalg.pinv(G) @ rng.normal(size=6) + E @ rng.normal(size=E.shape[1])
+        lam[[2, 5, 8]] += rng.uniform(0, 3, size=3)  # some squeezes pass
+        li = lam.reshape(3, 3)
+        theirs = li[:, 2] - alpha * np.linalg.norm(li, axis=1) >= 0
+        np.testing.assert_array_equal(in_exact_cone(li, mu), theirs)
+        outcomes += theirs.tolist()
+    assert 10 < sum(outcomes) < len(outcomes) - 10  # both outcomes are tested
+
+
 # ------------------------------------------------------------ manipulability and quality
 
 def test_kinematic_manipulability_is_the_svd_of_the_rigid_body_map() -> None:
