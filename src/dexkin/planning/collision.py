@@ -445,10 +445,12 @@ def _hull(surface: Any) -> Any:
     return hull
 
 
-def _hull_distance(hull: Any, q0: F, q1: F, r: F) -> F:
-    """``(B, c)`` signed distances of capsules to a coal convex hull (at the identity).
+def _hull_distance(hull: Any, q0: F, q1: F, cap: FingerCapsules) -> F:
+    """``(B, c)`` signed distances of one finger's capsules to a coal convex hull (at the identity).
 
-    Segments ``q0, q1`` ``(B, c, 3)`` and radii ``(c,)`` in the hull's frame.
+    Segments ``q0, q1`` ``(B, c, 3)`` in the hull's frame.  A capsule is rigid: its coal shape
+    (a ``Capsule`` on z, a ``Sphere`` for a point segment) is made once from its link-frame
+    length and placed at each segment's midpoint with z along it.
     """
     coal = _coal()
     req, res = coal.DistanceRequest(), coal.DistanceResult()
@@ -456,32 +458,30 @@ def _hull_distance(hull: Any, q0: F, q1: F, r: F) -> F:
     req.epa_tolerance = 1e-10
     ident = coal.Transform3s()
     B, c = q0.shape[:2]
+    lengths = np.linalg.norm(cap.p1 - cap.p0, axis=-1)
+    shapes = [coal.Capsule(float(r), float(ell)) if ell > 0 else coal.Sphere(float(r))
+              for r, ell in zip(cap.radius, lengths, strict=True)]
+    d = q1 - q0
+    norm = np.linalg.norm(d, axis=-1, keepdims=True)
+    u = np.where(norm > 0, d / np.where(norm > 0, norm, 1.0), [0.0, 0.0, 1.0])
+    R = _rotation_z_to(u)  # (B, c, 3, 3)
+    mid = 0.5 * (q0 + q1)
     out = np.empty((B, c))
-    shapes: dict[tuple[int, float], Any] = {}
     for j in range(c):
+        shape = shapes[j]
         for i in range(B):
-            a, b = q0[i, j], q1[i, j]
-            d = b - a
-            length = float(np.linalg.norm(d))
-            key = (j, length) if length > 0 else (j, 0.0)
-            shape = shapes.get(key)
-            if shape is None:
-                shape = coal.Capsule(float(r[j]), length) if length > 0 else coal.Sphere(
-                    float(r[j]))
-                shapes[key] = shape
-            R = _rotation_z_to(d / length) if length > 0 else np.eye(3)
             res.clear()
-            out[i, j] = coal.distance(shape, coal.Transform3s(R, 0.5 * (a + b)), hull, ident,
+            out[i, j] = coal.distance(shape, coal.Transform3s(R[i, j], mid[i, j]), hull, ident,
                                       req, res)
     return out
 
 
 def _rotation_z_to(u: F) -> F:
-    """A rotation taking e_z to the unit vector u."""
-    x = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = x - (x @ u) * u
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(u, x), u])
+    """``(..., 3, 3)`` rotations taking e_z to the unit vectors ``u`` ``(..., 3)``."""
+    x = np.where(np.abs(u[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    x = x - np.einsum("...i,...i->...", x, u)[..., None] * u
+    x /= np.linalg.norm(x, axis=-1, keepdims=True)
+    return np.stack([x, np.cross(u, x), u], axis=-1)
 
 
 def _object_distances(grasp: Any, g_po: F, segs: list[tuple[F, F]],
@@ -508,7 +508,7 @@ def _object_distances(grasp: Any, g_po: F, segs: list[tuple[F, F]],
     for (q0, q1), cap in zip(segs, caps, strict=True):
         a = se3.transform_points(g_surf_palm, q0).reshape(-1, len(cap), 3)
         b = se3.transform_points(g_surf_palm, q1).reshape(-1, len(cap), 3)
-        out.append(_hull_distance(hull, a, b, cap.radius).reshape(batch + (len(cap),)))
+        out.append(_hull_distance(hull, a, b, cap).reshape(batch + (len(cap),)))
     return out
 
 
