@@ -82,6 +82,20 @@ def test_point_contact_object_term_is_the_coadjoint_action() -> None:
     np.testing.assert_allclose(T.J_u, 0.0, atol=1e-9)
 
 
+def _springs(grasp, state, model, lam0, g_oc0, rows, g_po, dq):
+    """(kinematics, λ) with the object at g_po and the fingers moved by δq: chain fingers
+    θ = θ⁰ + δq, free fingertips g = g⁰ exp(δq^); λ = λ₀ − K_s H log(g_pc⁻¹ g_po g_oc⁰)."""
+    cfgs, i = [], 0
+    for fin, cfg in zip(grasp.fingers, state.finger_configs, strict=True):
+        d = dq[i:i + fin.dof]
+        i += fin.dof
+        cfgs.append(cfg @ se3.exp(d) if fin.config_shape == (4, 4) else cfg + d)
+    kin = grasp.kinematics(grasp.state(g_po, cfgs, state.eta, check_closure=False))
+    rel = se3.inverse(kin.g_palm_contact) @ g_po[None] @ g_oc0
+    defl = np.concatenate([se3.log(rel[k])[list(r)] for k, r in enumerate(rows)])
+    return kin, lam0 - model.K_s @ defl
+
+
 def _equilibrium_wrench(grasp, state, model, lam0, u):
     """w(u) = −G(u, q) λ(u, q) at the nonlinear equilibrium of the fingers (and synergies).
 
@@ -98,15 +112,7 @@ def _equilibrium_wrench(grasp, state, model, lam0, u):
 
     def at(x):
         dq, z = x[:n], x[n:]
-        cfgs, i = [], 0
-        for fin, cfg in zip(grasp.fingers, state.finger_configs, strict=True):
-            d = dq[i:i + fin.dof]
-            i += fin.dof
-            cfgs.append(cfg @ se3.exp(d) if fin.config_shape == (4, 4) else cfg + d)
-        kin = grasp.kinematics(grasp.state(g_po, cfgs, state.eta, check_closure=False))
-        rel = se3.inverse(kin.g_palm_contact) @ g_po[None] @ g_oc0
-        defl = np.concatenate([se3.log(rel[k])[list(r)] for k, r in enumerate(rows)])
-        lam = lam0 - model.K_s @ defl
+        kin, lam = _springs(grasp, state, model, lam0, g_oc0, rows, g_po, dq)
         return kin, lam, dq, z
 
     def residual(x):
@@ -329,15 +335,8 @@ def _loaded_equilibrium(grasp, state, model, lam0, zr, dw, jac=None):
         u, dq = x[:6], x[6:6 + n]
         z = zr if rigid else x[6 + n:]
         g_po = state.object_pose @ se3.exp(u)
-        cfgs, i = [], 0
-        for fin, cfg in zip(grasp.fingers, state.finger_configs, strict=True):
-            d = dq[i:i + fin.dof]
-            i += fin.dof
-            cfgs.append(cfg @ se3.exp(d) if fin.config_shape == (4, 4) else cfg + d)
-        kin = grasp.kinematics(grasp.state(g_po, cfgs, state.eta, check_closure=False))
-        rel = se3.inverse(kin.g_palm_contact) @ g_po[None] @ g_oc0
-        defl = np.concatenate([se3.log(rel[k])[list(r)] for k, r in enumerate(rows)])
-        return kin, lam0 - model.K_s @ defl, u, dq, z
+        kin, lam = _springs(grasp, state, model, lam0, g_oc0, rows, g_po, dq)
+        return kin, lam, u, dq, z
 
     def residual(x):
         kin, lam, _, dq, z = at(x)
