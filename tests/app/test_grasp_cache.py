@@ -141,6 +141,16 @@ def test_bad_files_are_refused(cache, tmp_path) -> None:
         _save(p, **arrays)
         with pytest.raises(ArgumentError, match=message):
             load_grasp_cache(p)
+    # arrays that would expand beyond the bound are refused before decompressing
+    from dexkin.app import grasp_cache as module
+
+    with open(p, "wb") as fh:
+        np.savez_compressed(fh, **(good | {"theta": np.zeros((6, 100_000))}))
+    assert p.stat().st_size < 100_000
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(module, "MAX_CACHE_BYTES", 1_000_000)
+        with pytest.raises(ArgumentError, match=r"would expand to .* more than the 1000000"):
+            load_grasp_cache(p)
     # an object array needs pickle: refused, not unpickled
     _save(p, **(good | {"theta": np.array([object()] * 6, dtype=object)}))
     with pytest.raises(ArgumentError, match="not a grasp-cache file"):

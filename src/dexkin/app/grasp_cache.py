@@ -40,6 +40,7 @@ import itertools
 import json
 import math
 import zipfile
+import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,6 +66,13 @@ GRASP_CACHE_VERSION = 1
 
 #: Largest ``count`` (each grasp is a few hundred bytes; more is a typo).
 MAX_COUNT = 100_000
+
+#: The largest grasp-cache file read: its arrays uncompressed (10⁵ grasps of a 20-joint,
+#: 5-contact hand take ~55 MB), checked before anything is decompressed.
+MAX_CACHE_BYTES = 1024 * 1024 * 1024
+
+#: The first bytes of a zip archive (an .npz file): a local file header or an empty archive.
+_ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
 
 #: Candidates per round.
 ROUND_SIZE = 128
@@ -269,9 +277,19 @@ def load_grasp_cache(path: str | Path) -> GraspCache:
 
     where = str(path)
     try:
-        with np.load(path, allow_pickle=False) as data:
-            found = {k: np.asarray(data[k]) for k in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        with open(path, "rb") as fh:  # ours to close, whatever np.load raises
+            if fh.read(4) not in _ZIP_MAGIC:
+                raise ValueError("it is not a zip archive")
+            fh.seek(0)
+            with zipfile.ZipFile(fh) as zf:  # sizes first: no zip bombs
+                total = sum(info.file_size for info in zf.infolist())
+            if total > MAX_CACHE_BYTES:
+                raise ValueError(f"its arrays would expand to {total} bytes, more than the "
+                                 f"{MAX_CACHE_BYTES} bytes dexkin reads")
+            fh.seek(0)
+            with np.load(fh, allow_pickle=False) as data:
+                found = {k: np.asarray(data[k]) for k in data.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
         raise ArgumentError(f"{where}: not a grasp-cache file (.npz of plain arrays): "
                             f"{' '.join(str(exc).split())[:200]}") from None
     missing = [k for k in (*_ARRAYS, "metadata") if k not in found]
@@ -280,7 +298,7 @@ def load_grasp_cache(path: str | Path) -> GraspCache:
                             f"{', '.join(missing)}")
     try:
         meta = json.loads(str(found["metadata"][()]))
-    except (ValueError, TypeError, IndexError):
+    except (ValueError, TypeError, IndexError, RecursionError):
         meta = None
     if not isinstance(meta, dict) or meta.get("format") != GRASP_CACHE_FORMAT:
         raise ArgumentError(f"{where}: not a grasp-cache file: its metadata is not a JSON "
