@@ -176,6 +176,23 @@ def test_skeleton_capsules(chain_hand) -> None:
     assert np.all(given[0].radius[1:] == 0.004)
 
 
+def test_skeleton_of_a_urdf_finger(sphere_hand) -> None:
+    """radius given: the skeleton, link by link from the joint anchors to the tip frame."""
+    caps = finger_capsules(sphere_hand.grasp, radius=0.005)
+    fin, th = sphere_hand.grasp.fingers[1], sphere_hand.state.finger_configs[1]
+    c = caps[1]
+    assert c.source[0] == "contact surface (sphere r = 0.01)" and c.radius[0] == 0.01
+    seg = [i for i, s in enumerate(c.source) if s.startswith("skeleton")]
+    assert c.link[seg].tolist() == list(range(1, fin.dof + 1))
+    palm = [(se3.transform_points(fin.forward_kinematics(th, int(c.link[i])), c.p0[i]),
+             se3.transform_points(fin.forward_kinematics(th, int(c.link[i])), c.p1[i]))
+            for i in seg]
+    for (_, end), (start, _) in zip(palm[:-1], palm[1:], strict=True):
+        assert end == pytest.approx(start, abs=1e-12)  # a connected polyline
+    assert palm[-1][1] == pytest.approx(fin.forward_kinematics(th)[:3, 3], abs=1e-12)
+    assert c.contact[seg].tolist() == [False] * (fin.dof - 1) + [True]
+
+
 # ----------------------------------------------------------------------------- distances
 
 
