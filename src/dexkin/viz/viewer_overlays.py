@@ -43,6 +43,8 @@ F = NDArray[np.float64]
 CONE_FRACTION = 0.8 * 0.25
 #: The longest velocity arrow (and the ω arrow), × the scene size.
 ARROW_FRACTION = 0.3
+#: Shaft radius of the arrows, × the scene size (heads: 2 × wider, 4 × as long).
+ARROW_RADIUS = 0.008
 #: Sides of a cone mesh.
 CONE_SIDES = 24
 #: Colours, 0-255: cones (translucent), linear velocities, ω.
@@ -182,10 +184,8 @@ def draw_twist(server: viser.ViserServer, arrows: TwistArrows, scale: float,
     lin, ang = arrows.segments(scale)
     show = visible and arrows.feasible
     sc = server.scene
-    r = 0.012 * scale
-    sc.add_arrows("/twist/contacts", lin[1:], VELOCITY_RGB, shaft_radius=r, head_radius=2.5 * r,
-                  head_length=6 * r, visible=show)
-    sc.add_arrows("/twist/v", lin[:1], VELOCITY_RGB, shaft_radius=r, head_radius=2.5 * r,
-                  head_length=6 * r, visible=show)
-    sc.add_arrows("/twist/omega", ang, OMEGA_RGB, shaft_radius=r, head_radius=2.5 * r,
-                  head_length=6 * r, visible=show)
+    r = ARROW_RADIUS * scale
+    for name, pts, rgb in (("/twist/contacts", lin[1:], VELOCITY_RGB),
+                           ("/twist/v", lin[:1], VELOCITY_RGB), ("/twist/omega", ang, OMEGA_RGB)):
+        sc.add_arrows(name, pts, rgb, shaft_radius=r, head_radius=2 * r, head_length=4 * r,
+                      visible=show)
