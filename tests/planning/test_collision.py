@@ -7,6 +7,7 @@ checked equal to loops.
 
 from __future__ import annotations
 
+import itertools
 import sys
 
 import numpy as np
@@ -187,7 +188,7 @@ def test_skeleton_of_a_urdf_finger(sphere_hand) -> None:
     palm = [(se3.transform_points(fin.forward_kinematics(th, int(c.link[i])), c.p0[i]),
              se3.transform_points(fin.forward_kinematics(th, int(c.link[i])), c.p1[i]))
             for i in seg]
-    for (_, end), (start, _) in zip(palm[:-1], palm[1:], strict=True):
+    for (_, end), (start, _) in itertools.pairwise(palm):
         assert end == pytest.approx(start, abs=1e-12)  # a connected polyline
     assert palm[-1][1] == pytest.approx(fin.forward_kinematics(th)[:3, 3], abs=1e-12)
     assert c.contact[seg].tolist() == [False] * (fin.dof - 1) + [True]
