@@ -22,8 +22,9 @@ def _samples(n: int):  # type: ignore[no-untyped-def]
     system = s.batched_system(True)
     W, starts = _stacked(system.edge_wrenches(8), n)
     arrays = hk._work_arrays(hk._MAX_FACETS)
+    none = np.zeros(0, dtype=np.int64)
     over = np.array([hk._epa_one(W[i], starts, True, 1e-12, np.zeros(6), np.zeros(6), False,
-                                 *arrays)[1] == hk.CAPACITY for i in range(n)])
+                                 *arrays, none)[1] == hk.CAPACITY for i in range(n)])
     return s, system, over
 
 

@@ -1,6 +1,7 @@
 """Compiled kernels: the distance from the origin to a wrench hull's boundary (expanding polytopes).
 
-Size: ~690 lines, the expanding polytope and the whole hull sharing one beneath–beyond step.
+Size: ~830 lines, the expanding polytope (cold and warm) and the whole hull sharing one
+beneath–beyond step.
 
 Imported only by :mod:`dexkin.stability.batched` when Numba is installed (compiled once, cached
 on disk: ``@njit(cache=True)``; this file calls no other compiled file, so its cache cannot go
@@ -26,6 +27,14 @@ offset b = signed distance of the origin to it, inside > 0) and asks for ``h_P(n
 Only the points that bound the nearest facets are ever added (about half of the 24–40 points of
 3–5 contacts with 8-edge cones, and a few dozen of the ``9^m`` Minkowski sums of the L∞ hull,
 which are never enumerated: the L∞ support function is ``Σ_i max(0, max_k u·w_ik)``).
+
+**Warm starts** (:func:`_replay`, L1): the perturbed copies of one grasp in robust quality have
+the same rows (contact i, edge j), so the expanding polytope of a copy may start from rows the
+nominal's used (:func:`epa_vertices`: its first simplex and its nearest facet's points) instead
+of searching a first simplex.  Q stays a hull of rows of W, grown and certified as from a cold
+start, so ε does not depend on the rows chosen; a start that is too thin or fails falls back to
+the cold one.  (Starting from the nominal's final polytope itself is rarely possible: under a
+few degrees of perturbation its facets are no longer those of the copy's rows.)
 
 **The whole hull** (:func:`full_hull_batch`, L1 only): when the origin is on or outside the
 boundary, ε (the reference's value: the smallest offset over Qhull's facet list, its largest
@@ -238,13 +247,15 @@ def _first_simplex(W, starts, linf, P, thin_tol):  # type: ignore[no-untyped-def
 
 
 @njit(cache=True)
-def _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):  # type: ignore[no-untyped-def]
+def _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x,  # type: ignore[no-untyped-def]
+           given=False):
     """The first simplex of support points (P[0:7]) as seven facets, and its centre.
 
     Facet f omits vertex f; its neighbour across vertex position r is the facet omitting that
-    vertex.  False when the set is too thin or a facet degenerate (status THIN).
+    vertex.  False when the set is too thin or a facet degenerate (status THIN).  With
+    ``given`` the simplex is already in P[0:7] (:func:`_warm_simplex`).
     """
-    if not _first_simplex(W, starts, linf, P, 1e-8 * scale):
+    if not given and not _first_simplex(W, starts, linf, P, 1e-8 * scale):
         return False
     for c in range(_DIM):
         centre[c] = 0.0
@@ -268,6 +279,81 @@ def _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x
         Off[f] = b
         alive[f] = True
     return True
+
+
+@njit(cache=True)
+def _warm_simplex(W, seq, P, thin_tol):  # type: ignore[no-untyped-def]
+    """The rows ``W[seq[0:7]]`` as the first simplex (into P[0:7]); False when too thin.
+
+    The test of :func:`_first_simplex`: each point farther than ``thin_tol`` from the affine
+    span of those before it (Gram–Schmidt of ``P[k] − P[0]``).
+    """
+    basis = np.zeros((_DIM, _DIM))
+    v = np.zeros(_DIM)
+    for k in range(_DIM + 1):
+        for c in range(_DIM):
+            P[k, c] = W[seq[k], c]
+    for k in range(1, _DIM + 1):
+        for c in range(_DIM):
+            v[c] = P[k, c] - P[0, c]
+        n2 = _orthogonalize(v, basis, k - 1)
+        if not n2 > thin_tol:
+            return False
+        for c in range(_DIM):
+            basis[k - 1, c] = v[c] / n2
+    return True
+
+
+@njit(cache=True)
+def _replay(W, seq, scale, tol, P, V, Nb, Nrm, Off, alive, vis, centre, A, perm, x, tmp, keys,  # type: ignore[no-untyped-def]
+            kq, ks, newf):
+    """The warm start of :func:`_epa_one`: the hull of the rows ``W[seq]`` (L1), in that order.
+
+    ``seq`` is the order in which the expanding polytope of another wrench set with the same
+    rows (the nominal grasp of a robust-quality batch: contact i, edge j) added its points
+    (:func:`epa_vertices`).  The first seven make the first simplex, each later row beyond a
+    facet of the hull so far (by more than ``0.5 tol``, as in :func:`_epa_one`) is added by
+    the same beneath–beyond step, the others are skipped.  The hull Q so built lies in P (its
+    points are rows of W): :func:`_epa_one` then goes on expanding and certifies as from a
+    cold start, so ε does not depend on ``seq`` — only the number of rounds does (none when
+    the perturbed grasp's nearest facet is already one of Q's).  Returns (points, facets), or
+    (−1, −1) when the rows are too thin, an index is not a row of W or a step fails (then the
+    caller starts cold).
+    """
+    for j in range(seq.shape[0]):
+        if seq[j] < 0 or seq[j] >= W.shape[0]:
+            return -1, -1
+    if not _warm_simplex(W, seq, P, 1e-8 * scale):
+        return -1, -1
+    starts = np.zeros(2, dtype=np.int64)
+    if not _start(W, starts, False, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x, True):
+        return -1, -1
+    piv_tol = 1e-12 * scale
+    npts = _DIM + 1
+    nf = _DIM + 1
+    for j in range(_DIM + 1, seq.shape[0]):
+        if npts == _MAX_POINTS:
+            break
+        seen = False
+        for f in range(nf):
+            if alive[f]:
+                d = -Off[f]
+                for c in range(_DIM):
+                    d += Nrm[f, c] * W[seq[j], c]
+                vis[f] = d > 0.5 * tol
+                seen = seen or vis[f]
+            else:
+                vis[f] = False
+        if not seen:
+            continue
+        for c in range(_DIM):
+            P[npts, c] = W[seq[j], c]
+        npts += 1
+        nf, st = _cone_horizon(P, npts - 1, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A,
+                               perm, x, tmp, keys, kq, ks, newf, True)
+        if st != OK:
+            return -1, -1
+    return npts, nf
 
 
 @njit(cache=True)
@@ -392,8 +478,11 @@ def _cone_horizon(P, k, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A, per
 
 @njit(cache=True)
 def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, Off, alive,  # type: ignore[no-untyped-def]
-             vis, keys, kq, ks, newf):
+             vis, keys, kq, ks, newf, seq):
     """(b, status, number of points of Q, t) for one wrench set; the facet normal into direction.
+
+    ``seq (k,)`` int: row indices to start from (:func:`_replay`, L1 with k ≥ 7), else empty
+    (the first simplex of :func:`_first_simplex`).
 
     With ``want_ray`` and a certified b > 0, the expansion goes on along the ray ``t · ray``
     from the origin (inside Q): each round takes the facet of Q the ray leaves through, until
@@ -415,12 +504,18 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
     A = np.empty((_DIM - 1, _DIM))
     perm = np.empty(_DIM, dtype=np.int64)
     x = np.empty(_DIM)
-    if not _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):
-        return 0.0, THIN, npts, -1.0
-    nf = _DIM + 1
+    tmp = np.zeros(_DIM - 2, dtype=np.int64)
+    nf = -1
+    if seq.shape[0] > _DIM and not linf:
+        npts, nf = _replay(W, seq, scale, tol, P, V, Nb, Nrm, Off, alive, vis, centre, A, perm,
+                           x, tmp, keys, kq, ks, newf)
+    if nf < 0:
+        npts = _DIM + 1
+        if not _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):
+            return 0.0, THIN, npts, -1.0
+        nf = _DIM + 1
     p = np.zeros(_DIM)
     nrm6 = np.empty(_DIM)
-    tmp = np.zeros(_DIM - 2, dtype=np.int64)
     phase = 0  # 0: the nearest facet; 1: the facet the ray leaves through
     eps = 0.0
     bmin = 0.0
@@ -519,10 +614,11 @@ def _work_arrays(nf):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def epa_batch(W, starts, linf, rel_tol, ray, want_ray, eps, direction, status, n_points,  # type: ignore[no-untyped-def]
-              t_ray):
+              t_ray, seq):
     """:func:`_epa_one` over ``W (B, n, 6)`` (rows of contact i at ``starts[i]:starts[i+1]``).
 
-    ``ray (B, 6)`` (read when ``want_ray``).  Writes ``eps (B,)``, ``direction (B, 6)``,
+    ``ray (B, 6)`` (read when ``want_ray``); ``seq (k,)`` int: every set's warm start
+    (:func:`_replay`; empty: none).  Writes ``eps (B,)``, ``direction (B, 6)``,
     ``status (B,)``, ``n_points (B,)`` and ``t_ray (B,)``.  A set whose hull Q needs more than
     _MAX_FACETS facets is expanded again from the start with _MAX_FACETS_RETRY.
     """
@@ -530,17 +626,59 @@ def epa_batch(W, starts, linf, rel_tol, ray, want_ray, eps, direction, status, n
     big = _work_arrays(1)
     for b in range(W.shape[0]):
         e, s, n, t = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b], want_ray, P, V,
-                              Nb, Nrm, Off, alive, vis, keys, kq, ks, newf)
+                              Nb, Nrm, Off, alive, vis, keys, kq, ks, newf, seq)
         if s == CAPACITY and n < _MAX_POINTS:
             if big[1].shape[0] == 1:
                 big = _work_arrays(_MAX_FACETS_RETRY)
             e, s, n, t = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b], want_ray,
                                   big[0], big[1], big[2], big[3], big[4], big[5], big[6],
-                                  big[7], big[8], big[9], big[10])
+                                  big[7], big[8], big[9], big[10], seq)
         t_ray[b] = t
         eps[b] = e
         status[b] = s
         n_points[b] = n
+
+
+@njit(cache=True)
+def epa_vertices(W, starts, rel_tol):  # type: ignore[no-untyped-def]
+    """A warm start (:func:`_replay`) for perturbed copies of the wrench set ``W (n, 6)`` (L1).
+
+    The rows of W its expanding polytope took as first simplex, then those of the points it
+    added later that lie on its nearest facet's plane (within ``1e-9`` of the wrenches' size),
+    in the order added; empty when its ε is not certified.  (Replaying every point added is
+    slower under uncertainties of a few degrees: the copies' hulls need others.)
+    """
+    P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf = _work_arrays(_MAX_FACETS)
+    none = np.zeros(0, dtype=np.int64)
+    d = np.zeros(_DIM)
+    e, s, n, _ = _epa_one(W, starts, False, rel_tol, d, np.zeros(_DIM), False, P, V, Nb, Nrm, Off,
+                          alive, vis, keys, kq, ks, newf, none)
+    if s != OK:
+        return none
+    scale = 0.0
+    for i in range(W.shape[0]):
+        for c in range(_DIM):
+            scale = max(scale, abs(W[i, c]))
+    seq = np.empty(n, dtype=np.int64)
+    m = 0
+    for k in range(n):
+        h = 0.0
+        for c in range(_DIM):
+            h += d[c] * P[k, c]
+        if k > _DIM and abs(h - e) > 1e-9 * scale:
+            continue
+        seq[m] = -1
+        for i in range(W.shape[0]):
+            same = True
+            for c in range(_DIM):
+                same = same and W[i, c] == P[k, c]
+            if same:
+                seq[m] = i
+                break
+        if seq[m] < 0:
+            return none
+        m += 1
+    return seq[:m]
 
 
 @njit(cache=True)

@@ -1,5 +1,7 @@
 """Stability at dataset scale: the Ferrari–Canny ε (L1 and L∞) and force closure over many grasps.
 
+Size: ~610 lines, the three batched measures sharing one kernel run, and their benchmark.
+
 :func:`epsilon_batch` computes exactly the ε of :func:`~dexkin.stability.ferrari_canny` (the
 signed distance of the origin to the nearest facet of the wrench hull, module doc of
 :mod:`dexkin.stability.quality`) for a whole batch of grasps — a batched
@@ -28,6 +30,9 @@ contact, ``length (B…)``) or batched :class:`~dexkin.grasp.GraspKinematics`:
    NEAR_FLAT_RTOL σ₁`` of the centred points) or a kernel status other than certified (module
    doc of the kernel).  :attr:`BatchedEpsilon.by_reference` says which grasps took the
    reference path.
+
+For :func:`~dexkin.stability.robust_quality` (perturbed copies of one grasp) the L1 expanding
+polytopes may start warm from the nominal grasp's rows (:func:`_run_kernel`; the same ε).
 
 The NumPy backend (no Numba) runs step 4 for every grasp: the reference per grasp, on the
 batched wrenches.  Both are tested equal to :func:`ferrari_canny` to 1e-9
@@ -185,25 +190,80 @@ class _KernelRun(NamedTuple):
     t_ray: F
 
 
-def _run_kernel(W: F, starts: NDArray[np.int64], linf: bool, ray: F | None) -> _KernelRun:
+def _run_kernel(W: F, starts: NDArray[np.int64], linf: bool, ray: F | None,
+                seq: NDArray[np.int64] | None = None, pilot: int = 32) -> _KernelRun:
     """The compiled kernel on the grasps of ``W (B, n, 6)`` that are not (nearly) flat.
 
-    ``ray (B, 6)``: also shoot it (:func:`force_closure_batch`); None: ε only.
+    ``ray (B, 6)``: also shoot it (:func:`force_closure_batch`); None: ε only.  ``seq``: rows
+    to start every expanding polytope from (:func:`_warm_rows`; ε does not depend on it), used
+    only if on the first ``pilot`` grasps (of more than ``2 pilot``) the warm runs add fewer
+    points in all than the cold ones (the cost of a run is about its number of points).
+
+    Every grasp is run; the near-flat test (:func:`_near_flat`) is then needed only where the
+    certified ε is not above ``2 m_∞ NEAR_FLAT_RTOL s √(3 n')`` (``s`` the largest wrench
+    coordinate, ``n'`` the points of the test, ``m_∞`` the number of contacts for L∞, else 1):
+    a ball of radius ε in the hull puts points at ``≥ ε/m_∞`` on both sides of every plane
+    through the origin, so ``σ₆² ≥ 2 (ε/m_∞)² > 4 NEAR_FLAT_RTOL² · 6 n' s² ≥ 4
+    NEAR_FLAT_RTOL² σ₁²``: such a set is not near-flat (the Gram eigenvalues' rounding, ~1e-14
+    σ₁², is far below the factor 4).  The same grasps as testing every one take the kernel.
     """
     from dexkin.stability._hull_kernel import epa_batch
 
-    todo = np.flatnonzero(~_near_flat(W, linf))
-    e_k = np.zeros(todo.size)
-    d_k = np.zeros((todo.size, 6))
-    status = np.zeros(todo.size, dtype=np.int64)
-    npts = np.zeros(todo.size, dtype=np.int64)
-    t_k = np.zeros(todo.size)
-    every = todo.size == W.shape[0]  # (no copy of W and the rays then)
-    r = np.zeros((todo.size, 6)) if ray is None else np.ascontiguousarray(ray if every else
-                                                                          ray[todo])
-    epa_batch(np.ascontiguousarray(W if every else W[todo]), starts, linf, EPA_RTOL, r,
-              ray is not None, e_k, d_k, status, npts, t_k)
-    return _KernelRun(todo, e_k, d_k, status, t_k)
+    nb = W.shape[0]
+    e_k = np.zeros(nb)
+    d_k = np.zeros((nb, 6))
+    status = np.zeros(nb, dtype=np.int64)
+    npts = np.zeros(nb, dtype=np.int64)
+    t_k = np.zeros(nb)
+    r = np.zeros((nb, 6)) if ray is None else np.ascontiguousarray(ray)
+    cold = np.zeros(0, dtype=np.int64)
+    W = np.ascontiguousarray(W)
+
+    def run(a: int, b: int, warm: NDArray[np.int64]) -> None:
+        epa_batch(W[a:b], starts, linf, EPA_RTOL, r[a:b], ray is not None, e_k[a:b], d_k[a:b],
+                  status[a:b], npts[a:b], t_k[a:b], warm)
+
+    if seq is None or nb <= 2 * pilot:
+        run(0, nb, cold)
+    else:
+        run(0, pilot, seq)
+        warm_run = (e_k[:pilot].copy(), d_k[:pilot].copy(), status[:pilot].copy(),
+                    t_k[:pilot].copy())
+        n_warm = int(np.sum(npts[:pilot]))
+        run(0, pilot, cold)
+        if n_warm < int(np.sum(npts[:pilot])):
+            e_k[:pilot], d_k[:pilot], status[:pilot], t_k[:pilot] = warm_run
+            run(pilot, nb, seq)
+        else:
+            run(pilot, nb, cold)
+    m = starts.size - 1 if linf else 1
+    n_test = W.shape[1] + (1 if linf else 0)
+    scale = np.max(np.abs(W), axis=(1, 2)) if nb else np.zeros(0)
+    sure = (status == 0) & (e_k > 2 * m * NEAR_FLAT_RTOL * scale * math.sqrt(3 * n_test))
+    flat = np.zeros(nb, dtype=bool)
+    check = np.flatnonzero(~sure)
+    if check.size:
+        flat[check] = _near_flat(W[check], linf)
+    todo = np.flatnonzero(~flat)
+    return _KernelRun(todo, e_k[todo], d_k[todo], status[todo], t_k[todo])
+
+
+def _warm_rows(nominal: ContactSystem, n: int, outer: bool,
+               starts: NDArray[np.int64]) -> NDArray[np.int64] | None:
+    """A warm start: rows the nominal grasp's expanding polytope (L1) started from and ended on.
+
+    For a batch of perturbed copies of ``nominal`` whose rows are the same (contact i, edge j:
+    ``starts`` equal), :func:`~dexkin.stability._hull_kernel.epa_vertices`; None otherwise or
+    when the nominal's ε is not certified.  The ε of every copy does not depend on it (the
+    kernel's module doc); only the rounds of expansion do.
+    """
+    from dexkin.stability._hull_kernel import epa_vertices
+
+    W, s = _stacked(nominal.edge_wrenches(n, outer=outer), 1)
+    if s.shape != starts.shape or np.any(s != starts) or bool(_near_flat(W, False)[0]):
+        return None  # (a flat nominal's polytope is not certified)
+    seq = epa_vertices(W[0], s, EPA_RTOL)
+    return seq if seq.size else None
 
 
 def _run_full_hull(W: F) -> tuple[F, F, B]:
@@ -270,10 +330,14 @@ def epsilon_batch(grasp: GraspKinematics | ContactSystem, friction: FrictionSpec
 
 
 def _epsilon(system: ContactSystem, n: int, outer: bool, norm: HullNorm, positive_part: bool,
-             chosen: str, run: _KernelRun | None) -> BatchedEpsilon:
+             chosen: str, run: _KernelRun | None,
+             nominal: ContactSystem | None = None) -> BatchedEpsilon:
     """:func:`epsilon_batch` on validated arguments.
 
     ``run``: the kernel's L1 answers when already computed (by :func:`_closure`), else None.
+    ``nominal``: an unbatched grasp of which the batch holds perturbed copies
+    (:func:`~dexkin.stability.robust_quality`): L1 expanding polytopes start warm from its rows
+    (:func:`_warm_rows`).
     """
     edges = system.edge_wrenches(n, outer=outer)
     batch = system.batch_shape
@@ -285,7 +349,8 @@ def _epsilon(system: ContactSystem, n: int, outer: bool, norm: HullNorm, positiv
     err = np.zeros(nb)
     ref = np.ones(nb, dtype=bool)
     if chosen == "numba" and nb:
-        k = _run_kernel(W, starts, linf, None) if run is None else run
+        seq = None if nominal is None or linf else _warm_rows(nominal, n, outer, starts)
+        k = _run_kernel(W, starts, linf, None, seq) if run is None else run
         good = k.status == 0
         if not (linf or positive_part):
             good &= k.eps > FORCE_CLOSURE_TOL

@@ -337,7 +337,8 @@ def robust_quality(grasp: GraspKinematics | ContactSystem, friction: FrictionSpe
         HullError: the reference path's Qhull failed on a sample (module doc of
             :mod:`dexkin.stability.quality`).
     """
-    from dexkin.stability.batched import epsilon_batch
+    from dexkin.stability.batched import _check_backend, _epsilon
+    from dexkin.stability.friction import _check_n_edges
 
     _check_hull_arguments(norm, False)
     if not isinstance(positive_part, bool | np.bool_):
@@ -345,8 +346,10 @@ def robust_quality(grasp: GraspKinematics | ContactSystem, friction: FrictionSpe
     system = _system(grasp, friction, length)
     sampled = sample_contacts(system, uncertainty, n_samples, seed)
     batched = sampled.batched_system(uncertainty.friction > 0)
-    res = epsilon_batch(batched, norm=norm, n_edges=n_edges, positive_part=bool(positive_part),
-                        backend=backend)
+    n_gen = _check_n_edges(n_edges)  # (checked where epsilon_batch checked them)
+    chosen = _check_backend(backend)
+    # every sample's expanding polytope starts from the nominal's rows (exact either way)
+    res = _epsilon(batched, n_gen, False, norm, bool(positive_part), chosen, None, system)
     eps = np.asarray(res.epsilon, dtype=np.float64)
     fc = eps > FORCE_CLOSURE_TOL
     n = eps.size
