@@ -133,3 +133,21 @@ def test_view_of_bad_trajectory_files_is_one_error_line(tmp_path) -> None:
         assert len(lines) == 1 and lines[0].startswith("error: ") and want in lines[0], lines
     res = CliRunner().invoke(app(), ["view", str(bare), "--port", "0", "--move-object"])
     assert res.exit_code == 2 and "--move-object is for a scenario" in res.output
+
+
+def test_view_cones_shows_the_friction_cones_of_a_scenario(tmp_path, monkeypatch) -> None:
+    built = _served(monkeypatch, "view")
+    res = CliRunner().invoke(app(), ["view", "examples/three_finger_sphere.yaml", "--port", "0",
+                                     "--cones"])
+    assert res.exit_code == 0, res.output
+    (v,) = built
+    assert v.cones.value is True
+    assert all(v.server.scene.get_handle_by_name(f"/cones/c{k}").visible
+               for k in range(v.grasp.m))
+    built.clear()
+    res = CliRunner().invoke(app(), ["view", "examples/three_finger_sphere.yaml", "--port", "0"])
+    (v,) = built
+    assert v.cones.value is False
+    npz = _simulated(tmp_path)
+    res = CliRunner().invoke(app(), ["view", str(npz), "--port", "0", "--cones"])
+    assert res.exit_code == 2 and "--cones is for a scenario" in res.output

@@ -1,8 +1,9 @@
-"""``dexkin view SCENARIO|TRAJ.npz [--port P] [--host H] [--move-object]``: the interactive viewer.
+"""``dexkin view SCENARIO|TRAJ.npz [--port P] [--host H] [--move-object] [--cones]``: the viewer.
 
 A scenario is built (:func:`dexkin.app.build_scenario`) and served with
-:func:`dexkin.viz.viewer.view` (joint sliders); a trajectory or plan file (``.npz``, written by
-``dexkin simulate`` / ``dexkin plan``) is served with :func:`dexkin.viz.viewer.view_trajectory`
+:func:`dexkin.viz.viewer.view` (joint and η sliders; the friction cones shown at first with
+``--cones``); a trajectory or plan file (``.npz``, written by ``dexkin simulate`` /
+``dexkin plan``) is served with :func:`dexkin.viz.viewer.view_trajectory`
 (a time slider), its grasp rebuilt from the scenario it records
 (:func:`dexkin.app.render.trajectory_grasp`) and a plan's goal ghosted
 (:func:`dexkin.app.render.plan_goal_pose`).  Needs the viewer extra (viser); runs until Ctrl-C
@@ -38,12 +39,16 @@ def view_command(
     move_object: Annotated[bool, typer.Option(
         "--move-object", help="Joint sliders move the object too (default: it is held and "
                               "the contacts roll over it; scenarios only).")] = False,
+    cones: Annotated[bool, typer.Option(
+        "--cones", help="Show the friction cones at first (a toggle in the page; scenarios "
+                        "only).")] = False,
     traceback: TracebackOption = False,
 ) -> None:
     """Serve a scenario's grasp, or a trajectory or plan, in the browser (docs/viewer.md).
 
-    Bodies, links, contact frames and the palm. A scenario: joint sliders that re-solve
-    closure and a panel with the analysis numbers. A trajectory or plan (.npz): a time slider
+    Bodies, links, contact frames and the palm. A scenario: joint and contact-coordinate
+    sliders that re-solve closure, friction cones, twist arrows and a panel with the analysis
+    numbers. A trajectory or plan (.npz): a time slider
     and play button over its samples, t, the closure residual and the events so far, a plan's
     goal ghosted. Runs until Ctrl-C. Needs the viewer extra (pip install 'dexkin[viewer]').
     """
@@ -55,6 +60,11 @@ def view_command(
 
                 raise ArgumentError("--move-object is for a scenario's joint sliders; a "
                                     "trajectory file has a time slider")
+            if cones:
+                from dexkin.exceptions import ArgumentError
+
+                raise ArgumentError("--cones is for a scenario's viewer; a trajectory file "
+                                    "has a time slider")
             viewer = _trajectory_viewer(scenario, port, host)
             what = (f"{len(viewer.trajectory)} samples, time slider"
                     + (", goal ghost" if viewer.goal_pose is not None else ""))
@@ -63,7 +73,8 @@ def view_command(
             from dexkin.viz.viewer import view
 
             built = build_scenario(_load(scenario, traceback))
-            viewer = view(built, port=port, host=host, hold_object=not move_object)
+            viewer = view(built, port=port, host=host, hold_object=not move_object,
+                          cones=cones)
             what = f"{len(viewer.sliders)} joint sliders"
     server = viewer.server
     _echo(f"viewing {scenario} on http://{server.get_host()}:{server.get_port()} "
