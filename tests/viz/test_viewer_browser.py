@@ -83,6 +83,8 @@ def _start_browser(*extra: str) -> tuple[Any, str]:
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
 
+    # Selenium Manager never fetches a browser or driver: both paths are given, and offline.
+    os.environ.setdefault("SE_OFFLINE", "true")
     opts = Options()
     opts.binary_location = _path(CHROMIUM)
     profile = tempfile.mkdtemp(prefix="dexkin-chromium-")
