@@ -238,3 +238,26 @@ def test_the_panel_shows_what_dexkin_analyze_reports(example) -> None:
             assert num.closure_residual == pytest.approx(rep.closure_residual, rel=1e-9,
                                                          abs=1e-15)
         assert v.numbers == view_numbers(b.grasp, v.state, b.scenario.tolerances.rank)
+
+
+def test_the_time_slider_poses_the_friction_cones_at_the_recorded_frames(rolling) -> None:
+    from dexkin.app.motion import motion_input
+    from dexkin.app.simulate import simulate_scenario
+    from dexkin.viz.geometry import contact_frames
+    from dexkin.viz.viewer import view_trajectory
+
+    tr = simulate_scenario(rolling, motion_input(rolling.grasp,
+                                                 object_twist=[0, 0, 0, 0, 0, 0.2]), 0.3, steps=4)
+    C = contact_frames(tr, rolling.grasp)
+    with view_trajectory(tr, rolling.grasp, port=free_port()) as v:
+        h = v.server.scene.get_handle_by_name("/cones/c0")
+        assert h is not None and not h.visible
+        v.cones.value = True
+        assert h.visible
+        for i in (len(tr) - 1, 0):
+            v.slider.value = i
+            for k in range(rolling.grasp.m):
+                assert np.allclose(node_pose(v, f"/cones/c{k}"), C[i, k], atol=POSE_TOL)
+                # the cone opens out of the object: −z of C_f is the recorded outward normal
+                assert np.allclose(-node_pose(v, f"/cones/c{k}")[:3, 2],
+                                   tr.contact_normal[i, k], atol=POSE_TOL)

@@ -15,6 +15,8 @@ the samples of a :class:`~dexkin.trajectory.Trajectory`, and returns a
   **pause** button;
 * a panel with the sample's t, its closure residual (5) as recorded
   (``closure_residual[i]``) and the events up to t;
+* friction cones (a toggle, :func:`dexkin.viz.viewer_overlays.add_cones`) at the sample's
+  contact frames;
 * for a plan, its goal pose as a ghost (``/goal``: the object's mesh, translucent,
   :data:`dexkin.viz.scene3d.GHOST_ALPHA`).
 
@@ -75,6 +77,7 @@ class TrajectoryViewer:
         sample: the sample shown.
         slider: the time slider (its value: the sample index).
         play: the play button; ``pause``: the pause button.
+        cones: the friction-cone toggle (cones at the recorded contact frames).
         panel: the GUI markdown with t, the closure residual and the events so far.
     """
 
@@ -103,17 +106,26 @@ class TrajectoryViewer:
         self._bodies = draw_scene(server, grasp, obj_local, fin_local, self._scale, self._palm)
         if goal_pose is not None:
             self._draw_goal(goal_pose)
+        from dexkin.viz.viewer_overlays import add_cones
+
+        self._cones = add_cones(server, grasp, self._scale, False)
         gui = server.gui
         self.slider: Any = gui.add_slider("sample", min=0, max=max(N - 1, 1), step=1,
                                      initial_value=0, disabled=N == 1)
         self.play = gui.add_button("play")
         self.pause = gui.add_button("pause")
         self.panel = gui.add_markdown("")
+        self.cones = gui.add_checkbox("friction cones", False, disabled=not self._cones)
+        self.cones.on_update(lambda _event: self._show_cones())
         self.sample = 0
         self.set_sample(0)
         self.slider.on_update(lambda _event: self._on_slider())
         self.play.on_click(lambda _event: self.start_playing())
         self.pause.on_click(lambda _event: self.stop_playing())
+
+    def _show_cones(self) -> None:
+        for _, h in self._cones:
+            h.visible = bool(self.cones.value)
 
     def _draw_goal(self, goal_pose: F) -> None:
         obj = [b for name, b in self._bodies if name == "/object"]
@@ -149,6 +161,8 @@ class TrajectoryViewer:
             pose_scene(self.server, self.grasp, self._bodies, self._palm, self._scale,
                        self._link_radius, tr.object_pose[i], tr.tip_pose[i], self._C[i],
                        [None if c is None else c[i:i + 1] for c in self._configs])
+            for k, _ in self._cones:
+                _pose(self.server, f"/cones/c{k}", self._C[i, k])
             self.sample = i
             self.panel.content = self.describe(i)
             if round(float(self.slider.value)) != i:
