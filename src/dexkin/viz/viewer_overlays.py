@@ -39,8 +39,9 @@ __all__ = ["ARROW_FRACTION", "CONE_FRACTION", "TwistArrows", "cone_mesh", "twist
 
 F = NDArray[np.float64]
 
-#: Friction-cone rays, × the scene size (that of :mod:`dexkin.viz.render3d`, × the object's).
-CONE_FRACTION = 0.8 * 0.25
+#: Friction-cone rays, × the scene size (the scene spans a few object sizes; render3d's cones
+#: are 0.8 × the object's size).
+CONE_FRACTION = 0.2
 #: The longest velocity arrow (and the ω arrow), × the scene size.
 ARROW_FRACTION = 0.3
 #: Shaft radius of the arrows, × the scene size (heads: 2 × wider, 4 × as long).
