@@ -61,6 +61,7 @@ from dexkin.cli._common import (
 )
 from dexkin.cli.analyze import analyze_command
 from dexkin.cli.bench import bench_command
+from dexkin.cli.grasp_cache import grasp_cache_command
 from dexkin.cli.optimize import optimize_command
 from dexkin.cli.plan import plan_command
 from dexkin.cli.render import render_command
@@ -108,6 +109,7 @@ app.command("replay")(replay_command)
 app.command("plan")(plan_command)
 app.command("bench")(bench_command)
 app.command("sweep")(sweep_command)
+app.command("grasp-cache")(grasp_cache_command)
 app.command("view")(view_command)
 
 #: Exit status after SIGTERM (128 + the signal number, as a shell reports it).

@@ -1,6 +1,13 @@
 """Dextrous manipulation planning (Han & Trinkle, sect. 5): goals, planners, verification."""
 
 from dexkin.planning.ball_plane import is_ball_on_plane, plan_ball_on_plane
+from dexkin.planning.collision import (
+    Clearance,
+    FingerCapsules,
+    clearance,
+    finger_capsules,
+    segment_distance,
+)
 from dexkin.planning.goal import Goal, PlanningError, Tolerance, UnreachableGoalError
 from dexkin.planning.manipulable import is_manipulable_rolling, plan_manipulable
 from dexkin.planning.plan import Plan, plan_inputs, simulate_plan
@@ -24,6 +31,8 @@ from dexkin.planning.verify import Verification, verify_plan
 __all__ = [
     "PLANNERS",
     "REACHABILITY_DEPTH",
+    "Clearance",
+    "FingerCapsules",
     "Goal",
     "Plan",
     "PlanningError",
@@ -33,6 +42,8 @@ __all__ = [
     "UnreachableGoalError",
     "Verification",
     "check_reachable",
+    "clearance",
+    "finger_capsules",
     "is_ball_on_plane",
     "is_manipulable_rolling",
     "is_shooting_grasp",
@@ -44,6 +55,7 @@ __all__ = [
     "plan_shooting",
     "reachability",
     "sample_reachable_goal",
+    "segment_distance",
     "select_planner",
     "simulate_plan",
     "verify_plan",
