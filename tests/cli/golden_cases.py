@@ -84,6 +84,8 @@ CASES.update({
                                    "examples/compliance_preload_three_finger_sphere.yaml"],
     "analyze_compliance_preload_response": [
         "analyze", "examples/compliance_preload_response_three_finger_sphere.yaml"],
+    "grasp_cache_small": ["grasp-cache", "examples/hand_three_finger_sphere.yaml", "--count", "3",
+                          "--out", "grasps.npz", "--no-progress"],
 })
 
 
