@@ -37,7 +37,8 @@ def _kernel(W, starts, seq):  # type: ignore[no-untyped-def]
     b = W.shape[0]
     eps, d, st = np.zeros(b), np.zeros((b, 6)), np.zeros(b, dtype=np.int64)
     epa_batch(W, starts, False, EPA_RTOL, np.zeros((b, 6)), False, eps, d, st,
-              np.zeros(b, dtype=np.int64), np.zeros(b), np.ascontiguousarray(seq, dtype=np.int64))
+              np.zeros(b, dtype=np.int64), np.zeros(b), np.ascontiguousarray(seq, dtype=np.int64),
+              -np.inf, np.zeros(b, dtype=np.int64))
     return eps, d, st
 
 
@@ -113,7 +114,7 @@ def test_robust_quality_starts_warm_when_it_pays(monkeypatch: pytest.MonkeyPatch
     real = hk.epa_batch
 
     def spy(W, *args):  # type: ignore[no-untyped-def]
-        calls.append((W.shape[0], args[-1].size))
+        calls.append((W.shape[0], args[10].size))  # (seq)
         return real(W, *args)
 
     monkeypatch.setattr(hk, "epa_batch", spy)
@@ -148,3 +149,28 @@ def test_near_flat_test_is_skipped_only_where_it_cannot_fire(linf: bool) -> None
     assert 50 < np.sum(flat) < B - 50
     np.testing.assert_array_equal(_run_kernel(W, starts, linf, None).todo,
                                   np.flatnonzero(~flat))
+
+
+def test_whole_hull_grown_on_from_the_expanding_polytope() -> None:
+    """Samples that are not force closure: the whole hull grown from Q in the same kernel call
+    equals the whole-hull kernel from a first simplex and Qhull (ε < 0: the largest facet
+    violation)."""
+    from dexkin.stability.batched import _run_full_hull
+
+    nominal = random_systems(1, 4, seed=11, spread=0.1).item((0,))
+    s = sample_contacts(nominal, ALL, 300, 0)
+    W, starts = _stacked(s.batched_system(True).edge_wrenches(8), 300)
+    k = _run_kernel(W, starts, False, None, whole_below=FORCE_CLOSURE_TOL)
+    grown = k.whole >= 0
+    assert np.sum(grown) >= 5 and np.all(k.whole[grown] == 0)
+    assert np.all(k.eps[~grown] > FORCE_CLOSURE_TOL)  # the others are force closure
+    rows = k.todo[grown]
+    e, _, ok = _run_full_hull(W[rows])
+    assert np.all(ok)
+    np.testing.assert_allclose(k.eps[grown], e, rtol=0, atol=1e-12)
+    ref = np.array([float(ferrari_canny(s.system(int(i))).epsilon) for i in rows])
+    np.testing.assert_allclose(k.eps[grown], ref, rtol=0, atol=1e-9)
+    assert np.any(ref < -1e-3)
+    # each direction is the normal of a facet with that offset: its support value is ε
+    h = np.max(np.einsum("bij,bj->bi", W[rows], k.direction[grown]), axis=-1)
+    np.testing.assert_allclose(h, k.eps[grown], rtol=0, atol=1e-9)

@@ -479,7 +479,7 @@ def _cone_horizon(P, k, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A, per
 @njit(cache=True)
 def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, Off, alive,  # type: ignore[no-untyped-def]
              vis, keys, kq, ks, newf, seq):
-    """(b, status, number of points of Q, t) for one wrench set; the facet normal into direction.
+    """(b, status, points of Q, t, facets made) for one wrench set; the facet normal into direction.
 
     ``seq (k,)`` int: row indices to start from (:func:`_replay`, L1 with k ≥ 7), else empty
     (the first simplex of :func:`_first_simplex`).
@@ -512,7 +512,7 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
     if nf < 0:
         npts = _DIM + 1
         if not _start(W, starts, linf, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):
-            return 0.0, THIN, npts, -1.0
+            return 0.0, THIN, npts, -1.0, nf
         nf = _DIM + 1
     p = np.zeros(_DIM)
     nrm6 = np.empty(_DIM)
@@ -539,7 +539,7 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
                         t_ray = Off[f] / sr
                         fmin = f
             if fmin < 0:
-                return eps, OK, npts, np.inf
+                return eps, OK, npts, np.inf, nf
             bmin = Off[fmin]
         h = _support(W, starts, linf, Nrm[fmin], p)
         if h - bmin <= tol:
@@ -551,10 +551,10 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
                         for c in range(_DIM):
                             d += Nrm[f, c] * P[i, c]
                         if d > 100.0 * tol:
-                            return (bmin, NOT_CONVEX, npts, -1.0) if phase == 0 else (
-                                eps, OK, npts, -1.0)
+                            return (bmin, NOT_CONVEX, npts, -1.0, nf) if phase == 0 else (
+                                eps, OK, npts, -1.0, nf)
             if phase == 1:
-                return eps, OK, npts, t_ray
+                return eps, OK, npts, t_ray, nf
             # ε from the planes through the vertices of the facets that can hold the smallest
             # offset (the pencil planes are within rounding of those, far below _PENCIL_RTOL)
             low = bmin + _PENCIL_RTOL * scale
@@ -563,20 +563,20 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
                 if alive[f] and Off[f] <= low:
                     b, ok = _plane(P, V[f], centre, nrm6, piv_tol, A, perm, x)
                     if not ok:
-                        return 0.0, DEGENERATE_FACET, npts, -1.0
+                        return 0.0, DEGENERATE_FACET, npts, -1.0, nf
                     if b < bmin:
                         bmin = b
                         for c in range(_DIM):
                             direction[c] = nrm6[c]
             eps = bmin
             if not want_ray or bmin <= tol:
-                return bmin, OK, npts, -1.0
+                return bmin, OK, npts, -1.0, nf
             phase = 1
             continue
         if phase == 1:  # a failure below leaves ε certified
             bmin = eps
         if npts == _MAX_POINTS:
-            return bmin, CAPACITY if phase == 0 else OK, npts, -1.0
+            return bmin, CAPACITY if phase == 0 else OK, npts, -1.0, nf
         k = npts
         for c in range(_DIM):
             P[k, c] = p[c]
@@ -590,12 +590,12 @@ def _epa_one(W, starts, linf, rel_tol, direction, ray, want_ray, P, V, Nb, Nrm, 
             else:
                 vis[f] = False
         if not vis[fmin]:
-            return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0
+            return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0, nf
         nf, st = _cone_horizon(P, k, vis, V, Nb, Nrm, Off, alive, nf, centre, piv_tol, A, perm,
                                x, tmp, keys, kq, ks, newf, True)
         if st != OK:
-            return bmin, st if phase == 0 else OK, npts, -1.0
-    return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0
+            return bmin, st if phase == 0 else OK, npts, -1.0, nf
+    return bmin, NO_PROGRESS if phase == 0 else OK, npts, -1.0, nf
 
 
 @njit(cache=True)
@@ -614,25 +614,36 @@ def _work_arrays(nf):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def epa_batch(W, starts, linf, rel_tol, ray, want_ray, eps, direction, status, n_points,  # type: ignore[no-untyped-def]
-              t_ray, seq):
+              t_ray, seq, whole_below, whole):
     """:func:`_epa_one` over ``W (B, n, 6)`` (rows of contact i at ``starts[i]:starts[i+1]``).
 
     ``ray (B, 6)`` (read when ``want_ray``); ``seq (k,)`` int: every set's warm start
     (:func:`_replay`; empty: none).  Writes ``eps (B,)``, ``direction (B, 6)``,
     ``status (B,)``, ``n_points (B,)`` and ``t_ray (B,)``.  A set whose hull Q needs more than
     _MAX_FACETS facets is expanded again from the start with _MAX_FACETS_RETRY.
+
+    ``whole (B,)`` int: −1, or (L1) where the certified b is ≤ ``whole_below`` the status of
+    the whole hull (:func:`_full_hull_one`) grown on from Q; when that is OK, ``eps`` and
+    ``direction`` are the whole hull's (its smallest facet offset, of any sign).
     """
     P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf = _work_arrays(_MAX_FACETS)
     big = _work_arrays(1)
     for b in range(W.shape[0]):
-        e, s, n, t = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b], want_ray, P, V,
-                              Nb, Nrm, Off, alive, vis, keys, kq, ks, newf, seq)
+        e, s, n, t, nf = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b], want_ray, P,
+                                  V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf, seq)
+        whole[b] = -1
         if s == CAPACITY and n < _MAX_POINTS:
             if big[1].shape[0] == 1:
                 big = _work_arrays(_MAX_FACETS_RETRY)
-            e, s, n, t = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b], want_ray,
-                                  big[0], big[1], big[2], big[3], big[4], big[5], big[6],
-                                  big[7], big[8], big[9], big[10], seq)
+            e, s, n, t, nf = _epa_one(W[b], starts, linf, rel_tol, direction[b], ray[b],
+                                      want_ray, big[0], big[1], big[2], big[3], big[4], big[5],
+                                      big[6], big[7], big[8], big[9], big[10], seq)
+        elif s == OK and e <= whole_below and not linf:
+            e2, s2 = _full_hull_one(W[b], rel_tol, direction[b], P, V, Nb, Nrm, Off, alive, vis,
+                                    keys, kq, ks, newf, n, nf)
+            whole[b] = s2
+            if s2 == OK:
+                e = e2
         t_ray[b] = t
         eps[b] = e
         status[b] = s
@@ -651,8 +662,8 @@ def epa_vertices(W, starts, rel_tol):  # type: ignore[no-untyped-def]
     P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf = _work_arrays(_MAX_FACETS)
     none = np.zeros(0, dtype=np.int64)
     d = np.zeros(_DIM)
-    e, s, n, _ = _epa_one(W, starts, False, rel_tol, d, np.zeros(_DIM), False, P, V, Nb, Nrm, Off,
-                          alive, vis, keys, kq, ks, newf, none)
+    e, s, n, _, _ = _epa_one(W, starts, False, rel_tol, d, np.zeros(_DIM), False, P, V, Nb, Nrm,
+                             Off, alive, vis, keys, kq, ks, newf, none)
     if s != OK:
         return none
     scale = 0.0
@@ -698,8 +709,14 @@ def _beyond(w, Nrm, Off, alive, f0, f1, tol):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _full_hull_one(W, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf):  # type: ignore[no-untyped-def]
+def _full_hull_one(W, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis, keys, kq, ks, newf,  # type: ignore[no-untyped-def]
+                   npts0=0, nf0=0):
     """(ε, status) of conv(rows of ``W (n, 6)``): the smallest facet offset of the whole hull.
+
+    With ``nf0 > 0`` the hull grows on from the one in the work arrays (``npts0`` points, all
+    rows of W, ``nf0`` facets made: the expanding polytope of :func:`_epa_one` on W, whose
+    centre is that of its first simplex) instead of a first simplex: the same hull, fewer rows
+    to add.
 
     The whole hull by beneath–beyond (every row in turn, after the first simplex), so that ε is
     the smallest offset over *all* its facets — what Qhull's facet list gives the reference,
@@ -722,9 +739,20 @@ def _full_hull_one(W, rel_tol, direction, P, V, Nb, Nrm, Off, alive, vis, keys, 
     A = np.empty((_DIM - 1, _DIM))
     perm = np.empty(_DIM, dtype=np.int64)
     x = np.empty(_DIM)
-    if not _start(W, starts, False, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):
-        return 0.0, THIN
-    nf = _DIM + 1
+    if nf0 > 0:
+        npts = npts0
+        nf = nf0
+        for i in range(_DIM + 1):
+            for c in range(_DIM):
+                centre[c] += P[i, c]
+        for c in range(_DIM):
+            centre[c] /= _DIM + 1
+    else:
+        if not _start(W, starts, False, scale, P, V, Nb, Nrm, Off, alive, centre, A, perm, x):
+            return 0.0, THIN
+        nf = _DIM + 1
+    for f in range(nf):
+        vis[f] = False  # (no visible flag left from an earlier set)
     tmp = np.zeros(_DIM - 2, dtype=np.int64)
     tmp6 = np.empty(_DIM)
     n = W.shape[0]

@@ -20,10 +20,12 @@ contact, ``length (B…)``) or batched :class:`~dexkin.grasp.GraspKinematics`:
    are ever added (≈ 150–250 facets instead of Qhull's 1,000–1,700);
 3. for L1, the grasps the expanding polytope leaves open — ``ε ≤ FORCE_CLOSURE_TOL`` (the
    origin on or outside the boundary, where the reference's value is its largest facet
-   violation over *all* facets) or not certified — go to the compiled whole-hull kernel
-   (:func:`~dexkin.stability._hull_kernel.full_hull_batch`: every facet of conv(W), certified
-   the same way).  For L∞ the origin is always in the hull, so a certified ``b ≤ 0`` means
-   ``ε ∈ [0, tol]``: 0 is returned;
+   violation over *all* facets) or not certified — get the whole hull: every facet of
+   conv(W), certified the same way, grown on from Q in the same kernel call for the former
+   (``whole_below`` of :func:`_run_kernel`), by
+   :func:`~dexkin.stability._hull_kernel.full_hull_batch` from a first simplex otherwise.
+   For L∞ the origin is always in the hull, so a certified ``b ≤ 0`` means ``ε ∈ [0, tol]``:
+   0 is returned;
 4. every grasp the kernels cannot settle exactly **as the reference reports it** goes to the
    reference itself (``quality._hull``, Qhull, with its flat test, joggles and
    :class:`~dexkin.exceptions.HullError`): a (nearly) flat wrench set (``σ₆ ≤
@@ -188,16 +190,21 @@ class _KernelRun(NamedTuple):
     direction: F
     status: NDArray[np.int64]
     t_ray: F
+    whole: NDArray[np.int64]
 
 
 def _run_kernel(W: F, starts: NDArray[np.int64], linf: bool, ray: F | None,
-                seq: NDArray[np.int64] | None = None, pilot: int = 32) -> _KernelRun:
+                seq: NDArray[np.int64] | None = None, pilot: int = 32,
+                whole_below: float = -math.inf) -> _KernelRun:
     """The compiled kernel on the grasps of ``W (B, n, 6)`` that are not (nearly) flat.
 
     ``ray (B, 6)``: also shoot it (:func:`force_closure_batch`); None: ε only.  ``seq``: rows
     to start every expanding polytope from (:func:`_warm_rows`; ε does not depend on it), used
     only if on the first ``pilot`` grasps (of more than ``2 pilot``) the warm runs add fewer
     points in all than the cold ones (the cost of a run is about its number of points).
+    ``whole_below``: where a certified ε is not above it (L1, after the pilot), the kernel
+    grows the whole hull on from Q (``whole`` its status, −1 where not grown; the ε and
+    direction are then the whole hull's, as :func:`_run_full_hull`'s).
 
     Every grasp is run; the near-flat test (:func:`_near_flat`) is then needed only where the
     certified ε is not above ``2 m_∞ NEAR_FLAT_RTOL s √(3 n')`` (``s`` the largest wrench
@@ -215,22 +222,23 @@ def _run_kernel(W: F, starts: NDArray[np.int64], linf: bool, ray: F | None,
     status = np.zeros(nb, dtype=np.int64)
     npts = np.zeros(nb, dtype=np.int64)
     t_k = np.zeros(nb)
+    whole = np.full(nb, -1, dtype=np.int64)
     r = np.zeros((nb, 6)) if ray is None else np.ascontiguousarray(ray)
     cold = np.zeros(0, dtype=np.int64)
     W = np.ascontiguousarray(W)
 
-    def run(a: int, b: int, warm: NDArray[np.int64]) -> None:
+    def run(a: int, b: int, warm: NDArray[np.int64], below: float = whole_below) -> None:
         epa_batch(W[a:b], starts, linf, EPA_RTOL, r[a:b], ray is not None, e_k[a:b], d_k[a:b],
-                  status[a:b], npts[a:b], t_k[a:b], warm)
+                  status[a:b], npts[a:b], t_k[a:b], warm, below, whole[a:b])
 
     if seq is None or nb <= 2 * pilot:
         run(0, nb, cold)
     else:
-        run(0, pilot, seq)
+        run(0, pilot, seq, -math.inf)
         warm_run = (e_k[:pilot].copy(), d_k[:pilot].copy(), status[:pilot].copy(),
                     t_k[:pilot].copy())
         n_warm = int(np.sum(npts[:pilot]))
-        run(0, pilot, cold)
+        run(0, pilot, cold, -math.inf)
         if n_warm < int(np.sum(npts[:pilot])):
             e_k[:pilot], d_k[:pilot], status[:pilot], t_k[:pilot] = warm_run
             run(pilot, nb, seq)
@@ -245,7 +253,7 @@ def _run_kernel(W: F, starts: NDArray[np.int64], linf: bool, ray: F | None,
     if check.size:
         flat[check] = _near_flat(W[check], linf)
     todo = np.flatnonzero(~flat)
-    return _KernelRun(todo, e_k[todo], d_k[todo], status[todo], t_k[todo])
+    return _KernelRun(todo, e_k[todo], d_k[todo], status[todo], t_k[todo], whole[todo])
 
 
 def _warm_rows(nominal: ContactSystem, n: int, outer: bool,
@@ -350,16 +358,21 @@ def _epsilon(system: ContactSystem, n: int, outer: bool, norm: HullNorm, positiv
     ref = np.ones(nb, dtype=bool)
     if chosen == "numba" and nb:
         seq = None if nominal is None or linf else _warm_rows(nominal, n, outer, starts)
-        k = _run_kernel(W, starts, linf, None, seq) if run is None else run
-        good = k.status == 0
+        below = -math.inf if linf or positive_part else FORCE_CLOSURE_TOL
+        k = _run_kernel(W, starts, linf, None, seq, whole_below=below) if run is None else run
+        whole = k.whole == 0  # the whole hull grown on from Q: its ε, of any sign
+        good = (k.status == 0) & ~whole
         if not (linf or positive_part):
             good &= k.eps > FORCE_CLOSURE_TOL
         keep = k.todo[good]
         eps[keep] = np.maximum(k.eps[good], 0.0)
         direction[keep] = k.direction[good]
         ref[keep] = False
+        eps[k.todo[whole]] = k.eps[whole]
+        direction[k.todo[whole]] = k.direction[whole]
+        ref[k.todo[whole]] = False
         if not linf:
-            rest = k.todo[~good]
+            rest = k.todo[~good & ~whole]
             e_h, d_h, ok = _run_full_hull(W[rest])
             eps[rest[ok]] = e_h[ok]
             direction[rest[ok]] = d_h[ok]
