@@ -178,3 +178,25 @@ def short_two_tip_roll():
     tr = simulate(g, st, "dextrous", np.r_[np.zeros(5), 0.3, np.zeros(4)], 0.1,
                   options=SimulationOptions(steps=2))
     return g, st, tr
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that is free now (for a test server)."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def node_pose(viewer, name: str) -> np.ndarray:
+    """``(4, 4)`` pose of the viser scene node ``name`` of a dexkin viewer (quaternion wxyz)."""
+    from scipy.spatial.transform import Rotation
+
+    h = viewer.server.scene.get_handle_by_name(name)
+    assert h is not None, name
+    w, x, y, z = np.asarray(h.wxyz, dtype=np.float64)
+    g = np.eye(4)
+    g[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
+    g[:3, 3] = h.position
+    return g

@@ -14,7 +14,6 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 pytest.importorskip("viser")
 
@@ -25,25 +24,10 @@ from dexkin.exceptions import ArgumentError
 from dexkin.io import load_scenario
 from dexkin.viz.geometry import chain_skeleton
 from dexkin.viz.viewer import view
+from helpers import free_port, node_pose
 
 #: Pose agreement of a scene node (float32 quaternions in viser: ~1e-7).
 POSE_TOL = 1e-6
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def node_pose(viewer, name: str) -> np.ndarray:
-    h = viewer.server.scene.get_handle_by_name(name)
-    assert h is not None, name
-    w, x, y, z = np.asarray(h.wxyz, dtype=np.float64)
-    g = np.eye(4)
-    g[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
-    g[:3, 3] = h.position
-    return g
 
 
 @pytest.fixture(scope="module")

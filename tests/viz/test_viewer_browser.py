@@ -19,7 +19,6 @@ from __future__ import annotations
 import io
 import os
 import shutil
-import socket
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -35,6 +34,7 @@ from dexkin.io import load_scenario
 from dexkin.viz.scene import OBJECT_RGB
 from dexkin.viz.viewer import view
 from dexkin.viz.viewer_numbers import view_numbers
+from helpers import free_port, node_pose
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
@@ -104,12 +104,6 @@ def browser() -> Iterator[Any]:
     finally:
         driver.quit()
         shutil.rmtree(profile, ignore_errors=True)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def wait_for(cond: Callable[[], Any], timeout: float, what: str) -> Any:
@@ -193,17 +187,6 @@ def settle(viewer: Any, moved: Callable[[], bool]) -> None:
         now = viewer.state.joint_angles()
         if not np.array_equal(now, last):
             last, quiet = now, time.monotonic()
-
-
-def node_pose(viewer: Any, name: str) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
-    h = viewer.server.scene.get_handle_by_name(name)
-    w, x, y, z = np.asarray(h.wxyz, dtype=np.float64)
-    g = np.eye(4)
-    g[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
-    g[:3, 3] = h.position
-    return g
 
 
 def check_server_state(viewer: Any, built: Any, th0: np.ndarray) -> None:

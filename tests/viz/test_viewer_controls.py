@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import socket
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 pytest.importorskip("viser")
 
@@ -24,24 +22,9 @@ from dexkin.exceptions import ArgumentError
 from dexkin.io import load_scenario
 from dexkin.viz.viewer import ETA_MATCH_TOL, eta_ranges, view
 from dexkin.viz.viewer_overlays import ARROW_FRACTION, cone_mesh, twist_arrows
+from helpers import free_port, node_pose
 
 POSE_TOL = 1e-6
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def node_pose(viewer, name: str) -> np.ndarray:
-    h = viewer.server.scene.get_handle_by_name(name)
-    assert h is not None, name
-    w, x, y, z = np.asarray(h.wxyz, dtype=np.float64)
-    g = np.eye(4)
-    g[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
-    g[:3, 3] = h.position
-    return g
 
 
 def unit(x) -> np.ndarray:
