@@ -119,17 +119,21 @@ def test_robust_quality_starts_warm_when_it_pays(monkeypatch: pytest.MonkeyPatch
 
     monkeypatch.setattr(hk, "epa_batch", spy)
     nominal = random_systems(3, 4, seed=2, spread=0.1).item((0,))
-    for unc, warm in ((SMALL, True), (Uncertainty(), None)):
+    for unc in (SMALL, LARGE, Uncertainty()):
         calls.clear()
         r = robust_quality(nominal, None, unc, n_samples=400, seed=3)
         s = sample_contacts(nominal, unc, 400, 3)
-        # the pilot (32 samples, warm then cold), then the rest the way that added fewer points
-        assert [c[0] for c in calls[:3]] == [32, 32, 368] and calls[0][1] > 0 == calls[1][1]
-        if warm:
-            assert calls[2][1] > 0
+        if unc.is_zero:  # every sample the nominal: a cold start (bit for bit epsilon_batch)
+            assert calls == [(400, 0)]
+        else:  # the pilot (32 samples, warm then cold), then the rest the way that added
+            # fewer points: warm under the small uncertainty
+            assert [c[0] for c in calls] == [32, 32, 368] and calls[0][1] > 0 == calls[1][1]
+            assert (calls[2][1] > 0) == (unc is SMALL)
         calls.clear()
-        cold = epsilon_batch(s.batched_system(False)).epsilon
+        cold = epsilon_batch(s.batched_system(unc.friction > 0)).epsilon
         assert all(c[1] == 0 for c in calls)
+        if unc.is_zero:
+            np.testing.assert_array_equal(r.epsilon, cold)
         np.testing.assert_allclose(r.epsilon, cold, rtol=0, atol=1e-12)
         for i in range(0, 400, 40):
             assert r.epsilon[i] == pytest.approx(float(ferrari_canny(s.system(i)).epsilon),

@@ -71,7 +71,7 @@ def test_zero_uncertainty_is_the_deterministic_quality(which: str, norm: str) ->
     ref = float((ferrari_canny if norm == "l1" else epsilon_batch)(system, norm=norm).epsilon)
     fc = bool(force_closure(system).force_closure)
     assert fc == (which != "random_open")
-    r = robust_quality(system, None, Uncertainty(), n_samples=20, norm=norm)
+    r = robust_quality(system, None, Uncertainty(), n_samples=80, norm=norm)  # (> 2 x pilot)
     batch = float(epsilon_batch(system, norm=norm).epsilon)
     assert np.all(r.epsilon == batch)  # the same batched core, bit for bit
     np.testing.assert_allclose(r.epsilon, ref, rtol=0, atol=1e-12)

@@ -3,8 +3,10 @@
 :func:`robust_quality` draws ``n_samples`` perturbed copies of one grasp (:class:`Uncertainty`,
 seeded), computes the Ferrari–Canny ε of every copy at once on the batched core
 (:func:`~dexkin.stability.epsilon_batch`: one batched
-:class:`~dexkin.stability.ContactSystem` of shape ``(n_samples,)``, no per-sample Python loop)
-and reports, each with its Monte-Carlo error (:class:`RobustQuality`):
+:class:`~dexkin.stability.ContactSystem` of shape ``(n_samples,)``, no per-sample Python loop;
+the L1 expanding polytopes may start warm from the nominal grasp's rows, the same ε: module doc
+of :mod:`dexkin.stability.batched`) and reports, each with its Monte-Carlo error
+(:class:`RobustQuality`):
 
 * the **force-closure probability** ``P̂ = k / n``, k the samples with ``ε > FORCE_CLOSURE_TOL``
   (the origin strictly inside the linearized wrench hull: force closure with the linearized
@@ -348,8 +350,10 @@ def robust_quality(grasp: GraspKinematics | ContactSystem, friction: FrictionSpe
     batched = sampled.batched_system(uncertainty.friction > 0)
     n_gen = _check_n_edges(n_edges)  # (checked where epsilon_batch checked them)
     chosen = _check_backend(backend)
-    # every sample's expanding polytope starts from the nominal's rows (exact either way)
-    res = _epsilon(batched, n_gen, False, norm, bool(positive_part), chosen, None, system)
+    # the samples' expanding polytopes may start from the nominal's rows (exact either way;
+    # not when every sample is the nominal: then bit for bit epsilon_batch's ε)
+    res = _epsilon(batched, n_gen, False, norm, bool(positive_part), chosen, None,
+                   None if uncertainty.is_zero else system)
     eps = np.asarray(res.epsilon, dtype=np.float64)
     fc = eps > FORCE_CLOSURE_TOL
     n = eps.size
