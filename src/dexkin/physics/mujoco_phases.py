@@ -41,7 +41,7 @@ poses), and only contact models MuJoCo can roll with
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -50,13 +50,8 @@ from numpy.typing import ArrayLike, NDArray
 from dexkin.exceptions import ArgumentError, DexkinError
 from dexkin.grasp.grasp import Grasp
 from dexkin.lie import so3
-from dexkin.physics.mujoco_model import (
-    MujocoSettings,
-    build_mjcf,
-    contact_condims,
-    import_mujoco,
-)
-from dexkin.physics.mujoco_replay import _PoseTrack
+from dexkin.physics.mujoco_model import MujocoSettings, build_mjcf, import_mujoco
+from dexkin.physics.mujoco_replay import PoseTrack, pose_errors, replay_settings, set_free_joint
 from dexkin.planning.phases import PhasedPlan
 
 __all__ = ["END_POSITION_TOL", "END_ROTATION_TOL", "PhaseReplay", "PhasedReplayReport",
@@ -329,14 +324,10 @@ def replay_phased(plan: PhasedPlan, grasp: Grasp, *, settings: MujocoSettings | 
     qa_idx, va_idx = np.array(qa_list, dtype=np.intp), np.array(va_list, dtype=np.intp)
     obj_q, obj_v = jnt("object_free")
     data.qpos[qa_idx] = q_des[0]
-    obj_track = _PoseTrack(np.concatenate([x.t for x in plan.samples]),
-                           np.concatenate([x.object_pose for x in plan.samples]))
-    g0 = first.object_pose[0]
-    data.qpos[obj_q:obj_q + 3] = g0[:3, 3]
-    data.qpos[obj_q + 3:obj_q + 7] = so3.as_quaternion(g0[:3, :3])
-    V0 = _PoseTrack(first.t, first.object_pose).body_velocity(float(first.t[0]))
-    data.qvel[obj_v:obj_v + 3] = g0[:3, :3] @ V0[:3]  # free joint: world linear velocity,
-    data.qvel[obj_v + 3:obj_v + 6] = V0[3:]           # then body angular velocity
+    obj_track = PoseTrack(np.concatenate([x.t for x in plan.samples]),
+                          np.concatenate([x.object_pose for x in plan.samples]))
+    set_free_joint(data, obj_q, first.object_pose[0], obj_v,
+                   PoseTrack(first.t, first.object_pose).body_velocity(float(first.t[0])))
     mujoco.mj_forward(model, data)
 
     obj_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "object_geom")
@@ -393,9 +384,7 @@ def replay_phased(plan: PhasedPlan, grasp: Grasp, *, settings: MujocoSettings | 
     end_rows = [int(np.flatnonzero(PH == i)[-1]) for i in range(len(plan.phases))]
     for i, r in enumerate(end_rows):
         G_plan[r] = plan.samples[i].object_pose[-1]
-    pos_err = np.linalg.norm(G[:, :3, 3] - G_plan[:, :3, 3], axis=-1)
-    rot_err = np.linalg.norm(so3.log(np.swapaxes(G_plan[:, :3, :3], -1, -2) @ G[:, :3, :3]),
-                             axis=-1)
+    pos_err, rot_err = pose_errors(G_plan, G[:, :3, 3], G[:, :3, :3])
 
     phases = []
     for i, (p, smp) in enumerate(zip(plan.phases, plan.samples, strict=True)):
@@ -438,12 +427,9 @@ def replay_phased(plan: PhasedPlan, grasp: Grasp, *, settings: MujocoSettings | 
             planned_active=np.array(smp.active[-1]), touching_end=touching[r].copy(),
             lost=lost, stray=stray, broken_at=broken, made_at=made, problems=tuple(problems)))
 
-    settings_used: dict[str, Any] = asdict(s) | {
-        "solref": list(s.solref), "solimp": list(s.solimp), "cone": "elliptic",
-        "condim": contact_condims(grasp), "gravity": g_vec.tolist(), "integrator": "Euler",
-        "driving": "prescribed velocities (q_desired(t + dt) - q(t)) / dt, theta splined "
-                   "per phase", "record_every": record_every,
-        "mujoco_version": str(mujoco.__version__)}
+    settings_used = replay_settings(
+        s, grasp, mujoco, gravity=g_vec.tolist(), record_every=record_every,
+        driving="prescribed velocities (q_desired(t + dt) - q(t)) / dt, theta splined per phase")
     return PhasedReplayReport(
         t=T, phase_index=PH, object_pose=G, object_position_error=pos_err,
         object_rotation_error=rot_err,

@@ -42,7 +42,8 @@ from dexkin.physics.mujoco_model import (
 )
 from dexkin.trajectory.trajectory import Trajectory
 
-__all__ = ["MujocoSettings", "ReplayReport", "build_mjcf", "replay_mujoco"]
+__all__ = ["MujocoSettings", "PoseTrack", "ReplayReport", "build_mjcf", "pose_errors",
+           "replay_mujoco", "replay_settings", "set_free_joint"]
 
 F = NDArray[np.float64]
 
@@ -150,21 +151,61 @@ class ReplayReport:
 
 # ---------------------------------------------------------------------------- interpolation
 
-class _PoseTrack:
-    """Geodesic interpolation of poses ``(N, 4, 4)`` sampled at increasing times."""
+class PoseTrack:
+    """Geodesic interpolation of poses ``(N, 4, 4)`` sampled at increasing times.
+
+    ``track(tau)`` is the pose at ``tau``; ``body_velocity(tau)`` the body twist ``(6,)`` of
+    the segment holding ``tau`` (constant along a segment).
+    """
 
     def __init__(self, t: F, g: F) -> None:
         self.t, self.g = t, g
         self.xi = se3.log(se3.inverse(g[:-1]) @ g[1:])  # (N-1, 6)
 
     def __call__(self, tau: float) -> F:
+        """The pose ``(4, 4)`` at ``tau`` (clamped to the first and last segments)."""
         i = int(np.clip(np.searchsorted(self.t, tau, side="right") - 1, 0, len(self.t) - 2))
         s = (tau - self.t[i]) / (self.t[i + 1] - self.t[i])
         return np.asarray(self.g[i] @ se3.exp(s * self.xi[i]))
 
     def body_velocity(self, tau: float) -> F:
+        """The body twist ``(6,)`` of the segment holding ``tau``."""
         i = int(np.clip(np.searchsorted(self.t, tau, side="right") - 1, 0, len(self.t) - 2))
         return np.asarray(self.xi[i] / (self.t[i + 1] - self.t[i]))
+
+
+def set_free_joint(data: Any, qadr: int, g: F, vadr: int | None = None,
+                   body_velocity: F | None = None) -> None:
+    """Set a MuJoCo free joint's pose ``g (4, 4)`` and, given ``vadr``, its velocity.
+
+    ``body_velocity`` ``(6,)`` is the body twist (v, ω); MuJoCo's free joint takes the world
+    linear velocity ``R v`` and the body angular velocity ω.
+    """
+    data.qpos[qadr:qadr + 3] = g[:3, 3]
+    data.qpos[qadr + 3:qadr + 7] = so3.as_quaternion(g[:3, :3])
+    if vadr is not None and body_velocity is not None:
+        data.qvel[vadr:vadr + 3] = g[:3, :3] @ body_velocity[:3]
+        data.qvel[vadr + 3:vadr + 6] = body_velocity[3:]
+
+
+def pose_errors(g_ref: F, p: F, R: F) -> tuple[F, F]:
+    """Position and rotation errors of poses ``p (N, 3)``, ``R (N, 3, 3)`` against ``g_ref``.
+
+    Returns ``(‖p − p_ref‖, angle of R_refᵀ R)``, each ``(N,)``, the angle in radians;
+    ``g_ref`` is ``(N, 4, 4)``.
+    """
+    pos = np.linalg.norm(p - g_ref[:, :3, 3], axis=-1)
+    rot = np.linalg.norm(so3.log(np.swapaxes(g_ref[:, :3, :3], -1, -2) @ R), axis=-1)
+    return pos, rot
+
+
+def replay_settings(s: MujocoSettings, grasp: Grasp, mujoco: Any, **extra: Any) -> dict[str, Any]:
+    """The settings a replay reports: ``s``'s, the model's fixed ones, and ``extra``."""
+    return asdict(s) | {
+        "solref": list(s.solref), "solimp": list(s.solimp), "cone": "elliptic",
+        "condim": contact_condims(grasp), "gravity": [0.0, 0.0, 0.0], "integrator": "Euler",
+        "driving": "prescribed velocities (q_desired(t + dt) - q(t)) / dt",
+        "mujoco_version": str(mujoco.__version__)} | extra
 
 
 def _path_length(p: F) -> float:
@@ -219,7 +260,7 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
     # Driven coordinates of each finger.
     configs0: list[F] = []
     chains: list[tuple[int, SerialChain, F, Any] | None] = []
-    free_tracks: list[_PoseTrack | None] = []
+    free_tracks: list[PoseTrack | None] = []
     col = 0
     for fin in grasp.fingers:
         if fin.config_is_pose:  # a free fingertip: driven along its recorded pose
@@ -227,7 +268,7 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
             if not ks:
                 raise ArgumentError(f"free finger {fin.name!r} has no contact, so the trajectory "
                                     "does not record its pose")
-            track = _PoseTrack(t, traj.tip_pose[:, ks[0]])
+            track = PoseTrack(t, traj.tip_pose[:, ks[0]])
             free_tracks.append(track)
             chains.append(None)
             configs0.append(track(t[0]))
@@ -258,9 +299,7 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
         tr = free_tracks[i]
         if tr is not None:
             qa, va = jnt(f"finger{i}_free")
-            g0 = tr(t[0])
-            data.qpos[qa:qa + 3] = g0[:3, 3]
-            data.qpos[qa + 3:qa + 7] = so3.as_quaternion(g0[:3, :3])
+            set_free_joint(data, qa, tr(t[0]))
             drive.append(("free", tr, qa, va))
         else:
             entry = chains[i]
@@ -270,13 +309,8 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
                 qa, va = jnt(f"finger{i}_joint{j}")
                 data.qpos[qa] = float(spline(t[0])[j])
                 drive.append(("joint", (spline, j), qa, va))
-    obj_track = _PoseTrack(t, traj.object_pose)
-    g0 = traj.object_pose[0]
-    data.qpos[obj_q:obj_q + 3] = g0[:3, 3]
-    data.qpos[obj_q + 3:obj_q + 7] = so3.as_quaternion(g0[:3, :3])
-    V0 = obj_track.body_velocity(t[0])
-    data.qvel[obj_v:obj_v + 3] = g0[:3, :3] @ V0[:3]   # free joint: world linear velocity,
-    data.qvel[obj_v + 3:obj_v + 6] = V0[3:]            # then body angular velocity
+    obj_track = PoseTrack(t, traj.object_pose)
+    set_free_joint(data, obj_q, traj.object_pose[0], obj_v, obj_track.body_velocity(t[0]))
     mujoco.mj_forward(model, data)
 
     obj_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "object_geom")
@@ -344,16 +378,11 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
     G = np.array(pred_pose)
     C = np.array(rec_c)
     pc = np.array(pred_contact)
-    pos_err = np.linalg.norm(P - G[:, :3, 3], axis=-1)
-    rot_err = np.linalg.norm(so3.log(np.swapaxes(G[:, :3, :3], -1, -2) @ Rm), axis=-1)
+    pos_err, rot_err = pose_errors(G, P, Rm)
     c_err = np.linalg.norm(C - pc, axis=-1)
     c_pred_obj = np.einsum("nji,nkj->nki", G[:, :3, :3], pc - G[:, None, :3, 3])
     c_err_obj = np.linalg.norm(np.array(rec_co) - c_pred_obj, axis=-1)
-    settings_used: dict[str, Any] = asdict(s) | {
-        "solref": list(s.solref), "solimp": list(s.solimp), "cone": "elliptic",
-        "condim": contact_condims(grasp), "gravity": [0.0, 0.0, 0.0], "integrator": "Euler",
-        "driving": "prescribed velocities (q_desired(t + dt) - q(t)) / dt",
-        "mujoco_version": str(mujoco.__version__)}
+    settings_used = replay_settings(s, grasp, mujoco)
     return ReplayReport(
         t=T, object_position_error=pos_err, object_rotation_error=rot_err, contact_error=c_err,
         contact_error_on_object=c_err_obj, travel=_path_length(G[:, :3, 3]),
