@@ -99,6 +99,41 @@ def test_object_and_other_fingers_bit_identical(rolled, step) -> None:  # type: 
         np.testing.assert_array_equal(result.state.finger_configs[i], state.finger_configs[i])
 
 
+def test_phases_join_exactly(rolled, step) -> None:  # type: ignore[no-untyped-def]
+    """Each phase starts where the previous ended: the roll's end, lift, move, place."""
+    _, _, tr, state = rolled
+    result, _ = step
+    lift, move, place = result.plan.samples
+    np.testing.assert_array_equal(lift.theta[0], state.joint_angles())
+    np.testing.assert_array_equal(lift.theta[0], tr.theta[-1])
+    np.testing.assert_array_equal(lift.object_pose[0], tr.object_pose[-1])
+    for a, b in ((lift, move), (move, place)):
+        np.testing.assert_array_equal(a.theta[-1], b.theta[0])
+        assert a.t[-1] == b.t[0]
+    assert len(move) == GaitOptions().move_samples
+
+
+def test_move_through_a_via_point(rolled) -> None:  # type: ignore[no-untyped-def]
+    """The thumb under the ball to its far side: the straight joint path would cut the ball."""
+    grasp, _, _, state = rolled
+    target = _alpha(grasp, state, _unit([-0.17, 0.95, -0.26]))
+    result = gait_step(grasp, state, "thumb", target)
+    assert result.report.path == "via" and result.report.min_clearance > 0
+    move = result.plan.samples[1]
+    # the straight path between the same ends does collide
+    from dexkin.planning.gait import _clearance_fn, _distances
+
+    clear, _ = _clearance_fn(grasp)
+    a, b = move.theta[0, 12:16], move.theta[-1, 12:16]
+    straight = a + np.linspace(0, 1, 33)[:, None] * (b - a)
+    assert _distances(grasp, state, 3, straight, clear).min() <= 0
+    assert _distances(grasp, state, 3, move.theta[:, 12:16], clear).min() > 0
+    kin = grasp.kinematics(result.state)
+    centre = state.object_pose[:3, 3]
+    np.testing.assert_allclose(kin.contact_points[3], centre + R_BALL * _unit([-0.17, 0.95, -0.26]),
+                               atol=1e-9)
+
+
 def _tip_centres(grasp, theta):  # type: ignore[no-untyped-def]
     """``(S, 3)`` the middle fingertip sphere's centre (palm), from forward kinematics."""
     fin, c = grasp.finger("middle"), grasp.contacts[1]

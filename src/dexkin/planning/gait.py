@@ -34,6 +34,7 @@ Every refusal is a :class:`~dexkin.exceptions.PlanningError` stating the offendi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple, cast
 
@@ -45,6 +46,7 @@ from dexkin._numerics import (
     IK_INITIAL_DAMPING,
     IK_MAX_DAMPING,
     IK_MIN_DAMPING,
+    IK_STALL_RTOL,
 )
 from dexkin._validation import as_float, as_float_array, as_int
 from dexkin.exceptions import ClosureError, PlanningError
@@ -78,6 +80,8 @@ class GaitOptions:
         phase_duration: duration of each of the three phases.
         min_clearance: the move's signed distances (F to the object and to the other fingers)
             must exceed this at every sample.
+        check_refine: the move's clearances are checked on this many times as many samples
+            as are kept (the path between kept samples).
         friction, n_edges, cone: the holding set's force closure
             (:func:`~dexkin.stability.force_closure`).
         ik_tol: largest accepted IK residual of a tracked sample (GAIT_IK_TOL).
@@ -91,6 +95,7 @@ class GaitOptions:
     place_samples: int = 9
     phase_duration: float = 1.0
     min_clearance: float = 0.0
+    check_refine: int = 4
     friction: FrictionSpec = None
     n_edges: int = 8
     cone: ConeKind = "linearized"
@@ -108,6 +113,8 @@ class GaitOptions:
         object.__setattr__(self, "phase_duration",
                            as_float(self.phase_duration, "phase_duration", positive=True))
         object.__setattr__(self, "min_clearance", as_float(self.min_clearance, "min_clearance"))
+        object.__setattr__(self, "check_refine", as_int(self.check_refine, "check_refine",
+                                                        minimum=1, maximum=1000))
         object.__setattr__(self, "ik_tol", as_float(self.ik_tol, "ik_tol", positive=True))
         object.__setattr__(self, "ik_maxiter", as_int(self.ik_maxiter, "ik_maxiter", minimum=1,
                                                       maximum=1_000_000))
@@ -225,7 +232,8 @@ def _reach_point(finger: Finger, link: int | None, q_link: F, theta0: F, target:
 
     Levenberg–Marquardt on ``e = target − (R_pl q + p_pl)`` with the point's Jacobian
     ``J_q = R_pl (J_v − q^ J_ω)`` (body Jacobian (J_v; J_ω)), damping relative to the mean
-    diagonal of ``J_qᵀ J_q`` as in :mod:`dexkin.fingers.ik`; iterates clamped into the limits.
+    diagonal of ``J_qᵀ J_q`` and the stopping rules (tol, damping cap, stall) as in
+    :mod:`dexkin.fingers.ik`; iterates clamped into the limits.
 
     Returns:
         ``(θ (n,), ‖e‖)``.
@@ -238,8 +246,9 @@ def _reach_point(finger: Finger, link: int | None, q_link: F, theta0: F, target:
         return target - (g[:3, :3] @ q_link + g[:3, 3]), g
 
     e, g = error(th)
-    lam, it = IK_INITIAL_DAMPING, 0
-    while float(np.linalg.norm(e)) > tol and it < maxiter and lam < IK_MAX_DAMPING:
+    lam, it, stalled = IK_INITIAL_DAMPING, 0, False
+    while (float(np.linalg.norm(e)) > tol and it < maxiter and lam < IK_MAX_DAMPING
+           and not stalled):
         it += 1
         J = finger.body_jacobian(th, link)
         Jq = g[:3, :3] @ (J[:3] - so3.hat(q_link) @ J[3:])
@@ -249,6 +258,7 @@ def _reach_point(finger: Finger, link: int | None, q_link: F, theta0: F, target:
         tn = np.clip(th + step, lim[:, 0], lim[:, 1])
         en, gn = error(tn)
         if np.linalg.norm(en) < np.linalg.norm(e):
+            stalled = np.linalg.norm(e) - np.linalg.norm(en) < IK_STALL_RTOL * np.linalg.norm(e)
             th, e, g, lam = tn, en, gn, max(lam / 3, IK_MIN_DAMPING)
         else:
             lam *= 4
@@ -386,23 +396,30 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
     p_star, n_star = g_target[:3, 3], g_target[:3, 2]
 
     # 2. lift, 3. pre-place, 4. place
-    s_l, s_p = _profile(opts.lift_samples), _profile(opts.place_samples)
+    s_l = _profile(opts.lift_samples)
+    if not bool(fin.within_limits(theta0)):
+        raise PlanningError(f"finger {finger!r} starts outside its joint limits: "
+                            f"{np.round(theta0, 6).tolist()}")
     th_lift, res_l = _track(fin, c.link, q, theta0, p0 + s_l[:, None] * h * n0, opts, "lift")
-    th_pre, res_pre = _reach_point(fin, c.link, q, th_lift[-1], p_star + (r + h) * n_star,
-                                   tol=0.01 * opts.ik_tol, maxiter=20 * opts.ik_maxiter)
-    if res_pre > opts.ik_tol:
-        raise PlanningError(f"the target of finger {finger!r} is out of reach: IK residual of "
-                            f"the pre-place point {res_pre:.3g} > {opts.ik_tol:g}")
-    th_place, res_p = _track(fin, c.link, q, th_pre, p_star + (r + (1 - s_p)[:, None] * h)
-                             * n_star, opts, "place")
-
+    th_lift[0] = theta0  # continuity with the previous phase, exactly
     clear, check = _clearance_fn(grasp)
-    th_move, path, d_move = _move_path(grasp, state, i_f, th_lift[-1], th_pre, opts, clear,
-                                       c, q, r, h)
-    d_lp = _distances(grasp, state, i_f, np.concatenate([th_lift[1:], th_place[:-1]]), clear)
-    if d_lp.min() < -opts.closure_tol * grasp.object_surface.length_scale:
-        raise PlanningError(f"finger {finger!r} penetrates the object or a finger during its "
-                            f"lift or place: signed distance {d_lp.min():.3g}")
+    d_lift = _distances(grasp, state, i_f, th_lift[1:], clear)
+    pres = _pre_place(fin, c.link, q, (th_lift[-1], theta0), p_star + (r + h) * n_star, opts)
+    if not pres.solutions:
+        raise PlanningError(f"the target of finger {finger!r} is out of reach: IK residual of "
+                            f"the pre-place point {pres.best:.3g} > {opts.ik_tol:g} (from "
+                            f"{pres.starts} starts)")
+    errors: list[PlanningError] = []
+    for th_pre, res_pre in pres.solutions:  # noqa: B007 (the nearest first; res_pre kept)
+        try:
+            th_place, th_move, path, d_move, d_lp, res_p = _approach(
+                grasp, state, i_f, c, q, r, h, th_lift[-1], th_pre, p_star, n_star, opts,
+                clear, d_lift)
+            break
+        except PlanningError as exc:
+            errors.append(exc)
+    else:
+        raise errors[0]  # that of the nearest pre-place configuration
 
     for name, th in (("lift", th_lift), ("move", th_move), ("place", th_place)):
         ok = fin.within_limits(th)
@@ -437,6 +454,57 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
     return GaitStep(plan, new_state, report)
 
 
+class _PrePlace(NamedTuple):
+    """Converged pre-place configurations (θ, residual), nearest to the lift's end first."""
+
+    solutions: list[tuple[F, float]]
+    best: float  # the smallest residual found
+    starts: int  # the starts tried
+
+
+def _pre_place(fin: Finger, link: int | None, q: F, near: tuple[F, F], target: F,
+               opts: GaitOptions) -> _PrePlace:
+    """IK of the pre-place point from several starts.
+
+    The starts: the lift's end, the start θ, the middle of the joint ranges and four points
+    around it; duplicate solutions (within 1e-6 rad) are dropped.
+    """
+    lim = fin.joint_limits
+    mid, half = lim.mean(axis=1), 0.5 * (lim[:, 1] - lim[:, 0])
+    n = lim.shape[0]
+    signs = [np.ones(n), -np.ones(n), (-1.0) ** np.arange(n), -((-1.0) ** np.arange(n))]
+    starts = [near[0], near[1], mid] + [mid + 0.5 * sg * half for sg in signs]
+    out: list[tuple[F, float]] = []
+    best = math.inf
+    for th0 in starts:
+        th, res = _reach_point(fin, link, q, th0, target, tol=0.01 * opts.ik_tol,
+                               maxiter=opts.ik_maxiter)
+        best = min(best, res)
+        if res <= opts.ik_tol and all(np.max(np.abs(th - t)) > 1e-6 for t, _ in out):
+            out.append((th, res))
+    out.sort(key=lambda item: float(np.linalg.norm(item[0] - near[0])))
+    return _PrePlace(out, best, len(starts))
+
+
+def _approach(grasp: Grasp, state: GraspState, i_f: int, c: SurfaceContact, q: F, r: float,
+              h: float, th_lift_end: F, th_pre: F, p_star: F, n_star: F, opts: GaitOptions,
+              clear: Any, d_lift: F) -> tuple[F, F, str, F, F, float]:
+    """The place (tracked) and the move (checked) to one pre-place configuration."""
+    fin = grasp.fingers[i_f]
+    s_p = _profile(opts.place_samples)
+    th_place, res_p = _track(fin, c.link, q, th_pre, p_star + (r + (1 - s_p)[:, None] * h)
+                             * n_star, opts, "place")
+    th_place[0] = th_pre
+    th_move, path, d_move = _move_path(grasp, state, i_f, th_lift_end, th_pre, opts, clear,
+                                       c, q, h)
+    d_lp = np.concatenate([d_lift, _distances(grasp, state, i_f, th_place[:-1], clear)])
+    length = 1.0 if grasp.object_surface is None else grasp.object_surface.length_scale
+    if d_lp.min() < -opts.closure_tol * length:
+        raise PlanningError(f"finger {fin.name!r} penetrates the object or a finger during its "
+                            f"lift or place: signed distance {d_lp.min():.3g}")
+    return th_place, th_move, path, d_move, d_lp, res_p
+
+
 def _distances(grasp: Grasp, state: GraspState, i_f: int, th: F, clear: Any) -> F:
     """``(S,)`` finger i_f's smallest signed distance at joint angles ``th (S, n_f)``."""
     S = th.shape[0]
@@ -447,15 +515,23 @@ def _distances(grasp: Grasp, state: GraspState, i_f: int, th: F, clear: Any) -> 
 
 
 def _move_path(grasp: Grasp, state: GraspState, i_f: int, th_a: F, th_b: F, opts: GaitOptions,
-               clear: Any, c: SurfaceContact, q: F, r: float, h: float
-               ) -> tuple[F, str, F]:
-    """The move's joint path ``(S, n_f)``: straight in joint space, else through a via point."""
-    S = opts.move_samples
-    s = _profile(S)[:, None]
-    direct = th_a + s * (th_b - th_a)
+               clear: Any, c: SurfaceContact, q: F, h: float) -> tuple[F, str, F]:
+    """The move's joint path ``(S, n_f)``: straight in joint space, else through a via point.
+
+    Clearances are checked on ``check_refine`` times as many samples as are kept.
+    """
+    S, k = opts.move_samples, opts.check_refine
+    fine = (S - 1) * k + 1
+
+    def segment(a: F, b: F, n: int) -> F:
+        out = a + _profile(n)[:, None] * (b - a)
+        out[0], out[-1] = a, b  # the ends exactly
+        return out
+
+    direct = segment(th_a, th_b, fine)
     d = _distances(grasp, state, i_f, direct, clear)
     if d.min() > opts.min_clearance:
-        return direct, "direct", d
+        return direct[::k], "direct", d
     # via point: the fingertip centre above the midpoint of the two ends, as far from the
     # object's origin as the farther end plus h
     fin = grasp.fingers[i_f]
@@ -468,17 +544,16 @@ def _move_path(grasp: Grasp, state: GraspState, i_f: int, th_a: F, th_b: F, opts
     norm = float(np.linalg.norm(mid))
     radius = max(float(np.linalg.norm(e - o)) for e in ends) + h
     if norm > 0:
-        th_v, res = _reach_point(fin, c.link, q, th_a, o + radius * mid / norm,
-                                 tol=0.01 * opts.ik_tol, maxiter=20 * opts.ik_maxiter)
-        if res <= opts.ik_tol:
-            half = S // 2 + 1
-            s1 = _profile(half)[:, None]
-            s2 = _profile(S - half + 1)[1:, None]
-            via = np.concatenate([th_a + s1 * (th_v - th_a), th_v + s2 * (th_b - th_v)])
-            dv = _distances(grasp, state, i_f, via, clear)
-            if dv.min() > opts.min_clearance:
-                return via, "via", dv
-            d = dv if dv.min() > d.min() else d
+        # a waypoint only: the best effort of a short solve will do (the path is checked)
+        th_v, _ = _reach_point(fin, c.link, q, th_a, o + radius * mid / norm,
+                               tol=0.01 * opts.ik_tol, maxiter=min(100, opts.ik_maxiter))
+        half = (S // 2) * k + 1  # the via point is a kept sample
+        via = np.concatenate([segment(th_a, th_v, half),
+                              segment(th_v, th_b, fine - half + 1)[1:]])
+        dv = _distances(grasp, state, i_f, via, clear)
+        if dv.min() > opts.min_clearance:
+            return via[::k], "via", dv
+        d = dv if dv.min() > d.min() else d
     raise PlanningError(f"no free-space move for finger {grasp.fingers[i_f].name!r}: its "
                         f"clearance falls to {d.min():.3g} (<= min_clearance "
                         f"{opts.min_clearance:g}) on the direct and the via path")
