@@ -156,6 +156,24 @@ def test_without_gravity_a_lost_holding_set_is_reported(case):
     assert any("thumb" in p and "not touching" in p for p in rep.problems)
 
 
+def test_a_move_that_touches_the_object_is_reported(case):
+    grasp, _, _, step, _ = case
+    sp = step.plan
+    lift, move = sp.samples[0], sp.samples[1]
+    theta = np.array(move.theta)
+    S = theta.shape[0]
+    theta[S // 3:2 * S // 3, 4:8] = lift.theta[0, 4:8]  # back on the contact mid-move
+    bad = PhasedPlan(sp.phases, (lift, PhaseSamples(move.t, move.object_pose, theta, move.eta,
+                                                    move.active, move.chart), sp.samples[2]),
+                     sp.finger_names, sp.contact_finger)
+    rep = replay_phased(bad, grasp, record_every=RECORD)
+    assert rep.phases[1].stray[1] > 0 and not rep.contacts_as_planned and not rep.passed
+    assert any("touched the object" in p for p in rep.problems)
+    # The good step: no stray touch.
+    good = replay_phased(sp, grasp, record_every=RECORD)
+    assert good.passed and not np.any(good.phases[1].stray)
+
+
 def test_refusals(case):
     plan = case[4]
     sub, small = _thumb_alone(case)

@@ -19,14 +19,19 @@ the phase's end and which contacts MuJoCo sees (:class:`PhasedReplayReport`).
   posed in the world); ``gravity=(gx, gy, gz)`` (palm-frame components, length units / s²)
   sets MuJoCo's gravity after the model is built.  Without gravity a holding set that is not
   force closure still loses the object: the squeezed contacts' forces (each fingertip starts
-  ``squeeze`` × its radius inside the object) no longer balance and push it away.
+  ``squeeze`` × its radius inside the object) no longer balance and push it away, slowly (the
+  thumb alone lets the ball of docs/gaiting.md go by 0.25 mm in 0.3 s, within 5 mm: the lost
+  contacts are what shows it).  The squeeze preloads each contact with about 50 N in that
+  scenario, so a 0.05 kg object's weight changes the replay of a good plan by a few percent of
+  its (sub-micrometre) error.
 * **contacts**: MuJoCo's contacts between the object and fingertip geom k (explicit pairs,
   margin 0, so a MuJoCo contact means touching) at every recorded step.  Per phase, an
   **active** contact of the plan (held, or a roll's) must touch at every recorded step
-  (``lost`` counts the misses); the lifted finger's contact must be broken by the end of its
-  ``lift`` (``broken_at``, the first recorded time it no longer touches), must not touch at any
-  recorded step of a ``move`` (``stray``), must not touch at the start of its ``place`` and must
-  touch at its end (``made_at``, the first recorded time it touches again).
+  (``lost`` counts the misses); the lifted finger's contact must break during its ``lift``
+  (``broken_at``, the first recorded time it no longer touches) and not touch again, must not
+  touch at any recorded step of a ``move`` (``stray`` counts the touches), must not touch at
+  the start of its ``place`` and must touch at its end (``made_at``, the first recorded time
+  it touches again).
 * **tolerance**: the end error (object position and rotation after the last phase, against the
   plan's last pose) is compared with ``position_tol`` (default :data:`END_POSITION_TOL`,
   5 mm in metres) and ``rotation_tol`` (:data:`END_ROTATION_TOL`, 5°):
@@ -81,8 +86,9 @@ class PhaseReplay:
         touching_end: ``(m,)`` the contacts MuJoCo sees at the phase's end.
         lost: ``(m,)`` recorded steps where a contact the plan holds active through the phase
             had no MuJoCo contact.
-        stray: ``(m,)`` recorded steps of a ``move`` where the moving finger touched the object
-            (and, for ``place``, 1 when it touched already at the phase's start).
+        stray: ``(m,)`` recorded steps where the finger touched the object though it should
+            not: in a ``lift`` after its contact broke, in a ``move`` at any step; in a
+            ``place``, 1 when it touched already at the phase's start.
         broken_at: per contact of the finger, the first recorded time of a ``lift`` at which
             MuJoCo sees no contact (None: never, or not a lift).
         made_at: per contact of the finger, the first recorded time of a ``place`` at which
@@ -404,8 +410,13 @@ def replay_phased(plan: PhasedPlan, grasp: Grasp, *, settings: MujocoSettings | 
             if p.kind == "lift":
                 off = np.flatnonzero(~tch[:, k])
                 broken[k] = float(T[rows[off[0]]]) if off.size else None
-                if tch[-1, k]:
+                if off.size:
+                    stray[k] = int(np.sum(tch[off[0]:, k]))
+                if not off.size:
                     problems.append(f"contact {k} ({p.finger}) not broken by the lift's end")
+                elif stray[k]:
+                    problems.append(f"contact {k} ({p.finger}) touched the object again at "
+                                    f"{int(stray[k])} recorded steps of the lift after breaking")
             elif p.kind == "move":
                 stray[k] = int(np.sum(tch[:, k]))
                 if stray[k]:
