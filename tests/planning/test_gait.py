@@ -271,3 +271,39 @@ def test_private_fingertip_check(rolled, step, monkeypatch) -> None:  # type: ig
     np.testing.assert_allclose(clear.object[0], 0.0, atol=1e-9)  # every fingertip touches
     np.testing.assert_allclose(clear.fingers[0, 0, 1],
                                np.linalg.norm(tips[0] - tips[1]) - 2 * R_TIP, rtol=1e-12)
+
+
+def test_point_jacobian_and_reach(rolled) -> None:  # type: ignore[no-untyped-def]
+    """J_q of the IK against finite differences and the spatial-Jacobian route; the IK lands
+    on its target like the library's pose IK (position weights) does."""
+    grasp, _, _, state = rolled
+    fin = grasp.finger("index")
+    theta = np.array(state.finger_configs[0])
+    q = np.array([0.003, -0.002, 0.011])  # a point fixed in the fingertip link
+
+    def point(th):  # type: ignore[no-untyped-def]
+        g = fin.forward_kinematics(th)
+        return g[:3, :3] @ q + g[:3, 3]
+
+    J = gait._point_jacobian(fin, None, q, theta)
+    eps = 1e-6
+    fd = np.stack([(point(theta + eps * e) - point(theta - eps * e)) / (2 * eps)
+                   for e in np.eye(4)], axis=-1)
+    np.testing.assert_allclose(J, fd, atol=1e-8)
+    Js = fin.spatial_jacobian(theta)  # (v_s; ω_s): ṗ = v_s + ω_s × p
+    np.testing.assert_allclose(J, Js[:3] + np.cross(Js[3:].T, point(theta)).T, atol=1e-12)
+    target = point(theta) + np.array([0.004, -0.003, 0.002])
+    th, res = gait._reach_point(fin, None, q, theta, target, tol=1e-12, maxiter=200)
+    assert res <= 1e-12 and np.linalg.norm(point(th) - target) <= 1e-12
+    assert bool(fin.within_limits(th))
+    # the library's pose IK (link origin, position only) reaches the origin's target too
+    from dexkin.fingers.ik import inverse_kinematics
+
+    T = np.eye(4)
+    T[:3, 3] = fin.forward_kinematics(th)[:3, 3]
+    ik = inverse_kinematics(fin.serial_chain, T, theta0=theta, weights=[1, 1, 1, 0, 0, 0])
+    th0, res0 = gait._reach_point(fin, None, np.zeros(3), theta, T[:3, 3], tol=1e-12,
+                                  maxiter=200)
+    assert bool(ik.converged) and res0 <= 1e-12
+    np.testing.assert_allclose(fin.forward_kinematics(th0)[:3, 3],
+                               fin.forward_kinematics(ik.theta)[:3, 3], atol=1e-10)

@@ -226,6 +226,17 @@ def holding_margin(grasp: Grasp, state: GraspState, finger: str, *,
                          n_edges=n_edges, cone=cone)
 
 
+def _point_jacobian(finger: Finger, link: int | None, q_link: F, theta: F,
+                    g_palm_link: F | None = None) -> F:
+    """``(3, n)`` ``J_q = R_pl (J_v − q^ J_ω)``: ṗ of the link-fixed point q (palm axes).
+
+    From the body Jacobian ``(J_v; J_ω)``: the point's velocity is ``R_pl (v_b + ω_b × q)``.
+    """
+    g = finger.forward_kinematics(theta, link) if g_palm_link is None else g_palm_link
+    J = finger.body_jacobian(theta, link)
+    return np.asarray(g[:3, :3] @ (J[:3] - so3.hat(q_link) @ J[3:]))
+
+
 def _reach_point(finger: Finger, link: int | None, q_link: F, theta0: F, target: F, *,
                  tol: float, maxiter: int) -> tuple[F, float]:
     """θ placing the link-fixed point ``q_link (3,)`` at ``target (3,)`` (palm), from θ₀.
@@ -250,8 +261,7 @@ def _reach_point(finger: Finger, link: int | None, q_link: F, theta0: F, target:
     while (float(np.linalg.norm(e)) > tol and it < maxiter and lam < IK_MAX_DAMPING
            and not stalled):
         it += 1
-        J = finger.body_jacobian(th, link)
-        Jq = g[:3, :3] @ (J[:3] - so3.hat(q_link) @ J[3:])
+        Jq = _point_jacobian(finger, link, q_link, th, g)
         A = Jq.T @ Jq
         s = max(float(np.trace(A)) / A.shape[0], np.finfo(float).tiny)
         step = np.linalg.solve(A + lam * s * np.eye(A.shape[0]), Jq.T @ e)
