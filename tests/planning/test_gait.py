@@ -79,6 +79,27 @@ def test_two_phase_plan(rolled, step, tmp_path) -> None:  # type: ignore[no-unty
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
 
 
+def test_two_gait_steps_chain(rolled, step) -> None:  # type: ignore[no-untyped-def]
+    """A second step (the thumb) from the first's end state: one plan, both reports."""
+    grasp, _, _, _ = rolled
+    first, _ = step
+    s1 = first.state
+    d = _unit([-0.45, 0.1, -0.89])
+    second = gait_step(grasp, s1, "thumb", _alpha(grasp, s1, d), t_start=first.plan.t_end)
+    plan = first.plan.then(second.plan)
+    assert [(p.kind, p.finger) for p in plan.phases] == [
+        ("lift", "middle"), ("move", "middle"), ("place", "middle"),
+        ("lift", "thumb"), ("move", "thumb"), ("place", "thumb")]
+    assert [g["finger"] for g in plan.metadata["gait"]] == ["middle", "thumb"]
+    # the middle finger's new contact holds during the thumb's step: it is in the holding set
+    assert second.report.holding_contacts == (0, 1, 2)
+    np.testing.assert_array_equal(plan.samples[3].eta[:, 1],
+                                  np.broadcast_to(s1.eta[1], (len(plan.samples[3]), 5)))
+    kin = grasp.kinematics(second.state)
+    np.testing.assert_allclose(kin.contact_points[3], s1.object_pose[:3, 3] + R_BALL * d,
+                               atol=1e-9)
+
+
 def test_object_and_other_fingers_bit_identical(rolled, step) -> None:  # type: ignore[no-untyped-def]
     grasp, _, _, state = rolled
     result, _ = step

@@ -158,6 +158,9 @@ def test_then_joins_and_checks() -> None:
     tail = PhasedPlan(p.phases[1:], p.samples[1:], FINGERS, CONTACTS, {"y": 2})
     joined = head.then(tail)
     assert joined.phases == p.phases and dict(joined.metadata) == {"x": 1, "y": 2}
+    a = PhasedPlan(p.phases[:1], p.samples[:1], FINGERS, CONTACTS, {"gait": [1], "x": 1})
+    b = PhasedPlan(p.phases[1:], p.samples[1:], FINGERS, CONTACTS, {"gait": [2], "x": 3})
+    assert dict(a.then(b).metadata) == {"gait": [1, 2], "x": 3}
     with pytest.raises(PlanningError,
                        match=r"phase 3 \(roll\) starts at 0.0, not where phase 2 ends \(4.0\)"):
         tail.then(head)
@@ -216,6 +219,10 @@ def test_save_load_round_trip(tmp_path) -> None:  # type: ignore[no-untyped-def]
         assert json.loads(str(z["meta"]))["format"] == "dexkin.phased_plan"
     with pytest.raises(OutputError):
         p.save(path)
+    odd = PhasedPlan(p.phases, p.samples, FINGERS, CONTACTS, {"f": object()})
+    with pytest.raises(PlanningError, match="metadata is not JSON-able"):
+        odd.save(tmp_path / "odd.npz")
+    assert not (tmp_path / "odd.npz").exists()
     p.save(path, overwrite=True)
     assert_plans_equal(p, PhasedPlan.load(path))
 

@@ -313,14 +313,22 @@ class PhasedPlan:
         return self.phases[-1].t_end
 
     def then(self, other: PhasedPlan) -> PhasedPlan:
-        """This plan followed by ``other`` (same fingers and contacts; checked)."""
+        """This plan followed by ``other`` (same fingers and contacts; checked).
+
+        Metadata are merged: lists under the same key are concatenated (e.g. the reports of
+        successive gait steps under ``"gait"``); for other keys ``other``'s value wins.
+        """
         if (other.finger_names, other.contact_finger) != (self.finger_names,
                                                           self.contact_finger):
             raise PlanningError("plans joined with then() must have the same fingers and "
                                 "contacts")
+        meta = dict(self.metadata)
+        for key, value in other.metadata.items():
+            old = meta.get(key)
+            meta[key] = (old + value if isinstance(old, list) and isinstance(value, list)
+                         else value)
         return PhasedPlan(self.phases + other.phases, self.samples + other.samples,
-                          self.finger_names, self.contact_finger,
-                          dict(self.metadata) | dict(other.metadata))
+                          self.finger_names, self.contact_finger, meta)
 
     # ------------------------------------------------------------------ files
     def arrays(self) -> dict[str, NDArray[Any]]:
@@ -348,9 +356,13 @@ class PhasedPlan:
 
         Raises:
             OutputError: the file exists and ``overwrite`` is False (or writing fails).
+            PlanningError: metadata that JSON cannot write.
         """
         p = Path(path)
-        arrays = self.arrays()
+        try:
+            arrays = self.arrays()
+        except (TypeError, ValueError) as exc:
+            raise PlanningError(f"the plan's metadata is not JSON-able ({exc})") from None
         with atomic_output(p, overwrite=overwrite) as tmp, open(tmp, "wb") as fh:
             np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
         return p
@@ -417,7 +429,7 @@ class PhasedPlan:
             if kind not in PHASE_KINDS:
                 raise PlanningError(f"unknown phase kind {kind!r}")
             finger = str(fingers[i]) or None
-            phases.append(Phase(kind, finger, float(t0[i]), float(t1[i])))  # type: ignore[arg-type]
+            phases.append(Phase(kind, finger, float(t0[i]), float(t1[i])))
         samples = []
         for i in range(P):
             sel = sp == i
