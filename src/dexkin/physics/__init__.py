@@ -7,6 +7,8 @@
   contacts depart from dexkin's prediction (``pip install 'dexkin[mujoco]'``); the MuJoCo
   model of a grasp is built by :mod:`dexkin.physics.mujoco_model`.  Replaying a trajectory
   *file* (``dexkin replay``) is the application layer's: :func:`dexkin.app.replay.replay_file`.
+* :mod:`dexkin.physics.mujoco_phases` replays a phased plan (rolls and gait steps) in one MuJoCo
+  run, contacts breaking and making where the plan says.
 
 Importing this package imports neither library; each function imports what it needs and raises
 a one-line :class:`~dexkin.exceptions.DexkinError` naming the extra to install when it is
@@ -15,6 +17,7 @@ missing.
 
 from dexkin.physics.mujoco_grasp import MujocoGrasp, grasp_from_mujoco
 from dexkin.physics.mujoco_model import MujocoSettings, build_mjcf
+from dexkin.physics.mujoco_phases import PhasedReplayReport, PhaseReplay, replay_phased
 from dexkin.physics.mujoco_replay import ReplayReport, replay_mujoco
 from dexkin.physics.pinocchio import (
     PinocchioComparison,
@@ -25,6 +28,8 @@ from dexkin.physics.pinocchio import (
 __all__ = [
     "MujocoGrasp",
     "MujocoSettings",
+    "PhaseReplay",
+    "PhasedReplayReport",
     "PinocchioComparison",
     "ReplayReport",
     "build_mjcf",
@@ -32,4 +37,5 @@ __all__ = [
     "grasp_from_mujoco",
     "pinocchio_kinematics",
     "replay_mujoco",
+    "replay_phased",
 ]
