@@ -211,6 +211,17 @@ def test_cli_render_json_and_renderer(tmp_path: Path) -> None:
     r = runner.invoke(app, ["render", str(traj), "--out", str(tmp_path / "b.png"),
                             "--renderer", "povray"])
     assert r.exit_code == 2 and "--renderer" in r.stderr
+    cam = d["camera"]  # the default camera chosen: the paper's two fingertips show from it
+    assert set(cam) == {"elevation", "azimuth"}
+    # a progress bar of the frames on stderr with --progress (not a terminal here), none with
+    # --quiet (nor by default, stderr not being a terminal)
+    for flag, shown in (("--progress", True), ("--quiet", False), (None, False)):
+        out = tmp_path / f"p{flag}.gif"
+        r = runner.invoke(app, ["render", str(traj), "--out", str(out), "--width", "48",
+                                "--height", "32", *([flag] if flag else [])])
+        assert r.exit_code == 0, r.stderr
+        assert ("4/4" in r.stderr) is shown, (flag, r.stderr)  # the 3 steps' 4 samples
+        assert r.stdout == f"wrote {out}\n"
 
 
 def test_no_opengl_context_is_one_clear_error(tmp_path: Path,

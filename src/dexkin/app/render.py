@@ -158,7 +158,9 @@ def render_file(trajectory: str | os.PathLike[str], out: str | os.PathLike[str],
         note: receives one-line notes.
 
     Returns:
-        ``{"path", "renderer", "frames", "width", "height", "seconds"}``.
+        ``{"path", "renderer", "frames", "width", "height", "seconds"}``, and the MuJoCo
+        renderer's ``"camera"`` ``{"elevation", "azimuth"}`` (the view chosen so that every
+        fingertip shows, :func:`dexkin.viz._view.choose_view`).
     """
     if renderer is None:
         renderer = default_renderer()
@@ -169,6 +171,8 @@ def render_file(trajectory: str | os.PathLike[str], out: str | os.PathLike[str],
     t0 = time.perf_counter()
     tr = as_trajectory(trajectory)
     if renderer == "mujoco":
+        # headless by default (as the renderer does), before an MJCF hand's grasp imports MuJoCo
+        os.environ.setdefault("MUJOCO_GL", "egl")
         from dexkin.viz.render3d import render_trajectory_3d
 
         grasp = trajectory_grasp(tr)

@@ -53,8 +53,12 @@ def render_command(
                                                     "matplotlib 384).")] = None,
     cones: Annotated[bool, typer.Option("--cones", help="Draw friction cones (mujoco).")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print what was written (file, "
-                                                         "renderer, frames, size, seconds) as "
-                                                         "JSON.")] = False,
+                                                         "renderer, frames, size, seconds, "
+                                                         "camera) as JSON.")] = False,
+    progress: Annotated[bool | None, typer.Option(
+        "--progress/--quiet", help="A progress bar of the frames on stderr (tqdm when "
+                                   "installed, else a one-line counter); default: when stderr "
+                                   "is a terminal. --quiet: none.")] = None,
     force: ForceOption = False,
     traceback: TracebackOption = False,
 ) -> None:
@@ -83,7 +87,7 @@ def render_command(
         path = _out_path(out, force, "the picture to write: .gif, .mp4, .png, .svg or .pdf")
         written = render_file(trajectory, path, renderer=renderer, width=w, height=h, fps=rate,
                               max_frames=frames, overwrite=force, cones=cones,
-                              progress=sys.stderr.isatty(),
+                              progress=sys.stderr.isatty() if progress is None else progress,
                               note=lambda line: typer.echo(line, err=True))
     assert written is not None
     _echo(json.dumps(written, indent=2) if as_json else f"wrote {written['path']}")

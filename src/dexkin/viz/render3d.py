@@ -21,7 +21,10 @@ other chains, planes as finite slabs, the goal ghost).  Drawn over them, with de
 
 The camera (:class:`Camera`) looks at the centre of the scene's bounding sphere over all frames
 from ``distance`` (default: the sphere fits the frame) along ``(elevation, azimuth)`` — the
-convention of matplotlib's ``view_init`` (degrees; the default view of :mod:`dexkin.viz`).
+convention of matplotlib's ``view_init`` (degrees).  Without a camera the view is chosen
+(:func:`dexkin.viz._view.choose_view`): the default view of :mod:`dexkin.viz` (22°, −60°) when
+every fingertip's contact shows from it, else the first of a fixed list of views from which
+they all do (or the most of them), tested by casting rays at the contact points.
 """
 
 from __future__ import annotations
@@ -45,6 +48,7 @@ from dexkin.trajectory import Trajectory
 from dexkin.viz._backend import check_output_path
 from dexkin.viz._render_output import Writer, annotate, progress_callback, vector_still
 from dexkin.viz._trajectory import as_trajectory, resolve_grasp
+from dexkin.viz._view import choose_view
 from dexkin.viz.animation import MAX_FPS, MAX_FRAMES, MIN_FPS, frame_indices
 from dexkin.viz.geometry import contact_frames, material_velocity
 from dexkin.viz.scene import AXIS_RGB, FINGER_RGB, LINK_RGB, link_radius
@@ -109,6 +113,7 @@ class RenderResult:
         height: pixels.
         seconds: wall-clock time of the render (model, frames, encoding).
         renderer: ``"mujoco"``.
+        camera: the camera used (the chosen view when none was given).
     """
 
     path: Path
@@ -117,12 +122,16 @@ class RenderResult:
     height: int
     seconds: float
     renderer: str = "mujoco"
+    camera: Camera | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON-able."""
-        return {"path": str(self.path), "frames": self.frames, "width": self.width,
-                "height": self.height, "seconds": round(self.seconds, 3),
-                "renderer": self.renderer}
+        """JSON-able (the camera as ``{"elevation", "azimuth"}`` degrees)."""
+        d: dict[str, Any] = {"path": str(self.path), "frames": self.frames, "width": self.width,
+                             "height": self.height, "seconds": round(self.seconds, 3),
+                             "renderer": self.renderer}
+        if self.camera is not None:
+            d["camera"] = {"elevation": self.camera.elevation, "azimuth": self.camera.azimuth}
+        return d
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,7 +184,7 @@ class _Renderer:
     """The MuJoCo model, data and offscreen renderer of a scene."""
 
     def __init__(self, scene: Scene3D, frames: Frames, width: int, height: int,
-                 camera: Camera, cones: bool) -> None:
+                 camera: Camera | None, cones: bool) -> None:
         self.mj = mj = _mujoco()
         self.scene, self.frames, self.cones = scene, frames, cones
         self.poses = scene.geom_poses(frames.object_pose, frames.tip_pose, frames.configs,
@@ -195,9 +204,18 @@ class _Renderer:
                 "e.g. Mesa) or MUJOCO_GL=osmesa, set before mujoco is first imported") from None
         self.camera = mj.MjvCamera()
         self.camera.type = mj.mjtCamera.mjCAMERA_FREE
-        look = centre if camera.lookat is None else np.asarray(camera.lookat, dtype=np.float64)
         fovy = math.radians(float(self.model.vis.global_.fovy))
-        fit = radius / math.tan(0.5 * fovy) * max(1.0, height / width)
+        # the bounding sphere inside the narrower of the two angles of view
+        half = min(0.5 * fovy, math.atan(math.tan(0.5 * fovy) * width / height))
+        fit = radius / math.sin(half)
+        if camera is None:  # the first view showing every fingertip (viz._view)
+            el, az = choose_view(mj, self.model, self.data, scene, self.poses,
+                                 frames.contact_frames, centre, fit, self.skeletons,
+                                 self.link_radius)
+            camera = Camera(elevation=el, azimuth=az)
+        #: the camera used (the chosen default view, or the one given).
+        self.view = camera
+        look = centre if camera.lookat is None else np.asarray(camera.lookat, dtype=np.float64)
         self.camera.lookat[:] = look
         self.camera.distance = fit if camera.distance is None else camera.distance
         self.camera.azimuth = camera.azimuth + 180.0  # MuJoCo: the direction looked along
@@ -417,7 +435,8 @@ def render_scene(scene: Scene3D, frames: Frames, out: str | os.PathLike[str], *,
         out: ``.png``, ``.svg``, ``.pdf`` (a still of the last frame), ``.gif`` or ``.mp4``.
         width: pixels (16 to 8192).
         height: pixels.
-        camera: the view (default :class:`Camera`).
+        camera: the view (default: the first view showing every fingertip's contact,
+            :func:`dexkin.viz._view.choose_view`).
         fps: frames per second of an animation.
         labels: write the finger names.
         cones: draw friction cones.
@@ -443,7 +462,7 @@ def render_scene(scene: Scene3D, frames: Frames, out: str | os.PathLike[str], *,
     writer = Writer(path, float(fps), (w, h)) if suffix in ANIMATIONS else None
     idx = list(range(len(frames))) if writer is not None else [len(frames) - 1]
     tick = progress_callback(len(idx), progress)
-    r = _Renderer(scene, frames, w, h, camera or Camera(), cones)
+    r = _Renderer(scene, frames, w, h, camera, cones)
     try:
         with atomic_output(path, overwrite=overwrite) as tmp:
             if writer is not None:
@@ -467,7 +486,7 @@ def render_scene(scene: Scene3D, frames: Frames, out: str | os.PathLike[str], *,
                 writer.finish()
     finally:
         r.close()
-    return RenderResult(path, len(idx), w, h, time.perf_counter() - t0)
+    return RenderResult(path, len(idx), w, h, time.perf_counter() - t0, camera=r.view)
 
 
 def render_images(scene: Scene3D, frames: Frames, *, width: int = 640, height: int = 480,
@@ -475,7 +494,7 @@ def render_images(scene: Scene3D, frames: Frames, *, width: int = 640, height: i
                   segmentation: bool = False) -> list[NDArray[Any]]:
     """The raw images (``(H, W, 3)`` uint8, or ``(H, W)`` geom ids with ``segmentation``)."""
     w, h = _check_size(width, height)
-    r = _Renderer(scene, frames, w, h, camera or Camera(), False)
+    r = _Renderer(scene, frames, w, h, camera, False)
     try:
         out: list[NDArray[Any]] = []
         for i in range(len(frames)):

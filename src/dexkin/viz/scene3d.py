@@ -154,8 +154,10 @@ class Scene3D:
             # a checkerboard on the analytic object (and its ghost), so that rotations show
             mat = (' material="dexkin_checker"' if g.role in ("object", "goal")
                    and 'type="mesh"' not in g.shape else "")
-            lines.append(f'    <geom name="{g.name}" {g.shape} rgba="{mjcf_numbers(g.rgba)}"{mat} '
-                         'contype="0" conaffinity="0"/>')
+            # translucent solids in group 1: the default camera's rays see through them
+            group = ' group="1"' if g.rgba[3] < 1 else ""
+            lines.append(f'    <geom name="{g.name}" {g.shape} rgba="{mjcf_numbers(g.rgba)}"{mat}'
+                         f'{group} contype="0" conaffinity="0"/>')
         lines += ['  </worldbody>', '</mujoco>']
         return "\n".join(lines) + "\n"
 
