@@ -1,6 +1,6 @@
 """Compiled kernels: the distance from the origin to a wrench hull's boundary (expanding polytopes).
 
-Size: ~830 lines, the expanding polytope (cold and warm) and the whole hull sharing one
+Size: ~860 lines, the expanding polytope (cold and warm) and the whole hull sharing one
 beneath–beyond step.
 
 Imported only by :mod:`dexkin.stability.batched` when Numba is installed (compiled once, cached

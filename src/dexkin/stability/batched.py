@@ -1,6 +1,6 @@
 """Stability at dataset scale: the Ferrari–Canny ε (L1 and L∞) and force closure over many grasps.
 
-Size: ~610 lines, the three batched measures sharing one kernel run, and their benchmark.
+Size: ~630 lines, the three batched measures sharing one kernel run, and their benchmark.
 
 :func:`epsilon_batch` computes exactly the ε of :func:`~dexkin.stability.ferrari_canny` (the
 signed distance of the origin to the nearest facet of the wrench hull, module doc of
