@@ -144,7 +144,7 @@ def test_move_through_a_via_point(rolled) -> None:  # type: ignore[no-untyped-de
     # the straight path between the same ends does collide
     from dexkin.planning.gait import _clearance_fn, _distances
 
-    clear, _ = _clearance_fn(grasp)
+    clear = _clearance_fn(grasp)
     a, b = move.theta[0, 12:16], move.theta[-1, 12:16]
     straight = a + np.linspace(0, 1, 33)[:, None] * (b - a)
     assert _distances(grasp, state, 3, straight, clear).min() <= 0
@@ -270,28 +270,6 @@ def test_bad_arguments_refused(rolled) -> None:  # type: ignore[no-untyped-def]
         gait_step(grasp, batched, "middle", [0.1, 0.2])
     with pytest.raises(ValueError, match="clearance"):
         GaitOptions(clearance=-1.0)
-
-
-def test_private_fingertip_check(rolled, step, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    """Without dexkin.planning.collision, the fingertip spheres against the ball."""
-    grasp, _, tr, state = rolled
-    result, d = step
-    monkeypatch.setattr(gait, "_clearance_fn", lambda g: (
-        (lambda g, pose, cfg: gait._sphere_clearance(g, pose, cfg)), "fingertip spheres"))
-    again = gait_step(grasp, state, "middle", _alpha(grasp, state, d), t_start=float(tr.t[-1]))
-    assert again.report.collision_check == "fingertip spheres"
-    for a, b in zip(again.plan.samples, result.plan.samples, strict=True):
-        np.testing.assert_array_equal(a.theta, b.theta)  # the same direct path
-    # its distances: the closed form of two spheres
-    S = 3
-    cfg = tuple(np.broadcast_to(c, (S, 4)) for c in state.finger_configs)
-    clear = gait._sphere_clearance(grasp, np.broadcast_to(state.object_pose, (S, 4, 4)), cfg)
-    tips = [(f.forward_kinematics(c, grasp.contacts[i].link)
-             @ grasp.contacts[i].surface_pose)[:3, 3]
-            for i, (f, c) in enumerate(zip(grasp.fingers, state.finger_configs, strict=True))]
-    np.testing.assert_allclose(clear.object[0], 0.0, atol=1e-9)  # every fingertip touches
-    np.testing.assert_allclose(clear.fingers[0, 0, 1],
-                               np.linalg.norm(tips[0] - tips[1]) - 2 * R_TIP, rtol=1e-12)
 
 
 def test_point_jacobian_and_reach(rolled) -> None:  # type: ignore[no-untyped-def]

@@ -15,9 +15,8 @@ target point of the object's surface, given by its chart coordinates α*:
    whose fingertip centre is at ``p* + (r + h) n*`` (p*, n* the target point and the outward
    normal there, r the fingertip radius): the straight joint-space path, or, if that comes
    closer to the object or another finger than ``min_clearance``, the path through a via
-   point farther from the object.  Clearances come from :mod:`dexkin.planning.collision`
-   (when it is installed) or from a private check of the fingertip spheres against a Sphere
-   object (:func:`_sphere_clearance`).
+   point farther from the object.  Clearances are those of :mod:`dexkin.planning.collision`
+   (the hand's capsules).
 4. **Place.**  The fingertip centre approaches along −n*: ``p(s) = p* + (r + (1 − s) h) n*``;
    at s = 1 the fingertip touches the object at p*.  The new contact's η is located by
    :meth:`Grasp.state <dexkin.grasp.Grasp.state>`, which checks the closure residual (5)
@@ -141,8 +140,6 @@ class GaitReport:
         closure_residual: the closure residual (5) of the placed contact.
         placement_error: distance of the placed contact point from the target (palm).
         path: ``"direct"`` or ``"via"`` (the move's joint path).
-        collision_check: ``"dexkin.planning.collision"`` or ``"fingertip spheres"`` (the
-            private check of a Sphere object).
     """
 
     finger: str
@@ -156,7 +153,6 @@ class GaitReport:
     closure_residual: float
     placement_error: float
     path: str
-    collision_check: str
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-able."""
@@ -297,46 +293,12 @@ def _track(fin: Finger, link: int | None, q: F, theta0: F, points: F, opts: Gait
     return np.array(out), worst
 
 
-class _Clearance(NamedTuple):
-    object: F  # (S, n_fingers)
-    fingers: F  # (S, n_fingers, n_fingers)
+def _clearance_fn(grasp: Grasp) -> Any:
+    """``clear(grasp, poses (S, 4, 4), configs) -> Clearance`` with the capsules built once."""
+    from dexkin.planning import collision
 
-
-def _sphere_clearance(grasp: Grasp, object_pose: F, configs: tuple[F, ...]) -> _Clearance:
-    """Signed distances of the fingertip spheres to a Sphere object and to each other.
-
-    The private stand-in for :func:`dexkin.planning.collision.clearance` (fingertips only: the
-    links behind the fingertips are not checked).
-    """
-    surf = grasp.object_surface
-    if not isinstance(surf, Sphere):
-        raise PlanningError(f"without dexkin.planning.collision, the free-space check handles "
-                            f"a Sphere object only; the object is {surf!r}")
-    centre = (object_pose @ grasp.object_surface_pose)[..., :3, 3]  # (S, 3)
-    S, nf = object_pose.shape[0], len(grasp.fingers)
-    tips, radii = np.full((S, nf, 3), np.nan), np.zeros(nf)
-    for i, fin in enumerate(grasp.fingers):
-        cs = [c for c in grasp.contacts if c.finger == fin.name
-              and isinstance(c, SurfaceContact) and isinstance(c.surface, Sphere)]
-        if not cs or fin.config_is_pose:
-            continue
-        c = cs[0]
-        g = fin.forward_kinematics(configs[i], c.link) @ c.surface_pose
-        tips[:, i], radii[i] = g[..., :3, 3], float(cast(Sphere, c.surface).radius)
-    d_obj = np.linalg.norm(tips - centre[:, None], axis=-1) - float(surf.radius) - radii
-    d_ff = (np.linalg.norm(tips[:, :, None] - tips[:, None], axis=-1)
-            - radii[:, None] - radii[None, :])
-    return _Clearance(np.nan_to_num(d_obj, nan=np.inf), np.nan_to_num(d_ff, nan=np.inf))
-
-
-def _clearance_fn(grasp: Grasp) -> tuple[Any, str]:
-    try:
-        from dexkin.planning import collision  # written alongside; optional until then
-    except ImportError:
-        return (lambda g, pose, cfg: _sphere_clearance(g, pose, cfg)), "fingertip spheres"
     caps = collision.finger_capsules(grasp)
-    return ((lambda g, pose, cfg: collision.clearance(g, pose, cfg, fingers=caps)),
-            "dexkin.planning.collision")
+    return lambda g, pose, cfg: collision.clearance(g, pose, cfg, fingers=caps)
 
 
 def _finger_distance(clear: Any, i: int) -> F:
@@ -412,7 +374,7 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
                             f"{np.round(theta0, 6).tolist()}")
     th_lift, res_l = _track(fin, c.link, q, theta0, p0 + s_l[:, None] * h * n0, opts, "lift")
     th_lift[0] = theta0  # continuity with the previous phase, exactly
-    clear, check = _clearance_fn(grasp)
+    clear = _clearance_fn(grasp)
     d_lift = _distances(grasp, state, i_f, th_lift[1:], clear)
     pres = _pre_place(fin, c.link, q, (th_lift[-1], theta0), p_star + (r + h) * n_star, opts)
     if not pres.solutions:
@@ -458,7 +420,7 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
     plan = _phased(grasp, state, new_state, i_f, k, t0, opts, th_lift, th_move, th_place)
     report = GaitReport(finger, k, keep, margin, h, float(d_move.min()), float(d_lp.min()),
                         max(res_l, res_pre, res_p), closure,
-                        float(np.linalg.norm(placed - p_star)), path, check)
+                        float(np.linalg.norm(placed - p_star)), path)
     plan = PhasedPlan(plan.phases, plan.samples, plan.finger_names, plan.contact_finger,
                       {"gait": [report.as_dict()]})
     return GaitStep(plan, new_state, report)
