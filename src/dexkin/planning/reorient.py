@@ -68,9 +68,9 @@ class ReorientOptions:
         steps_per_rad: integration steps per radian rolled (at least 4 per roll).
         min_roll: a roll that turns the object less than this (rad) is a stall.
         backoff: fraction of an event-stopped roll's duration kept (0 < backoff < 1).
-        lead: when nonzero, a gait step's target is first the finger's start contact point
-            turned back by this angle (rad) about the remaining rotation's axis (through the
-            object frame's origin), then the start point itself.
+        leads: a gait step's candidate targets: the finger's start contact point turned back
+            by each of these angles (rad) about the remaining rotation's axis (through the
+            object frame's origin), in this order; the first the gait step accepts is taken.
         max_phases: the phase budget (a gait step is three phases).
         time_limit: the planning time budget (seconds; None: none).
         refine: step refinement of each roll's verification.
@@ -86,7 +86,7 @@ class ReorientOptions:
     steps_per_rad: int = 40
     min_roll: float = 1e-3
     backoff: float = 0.95
-    lead: float = 0.0
+    leads: tuple[float, ...] = (0.0,)
     max_phases: int = 40
     time_limit: float | None = 120.0
     refine: int = 2
@@ -97,7 +97,10 @@ class ReorientOptions:
     def __post_init__(self) -> None:
         for name in ("tolerance", "max_step", "rate", "min_roll", "intermediate_tol"):
             object.__setattr__(self, name, as_float(getattr(self, name), name, positive=True))
-        object.__setattr__(self, "lead", as_float(self.lead, "lead"))
+        leads = tuple(as_float(a, "leads") for a in self.leads)
+        if not leads:
+            raise PlanningError("leads needs at least one angle")
+        object.__setattr__(self, "leads", leads)
         b = as_float(self.backoff, "backoff", positive=True)
         if not b < 1:
             raise PlanningError(f"backoff must be in (0, 1); got {self.backoff!r}")
@@ -327,6 +330,7 @@ def plan_reorientation(grasp: Grasp, state: GraspState, goal_rotation: ArrayLike
             err, plan_so_far(), report(err))
 
     t0 = 0.0
+    stuck: set[str] = set()  # fingers stepped since the last roll that moved
     while True:
         err = float(np.linalg.norm(orientation_error(state.object_pose[:3, :3], R_goal)))
         if err <= opts.tolerance:
@@ -350,15 +354,17 @@ def plan_reorientation(grasp: Grasp, state: GraspState, goal_rotation: ArrayLike
         step, why = None, []
         slack = (roll.stop_slack if roll.stop_slack is not None
                  else _joint_slack(grasp, state.joint_angles()[None])[0])
+        if roll.samples is not None:
+            stuck = set()  # the roll moved: every finger may step again
         axis = state.object_pose[:3, :3] @ orientation_error(state.object_pose[:3, :3], R_goal)
         axis = axis / np.linalg.norm(axis)
         centre = state.object_pose[:3, 3]
         for j in np.argsort(slack, kind="stable"):
             fin = grasp.fingers[int(j)]
             ks = [k for k, c in enumerate(grasp.contacts) if c.finger == fin.name]
-            if len(ks) != 1:
+            if len(ks) != 1 or fin.name in stuck:
                 continue
-            for lead in ((opts.lead, 0.0) if opts.lead else (0.0,)):
+            for lead in opts.leads:
                 # the start contact point, turned back by `lead` about the roll's axis
                 p = centre + so3.exp(-lead * axis) @ (start_points[ks[0]] - centre)
                 try:
@@ -369,6 +375,7 @@ def plan_reorientation(grasp: Grasp, state: GraspState, goal_rotation: ArrayLike
                 except PlanningError as exc:
                     why.append(f"{fin.name} (lead {lead:g}): {exc}")
             if step is not None:
+                stuck.add(fin.name)
                 break
         if step is None:
             raise fail(f"the roll stalled ({roll.info['ended']}) and no gait step was "
