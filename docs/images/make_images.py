@@ -58,14 +58,15 @@ def make(name: str, force: bool) -> Path:
         plan = Path(tmp) / "plan.npz"
         if name == "plan_flat_finger.gif":
             _plan("plan_flat_finger.yaml", "plan_flat_finger.yaml", plan)
-            width, height, sample = 640, 480, -1
+            width, height, sample, frames = 640, 480, -1, 40
         else:
             _plan("hand_three_finger_rolling.yaml", "three_finger_rolling.yaml", plan)
-            width, height, sample = 1280, 960, 0
+            width, height, sample, frames = 1280, 960, 0, 120
         traj = as_trajectory(plan)
         return render_trajectory_3d(traj, out, grasp=trajectory_grasp(traj),
                                     goal_pose=plan_goal_pose(traj), width=width, height=height,
-                                    sample=sample, overwrite=force, progress=True).path
+                                    sample=sample, max_frames=frames, overwrite=force,
+                                    progress=True).path
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -16,7 +16,8 @@ surface are the same code.
   that half-length; any other surface (torus, parametric) as the triangle mesh of
   :func:`~dexkin.viz.geometry.surface_mesh` on its chart window.
 * **links and palm**: a :class:`~dexkin.fingers.urdf.UrdfFinger`'s collision spheres, capsules,
-  cylinders and boxes of every link of its path and of its base link (the palm), an
+  cylinders, boxes and meshes (their triangles as the file has them, scaled) of every link of
+  its path and of its base link (the palm), an
   :class:`~dexkin.fingers.mjcf.MjcfFinger`'s collision geoms of its bodies (meshes included);
   links shared by fingers of one hand are drawn once.  Other serial chains have no geometry:
   :meth:`Scene3D.skeletons` gives their base → joints → tip polylines, drawn as capsules.
@@ -329,11 +330,12 @@ def _link_geoms(grasp: Grasp, i: int, rgb: tuple[float, float, float],
             role = "palm" if link == base else "finger"
             colour = PALM_RGB if role == "palm" else _shade(rgb, 0.82)
             for col in model.collisions(link):
-                shape, rad = _urdf_shape(col)
+                name = f"f{i}_{link}_{col.index}"
+                shape, rad, asset = _urdf_shape(col, name)
                 if shape is None:
                     continue
-                out.append(Geom3D(f"f{i}_{link}_{col.index}", shape, np.asarray(col.origin),
-                                  ("urdf", i, link), _rgba(colour), rad, None, role))
+                out.append(Geom3D(name, shape, np.asarray(col.origin), ("urdf", i, link),
+                                  _rgba(colour), rad, asset, role))
         return out
     if isinstance(fin, MjcfFinger):
         for b, body in enumerate(fin.body_names):
@@ -353,17 +355,28 @@ def _link_geoms(grasp: Grasp, i: int, rgb: tuple[float, float, float],
     return None
 
 
-def _urdf_shape(col: Any) -> tuple[str | None, float]:
+def _urdf_shape(col: Any, name: str) -> tuple[str | None, float, str | None]:
     if col.kind == "sphere":
-        return f'type="sphere" size="{float(col.radius)!r}"', float(col.radius)
+        return f'type="sphere" size="{float(col.radius)!r}"', float(col.radius), None
     if col.kind in ("capsule", "cylinder"):
         h = 0.5 * float(col.length)
         return (f'type="{col.kind}" size="{mjcf_numbers([col.radius, h])}"',
-                float(col.radius) + h)
+                float(col.radius) + h, None)
     if col.kind == "box":
         hs = 0.5 * np.asarray(col.size, dtype=np.float64)
-        return f'type="box" size="{mjcf_numbers(hs)}"', float(np.linalg.norm(hs))
-    return None, 0.0  # meshes of URDF links are not read for pictures
+        return f'type="box" size="{mjcf_numbers(hs)}"', float(np.linalg.norm(hs)), None
+    if col.kind == "mesh":  # its triangles as written (scaled), not the fitted smooth surface
+        from dexkin.fingers.urdf.collision import resolve_mesh_file
+        from dexkin.surfaces.mesh_load import read_mesh_file
+
+        path = resolve_mesh_file(str(col.filename), col.base_dir,
+                                 f"collision {col.index} of link {col.link!r}")
+        V, Fi, _ = read_mesh_file(path)
+        if col.scale is not None:
+            V = V * np.asarray(col.scale, dtype=np.float64)
+        return (f'type="mesh" mesh="{name}_mesh"', float(np.linalg.norm(V, axis=1).max()),
+                _mesh_lines(f"{name}_mesh", V, Fi))
+    return None, 0.0, None  # no geometry
 
 
 def _mjcf_shape(geom: Any, name: str) -> tuple[str | None, float, str | None]:
