@@ -306,3 +306,24 @@ def test_point_jacobian_and_reach(rolled) -> None:  # type: ignore[no-untyped-de
     assert bool(ik.converged) and res0 <= 1e-12
     np.testing.assert_allclose(fin.forward_kinematics(th0)[:3, 3],
                                fin.forward_kinematics(ik.theta)[:3, 3], atol=1e-10)
+
+
+def test_unsupported_fingers_refused() -> None:
+    from dexkin.fingers import FreeFinger
+    from dexkin.grasp import Grasp, SurfaceContact
+    from dexkin.surfaces import Ellipsoid, Sphere
+
+    fingers = [FreeFinger("left"), FreeFinger("right")]
+    contacts = [SurfaceContact("left", "pure_rolling", surface=Sphere(0.2)),
+                SurfaceContact("right", "pure_rolling", surface=Ellipsoid(0.2, 0.3, 0.4))]
+    grasp = Grasp(fingers, contacts, object_surface=Sphere(1.0))
+    state = grasp.state(np.eye(4), eta=[[0, 0, 0, 0, 0], [0, 2 * np.pi / 3, 0, 0, 0]])
+    with pytest.raises(PlanningError, match="'left' is a free fingertip; a gait step moves a "
+                                            "chain"):
+        gait_step(grasp, state, "left", [0.1, 0.2])
+    with pytest.raises(PlanningError, match="needs a spherical fingertip; finger 'right''s "
+                                            "contact is of type Ellipsoid"):
+        gait_step(grasp, state, "right", [0.1, 0.2])
+    one = Grasp(fingers[:1], contacts[:1], object_surface=Sphere(1.0))
+    with pytest.raises(PlanningError, match="'left' holds every contact; none would be left"):
+        holding_margin(one, one.state(np.eye(4), eta=[[0, 0, 0, 0, 0]]), "left")

@@ -183,8 +183,8 @@ def _finger_contact(grasp: Grasp, finger: str) -> tuple[int, SurfaceContact, Fin
     c = grasp.contacts[ks[0]]
     if not isinstance(c, SurfaceContact) or not isinstance(c.surface, Sphere):
         kind = type(c.surface).__name__ if isinstance(c, SurfaceContact) else type(c).__name__
-        raise PlanningError(f"a gait step needs a spherical fingertip; finger {finger!r} "
-                            f"touches with a {kind}")
+        raise PlanningError(f"a gait step needs a spherical fingertip; finger {finger!r}'s "
+                            f"contact is of type {kind}")
     if fin.config_is_pose:
         raise PlanningError(f"finger {finger!r} is a free fingertip; a gait step moves a chain")
     return ks[0], c, fin
