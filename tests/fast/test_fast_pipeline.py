@@ -174,6 +174,22 @@ def test_forward_equals_reference(grasp_state) -> None:
         _close(x, y, 1e-9)
 
 
+
+def test_matrices_of_both_backends_equal_the_batched_kinematics(grasp_state) -> None:
+    """FastPipeline.matrices (the kernel's stage 1, J_gc included) = CompiledGrasp.evaluate."""
+    grasp, state = grasp_state
+    cg = CompiledGrasp(grasp)
+    th, g, eta, _ = _random_states(grasp, state, (6,), seed=8)
+    ref_kin = cg.evaluate(th, g, eta)
+    backends = ["numpy"] + (["numba"] if FastPipeline(cg).backend == "numba" else [])
+    for backend in backends:
+        J_oc, J_f, J_gc = FastPipeline(cg, backend).matrices(th, g, eta)
+        _close(J_oc, ref_kin.J_oc)
+        _close(J_f, ref_kin.J_f)
+        assert len(J_gc) == grasp.m
+        for x, y in zip(J_gc, ref_kin.J_gc, strict=True):
+            _close(x, y)
+
 @pytest.mark.skipif(not numba_available(), reason="Numba not installed")
 def test_numba_backend_equals_numpy_backend(grasp_state) -> None:
     grasp, state = grasp_state

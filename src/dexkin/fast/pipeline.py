@@ -157,6 +157,7 @@ class FastPipeline:
         if self.backend == "numba":
             self._prepare_numba()
         self._c = 6 + cg.cdof
+        self._dims = tuple(int(d) for d in cg.layout.dims)
         self._W = int(sum(cg.wrench_dims))
         # The results' empty bases (no data: one pair shared by all results).
         self._no_basis = (np.zeros((cg.n, 0)), np.zeros((self._c, 0)))
@@ -251,6 +252,37 @@ class FastPipeline:
         return self._run(theta, g_po, eta, V_tilde, theta_dot, tol, not single, stage,
                          finite=True)
 
+    def matrices(self, theta: F, g_po: F, eta: F) -> tuple[F, F, tuple[F, ...]]:
+        """J_oc, J_f and each contact's J_gc of a flat batch of trusted states (the lean path).
+
+        The kernel's stage 1 (numba backend) or :meth:`CompiledGrasp.evaluate` with
+        ``check=False`` (numpy backend): the same numbers to rounding (tests/fast).  Nothing
+        is validated (as ``check=False``).
+
+        Args:
+            theta: ``(B, n)`` joint angles.
+            g_po: ``(B, 4, 4)`` object poses in the palm.
+            eta: ``(B, m, 5)`` contact coordinates.
+
+        Returns:
+            ``(J_oc (B, 6m, 6 + CDOF), J_f (B, 6m, n), J_gc)`` with ``J_gc`` per contact
+            ``(B, 5, dim_k)`` (eq. 1).
+        """
+        cg = self.cg
+        if self.backend == "numpy":
+            kin = cg.evaluate(theta, g_po, eta, check=False)
+            return kin.J_oc, kin.J_f, kin.J_gc
+        B = theta.shape[0]
+        out = _allocate_outputs(B, cg.m, cg.n, self._c, self._W)
+        inp = KernelInputs(_kernel_array(theta), _kernel_array(g_po), _kernel_array(eta),
+                           np.zeros((B, self._c)), np.zeros((B, cg.n)))
+        if self._first_call:
+            self._first_call = False
+            if not self._kernel.signatures:
+                announce_first_compile(self._kernel)
+        self._kernel(*self._packed, *inp, *_MATRICES_SETTINGS, *out)
+        return out.J_oc, out.J_f, tuple(out.J_gc[:, k, :, :d] for k, d in enumerate(self._dims))
+
     def _broadcast(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike, V_tilde: ArrayLike,
                    theta_dot: ArrayLike) -> tuple[F, F, F, F, F]:
         """The five inputs validated (dtype, trailing shapes) and broadcast to one batch."""
@@ -304,6 +336,9 @@ class FastPipeline:
         return _result(out, batch, Vt, self._no_basis)
 
 
+#: The settings of :meth:`FastPipeline.matrices` (stage 1: the matrices only).
+_MATRICES_SETTINGS = KernelSettings(-1.0, RANK_RTOL, FEASIBILITY_RTOL, 1, 0)
+
 #: The settings of a call with the default tolerance, all stages (without, with the
 #: finiteness check).
 _DEFAULT_SETTINGS = (KernelSettings(-1.0, RANK_RTOL, FEASIBILITY_RTOL, 3, 0),
@@ -344,7 +379,7 @@ def _allocate_outputs(B: int, m: int, n: int, c: int, W: int) -> KernelOutputs:
         thr_fwd=z(B), per_fwd=z((B, m)), used_svd=z(B, dtype=np.bool_),
         man_ok=e(B, dtype=np.bool_), oc_full=e(B, dtype=np.bool_), inv_ok=e(B, dtype=np.bool_),
         f_full=e(B, dtype=np.bool_), fwd_ok=e(B, dtype=np.bool_),
-        breaking=e((B, m), dtype=np.bool_), finite=e(1, dtype=np.bool_))
+        breaking=e((B, m), dtype=np.bool_), finite=e(1, dtype=np.bool_), J_gc=e((B, m, 5, 5)))
 
 
 def _check_finite(out: KernelOutputs, *inputs: F) -> None:

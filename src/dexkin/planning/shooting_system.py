@@ -4,7 +4,10 @@
 :class:`~dexkin.fast.CompiledGrasp`, the velocities of the system :mod:`dexkin.planning.shooting`
 plans with (``θ̇ = P_θ u``, ``Ṽ_oc = J_oc⁺ J_f θ̇``) and integrates command sets with the RKMK4
 scheme of :func:`~dexkin.trajectory.simulate`; :func:`random_commands` draws commands
-independently of the order of the fingers.
+independently of the order of the fingers.  The matrices come from the compiled kernel where
+Numba runs the grasp (:meth:`~dexkin.fast.FastPipeline.matrices`, else the batched NumPy
+kinematics), the velocities from :func:`projected_velocity` (a QR of J_oc where its full rank
+is certified, its SVD otherwise).
 """
 
 from __future__ import annotations
@@ -17,12 +20,14 @@ from numpy.typing import NDArray
 
 from dexkin._numerics import RANK_RTOL
 from dexkin.fast.compiled import CompiledGrasp, UnsupportedGraspError
+from dexkin.fast.pipeline import FastPipeline
 from dexkin.grasp import batched
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3
 from dexkin.planning.goal import PlanningError
 
-__all__ = ["Roll", "ShootingSystem", "is_shooting_grasp", "random_commands"]
+__all__ = ["CERTIFY_MARGIN", "Roll", "ShootingSystem", "is_shooting_grasp", "projected_velocity",
+           "random_commands"]
 
 F = NDArray[np.float64]
 
@@ -55,6 +60,87 @@ def random_commands(grasp: Grasp, rng: np.random.Generator, shape: tuple[int, ..
     out = np.empty((*shape, n))
     out[..., order] = scale * rng.standard_normal((*shape, n))
     return out
+
+
+#: The QR route of :func:`projected_velocity` takes a state when its lower bound of σ_min(J_oc)
+#: is this many times above the rank threshold ``RANK_RTOL · max(σ₁, 1)`` (with σ₁'s upper
+#: bound): the SVD would then keep every singular value too, by a margin far beyond its rounding.
+CERTIFY_MARGIN = 10.0
+
+
+def _projected_velocity_svd(A: F, Bf: F, u: F) -> tuple[F, F]:
+    """:func:`projected_velocity` by two SVDs (any rank of ``A``)."""
+    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+    keep = s > (RANK_RTOL * np.maximum(s[:, :1], 1.0))
+    Uk = U * keep[:, None, :]
+    C = Bf - Uk @ (np.swapaxes(Uk, -1, -2) @ Bf)
+    _, sc, Vc = np.linalg.svd(C, full_matrices=False)
+    kc = sc > (RANK_RTOL * np.maximum(sc[:, :1], 1.0))
+    Vk = Vc * kc[:, :, None]
+    thd = u - np.einsum("bki,bk->bi", Vk, np.einsum("bkj,bj->bk", Vk, u))
+    b = np.einsum("bij,bj->bi", Bf, thd)
+    inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
+    return thd, np.einsum("bki,bk->bi", Vt, inv * np.einsum("bjk,bj->bk", U, b))
+
+
+def projected_velocity(A: F, Bf: F, u: F) -> tuple[F, F]:
+    """``θ̇ = P_θ u`` and ``Ṽ_oc = J_oc⁺ J_f θ̇`` (the ``projected_joint`` system, eq. 21).
+
+    ``P_θ`` projects onto the joint velocities whose finger motion J_f θ̇ lies in the range of
+    J_oc, i.e. the null space of ``C = (I − P_oc) J_f`` with ``P_oc`` the projector onto
+    R(J_oc); ranks are decided as in dexkin.analysis (σ > ``RANK_RTOL · max(σ₁, 1)``).
+
+    Two routes compute it.  A state whose J_oc has full column rank with a margin
+    (:data:`CERTIFY_MARGIN`; certified from its QR: ``σ_min ≥ 1/‖R⁻¹‖_F``, ``σ₁ ≤ ‖J_oc‖_F``)
+    takes the QR route: ``C = W₂ W₂ᵀ J_f`` with W₂ the orthonormal complement of R(J_oc)
+    (the last columns of the complete Q), so C's singular values and right singular vectors are
+    those of the small ``W₂ᵀ J_f`` (``(6m − c) × n``); ``Ṽ = R⁻¹ Q₁ᵀ J_f θ̇``.  Every other state
+    (rank-deficient or nearly so) takes the two SVDs of J_oc and C, truncated at the rank
+    tolerance.  Both are backward stable: they agree to rounding (~eps κ(J_oc)).
+
+    Args:
+        A: ``(B, 6m, c)`` J_oc.
+        Bf: ``(B, 6m, n)`` J_f.
+        u: ``(B, n)`` desired joint velocities.
+
+    Returns:
+        ``(θ̇ (B, n), Ṽ_oc (B, c))``.
+    """
+    B, r, c = A.shape
+    if B == 0 or r < c:
+        return _projected_velocity_svd(A, Bf, u)
+    Q, R = np.linalg.qr(A, mode="complete")
+    R1 = R[:, :c]
+    try:
+        Ri = np.linalg.inv(R1)
+    except np.linalg.LinAlgError:  # an exactly singular R in the batch
+        return _projected_velocity_svd(A, Bf, u)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        smin_lo = 1.0 / np.sqrt(np.einsum("bij,bij->b", Ri, Ri))
+    s1_hi = np.sqrt(np.einsum("bij,bij->b", A, A))
+    cert = smin_lo > CERTIFY_MARGIN * RANK_RTOL * np.maximum(s1_hi, 1.0)  # NaN: not certified
+    thd = np.empty(u.shape)
+    Vtil = np.empty((B, c))
+    if not cert.all():
+        rest = np.flatnonzero(~cert)
+        thd[rest], Vtil[rest] = _projected_velocity_svd(A[rest], Bf[rest], u[rest])
+        if not cert.any():
+            return thd, Vtil
+        Q, Ri, Bf, u = Q[cert], Ri[cert], Bf[cert], u[cert]
+    if r > c:
+        D = np.swapaxes(Q[:, :, c:], -1, -2) @ Bf  # W₂ᵀ J_f (b, r − c, n)
+        _, sc, Vc = np.linalg.svd(D, full_matrices=False)
+        kc = sc > (RANK_RTOL * np.maximum(sc[:, :1], 1.0))
+        Vk = Vc * kc[:, :, None]
+        th_c = u - np.einsum("bki,bk->bi", Vk, np.einsum("bkj,bj->bk", Vk, u))
+    else:  # J_oc square and invertible: every θ̇ keeps the closure
+        th_c = u.copy()
+    b = np.einsum("bij,bj->bi", Bf, th_c)
+    V_c = np.einsum("bij,bj->bi", Ri, np.einsum("bji,bj->bi", Q[:, :, :c], b))
+    if cert.all():
+        return th_c, V_c
+    thd[cert], Vtil[cert] = th_c, V_c
+    return thd, Vtil
 
 
 class Roll(NamedTuple):
@@ -90,30 +176,33 @@ class ShootingSystem:
                 lim[grasp.columns(f.name)] = f.joint_limits
         self.limits = lim
         self._slices = tuple(grasp.columns(f.name) for f in grasp.fingers)
+        # The compiled kernel's matrices where Numba runs this grasp (FastPipeline.matrices; the
+        # same numbers as the batched NumPy kinematics to rounding), else the latter.
+        pipe = FastPipeline(self.cg)
+        self._pipe = pipe if pipe.backend == "numba" else None
 
     def _configs(self, th: F) -> tuple[F, ...]:
         """Per finger, its joint values ``(B, dof)`` (views of ``th (B, n)``)."""
         return tuple(th[:, s] for s in self._slices)
 
     # ------------------------------------------------------------------ dynamics
-    def velocity(self, th: F, g: F, eta: F, u: F) -> tuple[F, F, F]:
-        """``(θ̇ (B, n), V^b_po (B, 6), η̇ (B, m, 5))`` for desired joint velocities ``u``."""
-        # The lean batched kinematics of CompiledGrasp.evaluate(check=False), without the
-        # matrices this system does not use (G, J_h): J_oc, J_f and J_gc, the same arrays.
+    def matrices(self, th: F, g: F, eta: F) -> tuple[F, F, tuple[F, ...]]:
+        """``(J_oc (B, 6m, c), J_f (B, 6m, n), J_gc per contact (B, 5, dim_k))`` of B states.
+
+        The compiled kernel's (:meth:`~dexkin.fast.FastPipeline.matrices`) when Numba runs the
+        grasp, else the lean batched kinematics of ``CompiledGrasp.evaluate(check=False)``
+        without the matrices this system does not use (G, J_h): the same arrays.
+        """
+        if self._pipe is not None:
+            return self._pipe.matrices(th, g, eta)
         with batched.trusted():
             kin = batched.evaluate(self.cg.layout, self._configs(th), g, eta, check=False)
-            A, Bf, J_gc = kin.J_oc, kin.J_f, kin.J_gc
-        U, s, Vt = np.linalg.svd(A, full_matrices=False)
-        keep = s > (RANK_RTOL * np.maximum(s[:, :1], 1.0))
-        Uk = U * keep[:, None, :]
-        C = Bf - Uk @ (np.swapaxes(Uk, -1, -2) @ Bf)
-        _, sc, Vc = np.linalg.svd(C, full_matrices=False)
-        kc = sc > (RANK_RTOL * np.maximum(sc[:, :1], 1.0))
-        Vk = Vc * kc[:, :, None]
-        thd = u - np.einsum("bki,bk->bi", Vk, np.einsum("bkj,bj->bk", Vk, u))
-        b = np.einsum("bij,bj->bi", Bf, thd)
-        inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-        Vtil = np.einsum("bki,bk->bi", Vt, inv * np.einsum("bjk,bj->bk", U, b))
+            return kin.J_oc, kin.J_f, tuple(kin.J_gc)
+
+    def velocity(self, th: F, g: F, eta: F, u: F) -> tuple[F, F, F]:
+        """``(θ̇ (B, n), V^b_po (B, 6), η̇ (B, m, 5))`` for desired joint velocities ``u``."""
+        A, Bf, J_gc = self.matrices(th, g, eta)
+        thd, Vtil = projected_velocity(A, Bf, u)
         eta_dot = np.zeros(eta.shape)
         for k, sl in enumerate(self._cols):
             if sl.stop > sl.start:

@@ -158,6 +158,8 @@ class KernelOutputs(NamedTuple):
             at every stage from the fields above).
         finite: ``(1,)`` bool, written when ``KernelSettings.finite``: no NaN or inf in the
             float fields above (in field order), V_tilde and theta_dot.
+        J_gc: ``(B, m, 5, 5)`` each contact's J_gc (eq. 1) in its first ``dim`` columns,
+            zeros after (every entry written from stage 1 on; stage 0 leaves it).
     """
 
     J_oc: F
@@ -187,4 +189,5 @@ class KernelOutputs(NamedTuple):
     fwd_ok: B8
     breaking: B8
     finite: B8
+    J_gc: F
 

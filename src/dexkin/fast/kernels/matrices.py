@@ -126,7 +126,7 @@ def _object_surface_pose(Ad_os, Ros, pos):
 
 @njit(cache=True, no_cpython_wrapper=True)
 def matrices(lay, inp, out, b0, b1, stage):
-    """J_oc, J_f, G, J_h of states ``b0 … b1 − 1`` into ``out`` (every entry written).
+    """J_oc, J_f, G, J_h and J_gc of states ``b0 … b1 − 1`` into ``out`` (every entry written).
 
     ``lay``: :class:`~dexkin.fast.kernels.arguments.KernelLayout`; ``inp``:
     :class:`~dexkin.fast.kernels.arguments.KernelInputs`; ``out``:
@@ -138,7 +138,7 @@ def matrices(lay, inp, out, b0, b1, stage):
     (screws, Amap, g0R, g0p, baseR, basep, spR, spp, Ad_os, okind, opar, fkind, fpar, jkind,
      dims, colofs, hrows, hcount, hofs, fcol0, fcol1) = lay
     theta, g_po, eta = inp.theta, inp.g_po, inp.eta
-    J_oc_all, J_f_all, G_all, J_h_all = out.J_oc, out.J_f, out.G, out.J_h
+    J_oc_all, J_f_all, G_all, J_h_all, J_gc_all = out.J_oc, out.J_f, out.G, out.J_h, out.J_gc
     (R, p, Re, tmp3, S, Jch, d, Fo, po, Mo, Ko, To, Ff, pf, Mf, Kf, Tf, Jc2, Jgc, Adlc, Aco, R3,
      Jpf, Ad_lo, Rlo, plo, Rc, Rcf, pc, Ros, pos) = row_scratch(screws.shape[1], theta.shape[1])
     _object_surface_pose(Ad_os, Ros, pos)
@@ -311,6 +311,9 @@ def matrices(lay, inp, out, b0, b1, stage):
                 Jgc[4, 1] = row0 * Mo[0, 1] + row1 * Mo[1, 1]
                 if kd == ROLL:
                     Jgc[4, 2] = 1.0
+            for r in range(5):
+                for j in range(5):
+                    J_gc_all[bi, i, r, j] = Jgc[r, j]
             # ---- 7. the row block of J_oc (eq. 10): [Ad_lo | −Ad_lo Ad_os J_c J_gc], and of J_f
             r0 = 6 * i
             for a in range(6):
