@@ -8,8 +8,18 @@ from dexkin.planning.collision import (
     finger_capsules,
     segment_distance,
 )
+from dexkin.planning.gait import GaitOptions, GaitReport, GaitStep, gait_step, holding_margin
 from dexkin.planning.goal import Goal, PlanningError, Tolerance, UnreachableGoalError
 from dexkin.planning.manipulable import is_manipulable_rolling, plan_manipulable
+from dexkin.planning.phased_verify import PhaseCheck, PhasedVerification, verify_phased_plan
+from dexkin.planning.phases import (
+    PHASE_KINDS,
+    Phase,
+    PhasedPlan,
+    PhaseKind,
+    PhaseSamples,
+    roll_phase,
+)
 from dexkin.planning.plan import Plan, plan_inputs, simulate_plan
 from dexkin.planning.planner import (
     PLANNERS,
@@ -29,11 +39,21 @@ from dexkin.planning.shooting import (
 from dexkin.planning.verify import Verification, verify_plan
 
 __all__ = [
+    "PHASE_KINDS",
     "PLANNERS",
     "REACHABILITY_DEPTH",
     "Clearance",
     "FingerCapsules",
+    "GaitOptions",
+    "GaitReport",
+    "GaitStep",
     "Goal",
+    "Phase",
+    "PhaseCheck",
+    "PhaseKind",
+    "PhaseSamples",
+    "PhasedPlan",
+    "PhasedVerification",
     "Plan",
     "PlanningError",
     "Reachability",
@@ -44,6 +64,8 @@ __all__ = [
     "check_reachable",
     "clearance",
     "finger_capsules",
+    "gait_step",
+    "holding_margin",
     "is_ball_on_plane",
     "is_manipulable_rolling",
     "is_shooting_grasp",
@@ -54,9 +76,11 @@ __all__ = [
     "plan_manipulable",
     "plan_shooting",
     "reachability",
+    "roll_phase",
     "sample_reachable_goal",
     "segment_distance",
     "select_planner",
     "simulate_plan",
+    "verify_phased_plan",
     "verify_plan",
 ]
