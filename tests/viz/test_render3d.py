@@ -236,3 +236,23 @@ def test_no_opengl_context_is_one_clear_error(tmp_path: Path,
     with pytest.raises(VizDependencyError, match=r"offscreen OpenGL context.*EGL"):
         render_grasp_image(b.grasp, b.state, tmp_path / "g.png", width=W, height=H)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_labels_are_moved_apart() -> None:
+    """Overlapping finger labels (the shadow hand's lf rf mf ff at the top) are moved by whole
+    lines until no two boxes overlap; labels that do not overlap stay where they were."""
+    from dexkin.viz._render_output import separate
+
+    rng = np.random.default_rng(3)
+    line, height = 12.0, 240.0
+    boxes = [(float(x), float(y), 30.0) for x, y in zip(rng.uniform(100, 130, 6),
+                                                         rng.uniform(40, 60, 6), strict=True)]
+    placed = separate(boxes, line, height)
+    for i, (x, y) in enumerate(placed):
+        assert x == boxes[i][0] and line <= y <= height
+        assert (y - boxes[i][1]) / line == pytest.approx(round((y - boxes[i][1]) / line))
+        for j in range(i):
+            xj, yj = placed[j]
+            assert not (x < xj + 30 and xj < x + 30 and abs(y - yj) < line), (i, j)
+    apart = [(10.0, 50.0, 30.0), (60.0, 50.0, 30.0), (10.0, 80.0, 30.0)]
+    assert separate(apart, line, height) == [(x, y) for x, y, _ in apart]

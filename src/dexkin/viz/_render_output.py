@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from dexkin.exceptions import VizDependencyError
 
-__all__ = ["Writer", "annotate", "progress_callback", "vector_still"]
+__all__ = ["Writer", "annotate", "progress_callback", "separate", "vector_still"]
 
 
 def _font(size: int) -> Any:
@@ -39,15 +39,49 @@ def annotate(image: NDArray[np.uint8], labels: Sequence[tuple[float, float, str,
     font = _font(max(10, round(h / 34)))
     off = 0.012 * h
     w = image.shape[1]
-    for x, y, text, colour in labels:
-        # kept inside the frame
-        x = min(max(x, 0.0), w - draw.textlength(text, font=font) - 2 * off)
-        y = max(y, 2.5 * off + font.size)
+    boxes = []
+    for x, y, text, _ in labels:  # kept inside the frame
+        tw = draw.textlength(text, font=font) + 2 * off
+        boxes.append((min(max(x, 0.0), w - tw), max(y, 2.5 * off + font.size), tw))
+    placed = separate(boxes, font.size + off, h)
+    for (x, y), (_, _, text, colour) in zip(placed, labels, strict=True):
         draw.text((x + off, y - off), text, fill=colour, font=font, anchor="ld",
                   stroke_width=max(1, round(h / 320)), stroke_fill="white")
     if corner:
         draw.text((0.015 * h, 0.015 * h), corner, fill="#333333", font=_font(max(9, round(h / 45))))
     return im
+
+
+def separate(boxes: Sequence[tuple[float, float, float]], line: float, height: float
+             ) -> list[tuple[float, float]]:
+    """Label positions moved apart: no two label boxes overlap.
+
+    Args:
+        boxes: per label, ``(x, y, width)``: its left and baseline in pixels (y down), its width.
+        line: the height of a label (and the step by which one is moved).
+        height: the image's height (a label is moved up instead when down leaves the frame).
+
+    Returns:
+        Per label, ``(x, y)``: the first placed as given, each next one moved by whole lines
+        (up one, down one, up two, …) from where it was given until it overlaps none placed
+        before (as given when every place tried does).
+    """
+    placed: list[tuple[float, float, float]] = []
+    out = []
+    for x, y, width in boxes:
+        def clash(yy: float, x: float = x, width: float = width) -> bool:
+            return any(x < px + pw and px < x + width and abs(yy - py) < line
+                       for px, py, pw in placed)
+        for k in range(1, 2 * len(boxes) + 2):  # 0, +1, -1, +2, -2, ... lines
+            step = (k // 2) * (1 if k % 2 else -1)
+            yy = y + step * line
+            if line <= yy <= height and not clash(yy):
+                break
+        else:
+            yy = y
+        placed.append((x, yy, width))
+        out.append((x, yy))
+    return out
 
 
 def vector_still(image: NDArray[np.uint8], labels: Sequence[tuple[float, float, str, str]],
@@ -63,8 +97,11 @@ def vector_still(image: NDArray[np.uint8], labels: Sequence[tuple[float, float, 
     ax.imshow(image, interpolation="none")
     ax.set_axis_off()
     off = 0.012 * h
-    for x, y, text, colour in labels:
-        ax.text(x + off, y - off, text, color=colour, fontsize=h / 34 * 0.72, va="bottom",
+    size = h / 34  # pixels, as the raster labels (text about 0.6 of it wide per character)
+    placed = separate([(x, y, 0.6 * size * len(text) + 2 * off) for x, y, text, _ in labels],
+                      size + off, h)
+    for (x, y), (_, _, text, colour) in zip(placed, labels, strict=True):
+        ax.text(x + off, y - off, text, color=colour, fontsize=size * 0.72, va="bottom",
                 path_effects=[patheffects.withStroke(linewidth=3, foreground="white")])
     fig.savefig(path, format=fmt, dpi=100)
 
