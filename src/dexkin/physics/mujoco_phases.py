@@ -56,7 +56,13 @@ from dexkin.exceptions import ArgumentError, DexkinError
 from dexkin.grasp.grasp import Grasp
 from dexkin.lie import so3
 from dexkin.physics.mujoco_model import MujocoSettings, build_mjcf, import_mujoco
-from dexkin.physics.mujoco_replay import PoseTrack, pose_errors, replay_settings, set_free_joint
+from dexkin.physics.mujoco_replay import (
+    PoseTrack,
+    pose_errors,
+    replay_settings,
+    set_free_joint,
+    tip_contacts,
+)
 from dexkin.planning.phases import PhasedPlan
 
 __all__ = ["END_POSITION_TOL", "END_ROTATION_TOL", "PhaseReplay", "PhasedReplayReport",
@@ -350,14 +356,8 @@ def replay_phased(plan: PhasedPlan, grasp: Grasp, *, settings: MujocoSettings | 
         mujoco.mj_forward(model, data)  # contacts and their forces at this state
         touch = np.zeros(m, dtype=bool)
         force = np.zeros(m)
-        for ci in range(data.ncon):
+        for ci, k in tip_contacts(data, obj_geom, tip_geom):
             con = data.contact[ci]
-            g1, g2 = int(con.geom1), int(con.geom2)
-            if obj_geom not in (g1, g2):
-                continue
-            k = tip_geom.get(g2 if g1 == obj_geom else g1)
-            if k is None:
-                continue
             touch[k] = True
             if con.efc_address >= 0:
                 mujoco.mj_contactForce(model, data, ci, wrench)

@@ -24,6 +24,7 @@ models of :data:`~dexkin.physics.mujoco_model.ROLLING_CONDIM`, and a trajectory 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -43,7 +44,7 @@ from dexkin.physics.mujoco_model import (
 from dexkin.trajectory.trajectory import Trajectory
 
 __all__ = ["MujocoSettings", "PoseTrack", "ReplayReport", "build_mjcf", "pose_errors",
-           "replay_mujoco", "replay_settings", "set_free_joint"]
+           "replay_mujoco", "replay_settings", "set_free_joint", "tip_contacts"]
 
 F = NDArray[np.float64]
 
@@ -208,6 +209,23 @@ def replay_settings(s: MujocoSettings, grasp: Grasp, mujoco: Any, **extra: Any) 
         "mujoco_version": str(mujoco.__version__)} | extra
 
 
+def tip_contacts(data: Any, obj_geom: int,
+                 tip_geom: Mapping[int, int]) -> Iterator[tuple[int, int]]:
+    """``(ci, k)`` for each object–fingertip contact of MuJoCo's ``data.contact``.
+
+    ``data.contact[ci]`` is between the object's geom and the fingertip geom of dexkin contact k
+    (``tip_geom``: geom id → contact index).
+    """
+    for ci in range(data.ncon):
+        con = data.contact[ci]
+        g1, g2 = int(con.geom1), int(con.geom2)
+        if obj_geom not in (g1, g2):
+            continue
+        k = tip_geom.get(g2 if g1 == obj_geom else g1)
+        if k is not None:
+            yield ci, k
+
+
 def _path_length(p: F) -> float:
     return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=-1)))
 
@@ -334,18 +352,14 @@ def replay_mujoco(traj: Trajectory, grasp: Grasp, *, settings: MujocoSettings | 
         g_pred = obj_track(tau)
         cp_pred = se3.transform_points(g_pred, c_spline(tau))
         pts = np.full((m, 3), np.nan)
-        for ci in range(data.ncon):
+        for ci, k in tip_contacts(data, obj_geom, tip_geom):
+            if np.isfinite(pts[k, 0]):
+                continue
             con = data.contact[ci]
-            g1, g2 = int(con.geom1), int(con.geom2)
-            if obj_geom not in (g1, g2):
-                continue
-            k = tip_geom.get(g2 if g1 == obj_geom else g1)
-            if k is None or np.isfinite(pts[k, 0]):
-                continue
             n = np.array(con.frame[:3])  # normal, from geom1 to geom2
             half = 0.5 * float(con.dist)
             # Move the midpoint to the object's surface (half the penetration along n).
-            pts[k] = np.array(con.pos) + (-half * n if g1 == obj_geom else half * n)
+            pts[k] = np.array(con.pos) + (-half * n if int(con.geom1) == obj_geom else half * n)
         rec_t.append(tau)
         rec_pos.append(p)
         rec_rot.append(R)
