@@ -72,3 +72,39 @@ def test_a_bad_reachability_depth_is_one_line(tmp_path: Path) -> None:
                                 str(tmp_path / "p.npz"), "--reachability-depth", bad])
         assert r.exit_code == 2 and len(r.stderr.splitlines()) == 1 and msg in r.stderr
         assert not (tmp_path / "p.npz").exists()
+
+
+def test_plan_modes_rolling_gaiting_writes_a_phased_plan(tmp_path: Path) -> None:
+    """--modes rolling,gaiting: the four-finger ball turned 0.1 rad about y (one roll phase);
+    the phased plan file's last pose against scipy; bad modes and goals are one line."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    from dexkin.planning.phases import PhasedPlan
+
+    root = Path(__file__).resolve().parents[2]
+    scn = root / "examples" / "gait_four_finger_sphere.yaml"
+    goal, out = tmp_path / "g.yaml", tmp_path / "p.npz"
+    goal.write_text("object_pose: {rotation: {rpy: [0.0, 0.1, 0.0]}}\n"
+                    "tolerance: {angle: 1.0e-5}\n")
+    r = runner.invoke(app, ["plan", str(scn), "--goal", str(goal), "--out", str(out),
+                            "--modes", "rolling,gaiting", "--json"])
+    assert r.exit_code == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["phases"] == ["roll"] and d["report"]["final_error"] <= 1e-5
+    plan = PhasedPlan.load(out)
+    R = plan.samples[-1].object_pose[-1, :3, :3]
+    assert (Rotation.from_euler("xyz", [0, 0.1, 0]).inv()
+            * Rotation.from_matrix(R)).magnitude() <= 1e-5
+    assert np.allclose(plan.samples[-1].object_pose[-1, :3, 3], [0.06, 0.0, 0.03], atol=1e-6)
+    for modes, msg in (("rolling,sliding", "sliding is not planned yet"),
+                       ("gaiting", "use rolling,gaiting"), ("roll", "unknown mode")):
+        r2 = runner.invoke(app, ["plan", str(scn), "--goal", str(goal), "--out",
+                                 str(tmp_path / "x.npz"), "--modes", modes])
+        assert r2.exit_code == 2 and len(r2.stderr.splitlines()) == 1 and msg in r2.stderr
+    moved = tmp_path / "moved.yaml"
+    moved.write_text("object_pose: {position: [0.07, 0.0, 0.03], rotation: {rpy: [0, 0.1, 0]}}\n")
+    r3 = runner.invoke(app, ["plan", str(scn), "--goal", str(moved), "--out",
+                             str(tmp_path / "y.npz"), "--modes", "rolling,gaiting"])
+    assert r3.exit_code == 2 and "keeps the object's position" in r3.stderr
+    assert not (tmp_path / "x.npz").exists() and not (tmp_path / "y.npz").exists()

@@ -20,6 +20,7 @@ from dexkin._numerics import CLOSURE_TOL
 from dexkin.app import build_scenario
 from dexkin.exceptions import InvalidRotationError, PlanningError
 from dexkin.io import load_scenario
+from dexkin.planning.phased_verify import verify_phased_plan
 from dexkin.planning.phases import PhasedPlan
 from dexkin.planning.reorient import (
     ReorientationError,
@@ -104,6 +105,10 @@ def test_the_goal_needs_a_gait_step(scene, gaited) -> None:  # type: ignore[no-u
     assert rep.final_error <= TOL and rep.min_margin is not None and rep.min_margin > 0
     for s in plan.samples:
         assert _within_limits(grasp, s.theta)
+    ver = verify_phased_plan(grasp, plan, every=1)  # every sample, from the samples alone
+    assert ver.success, ver.reason
+    assert rep.min_margin == pytest.approx(min(c.min_margin for c in ver.phases), rel=1e-9)
+    assert len(rep.verification) == 5
 
 
 def test_gait_phases_keep_object_and_other_fingers(scene, gaited) -> None:  # type: ignore[no-untyped-def]
@@ -149,3 +154,19 @@ def test_bad_goal(scene) -> None:  # type: ignore[no-untyped-def]
         plan_reorientation(grasp, state, [1.0, 2.0])
     with pytest.raises(InvalidRotationError, match="det = -1"):
         plan_reorientation(grasp, state, np.diag([1.0, 1.0, -1.0]))
+
+
+@pytest.mark.slow
+def test_a_goal_beyond_the_gaits_reports_the_stall(scene) -> None:  # type: ignore[no-untyped-def]
+    """0.5 rad about y: rolls and gait steps until every finger has stepped without a roll
+    moving; the error names the stall and the error reached (checked against the plan's last
+    sample)."""
+    grasp, state = scene
+    goal = [0.0, 0.5, 0.0]
+    with pytest.raises(ReorientationError, match="no gait step was possible") as ei:
+        plan_reorientation(grasp, state, goal)
+    e = ei.value
+    assert e.plan is not None and "lift" in [p.kind for p in e.plan.phases]
+    assert e.angle_error == pytest.approx(
+        _angle_to(e.plan.samples[-1].object_pose[-1, :3, :3], goal), abs=1e-9)
+    assert e.angle_error > 0.1

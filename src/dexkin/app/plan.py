@@ -45,8 +45,11 @@ from dexkin.planning.plan import Plan
 from dexkin.planning.planner import PLANNERS, REACHABILITY_DEPTH, plan
 from dexkin.planning.verify import ObjectPath, Verification, verify_plan
 
-__all__ = ["GoalFileError", "PlanOutcome", "goal_from_dict", "load_goal", "plan_command",
-           "summarize"]
+__all__ = ["MODES", "GoalFileError", "PlanOutcome", "ReorientOutcome", "goal_from_dict",
+           "load_goal", "parse_modes", "plan_command", "reorient_command", "summarize"]
+
+#: The motion modes of ``dexkin plan --modes`` (issue 20); ``sliding`` is named but not planned.
+MODES: tuple[str, ...] = ("rolling", "sliding", "gaiting")
 
 
 class ContactGoalSpec(_Spec):
@@ -238,3 +241,126 @@ def summarize(p: Plan, v: Verification, written: Path, *, as_json: bool = False,
             lines.append("  object path: " + _path_text(v.object_path))
         text = "\n".join(lines)
     return text
+
+
+# ------------------------------------------------------------------ --modes (issue 20)
+def parse_modes(text: str) -> tuple[str, ...]:
+    """The modes of ``--modes a,b`` in :data:`MODES` order.
+
+    Raises:
+        PlanningError: an unknown or empty mode, sliding (not planned yet), gaiting without
+            rolling.
+    """
+    from dexkin.exceptions import PlanningError
+
+    names = [t.strip() for t in text.split(",")]
+    bad = [n for n in names if n not in MODES]
+    if bad or not names:
+        raise PlanningError(f"--modes: unknown mode(s) {bad}; expected a comma-separated list "
+                            f"of {', '.join(MODES)}")
+    if "sliding" in names:
+        raise PlanningError("--modes: sliding is not planned yet; use rolling or "
+                            "rolling,gaiting")
+    if "gaiting" in names and "rolling" not in names:
+        raise PlanningError("--modes: gaiting alternates with rolling; use rolling,gaiting")
+    return tuple(m for m in MODES if m in names)
+
+
+class ReorientOutcome(NamedTuple):
+    """Result of :func:`reorient_command`.
+
+    Attributes:
+        text: the summary to print (text or JSON).
+        path: the phased plan file written.
+        report: the :class:`~dexkin.planning.reorient.ReorientReport`.
+    """
+
+    text: str
+    path: Path
+    report: Any
+
+
+def reorient_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
+                     as_json: bool = False, force: bool = False,
+                     time_limit: float | None = None,
+                     progress: Callable[[str], None] | None = None) -> ReorientOutcome:
+    """``dexkin plan --modes rolling,gaiting``: roll and gait to the goal orientation.
+
+    The goal file's ``object_pose.rotation`` is the goal orientation and its ``tolerance.angle``
+    the tolerance; a ``position``, if given, must be the start position (reorientation keeps
+    it); contact goals and planners other than ``auto`` are refused.  The plan is a
+    :class:`~dexkin.planning.phases.PhasedPlan` file (``.npz``) with the report in its
+    metadata (:func:`dexkin.planning.reorient.plan_reorientation`).
+
+    Raises:
+        GoalFileError: a goal this mode cannot plan.
+        ReorientationError: the goal was not reached (the error reached, the phases done).
+        OutputError: ``out`` exists without ``force``, is not ``.npz``, or its folder does not
+            exist.
+    """
+    import numpy as np
+
+    from dexkin.planning.reorient import ReorientOptions, plan_reorientation
+
+    path = Path(out)
+    if path.suffix != ".npz":
+        raise OutputError(f"--out: a phased plan is an .npz file; got {path}")
+    if path.exists() and not force:
+        raise OutputError(f"--out: {path} exists; refusing to overwrite it (pass --force)")
+    if not path.parent.is_dir():
+        raise OutputError(f"--out: the directory {path.parent} does not exist")
+    spec = load_goal(goal)
+    if spec.object_pose is None or spec.object_pose.rotation is None:
+        raise GoalFileError(f"{goal}: object_pose: rotation: --modes gaiting needs the goal "
+                            "orientation")
+    if spec.contacts is not None and any(c is not None for c in spec.contacts):
+        raise GoalFileError(f"{goal}: contacts: --modes gaiting plans an orientation; contact "
+                            "goals are not planned with gait steps")
+    if spec.planner != "auto":
+        raise GoalFileError(f"{goal}: planner: --modes gaiting plans its own rolls; got "
+                            f"{spec.planner!r}")
+    built = build_scenario(load_scenario(scenario))
+    start = built.state.object_pose[:3, 3]
+    if "position" in spec.object_pose.model_fields_set:
+        L = built.grasp.object_surface.length_scale if built.grasp.object_surface else 1.0
+        d = float(np.linalg.norm(np.asarray(spec.object_pose.position) - start))
+        if d > spec.tolerance.position * L:
+            raise GoalFileError(f"{goal}: object_pose: position: reorientation keeps the "
+                                f"object's position {start.tolist()}; the goal is {d:.3g} away")
+    opts = ReorientOptions(tolerance=spec.tolerance.angle)
+    if time_limit is not None:
+        opts = dataclasses.replace(opts, time_limit=time_limit)
+    if progress is not None:
+        progress("planner: reorientation (rolling, gaiting)")
+    plan_, rep = plan_reorientation(built.grasp, built.state, spec.object_pose.as_matrix()[:3, :3],
+                                    options=opts)
+    from dexkin.planning.phases import PhasedPlan, roll_phase
+    from dexkin.trajectory import simulate
+
+    if plan_ is None:  # the start meets the goal: one roll phase standing still
+        tr = simulate(built.grasp, built.state, "object", np.zeros(6), 1.0)
+        ph, smp = roll_phase(tr)
+        plan_ = PhasedPlan((ph,), (smp,), tuple(f.name for f in built.grasp.fingers),
+                           tuple(c.finger for c in built.grasp.contacts))
+    plan_ = PhasedPlan(plan_.phases, plan_.samples, plan_.finger_names, plan_.contact_finger,
+                       dict(plan_.metadata) | {"report": rep.as_dict(),
+                                               "scenario_path": str(Path(scenario).resolve())})
+    written = plan_.save(path, overwrite=force)
+    if as_json:
+        text = json.dumps({"plan": str(written), "planner": "reorientation",
+                           "phases": [p.kind if p.finger is None else f"{p.kind} {p.finger}"
+                                      for p in plan_.phases], "report": rep.as_dict()},
+                          indent=2, default=float)
+    else:
+        kinds = ", ".join(p.kind if p.finger is None else f"{p.kind} {p.finger}"
+                          for p in plan_.phases)
+        text = "\n".join([
+            f"plan: {written} (reorientation, {len(plan_.phases)} phases, duration "
+            f"{plan_.t_end - plan_.t_start:g})",
+            f"  phases: {kinds}",
+            f"  orientation error {rep.final_error:.3g} rad (start {rep.start_error:.3g}), "
+            f"{len(rep.gaits)} gait step(s)",
+            f"  closure residual max {rep.closure_residual:.3g}"
+            + (f", min force-closure margin {rep.min_margin:.3g}"
+               if rep.min_margin is not None else "")])
+    return ReorientOutcome(text, written, rep)

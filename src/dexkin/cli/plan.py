@@ -60,6 +60,11 @@ def plan_command(
         "--time-limit", metavar="SECONDS",
         help="Wall-time limit of the shooting planner's search: no restart starts after it "
              "and the running one stops at its next iteration (default: none).")] = None,
+    modes: Annotated[str | None, typer.Option(
+        "--modes", metavar="MODES",
+        help="Motion modes, comma-separated: rolling (today's planners, the default) or "
+             "rolling,gaiting (roll and finger-gait to the goal orientation; a phased plan "
+             ".npz, docs/reorientation.md).")] = None,
     progress: Annotated[bool | None, typer.Option(
         "--progress/--no-progress", help="Print progress lines on stderr (default: when stderr "
                                          "is a terminal).")] = None,
@@ -88,6 +93,21 @@ def plan_command(
     if time_limit is not None:
         search["time_limit"] = _real(time_limit, "--time-limit")
     show = progress if progress is not None else sys.stderr.isatty()
+    if modes is not None:
+        from dexkin.app.plan import parse_modes
+        from dexkin.exceptions import PlanningError
+
+        try:
+            chosen = parse_modes(modes)
+        except PlanningError as exc:
+            _fail(str(exc), EXIT_SCENARIO_ERROR)
+        if "gaiting" in chosen:
+            if restarts is not None or seed is not None:
+                _fail("--restarts and --seed belong to the shooting planner; --modes "
+                      "rolling,gaiting does not search", EXIT_SCENARIO_ERROR)
+            _reorient(scenario, goal, path, force, as_json, search.get("time_limit"),
+                      show, traceback)
+            return
     res = None
     with _guarded(traceback, scenario):
         from dexkin.app.plan import plan_command as run_plan
@@ -103,3 +123,21 @@ def plan_command(
     _echo(res.text)
     if not res.success:
         raise typer.Exit(EXIT_VERIFICATION_FAILED)
+
+
+def _reorient(scenario: str, goal: str, path: object, force: bool, as_json: bool,
+              time_limit: float | None, show: bool, traceback: bool) -> None:
+    """``--modes rolling,gaiting``: :func:`dexkin.app.plan.reorient_command`."""
+    res = None
+    with _guarded(traceback, scenario):
+        from dexkin.app.plan import reorient_command
+        from dexkin.exceptions import GoalFileError
+
+        try:
+            res = reorient_command(scenario, goal, str(path), as_json=as_json, force=force,
+                                   time_limit=time_limit,
+                                   progress=_progress_line if show else None)
+        except GoalFileError as exc:  # names the goal file already
+            _rethrow_or_fail(exc, traceback)
+    assert res is not None
+    _echo(res.text)

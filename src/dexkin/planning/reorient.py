@@ -28,11 +28,18 @@ The loop ends when the orientation error ``‖log(Rᵀ R*)‖`` is within ``tole
 already meets it gives no phase and ``plan`` None), or raises :class:`ReorientationError` (a
 :class:`~dexkin.exceptions.PlanningError`) with the error reached and the phases done when
 the phase or time budget runs out or no roll and no gait step makes progress: never a silent
-partial success.
+partial success.  A complete plan is checked once more from its samples alone
+(:func:`~dexkin.planning.phased_verify.verify_phased_plan`: contacts located afresh, the
+holding margin of the active contacts, joint limits, the lifted finger's clearance).
+
+A finger stepped since the last roll that moved is not stepped again (the gait step's inverse
+kinematics keeps the nearest solution, so a finger whose joint sits on a limit may be placed on
+it again; the next roll would stall at once).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -47,6 +54,7 @@ from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
 from dexkin.planning.gait import GaitOptions, gait_step
 from dexkin.planning.goal import Goal, Tolerance
+from dexkin.planning.phased_verify import verify_phased_plan
 from dexkin.planning.phases import Phase, PhasedPlan, PhaseSamples
 from dexkin.planning.plan import Plan, simulate_plan
 from dexkin.planning.verify import has_friction, verify_plan
@@ -77,6 +85,8 @@ class ReorientOptions:
         intermediate_tol: position and angle tolerance of each roll's intermediate goal (the
             verification's :class:`~dexkin.planning.Tolerance`, relative position / rad).
         margin_samples: samples per roll on which the force-closure margin is evaluated.
+        verify_every: the whole plan's check (:func:`~dexkin.planning.phased_verify.
+            verify_phased_plan`, from its samples alone) looks at every this-many-th sample.
         gait: the :class:`~dexkin.planning.gait.GaitOptions` of the gait steps.
     """
 
@@ -92,6 +102,7 @@ class ReorientOptions:
     refine: int = 2
     intermediate_tol: float = 1e-5
     margin_samples: int = 8
+    verify_every: int = 2
     gait: GaitOptions = field(default_factory=GaitOptions)
 
     def __post_init__(self) -> None:
@@ -106,7 +117,7 @@ class ReorientOptions:
             raise PlanningError(f"backoff must be in (0, 1); got {self.backoff!r}")
         object.__setattr__(self, "backoff", b)
         for name, lo in (("steps_per_rad", 1), ("max_phases", 1), ("refine", 1),
-                         ("margin_samples", 2)):
+                         ("margin_samples", 2), ("verify_every", 1)):
             object.__setattr__(self, name, as_int(getattr(self, name), name, minimum=lo,
                                                   maximum=1_000_000))
         if self.time_limit is not None:
@@ -128,12 +139,14 @@ class ReorientReport:
             event), the verification's closure residual and minimum force-closure margin, the
             smallest distance of a joint to its limits.
         gaits: per gait step the :class:`~dexkin.planning.gait.GaitReport` as a dict.
-        closure_residual: the largest closure residual over the rolls' verifications and the
-            placed contacts.
+        closure_residual: the largest closure residual over the rolls' verifications, the
+            placed contacts and the whole plan's check.
         min_margin: the smallest force-closure margin of the active contacts along the plan
-            (the rolls' verified margins, the gait steps' holding margins); None without
-            friction data.
+            (the rolls' verified margins, the gait steps' holding margins, the whole plan's
+            check); None without friction data and phases.
         planning_time_s: wall time.
+        verification: per phase the :class:`~dexkin.planning.phased_verify.PhaseCheck` of
+            the whole plan's check, as a dict (empty until the plan is complete).
     """
 
     start_error: float
@@ -144,6 +157,7 @@ class ReorientReport:
     closure_residual: float
     min_margin: float | None
     planning_time_s: float
+    verification: tuple[dict[str, Any], ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-able."""
@@ -378,15 +392,29 @@ def plan_reorientation(grasp: Grasp, state: GraspState, goal_rotation: ArrayLike
                 stuck.add(fin.name)
                 break
         if step is None:
+            none = (f"every finger was stepped since the last roll that moved: "
+                    f"{sorted(stuck)}" if stuck else "no finger with one contact")
             raise fail(f"the roll stalled ({roll.info['ended']}) and no gait step was "
-                       f"possible ({'; '.join(why) or 'no finger with one contact'})", err)
+                       f"possible ({'; '.join(why) or none})", err)
         phases.extend(step.plan.phases)
         samples.extend(step.plan.samples)
         gaits.append(step.report.as_dict())
         state, t0 = step.state, step.plan.t_end
-    rep = report(err)
     plan = plan_so_far()
-    if plan is not None:
-        plan = PhasedPlan(plan.phases, plan.samples, names, contact_finger,
-                          {"planner": "reorientation", "report": rep.as_dict()})
+    if plan is None:
+        return None, report(err)
+    ver = verify_phased_plan(grasp, plan, every=opts.verify_every,
+                             friction=opts.gait.friction, n_edges=opts.gait.n_edges,
+                             cone=opts.gait.cone)
+    if not ver.success:
+        raise PlanningError(f"the reorientation plan failed its verification "
+                            f"(verify_phased_plan): {ver.reason}")
+    rep = report(err)
+    rep = dataclasses.replace(rep, min_margin=min(
+        [m for m in (rep.min_margin,) if m is not None] + [c.min_margin for c in ver.phases]),
+        closure_residual=max([rep.closure_residual]
+                             + [c.max_closure_residual for c in ver.phases]),
+        verification=tuple(dataclasses.asdict(c) for c in ver.phases))
+    plan = PhasedPlan(plan.phases, plan.samples, names, contact_finger,
+                      {"planner": "reorientation", "report": rep.as_dict()})
     return plan, rep
