@@ -698,7 +698,8 @@ def test_what_the_prose_says_about_the_commands() -> None:
     cli = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
     assert "Every command but `view` (an interactive server) has `--json`" in readme
     assert {n for n, o in opts.items() if "--json" not in o} == {"view"}
-    words = {4: "Four", 5: "Five", 6: "Six", 7: "Seven", 8: "Eight", 9: "Nine", 10: "Ten"}
+    words = {4: "Four", 5: "Five", 6: "Six", 7: "Seven", 8: "Eight", 9: "Nine", 10: "Ten",
+             11: "Eleven", 12: "Twelve"}
     assert f"\n{words[len(opts)]} commands (`dexkin --help` lists them)" in cli
     for name in opts:
         assert f"| `dexkin {name}" in cli, f"docs/cli.md's table has no row for {name}"
