@@ -10,13 +10,13 @@
 # thumb from below where it is (-sin 0.2, 0, -cos 0.2), at y = 2.5 cm.  theta (each finger's four
 # joints, base to tip: MCP flexion, MCP abduction, PIP, DIP; the thumb's: thumb_swing, thumb_mcp,
 # thumb_pip, thumb_dip) is found by position inverse kinematics of each fingertip sphere's centre
-# (the contact point plus the 1.3 cm radius along the outward normal), from a grid of starts, as
-# in docs/hands.md section 10: the solution farthest from the joint limits among those whose
-# links clear the object by at least 1 mm (dexkin.planning.clearance, every capsule but the
-# fingertip sphere; measured: 1.5 mm, fingers 19 mm apart); eta is located from the poses (each
-# fingertip body's collision sphere on the cylinder).  Point contacts with friction.  (An earlier
-# version, with the cylinder 1 cm higher and the thumb at 0.6 rad, had the fingers' phalanges
-# up to 3.8 mm inside the cylinder.)
+# (the contact point plus the 1.3 cm radius along the outward normal), from the 4^4 starts at 15,
+# 38, 62 and 85 % of each joint's range, as in docs/hands.md section 10 (position weights only):
+# the solution farthest from the joint limits among those whose links clear the object by at least
+# 1 mm (dexkin.planning.clearance, every capsule but the fingertip sphere; measured: 1.5 mm,
+# fingers 19 mm apart); eta is located from the poses (each fingertip body's collision sphere on
+# the cylinder).  Point contacts with friction.  (An earlier version, with the cylinder 1 cm higher
+# and the thumb at 0.6 rad, had the fingers' phalanges up to 3.8 mm inside the cylinder.)
 name: four-finger MJCF hand (dexkin_leap_like), cylinder
 description: shipped 16-joint MJCF hand of LEAP's layout, three fingers over and the thumb under a cylinder
 units: m

@@ -6,20 +6,20 @@
 # (type: mjcf).
 #
 # Palm frame: z up along the fingers, x out of the palm's front, y towards the first finger (ff).
-# The ellipsoid has semi-axes 2.6, 6 and 2.1 cm along the palm's x, y and z, centred at
-# (3.8, 0, 2) cm; its own frame is turned by 90 degrees about x (its z, the axis of its chart's
-# poles, along the palm's -y: no contact near a pole).  The four fingers touch it from above at
-# the top of the slice y = y_finger (normal along the gradient there), the thumb from below at
-# (-sin 0.5, ., -cos 0.5) in the slice y = 2 cm.  theta is over each finger's independent joints
-# (ff, mf, rf: j4, j3, j2; lf: j5, j4, j3, j2; th: thj5..thj1), found by position inverse
-# kinematics of each fingertip sphere's centre (the contact point plus the 1 cm radius along the
-# outward normal), from a grid of starts, as in docs/hands.md section 10: the solution farthest
-# from the joint limits among those whose links without a contact clear the object by at least
-# 1 mm (dexkin.planning.clearance; measured: 1.2 mm, fingers 2 mm apart); eta is located from
-# the poses (each fingertip body's collision sphere on the ellipsoid).  Point contacts with
-# friction.  (An earlier version, a 2.8 x 6 x 2.5 cm ellipsoid at (4, 0, 2) cm touched 0.4 rad
-# from the top and 0.6 rad from the bottom by the thumb, had the proximal phalanges up to 9.6 mm
-# inside the object.)
+# The ellipsoid has semi-axes 2.6, 6 and 2.1 cm along the palm's x, y and z, centred at (3.8, 0, 2)
+# cm; its own frame is turned by 90 degrees about x (its z, the axis of its chart's poles, along
+# the palm's -y: no contact near a pole).  The four fingers touch it from above at the top of the
+# slice y = y_finger (normal along the gradient there), the thumb from below at (-sin 0.5, ., -cos
+# 0.5) in the slice y = 2 cm.  theta is over each finger's independent joints (ff, mf, rf: j4, j3,
+# j2; lf: j5, j4, j3, j2; th: thj5..thj1), found by position inverse kinematics of each fingertip
+# sphere's centre (the contact point plus the 1 cm radius along the outward normal), from the 3^n
+# starts at 15, 50 and 85 % of each joint's range, as in docs/hands.md section 10 (position weights
+# only): the solution farthest from the joint limits among those whose links without a contact
+# clear the object by at least 1 mm (dexkin.planning.clearance; measured: 1.2 mm, fingers 2 mm
+# apart); eta is located from the poses (each fingertip body's collision sphere on the
+# ellipsoid).  Point contacts with friction.  (An earlier version, a 2.8 x 6 x 2.5 cm ellipsoid at
+# (4, 0, 2) cm touched 0.4 rad from the top and 0.6 rad from the bottom by the thumb, had the
+# proximal phalanges up to 9.6 mm inside the object.)
 name: five-finger MJCF hand (dexkin_shadow_like), ellipsoid
 description: shipped five-finger MJCF hand of Shadow's layout with coupled distal joints, four fingers over and the thumb under an ellipsoid
 units: m
