@@ -7,10 +7,11 @@ while both contacts roll up it and towards the viewer.  Pure rolling moves each 
 the fingertip five times as far (in angle) as over the ball — the ratio of the radii — which
 the traces show: their lengths on the two bodies are equal.
 
-Writes docs/images/roll.gif (the animation in the README) and docs/images/roll_traces.png (the
-contact traces on the ball and on each fingertip).  Existing files are kept unless --force.
+Writes docs/images/roll_matplotlib.gif (matplotlib's drawing of the README's animation, whose
+roll.gif docs/images/make_images.py draws with MuJoCo's renderer) and docs/images/roll_traces.png
+(the contact traces on the ball and on each fingertip).  Existing files are kept unless --force.
 
-Run:  python examples/roll_ball_animation.py [--force] [--steps 60] [--out docs/images/roll.gif]
+Run:  python examples/roll_ball_animation.py [--force] [--steps 60] [--out FILE.gif]
 Needs the viz extra: pip install 'dexkin[viz]'
 """
 
@@ -60,8 +61,9 @@ def run(steps: int = 60, duration: float = 2.4) -> tuple[Grasp, Trajectory]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=IMAGES / "roll.gif",
-                        help="animation file, .gif or .mp4 (default docs/images/roll.gif)")
+    parser.add_argument("--out", type=Path, default=IMAGES / "roll_matplotlib.gif",
+                        help="animation file, .gif or .mp4 (default "
+                             "docs/images/roll_matplotlib.gif)")
     parser.add_argument("--traces", type=Path, default=IMAGES / "roll_traces.png",
                         help="still of the traces (default docs/images/roll_traces.png)")
     parser.add_argument("--steps", type=int, default=60, help="integration steps (default 60)")
