@@ -90,7 +90,10 @@ def test_plan_modes_rolling_gaiting_writes_a_phased_plan(tmp_path: Path) -> None
     r = runner.invoke(app, ["plan", str(scn), "--goal", str(goal), "--out", str(out),
                             "--modes", "rolling,gaiting", "--json"])
     assert r.exit_code == 0, r.stderr
-    d = json.loads(r.stdout)
+    def strict(c: str) -> None:
+        raise AssertionError(f"not JSON: {c}")
+
+    d = json.loads(r.stdout, parse_constant=strict)
     assert d["phases"] == ["roll"] and d["report"]["final_error"] <= 1e-5
     plan = PhasedPlan.load(out)
     R = plan.samples[-1].object_pose[-1, :3, :3]

@@ -414,7 +414,9 @@ def plan_reorientation(grasp: Grasp, state: GraspState, goal_rotation: ArrayLike
         [m for m in (rep.min_margin,) if m is not None] + [c.min_margin for c in ver.phases]),
         closure_residual=max([rep.closure_residual]
                              + [c.max_closure_residual for c in ver.phases]),
-        verification=tuple(dataclasses.asdict(c) for c in ver.phases))
+        verification=tuple({k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                            for k, v in dataclasses.asdict(c).items()}  # JSON: inf -> null
+                           for c in ver.phases))
     plan = PhasedPlan(plan.phases, plan.samples, names, contact_finger,
                       {"planner": "reorientation", "report": rep.as_dict()})
     return plan, rep
