@@ -105,9 +105,14 @@ def test_plan_modes_rolling_gaiting_writes_a_phased_plan(tmp_path: Path) -> None
         r2 = runner.invoke(app, ["plan", str(scn), "--goal", str(goal), "--out",
                                  str(tmp_path / "x.npz"), "--modes", modes])
         assert r2.exit_code == 2 and len(r2.stderr.splitlines()) == 1 and msg in r2.stderr
+    r4 = runner.invoke(app, ["plan", str(scn), "--goal", str(goal), "--out",
+                             str(tmp_path / "t.npz"), "--modes", "rolling,gaiting",
+                             "--time-limit", "1e-9"])
+    assert r4.exit_code == 2 and len(r4.stderr.splitlines()) == 1
+    assert "the time limit (1e-09 s) ran out" in r4.stderr and "0.1 rad" in r4.stderr
     moved = tmp_path / "moved.yaml"
     moved.write_text("object_pose: {position: [0.07, 0.0, 0.03], rotation: {rpy: [0, 0.1, 0]}}\n")
     r3 = runner.invoke(app, ["plan", str(scn), "--goal", str(moved), "--out",
                              str(tmp_path / "y.npz"), "--modes", "rolling,gaiting"])
     assert r3.exit_code == 2 and "keeps the object's position" in r3.stderr
-    assert not (tmp_path / "x.npz").exists() and not (tmp_path / "y.npz").exists()
+    assert not any((tmp_path / f).exists() for f in ("x.npz", "y.npz", "t.npz"))

@@ -170,3 +170,13 @@ def test_a_goal_beyond_the_gaits_reports_the_stall(scene) -> None:  # type: igno
     assert e.angle_error == pytest.approx(
         _angle_to(e.plan.samples[-1].object_pose[-1, :3, :3], goal), abs=1e-9)
     assert e.angle_error > 0.1
+
+
+def test_time_budget_exhausted(scene) -> None:  # type: ignore[no-untyped-def]
+    grasp, state = scene
+    with pytest.raises(ReorientationError, match="time limit") as ei:
+        plan_reorientation(grasp, state, [0.0, 0.1, 0.0],
+                           options=ReorientOptions(time_limit=1e-9))
+    assert ei.value.plan is None
+    assert ei.value.angle_error == pytest.approx(_angle_to(state.object_pose[:3, :3],
+                                                           [0.0, 0.1, 0.0]), abs=1e-12)
