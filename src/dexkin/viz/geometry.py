@@ -45,6 +45,7 @@ __all__ = [
     "contact_frames",
     "decimate_mesh",
     "frames_from_normals",
+    "friction_cone_rays",
     "material_velocity",
     "mesh_quads",
     "quad_normals",
@@ -349,6 +350,18 @@ def capsule_mesh(points: ArrayLike, radius: float, *, around: int = 10) -> F:
         unit = mesh_quads(ball)
         out.append((np.asarray(keep)[:, None, None, :] + r * unit[None]).reshape(-1, 4, 3))
     return np.concatenate(out) if out else np.zeros((0, 4, 3))
+
+
+def friction_cone_rays(mu: float, sides: int) -> F:
+    """``(sides, 3)`` unit rays of a friction cone in its contact frame.
+
+    ``d_a ∝ −e_z + μ (cos a e_x + sin a e_y)``, ``a = 2π j / sides``: the cone of half-angle
+    atan μ about −z, the side out of the object when z points into it (conventions §9), where
+    the lines of action of the contact forces are drawn.
+    """
+    a = 2 * np.pi * np.arange(sides) / sides
+    d = np.stack([mu * np.cos(a), mu * np.sin(a), -np.ones(sides)], axis=-1)
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
 def frames_from_normals(points: ArrayLike, normals: ArrayLike) -> F:

@@ -50,7 +50,7 @@ from dexkin.viz._render_output import Writer, annotate, progress_callback, vecto
 from dexkin.viz._trajectory import as_trajectory, resolve_grasp
 from dexkin.viz._view import choose_view
 from dexkin.viz.animation import MAX_FPS, MAX_FRAMES, MIN_FPS, frame_indices
-from dexkin.viz.geometry import contact_frames, material_velocity
+from dexkin.viz.geometry import contact_frames, friction_cone_rays, material_velocity
 from dexkin.viz.scene import AXIS_RGB, FINGER_RGB, LINK_RGB, link_radius
 from dexkin.viz.scene3d import Scene3D, build_scene, finger_configs
 
@@ -328,11 +328,10 @@ class _Renderer:
             if fric is None:
                 continue
             C = self.frames.contact_frames[i, k]
-            p, z = C[:3, 3], C[:3, 2]
+            p = C[:3, 3]
             mu = float(fric.mu)
-            for a in np.linspace(0, 2 * np.pi, 24, endpoint=False):
-                d = -z + mu * (math.cos(a) * C[:3, 0] + math.sin(a) * C[:3, 1])
-                self._segment(scn, p, p + h * d / np.linalg.norm(d), 0.012 * self.scene.size,
+            for d in friction_cone_rays(mu, 24) @ C[:3, :3].T:
+                self._segment(scn, p, p + h * d, 0.012 * self.scene.size,
                               (0.95, 0.75, 0.1, 0.35))
 
     def project(self, points: ArrayLike) -> F:

@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexkin.exceptions import DexkinError
 from dexkin.grasp import Grasp, GraspKinematics
+from dexkin.viz.geometry import friction_cone_rays
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     import viser
@@ -71,9 +72,7 @@ def cone_mesh(mu: float, height: float, sides: int = CONE_SIDES) -> tuple[F, NDA
             and sides >= 3):
         raise ArgumentError(f"cone_mesh needs mu >= 0, height > 0, sides >= 3; got mu={mu!r}, "
                             f"height={height!r}, sides={sides!r}")
-    a = 2 * np.pi * np.arange(sides) / sides
-    d = np.stack([mu * np.cos(a), mu * np.sin(a), -np.ones(sides)], axis=-1)
-    ring = height * d / np.linalg.norm(d, axis=-1, keepdims=True)
+    ring = height * friction_cone_rays(mu, sides)
     V = np.concatenate([np.zeros((1, 3)), ring])
     j = np.arange(sides, dtype=np.uint32)
     Fi = np.stack([np.zeros(sides, dtype=np.uint32), 1 + j, 1 + (j + 1) % sides], axis=-1)
