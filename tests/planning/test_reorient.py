@@ -180,3 +180,13 @@ def test_time_budget_exhausted(scene) -> None:  # type: ignore[no-untyped-def]
     assert ei.value.plan is None
     assert ei.value.angle_error == pytest.approx(_angle_to(state.object_pose[:3, :3],
                                                            [0.0, 0.1, 0.0]), abs=1e-12)
+
+
+def test_a_roll_failing_its_verification_is_reported(scene) -> None:  # type: ignore[no-untyped-def]
+    """An intermediate tolerance below the integration's accuracy: the independent run's goal
+    error exceeds it, and the failure names it (no phase accepted)."""
+    grasp, state = scene
+    with pytest.raises(ReorientationError, match="failed its verification") as ei:
+        plan_reorientation(grasp, state, [0.0, 0.1, 0.0],
+                           options=ReorientOptions(intermediate_tol=1e-15))
+    assert ei.value.plan is None and "error" in str(ei.value)

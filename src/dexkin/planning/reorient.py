@@ -301,9 +301,10 @@ def plan_reorientation(grasp: Grasp, state: GraspState, goal_rotation: ArrayLike
         the :class:`ReorientReport`.
 
     Raises:
-        ReorientationError: the budget ran out or no roll and no gait step made progress (the
-            error reached, the phases done).
-        PlanningError: bad input, a roll that fails its verification.
+        ReorientationError: the budget ran out, no roll and no gait step made progress, or a
+            roll failed its verification (the error reached, the phases done).
+        PlanningError: bad input; the complete plan failing :func:`~dexkin.planning.
+            phased_verify.verify_phased_plan`.
     """
     opts = ReorientOptions() if options is None else options
     if state.batch_shape:
@@ -353,7 +354,10 @@ def plan_reorientation(grasp: Grasp, state: GraspState, goal_rotation: ArrayLike
             raise fail(f"the phase budget ({opts.max_phases}) ran out", err)
         if opts.time_limit is not None and time.perf_counter() - clock > opts.time_limit:
             raise fail(f"the time limit ({opts.time_limit:g} s) ran out", err)
-        roll = _roll(grasp, state, R_goal, t0, opts)
+        try:
+            roll = _roll(grasp, state, R_goal, t0, opts)
+        except PlanningError as exc:  # a roll that fails its verification: the phases done
+            raise fail(str(exc), err) from None
         if roll.samples is not None and roll.state is not None:
             phases.append(Phase("roll", None, float(roll.samples.t[0]),
                                 float(roll.samples.t[-1])))
