@@ -15,11 +15,15 @@ command.  Conventions: docs/conventions.md.
 
 The subpackages are imported when first used (``dexkin.contact``, ``from dexkin import lie``),
 so that ``import dexkin`` (and the command line's ``dexkin --help``) does not load NumPy.
+Imported inside a running IPython shell (a notebook), it registers the notebook display of its
+objects (:func:`dexkin.viz.notebook.register`: tables and small pictures); elsewhere it imports
+nothing of IPython.
 """
 
 from __future__ import annotations
 
 import importlib
+import sys
 from typing import TYPE_CHECKING, Any
 
 from dexkin.exceptions import DexkinError
@@ -43,3 +47,22 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
+
+
+def _register_notebook_display() -> None:
+    """Register the notebook display when ``dexkin`` is imported inside a running IPython.
+
+    Only an IPython that is already imported is asked for its shell (``import dexkin`` never
+    imports IPython); outside a shell, or a shell without display formatters, nothing happens.
+    """
+    ipython = sys.modules.get("IPython")
+    get_ipython = getattr(ipython, "get_ipython", None)
+    shell = get_ipython() if callable(get_ipython) else None
+    if shell is None or getattr(shell, "display_formatter", None) is None:
+        return
+    from dexkin.viz.notebook import register
+
+    register(shell)
+
+
+_register_notebook_display()

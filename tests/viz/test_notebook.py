@@ -12,6 +12,7 @@ import io
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -238,3 +239,27 @@ def test_ipython_shows_the_tables_after_register(paper, run) -> None:
     assert data["image/png"][:8] == PNG_MAGIC
     data, _ = Shell.display_formatter.format(built.grasp)
     assert "text/html" in data and "image/png" not in data  # no state: the table alone
+
+
+def test_import_inside_a_running_ipython_registers_the_display() -> None:
+    """In a notebook ``import dexkin`` is enough (no %load_ext); outside one it imports neither
+    IPython nor dexkin.viz."""
+    pytest.importorskip("IPython")
+    code = (
+        "from IPython.core.interactiveshell import InteractiveShell\n"
+        "shell = InteractiveShell.instance()\n"
+        "import dexkin\n"
+        "from helpers import two_fingertip_ball\n"
+        "from dexkin.viz import notebook\n"
+        "g, st = two_fingertip_ball()\n"
+        "kin = g.kinematics(st)\n"
+        "data, _ = shell.display_formatter.format(kin)\n"
+        "print(sorted(data), data['text/html'] == notebook.to_html(kin))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=Path(__file__).resolve().parents[1])
+    assert out.stdout.split() == ["['image/png',", "'text/html',", "'text/plain']", "True"]
+    plain = subprocess.run(
+        [sys.executable, "-c", "import sys, dexkin; print('IPython' in sys.modules, "
+                               "'dexkin.viz' in sys.modules)"],
+        capture_output=True, text=True, check=True)
+    assert plain.stdout.split() == ["False", "False"]
