@@ -2,8 +2,8 @@
 
 The scenario is examples/gait_four_finger_sphere.yaml (a ball held by four fingertips of the
 16-joint hand, any three force closure).  About the palm's y axis the hand can roll the ball
-(mode "object"); a full roll of 0.24 rad stops at the thumb's joint limit (checked here with
-simulate directly), so that goal needs a gait step.  Orientations are checked with scipy's
+(mode "object"); a full roll stops at the thumb's joint limit (found here with simulate
+directly), so a goal 0.02 rad beyond it needs a gait step.  Orientations are checked with scipy's
 Rotation, joint limits against the fingers' own limits, the gait phases against the arrays of
 the roll's end (bit-identical).
 """
@@ -83,24 +83,35 @@ def test_one_roll_phase(scene) -> None:  # type: ignore[no-untyped-def]
     assert rep.rolls[0]["ended"] == "goal"
 
 
+def _full_roll(grasp, state, angle: float):  # type: ignore[no-untyped-def]
+    """One roll of ``angle`` about y at unit rate, as the planner's first attempt runs it."""
+    return simulate(grasp, state, "object", np.array([0, 0, 0, 0, 1.0, 0]), angle,
+                    options=SimulationOptions(steps=20, check_force_closure=True))
+
+
 @pytest.fixture(scope="module")
 def gaited(scene):  # type: ignore[no-untyped-def]
+    """A goal 0.02 rad beyond what the first (cut) roll reaches."""
     grasp, state = scene
-    goal = [0.0, 0.24, 0.0]
-    return goal, *plan_reorientation(grasp, state, goal)
+    tr = _full_roll(grasp, state, 0.5)  # max_step 0.5, 40 steps per rad
+    assert tr.stopped_early is not None and tr.stopped_early.kind == "joint_limit"
+    stall = ReorientOptions().backoff * float(tr.stopped_early.time)
+    goal = [0.0, stall + 0.02, 0.0]
+    return goal, stall, *plan_reorientation(grasp, state, goal)
 
 
 def test_the_goal_needs_a_gait_step(scene, gaited) -> None:  # type: ignore[no-untyped-def]
     grasp, state = scene
-    goal, plan, rep = gaited
-    # one roll of the whole rotation stops at a joint limit
-    V = np.array([0, 0, 0, 0, 0.24, 0])
-    tr = simulate(grasp, state, "object", V, 1.0,
-                  options=SimulationOptions(steps=20, check_force_closure=True))
+    goal, stall, plan, rep = gaited
+    # one roll of the whole rotation stops at a joint limit before the goal
+    tr = _full_roll(grasp, state, goal[1])
     assert tr.stopped_early is not None and tr.stopped_early.kind == "joint_limit"
+    assert tr.t[-1] < goal[1]
     kinds = [p.kind for p in plan.phases]
     assert kinds == ["roll", "lift", "move", "place", "roll"]
     assert rep.rolls[0]["ended"].startswith("joint_limit")
+    assert rep.rolls[0]["rotation"] == pytest.approx(stall, abs=1e-6)  # event located
+    assert _angle_to(plan.samples[0].object_pose[-1, :3, :3], [0, stall, 0]) < 1e-6
     assert _angle_to(plan.samples[-1].object_pose[-1, :3, :3], goal) <= TOL
     assert rep.final_error <= TOL and rep.min_margin is not None and rep.min_margin > 0
     for s in plan.samples:
@@ -113,7 +124,7 @@ def test_the_goal_needs_a_gait_step(scene, gaited) -> None:  # type: ignore[no-u
 
 def test_gait_phases_keep_object_and_other_fingers(scene, gaited) -> None:  # type: ignore[no-untyped-def]
     grasp, _ = scene
-    _, plan, _ = gaited
+    _, _, plan, _ = gaited
     end = plan.samples[0]
     finger = plan.phases[1].finger
     i = [f.name for f in grasp.fingers].index(finger)
@@ -130,7 +141,7 @@ def test_gait_phases_keep_object_and_other_fingers(scene, gaited) -> None:  # ty
 
 
 def test_plan_file_round_trip(gaited, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    _, plan, _ = gaited
+    _, _, plan, _ = gaited
     back = PhasedPlan.load(plan.save(tmp_path / "p.npz"))
     assert [p.kind for p in back.phases] == [p.kind for p in plan.phases]
     assert np.array_equal(back.samples[-1].object_pose, plan.samples[-1].object_pose)
