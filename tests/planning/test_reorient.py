@@ -201,3 +201,23 @@ def test_a_roll_failing_its_verification_is_reported(scene) -> None:  # type: ig
         plan_reorientation(grasp, state, [0.0, 0.1, 0.0],
                            options=ReorientOptions(intermediate_tol=1e-15))
     assert ei.value.plan is None and "error" in str(ei.value)
+
+
+@pytest.mark.slow
+def test_many_gait_steps_reach_the_goal(scene) -> None:  # type: ignore[no-untyped-def]
+    """-0.3 rad about y: the thumb limits every roll; rolls and thumb steps alternate until
+    the goal is met (within tolerance, against scipy), the whole plan checked from its samples."""
+    grasp, state = scene
+    goal = [0.0, -0.3, 0.0]
+    plan, rep = plan_reorientation(grasp, state, goal, options=ReorientOptions(max_phases=80))
+    kinds = [p.kind for p in plan.phases]
+    assert kinds[0] == kinds[-1] == "roll" and kinds.count("lift") == len(rep.gaits) >= 2
+    for i, k in enumerate(kinds):
+        if k == "lift":
+            assert kinds[i:i + 3] == ["lift", "move", "place"]
+            before = plan.samples[i - 1].object_pose[-1]
+            for s in plan.samples[i:i + 3]:
+                assert np.array_equal(s.object_pose, np.broadcast_to(before, s.object_pose.shape))
+    assert _angle_to(plan.samples[-1].object_pose[-1, :3, :3], goal) <= TOL
+    ver = verify_phased_plan(grasp, plan, every=4)
+    assert ver.success, ver.reason
