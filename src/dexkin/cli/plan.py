@@ -64,7 +64,7 @@ def plan_command(
         "--modes", metavar="MODES",
         help="Motion modes, comma-separated: rolling (today's planners, the default) or "
              "rolling,gaiting (roll and finger-gait to the goal orientation; a phased plan "
-             ".npz, docs/reorientation.md).")] = None,
+             ".npz, docs/gaiting.md).")] = None,
     progress: Annotated[bool | None, typer.Option(
         "--progress/--no-progress", help="Print progress lines on stderr (default: when stderr "
                                          "is a terminal).")] = None,

@@ -30,6 +30,13 @@ from dexkin.planning.planner import (
     select_planner,
 )
 from dexkin.planning.reachability import Reachability, reachability
+from dexkin.planning.reorient import (
+    ReorientationError,
+    ReorientOptions,
+    ReorientReport,
+    orientation_error,
+    plan_reorientation,
+)
 from dexkin.planning.shooting import (
     ShootingOptions,
     is_shooting_grasp,
@@ -57,6 +64,9 @@ __all__ = [
     "Plan",
     "PlanningError",
     "Reachability",
+    "ReorientOptions",
+    "ReorientReport",
+    "ReorientationError",
     "ShootingOptions",
     "Tolerance",
     "UnreachableGoalError",
@@ -69,11 +79,13 @@ __all__ = [
     "is_ball_on_plane",
     "is_manipulable_rolling",
     "is_shooting_grasp",
+    "orientation_error",
     "plan",
     "plan_and_verify",
     "plan_ball_on_plane",
     "plan_inputs",
     "plan_manipulable",
+    "plan_reorientation",
     "plan_shooting",
     "reachability",
     "roll_phase",
