@@ -58,6 +58,11 @@ def test_qr_route_equals_the_svd_route_and_scipy_on_the_hand(hand_matrices):
         t_ref, V_ref = _reference(A[i], Bf[i], u[i])
         assert np.abs(thd[i] - t_ref).max() < 1e-11 * np.abs(u[i]).max()
         assert np.abs(V[i] - V_ref).max() < 1e-11 * scale
+    # The NumPy QR route (LAPACK's QR) = the compiled one (Householder QR), where Numba is.
+    thd_n, V_n = projected_velocity(A, Bf, u, compiled=False)
+    assert np.abs(thd_n - thd).max() < 1e-12 * np.abs(u).max()
+    assert np.abs(V_n - V).max() < 1e-12 * scale
+    assert not np.array_equal(V_n, V0)
     # θ̇ keeps the closure: J_f θ̇ lies in the range of J_oc.
     res = np.einsum("bij,bj->bi", Bf, thd) - np.einsum("bij,bj->bi", A, V)
     assert np.abs(res).max() < 1e-11 * np.abs(np.einsum("bij,bj->bi", Bf, thd)).max()
@@ -75,7 +80,12 @@ def test_a_rank_deficient_J_oc_takes_the_svd_route(hand_matrices):
     s = np.linalg.svd(A, compute_uv=False)
     assert np.sum(s[1] > RANK_RTOL * s[1, 0]) == 14 and np.sum(s[3] > RANK_RTOL * s[3, 0]) == 14
     assert np.sum(s[4] > RANK_RTOL * s[4, 0]) == 15
-    thd, V = projected_velocity(A, Bf, u)
+    for compiled in (True, False):
+        _rank_deficient_rows(A, Bf, u, compiled)
+
+
+def _rank_deficient_rows(A, Bf, u, compiled):
+    thd, V = projected_velocity(A, Bf, u, compiled=compiled)
     for i in (1, 3, 4):
         t1, V1 = _projected_velocity_svd(A[i:i + 1], Bf[i:i + 1], u[i:i + 1])
         assert np.array_equal(thd[i], t1[0]) and np.array_equal(V[i], V1[0])
@@ -83,10 +93,10 @@ def test_a_rank_deficient_J_oc_takes_the_svd_route(hand_matrices):
         assert np.abs(thd[i] - t_ref).max() < 1e-9 * np.abs(u[i]).max()
         assert np.abs(V[i] - V_ref).max() < 1e-6 * np.abs(V_ref).max()
     full = [0, 2, 5]
-    t2, V2 = projected_velocity(A[full], Bf[full], u[full])
+    t2, V2 = projected_velocity(A[full], Bf[full], u[full], compiled=compiled)
     assert np.array_equal(thd[full], t2) and np.array_equal(V[full], V2)
     # Every row rank deficient: the whole batch by the SVD route.
-    t3, V3 = projected_velocity(A[[1, 3]], Bf[[1, 3]], u[[1, 3]])
+    t3, V3 = projected_velocity(A[[1, 3]], Bf[[1, 3]], u[[1, 3]], compiled=compiled)
     t4, V4 = _projected_velocity_svd(A[[1, 3]], Bf[[1, 3]], u[[1, 3]])
     assert np.array_equal(t3, t4) and np.array_equal(V3, V4)
 
@@ -97,10 +107,11 @@ def test_a_square_J_oc_keeps_every_joint_velocity():
     A = rng.standard_normal((3, 6, 6)) + 3 * np.eye(6)
     Bf = rng.standard_normal((3, 6, 4))
     u = rng.standard_normal((3, 4))
-    thd, V = projected_velocity(A, Bf, u)
-    assert np.array_equal(thd, u)
-    ref = np.linalg.solve(A, np.einsum("bij,bj->bi", Bf, u)[..., None])[..., 0]
-    assert np.abs(V - ref).max() < 1e-12 * np.abs(ref).max()
+    for compiled in (True, False):
+        thd, V = projected_velocity(A, Bf, u, compiled=compiled)
+        assert np.array_equal(thd, u)
+        ref = np.linalg.solve(A, np.einsum("bij,bj->bi", Bf, u)[..., None])[..., 0]
+        assert np.abs(V - ref).max() < 1e-12 * np.abs(ref).max()
 
 
 def test_velocity_of_the_kernel_matrices_equals_the_numpy_kinematics():

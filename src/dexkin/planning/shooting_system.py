@@ -13,7 +13,7 @@ is certified, its SVD otherwise).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -83,7 +83,24 @@ def _projected_velocity_svd(A: F, Bf: F, u: F) -> tuple[F, F]:
     return thd, np.einsum("bki,bk->bi", Vt, inv * np.einsum("bjk,bj->bk", U, b))
 
 
-def projected_velocity(A: F, Bf: F, u: F) -> tuple[F, F]:
+_COMPILED: list[object] = []  # [the compiled QR route, or None without Numba], once loaded
+
+
+def _compiled_qr() -> object:
+    """:func:`dexkin.fast.kernels.closure.projected_velocity_qr`, or None without Numba."""
+    if not _COMPILED:
+        from dexkin.fast.pipeline import numba_available
+
+        fn: Any = None
+        if numba_available():
+            from dexkin.fast.kernels.closure import projected_velocity_qr
+
+            fn = projected_velocity_qr
+        _COMPILED.append(fn)
+    return _COMPILED[0]
+
+
+def projected_velocity(A: F, Bf: F, u: F, *, compiled: bool = True) -> tuple[F, F]:
     """``θ̇ = P_θ u`` and ``Ṽ_oc = J_oc⁺ J_f θ̇`` (the ``projected_joint`` system, eq. 21).
 
     ``P_θ`` projects onto the joint velocities whose finger motion J_f θ̇ lies in the range of
@@ -98,10 +115,15 @@ def projected_velocity(A: F, Bf: F, u: F) -> tuple[F, F]:
     (rank-deficient or nearly so) takes the two SVDs of J_oc and C, truncated at the rank
     tolerance.  Both are backward stable: they agree to rounding (~eps κ(J_oc)).
 
+    With Numba the QR route runs compiled, state by state
+    (:func:`dexkin.fast.kernels.closure.projected_velocity_qr`, Householder QR), else batched
+    in NumPy (LAPACK's QR): the same certificate and formulas, equal to rounding.
+
     Args:
         A: ``(B, 6m, c)`` J_oc.
         Bf: ``(B, 6m, n)`` J_f.
         u: ``(B, n)`` desired joint velocities.
+        compiled: False: the NumPy QR route even with Numba (for tests).
 
     Returns:
         ``(θ̇ (B, n), Ṽ_oc (B, c))``.
@@ -109,6 +131,16 @@ def projected_velocity(A: F, Bf: F, u: F) -> tuple[F, F]:
     B, r, c = A.shape
     if B == 0 or r < c:
         return _projected_velocity_svd(A, Bf, u)
+    fn: Any = _compiled_qr() if compiled else None
+    if fn is not None:
+        A, Bf, u = (np.ascontiguousarray(x, dtype=np.float64) for x in (A, Bf, u))
+        thd, Vtil = np.empty(u.shape), np.empty((B, c))
+        done = np.empty(B, dtype=np.bool_)
+        fn(A, Bf, u, RANK_RTOL, CERTIFY_MARGIN, thd, Vtil, done)
+        if not done.all():
+            rest = np.flatnonzero(~done)
+            thd[rest], Vtil[rest] = _projected_velocity_svd(A[rest], Bf[rest], u[rest])
+        return thd, Vtil
     Q, R = np.linalg.qr(A, mode="complete")
     R1 = R[:, :c]
     try:
