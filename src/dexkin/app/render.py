@@ -7,6 +7,13 @@ as URDFs); :func:`trajectory_grasp` rebuilds the grasp from it, through the same
 parser and bounds as a scenario file (:func:`dexkin.io.scenario_from_metadata`: no code runs,
 docs/security.md).  :func:`render_trajectory` and :func:`plot_traces` are those of
 :mod:`dexkin.viz` with that grasp when none is given; ``dexkin render`` calls the former.
+
+A phased plan file (``dexkin plan --modes rolling,gaiting``,
+:class:`~dexkin.planning.phases.PhasedPlan`) is recognised by its phase arrays
+(:func:`dexkin.viz.phased.is_phased_plan_file`) and drawn by
+:func:`dexkin.viz.phased.render_phased_plan` (MuJoCo; each frame captioned with its phase),
+its grasp from the scenario it records (:func:`phased_plan_grasp`) or the one given
+(``--scenario``).
 """
 
 from __future__ import annotations
@@ -30,8 +37,9 @@ from dexkin.io.scenario_file import scenario_from_metadata
 from dexkin.trajectory import Trajectory
 from dexkin.viz._trajectory import as_trajectory
 
-__all__ = ["RENDERERS", "SCENARIO_KEY", "default_renderer", "plan_goal_pose", "plot_traces",
-           "render_file", "render_trajectory", "trajectory_grasp"]
+__all__ = ["RENDERERS", "SCENARIO_KEY", "default_renderer", "phased_plan_grasp", "plan_goal_pose",
+           "plot_traces", "render_file", "render_trajectory", "scenario_grasp",
+           "trajectory_grasp"]
 
 #: ``dexkin render --renderer`` choices.
 RENDERERS = ("mujoco", "matplotlib")
@@ -68,6 +76,34 @@ def trajectory_grasp(traj: Trajectory, grasp: Grasp | None = None) -> Grasp | No
                             f"YAML text; got {type(text).__name__}")
     scn = scenario_from_metadata(traj.metadata, source=f"trajectory metadata {SCENARIO_KEY!r}")
     assert scn is not None  # the text is there
+    return build_scenario(scn).grasp
+
+
+def scenario_grasp(scenario: str | os.PathLike[str]) -> Grasp:
+    """The grasp of a scenario file (``--scenario FILE``)."""
+    from dexkin.io import load_scenario
+
+    return build_scenario(load_scenario(Path(scenario))).grasp
+
+
+def phased_plan_grasp(plan: Any, path: str | os.PathLike[str],
+                      scenario: str | os.PathLike[str] | None = None) -> Grasp:
+    """The grasp to draw a phased plan (read from ``path``) with.
+
+    The scenario file given, else the scenario the plan's metadata records (its
+    ``scenario_yaml`` text, else its ``scenario_path`` file, as :func:`trajectory_grasp`).
+
+    Raises:
+        ArgumentError: the plan records no scenario and none is given (pass ``--scenario``).
+        ScenarioError: the scenario does not parse or build.
+    """
+    if scenario is not None:
+        return scenario_grasp(scenario)
+    scn = scenario_from_metadata(plan.metadata, source=f"{path}: the plan's metadata")
+    if scn is None:
+        raise ArgumentError(f"{path} records no scenario (metadata {SCENARIO_KEY!r} or "
+                            "'scenario_path'); pass the scenario it was planned in with "
+                            "--scenario FILE")
     return build_scenario(scn).grasp
 
 
@@ -137,7 +173,8 @@ def render_file(trajectory: str | os.PathLike[str], out: str | os.PathLike[str],
                 height: int | None = None, fps: float = 20, max_frames: int = 120,
                 overwrite: bool = False, cones: bool = False,
                 progress: bool | Callable[[float], None] = False,
-                note: Callable[[str], None] | None = None) -> dict[str, Any]:
+                note: Callable[[str], None] | None = None,
+                scenario: str | os.PathLike[str] | None = None) -> dict[str, Any]:
     """Render a trajectory or plan file (``dexkin render``); what was written, JSON-able.
 
     Args:
@@ -156,11 +193,13 @@ def render_file(trajectory: str | os.PathLike[str], out: str | os.PathLike[str],
         cones: friction cones (MuJoCo renderer).
         progress: a progress bar on stderr (True) or a callback with the fraction done.
         note: receives one-line notes.
+        scenario: the scenario file to take the grasp from (None: the one the file records).
 
     Returns:
         ``{"path", "renderer", "frames", "width", "height", "seconds"}``, and the MuJoCo
         renderer's ``"camera"`` ``{"elevation", "azimuth"}`` (the view chosen so that every
-        fingertip shows, :func:`dexkin.viz._view.choose_view`).
+        fingertip shows, :func:`dexkin.viz._view.choose_view`); for a phased plan also
+        ``"phases"``, the plan's phases (``"roll"``, ``"lift middle"``, …).
     """
     if renderer is None:
         renderer = default_renderer()
@@ -169,13 +208,22 @@ def render_file(trajectory: str | os.PathLike[str], out: str | os.PathLike[str],
     if renderer not in RENDERERS:
         raise ArgumentError(f"renderer must be one of {', '.join(RENDERERS)}; got {renderer!r}")
     t0 = time.perf_counter()
+    from dexkin.viz.phased import is_phased_plan_file
+
+    if is_phased_plan_file(trajectory):
+        return _render_phased(trajectory, out, renderer, t0, scenario=scenario,
+                              width=1280 if width is None else width,
+                              height=960 if height is None else height, fps=fps,
+                              max_frames=max_frames, overwrite=overwrite, cones=cones,
+                              progress=progress)
     tr = as_trajectory(trajectory)
+    given = None if scenario is None else scenario_grasp(scenario)
     if renderer == "mujoco":
         # headless by default (as the renderer does), before an MJCF hand's grasp imports MuJoCo
         os.environ.setdefault("MUJOCO_GL", "egl")
         from dexkin.viz.render3d import render_trajectory_3d
 
-        grasp = trajectory_grasp(tr)
+        grasp = trajectory_grasp(tr, given)
         if grasp is None:
             raise ArgumentError(f"{trajectory} records no scenario (metadata "
                                 f"{SCENARIO_KEY!r}); the MuJoCo renderer needs the surfaces "
@@ -195,7 +243,8 @@ def render_file(trajectory: str | os.PathLike[str], out: str | os.PathLike[str],
             raise ArgumentError(f"{name} must be an integer number of pixels from 16 to 8192; "
                                 f"got {v!r}")
     fraction = _percent if progress is True else (None if progress is False else progress)
-    path = render_trajectory(tr, out, fps=fps, max_frames=max_frames, overwrite=overwrite,
+    path = render_trajectory(tr, out, grasp=given, fps=fps, max_frames=max_frames,
+                             overwrite=overwrite,
                              dpi=MATPLOTLIB_DPI, figsize=(w / MATPLOTLIB_DPI,
                                                           h / MATPLOTLIB_DPI),
                              progress=fraction)
@@ -204,6 +253,26 @@ def render_file(trajectory: str | os.PathLike[str], out: str | os.PathLike[str],
     n = 1 if path.suffix.lower() == ".png" else len(frame_indices(len(tr), max_frames))
     return {"path": str(path), "frames": n, "width": w, "height": h,
             "seconds": round(time.perf_counter() - t0, 3), "renderer": "matplotlib"}
+
+
+def _render_phased(path: str | os.PathLike[str], out: str | os.PathLike[str], renderer: str,
+                   t0: float, *, scenario: str | os.PathLike[str] | None,
+                   **options: Any) -> dict[str, Any]:
+    """:func:`render_file` of a phased plan file (MuJoCo's renderer)."""
+    if renderer != "mujoco":
+        raise ArgumentError(f"{path} is a phased plan; it is drawn by the MuJoCo renderer "
+                            "(--renderer mujoco, pip install 'dexkin[mujoco]')")
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from dexkin.planning.phases import PhasedPlan
+    from dexkin.viz.phased import phase_label, render_phased_plan
+
+    plan = PhasedPlan.load(path)
+    res = render_phased_plan(plan, out, grasp=phased_plan_grasp(plan, path, scenario),
+                             **options)
+    d = res.as_dict()
+    d["phases"] = [phase_label(p.kind, p.finger) for p in plan.phases]
+    d["seconds"] = round(time.perf_counter() - t0, 3)
+    return d
 
 
 def _percent(fraction: float) -> None:

@@ -30,7 +30,9 @@ __all__ = ["render_command"]
 
 def render_command(
     trajectory: Annotated[str, typer.Argument(help="A trajectory file (.npz or .json) written by "
-                                                   "dexkin simulate.")],
+                                                   "dexkin simulate, or a plan file (a phased "
+                                                   "plan: each frame captioned with its "
+                                                   "phase).")],
     out: Annotated[str | None, typer.Option(
         "--out", metavar="FILE", help="The picture to write: .gif, .mp4 or .png (a still of the "
                                       "last sample); .svg and .pdf with the MuJoCo renderer. "
@@ -52,6 +54,10 @@ def render_command(
                                                help="Frame height in pixels (default 960, "
                                                     "matplotlib 384).")] = None,
     cones: Annotated[bool, typer.Option("--cones", help="Draw friction cones (mujoco).")] = False,
+    scenario: Annotated[str | None, typer.Option(
+        "--scenario", metavar="FILE", help="The scenario to take the grasp from (default: the "
+                                           "one the file records; needed by a file that "
+                                           "records none).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print what was written (file, "
                                                          "renderer, frames, size, seconds, "
                                                          "camera) as JSON.")] = False,
@@ -87,6 +93,7 @@ def render_command(
         path = _out_path(out, force, "the picture to write: .gif, .mp4, .png, .svg or .pdf")
         written = render_file(trajectory, path, renderer=renderer, width=w, height=h, fps=rate,
                               max_frames=frames, overwrite=force, cones=cones,
+                              scenario=scenario,
                               progress=sys.stderr.isatty() if progress is None else progress,
                               note=lambda line: typer.echo(line, err=True))
     assert written is not None

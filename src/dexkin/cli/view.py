@@ -5,8 +5,10 @@ A scenario is built (:func:`dexkin.app.build_scenario`) and served with
 ``--cones``); a trajectory or plan file (``.npz``, written by ``dexkin simulate`` /
 ``dexkin plan``) is served with :func:`dexkin.viz.viewer.view_trajectory`
 (a time slider), its grasp rebuilt from the scenario it records
-(:func:`dexkin.app.render.trajectory_grasp`) and a plan's goal ghosted
-(:func:`dexkin.app.render.plan_goal_pose`).  Needs the viewer extra (viser); runs until Ctrl-C
+(:func:`dexkin.app.render.trajectory_grasp`, or ``--scenario FILE``) and a plan's goal ghosted
+(:func:`dexkin.app.render.plan_goal_pose`); a phased plan (``dexkin plan --modes
+rolling,gaiting``) with :func:`dexkin.viz.phased.view_phased_plan` (the time slider over the
+whole plan, the panel naming the phase).  Needs the viewer extra (viser); runs until Ctrl-C
 or SIGTERM.  Bad input is reported as by every command (one ``error:`` line, status 2), before
 the server starts.
 """
@@ -42,6 +44,10 @@ def view_command(
     cones: Annotated[bool, typer.Option(
         "--cones", help="Show the friction cones at first (a toggle in the page; scenarios "
                         "only).")] = False,
+    scenario_file: Annotated[str | None, typer.Option(
+        "--scenario", metavar="FILE", help="A trajectory / plan file's scenario, when it "
+                                           "records none (default: the one it records).")
+    ] = None,
     traceback: TracebackOption = False,
 ) -> None:
     """Serve a scenario's grasp, or a trajectory or plan, in the browser (docs/viewer.md).
@@ -65,10 +71,17 @@ def view_command(
 
                 raise ArgumentError("--cones is for a scenario's viewer; a trajectory file "
                                     "has a time slider")
-            viewer = _trajectory_viewer(scenario, port, host)
+            viewer = _trajectory_viewer(scenario, port, host, scenario_file)
             what = (f"{len(viewer.trajectory)} samples, time slider"
+                    + (f", {len(viewer.plan.phases)} phases" if hasattr(viewer, "plan")
+                       else "")
                     + (", goal ghost" if viewer.goal_pose is not None else ""))
         else:
+            if scenario_file is not None:
+                from dexkin.exceptions import ArgumentError
+
+                raise ArgumentError("--scenario is for a trajectory or plan file (.npz); "
+                                    f"{scenario} is a scenario")
             from dexkin.app import build_scenario
             from dexkin.viz.viewer import view
 
@@ -88,15 +101,29 @@ def view_command(
         viewer.close()
 
 
-def _trajectory_viewer(path: str, port: int, host: str) -> Any:
+def _trajectory_viewer(path: str, port: int, host: str, scenario: str | None = None) -> Any:
     """The viewer of a trajectory / plan file, its grasp rebuilt from the scenario it records."""
-    from dexkin.app.render import SCENARIO_KEY, plan_goal_pose, trajectory_grasp
+    from dexkin.app.render import (
+        SCENARIO_KEY,
+        phased_plan_grasp,
+        plan_goal_pose,
+        scenario_grasp,
+        trajectory_grasp,
+    )
     from dexkin.exceptions import ArgumentError
     from dexkin.trajectory import Trajectory
+    from dexkin.viz.phased import is_phased_plan_file
     from dexkin.viz.viewer import view_trajectory
 
+    if is_phased_plan_file(path):
+        from dexkin.planning.phases import PhasedPlan
+        from dexkin.viz.phased import view_phased_plan
+
+        plan = PhasedPlan.load(path)
+        return view_phased_plan(plan, phased_plan_grasp(plan, path, scenario), port=port,
+                                host=host)
     tr = Trajectory.load(path)
-    grasp = trajectory_grasp(tr)
+    grasp = trajectory_grasp(tr, None if scenario is None else scenario_grasp(scenario))
     if grasp is None:
         raise ArgumentError(f"{path} records no scenario (metadata {SCENARIO_KEY!r}); the "
                             "viewer needs the grasp's surfaces")

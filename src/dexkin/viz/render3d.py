@@ -114,6 +114,8 @@ class RenderResult:
         seconds: wall-clock time of the render (model, frames, encoding).
         renderer: ``"mujoco"``.
         camera: the camera used (the chosen view when none was given).
+        captions: the caption written on each frame drawn (an animation's; not in
+            :meth:`as_dict`).
     """
 
     path: Path
@@ -123,6 +125,7 @@ class RenderResult:
     seconds: float
     renderer: str = "mujoco"
     camera: Camera | None = None
+    captions: tuple[str, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-able (the camera as ``{"elevation", "azimuth"}`` degrees)."""
@@ -146,6 +149,9 @@ class Frames:
         velocities: ``(N, m, 3)`` arrows at the contact points, or None.
         times: ``(N,)`` times written on the frames, or None.
         residuals: ``(N,)`` closure residuals of trajectory samples, or None.
+        active: ``(N, m)`` which contacts are drawn (a phased plan's lifted finger has none);
+            None: all.
+        captions: per frame, text written after its time (a phased plan's phase), or None.
     """
 
     object_pose: F
@@ -155,6 +161,8 @@ class Frames:
     velocities: F | None = None
     times: F | None = None
     residuals: F | None = field(default=None)
+    active: NDArray[np.bool_] | None = None
+    captions: tuple[str, ...] | None = None
 
     def __len__(self) -> int:
         return int(self.object_pose.shape[0])
@@ -255,6 +263,8 @@ class _Renderer:
         size = self.scene.size
         fr = self.frames
         for k in range(fr.contact_frames.shape[1]):
+            if fr.active is not None and not fr.active[i, k]:
+                continue
             C = fr.contact_frames[i, k]
             for a in range(3):
                 self._arrow(scn, C[:3, 3], C[:3, 3] + FRAME_FRACTION * size * C[:3, a],
@@ -263,6 +273,8 @@ class _Renderer:
             vmax = float(np.max(np.linalg.norm(fr.velocities, axis=-1), initial=0.0))
             if vmax > 0:
                 for k, v in enumerate(fr.velocities[i]):
+                    if fr.active is not None and not fr.active[i, k]:
+                        continue
                     p = fr.contact_frames[i, k, :3, 3]
                     if np.linalg.norm(v) > 1e-3 * vmax:
                         self._arrow(scn, p, p + VELOCITY_FRACTION * size * v / vmax,
@@ -325,7 +337,8 @@ class _Renderer:
         h = CONE_FRACTION * self.scene.size
         for k, c in enumerate(self.scene.grasp.contacts):
             fric = c.friction
-            if fric is None:
+            act = self.frames.active
+            if fric is None or (act is not None and not act[i, k]):
                 continue
             C = self.frames.contact_frames[i, k]
             p = C[:3, 3]
@@ -462,6 +475,7 @@ def render_scene(scene: Scene3D, frames: Frames, out: str | os.PathLike[str], *,
     idx = list(range(len(frames))) if writer is not None else [len(frames) - 1]
     tick = progress_callback(len(idx), progress)
     r = _Renderer(scene, frames, w, h, camera, cones)
+    captions: list[str] = []
     try:
         with atomic_output(path, overwrite=overwrite) as tmp:
             if writer is not None:
@@ -472,6 +486,9 @@ def render_scene(scene: Scene3D, frames: Frames, out: str | os.PathLike[str], *,
                 caption = None
                 if frames.times is not None and writer is not None:
                     caption = f"t = {frames.times[i]:.3f}"
+                    if frames.captions is not None:
+                        caption += f"  {frames.captions[i]}"
+                    captions.append(caption)
                 if suffix in (".svg", ".pdf"):
                     vector_still(image, labs, tmp, suffix[1:])
                 else:
@@ -485,7 +502,8 @@ def render_scene(scene: Scene3D, frames: Frames, out: str | os.PathLike[str], *,
                 writer.finish()
     finally:
         r.close()
-    return RenderResult(path, len(idx), w, h, time.perf_counter() - t0, camera=r.view)
+    return RenderResult(path, len(idx), w, h, time.perf_counter() - t0, camera=r.view,
+                        captions=tuple(captions))
 
 
 def render_images(scene: Scene3D, frames: Frames, *, width: int = 640, height: int = 480,

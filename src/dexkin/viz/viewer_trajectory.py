@@ -56,7 +56,7 @@ from dexkin.viz.viewer import (
 if TYPE_CHECKING:  # pragma: no cover - typing only
     import viser
 
-__all__ = ["DEFAULT_FPS", "TrajectoryViewer", "view_trajectory"]
+__all__ = ["DEFAULT_FPS", "TrajectoryViewer", "serve", "view_trajectory"]
 
 F = NDArray[np.float64]
 
@@ -252,6 +252,19 @@ def view_trajectory(traj: Trajectory | str | os.PathLike[str], grasp: Grasp | No
         raise ArgumentError("view_trajectory needs the grasp of the trajectory "
                             "(dexkin.app.render.trajectory_grasp rebuilds it from the scenario "
                             "a file records)")
+    return serve(TrajectoryViewer, tr, g, goal_pose=goal_pose, port=port, host=host, fps=fps)
+
+
+def serve(cls: type[TrajectoryViewer], traj: Trajectory, grasp: Grasp, *,
+          goal_pose: ArrayLike | None, port: int, host: str, fps: float,
+          **extra: Any) -> Any:
+    """A viewer of class ``cls`` (:class:`TrajectoryViewer` or a subclass) on a new server.
+
+    The checks of :func:`view_trajectory` on the grasp, the goal pose and fps; ``extra`` goes
+    to ``cls``.
+    """
+    g = resolve_grasp(traj, grasp)
+    assert g is not None
     goal = None
     if goal_pose is not None:
         goal = np.asarray(goal_pose, dtype=np.float64)
@@ -263,7 +276,7 @@ def view_trajectory(traj: Trajectory | str | os.PathLike[str], grasp: Grasp | No
                             f"{fps!r}")
     server = _viser().ViserServer(host=host, port=int(port), verbose=False)
     try:
-        return TrajectoryViewer(server, g, tr, goal, float(fps))
+        return cls(server, g, traj, goal, float(fps), **extra)
     except BaseException:
         server.stop()
         raise
