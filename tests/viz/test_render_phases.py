@@ -179,3 +179,9 @@ def test_viewer_slider_over_the_plan_and_phase_in_panel(made, files) -> None:
             assert v.sample == i
             assert f"**{lab}**" in v.panel.content
             assert node.visible == bool(dr.active[i, k]) == (lab == "roll")
+        v.cones.value = True  # the friction-cone toggle: no cone at the lifted contact
+        cone = v.server.scene.get_handle_by_name(f"/cones/c{k}")
+        other = v.server.scene.get_handle_by_name(f"/cones/c{(k + 1) % g.m}")
+        assert not cone.visible and other.visible
+        v.slider.value = 0
+        assert cone.visible and other.visible
