@@ -1,7 +1,10 @@
 """One gait step (Han & Trinkle, ICRA 1998): lift a finger, move it, place it at a new contact.
 
 From a grasp state, finger F (one surface contact, a spherical fingertip) makes a step to a
-target point of the object's surface, given by its chart coordinates α*:
+target point of the object's surface, given by its chart coordinates α* on the chart F's contact
+is on (``grasp.pair(k).object_surface``: the contact's ``object_chart``, else the object
+surface; one rule for analytic surfaces and meshes, whose contacts are on charts anchored at
+their points, docs/meshes.md):
 
 1. **Holding set.**  The other contacts alone must be force closure, with margin > 0
    (:func:`holding_margin`: :func:`~dexkin.stability.force_closure`, the LP margin with the
@@ -16,7 +19,8 @@ target point of the object's surface, given by its chart coordinates α*:
    normal there, r the fingertip radius): the straight joint-space path, or, if that comes
    closer to the object or another finger than ``min_clearance``, the path through a via
    point farther from the object.  Clearances are those of :mod:`dexkin.planning.collision`
-   (the hand's capsules).
+   (the hand's capsules; a sphere object in closed form, a mesh object by coal's distance to
+   its convex hull, exact for a convex body such as the shipped rounded box).
 4. **Place.**  The fingertip centre approaches along −n*: ``p(s) = p* + (r + (1 − s) h) n*``;
    at s = 1 the fingertip touches the object at p*.  The new contact's η is located by
    :meth:`Grasp.state <dexkin.grasp.Grasp.state>`, which checks the closure residual (5)
@@ -317,7 +321,16 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
             contact).
         state: its current, unbatched state.
         finger: the finger to step.
-        target_alpha: ``(2,)`` α* on the grasp's object surface (its chart).
+        target_alpha: ``(2,)`` α* on the chart contact k of ``finger`` is on,
+            ``grasp.pair(k).object_surface``: for an analytic object its chart; for a mesh
+            object (:class:`~dexkin.surfaces.mesh.MeshSurface`) the contact's anchored chart
+            (``Grasp.with_charts``; ``build_scenario`` and
+            :func:`~dexkin.contact.location.locate_anchored` put a contact on the chart anchored
+            at its point), the height field ``c(u, v) = p0 + a (u t1 + v t2) + s(u, v) n0`` over
+            the tangent plane at its anchor p0, ``|u|, |v| < 1``, a its half-width: α* = (u, v)
+            is a point about ``a (u t1 + v t2)`` from the anchor, and the placed contact keeps
+            that chart.  A target off the square is refused (ChartDomainError): to reach
+            another part of a mesh, re-chart the contact first.
         t_start: the time the step starts (the end of the previous phase).
         options: :class:`GaitOptions`.
 
@@ -330,6 +343,7 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
             reach (the IK residual), a joint limit (the joint and its value), a move that
             comes too close (the clearance), a placed contact that does not close (the
             residual).
+        ChartDomainError: α* outside its chart's domain (a mesh chart's square).
     """
     opts = GaitOptions() if options is None else options
     if state.batch_shape:
@@ -360,9 +374,9 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
     theta0 = np.array(state.finger_configs[i_f])
     g0 = fin.forward_kinematics(theta0, c.link)
     p0 = g0[:3, :3] @ q + g0[:3, 3]
-    if grasp.object_surface is None:  # never: a surface contact needs one (Grasp checks)
-        raise PlanningError("the grasp's object has no surface")
-    geo = grasp.object_surface.geometry(alpha, "target_alpha")
+    # α* is on the chart contact k's α_o is on (its object_chart, e.g. a mesh chart anchored
+    # at the old contact, else the object surface): one rule for every surface
+    geo = grasp.pair(k).object_surface.geometry(alpha, "target_alpha")
     g_target = state.object_pose @ grasp.object_surface_pose @ se3.from_rotation_translation(
         geo.frame, geo.point)
     p_star, n_star = g_target[:3, 3], g_target[:3, 2]
