@@ -100,6 +100,8 @@ def test_plan_modes_rolling_gaiting_writes_a_phased_plan(tmp_path: Path) -> None
     assert (Rotation.from_euler("xyz", [0, 0.1, 0]).inv()
             * Rotation.from_matrix(R)).magnitude() <= 1e-5
     assert np.allclose(plan.samples[-1].object_pose[-1, :3, 3], [0.06, 0.0, 0.03], atol=1e-6)
+    # the scenario's text is recorded, so that render/view draw the plan without the file
+    assert plan.metadata["scenario_yaml"] == scn.read_text()
     for modes, msg in (("rolling,sliding", "sliding is not planned yet"),
                        ("gaiting", "use rolling,gaiting"), ("roll", "unknown mode")):
         r2 = runner.invoke(app, ["plan", str(scn), "--goal", str(goal), "--out",

@@ -343,8 +343,12 @@ def reorient_command(scenario: str | Path, goal: str | Path, out: str | Path, *,
         plan_ = PhasedPlan((ph,), (smp,), tuple(f.name for f in built.grasp.fingers),
                            tuple(c.finger for c in built.grasp.contacts))
     plan_ = PhasedPlan(plan_.phases, plan_.samples, plan_.finger_names, plan_.contact_finger,
-                       dict(plan_.metadata) | {"report": rep.as_dict(),
-                                               "scenario_path": str(Path(scenario).resolve())})
+                       dict(plan_.metadata) | {
+                           "report": rep.as_dict(),
+                           "scenario_yaml": read_text_file(scenario, "scenario file",
+                                                           ScenarioError,
+                                                           max_bytes=MAX_YAML_FILE_BYTES),
+                           "scenario_path": str(Path(scenario).resolve())})
     written = plan_.save(path, overwrite=force)
     if as_json:
         text = json.dumps({"plan": str(written), "planner": "reorientation",
