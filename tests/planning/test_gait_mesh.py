@@ -217,3 +217,39 @@ def test_holding_set_without_friction_refused(built) -> None:  # type: ignore[no
                                             rf"themselves \(margin {direct:.3g} <= 0"):
         gait_step(grasp, state, "index", [0.1, 0.1],
                   options=GaitOptions(friction=frictionless))
+
+
+def test_two_gait_steps_chain(built, step) -> None:  # type: ignore[no-untyped-def]
+    """The thumb steps from the index's end state: the index's new contact helps hold the box."""
+    grasp, _ = built
+    s1 = step.state
+    target = np.array([-0.006, -0.0175, 0.003])
+    second = gait_step(grasp, s1, "thumb", _alpha(grasp, 3, target), t_start=step.plan.t_end)
+    plan = step.plan.then(second.plan)
+    assert [(p.kind, p.finger) for p in plan.phases] == [
+        ("lift", "index"), ("move", "index"), ("place", "index"),
+        ("lift", "thumb"), ("move", "thumb"), ("place", "thumb")]
+    assert second.report.holding_contacts == (0, 1, 2)
+    kin = grasp.kinematics(s1)
+    frames = se3.inverse(s1.object_pose) @ kin.g_palm_contact[[0, 1, 2]]
+    models = friction_models(grasp.contacts)
+    direct = force_closure(ContactSystem.from_frames(frames, list(models[:3])))
+    np.testing.assert_allclose(second.report.holding_margin, float(direct.margin), rtol=1e-9)
+    np.testing.assert_array_equal(plan.samples[3].eta[:, 0],
+                                  np.broadcast_to(s1.eta[0], (len(plan.samples[3]), 5)))
+    np.testing.assert_allclose(grasp.kinematics(second.state).contact_points[3],
+                               _to_palm(s1, target), atol=FACE_TOL)
+    assert np.all(grasp.closure_residual(second.state) <= CLOSURE_TOL)
+
+
+@pytest.mark.slow
+def test_step_verified_independently(built, step) -> None:  # type: ignore[no-untyped-def]
+    """verify_phased_plan locates the active contacts afresh at the samples (~40 s: the mesh)."""
+    from dexkin.planning.phased_verify import verify_phased_plan
+
+    grasp, _ = built
+    v = verify_phased_plan(grasp, step.plan, every=4)
+    assert v.success
+    assert all(p.max_closure_residual <= CLOSURE_TOL and p.within_limits for p in v.phases)
+    np.testing.assert_allclose(v.phases[1].min_margin, step.report.holding_margin, rtol=1e-9)
+    assert min(p.min_clearance for p in v.phases) > 0
