@@ -253,3 +253,17 @@ def test_step_verified_independently(built, step) -> None:  # type: ignore[no-un
     assert all(p.max_closure_residual <= CLOSURE_TOL and p.within_limits for p in v.phases)
     np.testing.assert_allclose(v.phases[1].min_margin, step.report.holding_margin, rtol=1e-9)
     assert min(p.min_clearance for p in v.phases) > 0
+
+
+def test_mujoco_replays_the_step(built, step) -> None:  # type: ignore[no-untyped-def]
+    """MuJoCo (an independent contact model) replays the step with gravity: the box ends within
+    the replay's tolerances (5 mm / 5°) of the plan, the contacts breaking and making as
+    planned."""
+    pytest.importorskip("mujoco")
+    from dexkin.physics import replay_phased
+
+    grasp, _ = built
+    rep = replay_phased(step.plan, grasp, gravity=[0.0, 0.0, -9.81])
+    assert rep.passed and rep.contacts_as_planned and rep.within_tolerance
+    assert rep.end_position_error <= rep.position_tol
+    assert rep.end_rotation_error <= rep.rotation_tol
