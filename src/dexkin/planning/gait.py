@@ -20,7 +20,10 @@ their points, docs/meshes.md):
    closer to the object or another finger than ``min_clearance``, the path through a via
    point farther from the object.  Clearances are those of :mod:`dexkin.planning.collision`
    (the hand's capsules; a sphere object in closed form, a mesh object by coal's distance to
-   its convex hull, exact for a convex body such as the shipped rounded box).
+   its convex hull, exact for a convex body such as the shipped rounded box).  The pre-place
+   configuration is an inverse-kinematics solution from several starts: the one nearest the
+   lift's end, or (``GaitOptions.prefer="centred"``) the one farthest from the joint limits
+   (largest :func:`joint_slack`); if its approach fails, the next is tried.
 4. **Place.**  The fingertip centre approaches along −n*: ``p(s) = p* + (r + (1 − s) h) n*``;
    at s = 1 the fingertip touches the object at p*.  The new contact's η is located by
    :meth:`Grasp.state <dexkin.grasp.Grasp.state>`, which checks the closure residual (5)
@@ -39,7 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, NamedTuple, cast
+from typing import Any, Literal, NamedTuple, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,7 +55,7 @@ from dexkin._numerics import (
     IK_STALL_RTOL,
 )
 from dexkin._validation import as_float, as_float_array, as_int
-from dexkin.exceptions import ClosureError, PlanningError
+from dexkin.exceptions import ArgumentError, ClosureError, PlanningError
 from dexkin.fingers import Finger
 from dexkin.grasp.contacts import SurfaceContact
 from dexkin.grasp.grasp import Grasp, GraspState
@@ -62,7 +65,7 @@ from dexkin.stability.closure import ConeKind, ForceClosureResult, force_closure
 from dexkin.stability.friction import FrictionSpec, friction_models
 from dexkin.surfaces import Sphere
 
-__all__ = ["GaitOptions", "GaitReport", "GaitStep", "gait_step", "holding_margin"]
+__all__ = ["GaitOptions", "GaitReport", "GaitStep", "gait_step", "holding_margin", "joint_slack"]
 
 F = NDArray[np.float64]
 
@@ -90,6 +93,10 @@ class GaitOptions:
         ik_tol: largest accepted IK residual of a tracked sample (GAIT_IK_TOL).
         ik_maxiter: iteration cap per tracked sample.
         closure_tol: closure tolerance of the placed contact (CLOSURE_TOL).
+        prefer: which converged pre-place IK solution is tried first: ``"nearest"`` the one
+            nearest (Euclidean, joint space) to the lift's end, ``"centred"`` the one with the
+            largest smallest relative joint slack (:func:`joint_slack`), so that a finger
+            lifted off a joint limit is not placed on it again (ties: the nearer first).
     """
 
     clearance: float | None = None
@@ -105,8 +112,11 @@ class GaitOptions:
     ik_tol: float = GAIT_IK_TOL
     ik_maxiter: int = 500
     closure_tol: float = CLOSURE_TOL
+    prefer: Literal["nearest", "centred"] = "nearest"
 
     def __post_init__(self) -> None:
+        if self.prefer not in ("nearest", "centred"):
+            raise ArgumentError(f"prefer must be 'nearest' or 'centred'; got {self.prefer!r}")
         if self.clearance is not None:
             object.__setattr__(self, "clearance",
                                as_float(self.clearance, "clearance", positive=True))
@@ -224,6 +234,18 @@ def holding_margin(grasp: Grasp, state: GraspState, finger: str, *,
     sub_state = GraspState(state.object_pose, state.finger_configs, state.eta[..., keep, :])
     return force_closure(sub.kinematics(sub_state), [models[k] for k in keep],
                          n_edges=n_edges, cone=cone)
+
+
+def joint_slack(finger: Finger, theta: ArrayLike) -> F:
+    """``(...)`` the smallest relative joint slack of ``theta (..., n)``.
+
+    ``min_j min(θ_j − lo_j, hi_j − θ_j) / (hi_j − lo_j)``: 0.5 at the middle of every range,
+    0 on a limit, negative outside.
+    """
+    lim = finger.joint_limits
+    th = np.asarray(theta, dtype=np.float64)
+    rng = np.maximum(lim[:, 1] - lim[:, 0], np.finfo(float).tiny)
+    return np.asarray(np.min(np.minimum(th - lim[:, 0], lim[:, 1] - th) / rng, axis=-1))
 
 
 def _point_jacobian(finger: Finger, link: int | None, q_link: F, theta: F,
@@ -396,7 +418,7 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
                             f"the pre-place point {pres.best:.3g} > {opts.ik_tol:g} (from "
                             f"{pres.starts} starts)")
     errors: list[PlanningError] = []
-    for th_pre, res_pre in pres.solutions:  # noqa: B007 (the nearest first; res_pre kept)
+    for th_pre, res_pre in pres.solutions:  # noqa: B007 (prefer's first; res_pre kept)
         try:
             th_place, th_move, path, d_move, d_lp, res_p = _approach(
                 grasp, state, i_f, c, q, r, h, th_lift[-1], th_pre, p_star, n_star, opts,
@@ -405,7 +427,7 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
         except PlanningError as exc:
             errors.append(exc)
     else:
-        raise errors[0]  # that of the nearest pre-place configuration
+        raise errors[0]  # that of the preferred pre-place configuration
 
     for name, th in (("lift", th_lift), ("move", th_move), ("place", th_place)):
         ok = fin.within_limits(th)
@@ -441,7 +463,7 @@ def gait_step(grasp: Grasp, state: GraspState, finger: str, target_alpha: ArrayL
 
 
 class _PrePlace(NamedTuple):
-    """Converged pre-place configurations (θ, residual), nearest to the lift's end first."""
+    """Converged pre-place configurations (θ, residual), in the order ``prefer`` asks."""
 
     solutions: list[tuple[F, float]]
     best: float  # the smallest residual found
@@ -453,7 +475,9 @@ def _pre_place(fin: Finger, link: int | None, q: F, near: tuple[F, F], target: F
     """IK of the pre-place point from several starts.
 
     The starts: the lift's end, the start θ, the middle of the joint ranges and four points
-    around it; duplicate solutions (within 1e-6 rad) are dropped.
+    around it; duplicate solutions (within 1e-6 rad) are dropped.  Ordered nearest to the
+    lift's end first, or (``prefer="centred"``) largest :func:`joint_slack` first, ties nearest
+    first.
     """
     lim = fin.joint_limits
     mid, half = lim.mean(axis=1), 0.5 * (lim[:, 1] - lim[:, 0])
@@ -469,6 +493,8 @@ def _pre_place(fin: Finger, link: int | None, q: F, near: tuple[F, F], target: F
         if res <= opts.ik_tol and all(np.max(np.abs(th - t)) > 1e-6 for t, _ in out):
             out.append((th, res))
     out.sort(key=lambda item: float(np.linalg.norm(item[0] - near[0])))
+    if opts.prefer == "centred":  # a stable sort: ties keep the nearest first
+        out.sort(key=lambda item: -float(joint_slack(fin, item[0])))
     return _PrePlace(out, best, len(starts))
 
 

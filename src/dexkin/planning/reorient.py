@@ -32,9 +32,11 @@ partial success.  A complete plan is checked once more from its samples alone
 (:func:`~dexkin.planning.phased_verify.verify_phased_plan`: contacts located afresh, the
 holding margin of the active contacts, joint limits, the lifted finger's clearance).
 
-A finger stepped since the last roll that moved is not stepped again (the gait step's inverse
-kinematics keeps the nearest solution, so a finger whose joint sits on a limit may be placed on
-it again; the next roll would stall at once).
+The gait steps prefer (``GaitOptions(prefer="centred")``) the pre-place configuration with the
+largest smallest relative joint slack among the inverse-kinematics solutions, not the one
+nearest the lifted configuration, which may sit on the joint limit the roll stopped at.  A
+finger stepped since the last roll that moved is not stepped again (a step may still leave it
+near a limit; the next roll would stall at once).
 """
 
 from __future__ import annotations
@@ -52,7 +54,7 @@ from dexkin._validation import as_float, as_int
 from dexkin.exceptions import PlanningError
 from dexkin.grasp.grasp import Grasp, GraspState
 from dexkin.lie import se3, so3
-from dexkin.planning.gait import GaitOptions, gait_step
+from dexkin.planning.gait import GaitOptions, gait_step, joint_slack
 from dexkin.planning.goal import Goal, Tolerance
 from dexkin.planning.phased_verify import verify_phased_plan
 from dexkin.planning.phases import Phase, PhasedPlan, PhaseSamples
@@ -87,7 +89,8 @@ class ReorientOptions:
         margin_samples: samples per roll on which the force-closure margin is evaluated.
         verify_every: the whole plan's check (:func:`~dexkin.planning.phased_verify.
             verify_phased_plan`, from its samples alone) looks at every this-many-th sample.
-        gait: the :class:`~dexkin.planning.gait.GaitOptions` of the gait steps.
+        gait: the :class:`~dexkin.planning.gait.GaitOptions` of the gait steps; by default
+            ``prefer="centred"`` (the pre-place configuration farthest from the joint limits).
     """
 
     tolerance: float = 1e-5
@@ -103,7 +106,7 @@ class ReorientOptions:
     intermediate_tol: float = 1e-5
     margin_samples: int = 8
     verify_every: int = 2
-    gait: GaitOptions = field(default_factory=GaitOptions)
+    gait: GaitOptions = field(default_factory=lambda: GaitOptions(prefer="centred"))
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "max_step", "rate", "min_roll", "intermediate_tol"):
@@ -212,11 +215,8 @@ def _joint_slack(grasp: Grasp, theta: F) -> F:
     for fin in grasp.fingers:
         if fin.config_is_pose:
             continue
-        lim = fin.joint_limits
-        th = theta[:, col:col + fin.dof]
+        out.append(joint_slack(fin, theta[:, col:col + fin.dof]))
         col += fin.dof
-        rng = np.maximum(lim[:, 1] - lim[:, 0], np.finfo(float).tiny)
-        out.append(np.min(np.minimum(th - lim[:, 0], lim[:, 1] - th) / rng, axis=-1))
     return np.stack(out, axis=-1)
 
 
