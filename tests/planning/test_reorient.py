@@ -20,6 +20,7 @@ from dexkin._numerics import CLOSURE_TOL
 from dexkin.app import build_scenario
 from dexkin.exceptions import InvalidRotationError, PlanningError
 from dexkin.io import load_scenario
+from dexkin.planning.gait import GaitOptions
 from dexkin.planning.phased_verify import verify_phased_plan
 from dexkin.planning.phases import PhasedPlan
 from dexkin.planning.reorient import (
@@ -169,18 +170,36 @@ def test_bad_goal(scene) -> None:  # type: ignore[no-untyped-def]
 
 @pytest.mark.slow
 def test_a_goal_beyond_the_gaits_reports_the_stall(scene) -> None:  # type: ignore[no-untyped-def]
-    """0.5 rad about y: rolls and gait steps until every finger has stepped without a roll
-    moving; the error names the stall and the error reached (checked against the plan's last
-    sample)."""
+    """0.5 rad about y with the gait steps' nearest pre-place solutions: rolls and gait steps
+    until every finger has stepped without a roll moving; the error names the stall and the
+    error reached (checked against the plan's last sample)."""
     grasp, state = scene
     goal = [0.0, 0.5, 0.0]
+    nearest = ReorientOptions(gait=GaitOptions(prefer="nearest"))
     with pytest.raises(ReorientationError, match="no gait step was possible") as ei:
-        plan_reorientation(grasp, state, goal)
+        plan_reorientation(grasp, state, goal, options=nearest)
     e = ei.value
     assert e.plan is not None and "lift" in [p.kind for p in e.plan.phases]
     assert e.angle_error == pytest.approx(
         _angle_to(e.plan.samples[-1].object_pose[-1, :3, :3], goal), abs=1e-9)
     assert e.angle_error > 0.1
+
+
+@pytest.mark.slow
+def test_centred_gait_steps_reach_what_nearest_cannot(scene) -> None:  # type: ignore[no-untyped-def]
+    """The same 0.5 rad goal with the default (centred) gait steps: reached within the default
+    budgets, checked against scipy and from the plan's samples alone (the option itself, the
+    centred pre-place configuration against the nearest, in test_gait_prefer.py)."""
+    grasp, state = scene
+    goal = [0.0, 0.5, 0.0]
+    assert ReorientOptions().gait.prefer == "centred"
+    plan, rep = plan_reorientation(grasp, state, goal)
+    assert plan is not None and len(rep.gaits) >= 1
+    assert _angle_to(plan.samples[-1].object_pose[-1, :3, :3], goal) <= TOL
+    for s in plan.samples:
+        assert _within_limits(grasp, s.theta)
+    ver = verify_phased_plan(grasp, plan, every=2)
+    assert ver.success, ver.reason
 
 
 def test_time_budget_exhausted(scene) -> None:  # type: ignore[no-untyped-def]
