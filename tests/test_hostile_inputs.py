@@ -967,6 +967,8 @@ def _compliance_cases() -> list[Case]:
           mutate=(3,)),
         C("compliance.LoadedStiffness",
           lambda a: cp.loaded_object_stiffness(g, st, lmodel, a).total, lam),
+        C("compliance.loaded_quasistatic_maps", cp.loaded_quasistatic_maps, g, st, lmodel, lam,
+          step=1e-5, mutate=(3, "step"), unbatched=("step",)),
         C("compliance.geometric_stiffness",
           lambda a: cp.geometric_stiffness(dataclasses.replace(terms, G_u=a), lmodel), terms.G_u),
         C("compliance.geometric_stiffness#J_q",
