@@ -55,6 +55,9 @@ least 7 contacts.
 **Kinematic conditions** (from :class:`~dexkin.grasp.GraspKinematics` only): ``rank G = 6`` and
 the dimension of ``N(G) ∩ N(J_hᵀ)`` (internal forces the joints cannot control; 0 for a grasp
 whose internal forces the hand can actively regulate) are reported with every result.
+
+Size: ~640 lines — the closure LP, its two posings and cutting planes, and the exact tests
+share the cone rows and the result type; splitting them would export private helpers.
 """
 
 from __future__ import annotations
@@ -242,10 +245,41 @@ def _exact_distance(model: ContactFrictionModel, x: F, length: float) -> float:
     return float(cone_distance(x, model.effective_mu, gamma))
 
 
-def _solve_lp(Gs: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[list[F]],
+def _row_space(Gs: F) -> tuple[F, F]:
+    """Orthonormal rows ``Q (q, N)`` spanning the row space of ``G_s (r, N)``; its singular values.
+
+    ``Q λ = 0`` has the null space of ``G_s λ = 0`` (directions of singular value at most
+    ``LP_FEASIBILITY_TOL``, which the LP cannot tell from 0 anyway, count as null), but its rows
+    are orthonormal and never linearly dependent, so the LP's equalities are conditioned as
+    well as they can be.  Posed with ``G_s`` itself (:func:`_posings` tries that first), the
+    LP of a four-finger sphere grasp (torque rows with round-off entries ~1e-8 in the
+    normal-force columns) ended in HiGHS's simplex with status 15 ("model_status is Unknown;
+    primal_status is Infeasible") at the 1e-10 tolerances, while HiGHS's interior point, its
+    default tolerances or those entries set to 0 all gave the same optimum; and two hard fingers
+    on a ball (rank 5: a dependent row with round-off) came out infeasible although the squeeze
+    along the chord is an internal force (tests/stability/test_closure_lp_posing.py).
+    """
+    _, sv, Vt = np.linalg.svd(Gs)
+    return Vt[:int(np.count_nonzero(sv > LP_FEASIBILITY_TOL))], sv
+
+
+def _posings(Gs: F) -> tuple[F, F]:
+    """The equality rows the LP is posed with, in turn: ``G_s``, then its row space's.
+
+    The first posing fixes the answers of the grasps it solves to the last bit (the shipped
+    outputs); the second (:func:`_row_space`, the same feasible set) is used when the first
+    reports infeasibility or fails, and its answer stands.
+    """
+    return Gs, _row_space(Gs)[0]
+
+
+def _solve_lp(E: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[list[F]],
               ) -> tuple[float, F] | None:
-    """Maximise d (module doc).  Returns (d, x) or None when infeasible."""
-    r, N = Gs.shape
+    """Maximise d (module doc) with the equalities ``E λ = 0`` (:func:`_posings`).
+
+    Returns (d, x) or None when infeasible.
+    """
+    N = E.shape[1]
     blocks = []
     bounds: list[tuple[float | None, float | None]] = [(None, None)] * (N + 1)
     norm_row = np.zeros(N + 1)
@@ -259,8 +293,8 @@ def _solve_lp(Gs: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[
             bounds[sl.start + j] = (0.0, 0.0)
         if cone.normal is not None:
             norm_row[sl.start + cone.normal] = 1.0
-    A_eq = np.vstack([np.concatenate([Gs, np.zeros((r, 1))], axis=-1), norm_row])
-    b_eq = np.zeros(r + 1)
+    A_eq = np.vstack([np.concatenate([E, np.zeros((E.shape[0], 1))], axis=-1), norm_row])
+    b_eq = np.zeros(E.shape[0] + 1)
     b_eq[-1] = 1.0
     c = np.zeros(N + 1)
     c[-1] = -1.0
@@ -272,22 +306,41 @@ def _solve_lp(Gs: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[
     if res.status == 2:
         return None
     if res.status != 0:
-        raise LinearProgramError(f"the force-closure LP failed: {res.message} (status "
-                                 f"{res.status})", status=int(res.status),
-                                 solver_message=str(res.message))
+        sv = np.linalg.svd(E, compute_uv=False)
+        raise LinearProgramError(
+            f"the force-closure LP failed: {res.message} (status {res.status}); it was given "
+            f"{E.shape[0]} equality rows over {N} components (singular values "
+            f"{np.array2string(sv, precision=3)}), {A_ub.shape[0]} cone rows",
+            status=int(res.status), solver_message=str(res.message))
     return float(res.x[-1]), np.asarray(res.x[:-1])
 
 
 def _margin(Gs: F, models: tuple[ContactFrictionModel, ...], slices: tuple[slice, ...],
             length: float, n_edges: int, exact: bool) -> tuple[float, F]:
-    """The margin d* and the internal force (scaled units) of one unbatched system."""
+    """The margin d* and the internal force (scaled units) of one unbatched system.
+
+    Posed with ``G_s``; again with its row space's orthonormal rows (:func:`_posings`) when
+    that is infeasible or fails (the LP or the cutting planes), whose answer or error stands.
+    """
     N = Gs.shape[1]
     if not any(f.unilateral for f in models):
         return math.inf, np.zeros(N)
+    raw, orth = _posings(Gs)
+    try:
+        d, x = _cut_loop(raw, models, slices, length, n_edges, exact)
+    except LinearProgramError:
+        return _cut_loop(orth, models, slices, length, n_edges, exact)
+    return _cut_loop(orth, models, slices, length, n_edges, exact) if d == -math.inf else (d, x)
+
+
+def _cut_loop(E: F, models: tuple[ContactFrictionModel, ...], slices: tuple[slice, ...],
+              length: float, n_edges: int, exact: bool) -> tuple[float, F]:
+    """:func:`_margin` with one posing ``E`` (cutting planes for the exact cones)."""
+    N = E.shape[1]
     cones = [_cone(f, length, n_edges, exact) for f in models]
     extra: list[list[F]] = [[] for _ in models]
     for _ in range(_MAX_CUT_ROUNDS):
-        sol = _solve_lp(Gs, cones, slices, extra)
+        sol = _solve_lp(E, cones, slices, extra)
         if sol is None:
             return -math.inf, np.full(N, np.nan)
         d_ub, x = sol
@@ -572,7 +625,16 @@ def planar_force_closure(points: ArrayLike, inward_normals: ArrayLike, mu: float
             zero = (0,)
         cones.append(_Cone(1, zero, np.array(rows), None))
         slices.append(slice(2 * i, 2 * i + 2))
-    sol = _solve_lp(Gs, cones, tuple(slices), [[] for _ in range(m)])
+    sol = None
+    for k, E in enumerate(_posings(Gs)):  # the second when the first is infeasible or fails
+        try:
+            sol = _solve_lp(E, cones, tuple(slices), [[] for _ in range(m)])
+        except LinearProgramError:
+            if k:
+                raise
+        else:
+            if sol is not None:
+                break
     d, x = (-math.inf, np.full(2 * m, np.nan)) if sol is None else sol
     rank = svd_rank(Gs[:, np.repeat(mus > 0, 2) | (np.arange(2 * m) % 2 == 1)]).rank
     return _result(np.asarray(d), np.asarray(rank), 3, x, np.asarray(L), "planar", None, None,
