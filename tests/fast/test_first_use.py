@@ -6,6 +6,7 @@ import io
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 import dexkin.fast.kernels as kernels
@@ -67,3 +68,55 @@ def test_the_real_dispatcher_exposes_what_the_check_reads() -> None:
     assert pipeline_batch_flat.py_func.__qualname__ == "pipeline_batch_flat"
     assert pipeline_batch_flat.py_func.__module__ == "dexkin.fast.kernels.driver"
     assert hasattr(pipeline_batch_flat, "signatures")
+
+
+def _fixed_loop() -> object:
+    """A fresh dispatcher of a fixed 6-step loop (one per call: Numba compiles each once)."""
+    import numba
+
+    @numba.njit
+    def pair_products(a):  # type: ignore[no-untyped-def]
+        s = 0.0
+        for i in range(6):
+            s += a[i] * a[5 - i]
+        return s
+
+    return pair_products
+
+
+def _body(dispatcher: object) -> str:
+    """The optimised LLVM IR of the compiled function's own definition."""
+    import re
+
+    ir = next(iter(dispatcher.inspect_llvm().values()))  # type: ignore[attr-defined]
+    match = re.search(r"define [^\n]*pair_products[^\n]*\n(.*?)\n}", ir, re.S)
+    assert match is not None
+    return match.group(1)
+
+
+def test_compile_options_turn_unrolling_off_and_keep_the_results() -> None:
+    pytest.importorskip("numba")
+    from llvmlite import binding as llvm
+
+    a = 0.1 + 1.7 * np.arange(6.0) ** 1.5
+    outside, inside = _fixed_loop(), _fixed_loop()
+    expected = float(sum(a[i] * a[5 - i] for i in range(6)))  # the same order of additions
+    assert outside(a) == expected  # type: ignore[operator]
+    original = llvm.create_pass_builder
+    with kernels.compile_options():
+        assert llvm.create_pass_builder is not original
+        assert inside(a) == expected  # type: ignore[operator]
+    assert llvm.create_pass_builder is original
+    # unrolled in full outside (no loop counter left), a loop inside
+    assert " phi " not in _body(outside)
+    assert " phi " in _body(inside)
+
+
+def test_compile_options_restore_the_pass_builder_on_error() -> None:
+    pytest.importorskip("numba")
+    from llvmlite import binding as llvm
+
+    original = llvm.create_pass_builder
+    with pytest.raises(RuntimeError, match="inside"), kernels.compile_options():
+        raise RuntimeError("inside")
+    assert llvm.create_pass_builder is original

@@ -32,7 +32,7 @@ from dexkin.analysis.linalg import check_tolerance
 from dexkin.exceptions import ArgumentError, ShapeError
 from dexkin.fast.analysis import analyse, solve_forward, solve_inverse
 from dexkin.fast.compiled import CompiledGrasp
-from dexkin.fast.kernels import announce_first_compile
+from dexkin.fast.kernels import announce_first_compile, compile_options
 from dexkin.fast.kernels import constants as kc
 from dexkin.fast.kernels.arguments import (
     KernelInputs,
@@ -183,12 +183,29 @@ class FastPipeline:
 
     def _prepare_numba(self) -> None:
         from dexkin.fast.kernels.checks import state_valid
-        from dexkin.fast.kernels.driver import pipeline_batch_flat
+
+        with compile_options():  # (the driver's imports compile the linear algebra)
+            from dexkin.fast.kernels.driver import pipeline_batch_flat
 
         self._kernel: Any = pipeline_batch_flat
         self._packed = pack_layout(self._layout)  # type: ignore[arg-type]
         self._state_valid: Any = state_valid
         self._first_call = True
+
+    def _first_kernel_call(self, *args: Any) -> None:
+        """This pipeline's first kernel call: when it compiles, announced and without unrolling.
+
+        (Reading the dispatcher's signatures costs ~30 µs: once per pipeline.)  Nothing
+        compiled or loaded in this process: :func:`~dexkin.fast.kernels.announce_first_compile`,
+        then the call under :func:`~dexkin.fast.kernels.compile_options`.
+        """
+        self._first_call = False
+        if self._kernel.signatures:
+            self._kernel(*args)
+            return
+        announce_first_compile(self._kernel)
+        with compile_options():
+            self._kernel(*args)
 
     def _valid_single(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike) -> bool:
         """:meth:`CompiledGrasp.valid_single`, its arithmetic compiled (kernels.checks).
@@ -277,10 +294,9 @@ class FastPipeline:
         inp = KernelInputs(_kernel_array(theta), _kernel_array(g_po), _kernel_array(eta),
                            np.zeros((B, self._c)), np.zeros((B, cg.n)))
         if self._first_call:
-            self._first_call = False
-            if not self._kernel.signatures:
-                announce_first_compile(self._kernel)
-        self._kernel(*self._packed, *inp, *_MATRICES_SETTINGS, *out)
+            self._first_kernel_call(*self._packed, *inp, *_MATRICES_SETTINGS, *out)
+        else:
+            self._kernel(*self._packed, *inp, *_MATRICES_SETTINGS, *out)
         return out.J_oc, out.J_f, tuple(out.J_gc[:, k, :, :d] for k, d in enumerate(self._dims))
 
     def _broadcast(self, theta: ArrayLike, g_po: ArrayLike, eta: ArrayLike, V_tilde: ArrayLike,
@@ -326,11 +342,10 @@ class FastPipeline:
         settings = (_DEFAULT_SETTINGS[finite] if tol is None and stage == 3 else
                     KernelSettings(-1.0 if tol is None else float(tol), RANK_RTOL,
                                    FEASIBILITY_RTOL, int(stage), int(finite)))
-        if self._first_call:  # (reading the dispatcher's signatures costs ~30 µs: once)
-            self._first_call = False
-            if not self._kernel.signatures:  # nothing compiled or loaded in this process
-                announce_first_compile(self._kernel)
-        self._kernel(*self._packed, *inp, *settings, *out)
+        if self._first_call:
+            self._first_kernel_call(*self._packed, *inp, *settings, *out)
+        else:
+            self._kernel(*self._packed, *inp, *settings, *out)
         if finite and not out.finite[0]:
             _check_finite(out, Vt, td)
         return _result(out, batch, Vt, self._no_basis)

@@ -67,6 +67,17 @@ Compile time (the first call compiles everything; measured per function with Num
 * the functions reached only from compiled code are compiled with
   ``no_cpython_wrapper=True`` (a wrapper unboxing tuples of ~90 arrays costs ~2 s of compile
   time each).  The linear algebra keeps its wrappers (tests/fast/kernels call it directly);
+* LLVM's loop unrolling is off while the kernel compiles (:func:`compile_options`): with it,
+  every fixed 6 × 6, 5 × 5 and 3 × 3 loop was unrolled in full, and optimising and generating
+  the unrolled code was ~30 % of the first compile.  Off: 46.6 against 67.9 s of CPU from
+  the pipelines' construction to the first result (four-finger hand, fresh
+  ``NUMBA_CACHE_DIR``, the two runs concurrent at load 4-6; 40.0 against 54.4 and 45.3 against 65.1 s in two other such pairs),
+  the 90 result arrays of three hands byte-equal, the batched pipeline and the single call no
+  slower (min of 5 interleaved runs: 13.8 against 14.8 µs/config at B = 1000, 41.9 against
+  44.6 µs).  Not kept: Numba's optimisation level (``NUMBA_OPT``, also process-wide) 2 or 1
+  instead of 3, 48.0 and 45.7 s against 54.4 with unrolling, the batched pipeline ~10 %
+  slower at 1; with unrolling off, level 2 or 1 or no loop vectorisation saved nothing more
+  (45-47 s against 45.3);
 * the first compile takes about :data:`FIRST_COMPILE_CPU_S` s of CPU (four-finger hand, fresh
   ``NUMBA_CACHE_DIR``); loading it from the cache, well under a second.
 
@@ -84,10 +95,12 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
-__all__ = ["FIRST_COMPILE_CPU_S", "announce_first_compile"]
+__all__ = ["FIRST_COMPILE_CPU_S", "announce_first_compile", "compile_options"]
 
 
 def _cache_dirs(here: Path) -> list[Path]:
@@ -130,10 +143,46 @@ def _drop_stale_cache(source_dir: str | None = None) -> None:
 
 _drop_stale_cache()
 
+
+@contextmanager
+def compile_options() -> Iterator[None]:
+    """Within: what Numba compiles is optimised without LLVM's loop unrolling.
+
+    Wraps llvmlite's ``create_pass_builder`` (through which Numba's new-pass-manager code
+    generation, e.g. 0.68's, builds every LLVM optimisation pipeline) so that its tuning
+    options have ``loop_unrolling`` off, Numba's other settings kept; the compile-time reason
+    is in the package docstring.  Numba's compiler lock is held throughout, so that no other
+    thread compiles meanwhile.  Without that function, or with a Numba that does not use it
+    (the legacy pass manager), nothing changes: the kernel then compiles as before.
+    Unrolling does not change the arithmetic (no fast-math flags): the results are the same.
+    """
+    try:
+        from llvmlite import binding as llvm  # type: ignore[import-untyped]
+        from numba.core.compiler_lock import global_compiler_lock
+    except ImportError:
+        yield
+        return
+    original = getattr(llvm, "create_pass_builder", None)
+    if original is None:
+        yield
+        return
+
+    def no_unrolling(tm: Any, pto: Any) -> Any:
+        pto.loop_unrolling = False
+        return original(tm, pto)
+
+    with global_compiler_lock:
+        llvm.create_pass_builder = no_unrolling
+        try:
+            yield
+        finally:
+            llvm.create_pass_builder = original
+
 #: CPU seconds of the kernel's first compile, as measured (four-finger hand, fresh
-#: ``NUMBA_CACHE_DIR``: 60 s at load 4.8, 70 s at load 5.9 against 89 s before the compile-time
-#: changes of the package docstring); the estimate the first-use message gives.
-FIRST_COMPILE_CPU_S = 60
+#: ``NUMBA_CACHE_DIR``, construction to first result: 46.6 s at load 4-6 against 67.9 s with loop
+#: unrolling, the two runs concurrent; 40-47 s in three such runs); the estimate the first-use
+#: message gives.
+FIRST_COMPILE_CPU_S = 45
 
 _announced = False
 
