@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Iterator
 from typing import Literal, NamedTuple
 
 import numpy as np
@@ -263,14 +264,15 @@ def _row_space(Gs: F) -> tuple[F, F]:
     return Vt[:int(np.count_nonzero(sv > LP_FEASIBILITY_TOL))], sv
 
 
-def _posings(Gs: F) -> tuple[F, F]:
-    """The equality rows the LP is posed with, in turn: ``G_s``, then its row space's.
+def _posings(Gs: F) -> Iterator[F]:
+    """The equality rows the LP is posed with, in turn (lazily): ``G_s``, then its row space's.
 
     The first posing fixes the answers of the grasps it solves to the last bit (the shipped
     outputs); the second (:func:`_row_space`, the same feasible set) is used when the first
     reports infeasibility or fails, and its answer stands.
     """
-    return Gs, _row_space(Gs)[0]
+    yield Gs
+    yield _row_space(Gs)[0]
 
 
 def _solve_lp(E: F, cones: list[_Cone], slices: tuple[slice, ...], extra: list[list[F]],
@@ -325,12 +327,17 @@ def _margin(Gs: F, models: tuple[ContactFrictionModel, ...], slices: tuple[slice
     N = Gs.shape[1]
     if not any(f.unilateral for f in models):
         return math.inf, np.zeros(N)
-    raw, orth = _posings(Gs)
-    try:
-        d, x = _cut_loop(raw, models, slices, length, n_edges, exact)
-    except LinearProgramError:
-        return _cut_loop(orth, models, slices, length, n_edges, exact)
-    return _cut_loop(orth, models, slices, length, n_edges, exact) if d == -math.inf else (d, x)
+    d, x = -math.inf, np.full(N, np.nan)
+    for k, E in enumerate(_posings(Gs)):
+        try:
+            d, x = _cut_loop(E, models, slices, length, n_edges, exact)
+        except LinearProgramError:
+            if k:
+                raise
+            continue
+        if d != -math.inf:
+            break
+    return d, x
 
 
 def _cut_loop(E: F, models: tuple[ContactFrictionModel, ...], slices: tuple[slice, ...],
