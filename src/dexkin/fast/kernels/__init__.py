@@ -71,13 +71,14 @@ Compile time (the first call compiles everything; measured per function with Num
   every fixed 6 × 6, 5 × 5 and 3 × 3 loop was unrolled in full, and optimising and generating
   the unrolled code was ~30 % of the first compile. Off: 46.6 against 67.9 s of CPU from the
   pipelines' construction to the first result (four-finger hand, fresh ``NUMBA_CACHE_DIR``,
-  the two runs concurrent at load 4-6; 40.0 against 54.4 and 45.3 against 65.1 s in two other
-  such pairs), the 90 result arrays of three hands byte-equal, the batched pipeline and the
-  single call no slower (min of 5 interleaved runs: 13.8 against 14.8 µs/config at B = 1000,
-  41.9 against 44.6 µs). Not kept: Numba's optimisation level (``NUMBA_OPT``, also
-  process-wide) 2 or 1 instead of 3, 48.0 and 45.7 s against 54.4 with unrolling, the batched
-  pipeline ~10 % slower at 1; with unrolling off, level 2 or 1 or no loop vectorisation saved
-  nothing more (45-47 s against 45.3);
+  the two runs concurrent at load 4-6; 31.4 against 45.9 at load 1-3; 40.0 against 54.4 and
+  45.3 against 65.1 s in two other such pairs), the 90 result arrays of three hands
+  byte-equal, the batched pipeline and the single call no slower (min of 5 interleaved runs:
+  13.8 against 14.8 µs/config at B = 1000, 41.9 against 44.6 µs). Not kept: Numba's
+  optimisation level (``NUMBA_OPT``, also process-wide) 2 or 1 instead of 3, 48.0 and 45.7 s
+  against 54.4 with unrolling, the batched pipeline ~10 % slower at 1; with unrolling off,
+  level 2 or 1 or no loop vectorisation saved nothing more (45-47 s against 45.3), nor LLVM's
+  ``-disable-lsr`` (25.5 s for the first call both ways, load 1.5);
 * the first compile takes about :data:`FIRST_COMPILE_CPU_S` s of CPU (four-finger hand, fresh
   ``NUMBA_CACHE_DIR``); loading it from the cache, well under a second.
 
@@ -180,8 +181,8 @@ def compile_options() -> Iterator[None]:
 
 #: CPU seconds of the kernel's first compile, as measured (four-finger hand, fresh
 #: ``NUMBA_CACHE_DIR``, construction to first result: 46.6 s at load 4-6 against 67.9 s with loop
-#: unrolling, the two runs concurrent; 40-47 s in three such runs); the estimate the first-use
-#: message gives.
+#: unrolling, the two runs concurrent; 40-47 s in three such runs at load 4-9, 30-31 s in two at
+#: load 1-3); the estimate the first-use message gives.
 FIRST_COMPILE_CPU_S = 45
 
 _announced = False
