@@ -82,7 +82,7 @@ LINKED = ("examples", "src", "benchmarks")
 NOT_RUN: dict[str, list[str]] = {
     "README.md": [
         "skip-command python -m pytest; the whole test suite takes minutes",
-        "skip: a full plan and its verification, ~1 min of CPU time",
+        "skip: a full plan and its verification, ~20 s of CPU time",
     ],
     "docs/performance.md": [
         "skip: a benchmark's output measured on the development machine (timings)",

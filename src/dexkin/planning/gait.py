@@ -36,6 +36,9 @@ checked against the limits.  Sample times follow ``s = (1 − cos πτ)/2`` in e
 fingertip starts and stops at rest.
 
 Every refusal is a :class:`~dexkin.exceptions.PlanningError` stating the offending number.
+
+Size: the step's four parts (holding set, lift, move, place), their checks and the IK of the
+pre-place point read as one sequence; split, each would need the others' private state.
 """
 
 from __future__ import annotations
