@@ -200,3 +200,32 @@ def node_pose(viewer, name: str) -> np.ndarray:
     g[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
     g[:3, 3] = h.position
     return g
+
+
+def rolled_then_gait_step(gait_options=None):
+    """examples/gait_four_finger_sphere.yaml rolled for 0.2 s (projected joint velocities, 4
+    steps), then a gait step of the middle finger to the ball's point along (0.55, 0, 0.83) in
+    the palm frame; returns (grasp, roll trajectory, state after the roll, the GaitStep, the
+    PhasedPlan roll → lift → move → place)."""
+    from pathlib import Path
+
+    from dexkin.app import build_scenario
+    from dexkin.io import load_scenario
+    from dexkin.planning.gait import gait_step
+    from dexkin.planning.phases import PhasedPlan, roll_phase
+    from dexkin.trajectory import SimulationOptions, simulate
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "gait_four_finger_sphere.yaml"
+    built = build_scenario(load_scenario(path))
+    grasp = built.grasp
+    tr = simulate(grasp, built.state, "projected_joint", np.tile([0.3, 0.2, 0.1, 0.1], 4), 0.2,
+                  options=SimulationOptions(steps=4))
+    state = grasp.state(tr.object_pose[-1], [tr.theta[-1, 4 * i:4 * i + 4] for i in range(4)])
+    d = np.array([0.55, 0.0, 0.83]) / np.linalg.norm([0.55, 0.0, 0.83])
+    target = grasp.object_surface.project(0.03 * state.object_pose[:3, :3].T @ d)
+    step = gait_step(grasp, state, "middle", target, t_start=float(tr.t[-1]),
+                     options=gait_options)
+    phase, samples = roll_phase(tr)
+    plan = PhasedPlan((phase,), (samples,), tuple(f.name for f in grasp.fingers),
+                      tuple(c.finger for c in grasp.contacts)).then(step.plan)
+    return grasp, tr, state, step, plan

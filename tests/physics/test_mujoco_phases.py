@@ -24,15 +24,13 @@ import pytest
 pytest.importorskip("mujoco", reason="the MuJoCo replay needs MuJoCo: pip install "
                                      "'dexkin[mujoco]'")
 
-from dexkin.app import build_scenario
 from dexkin.exceptions import ArgumentError
 from dexkin.grasp import Grasp
-from dexkin.io import load_scenario
 from dexkin.physics import MujocoSettings, replay_mujoco
 from dexkin.physics.mujoco_phases import END_POSITION_TOL, END_ROTATION_TOL, replay_phased
-from dexkin.planning.gait import GaitOptions, gait_step, holding_margin
-from dexkin.planning.phases import PhasedPlan, PhaseSamples, roll_phase
-from dexkin.trajectory import SimulationOptions, simulate
+from dexkin.planning.gait import GaitOptions, holding_margin
+from dexkin.planning.phases import PhasedPlan, PhaseSamples
+from helpers import rolled_then_gait_step
 
 GRAVITY = np.array([0.0, 0.0, -9.81])  # palm frame: fingers pointing up
 DURATION = 0.1                         # of each gait phase
@@ -41,19 +39,7 @@ RECORD = 5                             # record every 5 steps (0.5 ms)
 
 @pytest.fixture(scope="module")
 def case():
-    built = build_scenario(load_scenario("examples/gait_four_finger_sphere.yaml"))
-    grasp = built.grasp
-    tr = simulate(grasp, built.state, "projected_joint", np.tile([0.3, 0.2, 0.1, 0.1], 4), 0.2,
-                  options=SimulationOptions(steps=4))
-    state = grasp.state(tr.object_pose[-1], [tr.theta[-1, 4 * i:4 * i + 4] for i in range(4)])
-    d = np.array([0.55, 0.0, 0.83]) / np.linalg.norm([0.55, 0.0, 0.83])
-    target = grasp.object_surface.project(0.03 * state.object_pose[:3, :3].T @ d)
-    step = gait_step(grasp, state, "middle", target, t_start=float(tr.t[-1]),
-                     options=GaitOptions(phase_duration=DURATION))
-    phase, samples = roll_phase(tr)
-    plan = PhasedPlan((phase,), (samples,), tuple(f.name for f in grasp.fingers),
-                      tuple(c.finger for c in grasp.contacts)).then(step.plan)
-    return grasp, tr, state, step, plan
+    return rolled_then_gait_step(GaitOptions(phase_duration=DURATION))
 
 
 @pytest.fixture(scope="module")

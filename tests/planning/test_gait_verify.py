@@ -8,32 +8,19 @@ import numpy as np
 import pytest
 
 from dexkin._numerics import CLOSURE_TOL
-from dexkin.app import build_scenario
 from dexkin.exceptions import PlanningError
-from dexkin.io import load_scenario
 from dexkin.planning import gait
-from dexkin.planning.gait import gait_step
 from dexkin.planning.phased_verify import verify_phased_plan
-from dexkin.planning.phases import PhasedPlan, PhaseSamples, roll_phase
-from dexkin.trajectory import SimulationOptions, simulate
+from dexkin.planning.phases import PhasedPlan, PhaseSamples
+from helpers import rolled_then_gait_step
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 @pytest.fixture(scope="module")
 def two_phase():  # type: ignore[no-untyped-def]
-    built = build_scenario(load_scenario(EXAMPLES / "gait_four_finger_sphere.yaml"))
-    grasp = built.grasp
-    tr = simulate(grasp, built.state, "projected_joint", np.tile([0.3, 0.2, 0.1, 0.1], 4), 0.2,
-                  options=SimulationOptions(steps=4))
-    state = grasp.state(tr.object_pose[-1], [tr.theta[-1, 4 * i:4 * i + 4] for i in range(4)])
-    d = np.array([0.55, 0.0, 0.83]) / np.linalg.norm([0.55, 0.0, 0.83])
-    target = grasp.object_surface.project(0.03 * state.object_pose[:3, :3].T @ d)
-    step = gait_step(grasp, state, "middle", target, t_start=float(tr.t[-1]))
-    phase, samples = roll_phase(tr)
-    head = PhasedPlan((phase,), (samples,), tuple(f.name for f in grasp.fingers),
-                      tuple(c.finger for c in grasp.contacts))
-    return grasp, state, step, head.then(step.plan)
+    grasp, _, state, step, plan = rolled_then_gait_step()
+    return grasp, state, step, plan
 
 
 def test_a_gait_plan_verifies(two_phase) -> None:  # type: ignore[no-untyped-def]

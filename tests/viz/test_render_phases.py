@@ -17,14 +17,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from dexkin.app import build_scenario
 from dexkin.cli import app
-from dexkin.io import load_scenario
-from dexkin.planning.gait import gait_step
-from dexkin.planning.phases import PhasedPlan, roll_phase
-from dexkin.trajectory import SimulationOptions, simulate
+from dexkin.planning.phases import PhasedPlan
 from dexkin.viz.animation import frame_indices
 from dexkin.viz.phased import is_phased_plan_file, phased_drawing, render_phased_plan
+from helpers import rolled_then_gait_step
 
 SCENARIO = Path(__file__).parents[2] / "examples" / "gait_four_finger_sphere.yaml"
 #: Drawn contact points against the object's surface points (the plan's closure tolerance).
@@ -34,17 +31,7 @@ SMALL = ["--width", "96", "--height", "72"]
 
 @pytest.fixture(scope="module")
 def made():
-    built = build_scenario(load_scenario(SCENARIO))
-    g = built.grasp
-    tr = simulate(g, built.state, "projected_joint", np.tile([0.3, 0.2, 0.1, 0.1], 4), 0.2,
-                  options=SimulationOptions(steps=4))
-    state = g.state(tr.object_pose[-1], [tr.theta[-1, 4 * i:4 * i + 4] for i in range(4)])
-    d = np.array([0.55, 0.0, 0.83]) / np.linalg.norm([0.55, 0.0, 0.83])
-    target = g.object_surface.project(0.03 * state.object_pose[:3, :3].T @ d)
-    step = gait_step(g, state, "middle", target, t_start=float(tr.t[-1]))
-    ph, smp = roll_phase(tr)
-    plan = PhasedPlan((ph,), (smp,), tuple(f.name for f in g.fingers),
-                      tuple(c.finger for c in g.contacts)).then(step.plan)
+    g, _, _, _, plan = rolled_then_gait_step()
     return g, plan
 
 
