@@ -46,11 +46,37 @@ NUMBA_TEST_FILES = frozenset({
 _ROOT = Path(__file__).resolve().parents[1]
 
 
+#: The tests run once per shipped example.  In the default run they take only the examples of
+#: :data:`DEFAULT_EXAMPLES` (each kind once: free fingertips, point contacts, a URDF hand, an MJCF
+#: hand, a mesh, a plane, a 16-joint hand); the cases of every other example are marked slow, so
+#: that the README's default command stays within its time (CI runs the slow ones too).
+EVERY_EXAMPLE_TESTS = frozenset({
+    "tests/cli/test_cli.py::test_text_report_of_every_example",
+    "tests/cli/test_cli.py::test_json_of_every_example",
+    "tests/cli/test_simulate.py::test_every_example_simulates",
+    "tests/trajectory/test_simulate_batch.py::test_projected_joint_batches_equal_the_reference",
+    "tests/trajectory/test_simulate_batch.py::test_object_mode_batches_equal_the_reference",
+})
+DEFAULT_EXAMPLES = frozenset({
+    "paper_section3", "classic_point_contacts", "hand_three_finger_sphere",
+    "hand_four_finger_ellipsoid", "hand_allegro_like_cylinder", "roll_egg_two_tips",
+    "plan_flat_finger",
+})
+_missing = DEFAULT_EXAMPLES - {p.stem for p in (_ROOT / "examples").glob("*.yaml")}
+assert not _missing, f"DEFAULT_EXAMPLES names no shipped example: {sorted(_missing)}"
+
+
+@pytest.hookimpl(tryfirst=True)  # before -m 'not slow' deselects by marker
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     for item in items:
         rel = Path(str(item.fspath)).resolve().relative_to(_ROOT).as_posix()
         if rel in NUMBA_TEST_FILES:
             item.add_marker(pytest.mark.xdist_group("numba"))
+        callspec = getattr(item, "callspec", None)
+        if callspec is not None and f"{rel}::{item.originalname}" in EVERY_EXAMPLE_TESTS:
+            example = str(callspec.id).removesuffix(".yaml")
+            if example not in DEFAULT_EXAMPLES:
+                item.add_marker(pytest.mark.slow)
 
 
 def sheared_cap() -> ParametricSurface:
