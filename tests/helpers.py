@@ -229,3 +229,28 @@ def rolled_then_gait_step(gait_options=None):
     plan = PhasedPlan((phase,), (samples,), tuple(f.name for f in grasp.fingers),
                       tuple(c.finger for c in grasp.contacts)).then(step.plan)
     return grasp, tr, state, step, plan
+
+
+def mesh_tip_scenario(tmp_path, subdivisions: int = 3):
+    """examples/hand_three_finger_sphere.yaml with the fingertip spheres (radius 0.01) of the
+    shipped three-finger URDF replaced by an icosphere mesh (collision origin turned 30° so that
+    the mesh chart, anchored at its top z, faces the contact); returns the scenario's path."""
+    import re
+    from pathlib import Path
+
+    import trimesh
+
+    root = Path(__file__).resolve().parents[1]
+    src = (root / "src/dexkin/data/hands/three_finger.urdf").read_text()
+    text, n = re.subn(r'(<collision name="f\d_tip_pad">\s*)<origin[^>]*/>(\s*<geometry>)'
+                      r'<sphere radius="0.01"/>',
+                      r'\1<origin rpy="0 0.5235987755982988 0"/>\2<mesh filename="tip.stl"/>',
+                      src)
+    assert n == 3
+    (tmp_path / "hand.urdf").write_text(text)
+    trimesh.creation.icosphere(subdivisions=subdivisions, radius=0.01).export(
+        tmp_path / "tip.stl")
+    scn = (root / "examples/hand_three_finger_sphere.yaml").read_text()
+    (tmp_path / "scn.yaml").write_text(
+        scn.replace("../src/dexkin/data/hands/three_finger.urdf", "hand.urdf"))
+    return tmp_path / "scn.yaml"

@@ -4,7 +4,6 @@ collision origin, and a hand with icosphere-mesh fingertips analysed like the sa
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,7 @@ from dexkin.fingers import load_urdf
 from dexkin.io import load_scenario
 from dexkin.lie import se3
 from dexkin.surfaces.mesh import MeshSurface
+from helpers import mesh_tip_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 R = 0.01
@@ -117,17 +117,7 @@ def test_hand_with_mesh_fingertips_analyses_like_the_sphere_hand(tmp_path) -> No
     collision origin turned so that the mesh chart, anchored at its top z, faces the contact).
     G, J_h and J_f agree within 1e-4; J_oc carries the fitted curvature's error, so it agrees
     within that error (measured on the fingertip surface against 1/r)."""
-    src = (ROOT / "src/dexkin/data/hands/three_finger.urdf").read_text()
-    text, n = re.subn(r'(<collision name="f\d_tip_pad">\s*)<origin[^>]*/>(\s*<geometry>)'
-                      r'<sphere radius="0.01"/>',
-                      r'\1<origin rpy="0 0.5235987755982988 0"/>\2<mesh filename="tip.stl"/>',
-                      src)
-    assert n == 3
-    (tmp_path / "hand.urdf").write_text(text)
-    trimesh.creation.icosphere(subdivisions=3, radius=R).export(tmp_path / "tip.stl")
-    scn = (ROOT / "examples/hand_three_finger_sphere.yaml").read_text()
-    (tmp_path / "scn.yaml").write_text(
-        scn.replace("../src/dexkin/data/hands/three_finger.urdf", "hand.urdf"))
+    mesh_tip_scenario(tmp_path, 3)
     ref = analyze(build_scenario(load_scenario(ROOT / "examples/hand_three_finger_sphere.yaml")))
     built = build_scenario(load_scenario(tmp_path / "scn.yaml"))
     assert all(isinstance(c.surface, MeshSurface) for c in built.grasp.contacts)

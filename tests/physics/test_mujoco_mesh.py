@@ -9,7 +9,6 @@ rad for the analytic ball: the facets (deviation 5.5e-5 m) dominate.
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -20,14 +19,13 @@ pytest.importorskip("mujoco", reason="the MuJoCo replay needs MuJoCo: pip instal
 pytest.importorskip("trimesh", reason="meshes need trimesh: pip install 'dexkin[mesh]'")
 pytest.importorskip("yourdfpy", reason="URDF import needs yourdfpy: pip install 'dexkin[urdf]'")
 
-import trimesh
 
 from dexkin.app import build_scenario
 from dexkin.io import load_scenario
 from dexkin.physics import MujocoSettings, build_mjcf, replay_mujoco
 from dexkin.surfaces.mesh import MeshSurface
 from dexkin.trajectory import SimulationOptions, simulate
-from helpers import rolled_object_twist
+from helpers import mesh_tip_scenario, rolled_object_twist
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -73,27 +71,11 @@ def test_egg_mesh_object_replays_close_to_dexkin(sphere_replay) -> None:
     assert _err(rep, 'rotation') > _err(sphere_replay, 'rotation')
 
 
-def _mesh_tip_scenario(tmp_path: Path, subdivisions: int) -> Path:
-    src = (ROOT / "src/dexkin/data/hands/three_finger.urdf").read_text()
-    text, n = re.subn(r'(<collision name="f\d_tip_pad">\s*)<origin[^>]*/>(\s*<geometry>)'
-                      r'<sphere radius="0.01"/>',
-                      r'\1<origin rpy="0 0.5235987755982988 0"/>\2<mesh filename="tip.stl"/>',
-                      src)
-    assert n == 3
-    (tmp_path / "hand.urdf").write_text(text)
-    trimesh.creation.icosphere(subdivisions=subdivisions, radius=0.01).export(
-        tmp_path / "tip.stl")
-    scn = (EXAMPLES / "hand_three_finger_sphere.yaml").read_text()
-    (tmp_path / "scn.yaml").write_text(
-        scn.replace("../src/dexkin/data/hands/three_finger.urdf", "hand.urdf"))
-    return tmp_path / "scn.yaml"
-
-
 @pytest.mark.slow
 def test_mesh_fingertips_replay_like_sphere_fingertips(tmp_path, sphere_replay) -> None:
     """The sphere scenario with icosphere-mesh fingertips (URDF <mesh>): the replay follows
     dexkin as the sphere fingertips' does, with the facets' error on top."""
-    g, rep = _rolled_replay(_mesh_tip_scenario(tmp_path, 3))
+    g, rep = _rolled_replay(mesh_tip_scenario(tmp_path, 3))
     print(rep.as_text())
     dev = max(c.surface.deviation for c in g.contacts)
     assert rep.contacts_lost == 0
@@ -108,7 +90,7 @@ def test_mesh_geoms_in_the_mjcf(tmp_path) -> None:
     (+ the squeeze for fingertips); MuJoCo places the geoms where dexkin does."""
     import mujoco
 
-    built = build_scenario(load_scenario(_mesh_tip_scenario(tmp_path, 3)))
+    built = build_scenario(load_scenario(mesh_tip_scenario(tmp_path, 3)))
     g = built.grasp
     th = tuple(np.asarray(c) for c in built.state.finger_configs)
     s = MujocoSettings(squeeze=1e-3)

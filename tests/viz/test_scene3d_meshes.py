@@ -8,7 +8,6 @@ alone, cover the pixels of the sphere hand's links, the tip links included.
 from __future__ import annotations
 
 import dataclasses
-import re
 from pathlib import Path
 
 import pytest
@@ -26,24 +25,14 @@ from dexkin.viz.render3d import (  # noqa: E402
     render_images,
 )
 from dexkin.viz.scene3d import build_scene  # noqa: E402
+from helpers import mesh_tip_scenario  # noqa: E402
 
 ROOT = Path(__file__).parents[2]
 R = 0.01
 
 
 def _mesh_hand(tmp_path: Path):
-    src = (ROOT / "src/dexkin/data/hands/three_finger.urdf").read_text()
-    text, n = re.subn(r'(<collision name="f\d_tip_pad">\s*)<origin[^>]*/>(\s*<geometry>)'
-                      r'<sphere radius="0.01"/>',
-                      r'\1<origin rpy="0 0.5235987755982988 0"/>\2<mesh filename="tip.stl"/>',
-                      src)
-    assert n == 3
-    (tmp_path / "hand.urdf").write_text(text)
-    trimesh.creation.icosphere(subdivisions=3, radius=R).export(tmp_path / "tip.stl")
-    scn = (ROOT / "examples/hand_three_finger_sphere.yaml").read_text()
-    (tmp_path / "scn.yaml").write_text(
-        scn.replace("../src/dexkin/data/hands/three_finger.urdf", "hand.urdf"))
-    return build_scenario(load_scenario(tmp_path / "scn.yaml"))
+    return build_scenario(load_scenario(mesh_tip_scenario(tmp_path, 3)))
 
 
 def _links_only(built):
