@@ -389,16 +389,24 @@ def _build_urdf_finger(f: UrdfFingerSpec, base_dir: Path, models: dict[Path | st
         with _at(f"{at}.urdf"):
             models[key] = load_urdf(key)
     model = models[key]
-    with _at(at):
-        fin = model.finger(f.base_link, f.tip_link, name=f.name,
-                           base=None if f.base is None else f.base.as_matrix(),
-                           tip_offset=None if f.tip is None else f.tip.as_matrix())
+    fin = _model_finger(model, f.base_link, f.tip_link, f, at)
     if f.surface is not None:
         return fin, None
     col = f.collision or CollisionSpec()
     link = col.link if col.link is not None else f.tip_link
     has = len(model.collisions(link)) > 0 if link in model.link_names else True
     return fin, _collision_surface(fin, col, col.link, f.collision is not None or has, at)
+
+
+def _model_finger(model: Any, base_name: str, tip_name: str, f: Any, at: str) -> Any:
+    """A loaded URDF/MJCF model's finger from ``base_name`` to ``tip_name``.
+
+    With the spec's name, base pose and tip offset; errors reported at the key ``at``.
+    """
+    with _at(at):
+        return model.finger(base_name, tip_name, name=f.name,
+                            base=None if f.base is None else f.base.as_matrix(),
+                            tip_offset=None if f.tip is None else f.tip.as_matrix())
 
 
 def _collision_surface(fin: Any, col: CollisionSpec | MjcfCollisionSpec, where: str | None,
@@ -437,10 +445,7 @@ def _build_mjcf_finger(f: MjcfFingerSpec, base_dir: Path, models: dict[Path | st
             read_text_file(key, "MJCF file", ChainDefinitionError, max_bytes=MAX_URDF_FILE_BYTES)
             models[cached] = load_mjcf(key)
     model = models[cached]
-    with _at(at):
-        fin = model.finger(f.base_body, f.tip_body, name=f.name,
-                           base=None if f.base is None else f.base.as_matrix(),
-                           tip_offset=None if f.tip is None else f.tip.as_matrix())
+    fin = _model_finger(model, f.base_body, f.tip_body, f, at)
     if f.surface is not None:
         return fin, None
     col = f.collision or MjcfCollisionSpec()
