@@ -254,3 +254,22 @@ def mesh_tip_scenario(tmp_path, subdivisions: int = 3):
     (tmp_path / "scn.yaml").write_text(
         scn.replace("../src/dexkin/data/hands/three_finger.urdf", "hand.urdf"))
     return tmp_path / "scn.yaml"
+
+
+def assert_any_three_hold(grasp, state) -> None:
+    """Every finger of a 4-contact grasp can be lifted: the other three contacts are force
+    closure, and the gait step's holding margin equals force_closure called directly on their
+    frames (object frame) with their friction models."""
+    from dexkin.lie import se3
+    from dexkin.planning.gait import holding_margin
+    from dexkin.stability import ContactSystem, force_closure, friction_models
+
+    kin = grasp.kinematics(state)
+    models = friction_models(grasp.contacts)
+    for k, fin in enumerate(grasp.fingers):
+        keep = [j for j in range(grasp.m) if j != k]
+        frames = se3.inverse(state.object_pose) @ kin.g_palm_contact[keep]
+        direct = force_closure(ContactSystem.from_frames(frames, [models[j] for j in keep]))
+        fc = holding_margin(grasp, state, fin.name)
+        assert bool(fc.force_closure) and float(fc.margin) > 0
+        np.testing.assert_allclose(float(fc.margin), float(direct.margin), rtol=1e-9)

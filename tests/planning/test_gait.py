@@ -24,6 +24,7 @@ from dexkin.planning.gait import GaitOptions, gait_step, holding_margin
 from dexkin.planning.phases import PhasedPlan, roll_phase
 from dexkin.stability import ContactSystem, force_closure, friction_models
 from dexkin.trajectory import SimulationOptions, simulate
+from helpers import assert_any_three_hold
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 R_BALL, R_TIP = 0.03, 0.012
@@ -217,15 +218,7 @@ def test_any_three_contacts_hold_the_ball(rolled) -> None:  # type: ignore[no-un
     """The scenario's promise: every finger can be lifted (at the start and after the roll)."""
     grasp, start, _, state = rolled
     for s in (start, state):
-        kin = grasp.kinematics(s)
-        models = friction_models(grasp.contacts)
-        for k, fin in enumerate(grasp.fingers):
-            keep = [j for j in range(4) if j != k]
-            frames = se3.inverse(s.object_pose) @ kin.g_palm_contact[keep]
-            direct = force_closure(ContactSystem.from_frames(frames, [models[j] for j in keep]))
-            fc = holding_margin(grasp, s, fin.name)
-            assert bool(fc.force_closure) and float(fc.margin) > 0
-            np.testing.assert_allclose(float(fc.margin), float(direct.margin), rtol=1e-9)
+        assert_any_three_hold(grasp, s)
 
 
 def test_holding_set_not_force_closure_refused() -> None:

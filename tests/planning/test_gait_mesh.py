@@ -24,8 +24,9 @@ from dexkin.exceptions import ChartDomainError, PlanningError
 from dexkin.grasp import Friction
 from dexkin.io import load_scenario
 from dexkin.lie import se3
-from dexkin.planning.gait import GaitOptions, gait_step, holding_margin
+from dexkin.planning.gait import GaitOptions, gait_step
 from dexkin.stability import ContactSystem, force_closure, friction_models
+from helpers import assert_any_three_hold
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 R_TIP = 0.012
@@ -171,15 +172,7 @@ def test_object_and_other_fingers_bit_identical(built, step) -> None:  # type: i
 
 def test_any_three_contacts_hold_the_box(built) -> None:  # type: ignore[no-untyped-def]
     grasp, state = built
-    kin = grasp.kinematics(state)
-    models = friction_models(grasp.contacts)
-    for k, fin in enumerate(grasp.fingers):
-        keep = [j for j in range(4) if j != k]
-        frames = se3.inverse(state.object_pose) @ kin.g_palm_contact[keep]
-        direct = force_closure(ContactSystem.from_frames(frames, [models[j] for j in keep]))
-        fc = holding_margin(grasp, state, fin.name)
-        assert bool(fc.force_closure) and float(fc.margin) > 0
-        np.testing.assert_allclose(float(fc.margin), float(direct.margin), rtol=1e-9)
+    assert_any_three_hold(grasp, state)
 
 
 def test_thumb_steps_along_the_bottom_face(built) -> None:  # type: ignore[no-untyped-def]
